@@ -1,0 +1,106 @@
+//! The one error type of the crate. Every fallible call returns `Result<_, HexaError>`.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in hexa-core, with the numbers that explain it.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum HexaError {
+    /// An input value is NaN or infinite.
+    #[error("{argument}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Name of the argument (`"q"`, `"qd"`, `"l"`, …).
+        argument: &'static str,
+        /// Index of the offending element.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// A strut length lies outside the machine's stroke limits.
+    #[error("strut {strut} length {length} m is outside the stroke [{min}, {max}] m")]
+    StrutOutOfRange {
+        /// Strut index, 0..5.
+        strut: usize,
+        /// The length, m.
+        length: f64,
+        /// Lower stroke limit, m.
+        min: f64,
+        /// Upper stroke limit, m.
+        max: f64,
+    },
+    /// A strut has (near) zero length: its direction `n_i` is undefined.
+    #[error("strut {strut} has length {length} m, below {threshold} m: its direction is undefined")]
+    DegenerateStrut {
+        /// Strut index, 0..5.
+        strut: usize,
+        /// The length, m.
+        length: f64,
+        /// The smallest length accepted, m.
+        threshold: f64,
+    },
+    /// A matrix that must be inverted (or a quantity divided by) is singular or nearly so.
+    #[error("singular {what}: measure {measure:e} is below the threshold {threshold:e}")]
+    Singular {
+        /// What is singular (`"inverse Jacobian"`, `"mass matrix"`, …).
+        what: &'static str,
+        /// The measure that was tested (reciprocal condition number, |sin theta|, …).
+        measure: f64,
+        /// The threshold it fell below.
+        threshold: f64,
+    },
+    /// A strut axis has come too close to the fixed axis of its universal joint (`n_i · c_i ≈ 0`).
+    #[error("strut {strut}: |n_i . c_i| = {measure:e} is below {threshold:e} (strut axis along its U-joint axis)")]
+    UJointSingular {
+        /// Strut index, 0..5.
+        strut: usize,
+        /// |n_i · c_i|, i.e. the sine of the angle between the strut and the U-joint axis.
+        measure: f64,
+        /// The threshold it fell below.
+        threshold: f64,
+    },
+    /// An iteration stopped at its cap without meeting its tolerance.
+    #[error("not converged after {iterations} iterations: residual {residual:e}")]
+    NotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// Residual norm at the last iterate.
+        residual: f64,
+    },
+    /// An argument is out of its allowed range (a tolerance, an iteration count, …).
+    #[error("{argument}: {message}")]
+    InvalidArgument {
+        /// Name of the argument.
+        argument: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A machine description is invalid; `field` is the dotted path in the machine file.
+    #[error("{field}: {message}")]
+    MachineFile {
+        /// Dotted path of the field, e.g. `platform.mass` or `base.points[3]`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+}
+
+/// Shorthand for `Result<T, HexaError>`.
+pub type Result<T> = core::result::Result<T, HexaError>;
+
+/// Checks that every element of `v` is finite; names `argument` otherwise.
+#[inline]
+pub(crate) fn check_finite<const N: usize>(
+    argument: &'static str,
+    v: &nalgebra::SVector<f64, N>,
+) -> Result<()> {
+    for (index, &value) in v.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(HexaError::NonFinite {
+                argument,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,353 @@
+//! Inverse kinematics of the platform (section 4): position (eqs. 6–9), rate (eqs. 10–16) and
+//! acceleration (eqs. 17–26).
+//!
+//! The per-state quantities are split by derivative order, each computed once and reused by
+//! everything above it: [`Pose`] (position level), [`Rates`] (velocity level) and [`Accels`]
+//! (acceleration level). All are plain stack values; nothing here allocates.
+
+use crate::error::{check_finite, HexaError, Result};
+use crate::machine::Machine;
+use crate::rotation::{omega_map_dot, omega_map_sc, rotation_sc};
+use crate::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+
+/// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
+pub const MIN_STRUT_LENGTH: f64 = 1e-9;
+
+/// Position-level state of the machine at one pose `q` (eqs. 3, 6–9, 14, 16).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    /// Generalized coordinates `q`.
+    pub q: Pose6,
+    /// `W_R_P` (eq. 3).
+    pub rot: Matrix3,
+    /// `T(phi, theta)`: Euler rates → angular velocity in W (eq. 4).
+    pub omega_map: Matrix3,
+    /// `W_R_P ᴾa_i`: platform attachment points relative to `p_o`, in W, m.
+    pub r: PerStrut3,
+    /// Platform attachment points `a_i` in W, m (eq. 6).
+    pub a: PerStrut3,
+    /// Strut lengths `l_i`, m (eq. 8).
+    pub l: Lengths,
+    /// Strut unit vectors `n_i` in W, from `b_i` towards `a_i` (eq. 9).
+    pub n: PerStrut3,
+    /// `J1⁻¹` (eq. 14): rows `(n_iᵀ, (r_i × n_i)ᵀ)`, maps `(ẋ, ω)` to `l̇`.
+    pub j1inv: Matrix6,
+}
+
+impl Pose {
+    /// Computes the position-level quantities at `q` (eqs. 3, 6–9, 14).
+    ///
+    /// Errors: [`HexaError::NonFinite`] for a NaN/inf in `q`, [`HexaError::DegenerateStrut`]
+    /// when a strut has (near) zero length. Stroke limits are *not* checked here (see
+    /// [`Machine::check_stroke`] and [`ik`]).
+    pub fn new(m: &Machine, q: &Pose6) -> Result<Self> {
+        check_finite("q", q)?;
+        let (sf, cf) = q[3].sin_cos();
+        let (st, ct) = q[4].sin_cos();
+        let (sp, cp) = q[5].sin_cos();
+        let rot = rotation_sc(sf, cf, st, ct, sp, cp);
+        let x = Vector3::new(q[0], q[1], q[2]);
+        let mut r = [Vector3::zeros(); N_STRUTS];
+        let mut a = [Vector3::zeros(); N_STRUTS];
+        let mut n = [Vector3::zeros(); N_STRUTS];
+        let mut l = Lengths::zeros();
+        let mut j1inv = Matrix6::zeros();
+        for i in 0..N_STRUTS {
+            r[i] = rot * m.platform_points[i];
+            a[i] = x + r[i];
+            let big_l = a[i] - m.base_points[i];
+            let li = big_l.norm();
+            if !(li >= MIN_STRUT_LENGTH) {
+                return Err(HexaError::DegenerateStrut {
+                    strut: i,
+                    length: li,
+                    threshold: MIN_STRUT_LENGTH,
+                });
+            }
+            l[i] = li;
+            n[i] = big_l / li;
+            let rxn = r[i].cross(&n[i]);
+            for k in 0..3 {
+                j1inv[(i, k)] = n[i][k];
+                j1inv[(i, 3 + k)] = rxn[k];
+            }
+        }
+        Ok(Pose {
+            q: *q,
+            rot,
+            omega_map: omega_map_sc(sf, cf, st, ct),
+            r,
+            a,
+            l,
+            n,
+            j1inv,
+        })
+    }
+
+    /// `J2⁻¹ = diag(I₃, T)` (eq. 16).
+    pub fn j2inv(&self) -> Matrix6 {
+        let mut j2 = Matrix6::identity();
+        j2.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.omega_map);
+        j2
+    }
+
+    /// The inverse Jacobian `J⁻¹ = J1⁻¹ J2⁻¹` (eq. 15), with `l̇ = J⁻¹ q̇`.
+    pub fn jacobian_inv(&self) -> Matrix6 {
+        let mut j = self.j1inv;
+        let t = &self.omega_map;
+        for i in 0..N_STRUTS {
+            let w = self.j1inv.fixed_view::<1, 3>(i, 3) * t;
+            j.fixed_view_mut::<1, 3>(i, 3).copy_from(&w);
+        }
+        j
+    }
+
+    /// `|sin theta|`: distance from the z-x-z formulation singularity.
+    pub fn sin_theta(&self) -> f64 {
+        self.q[4].sin().abs()
+    }
+}
+
+/// Velocity-level state (eqs. 4, 10–12, 19–22).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rates {
+    /// `q̇`.
+    pub qd: Vector6,
+    /// Platform angular velocity `ω` in W, rad/s (eq. 4).
+    pub omega: Vector3,
+    /// Velocities `ȧ_i` of the platform attachment points, m/s (eq. 10).
+    pub adot: PerStrut3,
+    /// Strut extension rates `l̇_i`, m/s (eq. 11).
+    pub ldot: Vector6,
+    /// `ṅ_i = (ȧ_i − l̇_i n_i) / l_i`, 1/s (eq. 20, corrected).
+    pub ndot: PerStrut3,
+}
+
+impl Rates {
+    /// Computes the velocity-level quantities at `pose` for Euler-angle rates `qd`.
+    pub fn new(pose: &Pose, qd: &Vector6) -> Result<Self> {
+        check_finite("qd", qd)?;
+        let xd = Vector3::new(qd[0], qd[1], qd[2]);
+        let omega = pose.omega_map * Vector3::new(qd[3], qd[4], qd[5]);
+        let mut adot = [Vector3::zeros(); N_STRUTS];
+        let mut ndot = [Vector3::zeros(); N_STRUTS];
+        let mut ldot = Vector6::zeros();
+        for i in 0..N_STRUTS {
+            adot[i] = xd + omega.cross(&pose.r[i]);
+            ldot[i] = adot[i].dot(&pose.n[i]);
+            ndot[i] = (adot[i] - pose.n[i] * ldot[i]) / pose.l[i];
+        }
+        Ok(Rates {
+            qd: *qd,
+            omega,
+            adot,
+            ldot,
+            ndot,
+        })
+    }
+
+    /// `dT/dt` at this state (eq. 26's lower block).
+    pub fn omega_map_dot(&self, pose: &Pose) -> Matrix3 {
+        omega_map_dot(pose.q[3], pose.q[4], self.qd[3], self.qd[4])
+    }
+}
+
+/// `d(J1⁻¹)/dt` (eq. 25), with `ω_i × n_i` replaced by `ṅ_i` (eq. 20) as the paper suggests,
+/// so that it holds for every joint code.
+pub fn j1inv_dot(pose: &Pose, rates: &Rates) -> Matrix6 {
+    let mut d = Matrix6::zeros();
+    for i in 0..N_STRUTS {
+        let rdot = rates.omega.cross(&pose.r[i]);
+        let w = rdot.cross(&pose.n[i]) + pose.r[i].cross(&rates.ndot[i]);
+        for k in 0..3 {
+            d[(i, k)] = rates.ndot[i][k];
+            d[(i, 3 + k)] = w[k];
+        }
+    }
+    d
+}
+
+/// `d(J⁻¹)/dt = d(J1⁻¹)/dt J2⁻¹ + J1⁻¹ d(J2⁻¹)/dt` (eqs. 24–26).
+pub fn jacobian_inv_dot(pose: &Pose, rates: &Rates) -> Matrix6 {
+    let d1 = j1inv_dot(pose, rates);
+    let t = &pose.omega_map;
+    let tdot = rates.omega_map_dot(pose);
+    let mut d = d1;
+    for i in 0..N_STRUTS {
+        let w = d1.fixed_view::<1, 3>(i, 3) * t + pose.j1inv.fixed_view::<1, 3>(i, 3) * tdot;
+        d.fixed_view_mut::<1, 3>(i, 3).copy_from(&w);
+    }
+    d
+}
+
+/// Acceleration-level state (eqs. 5, 17–18).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accels {
+    /// `q̈`.
+    pub qdd: Vector6,
+    /// Platform angular acceleration `α` in W, rad/s² (eq. 5).
+    pub alpha: Vector3,
+    /// Accelerations `ä_i` of the platform attachment points, m/s² (eq. 17).
+    pub addot: PerStrut3,
+    /// Strut accelerations `l̈_i`, m/s² (eq. 18).
+    pub lddot: Vector6,
+}
+
+impl Accels {
+    /// Computes the acceleration-level quantities from eqs. 17–18 (point accelerations).
+    pub fn new(pose: &Pose, rates: &Rates, qdd: &Vector6) -> Result<Self> {
+        check_finite("qdd", qdd)?;
+        let xdd = Vector3::new(qdd[0], qdd[1], qdd[2]);
+        let alpha = pose.omega_map * Vector3::new(qdd[3], qdd[4], qdd[5])
+            + rates.omega_map_dot(pose) * Vector3::new(rates.qd[3], rates.qd[4], rates.qd[5]);
+        let w = rates.omega;
+        let mut addot = [Vector3::zeros(); N_STRUTS];
+        let mut lddot = Vector6::zeros();
+        for i in 0..N_STRUTS {
+            let r = &pose.r[i];
+            addot[i] = xdd + alpha.cross(r) + w.cross(&w.cross(r));
+            lddot[i] = addot[i].dot(&pose.n[i]) + rates.adot[i].dot(&rates.ndot[i]);
+        }
+        Ok(Accels {
+            qdd: *qdd,
+            alpha,
+            addot,
+            lddot,
+        })
+    }
+}
+
+/// Strut lengths at `q` (eqs. 6–8), checked against the stroke limits.
+///
+/// # Example
+/// ```
+/// use hexa_core::{kinematics::ik, Machine, JointCode, Vector6};
+/// let m = Machine::ingersoll(JointCode::SS);
+/// let l = ik(&m, &Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).unwrap();
+/// assert!((l[0] - 3.0508).abs() < 1e-4); // eq. 31
+/// ```
+pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
+    let pose = Pose::new(m, q)?;
+    m.check_stroke(&pose.l)?;
+    Ok(pose.l)
+}
+
+/// Strut extension rates `l̇ = J⁻¹ q̇` (eq. 15).
+pub fn strut_velocities(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Vector6> {
+    let pose = Pose::new(m, q)?;
+    Ok(Rates::new(&pose, qd)?.ldot)
+}
+
+/// Strut accelerations `l̈` from point accelerations (eqs. 17–18).
+pub fn strut_accelerations(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    Ok(Accels::new(&pose, &rates, qdd)?.lddot)
+}
+
+/// Strut accelerations by the Jacobian form `l̈ = J⁻¹ q̈ + d(J⁻¹)/dt q̇` (eq. 23). Agrees with
+/// [`strut_accelerations`] to rounding; kept as an independent check.
+pub fn strut_accelerations_jacobian(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<Vector6> {
+    check_finite("qdd", qdd)?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    Ok(pose.jacobian_inv() * qdd + jacobian_inv_dot(&pose, &rates) * qd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machine::JointCode;
+    use proptest::prelude::*;
+
+    pub(crate) fn home() -> Pose6 {
+        Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0)
+    }
+
+    #[test]
+    fn eq31_from_eq30() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let l = ik(&m, &Pose6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).unwrap();
+        let expected = [3.0508, 3.232344, 3.2997, 3.4560, 3.5797, 3.6935];
+        for i in 0..6 {
+            assert!((l[i] - expected[i]).abs() < 1e-4, "l{} = {}", i + 1, l[i]);
+        }
+    }
+
+    #[test]
+    fn degenerate_and_non_finite_inputs_are_errors() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let mut q = home();
+        q[2] = f64::NAN;
+        assert!(matches!(Pose::new(&m, &q), Err(HexaError::NonFinite { argument: "q", index: 2, .. })));
+        let far = Pose6::new(0.0, 10.0, 0.0, 0.0, -1.5, 0.0);
+        assert!(matches!(ik(&m, &far), Err(HexaError::StrutOutOfRange { .. })));
+        // Put a_0 exactly on b_0: zero-length strut.
+        let b0 = m.base_points()[0];
+        let rot = crate::rotation::rotation(0.0, -1.5, 0.0);
+        let x = b0 - rot * m.platform_points()[0];
+        let q0 = Pose6::new(x.x, x.y, x.z, 0.0, -1.5, 0.0);
+        assert!(matches!(Pose::new(&m, &q0), Err(HexaError::DegenerateStrut { strut: 0, .. })));
+    }
+
+    fn pose_strategy() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {
+        let q = prop::array::uniform6(-1.0..1.0f64);
+        let qd = prop::array::uniform6(-1.0..1.0f64);
+        let qdd = prop::array::uniform6(-1.0..1.0f64);
+        (q, qd, qdd).prop_map(|(a, b, c)| {
+            let s = Vector6::new(0.2, 0.2, 0.2, 0.3, 0.3, 0.3);
+            (home() + Vector6::from(a).component_mul(&s), Vector6::from(b), Vector6::from(c))
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn jacobian_inv_matches_central_differences((q, _qd, _qdd) in pose_strategy()) {
+            for joints in [JointCode::SS] {
+                let m = Machine::ingersoll(joints);
+                let j = Pose::new(&m, &q).unwrap().jacobian_inv();
+                let h = 1e-6;
+                for k in 0..6 {
+                    let mut qp = q; qp[k] += h;
+                    let mut qm = q; qm[k] -= h;
+                    let col = (Pose::new(&m, &qp).unwrap().l - Pose::new(&m, &qm).unwrap().l) / (2.0 * h);
+                    prop_assert!((col - j.column(k)).norm() < 1e-8);
+                }
+            }
+        }
+
+        #[test]
+        fn jacobian_inv_dot_matches_central_differences((q, qd, _qdd) in pose_strategy()) {
+            let m = Machine::ingersoll(JointCode::SS);
+            let pose = Pose::new(&m, &q).unwrap();
+            let d = jacobian_inv_dot(&pose, &Rates::new(&pose, &qd).unwrap());
+            let h = 1e-6;
+            let jp = Pose::new(&m, &(q + qd * h)).unwrap().jacobian_inv();
+            let jm = Pose::new(&m, &(q - qd * h)).unwrap().jacobian_inv();
+            prop_assert!(((jp - jm) / (2.0 * h) - d).norm() < 1e-8);
+        }
+
+        #[test]
+        fn acceleration_forms_agree((q, qd, qdd) in pose_strategy()) {
+            let m = Machine::ingersoll(JointCode::SS);
+            let a = strut_accelerations(&m, &q, &qd, &qdd).unwrap();
+            let b = strut_accelerations_jacobian(&m, &q, &qd, &qdd).unwrap();
+            prop_assert!((a - b).norm() < 1e-12 * (1.0 + a.norm()));
+        }
+
+        #[test]
+        fn lddot_matches_second_difference_of_lengths((q, qd, qdd) in pose_strategy()) {
+            let m = Machine::ingersoll(JointCode::SS);
+            let l = |t: f64| Pose::new(&m, &(q + qd * t + qdd * (0.5 * t * t))).unwrap().l;
+            let h = 1e-4;
+            let fd = (l(h) - l(0.0) * 2.0 + l(-h)) / (h * h);
+            let a = strut_accelerations(&m, &q, &qd, &qdd).unwrap();
+            prop_assert!((fd - a).norm() < 1e-5 * (1.0 + a.norm()));
+        }
+    }
+}

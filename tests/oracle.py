@@ -1,0 +1,728 @@
+"""Independent numpy reference implementation ("oracle") of the hexapod model.
+
+Written from the paper (Harib & Srinivasan, Robotica 2003; equation numbers are the paper's)
+and from docs SPEC.md only, without reading the Rust code. It is meant to be slow-but-obvious
+and is used by the tests to check the Rust implementation.
+
+Conventions (SPEC section 1): SI units, world Y up, q = (X, Y, Z, phi, theta, psi) with z-x-z
+Euler angles, R = W_R_P = Rz(phi) Rx(theta) Rz(psi), omega = T(phi, theta) (phid, thetad, psid).
+Strut i runs from the base joint b_i to the platform joint a_i, n_i = (a_i - b_i) / l_i.
+Actuator force F_i > 0 pushes the platform away from the base.
+
+How the strut angular velocity/acceleration is obtained here (not the paper's algebra):
+omega_i = n_i x ndot_i + sigma_i n_i, where the axial spin sigma_i follows from the joint
+constraint: SS: omega_i . n_i = 0; US: omega_i . c_i = 0 (c_i = u_i x v_i, u_i fixed in W);
+SU: (omega_i - omega) . c_i = 0 (u_i = R ^P u_i). alpha_i = n_i x (nddot_i - omega_i x ndot_i)
++ tau_i n_i, with tau_i from the time derivative of the same constraint. The paper's
+eqs. 37-48 (with the SPEC section 5 corrections) are implemented too (strut_angular_paper) and
+the self-checks show that both agree to rounding.
+
+Misprints / ambiguities handled (SPEC section 5 list, all confirmed by the self-checks):
+- eq. 4 top-right entry is sin(phi) sin(theta); eq. 5 lost its overdots.
+- eqs. 11, 18, 20, 35, 36, 39, 40, 42, 50 lost overdots (eq. 50: 2 ldot_i omega_i).
+- eqs. 55, 57, 64, 69: the printed "I w x w" is (I w) x w, so the moment balances contain the
+  gyroscopic terms + omega_i x (I omega_i) and + omega x (I_p omega).
+- SU struts: omega_ui from eq. 34 with eq. 47 (SPEC form), eq. 46 also subtracts l_i K x n_i.
+- eq. 68: f^a = solve((J1inv)^T, C).
+Found here beyond SPEC section 5 (none of them changes the model):
+- eq. 43 text: "v_i rotating with omega_ui n_i" must read omega_ui u_i (listed in SPEC too), and
+  with it dv_i/dt = omega_ui c_i, which is what eq. 43 uses.
+- eq. 51: the term "2 omega_i x ldot_i n_i" needs the overdot on l_i (as in eq. 35).
+- eq. 61 text "(I_nn1 + I_nn2) alpha_i x n_i" should read n_i x (alpha_i x n_i) (= alpha_i
+  for SS, where alpha_i . n_i = 0).
+- Table III/eq. 29: the iteration count of 3 holds for a stopping test on the residual
+  ||l(q_k) - l_given|| < tol (SPEC section 3); fk() implements exactly that.
+- The mass properties (and their layout) of the default machine are not in the paper; they are
+  typed in from SPEC section 2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+JOINT_CODES = ("SS", "US", "SU")
+
+# --------------------------------------------------------------------------------------------
+# Default machine (SPEC section 2; geometry = paper Tables I and II)
+# --------------------------------------------------------------------------------------------
+
+_INGERSOLL_PLATFORM_POINTS = (
+    (0.225, 0.0, -0.228),
+    (0.1125, 0.1949, -0.228),
+    (-0.1125, 0.1949, -0.228),
+    (-0.225, 0.0, -0.228),
+    (-0.1125, -0.1949, -0.228),
+    (0.1125, -0.1949, -0.228),
+)
+_INGERSOLL_BASE_POINTS = (
+    (1.7580, 2.8, -1.015),
+    (1.6021, 3.07, -0.925),
+    (-1.7580, 2.8, -1.015),
+    (-1.6021, 3.07, -0.925),
+    (0.0, 2.8, 2.03),
+    (0.0, 3.07, 1.85),
+)
+
+Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class OracleMachine:
+    """Machine data used by the oracle (all vectors in SI units)."""
+
+    name: str
+    gravity: np.ndarray  # (3,) in W
+    platform_points: np.ndarray  # (6, 3) ^P a_i
+    platform_mass: float
+    platform_com: np.ndarray  # (3,) ^P r_bar
+    platform_inertia: np.ndarray  # (3, 3) about the COM, in P
+    base_points: np.ndarray  # (6, 3) b_i in W
+    joints: tuple[str, ...]  # six codes "SS" | "US" | "SU" (base end, platform end)
+    u_axes: np.ndarray  # (6, 3) unit U axes (W for US, P for SU); zero rows for SS
+    length_min: float
+    length_max: float
+    m1: float  # part 1 (moving) mass
+    l1: float  # distance a_i -> COM of part 1
+    i1_axial: float
+    i1_normal: float
+    m2: float  # part 2 (stationary) mass
+    l2: float  # distance b_i -> COM of part 2
+    i2_axial: float
+    i2_normal: float
+
+
+def _array(x, shape: tuple[int, ...], what: str) -> np.ndarray:
+    a = np.array(x, dtype=float)
+    if a.shape != shape:
+        raise ValueError(f"{what}: expected shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what}: non-finite value")
+    a.flags.writeable = False
+    return a
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def machine_from_dict(d: dict) -> OracleMachine:
+    """Build a machine from the SPEC section 4 schema tree (actuator/friction are ignored)."""
+    platform = d["platform"]
+    struts = d["struts"]
+    joints = struts["joints"]
+    joints = (joints,) * 6 if isinstance(joints, str) else tuple(joints)
+    if len(joints) != 6 or any(j not in JOINT_CODES for j in joints):
+        raise ValueError(f"struts.joints: expected six codes out of {JOINT_CODES}, got {joints}")
+    u_axes = np.zeros((6, 3))
+    if any(j != "SS" for j in joints):
+        if "u_axes" not in struts:
+            raise ValueError("struts.u_axes is required when a U joint is used")
+        raw = _array(struts["u_axes"], (6, 3), "struts.u_axes")
+        for i, j in enumerate(joints):
+            if j != "SS":
+                norm = np.linalg.norm(raw[i])
+                if norm == 0.0:
+                    raise ValueError(f"struts.u_axes[{i}] is zero for a U joint")
+                u_axes[i] = raw[i] / norm
+    u_axes.flags.writeable = False
+    part1 = struts["part1"]
+    part2 = struts["part2"]
+    return OracleMachine(
+        name=str(d.get("name", "")),
+        gravity=_array(d.get("gravity", (0.0, -9.81, 0.0)), (3,), "gravity"),
+        platform_points=_array(platform["points"], (6, 3), "platform.points"),
+        platform_mass=float(platform["mass"]),
+        platform_com=_array(platform["com"], (3,), "platform.com"),
+        platform_inertia=_array(platform["inertia"], (3, 3), "platform.inertia"),
+        base_points=_array(d["base"]["points"], (6, 3), "base.points"),
+        joints=joints,
+        u_axes=u_axes,
+        length_min=float(struts["length_min"]),
+        length_max=float(struts["length_max"]),
+        m1=float(part1["mass"]),
+        l1=float(part1["com_from_platform_joint"]),
+        i1_axial=float(part1["inertia_axial"]),
+        i1_normal=float(part1["inertia_normal"]),
+        m2=float(part2["mass"]),
+        l2=float(part2["com_from_base_joint"]),
+        i2_axial=float(part2["inertia_axial"]),
+        i2_normal=float(part2["inertia_normal"]),
+    )
+
+
+def ingersoll_dict(joints: str | list[str] | tuple[str, ...] = "SS") -> dict:
+    """The default machine of SPEC section 2 as a schema dict (plain lists of floats).
+
+    `joints` is one code for all struts or six codes. U axes follow SPEC section 2:
+    US: u_i = normalize((b_iZ, 0, -b_iX)) in W; SU: ^P u_i = normalize((-a_iy, a_ix, 0)).
+    """
+    codes = (joints,) * 6 if isinstance(joints, str) else tuple(joints)
+    if len(codes) != 6 or any(j not in JOINT_CODES for j in codes):
+        raise ValueError(f"joints: expected six codes out of {JOINT_CODES}, got {joints}")
+    struts: dict = {"joints": joints if isinstance(joints, str) else list(codes)}
+    if any(j != "SS" for j in codes):
+        rows = []
+        for j, a, b in zip(codes, _INGERSOLL_PLATFORM_POINTS, _INGERSOLL_BASE_POINTS, strict=True):
+            if j == "US":
+                u = _normalize(np.array([b[2], 0.0, -b[0]]))
+            elif j == "SU":
+                u = _normalize(np.array([-a[1], a[0], 0.0]))
+            else:
+                u = np.zeros(3)
+            rows.append([float(x) for x in u])
+        struts["u_axes"] = rows
+    struts.update(
+        {
+            "length_min": 2.5,
+            "length_max": 4.2,
+            "part1": {
+                "mass": 15.0,
+                "com_from_platform_joint": 0.8,
+                "inertia_axial": 0.01,
+                "inertia_normal": 1.5,
+            },
+            "part2": {
+                "mass": 40.0,
+                "com_from_base_joint": 0.7,
+                "inertia_axial": 0.05,
+                "inertia_normal": 5.0,
+            },
+        }
+    )
+    return {
+        "name": "ingersoll",
+        "gravity": [0.0, -9.81, 0.0],
+        "platform": {
+            "points": [list(p) for p in _INGERSOLL_PLATFORM_POINTS],
+            "mass": 300.0,
+            "com": [0.0, 0.0, -0.10],
+            "inertia": [[20.0, 0.0, 0.0], [0.0, 20.0, 0.0], [0.0, 0.0, 10.0]],
+        },
+        "base": {"points": [list(b) for b in _INGERSOLL_BASE_POINTS]},
+        "struts": struts,
+        "actuator": {
+            "screw_pitch": 0.010,
+            "gear_ratio": 1.0,
+            "screw_inertia": 1.0e-3,
+            "motor_inertia": 5.0e-4,
+            "screw_damping": 1.0e-3,
+            "motor_damping": 5.0e-4,
+            "torque_constant": 0.5,
+            "back_emf_constant": 0.5,
+            "resistance": 1.0,
+            "inductance": 5.0e-3,
+        },
+        "friction": {"coefficient": 0.1, "ball_radius": 0.025},
+    }
+
+
+def ingersoll(joints: str | list[str] | tuple[str, ...] = "SS") -> OracleMachine:
+    """The default machine of SPEC section 2 with joint code(s) `joints`."""
+    return machine_from_dict(ingersoll_dict(joints))
+
+
+def with_gravity(m: OracleMachine, gravity) -> OracleMachine:
+    """A copy of `m` with another gravity vector."""
+    return dataclasses.replace(m, gravity=_array(gravity, (3,), "gravity"))
+
+
+# --------------------------------------------------------------------------------------------
+# Small vector helpers (row-wise over the six struts)
+# --------------------------------------------------------------------------------------------
+
+
+_CYC1 = np.array([1, 2, 0])
+_CYC2 = np.array([2, 0, 1])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis, with broadcasting (a cheaper np.cross)."""
+    return a.take(_CYC1, axis=-1) * b.take(_CYC2, axis=-1) - a.take(_CYC2, axis=-1) * b.take(
+        _CYC1, axis=-1
+    )
+
+
+def _rdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of (k, 3) arrays."""
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _matvec(mats: np.ndarray, vecs: np.ndarray) -> np.ndarray:
+    """Row-wise matrix-vector product: (k, 3, 3) x (k, 3) -> (k, 3)."""
+    return np.einsum("kij,kj->ki", mats, vecs)
+
+
+def _axisym_inertia(n: np.ndarray, i_axial: float, i_normal: float) -> np.ndarray:
+    """Appendix (d): I = I_aa n n^T + I_nn (I3 - n n^T), for each row n -> (k, 3, 3)."""
+    nn = n[:, :, None] * n[:, None, :]
+    return i_axial * nn + i_normal * (np.eye(3) - nn)
+
+
+# --------------------------------------------------------------------------------------------
+# Platform orientation (eqs. 3-5)
+# --------------------------------------------------------------------------------------------
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """W_R_P for z-x-z Euler angles (eq. 3): Rz(phi) Rx(theta) Rz(psi)."""
+    return _rot_z(phi) @ _rot_x(theta) @ _rot_z(psi)
+
+
+def omega_map(phi: float, theta: float) -> np.ndarray:
+    """T of eq. 4 (corrected, SPEC section 5): omega = T (phid, thetad, psid)."""
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    return np.array([[0.0, cf, sf * st], [0.0, sf, -cf * st], [1.0, 0.0, ct]])
+
+
+def omega_map_dot(phi: float, theta: float, phid: float, thetad: float) -> np.ndarray:
+    """dT/dt (second matrix of eq. 5, lower block of eq. 26)."""
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    return np.array(
+        [
+            [0.0, -phid * sf, phid * cf * st + thetad * sf * ct],
+            [0.0, phid * cf, phid * sf * st - thetad * cf * ct],
+            [0.0, 0.0, -thetad * st],
+        ]
+    )
+
+
+def _j2inv(q: np.ndarray) -> np.ndarray:
+    """J2inv of eq. 16."""
+    j2 = np.eye(6)
+    j2[3:, 3:] = omega_map(q[3], q[4])
+    return j2
+
+
+def _j2inv_dot(q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """dJ2inv/dt of eq. 26."""
+    j2d = np.zeros((6, 6))
+    j2d[3:, 3:] = omega_map_dot(q[3], q[4], qd[3], qd[4])
+    return j2d
+
+
+# --------------------------------------------------------------------------------------------
+# Kinematic state of platform and struts
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _State:
+    R: np.ndarray  # (3, 3) W_R_P
+    ra: np.ndarray  # (6, 3) R ^P a_i
+    l: np.ndarray  # (6,) strut lengths
+    n: np.ndarray  # (6, 3) unit strut vectors
+    omega: np.ndarray  # (3,) platform angular velocity
+    alpha: np.ndarray  # (3,) platform angular acceleration
+    adot: np.ndarray  # (6, 3) velocities of a_i
+    add: np.ndarray  # (6, 3) accelerations of a_i
+    ldot: np.ndarray  # (6,)
+    ldd: np.ndarray  # (6,)
+    ndot: np.ndarray  # (6, 3)
+    nddot: np.ndarray  # (6, 3)
+
+
+def _as_q(q) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    if q.shape != (6,):
+        raise ValueError(f"expected a 6-vector, got shape {q.shape}")
+    return q
+
+
+def _state(m: OracleMachine, q, qd=None, qdd=None) -> _State:
+    q = _as_q(q)
+    qd = np.zeros(6) if qd is None else _as_q(qd)
+    qdd = np.zeros(6) if qdd is None else _as_q(qdd)
+    R = rotation(q[3], q[4], q[5])
+    ra = m.platform_points @ R.T  # eq. 6: R ^P a_i
+    big_l = q[:3] + ra - m.base_points  # eq. 7
+    l = np.linalg.norm(big_l, axis=1)  # eq. 8
+    n = big_l / l[:, None]  # eq. 9
+    T = omega_map(q[3], q[4])
+    Td = omega_map_dot(q[3], q[4], qd[3], qd[4])
+    omega = T @ qd[3:]  # eq. 4
+    alpha = T @ qdd[3:] + Td @ qd[3:]  # eq. 5
+    adot = qd[:3] + _cross(omega, ra)  # eqs. 10, 22
+    ldot = _rdot(adot, n)  # eqs. 11, 21
+    ndot = (adot - ldot[:, None] * n) / l[:, None]  # eq. 20
+    add = qdd[:3] + _cross(alpha, ra) + _cross(omega, _cross(omega, ra))  # eq. 17
+    ldd = _rdot(add, n) + _rdot(adot, ndot)  # eq. 18
+    nddot = (add - ldd[:, None] * n - 2.0 * ldot[:, None] * ndot) / l[:, None]
+    return _State(R, ra, l, n, omega, alpha, adot, add, ldot, ldd, ndot, nddot)
+
+
+# --------------------------------------------------------------------------------------------
+# Inverse kinematics, Jacobians (eqs. 6-26)
+# --------------------------------------------------------------------------------------------
+
+
+def ik(m: OracleMachine, q) -> np.ndarray:
+    """Strut lengths l(q), eqs. 6-8."""
+    return _state(m, q).l
+
+
+def strut_unit_vectors(m: OracleMachine, q) -> np.ndarray:
+    """n_i, eq. 9, as rows of a (6, 3) array."""
+    return _state(m, q).n
+
+
+def _j1inv(st: _State) -> np.ndarray:
+    """J1inv of eq. 14: rows (n_i^T, (R a_i x n_i)^T)."""
+    return np.hstack([st.n, _cross(st.ra, st.n)])
+
+
+def jacobian_inv(m: OracleMachine, q) -> np.ndarray:
+    """Jinv = J1inv J2inv (eqs. 14-16), so that ldot = Jinv qd."""
+    q = _as_q(q)
+    return _j1inv(_state(m, q)) @ _j2inv(q)
+
+
+def jacobian_inv_dot(m: OracleMachine, q, qd) -> np.ndarray:
+    """d(Jinv)/dt, eqs. 24-26 (omega_i x n_i replaced by ndot_i of eq. 20)."""
+    q = _as_q(q)
+    qd = _as_q(qd)
+    st = _state(m, q, qd)
+    j1d = np.hstack(
+        [st.ndot, _cross(_cross(st.omega, st.ra), st.n) + _cross(st.ra, st.ndot)]
+    )
+    return j1d @ _j2inv(q) + _j1inv(st) @ _j2inv_dot(q, qd)
+
+
+def strut_velocities(m: OracleMachine, q, qd) -> np.ndarray:
+    """ldot = Jinv qd (eq. 15)."""
+    return jacobian_inv(m, q) @ _as_q(qd)
+
+
+def strut_accelerations(m: OracleMachine, q, qd, qdd) -> np.ndarray:
+    """lddot from the point accelerations, eqs. 17-22 (not from Jinv)."""
+    return _state(m, q, qd, qdd).ldd
+
+
+# --------------------------------------------------------------------------------------------
+# Forward kinematics (eq. 29)
+# --------------------------------------------------------------------------------------------
+
+
+def fk(
+    m: OracleMachine, l, guess, tol: float = 1e-10, max_iter: int = 50
+) -> tuple[np.ndarray, int, float, list[np.ndarray]]:
+    """Plain Newton-Raphson, eq. 29: q <- q - solve(Jinv(q), l(q) - l_given).
+
+    Stops at the first iterate k whose residual ||l(q_k) - l_given||_2 < tol and returns
+    (q_k, k, residual, [q_0, ..., q_k]). Raises RuntimeError after max_iter updates without
+    convergence.
+    """
+    l_given = _as_q(l)
+    q = _as_q(guess).copy()
+    history = [q.copy()]
+    for k in range(max_iter + 1):
+        r = ik(m, q) - l_given
+        res = float(np.linalg.norm(r))
+        if res < tol:
+            return q, k, res, history
+        if k == max_iter:
+            break
+        q = q - np.linalg.solve(jacobian_inv(m, q), r)
+        history.append(q.copy())
+    raise RuntimeError(f"fk: no convergence after {max_iter} iterations (residual {res:.3e})")
+
+
+# --------------------------------------------------------------------------------------------
+# Strut angular velocity and acceleration (section 6)
+# --------------------------------------------------------------------------------------------
+
+
+def _u_in_world(m: OracleMachine, st: _State) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed-axis unit vectors u_i in W and their time derivatives."""
+    su = np.array([j == "SU" for j in m.joints])
+    u_su = m.u_axes @ st.R.T
+    u = np.where(su[:, None], u_su, m.u_axes)
+    udot = np.where(su[:, None], _cross(st.omega, u_su), 0.0)
+    return u, udot
+
+
+def _u_joint_frame(u, n, udot, ndot):
+    """v = u x n / |u x n| (eq. 37), c = u x v (eq. 41) and dc/dt, row-wise."""
+    w = _cross(u, n)
+    s = np.linalg.norm(w, axis=1)[:, None]
+    v = w / s
+    c = _cross(u, v)
+    wdot = _cross(udot, n) + _cross(u, ndot)
+    vdot = (wdot - v * _rdot(v, wdot)[:, None]) / s
+    cdot = _cross(udot, v) + _cross(u, vdot)
+    return v, c, cdot
+
+
+def _strut_angular_state(m: OracleMachine, st: _State):
+    """(omega_i, alpha_i, c_i) with c_i = 0 for SS struts."""
+    n, ndot = st.n, st.ndot
+    omega_i = _cross(n, ndot)  # the part normal to n_i (eq. 49 for SS)
+    c = np.zeros((6, 3))
+    cdot = np.zeros((6, 3))
+    uj = np.array([j != "SS" for j in m.joints])
+    su = np.array([j == "SU" for j in m.joints])
+    if uj.any():
+        u, udot = _u_in_world(m, st)
+        _, c[uj], cdot[uj] = _u_joint_frame(u[uj], n[uj], udot[uj], ndot[uj])
+    nc = np.where(uj, _rdot(n, c), 1.0)
+    # Axial spin from the constraint: US omega_i.c = 0, SU (omega_i - omega).c = 0.
+    sigma = np.where(uj, -_rdot(omega_i, c) / nc, 0.0)
+    sigma = sigma + np.where(su, (c @ st.omega) / nc, 0.0)
+    omega_i = omega_i + sigma[:, None] * n
+    # alpha_i x n_i = nddot_i - omega_i x ndot_i gives the normal part of alpha_i.
+    alpha_i = _cross(n, st.nddot - _cross(omega_i, ndot))
+    # Axial part from the differentiated constraint.
+    rhs = -_rdot(omega_i, cdot)  # US: alpha_i.c = -omega_i.cdot
+    rhs = rhs + np.where(su, c @ st.alpha + cdot @ st.omega, 0.0)  # SU: + alpha.c + omega.cdot
+    tau = np.where(uj, (rhs - _rdot(alpha_i, c)) / nc, 0.0)
+    alpha_i = alpha_i + tau[:, None] * n
+    return omega_i, alpha_i, c
+
+
+def strut_angular(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.ndarray]:
+    """Strut angular velocities omega_i and accelerations alpha_i, (6, 3) each."""
+    omega_i, alpha_i, _ = _strut_angular_state(m, _state(m, q, qd, qdd))
+    return omega_i, alpha_i
+
+
+def strut_angular_paper(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.ndarray]:
+    """The same as strut_angular, but following the paper's eqs. 37-50 literally (with the
+    SPEC section 5 corrections). Kept to cross-check the paper's algebra."""
+    st = _state(m, q, qd, qdd)
+    u_all, _ = _u_in_world(m, st)
+    omega_i = np.zeros((6, 3))
+    alpha_i = np.zeros((6, 3))
+    w, a = st.omega, st.alpha
+    for i, code in enumerate(m.joints):
+        n, l, ld, ldd = st.n[i], st.l[i], st.ldot[i], st.ldd[i]
+        adot, add = st.adot[i], st.add[i]
+        if code == "SS":
+            om = _cross(n, adot) / l  # eq. 49
+            omega_i[i] = om
+            alpha_i[i] = (_cross(n, add) - 2.0 * ld * om) / l  # eq. 50 (corrected)
+            continue
+        u = u_all[i]
+        v = _normalize(_cross(u, n))  # eq. 37
+        c = _cross(u, v)  # eq. 41
+        nc = n @ c
+        rel = adot - ld * n
+        w_v = rel @ u / (l * nc)  # eq. 40
+        if code == "US":
+            w_u = -rel @ v / (l * nc)  # eq. 39
+            om = w_u * u + w_v * v  # eq. 38
+            big_k = w_u * w_v * c  # the extra term of eq. 43
+        else:
+            w_u = (-rel @ v / l + (n @ u) * (w @ c)) / nc  # SPEC section 5
+            om = w_u * u + w_v * v + (w @ c) * c  # eq. 47
+            big_k = (
+                (a @ c) * c
+                + w_u * w_v * c
+                - 2.0 * w_u * (w @ v) * c
+                - w_v * (w @ c) * u
+                + (w @ v) * (w @ u) * c
+                + (w @ c) * (w @ v) * u
+            )  # eq. 48 without alpha_ui u_i + alpha_vi v_i
+        add_p = (
+            add
+            - l * _cross(big_k, n)
+            - ldd * n
+            - 2.0 * ld * _cross(om, n)
+            - l * _cross(om, _cross(om, n))
+        )  # eq. 46 (generalised)
+        a_u = -add_p @ v / (l * nc)  # eq. 44
+        a_v = add_p @ u / (l * nc)  # eq. 45
+        omega_i[i] = om
+        alpha_i[i] = a_u * u + a_v * v + big_k  # eqs. 43 / 48
+    return omega_i, alpha_i
+
+
+def _part_accelerations(m: OracleMachine, st: _State, omega_i, alpha_i):
+    """Eqs. 51-52."""
+    n = st.n
+    cent = _cross(omega_i, _cross(omega_i, n))
+    tang = _cross(alpha_i, n)
+    d1 = (st.l - m.l1)[:, None]
+    a1 = (
+        d1 * cent
+        + d1 * tang
+        + 2.0 * st.ldot[:, None] * _cross(omega_i, n)
+        + st.ldd[:, None] * n
+    )
+    a2 = m.l2 * cent + m.l2 * tang
+    return a1, a2
+
+
+def part_accelerations(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.ndarray]:
+    """Accelerations a_i1, a_i2 of the COMs of strut parts 1 and 2, eqs. 51-52, (6, 3) each."""
+    st = _state(m, q, qd, qdd)
+    omega_i, alpha_i, _ = _strut_angular_state(m, st)
+    return _part_accelerations(m, st, omega_i, alpha_i)
+
+
+# --------------------------------------------------------------------------------------------
+# Inverse dynamics (section 7, eqs. 53-75)
+# --------------------------------------------------------------------------------------------
+
+
+def _dynamics(m: OracleMachine, q, qd, qdd) -> dict:
+    st = _state(m, q, qd, qdd)
+    g = m.gravity
+    n, l = st.n, st.l
+    omega_i, alpha_i, c = _strut_angular_state(m, st)
+    a1, a2 = _part_accelerations(m, st, omega_i, alpha_i)
+    # Strut moment balance about b_i (eqs. 55-57), with the gyroscopic term.
+    inertia = _axisym_inertia(n, m.i1_axial, m.i1_normal) + _axisym_inertia(
+        n, m.i2_axial, m.i2_normal
+    )
+    r1 = (l - m.l1)[:, None] * n  # COM of part 1 relative to b_i
+    r2 = m.l2 * n  # COM of part 2 relative to b_i
+    big_n = (
+        -m.m1 * _cross(r1, g)
+        - m.m2 * _cross(r2, g)
+        + _matvec(inertia, alpha_i)
+        + _cross(omega_i, _matvec(inertia, omega_i))
+        + m.m1 * _cross(r1, a1)
+        + m.m2 * _cross(r2, a2)
+    )
+    uj = np.array([j != "SS" for j in m.joints])
+    su = np.array([j == "SU" for j in m.joints])
+    mi = np.where(uj, _rdot(big_n, n) / np.where(uj, _rdot(c, n), 1.0), 0.0)  # eq. 60
+    fn = (_cross(big_n, n) - mi[:, None] * _cross(c, n)) / l[:, None]  # eq. 61
+    # Platform (eqs. 63-69).
+    R = st.R
+    rbar = R @ m.platform_com  # eq. 66
+    ip = R @ m.platform_inertia @ R.T  # eq. 67
+    qdd = _as_q(qdd)
+    xg_dd = qdd[:3] + _cross(st.alpha, rbar) + _cross(st.omega, _cross(st.omega, rbar))
+    mp = m.platform_mass
+    moment_u = (mi[su, None] * c[su]).sum(axis=0)  # U joints at the platform only
+    c_top = mp * g - mp * xg_dd - fn.sum(axis=0)
+    c_bot = (
+        mp * _cross(rbar, g)
+        - mp * _cross(rbar, xg_dd)
+        - ip @ st.alpha
+        - _cross(st.omega, ip @ st.omega)
+        - _cross(st.ra, fn).sum(axis=0)
+        - moment_u
+    )
+    big_c = np.concatenate([c_top, c_bot])
+    j1inv = _j1inv(st)
+    fa = np.linalg.solve(j1inv.T, big_c)  # eq. 68
+    axial = m.m1 * _rdot(a1 - g, n)
+    forces = axial - fa  # eqs. 70-72
+    r_a = fn + fa[:, None] * n
+    r_b = m.m1 * a1 + m.m2 * a2 - r_a - (m.m1 + m.m2) * g  # eq. 111
+    return {
+        "F": forces,
+        "Fn": fn,
+        "fa": fa,
+        "m": mi,
+        "c": c,
+        "R_a": r_a,
+        "R_b": r_b,
+        "C": big_c,
+        "axial": axial,
+        "a1": a1,
+        "a2": a2,
+        "omega_i": omega_i,
+        "alpha_i": alpha_i,
+    }
+
+
+def inverse_dynamics_details(m: OracleMachine, q, qd, qdd) -> dict:
+    """Newton-Euler inverse dynamics with its intermediate results.
+
+    Keys: "F" (6,) actuator forces, "Fn" (6, 3) F_i^n, "fa" (6,) f_i^a, "m" (6,) U-joint
+    moment magnitudes (0 for SS), "c" (6, 3) c_i (zeros for SS), "R_a" (6, 3) reaction of the
+    platform on strut i at a_i (F_i^n + F_i^a), "R_b" (6, 3) reaction of the base on strut i
+    at b_i (eq. 111).
+    """
+    d = _dynamics(m, q, qd, qdd)
+    return {k: d[k] for k in ("F", "Fn", "fa", "m", "c", "R_a", "R_b")}
+
+
+def inverse_dynamics(m: OracleMachine, q, qd, qdd) -> np.ndarray:
+    """Actuator forces F (eq. 72), rigid bodies, no friction."""
+    return _dynamics(m, q, qd, qdd)["F"]
+
+
+def cartesian_forces(m: OracleMachine, q, qd, qdd) -> np.ndarray:
+    """Generalized force tau = Jinv^T F (eq. 74, equal to eq. 75)."""
+    return jacobian_inv(m, q).T @ inverse_dynamics(m, q, qd, qdd)
+
+
+def cartesian_forces_eq75(m: OracleMachine, q, qd, qdd) -> np.ndarray:
+    """tau by eq. 75: Jinv^T (m1 (a_i1 - G) . n_i) - J2inv^T C."""
+    d = _dynamics(m, q, qd, qdd)
+    q = _as_q(q)
+    return jacobian_inv(m, q).T @ d["axial"] - _j2inv(q).T @ d["C"]
+
+
+def mass_matrix(m: OracleMachine, q) -> np.ndarray:
+    """M(q) column by column: tau(q, 0, e_k) with zero gravity (section 8)."""
+    m0 = with_gravity(m, np.zeros(3))
+    zero = np.zeros(6)
+    return np.column_stack([cartesian_forces(m0, q, zero, e) for e in np.eye(6)])
+
+
+def bias_forces(m: OracleMachine, q, qd) -> np.ndarray:
+    """h = N + G = tau(q, qd, 0)."""
+    return cartesian_forces(m, q, qd, np.zeros(6))
+
+
+def gravity_forces(m: OracleMachine, q) -> np.ndarray:
+    """G(q) = tau(q, 0, 0)."""
+    return cartesian_forces(m, q, np.zeros(6), np.zeros(6))
+
+
+def forward_dynamics(m: OracleMachine, q, qd, F) -> np.ndarray:
+    """qdd = M^-1 (Jinv^T F - h) (eq. 77)."""
+    tau = jacobian_inv(m, q).T @ np.asarray(F, dtype=float)
+    return np.linalg.solve(mass_matrix(m, q), tau - bias_forces(m, q, qd))
+
+
+# --------------------------------------------------------------------------------------------
+# Energy, directly from body velocities
+# --------------------------------------------------------------------------------------------
+
+
+def energy(m: OracleMachine, q, qd) -> tuple[float, float]:
+    """(kinetic, potential) energy of the platform and both parts of every strut."""
+    q = _as_q(q)
+    st = _state(m, q, qd)
+    g = m.gravity
+    n, l = st.n, st.l
+    omega_i, _, _ = _strut_angular_state(m, st)
+    # Platform.
+    rbar = st.R @ m.platform_com
+    ip = st.R @ m.platform_inertia @ st.R.T
+    v_g = _as_q(qd)[:3] + _cross(st.omega, rbar)
+    mp = m.platform_mass
+    kinetic = 0.5 * mp * v_g @ v_g + 0.5 * st.omega @ ip @ st.omega
+    potential = -mp * g @ (q[:3] + rbar)
+    # Strut parts: COM of part 1 at b_i + (l_i - l1) n_i, of part 2 at b_i + l2 n_i.
+    v1 = st.ldot[:, None] * n + (l - m.l1)[:, None] * st.ndot
+    v2 = m.l2 * st.ndot
+    i1 = _axisym_inertia(n, m.i1_axial, m.i1_normal)
+    i2 = _axisym_inertia(n, m.i2_axial, m.i2_normal)
+    kinetic += 0.5 * m.m1 * np.sum(v1 * v1) + 0.5 * m.m2 * np.sum(v2 * v2)
+    kinetic += 0.5 * np.sum(omega_i * _matvec(i1 + i2, omega_i))
+    p1 = m.base_points + (l - m.l1)[:, None] * n
+    p2 = m.base_points + m.l2 * n
+    potential -= m.m1 * np.sum(p1 @ g) + m.m2 * np.sum(p2 @ g)
+    return float(kinetic), float(potential)
