@@ -1,7 +1,7 @@
 """Independent numpy reference implementation ("oracle") of the hexapod model.
 
 Written from the paper (Harib & Srinivasan, Robotica 2003; equation numbers are the paper's)
-and from docs SPEC.md only, without reading the Rust code. It is meant to be slow-but-obvious
+and from the design SPEC.md only, without reading the Rust code. It is meant to be slow-but-obvious
 and is used by the tests to check the Rust implementation.
 
 Conventions (SPEC section 1): SI units, world Y up, q = (X, Y, Z, phi, theta, psi) with z-x-z
@@ -23,17 +23,20 @@ Misprints / ambiguities handled (SPEC section 5 list, all confirmed by the self-
 - eqs. 55, 57, 64, 69: the printed "I w x w" is (I w) x w, so the moment balances contain the
   gyroscopic terms + omega_i x (I omega_i) and + omega x (I_p omega).
 - SU struts: omega_ui from eq. 34 with eq. 47 (SPEC form), eq. 46 also subtracts l_i K x n_i.
+- eqs. 64, 69: sum M_i acts on the platform only for SU struts.
 - eq. 68: f^a = solve((J1inv)^T, C).
-Found here beyond SPEC section 5 (none of them changes the model):
-- eq. 43 text: "v_i rotating with omega_ui n_i" must read omega_ui u_i (listed in SPEC too), and
-  with it dv_i/dt = omega_ui c_i, which is what eq. 43 uses.
-- eq. 51: the term "2 omega_i x ldot_i n_i" needs the overdot on l_i (as in eq. 35).
-- eq. 61 text "(I_nn1 + I_nn2) alpha_i x n_i" should read n_i x (alpha_i x n_i) (= alpha_i
-  for SS, where alpha_i . n_i = 0).
-- Table III/eq. 29: the iteration count of 3 holds for a stopping test on the residual
-  ||l(q_k) - l_given|| < tol (SPEC section 3); fk() implements exactly that.
-- The mass properties (and their layout) of the default machine are not in the paper; they are
-  typed in from SPEC section 2.
+- Table III: 3 iterations with the stopping test on the residual (SPEC section 3).
+Checked here beyond SPEC section 5 (nothing that changes the model):
+- eq. 40 (omega_vi) holds unchanged for SU struts; only omega_ui (eq. 39) changes.
+- eq. 48 is right as printed; with K = eq. 48 minus (alpha_ui u_i + alpha_vi v_i), eqs. 44-46
+  give alpha_ui, alpha_vi for US (K = omega_ui omega_vi c_i, eq. 43) and SU alike.
+- eqs. 42, 51, 52, 60, 61, 63, 70, 75 and 111 are right as printed (up to lost overdots).
+- SS struts: omega_i . n_i = 0 implies alpha_i . n_i = 0, so the axial inertias never enter.
+- Note for testing: gyroscopic terms do no work, so a power balance cannot see them (nor
+  their sign); the self-checks therefore also compare M with the kinetic energy and N with
+  Lagrange's equations (dM/dt qd - d(qd^T M qd / 2)/dq), which do.
+- The mass properties of the default machine are not in the paper; they are typed in from
+  SPEC section 2.
 """
 
 from __future__ import annotations
@@ -325,7 +328,7 @@ def _j2inv_dot(q: np.ndarray, qd: np.ndarray) -> np.ndarray:
 class _State:
     R: np.ndarray  # (3, 3) W_R_P
     ra: np.ndarray  # (6, 3) R ^P a_i
-    l: np.ndarray  # (6,) strut lengths
+    length: np.ndarray  # (6,) strut lengths
     n: np.ndarray  # (6, 3) unit strut vectors
     omega: np.ndarray  # (3,) platform angular velocity
     alpha: np.ndarray  # (3,) platform angular acceleration
@@ -348,22 +351,22 @@ def _state(m: OracleMachine, q, qd=None, qdd=None) -> _State:
     q = _as_q(q)
     qd = np.zeros(6) if qd is None else _as_q(qd)
     qdd = np.zeros(6) if qdd is None else _as_q(qdd)
-    R = rotation(q[3], q[4], q[5])
-    ra = m.platform_points @ R.T  # eq. 6: R ^P a_i
+    rot = rotation(q[3], q[4], q[5])
+    ra = m.platform_points @ rot.T  # eq. 6: R ^P a_i
     big_l = q[:3] + ra - m.base_points  # eq. 7
-    l = np.linalg.norm(big_l, axis=1)  # eq. 8
-    n = big_l / l[:, None]  # eq. 9
-    T = omega_map(q[3], q[4])
-    Td = omega_map_dot(q[3], q[4], qd[3], qd[4])
-    omega = T @ qd[3:]  # eq. 4
-    alpha = T @ qdd[3:] + Td @ qd[3:]  # eq. 5
+    length = np.linalg.norm(big_l, axis=1)  # eq. 8
+    n = big_l / length[:, None]  # eq. 9
+    tmap = omega_map(q[3], q[4])
+    tmap_dot = omega_map_dot(q[3], q[4], qd[3], qd[4])
+    omega = tmap @ qd[3:]  # eq. 4
+    alpha = tmap @ qdd[3:] + tmap_dot @ qd[3:]  # eq. 5
     adot = qd[:3] + _cross(omega, ra)  # eqs. 10, 22
     ldot = _rdot(adot, n)  # eqs. 11, 21
-    ndot = (adot - ldot[:, None] * n) / l[:, None]  # eq. 20
+    ndot = (adot - ldot[:, None] * n) / length[:, None]  # eq. 20
     add = qdd[:3] + _cross(alpha, ra) + _cross(omega, _cross(omega, ra))  # eq. 17
     ldd = _rdot(add, n) + _rdot(adot, ndot)  # eq. 18
-    nddot = (add - ldd[:, None] * n - 2.0 * ldot[:, None] * ndot) / l[:, None]
-    return _State(R, ra, l, n, omega, alpha, adot, add, ldot, ldd, ndot, nddot)
+    nddot = (add - ldd[:, None] * n - 2.0 * ldot[:, None] * ndot) / length[:, None]
+    return _State(rot, ra, length, n, omega, alpha, adot, add, ldot, ldd, ndot, nddot)
 
 
 # --------------------------------------------------------------------------------------------
@@ -373,7 +376,7 @@ def _state(m: OracleMachine, q, qd=None, qdd=None) -> _State:
 
 def ik(m: OracleMachine, q) -> np.ndarray:
     """Strut lengths l(q), eqs. 6-8."""
-    return _state(m, q).l
+    return _state(m, q).length
 
 
 def strut_unit_vectors(m: OracleMachine, q) -> np.ndarray:
@@ -397,9 +400,7 @@ def jacobian_inv_dot(m: OracleMachine, q, qd) -> np.ndarray:
     q = _as_q(q)
     qd = _as_q(qd)
     st = _state(m, q, qd)
-    j1d = np.hstack(
-        [st.ndot, _cross(_cross(st.omega, st.ra), st.n) + _cross(st.ra, st.ndot)]
-    )
+    j1d = np.hstack([st.ndot, _cross(_cross(st.omega, st.ra), st.n) + _cross(st.ra, st.ndot)])
     return j1d @ _j2inv(q) + _j1inv(st) @ _j2inv_dot(q, qd)
 
 
@@ -419,7 +420,11 @@ def strut_accelerations(m: OracleMachine, q, qd, qdd) -> np.ndarray:
 
 
 def fk(
-    m: OracleMachine, l, guess, tol: float = 1e-10, max_iter: int = 50
+    m: OracleMachine,
+    l,  # noqa: E741, RUF100 -- the name l is part of the interface
+    guess,
+    tol: float = 1e-10,
+    max_iter: int = 50,
 ) -> tuple[np.ndarray, int, float, list[np.ndarray]]:
     """Plain Newton-Raphson, eq. 29: q <- q - solve(Jinv(q), l(q) - l_given).
 
@@ -509,25 +514,25 @@ def strut_angular_paper(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.nd
     alpha_i = np.zeros((6, 3))
     w, a = st.omega, st.alpha
     for i, code in enumerate(m.joints):
-        n, l, ld, ldd = st.n[i], st.l[i], st.ldot[i], st.ldd[i]
+        n, li, ld, ldd = st.n[i], st.length[i], st.ldot[i], st.ldd[i]
         adot, add = st.adot[i], st.add[i]
         if code == "SS":
-            om = _cross(n, adot) / l  # eq. 49
+            om = _cross(n, adot) / li  # eq. 49
             omega_i[i] = om
-            alpha_i[i] = (_cross(n, add) - 2.0 * ld * om) / l  # eq. 50 (corrected)
+            alpha_i[i] = (_cross(n, add) - 2.0 * ld * om) / li  # eq. 50 (corrected)
             continue
         u = u_all[i]
         v = _normalize(_cross(u, n))  # eq. 37
         c = _cross(u, v)  # eq. 41
         nc = n @ c
         rel = adot - ld * n
-        w_v = rel @ u / (l * nc)  # eq. 40
+        w_v = rel @ u / (li * nc)  # eq. 40
         if code == "US":
-            w_u = -rel @ v / (l * nc)  # eq. 39
+            w_u = -rel @ v / (li * nc)  # eq. 39
             om = w_u * u + w_v * v  # eq. 38
             big_k = w_u * w_v * c  # the extra term of eq. 43
         else:
-            w_u = (-rel @ v / l + (n @ u) * (w @ c)) / nc  # SPEC section 5
+            w_u = (-rel @ v / li + (n @ u) * (w @ c)) / nc  # SPEC section 5
             om = w_u * u + w_v * v + (w @ c) * c  # eq. 47
             big_k = (
                 (a @ c) * c
@@ -539,13 +544,13 @@ def strut_angular_paper(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.nd
             )  # eq. 48 without alpha_ui u_i + alpha_vi v_i
         add_p = (
             add
-            - l * _cross(big_k, n)
+            - li * _cross(big_k, n)
             - ldd * n
             - 2.0 * ld * _cross(om, n)
-            - l * _cross(om, _cross(om, n))
+            - li * _cross(om, _cross(om, n))
         )  # eq. 46 (generalised)
-        a_u = -add_p @ v / (l * nc)  # eq. 44
-        a_v = add_p @ u / (l * nc)  # eq. 45
+        a_u = -add_p @ v / (li * nc)  # eq. 44
+        a_v = add_p @ u / (li * nc)  # eq. 45
         omega_i[i] = om
         alpha_i[i] = a_u * u + a_v * v + big_k  # eqs. 43 / 48
     return omega_i, alpha_i
@@ -556,13 +561,8 @@ def _part_accelerations(m: OracleMachine, st: _State, omega_i, alpha_i):
     n = st.n
     cent = _cross(omega_i, _cross(omega_i, n))
     tang = _cross(alpha_i, n)
-    d1 = (st.l - m.l1)[:, None]
-    a1 = (
-        d1 * cent
-        + d1 * tang
-        + 2.0 * st.ldot[:, None] * _cross(omega_i, n)
-        + st.ldd[:, None] * n
-    )
+    d1 = (st.length - m.l1)[:, None]
+    a1 = d1 * cent + d1 * tang + 2.0 * st.ldot[:, None] * _cross(omega_i, n) + st.ldd[:, None] * n
     a2 = m.l2 * cent + m.l2 * tang
     return a1, a2
 
@@ -582,14 +582,14 @@ def part_accelerations(m: OracleMachine, q, qd, qdd) -> tuple[np.ndarray, np.nda
 def _dynamics(m: OracleMachine, q, qd, qdd) -> dict:
     st = _state(m, q, qd, qdd)
     g = m.gravity
-    n, l = st.n, st.l
+    n, length = st.n, st.length
     omega_i, alpha_i, c = _strut_angular_state(m, st)
     a1, a2 = _part_accelerations(m, st, omega_i, alpha_i)
     # Strut moment balance about b_i (eqs. 55-57), with the gyroscopic term.
     inertia = _axisym_inertia(n, m.i1_axial, m.i1_normal) + _axisym_inertia(
         n, m.i2_axial, m.i2_normal
     )
-    r1 = (l - m.l1)[:, None] * n  # COM of part 1 relative to b_i
+    r1 = (length - m.l1)[:, None] * n  # COM of part 1 relative to b_i
     r2 = m.l2 * n  # COM of part 2 relative to b_i
     big_n = (
         -m.m1 * _cross(r1, g)
@@ -602,11 +602,10 @@ def _dynamics(m: OracleMachine, q, qd, qdd) -> dict:
     uj = np.array([j != "SS" for j in m.joints])
     su = np.array([j == "SU" for j in m.joints])
     mi = np.where(uj, _rdot(big_n, n) / np.where(uj, _rdot(c, n), 1.0), 0.0)  # eq. 60
-    fn = (_cross(big_n, n) - mi[:, None] * _cross(c, n)) / l[:, None]  # eq. 61
+    fn = (_cross(big_n, n) - mi[:, None] * _cross(c, n)) / length[:, None]  # eq. 61
     # Platform (eqs. 63-69).
-    R = st.R
-    rbar = R @ m.platform_com  # eq. 66
-    ip = R @ m.platform_inertia @ R.T  # eq. 67
+    rbar = st.R @ m.platform_com  # eq. 66
+    ip = st.R @ m.platform_inertia @ st.R.T  # eq. 67
     qdd = _as_q(qdd)
     xg_dd = qdd[:3] + _cross(st.alpha, rbar) + _cross(st.omega, _cross(st.omega, rbar))
     mp = m.platform_mass
@@ -677,7 +676,8 @@ def mass_matrix(m: OracleMachine, q) -> np.ndarray:
     """M(q) column by column: tau(q, 0, e_k) with zero gravity (section 8)."""
     m0 = with_gravity(m, np.zeros(3))
     zero = np.zeros(6)
-    return np.column_stack([cartesian_forces(m0, q, zero, e) for e in np.eye(6)])
+    forces = np.column_stack([_dynamics(m0, q, zero, e)["F"] for e in np.eye(6)])
+    return jacobian_inv(m, q).T @ forces
 
 
 def bias_forces(m: OracleMachine, q, qd) -> np.ndarray:
@@ -690,8 +690,8 @@ def gravity_forces(m: OracleMachine, q) -> np.ndarray:
     return cartesian_forces(m, q, np.zeros(6), np.zeros(6))
 
 
-def forward_dynamics(m: OracleMachine, q, qd, F) -> np.ndarray:
-    """qdd = M^-1 (Jinv^T F - h) (eq. 77)."""
+def forward_dynamics(m: OracleMachine, q, qd, F) -> np.ndarray:  # noqa: N803, RUF100
+    """qdd = M^-1 (Jinv^T F - h) (eq. 77); F = actuator forces."""
     tau = jacobian_inv(m, q).T @ np.asarray(F, dtype=float)
     return np.linalg.solve(mass_matrix(m, q), tau - bias_forces(m, q, qd))
 
@@ -706,7 +706,7 @@ def energy(m: OracleMachine, q, qd) -> tuple[float, float]:
     q = _as_q(q)
     st = _state(m, q, qd)
     g = m.gravity
-    n, l = st.n, st.l
+    n, length = st.n, st.length
     omega_i, _, _ = _strut_angular_state(m, st)
     # Platform.
     rbar = st.R @ m.platform_com
@@ -716,13 +716,13 @@ def energy(m: OracleMachine, q, qd) -> tuple[float, float]:
     kinetic = 0.5 * mp * v_g @ v_g + 0.5 * st.omega @ ip @ st.omega
     potential = -mp * g @ (q[:3] + rbar)
     # Strut parts: COM of part 1 at b_i + (l_i - l1) n_i, of part 2 at b_i + l2 n_i.
-    v1 = st.ldot[:, None] * n + (l - m.l1)[:, None] * st.ndot
+    v1 = st.ldot[:, None] * n + (length - m.l1)[:, None] * st.ndot
     v2 = m.l2 * st.ndot
     i1 = _axisym_inertia(n, m.i1_axial, m.i1_normal)
     i2 = _axisym_inertia(n, m.i2_axial, m.i2_normal)
     kinetic += 0.5 * m.m1 * np.sum(v1 * v1) + 0.5 * m.m2 * np.sum(v2 * v2)
     kinetic += 0.5 * np.sum(omega_i * _matvec(i1 + i2, omega_i))
-    p1 = m.base_points + (l - m.l1)[:, None] * n
+    p1 = m.base_points + (length - m.l1)[:, None] * n
     p2 = m.base_points + m.l2 * n
     potential -= m.m1 * np.sum(p1 @ g) + m.m2 * np.sum(p2 @ g)
     return float(kinetic), float(potential)

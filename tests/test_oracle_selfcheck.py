@@ -4,6 +4,7 @@ implementation."""
 
 from __future__ import annotations
 
+import importlib
 import sys
 from pathlib import Path
 
@@ -11,8 +12,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import oracle as o  # noqa: E402
+o = importlib.import_module("oracle")
 
 Q30 = np.array([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
 Q0_TABLE3 = np.array([0.25, 0.25, -0.45, 0.07, -1.7, 0.07])
@@ -95,20 +95,23 @@ def _traj(q, qd, qdd):
 
 
 def test_eq31():
-    l = o.ik(o.ingersoll(), Q30)
-    assert np.max(np.abs(l - EQ31)) < 1e-4
+    lengths = o.ik(o.ingersoll(), Q30)
+    assert np.max(np.abs(lengths - EQ31)) < 1e-4
 
 
 def test_table3():
     m = o.ingersoll()
     q, k, res, hist = o.fk(m, o.ik(m, Q30), Q0_TABLE3, tol=1e-6)
-    assert k == 3 and len(hist) == 4 and res < 1e-6
+    assert k == 3
+    assert len(hist) == 4
+    assert res < 1e-6
     assert np.max(np.abs(hist[1] - TABLE3[1])) < 2e-6
     assert np.max(np.abs(hist[2] - TABLE3[2])) < 2e-7
     assert np.max(np.abs(q - Q30)) < 1e-8
     q, k, res, _ = o.fk(m, o.ik(m, Q30), Q0_TABLE3)  # default tol 1e-10
-    assert res < 1e-10 and np.max(np.abs(q - Q30)) < 1e-10
-    with pytest.raises(RuntimeError):
+    assert res < 1e-10
+    assert np.max(np.abs(q - Q30)) < 1e-10
+    with pytest.raises(RuntimeError, match="no convergence"):
         o.fk(m, o.ik(m, Q30), Q0_TABLE3, tol=1e-6, max_iter=2)
 
 
@@ -128,9 +131,9 @@ def test_machine_dict_roundtrip_and_axes():
     u = np.column_stack([-a[:, 1], a[:, 0], np.zeros(6)])
     assert np.allclose(m.u_axes, u / np.linalg.norm(u, axis=1)[:, None])
     assert np.allclose(np.linalg.norm(MACHINES["axes-US"].u_axes, axis=1), 1.0)
-    with pytest.raises(ValueError):
-        d = o.ingersoll_dict("US")
-        del d["struts"]["u_axes"]
+    d = o.ingersoll_dict("US")
+    del d["struts"]["u_axes"]
+    with pytest.raises(ValueError, match="u_axes"):
         o.machine_from_dict(d)
 
 
@@ -207,19 +210,22 @@ def test_strut_angular(name):
     w_i, a_i = o.strut_angular(m, Q1, QD1, QDD1)
     # agrees with the paper's eqs. 37-50 (+ SPEC section 5)
     w_p, a_p = o.strut_angular_paper(m, Q1, QD1, QDD1)
-    assert np.max(np.abs(w_i - w_p)) < 1e-13 and np.max(np.abs(a_i - a_p)) < 1e-12
+    assert np.max(np.abs(w_i - w_p)) < 1e-13
+    assert np.max(np.abs(a_i - a_p)) < 1e-12
     # eq. 34: adot_i = omega_i x l_i n_i + ldot_i n_i
     st = o._state(m, Q1, QD1, QDD1)
-    adot = np.cross(w_i, st.l[:, None] * st.n) + st.ldot[:, None] * st.n
+    adot = np.cross(w_i, st.length[:, None] * st.n) + st.ldot[:, None] * st.n
     assert np.max(np.abs(adot - st.adot)) < 1e-14
     # joint constraints
     d = o.inverse_dynamics_details(m, Q1, QD1, QDD1)
     c, w = d["c"], st.omega
     for i, j in enumerate(m.joints):
         if j == "SS":
-            assert abs(w_i[i] @ st.n[i]) < 1e-15 and abs(a_i[i] @ st.n[i]) < 1e-14
+            assert abs(w_i[i] @ st.n[i]) < 1e-15
+            assert abs(a_i[i] @ st.n[i]) < 1e-14
         elif j == "US":
-            assert abs(w_i[i] @ c[i]) < 1e-15 and abs(np.linalg.norm(c[i]) - 1) < 1e-14
+            assert abs(w_i[i] @ c[i]) < 1e-15
+            assert abs(np.linalg.norm(c[i]) - 1) < 1e-14
             assert abs(m.u_axes[i] @ c[i]) < 1e-15
         else:
             assert abs((w_i[i] - w) @ c[i]) < 1e-15
@@ -236,7 +242,7 @@ def test_strut_angular(name):
     def coms(t):
         s = o._state(m, at(t)[0])
         return (
-            m.base_points + (s.l - m.l1)[:, None] * s.n,
+            m.base_points + (s.length - m.l1)[:, None] * s.n,
             m.base_points + m.l2 * s.n,
         )
 
@@ -372,4 +378,5 @@ def test_reactions(name):
     assert np.allclose(d["R_a"], d["Fn"] + d["fa"][:, None] * st.n)
     for i, j in enumerate(m.joints):
         if j == "SS":
-            assert d["m"][i] == 0.0 and np.all(d["c"][i] == 0.0)
+            assert d["m"][i] == 0.0
+            assert np.all(d["c"][i] == 0.0)

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod dynamics;
 pub mod error;
 pub mod fk;
 pub mod kinematics;
@@ -9,6 +10,7 @@ pub mod machine;
 pub mod machine_file;
 pub mod rotation;
 pub mod singularity;
+pub mod struts;
 pub mod types;
 
 /// The nalgebra this crate is built on, re-exported so users share its version.

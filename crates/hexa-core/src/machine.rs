@@ -272,8 +272,60 @@ impl Machine {
         Ok(())
     }
 
+    /// A default starting pose for forward kinematics when the caller has none: platform
+    /// horizontal (`phi = psi = 0`, `theta = -pi/2`, its z axis along W +Y), the centroid of
+    /// its attachment points on the vertical through the centroid of the base points, at the
+    /// height where the mean strut length is mid-stroke. Of the two such heights it takes the
+    /// one below the base when the base centroid is above the world origin (`Y > 0`, a hanging
+    /// platform such as the Ingersoll machine's) and above it otherwise. For the Ingersoll
+    /// machine this is within a few cm of the home pose `(0, 0.3, 0, 0, -pi/2, 0)`.
+    pub fn neutral_pose(&self) -> crate::types::Pose6 {
+        let theta = -core::f64::consts::FRAC_PI_2;
+        let rot = crate::rotation::rotation(0.0, theta, 0.0);
+        let mean = |p: &PerStrut3| p.iter().fold(Vector3::zeros(), |acc, v| acc + v) / 6.0;
+        let (cb, cp) = (mean(&self.base_points), rot * mean(&self.platform_points));
+        let target = 0.5 * (self.length_min + self.length_max);
+        let below = cb.y > 0.0;
+        // Mean strut length at vertical offset d of the platform centroid from the base
+        // centroid; it grows monotonically with |d|, so bisect on |d| in [0, 2 length_max].
+        let pose_at = |d: f64| {
+            let c = Vector3::new(cb.x, cb.y + if below { -d } else { d }, cb.z) - cp;
+            crate::types::Pose6::new(c.x, c.y, c.z, 0.0, theta, 0.0)
+        };
+        let mean_len = |d: f64| {
+            let q = pose_at(d);
+            let x = Vector3::new(q[0], q[1], q[2]);
+            (0..6)
+                .map(|i| (x + rot * self.platform_points[i] - self.base_points[i]).norm())
+                .sum::<f64>()
+                / 6.0
+        };
+        let (mut lo, mut hi) = (0.0, 2.0 * self.length_max);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mean_len(mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        pose_at(0.5 * (lo + hi))
+    }
+
     /// Validates every field; the error names the machine-file field and the bad value.
     pub fn validate(&self) -> Result<()> {
         crate::machine_file::validate(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn neutral_pose_of_ingersoll_is_near_home() {
+        let q = Machine::ingersoll(JointCode::SS).neutral_pose();
+        let home = crate::types::Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
+        assert!((q - home).amax() < 0.1, "{q}");
     }
 }

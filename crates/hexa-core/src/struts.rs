@@ -1,0 +1,302 @@
+//! Strut kinematics (section 6): angular velocity and acceleration of each strut for its joint
+//! code (eqs. 33–50), and the accelerations of the centres of mass of its two parts (eqs. 51–52).
+//!
+//! Both parts of a strut turn together with the strut angular velocity `ω_i`; part 1 (moving)
+//! also slides along `n_i`. For a strut with a universal joint the axial component of `ω_i`
+//! is fixed by the joint (eqs. 37–48); with two spherical joints it is taken as zero (eq. 49).
+
+use crate::error::{HexaError, Result};
+use crate::kinematics::{Accels, Pose, Rates};
+use crate::machine::{JointCode, Machine};
+use crate::types::{Matrix3x6, PerStrut3, Vector3, N_STRUTS};
+
+/// Smallest `|n_i · c_i|` accepted for a strut with a universal joint: the sine of the angle
+/// between the strut axis and the joint's fixed axis `u_i`. Below it (the strut within
+/// 1e-6 rad, 0.2″, of `u_i`) eqs. 39–40, 44–45 and 60 would divide by ~0 and the call fails
+/// with [`HexaError::UJointSingular`].
+pub const U_JOINT_MIN_SIN: f64 = 1e-6;
+
+/// The universal-joint frame of one strut (eqs. 37, 41), all in W. Zero for `SS` struts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UFrame {
+    /// The fixed revolute axis `u_i` (for `SU`, `W_R_P ᴾu_i`).
+    pub u: Vector3,
+    /// The second revolute axis `v_i = u_i × n_i / ‖u_i × n_i‖` (eq. 37).
+    pub v: Vector3,
+    /// `c_i = u_i × v_i` (eq. 41), normal to both revolute axes.
+    pub c: Vector3,
+    /// `n_i · c_i` (always `−‖u_i × n_i‖`, negative by construction).
+    pub n_dot_c: f64,
+}
+
+impl UFrame {
+    const ZERO: UFrame = UFrame {
+        u: Vector3::new(0.0, 0.0, 0.0),
+        v: Vector3::new(0.0, 0.0, 0.0),
+        c: Vector3::new(0.0, 0.0, 0.0),
+        n_dot_c: 0.0,
+    };
+}
+
+/// The U-joint frames of the six struts at `pose` (zero for `SS` struts).
+pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
+    let mut out = [UFrame::ZERO; N_STRUTS];
+    for i in 0..N_STRUTS {
+        let u = match m.joints[i] {
+            JointCode::SS => continue,
+            JointCode::US => m.u_axes[i],
+            JointCode::SU => pose.rot * m.u_axes[i],
+        };
+        let n = pose.n[i];
+        let uxn = u.cross(&n);
+        let s = uxn.norm();
+        if !(s >= U_JOINT_MIN_SIN) {
+            return Err(HexaError::UJointSingular {
+                strut: i,
+                measure: s,
+                threshold: U_JOINT_MIN_SIN,
+            });
+        }
+        let v = uxn / s;
+        let c = u.cross(&v);
+        out[i] = UFrame {
+            u,
+            v,
+            c,
+            n_dot_c: n.dot(&c),
+        };
+    }
+    Ok(out)
+}
+
+/// Strut angular velocities `ω_i` in W (eqs. 38–40 for `US`, eq. 47 for `SU`, eq. 49 for `SS`).
+pub fn angular_velocities(
+    m: &Machine,
+    pose: &Pose,
+    rates: &Rates,
+    frames: &[UFrame; N_STRUTS],
+) -> PerStrut3 {
+    core::array::from_fn(|i| {
+        let n = pose.n[i];
+        let l = pose.l[i];
+        let f = &frames[i];
+        // ȧ_i − l̇_i n_i = l_i ω_i × n_i (eq. 34): the part of ȧ_i normal to the strut.
+        let w = rates.adot[i] - n * rates.ldot[i];
+        match m.joints[i] {
+            JointCode::SS => n.cross(&rates.adot[i]) / l,
+            JointCode::US => {
+                let wu = -w.dot(&f.v) / (l * f.n_dot_c);
+                let wv = w.dot(&f.u) / (l * f.n_dot_c);
+                f.u * wu + f.v * wv
+            }
+            JointCode::SU => {
+                // Eq. 39 gains the platform's spin about c_i (SPEC §5).
+                let wc = rates.omega.dot(&f.c);
+                let wu = (-w.dot(&f.v) / l + n.dot(&f.u) * wc) / f.n_dot_c;
+                let wv = w.dot(&f.u) / (l * f.n_dot_c);
+                f.u * wu + f.v * wv + f.c * wc
+            }
+        }
+    })
+}
+
+/// The linear map from the platform twist `(ẋ, ω)` to `ω_i`, derived independently of
+/// eqs. 39–48: `ω_i = n_i × ȧ_i / l_i + s_i n_i`, where the axial spin `s_i` is fixed by the
+/// joint — `ω_i · c_i = 0` (US), `(ω_i − ω) · c_i = 0` (SU), `s_i = 0` (SS). Used by the
+/// direct mass matrix; agrees with [`angular_velocities`] (checked in the tests).
+pub fn angular_velocity_map(m: &Machine, pose: &Pose, frames: &[UFrame; N_STRUTS]) -> [Matrix3x6; 6] {
+    core::array::from_fn(|i| {
+        let n = pose.n[i];
+        let l = pose.l[i];
+        // ȧ_i = [I, −[r_i]×] (ẋ, ω), so n × ȧ_i / l = [[n]×, −[n]×[r_i]×] / l.
+        let nx = crate::types::skew(&n);
+        let mut g = Matrix3x6::zeros();
+        g.fixed_view_mut::<3, 3>(0, 0).copy_from(&(nx / l));
+        g.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-(nx * crate::types::skew(&pose.r[i])) / l));
+        let f = &frames[i];
+        match m.joints[i] {
+            JointCode::SS => g,
+            JointCode::US | JointCode::SU => {
+                // s_i from c · (n × ȧ / l + s n) = c · ω (SU) or 0 (US).
+                let mut srow = -(f.c.transpose() * g) / f.n_dot_c;
+                if m.joints[i] == JointCode::SU {
+                    for k in 0..3 {
+                        srow[3 + k] += f.c[k] / f.n_dot_c;
+                    }
+                }
+                g + n * srow
+            }
+        }
+    })
+}
+
+/// Acceleration-level strut kinematics for all six struts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrutMotion {
+    /// U-joint frames (zero for `SS` struts).
+    pub frames: [UFrame; N_STRUTS],
+    /// Strut angular velocities `ω_i`, rad/s, in W.
+    pub omega: PerStrut3,
+    /// Strut angular accelerations `α_i`, rad/s², in W.
+    pub alpha: PerStrut3,
+    /// Accelerations of the COM of part 1 (moving), m/s² (eq. 51).
+    pub a1: PerStrut3,
+    /// Accelerations of the COM of part 2 (stationary), m/s² (eq. 52).
+    pub a2: PerStrut3,
+}
+
+impl StrutMotion {
+    /// Strut angular velocities and accelerations, and part accelerations.
+    pub fn new(m: &Machine, pose: &Pose, rates: &Rates, accels: &Accels) -> Result<Self> {
+        let frames = u_frames(m, pose)?;
+        let omega = angular_velocities(m, pose, rates, &frames);
+        let w = rates.omega;
+        let alpha_p = accels.alpha;
+        let mut alpha = [Vector3::zeros(); N_STRUTS];
+        let mut a1 = [Vector3::zeros(); N_STRUTS];
+        let mut a2 = [Vector3::zeros(); N_STRUTS];
+        for i in 0..N_STRUTS {
+            let (n, l, ld, ldd) = (pose.n[i], pose.l[i], rates.ldot[i], accels.lddot[i]);
+            let wi = omega[i];
+            let add = accels.addot[i];
+            let wxn = wi.cross(&n);
+            let wwn = wi.cross(&wxn);
+            alpha[i] = match m.joints[i] {
+                // Eq. 50 (printed `2 l_i ω_i`; it is `2 l̇_i ω_i`).
+                JointCode::SS => (n.cross(&add) - wi * (2.0 * ld)) / l,
+                JointCode::US | JointCode::SU => {
+                    let f = &frames[i];
+                    // K: the part of α_i not along u_i, v_i (eq. 43 for US, eq. 48 for SU).
+                    let wu = wi.dot(&f.u);
+                    let wv = wi.dot(&f.v);
+                    let k = if m.joints[i] == JointCode::US {
+                        f.c * (wu * wv)
+                    } else {
+                        let (pu, pv, pc) = (w.dot(&f.u), w.dot(&f.v), w.dot(&f.c));
+                        f.c * (alpha_p.dot(&f.c) + wu * wv - 2.0 * wu * pv + pv * pu)
+                            + f.u * (pc * pv - wv * pc)
+                    };
+                    // Eq. 46, less l_i K × n_i for SU (SPEC §5).
+                    let ap = add - k.cross(&n) * l - n * ldd - wxn * (2.0 * ld) - wwn * l;
+                    let au = -ap.dot(&f.v) / (l * f.n_dot_c);
+                    let av = ap.dot(&f.u) / (l * f.n_dot_c);
+                    f.u * au + f.v * av + k
+                }
+            };
+            let axn = alpha[i].cross(&n);
+            let l1 = m.part1.com_distance;
+            let l2 = m.part2.com_distance;
+            a1[i] = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
+            a2[i] = (wwn + axn) * l2;
+        }
+        Ok(StrutMotion {
+            frames,
+            omega,
+            alpha,
+            a1,
+            a2,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::{Pose6, Vector6};
+    use proptest::prelude::*;
+
+    fn state() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {
+        let u = || prop::array::uniform6(-1.0..1.0f64).prop_map(Vector6::from);
+        (u(), u(), u()).prop_map(|(a, b, c)| {
+            let home = Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
+            let s = Vector6::new(0.2, 0.2, 0.2, 0.3, 0.3, 0.3);
+            (home + a.component_mul(&s), b, c)
+        })
+    }
+
+    fn motion(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> StrutMotion {
+        let p = Pose::new(m, q).unwrap();
+        let r = Rates::new(&p, qd).unwrap();
+        let a = Accels::new(&p, &r, qdd).unwrap();
+        StrutMotion::new(m, &p, &r, &a).unwrap()
+    }
+
+    proptest! {
+        #[test]
+        fn omega_satisfies_joint_constraints((q, qd, qdd) in state()) {
+            for j in [JointCode::US, JointCode::SU, JointCode::SS] {
+                let m = Machine::ingersoll(j);
+                let p = Pose::new(&m, &q).unwrap();
+                let r = Rates::new(&p, &qd).unwrap();
+                let s = motion(&m, &q, &qd, &qdd);
+                for i in 0..6 {
+                    // Eq. 34.
+                    let lhs = s.omega[i].cross(&p.n[i]) * p.l[i] + p.n[i] * r.ldot[i];
+                    prop_assert!((lhs - r.adot[i]).norm() < 1e-12);
+                    let c = s.frames[i].c;
+                    let joint = match j {
+                        JointCode::US => s.omega[i].dot(&c),
+                        JointCode::SU => (s.omega[i] - r.omega).dot(&c),
+                        JointCode::SS => s.omega[i].dot(&p.n[i]),
+                    };
+                    prop_assert!(joint.abs() < 1e-12);
+                }
+                let map = angular_velocity_map(&m, &p, &s.frames);
+                let twist = Vector6::new(qd[0], qd[1], qd[2], r.omega.x, r.omega.y, r.omega.z);
+                for i in 0..6 {
+                    prop_assert!((map[i] * twist - s.omega[i]).norm() < 1e-12);
+                }
+            }
+        }
+
+        #[test]
+        fn alpha_is_the_derivative_of_omega((q, qd, qdd) in state()) {
+            for j in [JointCode::US, JointCode::SU, JointCode::SS] {
+                let m = Machine::ingersoll(j);
+                let w = |t: f64| {
+                    motion(&m, &(q + qd * t + qdd * (0.5 * t * t)), &(qd + qdd * t), &qdd).omega
+                };
+                let h = 1e-5;
+                let (wp, wm) = (w(h), w(-h));
+                let s = motion(&m, &q, &qd, &qdd);
+                for i in 0..6 {
+                    let fd = (wp[i] - wm[i]) / (2.0 * h);
+                    prop_assert!((fd - s.alpha[i]).norm() < 1e-7 * (1.0 + fd.norm()),
+                        "{j:?} strut {i}: fd {fd} vs {}", s.alpha[i]);
+                }
+            }
+        }
+
+        #[test]
+        fn part_accelerations_are_second_derivatives_of_positions((q, qd, qdd) in state()) {
+            let m = Machine::ingersoll(JointCode::SU);
+            let com = |t: f64| {
+                let p = Pose::new(&m, &(q + qd * t + qdd * (0.5 * t * t))).unwrap();
+                let b = m.base_points();
+                let c1: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * (p.l[i] - m.part1.com_distance));
+                let c2: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * m.part2.com_distance);
+                (c1, c2)
+            };
+            let h = 1e-4;
+            let ((p1, p2), (z1, z2), (m1, m2)) = (com(h), com(0.0), com(-h));
+            let s = motion(&m, &q, &qd, &qdd);
+            for i in 0..6 {
+                let f1 = (p1[i] - z1[i] * 2.0 + m1[i]) / (h * h);
+                let f2 = (p2[i] - z2[i] * 2.0 + m2[i]) / (h * h);
+                prop_assert!((f1 - s.a1[i]).norm() < 1e-5 * (1.0 + f1.norm()));
+                prop_assert!((f2 - s.a2[i]).norm() < 1e-5 * (1.0 + f2.norm()));
+            }
+        }
+    }
+
+    #[test]
+    fn strut_along_its_u_axis_is_an_error() {
+        // Give strut 0 a U axis along its own direction at home.
+        let mut m = Machine::ingersoll(JointCode::US);
+        let home = Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
+        let p = Pose::new(&m, &home).unwrap();
+        m.u_axes[0] = p.n[0];
+        assert!(matches!(u_frames(&m, &p), Err(HexaError::UJointSingular { strut: 0, .. })));
+    }
+}
