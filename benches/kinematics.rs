@@ -1,1 +1,52 @@
-fn main(){}
+//! Real-time timing of the kinematic calls: `cargo bench -p hexa-core --bench kinematics`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hexa_core::fk::{fk, FkMethod, FkOptions};
+use hexa_core::kinematics::{ik, jacobian_inv_dot, strut_accelerations, Pose, Rates};
+use hexa_core::{JointCode, Machine, Vector6};
+use std::hint::black_box;
+
+fn benches(c: &mut Criterion) {
+    let m = Machine::ingersoll(JointCode::SS);
+    let q = Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1); // eq. 30
+    let qd = Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2);
+    let qdd = Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2);
+    let l = ik(&m, &q).unwrap();
+    let guess = Vector6::new(0.25, 0.25, -0.45, 0.07, -1.7, 0.07); // eq. 32
+
+    let mut g = c.benchmark_group("kinematics");
+    g.bench_function("ik", |b| b.iter(|| ik(black_box(&m), black_box(&q))));
+    g.bench_function("jacobian_inv", |b| {
+        b.iter(|| Pose::new(black_box(&m), black_box(&q)).map(|p| p.jacobian_inv()))
+    });
+    g.bench_function("jacobian_inv_dot", |b| {
+        b.iter(|| {
+            let p = Pose::new(black_box(&m), black_box(&q))?;
+            let r = Rates::new(&p, black_box(&qd))?;
+            Ok::<_, hexa_core::HexaError>(jacobian_inv_dot(&p, &r))
+        })
+    });
+    g.bench_function("strut_accelerations", |b| {
+        b.iter(|| strut_accelerations(black_box(&m), black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("fk");
+    for (name, method) in [("newton_table3", FkMethod::Newton), ("damped_table3", FkMethod::Damped)] {
+        // Table III: from eq. 32 to tol 1e-6 (3 iterations), and to 1e-10 (4 iterations).
+        for (tag, tol) in [("tol1e-6", 1e-6), ("tol1e-10", 1e-10)] {
+            let opts = FkOptions {
+                tol,
+                method,
+                ..FkOptions::default()
+            };
+            g.bench_function(format!("{name}_{tag}"), |b| {
+                b.iter(|| fk(black_box(&m), black_box(&l), black_box(&guess), &opts))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(kinematics, benches);
+criterion_main!(kinematics);

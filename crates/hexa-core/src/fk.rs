@@ -32,7 +32,9 @@ pub struct FkOptions {
     pub max_iter: usize,
     /// Iteration to run.
     pub method: FkMethod,
-    /// Largest step component for [`FkMethod::Damped`] (m or rad).
+    /// Largest step component for [`FkMethod::Damped`] (m or rad). The default 0.5 keeps
+    /// Newton's iteration count near the root and the damped basin far from it (see
+    /// `examples/fk_basin.rs` and BENCHMARKS.md).
     pub max_step: f64,
     /// Whether to check `l_given` against the stroke limits first.
     pub check_stroke: bool,
@@ -44,7 +46,7 @@ impl Default for FkOptions {
             tol: 1e-10,
             max_iter: 50,
             method: FkMethod::Newton,
-            max_step: 0.1,
+            max_step: 0.5,
             check_stroke: true,
         }
     }
@@ -246,6 +248,42 @@ mod tests {
         };
         let r = fk(&m, &l, &Vector6::from(Q0), &opts).unwrap();
         assert!(!r.converged && r.iterations == 1 && r.residual > 1e-4);
+    }
+
+    /// Fraction of guesses at distance `d` (random directions, fixed seed) from which `method`
+    /// converges to the true pose.
+    fn basin(method: FkMethod, d: f64, trials: usize) -> f64 {
+        let m = Machine::ingersoll(JointCode::SS);
+        let home = Vector6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut ok = 0;
+        for _ in 0..trials {
+            let q = home + Vector6::from_fn(|_, _| 0.2 * uniform());
+            let guess = q + Vector6::from_fn(|_, _| uniform()).normalize() * d;
+            let l = ik(&m, &q).unwrap();
+            let opts = FkOptions {
+                method,
+                ..Default::default()
+            };
+            if let Ok(r) = fk(&m, &l, &guess, &opts) {
+                ok += usize::from(r.converged && (r.q - q).amax() < 1e-8);
+            }
+        }
+        ok as f64 / trials as f64
+    }
+
+    #[test]
+    fn damped_newton_has_the_larger_basin() {
+        assert_eq!(basin(FkMethod::Newton, 0.3, 100), 1.0);
+        assert_eq!(basin(FkMethod::Damped, 0.3, 100), 1.0);
+        let (newton, damped) = (basin(FkMethod::Newton, 1.5, 300), basin(FkMethod::Damped, 1.5, 300));
+        assert!(damped > 0.85 && newton < 0.7, "newton {newton}, damped {damped}");
     }
 
     #[test]

@@ -227,9 +227,33 @@ impl Accels {
 /// assert!((l[0] - 3.0508).abs() < 1e-4); // eq. 31
 /// ```
 pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let pose = Pose::new(m, q)?;
-    m.check_stroke(&pose.l)?;
-    Ok(pose.l)
+    let l = lengths(m, q)?;
+    m.check_stroke(&l)?;
+    Ok(l)
+}
+
+/// Strut lengths at `q` (eqs. 6–8) without the stroke check and without the directions and
+/// Jacobian that [`Pose::new`] also computes: the servo-loop path.
+pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
+    check_finite("q", q)?;
+    let (sf, cf) = q[3].sin_cos();
+    let (st, ct) = q[4].sin_cos();
+    let (sp, cp) = q[5].sin_cos();
+    let rot = rotation_sc(sf, cf, st, ct, sp, cp);
+    let x = Vector3::new(q[0], q[1], q[2]);
+    let mut l = Lengths::zeros();
+    for i in 0..N_STRUTS {
+        let li = (x + rot * m.platform_points[i] - m.base_points[i]).norm();
+        if !(li >= MIN_STRUT_LENGTH) {
+            return Err(HexaError::DegenerateStrut {
+                strut: i,
+                length: li,
+                threshold: MIN_STRUT_LENGTH,
+            });
+        }
+        l[i] = li;
+    }
+    Ok(l)
 }
 
 /// Strut extension rates `l̇ = J⁻¹ q̇` (eq. 15).
@@ -310,7 +334,9 @@ mod tests {
         fn jacobian_inv_matches_central_differences((q, _qd, _qdd) in pose_strategy()) {
             for joints in [JointCode::SS] {
                 let m = Machine::ingersoll(joints);
-                let j = Pose::new(&m, &q).unwrap().jacobian_inv();
+                let pose = Pose::new(&m, &q).unwrap();
+                prop_assert_eq!(lengths(&m, &q).unwrap(), pose.l);
+                let j = pose.jacobian_inv();
                 let h = 1e-6;
                 for k in 0..6 {
                     let mut qp = q; qp[k] += h;
