@@ -17,7 +17,14 @@ fn benches(c: &mut Criterion) {
         let f = inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
         let mut g = c.benchmark_group(format!("dynamics_{}", joints.as_str()));
         g.bench_function("inverse_dynamics", |b| {
-            b.iter(|| inverse_dynamics(black_box(&m), black_box(&q), black_box(&qd), black_box(&qdd)))
+            b.iter(|| {
+                inverse_dynamics(
+                    black_box(&m),
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                )
+            })
         });
         g.bench_function("mass_matrix_direct", |b| {
             b.iter(|| mass_matrix(black_box(&m), black_box(&q)))

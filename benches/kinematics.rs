@@ -27,12 +27,22 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.bench_function("strut_accelerations", |b| {
-        b.iter(|| strut_accelerations(black_box(&m), black_box(&q), black_box(&qd), black_box(&qdd)))
+        b.iter(|| {
+            strut_accelerations(
+                black_box(&m),
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+            )
+        })
     });
     g.finish();
 
     let mut g = c.benchmark_group("fk");
-    for (name, method) in [("newton_table3", FkMethod::Newton), ("damped_table3", FkMethod::Damped)] {
+    for (name, method) in [
+        ("newton_table3", FkMethod::Newton),
+        ("damped_table3", FkMethod::Damped),
+    ] {
         // Table III: from eq. 32 to tol 1e-6 (3 iterations), and to 1e-10 (4 iterations).
         for (tag, tol) in [("tol1e-6", 1e-6), ("tol1e-10", 1e-10)] {
             let opts = FkOptions {

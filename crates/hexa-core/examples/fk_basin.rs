@@ -46,9 +46,8 @@ fn main() {
     for &d in &distances {
         let (mut ok_n, mut ok_d, mut it_n, mut it_d) = (0usize, 0usize, 0usize, 0usize);
         for _ in 0..trials {
-            let q = home + Vector6::from_fn(|k, _| {
-                (rng.next_f64() * 2.0 - 1.0) * if k < 3 { 0.2 } else { 0.2 }
-            });
+            // ±0.2 m in X, Y, Z and ±0.2 rad in the angles.
+            let q = home + Vector6::from_fn(|_, _| (rng.next_f64() * 2.0 - 1.0) * 0.2);
             let dir = Vector6::from_fn(|_, _| rng.normal()).normalize();
             let guess = q + dir * d;
             let Ok(l) = ik(&m, &q) else { continue };
@@ -70,7 +69,13 @@ fn main() {
             }
         }
         let pct = |k: usize| 100.0 * k as f64 / trials as f64;
-        let mean = |it: usize, k: usize| if k > 0 { it as f64 / k as f64 } else { f64::NAN };
+        let mean = |it: usize, k: usize| {
+            if k > 0 {
+                it as f64 / k as f64
+            } else {
+                f64::NAN
+            }
+        };
         println!(
             "| {d} | {:.1} % | {:.1} % | {:.2} | {:.2} |",
             pct(ok_n),

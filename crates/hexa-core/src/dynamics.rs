@@ -101,7 +101,10 @@ fn newton_euler(
     let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
     let mp = m.platform_mass;
     let c_top = gravity * mp - xg_dd * mp - sum_fn;
-    let c_bot = rbar.cross(gravity) * mp - rbar.cross(&xg_dd) * mp - ip * alpha - w.cross(&(ip * w))
+    let c_bot = rbar.cross(gravity) * mp
+        - rbar.cross(&xg_dd) * mp
+        - ip * alpha
+        - w.cross(&(ip * w))
         - sum_r_fn
         - sum_m_platform;
     let c_vec = Vector6::new(c_top.x, c_top.y, c_top.z, c_bot.x, c_bot.y, c_bot.z);
@@ -223,7 +226,9 @@ fn mass_matrix_at(m: &Machine, pose: &Pose) -> Result<Matrix6> {
     for i in 0..N_STRUTS {
         let n = pose.n[i];
         let d1 = pose.l[i] - p1.com_distance;
-        let i_e = p1.inertia_normal + p2.inertia_normal + p1.mass * d1 * d1
+        let i_e = p1.inertia_normal
+            + p2.inertia_normal
+            + p1.mass * d1 * d1
             + p2.mass * p2.com_distance * p2.com_distance;
         let nnt = n * n.transpose();
         let inertia = (Matrix3::identity() - nnt) * i_e + nnt * i_aa;
@@ -373,10 +378,7 @@ pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
                 + wi.dot(&axisym(p2.inertia_axial, p2.inertia_normal, &n, &wi)));
         potential -= p1.mass * g.dot(&(b + n * d1)) + p2.mass * g.dot(&(b + n * p2.com_distance));
     }
-    Ok(Energy {
-        kinetic,
-        potential,
-    })
+    Ok(Energy { kinetic, potential })
 }
 
 #[cfg(test)]

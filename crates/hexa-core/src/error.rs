@@ -29,7 +29,9 @@ pub enum HexaError {
         max: f64,
     },
     /// A strut has (near) zero length: its direction `n_i` is undefined.
-    #[error("strut {strut} has length {length} m, below {threshold} m: its direction is undefined")]
+    #[error(
+        "strut {strut} has length {length} m, below {threshold} m: its direction is undefined"
+    )]
     DegenerateStrut {
         /// Strut index, 0..5.
         strut: usize,

@@ -145,7 +145,11 @@ pub fn fk_observed(
             }
             FkMethod::Damped => {
                 let biggest = step.amax();
-                let mut t = if biggest > opts.max_step { opts.max_step / biggest } else { 1.0 };
+                let mut t = if biggest > opts.max_step {
+                    opts.max_step / biggest
+                } else {
+                    1.0
+                };
                 let mut accepted = false;
                 for _ in 0..MAX_HALVINGS {
                     let trial = q - step * t;
@@ -198,9 +202,15 @@ mod tests {
     const EQ30: [f64; 6] = [0.2, 0.3, -0.4, 0.1, -1.4, 0.1];
     const Q0: [f64; 6] = [0.25, 0.25, -0.45, 0.07, -1.7, 0.07];
     const TABLE3: [[f64; 6]; 3] = [
-        [0.1933094, 0.3077386, -0.4089530, 0.1126940, -1.404225, 0.1023974],
-        [0.2000163, 0.2999979, -0.4000039, 0.0999466, -1.400029, 0.0999672],
-        [0.2000000, 0.3000000, -0.4000000, 0.1000000, -1.400000, 0.1000000],
+        [
+            0.1933094, 0.3077386, -0.4089530, 0.1126940, -1.404225, 0.1023974,
+        ],
+        [
+            0.2000163, 0.2999979, -0.4000039, 0.0999466, -1.400029, 0.0999672,
+        ],
+        [
+            0.2000000, 0.3000000, -0.4000000, 0.1000000, -1.400000, 0.1000000,
+        ],
     ];
 
     #[test]
@@ -234,7 +244,9 @@ mod tests {
             ..Default::default()
         };
         let _ = fk_observed(&m, &l, &Vector6::from(Q0), &opts, |k, q, _| hist[k] = *q).unwrap();
-        let first_small = (1..6).find(|&k| (hist[k] - hist[k - 1]).norm() < 1e-6).unwrap();
+        let first_small = (1..6)
+            .find(|&k| (hist[k] - hist[k - 1]).norm() < 1e-6)
+            .unwrap();
         assert_eq!(first_small, 4);
     }
 
@@ -282,8 +294,14 @@ mod tests {
     fn damped_newton_has_the_larger_basin() {
         assert_eq!(basin(FkMethod::Newton, 0.3, 100), 1.0);
         assert_eq!(basin(FkMethod::Damped, 0.3, 100), 1.0);
-        let (newton, damped) = (basin(FkMethod::Newton, 1.5, 300), basin(FkMethod::Damped, 1.5, 300));
-        assert!(damped > 0.85 && newton < 0.7, "newton {newton}, damped {damped}");
+        let (newton, damped) = (
+            basin(FkMethod::Newton, 1.5, 300),
+            basin(FkMethod::Damped, 1.5, 300),
+        );
+        assert!(
+            damped > 0.85 && newton < 0.7,
+            "newton {newton}, damped {damped}"
+        );
     }
 
     #[test]
@@ -295,7 +313,13 @@ mod tests {
             tol: 0.0,
             ..Default::default()
         };
-        assert!(matches!(fk(&m, &l, &g, &bad), Err(HexaError::InvalidArgument { argument: "tol", .. })));
+        assert!(matches!(
+            fk(&m, &l, &g, &bad),
+            Err(HexaError::InvalidArgument {
+                argument: "tol",
+                ..
+            })
+        ));
         l[3] = 5.0;
         assert!(matches!(
             fk(&m, &l, &g, &FkOptions::default()),

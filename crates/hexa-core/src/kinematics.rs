@@ -94,10 +94,14 @@ impl Pose {
     /// The inverse Jacobian `J⁻¹ = J1⁻¹ J2⁻¹` (eq. 15), with `l̇ = J⁻¹ q̇`.
     pub fn jacobian_inv(&self) -> Matrix6 {
         let mut j = self.j1inv;
+        // Row i's angular part is (r_i × n_i)ᵀ T = (Tᵀ (r_i × n_i))ᵀ; T's zeros and unit
+        // entry are skipped.
         let t = &self.omega_map;
         for i in 0..N_STRUTS {
-            let w = self.j1inv.fixed_view::<1, 3>(i, 3) * t;
-            j.fixed_view_mut::<1, 3>(i, 3).copy_from(&w);
+            let (wx, wy, wz) = (self.j1inv[(i, 3)], self.j1inv[(i, 4)], self.j1inv[(i, 5)]);
+            j[(i, 3)] = wz;
+            j[(i, 4)] = t[(0, 1)] * wx + t[(1, 1)] * wy;
+            j[(i, 5)] = t[(0, 2)] * wx + t[(1, 2)] * wy + t[(2, 2)] * wz;
         }
         j
     }
@@ -308,15 +312,28 @@ mod tests {
         let m = Machine::ingersoll(JointCode::SS);
         let mut q = home();
         q[2] = f64::NAN;
-        assert!(matches!(Pose::new(&m, &q), Err(HexaError::NonFinite { argument: "q", index: 2, .. })));
+        assert!(matches!(
+            Pose::new(&m, &q),
+            Err(HexaError::NonFinite {
+                argument: "q",
+                index: 2,
+                ..
+            })
+        ));
         let far = Pose6::new(0.0, 10.0, 0.0, 0.0, -1.5, 0.0);
-        assert!(matches!(ik(&m, &far), Err(HexaError::StrutOutOfRange { .. })));
+        assert!(matches!(
+            ik(&m, &far),
+            Err(HexaError::StrutOutOfRange { .. })
+        ));
         // Put a_0 exactly on b_0: zero-length strut.
         let b0 = m.base_points()[0];
         let rot = crate::rotation::rotation(0.0, -1.5, 0.0);
         let x = b0 - rot * m.platform_points()[0];
         let q0 = Pose6::new(x.x, x.y, x.z, 0.0, -1.5, 0.0);
-        assert!(matches!(Pose::new(&m, &q0), Err(HexaError::DegenerateStrut { strut: 0, .. })));
+        assert!(matches!(
+            Pose::new(&m, &q0),
+            Err(HexaError::DegenerateStrut { strut: 0, .. })
+        ));
     }
 
     fn pose_strategy() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {
@@ -325,7 +342,11 @@ mod tests {
         let qdd = prop::array::uniform6(-1.0..1.0f64);
         (q, qd, qdd).prop_map(|(a, b, c)| {
             let s = Vector6::new(0.2, 0.2, 0.2, 0.3, 0.3, 0.3);
-            (home() + Vector6::from(a).component_mul(&s), Vector6::from(b), Vector6::from(c))
+            (
+                home() + Vector6::from(a).component_mul(&s),
+                Vector6::from(b),
+                Vector6::from(c),
+            )
         })
     }
 

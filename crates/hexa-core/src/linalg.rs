@@ -30,11 +30,19 @@ impl Factored6 {
             lo = lo.min(d);
             hi = hi.max(d);
         }
-        let pivot_ratio = if hi > 0.0 && hi.is_finite() { lo / hi } else { 0.0 };
+        let pivot_ratio = if hi > 0.0 && hi.is_finite() {
+            lo / hi
+        } else {
+            0.0
+        };
         if !(pivot_ratio >= PIVOT_RATIO_MIN) {
             return Err(HexaError::Singular {
                 what,
-                measure: if pivot_ratio.is_nan() { 0.0 } else { pivot_ratio },
+                measure: if pivot_ratio.is_nan() {
+                    0.0
+                } else {
+                    pivot_ratio
+                },
                 threshold: PIVOT_RATIO_MIN,
             });
         }

@@ -143,7 +143,10 @@ fn field_err(field: impl Into<String>, message: impl Into<String>) -> HexaError 
 
 fn six_points(field: &str, pts: &[[f64; 3]]) -> Result<[Vector3; 6]> {
     if pts.len() != N_STRUTS {
-        return Err(field_err(field, format!("expected 6 points, got {}", pts.len())));
+        return Err(field_err(
+            field,
+            format!("expected 6 points, got {}", pts.len()),
+        ));
     }
     Ok(core::array::from_fn(|i| Vector3::from(pts[i])))
 }
@@ -175,17 +178,22 @@ impl MachineFile {
         let platform_points = six_points("platform.points", &self.platform.points)?;
         let base_points = six_points("base.points", &self.base.points)?;
         let joints: [JointCode; N_STRUTS] = match &self.struts.joints {
-            JointsFile::All(code) => [JointCode::parse(code).ok_or_else(|| {
-                field_err(
-                    "struts.joints",
-                    format!("unknown joint code {code:?}, expected \"US\", \"SU\" or \"SS\""),
-                )
-            })?; N_STRUTS],
+            JointsFile::All(code) => {
+                [JointCode::parse(code).ok_or_else(|| {
+                    field_err(
+                        "struts.joints",
+                        format!("unknown joint code {code:?}, expected \"US\", \"SU\" or \"SS\""),
+                    )
+                })?; N_STRUTS]
+            }
             JointsFile::Each(codes) => {
                 if codes.len() != N_STRUTS {
                     return Err(field_err(
                         "struts.joints",
-                        format!("expected one code or a list of 6, got a list of {}", codes.len()),
+                        format!(
+                            "expected one code or a list of 6, got a list of {}",
+                            codes.len()
+                        ),
                     ));
                 }
                 let mut out = [JointCode::SS; N_STRUTS];
@@ -193,7 +201,9 @@ impl MachineFile {
                     out[i] = JointCode::parse(code).ok_or_else(|| {
                         field_err(
                             format!("struts.joints[{i}]"),
-                            format!("unknown joint code {code:?}, expected \"US\", \"SU\" or \"SS\""),
+                            format!(
+                                "unknown joint code {code:?}, expected \"US\", \"SU\" or \"SS\""
+                            ),
                         )
                     })?;
                 }
@@ -388,7 +398,10 @@ fn finite3(field: &str, v: &Vector3) -> Result<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(field_err(field, format!("not finite: [{}, {}, {}]", v.x, v.y, v.z)))
+        Err(field_err(
+            field,
+            format!("not finite: [{}, {}, {}]", v.x, v.y, v.z),
+        ))
     }
 }
 
@@ -526,11 +539,17 @@ mod tests {
     fn mixed_joint_list_round_trips() {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::US));
         f.struts.joints = JointsFile::Each(
-            ["US", "SS", "SU", "SS", "US", "SU"].iter().map(|s| s.to_string()).collect(),
+            ["US", "SS", "SU", "SS", "US", "SU"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
         );
         let m = f.to_machine().unwrap();
         assert_eq!(m.joints()[2], JointCode::SU);
-        assert_eq!(Machine::from_toml_str(&m.to_toml_string().unwrap()).unwrap(), m);
+        assert_eq!(
+            Machine::from_toml_str(&m.to_toml_string().unwrap()).unwrap(),
+            m
+        );
     }
 
     fn expect_field(text: &str, field: &str) {
@@ -548,16 +567,34 @@ mod tests {
     #[test]
     fn bad_fields_are_named() {
         let good = ingersoll_toml(JointCode::SS);
-        expect_field(&good.replace("mass = 300.0", "mass = -300.0"), "platform.mass");
-        expect_field(&good.replace("joints = \"SS\"", "joints = \"XS\""), "struts.joints");
-        expect_field(&good.replace("length_min = 2.5", "length_min = 5.0"), "struts.length_max");
-        expect_field(&good.replace("[friction]", "[friction]\nbogus = 1"), "bogus");
-        expect_field(&good.replace("resistance = 1.0", "resistance = nan"), "actuator.resistance");
+        expect_field(
+            &good.replace("mass = 300.0", "mass = -300.0"),
+            "platform.mass",
+        );
+        expect_field(
+            &good.replace("joints = \"SS\"", "joints = \"XS\""),
+            "struts.joints",
+        );
+        expect_field(
+            &good.replace("length_min = 2.5", "length_min = 5.0"),
+            "struts.length_max",
+        );
+        expect_field(
+            &good.replace("[friction]", "[friction]\nbogus = 1"),
+            "bogus",
+        );
+        expect_field(
+            &good.replace("resistance = 1.0", "resistance = nan"),
+            "actuator.resistance",
+        );
         expect_field(
             &good.replace("[0.1125, 0.1949, -0.228]", "[0.225, 0.0, -0.228]"),
             "platform.points[1]",
         );
-        expect_field(&good.replace("inertia_normal = 5.0", "inertia_normal = -5.0"), "struts.part2.inertia_normal");
+        expect_field(
+            &good.replace("inertia_normal = 5.0", "inertia_normal = -5.0"),
+            "struts.part2.inertia_normal",
+        );
         let us = ingersoll_toml(JointCode::US);
         let missing_axes = us
             .lines()
@@ -571,7 +608,9 @@ mod tests {
     fn non_positive_definite_inertia_is_rejected() {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
         f.platform.inertia = [[20.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 10.0]];
-        assert!(matches!(f.to_machine(), Err(HexaError::MachineFile { field, .. }) if field == "platform.inertia"));
+        assert!(
+            matches!(f.to_machine(), Err(HexaError::MachineFile { field, .. }) if field == "platform.inertia")
+        );
         f.platform.inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 10.0]];
         assert!(f.to_machine().is_err(), "triangle inequality");
     }

@@ -89,7 +89,11 @@ mod tests {
     use proptest::prelude::*;
 
     fn unskew(m: &Matrix3) -> Vector3 {
-        Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5
+        Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        ) * 0.5
     }
 
     #[test]

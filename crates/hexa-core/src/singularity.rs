@@ -45,7 +45,11 @@ pub fn singularity(m: &Machine, q: &Pose6) -> Result<SingularityReport> {
     let det_j1inv = pose.j1inv.determinant();
     let sv = pose.j1inv.singular_values();
     let (smin, smax) = (sv.min(), sv.max());
-    let cond_j1inv = if smin > 0.0 { smax / smin } else { f64::INFINITY };
+    let cond_j1inv = if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    };
     let det_t = pose.omega_map.determinant();
     Ok(SingularityReport {
         det_j1inv,

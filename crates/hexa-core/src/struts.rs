@@ -104,7 +104,11 @@ pub fn angular_velocities(
 /// eqs. 39–48: `ω_i = n_i × ȧ_i / l_i + s_i n_i`, where the axial spin `s_i` is fixed by the
 /// joint — `ω_i · c_i = 0` (US), `(ω_i − ω) · c_i = 0` (SU), `s_i = 0` (SS). Used by the
 /// direct mass matrix; agrees with [`angular_velocities`] (checked in the tests).
-pub fn angular_velocity_map(m: &Machine, pose: &Pose, frames: &[UFrame; N_STRUTS]) -> [Matrix3x6; 6] {
+pub fn angular_velocity_map(
+    m: &Machine,
+    pose: &Pose,
+    frames: &[UFrame; N_STRUTS],
+) -> [Matrix3x6; 6] {
     core::array::from_fn(|i| {
         let n = pose.n[i];
         let l = pose.l[i];
@@ -297,6 +301,9 @@ mod tests {
         let home = Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
         let p = Pose::new(&m, &home).unwrap();
         m.u_axes[0] = p.n[0];
-        assert!(matches!(u_frames(&m, &p), Err(HexaError::UJointSingular { strut: 0, .. })));
+        assert!(matches!(
+            u_frames(&m, &p),
+            Err(HexaError::UJointSingular { strut: 0, .. })
+        ));
     }
 }

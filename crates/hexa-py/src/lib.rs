@@ -1,1 +1,29 @@
+//! `hexapod._core`: the Python bindings of `hexa-core`. Conversion and error mapping only;
+//! every computation is the core's.
+//!
+//! Layout: [`convert`] (numpy in and out, the single-or-batch calling convention),
+//! [`errors`] (exception classes and the one `HexaError → PyErr` mapping),
+//! [`machine_file`] (the machine file as a dict), [`machine`] (the `Machine` class:
+//! construction and properties) and [`kinematics`] (its kinematics methods and `FkResult`) and [`dynamics`] (its dynamics
+//! methods).
+//! Further method groups of `Machine` go in their own modules as further `#[pymethods]`
+//! blocks (PyO3's `multiple-pymethods` feature).
 
+use pyo3::prelude::*;
+
+mod convert;
+mod dynamics;
+mod errors;
+mod kinematics;
+mod machine;
+mod machine_file;
+
+/// The native module; import it as `hexapod` (the package re-exports everything here).
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<machine::PyMachine>()?;
+    m.add_class::<kinematics::PyFkResult>()?;
+    errors::register(m)?;
+    Ok(())
+}

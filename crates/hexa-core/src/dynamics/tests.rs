@@ -55,7 +55,10 @@ fn machines() -> Vec<Machine> {
     }
     let mut f = MachineFile::from_machine(&odd_machine(JointCode::US));
     f.struts.joints = crate::machine_file::JointsFile::Each(
-        ["US", "SS", "SU", "SU", "US", "SS"].iter().map(|s| s.to_string()).collect(),
+        ["US", "SS", "SU", "SU", "US", "SS"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
     );
     v.push(f.to_machine().unwrap());
     v
@@ -237,7 +240,8 @@ fn statics_at_home_match_virtual_work() {
             let e = Vector6::ith(k, h);
             (pot(&(q + e)) - pot(&(q - e))) / (2.0 * h)
         });
-        let jinv_t = Factored6::new(&Pose::new(&m, &q).unwrap().jacobian_inv().transpose(), "J").unwrap();
+        let jinv_t =
+            Factored6::new(&Pose::new(&m, &q).unwrap().jacobian_inv().transpose(), "J").unwrap();
         let f_vw = jinv_t.solve(&dvdq);
         assert!((f - f_vw).amax() < 1e-7 * f.amax(), "{j:?}: {f} vs {f_vw}");
         assert!(f.iter().all(|&x| x < 0.0), "struts pull at home: {f}");
@@ -257,7 +261,9 @@ fn reactions_balance_each_strut_and_the_platform() {
     let rates = Rates::new(&pose, &qd).unwrap();
     let acc = Accels::new(&pose, &rates, &qdd).unwrap();
     let rbar = pose.rot * m.platform_com();
-    let xg = Vector3::new(qdd[0], qdd[1], qdd[2]) + acc.alpha.cross(&rbar) + rates.omega.cross(&rates.omega.cross(&rbar));
+    let xg = Vector3::new(qdd[0], qdd[1], qdd[2])
+        + acc.alpha.cross(&rbar)
+        + rates.omega.cross(&rates.omega.cross(&rbar));
     let sum: Vector3 = d.reaction_platform.iter().sum();
     assert!((-sum + g * m.platform_mass() - xg * m.platform_mass()).norm() < 1e-9);
     // Each strut: the U moment only has a c component; S-S struts carry no moment.
@@ -272,8 +278,24 @@ fn singular_inputs_are_errors() {
     let m = Machine::ingersoll(JointCode::SS);
     let q = Pose6::new(0.0, 0.3, 0.0, 0.2, 0.0, 0.0); // theta = 0: M loses rank
     let r = forward_dynamics(&m, &q, &Vector6::zeros(), &Vector6::zeros());
-    assert!(matches!(r, Err(HexaError::Singular { what: "mass matrix M(q)", .. })), "{r:?}");
+    assert!(
+        matches!(
+            r,
+            Err(HexaError::Singular {
+                what: "mass matrix M(q)",
+                ..
+            })
+        ),
+        "{r:?}"
+    );
     let mut bad = Vector6::zeros();
     bad[4] = f64::INFINITY;
-    assert!(matches!(forward_dynamics(&m, &home(), &Vector6::zeros(), &bad), Err(HexaError::NonFinite { argument: "F", index: 4, .. })));
+    assert!(matches!(
+        forward_dynamics(&m, &home(), &Vector6::zeros(), &bad),
+        Err(HexaError::NonFinite {
+            argument: "F",
+            index: 4,
+            ..
+        })
+    ));
 }

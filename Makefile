@@ -1,0 +1,76 @@
+# hexapod: one entry point for developers and CI (`.ci/run` calls `make lint test`).
+#
+#   make test    build the extension (release) into .venv, then cargo test + pytest
+#   make demo    the paper's examples (python -m hexapod.demo)
+#   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
+#   make fmt     format Rust and Python sources
+#   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
+#
+# Needs only cargo and Python 3.11 with pip; everything else goes into .venv.
+
+PYTHON ?= python3.11
+VENV := .venv
+VPY := $(VENV)/bin/python
+# Every cargo invocation (maturin's too) sees the same interpreter, so pyo3's build
+# configuration is not recomputed between clippy and the extension build.
+export PYO3_PYTHON := $(abspath $(VPY))
+export VIRTUAL_ENV := $(abspath $(VENV))
+
+TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "hypothesis>=6.100"
+LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
+
+RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
+PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
+
+.PHONY: all test demo lint fmt bench build clean
+
+all: test
+
+$(VPY):
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --upgrade pip
+
+$(VENV)/.test-deps: $(VPY) Makefile
+	$(VPY) -m pip install --quiet $(TEST_DEPS)
+	touch $@
+
+$(VENV)/.lint-deps: $(VENV)/.test-deps
+	$(VPY) -m pip install --quiet $(LINT_DEPS)
+	touch $@
+
+# The extension, built in release mode and installed into .venv as an editable package
+# (the compiled module lands in python/hexapod/, the Python sources are used in place).
+$(VENV)/.built: $(VENV)/.test-deps $(RUST_SOURCES) $(PY_SOURCES)
+	$(VENV)/bin/maturin develop --release --quiet
+	touch $@
+
+build: $(VENV)/.built
+
+test: build
+	cargo test -p hexa-core
+	$(VPY) -m pytest
+
+demo: build
+	$(VPY) -m hexapod.demo
+
+lint: build $(VENV)/.lint-deps
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy python/hexapod
+	$(VPY) -m mypy.stubtest hexapod._core
+
+fmt: $(VENV)/.lint-deps
+	cargo fmt --all
+	$(VENV)/bin/ruff check --select I --fix .
+	$(VENV)/bin/ruff format .
+
+bench: build
+	cargo bench -p hexa-core
+	$(VPY) benches/python_overhead.py
+	$(VPY) benches/oracle_vs_rust.py
+
+clean:
+	cargo clean
+	rm -rf $(VENV) python/hexapod/*.so

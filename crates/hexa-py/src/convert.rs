@@ -1,0 +1,465 @@
+//! numpy ⇄ nalgebra conversion at the Python boundary: argument extraction with shape and
+//! type checks, the single-or-batch calling convention, and output arrays.
+//!
+//! The calling convention of every per-pose method: each array argument is either one row of
+//! shape `(W,)` or a batch of shape `(N, W)`; all array arguments of a call must agree (all
+//! single, or all batches of the same `N`). A single call runs with the GIL held (the work is
+//! sub-microsecond); a batch is copied into Rust vectors first, then computed with the GIL
+//! released ([`Python::detach`]), then copied into fresh numpy arrays.
+//!
+//! numpy arrays are row-major and nalgebra matrices column-major: every matrix output goes
+//! through [`matrix6_rows`] / [`matrix3_rows`], which lay the matrix out row by row.
+
+use hexa_core::singularity::SingularityReport;
+use hexa_core::{HexaError, Matrix3, Matrix6, Vector3, Vector6};
+use numpy::ndarray::aview2;
+use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyTuple};
+
+use crate::errors::{invalid_argument, to_pyerr};
+
+/// One row of `W` numbers, or a batch of rows.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Rows<const W: usize> {
+    /// An argument of shape `(W,)`.
+    One([f64; W]),
+    /// An argument of shape `(N, W)`.
+    Many(Vec<[f64; W]>),
+}
+
+impl<const W: usize> Rows<W> {
+    /// `None` for a single row, `Some(N)` for a batch.
+    pub(crate) fn batch_len(&self) -> Option<usize> {
+        match self {
+            Rows::One(_) => None,
+            Rows::Many(v) => Some(v.len()),
+        }
+    }
+}
+
+/// Formats a shape as Python prints a tuple: `(6,)`, `(3, 5)`, `()`.
+pub(crate) fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => {
+            let parts: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+            format!("({})", parts.join(", "))
+        }
+    }
+}
+
+fn expected_rows<const W: usize>() -> String {
+    format!("({W},) or (N, {W})")
+}
+
+fn to_row<const W: usize>(s: &[f64]) -> [f64; W] {
+    let mut out = [0.0; W];
+    out.copy_from_slice(s);
+    out
+}
+
+static NP_ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static NP_ASCONTIGUOUSARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static NP_FLOAT64: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// Reads a C-contiguous float64 array of shape `(W,)` or `(N, W)`; `Ok(None)` when `obj` is
+/// not such an array (another dtype, strided, not an ndarray), so the caller converts it.
+fn rows_fast<const W: usize>(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Option<Rows<W>>> {
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        let n = a.len();
+        if n != W {
+            return Err(shape_error::<W>(py, name, &[n]));
+        }
+        // `as_slice` accepts Fortran order too; only C order is row by row.
+        if !a.is_c_contiguous() {
+            return Ok(None);
+        }
+        if let Ok(ro) = a.try_readonly() {
+            if let Ok(s) = ro.as_slice() {
+                return Ok(Some(Rows::One(to_row(s))));
+            }
+        }
+        return Ok(None);
+    }
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        let shape = a.shape();
+        if shape[1] != W {
+            return Err(shape_error::<W>(py, name, shape));
+        }
+        if !a.is_c_contiguous() {
+            return Ok(None);
+        }
+        if let Ok(ro) = a.try_readonly() {
+            if let Ok(s) = ro.as_slice() {
+                return Ok(Some(Rows::Many(s.chunks_exact(W).map(to_row).collect())));
+            }
+        }
+        return Ok(None);
+    }
+    // A plain list or tuple of W Python floats or ints (the common hand-typed pose).
+    let seq = if let Ok(l) = obj.cast_exact::<PyList>() {
+        Some(l.as_sequence().clone())
+    } else if let Ok(t) = obj.cast_exact::<PyTuple>() {
+        Some(t.as_sequence().clone())
+    } else {
+        None
+    };
+    if let Some(seq) = seq {
+        if seq.len().ok() == Some(W) {
+            let mut out = [0.0; W];
+            for (k, slot) in out.iter_mut().enumerate() {
+                let item = seq.get_item(k)?;
+                if let Ok(f) = item.cast_exact::<PyFloat>() {
+                    *slot = f.value();
+                } else if item.is_exact_instance_of::<PyInt>() {
+                    match item.extract::<f64>() {
+                        Ok(v) => *slot = v,
+                        Err(_) => return Ok(None),
+                    }
+                } else {
+                    return Ok(None);
+                }
+            }
+            return Ok(Some(Rows::One(out)));
+        }
+    }
+    Ok(None)
+}
+
+fn shape_error<const W: usize>(py: Python<'_>, name: &str, shape: &[usize]) -> PyErr {
+    invalid_argument(
+        py,
+        name,
+        format!(
+            "expected shape {}, got {}",
+            expected_rows::<W>(),
+            shape_str(shape)
+        ),
+    )
+}
+
+/// Extracts an argument of shape `(W,)` or `(N, W)` as `W`-rows.
+///
+/// Accepts anything numpy turns into an array of real numbers (ints, floats; not bools,
+/// complex numbers, strings or objects). Raises `HexapodError` (a `ValueError`) naming
+/// `name` and the expected shape otherwise. Finiteness is checked by the core, which names
+/// the argument and the index.
+pub(crate) fn rows<const W: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Rows<W>> {
+    let py = obj.py();
+    if let Some(r) = rows_fast::<W>(py, obj, name)? {
+        return Ok(r);
+    }
+    let asarray = NP_ASARRAY.import(py, "numpy", "asarray")?;
+    let arr = asarray.call1((obj,)).map_err(|e| {
+        // Only conversion failures are the caller's input; anything else (KeyboardInterrupt,
+        // MemoryError, …) goes through untouched.
+        if !(e.is_instance_of::<PyValueError>(py)
+            || e.is_instance_of::<PyTypeError>(py)
+            || e.is_instance_of::<PyOverflowError>(py))
+        {
+            return e;
+        }
+        invalid_argument(
+            py,
+            name,
+            format!(
+                "expected an array of real numbers of shape {}, got a {} that numpy cannot convert ({})",
+                expected_rows::<W>(),
+                type_name(obj),
+                exception_text(py, &e)
+            ),
+        )
+    })?;
+    let arr = arr.cast::<numpy::PyUntypedArray>().map_err(|_| {
+        invalid_argument(
+            py,
+            name,
+            format!("expected an array of real numbers, got {}", type_name(obj)),
+        )
+    })?;
+    let kind = arr.dtype().kind();
+    if !matches!(kind, b'f' | b'i' | b'u') {
+        let what = if obj.is_instance_of::<numpy::PyUntypedArray>() {
+            format!("an array of dtype {}", dtype_name(arr))
+        } else {
+            format!("{} (numpy dtype {})", type_name(obj), dtype_name(arr))
+        };
+        return Err(invalid_argument(
+            py,
+            name,
+            format!("expected real numbers, got {what}"),
+        ));
+    }
+    let shape = arr.shape();
+    let shape_ok = match shape {
+        [n] => *n == W,
+        [_, w] => *w == W,
+        _ => false,
+    };
+    if !shape_ok {
+        return Err(shape_error::<W>(py, name, shape));
+    }
+    let contiguous = NP_ASCONTIGUOUSARRAY.import(py, "numpy", "ascontiguousarray")?;
+    let float64 = NP_FLOAT64.import(py, "numpy", "float64")?;
+    let converted = contiguous.call1((arr, float64))?;
+    match rows_fast::<W>(py, &converted, name)? {
+        Some(r) => Ok(r),
+        None => Err(invalid_argument(
+            py,
+            name,
+            format!(
+                "could not be read as a float64 array of shape {}",
+                expected_rows::<W>()
+            ),
+        )),
+    }
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "object".to_owned())
+}
+
+fn dtype_name(arr: &Bound<'_, numpy::PyUntypedArray>) -> String {
+    arr.dtype()
+        .str()
+        .map(|s| s.to_string())
+        .unwrap_or_else(|_| "?".to_owned())
+}
+
+fn exception_text(py: Python<'_>, e: &PyErr) -> String {
+    let ty = e
+        .get_type(py)
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "Exception".to_owned());
+    format!("{ty}: {}", e.value(py))
+}
+
+/// The arguments of one call after [`collect`]: `K` six-vectors, or a batch of them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Args<const K: usize> {
+    /// A single call.
+    One([Vector6; K]),
+    /// A batch call: one set of `K` six-vectors per row.
+    Many(Vec<[Vector6; K]>),
+}
+
+fn layout_str(n: Option<usize>) -> String {
+    match n {
+        None => "(6,)".to_owned(),
+        Some(n) => format!("({n}, 6)"),
+    }
+}
+
+/// Extracts `K` six-vector arguments and checks that they agree: all single, or all batches
+/// with the same number of rows. A mismatch raises `HexapodError` naming the argument.
+pub(crate) fn collect<const K: usize>(args: [(&Bound<'_, PyAny>, &str); K]) -> PyResult<Args<K>> {
+    let mut one = [Vector6::zeros(); K];
+    let mut many: Vec<Vec<[f64; 6]>> = Vec::new();
+    let mut layout: Option<Option<usize>> = None;
+    for (k, (obj, name)) in args.iter().enumerate() {
+        let r = rows::<6>(obj, name)?;
+        let this = r.batch_len();
+        match layout {
+            None => layout = Some(this),
+            Some(first) if first != this => {
+                return Err(invalid_argument(
+                    obj.py(),
+                    name,
+                    format!(
+                        "expected shape {} to match {}, got {}",
+                        layout_str(first),
+                        args[0].1,
+                        layout_str(this)
+                    ),
+                ));
+            }
+            Some(_) => {}
+        }
+        match r {
+            Rows::One(v) => one[k] = Vector6::from(v),
+            Rows::Many(v) => many.push(v),
+        }
+    }
+    if many.is_empty() {
+        return Ok(Args::One(one));
+    }
+    let n = many[0].len();
+    Ok(Args::Many(
+        (0..n)
+            .map(|i| core::array::from_fn(|k| Vector6::from(many[k][i])))
+            .collect(),
+    ))
+}
+
+/// A value a per-pose method returns, convertible to Python alone or as a batch.
+pub(crate) trait Output: Sized + Send {
+    /// The Python value of one result.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+    /// The Python value of a batch of results (a leading axis of length `N`).
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+}
+
+impl Output for Vector6 {
+    /// `(6,)`, batch `(N, 6)`.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(PyArray1::from_slice(py, self.as_slice()).into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = items.len();
+        let flat: Vec<f64> = items.iter().flat_map(|v| v.iter().copied()).collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([n, 6])?.into_any())
+    }
+}
+
+impl Output for Matrix6 {
+    /// `(6, 6)`, batch `(N, 6, 6)`, row-major.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(matrix6_out(py, &self).into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = items.len();
+        let mut flat: Vec<f64> = Vec::with_capacity(36 * n);
+        for m in &items {
+            flat.extend(matrix6_rows(m).iter().flatten());
+        }
+        Ok(PyArray1::from_vec(py, flat).reshape([n, 6, 6])?.into_any())
+    }
+}
+
+const SINGULARITY_KEYS: [&str; 6] = [
+    "det_j1inv",
+    "cond_j1inv",
+    "sin_theta",
+    "det_jinv",
+    "near_configuration_singularity",
+    "near_formulation_singularity",
+];
+
+impl Output for SingularityReport {
+    /// A dict of floats and bools; for a batch, the same keys with arrays of shape `(N,)`.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = PyDict::new(py);
+        d.set_item(SINGULARITY_KEYS[0], self.det_j1inv)?;
+        d.set_item(SINGULARITY_KEYS[1], self.cond_j1inv)?;
+        d.set_item(SINGULARITY_KEYS[2], self.sin_theta)?;
+        d.set_item(SINGULARITY_KEYS[3], self.det_jinv)?;
+        d.set_item(SINGULARITY_KEYS[4], self.near_configuration_singularity())?;
+        d.set_item(SINGULARITY_KEYS[5], self.near_formulation_singularity())?;
+        Ok(d.into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = PyDict::new(py);
+        let col = |f: fn(&SingularityReport) -> f64| -> Vec<f64> { items.iter().map(f).collect() };
+        let flag =
+            |f: fn(&SingularityReport) -> bool| -> Vec<bool> { items.iter().map(f).collect() };
+        d.set_item(
+            SINGULARITY_KEYS[0],
+            PyArray1::from_vec(py, col(|r| r.det_j1inv)),
+        )?;
+        d.set_item(
+            SINGULARITY_KEYS[1],
+            PyArray1::from_vec(py, col(|r| r.cond_j1inv)),
+        )?;
+        d.set_item(
+            SINGULARITY_KEYS[2],
+            PyArray1::from_vec(py, col(|r| r.sin_theta)),
+        )?;
+        d.set_item(
+            SINGULARITY_KEYS[3],
+            PyArray1::from_vec(py, col(|r| r.det_jinv)),
+        )?;
+        d.set_item(
+            SINGULARITY_KEYS[4],
+            PyArray1::from_vec(py, flag(|r| r.near_configuration_singularity())),
+        )?;
+        d.set_item(
+            SINGULARITY_KEYS[5],
+            PyArray1::from_vec(py, flag(|r| r.near_formulation_singularity())),
+        )?;
+        Ok(d.into_any())
+    }
+}
+
+/// Runs `f` on every row of `rows` with the GIL released; the first error stops the loop and
+/// comes back with its row index.
+pub(crate) fn run_batch<const K: usize, O, F>(
+    py: Python<'_>,
+    rows: &[[Vector6; K]],
+    f: &F,
+) -> Result<Vec<O>, (usize, HexaError)>
+where
+    O: Send,
+    F: Fn(&[Vector6; K]) -> hexa_core::Result<O> + Sync,
+{
+    py.detach(|| {
+        let mut out = Vec::with_capacity(rows.len());
+        for (i, a) in rows.iter().enumerate() {
+            out.push(f(a).map_err(|e| (i, e))?);
+        }
+        Ok(out)
+    })
+}
+
+/// The single-or-batch calling convention for a function of `K` six-vectors: extracts and
+/// checks the arguments ([`collect`]), calls `f` once (GIL held) or per row (GIL released),
+/// and converts the result ([`Output`]). Errors of a batch row say the row.
+pub(crate) fn apply<'py, const K: usize, O, F>(
+    py: Python<'py>,
+    args: [(&Bound<'py, PyAny>, &str); K],
+    f: F,
+) -> PyResult<Bound<'py, PyAny>>
+where
+    O: Output,
+    F: Fn(&[Vector6; K]) -> hexa_core::Result<O> + Sync,
+{
+    match collect(args)? {
+        Args::One(a) => f(&a).map_err(|e| to_pyerr(py, e, None))?.single(py),
+        Args::Many(rows) => {
+            let out = run_batch(py, &rows, &f).map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+            O::batch(out, py)
+        }
+    }
+}
+
+/// The rows of a 6×6 matrix (numpy order).
+pub(crate) fn matrix6_rows(m: &Matrix6) -> [[f64; 6]; 6] {
+    core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]))
+}
+
+/// The rows of a 3×3 matrix (numpy order).
+pub(crate) fn matrix3_rows(m: &Matrix3) -> [[f64; 3]; 3] {
+    core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]))
+}
+
+/// A 6×6 matrix as a `(6, 6)` array.
+pub(crate) fn matrix6_out<'py>(py: Python<'py>, m: &Matrix6) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_array(py, &aview2(&matrix6_rows(m)))
+}
+
+/// A 3×3 matrix as a `(3, 3)` array.
+pub(crate) fn matrix3_out<'py>(py: Python<'py>, m: &Matrix3) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_array(py, &aview2(&matrix3_rows(m)))
+}
+
+/// A 3-vector as a `(3,)` array.
+pub(crate) fn vector3_out<'py>(py: Python<'py>, v: &Vector3) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// Six 3-vectors (one per strut) as a `(6, 3)` array, one row per strut.
+pub(crate) fn points_out<'py>(py: Python<'py>, p: &[Vector3; 6]) -> Bound<'py, PyArray2<f64>> {
+    let rows: [[f64; 3]; 6] = core::array::from_fn(|i| [p[i].x, p[i].y, p[i].z]);
+    PyArray2::from_array(py, &aview2(&rows))
+}

@@ -1,0 +1,398 @@
+//! Kinematics methods of `hexapod.Machine` (section 4 and 5 of the paper) and `FkResult`.
+
+use hexa_core::fk::{fk_observed, FkMethod, FkOptions, FkResult};
+use hexa_core::kinematics::{
+    ik, jacobian_inv_dot, lengths, strut_accelerations, strut_velocities, Pose, Rates,
+};
+use hexa_core::singularity::singularity;
+use hexa_core::{Machine, Vector6};
+use numpy::prelude::*;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+use crate::convert::{apply, rows, Rows};
+use crate::errors::{invalid_argument, to_pyerr};
+use crate::machine::PyMachine;
+
+/// Outcome of `Machine.fk`. For a single call `q` has shape (6,), `iterations` is an int,
+/// `residual` a float (m) and `converged` a bool; for a batch of N, they are arrays of
+/// shape (N, 6), (N,) int64, (N,) float64 and (N,) bool. `history` is None unless asked for
+/// (single calls only): then an array of shape (iterations + 1, 6), the guess first.
+#[pyclass(name = "FkResult", module = "hexapod", frozen)]
+#[derive(Debug)]
+pub(crate) struct PyFkResult {
+    /// The solution (last iterate), q = (X, Y, Z, phi, theta, psi): m and rad.
+    #[pyo3(get)]
+    q: Py<PyAny>,
+    /// Newton updates done (Table III: 3 from its q0 at tol = 1e-6).
+    #[pyo3(get)]
+    iterations: Py<PyAny>,
+    /// Residual ‖l(q) − l_given‖₂ at `q`, m.
+    #[pyo3(get)]
+    residual: Py<PyAny>,
+    /// Whether `residual < tol`.
+    #[pyo3(get)]
+    converged: Py<PyAny>,
+    /// The iterates q_0 (the guess) … q_k, shape (iterations + 1, 6), or None.
+    #[pyo3(get)]
+    history: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyFkResult {
+    #[new]
+    #[pyo3(signature = (q, iterations, residual, converged, history = None))]
+    fn new(
+        py: Python<'_>,
+        q: Py<PyAny>,
+        iterations: Py<PyAny>,
+        residual: Py<PyAny>,
+        converged: Py<PyAny>,
+        history: Option<Py<PyAny>>,
+    ) -> Self {
+        Self {
+            q,
+            iterations,
+            residual,
+            converged,
+            history: history.unwrap_or_else(|| py.None()),
+        }
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "FkResult(q={}, iterations={}, residual={}, converged={}, history={})",
+            self.q.bind(py).repr()?,
+            self.iterations.bind(py).repr()?,
+            self.residual.bind(py).repr()?,
+            self.converged.bind(py).repr()?,
+            self.history.bind(py).repr()?,
+        ))
+    }
+}
+
+/// What the guess of a batch fk is.
+enum Guess {
+    /// The neutral pose for the first row, then the last converged solution (warm start).
+    WarmStart(Vector6),
+    /// The same guess for every row.
+    Same(Vector6),
+    /// One guess per row.
+    Each(Vec<Vector6>),
+}
+
+fn fk_options(
+    py: Python<'_>,
+    tol: f64,
+    max_iter: i64,
+    method: &str,
+    max_step: f64,
+    check_limits: bool,
+) -> PyResult<FkOptions> {
+    let method = match method {
+        "newton" => FkMethod::Newton,
+        "damped" => FkMethod::Damped,
+        other => {
+            return Err(invalid_argument(
+                py,
+                "method",
+                format!("expected \"newton\" or \"damped\", got {other:?}"),
+            ))
+        }
+    };
+    let max_iter = usize::try_from(max_iter).map_err(|_| {
+        invalid_argument(
+            py,
+            "max_iter",
+            format!("must be at least 1, got {max_iter}"),
+        )
+    })?;
+    Ok(FkOptions {
+        tol,
+        max_iter,
+        method,
+        max_step,
+        check_stroke: check_limits,
+    })
+}
+
+fn single_result(
+    py: Python<'_>,
+    r: &FkResult,
+    history: Option<Vec<Vector6>>,
+) -> PyResult<PyFkResult> {
+    let history = match history {
+        None => py.None(),
+        Some(h) => {
+            let n = h.len();
+            let flat: Vec<f64> = h.iter().flat_map(|q| q.iter().copied()).collect();
+            PyArray1::from_vec(py, flat)
+                .reshape([n, 6])?
+                .into_any()
+                .unbind()
+        }
+    };
+    Ok(PyFkResult {
+        q: PyArray1::from_slice(py, r.q.as_slice()).into_any().unbind(),
+        iterations: r.iterations.into_pyobject(py)?.into_any().unbind(),
+        residual: r.residual.into_pyobject(py)?.into_any().unbind(),
+        converged: r
+            .converged
+            .into_pyobject(py)?
+            .to_owned()
+            .into_any()
+            .unbind(),
+        history,
+    })
+}
+
+fn batch_fk(
+    py: Python<'_>,
+    m: &Machine,
+    ls: &[Vector6],
+    guess: &Guess,
+    opts: &FkOptions,
+) -> PyResult<PyFkResult> {
+    let results = py
+        .detach(|| {
+            let mut out = Vec::with_capacity(ls.len());
+            let mut warm = match guess {
+                Guess::WarmStart(g) => *g,
+                _ => Vector6::zeros(),
+            };
+            for (i, l) in ls.iter().enumerate() {
+                let g = match guess {
+                    Guess::WarmStart(_) => warm,
+                    Guess::Same(g) => *g,
+                    Guess::Each(v) => v[i],
+                };
+                let r = fk_observed(m, l, &g, opts, |_, _, _| {}).map_err(|e| (i, e))?;
+                if r.converged {
+                    warm = r.q;
+                }
+                out.push(r);
+            }
+            Ok(out)
+        })
+        .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+    let n = results.len();
+    let q: Vec<f64> = results.iter().flat_map(|r| r.q.iter().copied()).collect();
+    let iterations: Vec<i64> = results
+        .iter()
+        .map(|r| i64::try_from(r.iterations).unwrap_or(i64::MAX))
+        .collect();
+    let residual: Vec<f64> = results.iter().map(|r| r.residual).collect();
+    let converged: Vec<bool> = results.iter().map(|r| r.converged).collect();
+    Ok(PyFkResult {
+        q: PyArray1::from_vec(py, q)
+            .reshape([n, 6])?
+            .into_any()
+            .unbind(),
+        iterations: PyArray1::from_vec(py, iterations).into_any().unbind(),
+        residual: PyArray1::from_vec(py, residual).into_any().unbind(),
+        converged: PyArray1::from_vec(py, converged).into_any().unbind(),
+        history: py.None(),
+    })
+}
+
+#[pymethods]
+impl PyMachine {
+    /// Inverse kinematics: strut lengths l (m) at pose q (eqs. 3, 6–8).
+    ///
+    /// q = (X, Y, Z, phi, theta, psi) (m, rad; z-x-z Euler angles, eqs. 1, 3), shape (6,),
+    /// or a batch of shape (N, 6) giving (N, 6). With `check_limits` (default) a length
+    /// outside the stroke raises `StrutOutOfRangeError`; a strut of (near) zero length
+    /// raises `DegenerateStrutError`; NaN/inf in q raises `HexapodError` naming the index.
+    #[pyo3(signature = (q, check_limits = true))]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        check_limits: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        if check_limits {
+            apply(py, [(q, "q")], |[q]| ik(m, q))
+        } else {
+            apply(py, [(q, "q")], |[q]| lengths(m, q))
+        }
+    }
+
+    /// The inverse Jacobian J⁻¹ = J1⁻¹ J2⁻¹ (eqs. 14–16), so that l̇ = J⁻¹ q̇ (eq. 15).
+    ///
+    /// q: shape (6,) → (6, 6), row i is strut i; or (N, 6) → (N, 6, 6). Columns are
+    /// X, Y, Z (dimensionless) and phi, theta, psi (m/rad).
+    fn jacobian_inv<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q")], |[q]| Ok(Pose::new(m, q)?.jacobian_inv()))
+    }
+
+    /// The time derivative d(J⁻¹)/dt at pose q moving with Euler rates qd (eqs. 24–26).
+    ///
+    /// q, qd: shape (6,) → (6, 6), or both (N, 6) → (N, 6, 6). qd in m/s and rad/s.
+    fn jacobian_inv_dot<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q"), (qd, "qd")], |[q, qd]| {
+            let pose = Pose::new(m, q)?;
+            Ok(jacobian_inv_dot(&pose, &Rates::new(&pose, qd)?))
+        })
+    }
+
+    /// Strut extension rates l̇ = J⁻¹ q̇ (eqs. 10–11, 15), m/s.
+    ///
+    /// q, qd: shape (6,) → (6,), or both (N, 6) → (N, 6). qd = (Ẋ, Ẏ, Ż, φ̇, θ̇, ψ̇) in m/s
+    /// and rad/s (Euler-angle rates, not the angular velocity).
+    fn strut_velocities<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q"), (qd, "qd")], |[q, qd]| {
+            strut_velocities(m, q, qd)
+        })
+    }
+
+    /// Strut accelerations l̈ (m/s²) from the platform point accelerations (eqs. 17–22);
+    /// equal to J⁻¹ q̈ + d(J⁻¹)/dt q̇ (eq. 23).
+    ///
+    /// q, qd, qdd: shape (6,) → (6,), or all (N, 6) → (N, 6). qdd in m/s² and rad/s².
+    fn strut_accelerations<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")], |[q, qd, qdd]| {
+            strut_accelerations(m, q, qd, qdd)
+        })
+    }
+
+    /// How far pose q is from the two kinds of singularity (section 4.2).
+    ///
+    /// Returns a dict: `det_j1inv` (det J1⁻¹, m³), `cond_j1inv` (2-norm condition number of
+    /// J1⁻¹, inf when singular), `sin_theta` (|sin theta|), `det_jinv` (det J⁻¹ =
+    /// det J1⁻¹ · det T), `near_configuration_singularity` (cond_j1inv > 1e8) and
+    /// `near_formulation_singularity` (|sin theta| < 1e-6). For q of shape (N, 6) every
+    /// value is an array of shape (N,).
+    fn singularity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q")], |[q]| singularity(m, q))
+    }
+
+    /// Forward kinematics: the pose q whose strut lengths are l, by Newton–Raphson on
+    /// F(q) = l(q) − l = 0 with ∂F/∂q = J⁻¹ (eqs. 27–29), solving the 6×6 system each step.
+    ///
+    /// l: strut lengths (m), shape (6,) or a batch (N, 6). The stopping test is the residual
+    /// ‖l(q_k) − l‖₂ < `tol` (m), checked at every iterate including the guess, so
+    /// `iterations` counts the updates (Table III: 3). `method="newton"` takes full steps
+    /// (eq. 29); `"damped"` limits each step to `max_step` (m or rad, largest component) and
+    /// halves it until the residual decreases, which converges from farther guesses.
+    /// With `check_limits` (default) l outside the stroke raises `StrutOutOfRangeError`.
+    ///
+    /// `guess` (shape (6,), or (N, 6) for a batch): the starting pose. When None, a single
+    /// call starts from `neutral_pose()`; a batch starts its first row from `neutral_pose()`
+    /// and every later row from the solution of the last row that converged (a warm start
+    /// along a trajectory). A guess of shape (6,) is used for every row of a batch.
+    ///
+    /// Returns `FkResult(q, iterations, residual, converged, history)`. Not converging
+    /// within `max_iter` is not an error: `converged` is False. A singular J⁻¹ at an iterate
+    /// raises `SingularError`. `history=True` (single calls only) records the iterates.
+    #[pyo3(signature = (
+        l,
+        guess = None,
+        tol = 1e-10,
+        max_iter = 50,
+        method = "newton",
+        max_step = 0.5,
+        history = false,
+        check_limits = true
+    ))]
+    fn fk(
+        &self,
+        py: Python<'_>,
+        l: &Bound<'_, PyAny>,
+        guess: Option<&Bound<'_, PyAny>>,
+        tol: f64,
+        max_iter: i64,
+        method: &str,
+        max_step: f64,
+        history: bool,
+        check_limits: bool,
+    ) -> PyResult<PyFkResult> {
+        let m = &self.inner;
+        let opts = fk_options(py, tol, max_iter, method, max_step, check_limits)?;
+        let guess = match guess {
+            None => None,
+            Some(g) => Some(rows::<6>(g, "guess")?),
+        };
+        match rows::<6>(l, "l")? {
+            Rows::One(l) => {
+                let g = match guess {
+                    None => m.neutral_pose(),
+                    Some(Rows::One(g)) => Vector6::from(g),
+                    Some(Rows::Many(v)) => {
+                        return Err(invalid_argument(
+                            py,
+                            "guess",
+                            format!("expected shape (6,) to match l, got ({}, 6)", v.len()),
+                        ))
+                    }
+                };
+                let mut iterates = Vec::new();
+                let r = fk_observed(m, &Vector6::from(l), &g, &opts, |_, q, _| {
+                    if history {
+                        iterates.push(*q);
+                    }
+                })
+                .map_err(|e| to_pyerr(py, e, None))?;
+                single_result(py, &r, history.then_some(iterates))
+            }
+            Rows::Many(ls) => {
+                if history {
+                    return Err(invalid_argument(
+                        py,
+                        "history",
+                        "is only available for a single l of shape (6,)".to_owned(),
+                    ));
+                }
+                let n = ls.len();
+                let guess = match guess {
+                    None => Guess::WarmStart(m.neutral_pose()),
+                    Some(Rows::One(g)) => Guess::Same(Vector6::from(g)),
+                    Some(Rows::Many(v)) if v.len() == n => {
+                        Guess::Each(v.into_iter().map(Vector6::from).collect())
+                    }
+                    Some(Rows::Many(v)) => {
+                        return Err(invalid_argument(
+                            py,
+                            "guess",
+                            format!(
+                                "expected shape (6,) or ({n}, 6) to match l, got ({}, 6)",
+                                v.len()
+                            ),
+                        ))
+                    }
+                };
+                let ls: Vec<Vector6> = ls.into_iter().map(Vector6::from).collect();
+                batch_fk(py, m, &ls, &guess, &opts)
+            }
+        }
+    }
+}

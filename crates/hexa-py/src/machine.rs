@@ -1,0 +1,227 @@
+//! `hexapod.Machine`: construction (factory, TOML file, dict), read-only properties and
+//! equality. The per-pose methods are in [`crate::kinematics`] (and later `dynamics`), in
+//! further `#[pymethods]` blocks of the same class.
+
+use std::path::PathBuf;
+
+use hexa_core::{JointCode, Machine};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::convert::{matrix3_out, points_out, vector3_out};
+use crate::errors::{invalid_argument, machine_file_error, IntoPyResult};
+use crate::machine_file::{machine_from_py, machine_table_to_py, machine_to_py};
+
+/// A Stewart-platform machine: geometry, joint types, mass properties, actuator and friction
+/// parameters. Immutable; build one with `Machine.ingersoll()`, `Machine.from_toml(path)` or
+/// `Machine.from_dict(d)`. All quantities are SI (m, kg, kg·m², s); the world frame W has
+/// Y up, the platform frame P sits at the tool point p_o.
+#[pyclass(name = "Machine", module = "hexapod", frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PyMachine {
+    pub(crate) inner: Machine,
+}
+
+fn joint_code(py: Python<'_>, joints: &str) -> PyResult<JointCode> {
+    JointCode::parse(joints).ok_or_else(|| {
+        invalid_argument(
+            py,
+            "joints",
+            format!("expected \"SS\", \"US\" or \"SU\", got {joints:?}"),
+        )
+    })
+}
+
+#[pymethods]
+impl PyMachine {
+    /// The default machine (SPEC §2): the Ingersoll Octahedral Hexapod geometry of the
+    /// paper's Tables I and II, with representative mass, actuator and friction parameters
+    /// that are *not* in the paper.
+    ///
+    /// `joints` is the joint pair of all six struts, base end first: `"SS"` (default, the
+    /// Ingersoll machine), `"US"` (universal joints at the base, axes the horizontal tangents
+    /// of the base circle, in W) or `"SU"` (universal joints at the platform, axes the
+    /// tangents of the platform circle, in P).
+    #[staticmethod]
+    #[pyo3(signature = (joints = "SS"))]
+    fn ingersoll(py: Python<'_>, joints: &str) -> PyResult<Self> {
+        Ok(Self {
+            inner: Machine::ingersoll(joint_code(py, joints)?),
+        })
+    }
+
+    /// Reads and validates a machine file (TOML, schema of SPEC §4).
+    ///
+    /// Raises `MachineFileError` (with `field`, the dotted path of the bad field) for an
+    /// invalid file, `OSError` when the file cannot be read.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let bytes = std::fs::read(&path)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            machine_file_error(py, "<toml>", &format!("the file is not valid UTF-8 ({e})"))
+        })?;
+        Self::from_toml_str(py, &text)
+    }
+
+    /// Reads and validates a machine from TOML text (schema of SPEC §4).
+    #[staticmethod]
+    fn from_toml_str(py: Python<'_>, s: &str) -> PyResult<Self> {
+        Ok(Self {
+            inner: Machine::from_toml_str(s).py_err(py)?,
+        })
+    }
+
+    /// Builds and validates a machine from a dict with the tree of the TOML schema (SPEC §4).
+    /// numpy arrays and scalars are accepted wherever the schema has numbers or lists.
+    ///
+    /// Raises `MachineFileError` naming the dotted path of the bad field (`platform.mass`,
+    /// `base.points[3]`, `struts.u_axes`, …): wrong types, unknown or missing keys, and every
+    /// physical check of the core (positive masses, positive-definite inertia, distinct
+    /// attachment points, unit U-joint axes, `length_min < length_max`, …).
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self {
+            inner: machine_from_py(d)?,
+        })
+    }
+
+    /// Writes the machine file (TOML) to `path`. `Machine.from_toml(path)` reads back a machine
+    /// equal to this one, bit for bit.
+    fn to_toml(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let text = self.to_toml_str(py)?;
+        std::fs::write(&path, text)?;
+        Ok(())
+    }
+
+    /// The machine file as TOML text.
+    fn to_toml_str(&self, py: Python<'_>) -> PyResult<String> {
+        self.inner.to_toml_string().py_err(py)
+    }
+
+    /// The machine as a dict with the tree of the TOML schema: plain floats, strings, lists.
+    /// `Machine.from_dict(m.to_dict()) == m` exactly.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        Ok(machine_to_py(py, &self.inner)?.cast_into::<PyDict>()?)
+    }
+
+    /// The machine's name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    /// Joint code of each strut, base end first (`"US"`, `"SU"` or `"SS"`), struts 1..6.
+    #[getter]
+    fn joints(&self) -> Vec<&'static str> {
+        self.inner.joints().iter().map(|j| j.as_str()).collect()
+    }
+
+    /// Gravity vector in W, m/s², shape (3,) (default `(0, -9.81, 0)`).
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        vector3_out(py, self.inner.gravity()).into_any()
+    }
+
+    /// Platform attachment points ᴾa_i in P, m, shape (6, 3), one row per strut (Table I).
+    #[getter]
+    fn platform_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        points_out(py, self.inner.platform_points()).into_any()
+    }
+
+    /// Base attachment points b_i in W, m, shape (6, 3), one row per strut (Table II).
+    #[getter]
+    fn base_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        points_out(py, self.inner.base_points()).into_any()
+    }
+
+    /// U-joint fixed axes, unit, shape (6, 3): in W for `US` struts, in P for `SU` struts,
+    /// zero rows for `SS` struts.
+    #[getter]
+    fn u_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        points_out(py, self.inner.u_axes()).into_any()
+    }
+
+    /// Stroke limits `(length_min, length_max)` of every strut, m.
+    #[getter]
+    fn stroke(&self) -> (f64, f64) {
+        self.inner.stroke()
+    }
+
+    /// Platform mass m_p, kg.
+    #[getter]
+    fn platform_mass(&self) -> f64 {
+        self.inner.platform_mass()
+    }
+
+    /// Platform centre of mass ᴾr̄ in P, m, shape (3,).
+    #[getter]
+    fn platform_com<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        vector3_out(py, self.inner.platform_com()).into_any()
+    }
+
+    /// Platform inertia about its centre of mass, in P, kg·m², shape (3, 3).
+    #[getter]
+    fn platform_inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        matrix3_out(py, self.inner.platform_inertia()).into_any()
+    }
+
+    /// Strut part 1 (moving: nut, output shaft, inner tube) as a dict with the keys of the
+    /// machine file's `[struts.part1]`: `mass` (kg), `com_from_platform_joint` (l1, m),
+    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass).
+    #[getter]
+    fn part1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        machine_table_to_py(py, &self.inner, "/struts/part1")
+    }
+
+    /// Strut part 2 (stationary: motor, outer tube, screw) as a dict with the keys of the
+    /// machine file's `[struts.part2]`: `mass` (kg), `com_from_base_joint` (l2, m),
+    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass).
+    #[getter]
+    fn part2<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        machine_table_to_py(py, &self.inner, "/struts/part2")
+    }
+
+    /// Actuator parameters (eqs. 82–85, 94–96) as a dict with the keys of the machine file's
+    /// `[actuator]` (SI units: m/rev, kg·m², N·m·s/rad, N·m/A, V·s/rad, Ω, H).
+    #[getter]
+    fn actuator<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        machine_table_to_py(py, &self.inner, "/actuator")
+    }
+
+    /// Spherical-joint friction (section 10) as a dict: `coefficient`, `ball_radius` (m).
+    #[getter]
+    fn friction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        machine_table_to_py(py, &self.inner, "/friction")
+    }
+
+    /// A default starting pose q for forward kinematics, shape (6,): platform horizontal
+    /// (phi = psi = 0, theta = -pi/2), centred under the base, at the height where the mean
+    /// strut length is mid-stroke. For the Ingersoll machine it is within a few cm of the home
+    /// pose (0, 0.3, 0, 0, -pi/2, 0).
+    fn neutral_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        numpy::PyArray1::from_slice(py, self.inner.neutral_pose().as_slice()).into_any()
+    }
+
+    fn __repr__(&self) -> String {
+        let joints = self.inner.joints();
+        let joints = if joints.iter().all(|&j| j == joints[0]) {
+            format!("{:?}", joints[0].as_str())
+        } else {
+            let codes: Vec<String> = joints.iter().map(|j| format!("{:?}", j.as_str())).collect();
+            format!("[{}]", codes.join(", "))
+        };
+        let (lo, hi) = self.inner.stroke();
+        format!(
+            "Machine(name={:?}, joints={joints}, stroke=({lo}, {hi}), platform_mass={})",
+            self.inner.name(),
+            self.inner.platform_mass()
+        )
+    }
+
+    /// Pickle support: a machine is rebuilt from its TOML text.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let ctor = py.get_type::<PyMachine>().getattr("from_toml_str")?;
+        let text = self.to_toml_str(py)?;
+        PyTuple::new(py, [ctor, PyTuple::new(py, [text])?.into_any()])
+    }
+}

@@ -1,0 +1,38 @@
+"""hexapod: kinematics and dynamics of Stewart-platform machine tools.
+
+After Harib & Srinivasan, "Kinematic and dynamic analysis of Stewart platform-based machine
+tool structures", Robotica 21 (2003); equation numbers in the docstrings are the paper's.
+SI units throughout, world Y up, q = (X, Y, Z, phi, theta, psi) with z-x-z Euler angles.
+
+>>> import hexapod
+>>> m = hexapod.Machine.ingersoll()
+>>> l = m.ik([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])  # eq. 30 -> eq. 31
+>>> round(float(l[1]), 6)
+3.232344
+"""
+
+from ._core import (
+    DegenerateStrutError,
+    FkResult,
+    HexapodError,
+    Machine,
+    MachineFileError,
+    NotConvergedError,
+    SingularError,
+    StrutOutOfRangeError,
+    UJointSingularError,
+    __version__,
+)
+
+__all__ = [
+    "DegenerateStrutError",
+    "FkResult",
+    "HexapodError",
+    "Machine",
+    "MachineFileError",
+    "NotConvergedError",
+    "SingularError",
+    "StrutOutOfRangeError",
+    "UJointSingularError",
+    "__version__",
+]

@@ -1,0 +1,184 @@
+"""Typed interface of the native module `hexapod._core` (hand-written; checked against the
+built module by `python -m mypy.stubtest hexapod._core` in `make lint`).
+
+Units are SI throughout. Poses are q = (X, Y, Z, phi, theta, psi) in m and rad (z-x-z Euler
+angles); arrays are float64, row-major, struts in the order 1..6. Every per-pose method takes
+one pose of shape (6,) or a batch of shape (N, 6) and returns the result with the same
+leading axis.
+"""
+
+import os
+from typing import Any, ClassVar, Literal, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "DegenerateStrutError",
+    "FkResult",
+    "HexapodError",
+    "Machine",
+    "MachineFileError",
+    "NotConvergedError",
+    "SingularError",
+    "StrutOutOfRangeError",
+    "UJointSingularError",
+    "__version__",
+]
+
+__version__: str
+
+@final
+class Machine:
+    """A Stewart-platform machine (immutable). See `Machine.ingersoll`, `from_toml`, `from_dict`."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @staticmethod
+    def ingersoll(joints: Literal["SS", "US", "SU"] = "SS") -> Machine: ...
+    @staticmethod
+    def from_toml(path: str | os.PathLike[str]) -> Machine: ...
+    @staticmethod
+    def from_toml_str(s: str) -> Machine: ...
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> Machine: ...
+    def to_toml(self, path: str | os.PathLike[str]) -> None: ...
+    def to_toml_str(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joints(self) -> list[str]: ...
+    @property
+    def gravity(self) -> NDArray[np.float64]: ...
+    @property
+    def platform_points(self) -> NDArray[np.float64]: ...
+    @property
+    def base_points(self) -> NDArray[np.float64]: ...
+    @property
+    def u_axes(self) -> NDArray[np.float64]: ...
+    @property
+    def stroke(self) -> tuple[float, float]: ...
+    @property
+    def platform_mass(self) -> float: ...
+    @property
+    def platform_com(self) -> NDArray[np.float64]: ...
+    @property
+    def platform_inertia(self) -> NDArray[np.float64]: ...
+    @property
+    def part1(self) -> dict[str, float]: ...
+    @property
+    def part2(self) -> dict[str, float]: ...
+    @property
+    def actuator(self) -> dict[str, float]: ...
+    @property
+    def friction(self) -> dict[str, float]: ...
+    def neutral_pose(self) -> NDArray[np.float64]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    # Kinematics (paper sections 4-5).
+    def ik(self, q: ArrayLike, check_limits: bool = True) -> NDArray[np.float64]: ...
+    def jacobian_inv(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def jacobian_inv_dot(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
+    def strut_velocities(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
+    def strut_accelerations(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+    ) -> NDArray[np.float64]: ...
+    def singularity(self, q: ArrayLike) -> dict[str, Any]: ...
+    def fk(
+        self,
+        l: ArrayLike,
+        guess: ArrayLike | None = None,
+        tol: float = 1e-10,
+        max_iter: int = 50,
+        method: Literal["newton", "damped"] = "newton",
+        max_step: float = 0.5,
+        history: bool = False,
+        check_limits: bool = True,
+    ) -> FkResult: ...
+
+    # Dynamics (paper sections 7-9).
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+    ) -> NDArray[np.float64]: ...
+    def cartesian_forces(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+    ) -> NDArray[np.float64]: ...
+    def inverse_dynamics_details(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+    ) -> dict[str, NDArray[np.float64]]: ...
+    def mass_matrix(
+        self, q: ArrayLike, method: Literal["direct", "unit_acceleration"] = "direct"
+    ) -> NDArray[np.float64]: ...
+    def bias_forces(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
+    def gravity_forces(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, F: ArrayLike
+    ) -> NDArray[np.float64]: ...
+    def forward_dynamics_cartesian(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike
+    ) -> NDArray[np.float64]: ...
+    def joint_space_dynamics(
+        self, q: ArrayLike, qd: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
+    def energy(self, q: ArrayLike, qd: ArrayLike) -> tuple[float, float]: ...
+    def strut_unit_vectors(self, q: ArrayLike) -> NDArray[np.float64]: ...
+
+@final
+class FkResult:
+    """Outcome of `Machine.fk`: scalars for a single call, arrays of length N for a batch."""
+
+    def __new__(
+        cls,
+        q: Any,
+        iterations: Any,
+        residual: Any,
+        converged: Any,
+        history: Any | None = None,
+    ) -> FkResult: ...
+    @property
+    def q(self) -> NDArray[np.float64]: ...
+    @property
+    def iterations(self) -> int | NDArray[np.int64]: ...
+    @property
+    def residual(self) -> float | NDArray[np.float64]: ...
+    @property
+    def converged(self) -> bool | NDArray[np.bool_]: ...
+    @property
+    def history(self) -> NDArray[np.float64] | None: ...
+
+class HexapodError(ValueError):
+    """Base class of every hexapod error."""
+
+    row: int | None
+    argument: str | None
+    index: int | None
+    value: float | None
+
+class MachineFileError(HexapodError):
+    field: str
+
+class StrutOutOfRangeError(HexapodError):
+    strut: int
+    length: float
+    min: float
+    max: float
+
+class SingularError(HexapodError):
+    what: str
+    measure: float
+    threshold: float
+
+class DegenerateStrutError(HexapodError):
+    strut: int
+    length: float
+    threshold: float
+
+class NotConvergedError(HexapodError):
+    iterations: int
+    residual: float
+
+class UJointSingularError(HexapodError):
+    strut: int
+    measure: float
+    threshold: float

@@ -1,0 +1,108 @@
+"""A tour of hexapod on the paper's own numbers: `python -m hexapod.demo` (or `make demo`).
+
+Prints the default machine's strut lengths at home, the inverse kinematics example of the
+paper (eq. 30 -> eq. 31) and the forward kinematics example (Table III), side by side with
+the paper's printed values.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexapod import Machine
+
+Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -math.pi / 2, 0.0])
+"""Home pose (SPEC section 2): platform horizontal, its z axis up (+Y)."""
+
+Q_EQ30 = np.array([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
+"""The pose of the paper's eq. 30."""
+
+L_EQ31 = np.array([3.0508, 3.2324, 3.2997, 3.4560, 3.5797, 3.6935])
+"""Strut lengths of eq. 31 as printed (4 decimals)."""
+
+Q0_TABLE3 = np.array([0.25, 0.25, -0.45, 0.07, -1.7, 0.07])
+"""Starting guess of Table III."""
+
+TABLE3 = np.array(
+    [
+        [0.25, 0.25, -0.45, 0.07, -1.7, 0.07],
+        [0.1933094, 0.3077386, -0.4089530, 0.1126940, -1.404225, 0.1023974],
+        [0.2000163, 0.2999979, -0.4000039, 0.0999466, -1.400029, 0.0999672],
+        [0.2000000, 0.3000000, -0.4000000, 0.1000000, -1.400000, 0.1000000],
+    ]
+)
+"""Table III: the Newton-Raphson iterates q_0 (the guess) ... q_3 as printed."""
+
+COORDS = ("X", "Y", "Z", "phi", "theta", "psi")
+
+
+def _row(values: NDArray[np.float64], fmt: str = "{:>11.7f}") -> str:
+    return " ".join(fmt.format(v) for v in values)
+
+
+def section(title: str) -> None:
+    print()
+    print(title)
+    print("-" * len(title))
+
+
+def main() -> None:
+    m = Machine.ingersoll()
+    print(f"hexapod demo: {m!r}")
+    print("Units: m, rad. q = (X, Y, Z, phi, theta, psi), z-x-z Euler angles, world Y up.")
+
+    section("Strut lengths at home q_home = (0, 0.3, 0, 0, -pi/2, 0)")
+    l_home = m.ik(Q_HOME)
+    print("l (m):", _row(l_home, "{:.6f}"))
+
+    section("Inverse kinematics, eq. 30 -> eq. 31")
+    print("q (eq. 30):", _row(Q_EQ30, "{:.4f}"))
+    l30 = m.ik(Q_EQ30)
+    print(f"{'strut':>5} {'computed':>10} {'paper':>8} {'diff':>9}")
+    for i, (got, paper) in enumerate(zip(l30, L_EQ31, strict=True)):
+        print(f"{i + 1:>5} {got:>10.6f} {paper:>8.4f} {got - paper:>+9.1e}")
+    print("(the paper prints l2 = 3.2324; the exact value is 3.232344)")
+
+    section("Forward kinematics, Table III (Newton-Raphson, eqs. 27-29)")
+    print("l given: the exact lengths of eq. 30; guess q0 =", _row(Q0_TABLE3, "{:.2f}"))
+    r = m.fk(l30, guess=Q0_TABLE3, tol=1e-6, history=True)
+    hist = r.history
+    if hist is None:  # history=True always records it
+        raise RuntimeError("fk(history=True) returned no history")
+    print(f"converged: {r.converged} after {r.iterations} iterations, residual {r.residual:.1e} m")
+    print(f"{'k':>2} {'':>9} " + " ".join(f"{c:>11}" for c in COORDS))
+    for k, q in enumerate(hist):
+        print(f"{k:>2} {'computed':>9} {_row(q)}")
+        if k < len(TABLE3):
+            print(f"{'':>2} {'Table III':>9} {_row(TABLE3[k])}")
+            print(f"{'':>2} {'max diff':>9} {np.max(np.abs(q - TABLE3[k])):>11.1e}")
+
+    section("Statics: actuator forces F (N) that hold the platform still (eq. 72)")
+    print("F > 0 pushes the platform away from the base; the platform hangs, so F < 0.")
+    zero = np.zeros(6)
+    print("(the same for SS, US and SU: at rest gravity has no moment about a strut's axis,")
+    print(" so the U joints carry none)")
+    print(f"{'pose':>8} " + " ".join(f"{f'F{i + 1}':>9}" for i in range(6)))
+    for label, q in (("home", Q_HOME), ("eq. 30", Q_EQ30)):
+        f = m.inverse_dynamics(q, zero, zero)
+        print(f"{label:>8} " + " ".join(f"{x:>9.2f}" for x in f))
+
+    section("Dynamics at eq. 30 moving: M(q), h(q, qd) and forward dynamics (eqs. 76-77)")
+    qd = np.array([0.1, -0.05, 0.08, 0.05, -0.02, 0.1])
+    qdd = np.array([0.5, 0.2, -0.3, 0.1, 0.2, -0.1])
+    f = m.inverse_dynamics(Q_EQ30, qd, qdd)
+    print("qd  =", _row(qd, "{:.3f}"), " qdd =", _row(qdd, "{:.3f}"))
+    print("F   =", " ".join(f"{x:.2f}" for x in f), "N")
+    mm = m.mass_matrix(Q_EQ30)
+    print("eig M(q) =", " ".join(f"{x:.3f}" for x in np.linalg.eigvalsh(mm)))
+    back = m.forward_dynamics(Q_EQ30, qd, f)
+    print(f"forward_dynamics(F) recovers qdd to {np.max(np.abs(back - qdd)):.1e}")
+    kin, _ = m.energy(Q_EQ30, qd)
+    print(f"kinetic energy {kin:.4f} J = qd^T M qd / 2 = {0.5 * qd @ mm @ qd:.4f} J")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,345 @@
+"""The Python API of hexapod: the paper's reference cases, round trips, the batch convention,
+properties and result types."""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+import hexapod
+from paper import L_EQ31, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3, near_home
+
+
+def test_public_names_are_exported() -> None:
+    for name in hexapod.__all__:
+        assert getattr(hexapod, name) is getattr(hexapod._core, name)
+    assert isinstance(hexapod.__version__, str) and hexapod.__version__.count(".") == 2
+
+
+# --- the paper's numbers --------------------------------------------------------------------
+
+
+def test_eq31_from_eq30(ss: hexapod.Machine) -> None:
+    l = ss.ik(Q_EQ30)
+    assert l.shape == (6,) and l.dtype == np.float64
+    np.testing.assert_allclose(l, L_EQ31, rtol=0, atol=1e-4)
+
+
+def test_table_iii_is_reproduced(ss: hexapod.Machine) -> None:
+    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-6, history=True)
+    assert r.converged is True
+    assert r.iterations == 3
+    assert isinstance(r.residual, float) and r.residual < 1e-6
+    hist = r.history
+    assert hist is not None and hist.shape == (4, 6)
+    np.testing.assert_array_equal(hist[0], Q0_TABLE3)
+    assert np.max(np.abs(hist[1] - TABLE3[0])) < 2e-6
+    assert np.max(np.abs(hist[2] - TABLE3[1])) < 2e-7
+    np.testing.assert_array_equal(hist[-1], r.q)
+    # A looser tolerance stops earlier; the history has one row per iterate either way.
+    r2 = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-2, history=True)
+    assert r2.iterations == 2 and r2.history is not None and r2.history.shape == (3, 6)
+
+
+def test_home_pose_and_neutral_pose(ss: hexapod.Machine) -> None:
+    l = ss.ik(Q_HOME)
+    lo, hi = ss.stroke
+    assert np.all((l > lo) & (l < hi))
+    # The octahedral layout is symmetric under a third of a turn: struts 1, 3, 5 and 2, 4, 6.
+    assert np.ptp(l[::2]) < 1e-4 and np.ptp(l[1::2]) < 1e-4
+    q0 = ss.neutral_pose()
+    assert q0.shape == (6,) and np.max(np.abs(q0 - Q_HOME)) < 0.1
+    r = ss.fk(l)  # default guess: the neutral pose
+    assert r.converged and np.max(np.abs(r.q - Q_HOME)) < 1e-9
+
+
+# --- round trips ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", ["newton", "damped"])
+def test_fk_inverts_ik_near_home(
+    machine: hexapod.Machine, rng: np.random.Generator, method: str
+) -> None:
+    qs = near_home(rng, 200)
+    for q in qs:
+        guess = q + rng.uniform(-1.0, 1.0, 6) * 0.05
+        # tol is on the residual in m; the pose error is up to cond(J^-1) times it, so ask
+        # for 1e-12 to be sure of 1e-10 in q.
+        r = machine.fk(machine.ik(q), guess=guess, tol=1e-12, method=method)
+        assert r.converged, (q, guess, r)
+        assert np.max(np.abs(r.q - q)) < 1e-10
+
+
+def test_damped_fk_converges_where_newton_may_not(ss: hexapod.Machine) -> None:
+    q = Q_HOME + np.array([0.15, -0.1, 0.1, 0.2, 0.15, -0.2])
+    far = Q_HOME + np.array([-0.3, 0.3, -0.3, -0.4, -0.3, 0.4])
+    r = ss.fk(ss.ik(q), guess=far, method="damped", max_step=0.05, max_iter=200)
+    assert r.converged and np.max(np.abs(r.q - q)) < 1e-9
+
+
+def test_non_convergence_is_reported_not_raised(ss: hexapod.Machine) -> None:
+    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, max_iter=1, history=True)
+    assert r.converged is False and r.iterations == 1 and r.residual > 1e-4
+    assert r.history is not None and r.history.shape == (2, 6)
+
+
+def test_fk_without_history_has_none(ss: hexapod.Machine) -> None:
+    assert ss.fk(ss.ik(Q_EQ30)).history is None
+
+
+# --- the batch convention -------------------------------------------------------------------
+
+
+def test_batch_equals_loop_of_single_calls(
+    machine: hexapod.Machine, rng: np.random.Generator
+) -> None:
+    q = near_home(rng, 50)
+    qd = rng.uniform(-1.0, 1.0, (50, 6))
+    qdd = rng.uniform(-1.0, 1.0, (50, 6))
+    cases = [
+        ("ik", (q,), (50, 6)),
+        ("jacobian_inv", (q,), (50, 6, 6)),
+        ("jacobian_inv_dot", (q, qd), (50, 6, 6)),
+        ("strut_velocities", (q, qd), (50, 6)),
+        ("strut_accelerations", (q, qd, qdd), (50, 6)),
+    ]
+    for name, args, shape in cases:
+        f = getattr(machine, name)
+        batch = f(*args)
+        assert batch.shape == shape and batch.dtype == np.float64, name
+        loop = np.array([f(*row) for row in zip(*args, strict=True)])
+        np.testing.assert_array_equal(batch, loop, err_msg=name)
+
+
+def test_batch_fk_equals_loop(ss: hexapod.Machine, rng: np.random.Generator) -> None:
+    q = near_home(rng, 40, 0.1, 0.1)
+    l = ss.ik(q)
+    guesses = q + rng.uniform(-0.05, 0.05, q.shape)
+    batch = ss.fk(l, guess=guesses)
+    assert batch.q.shape == (40, 6)
+    assert isinstance(batch.iterations, np.ndarray) and batch.iterations.dtype == np.int64
+    assert isinstance(batch.residual, np.ndarray) and batch.residual.shape == (40,)
+    assert isinstance(batch.converged, np.ndarray) and batch.converged.dtype == np.bool_
+    assert batch.history is None
+    for i in range(40):
+        single = ss.fk(l[i], guess=guesses[i])
+        np.testing.assert_array_equal(batch.q[i], single.q)
+        assert batch.iterations[i] == single.iterations
+        assert batch.residual[i] == single.residual
+        assert bool(batch.converged[i]) == single.converged
+    # One guess for every row.
+    same = ss.fk(l, guess=Q_HOME)
+    for i in range(0, 40, 7):
+        np.testing.assert_array_equal(same.q[i], ss.fk(l[i], guess=Q_HOME).q)
+
+
+def test_batch_fk_warm_starts_along_a_trajectory(ss: hexapod.Machine) -> None:
+    t = np.linspace(0.0, 1.0, 101)
+    q = np.tile(Q_HOME, (101, 1))
+    q[:, 0] = 0.3 * np.sin(2 * np.pi * t)
+    q[:, 2] = 0.3 * (1.0 - np.cos(2 * np.pi * t))
+    q[:, 5] = 0.2 * t
+    l = ss.ik(q)
+    r = ss.fk(l)
+    assert np.all(r.converged) and np.max(np.abs(r.q - q)) < 1e-9
+    # Row 0 starts from the neutral pose, every later row from its predecessor's solution.
+    first = ss.fk(l[0], guess=ss.neutral_pose())
+    np.testing.assert_array_equal(r.q[0], first.q)
+    for i in (1, 50, 100):
+        np.testing.assert_array_equal(r.q[i], ss.fk(l[i], guess=r.q[i - 1]).q)
+    # Warm starts need fewer iterations than starting every row from the neutral pose.
+    cold = ss.fk(l, guess=ss.neutral_pose())
+    assert isinstance(r.iterations, np.ndarray) and isinstance(cold.iterations, np.ndarray)
+    assert r.iterations.sum() < cold.iterations.sum()
+
+
+def test_empty_batches(ss: hexapod.Machine) -> None:
+    empty = np.zeros((0, 6))
+    assert ss.ik(empty).shape == (0, 6)
+    assert ss.jacobian_inv(empty).shape == (0, 6, 6)
+    assert ss.strut_velocities(empty, empty).shape == (0, 6)
+    r = ss.fk(empty)
+    assert r.q.shape == (0, 6)
+    assert isinstance(r.converged, np.ndarray) and r.converged.shape == (0,)
+
+
+def test_inputs_of_any_real_dtype_and_layout(ss: hexapod.Machine) -> None:
+    expected = ss.ik(Q_EQ30)
+    np.testing.assert_array_equal(ss.ik(Q_EQ30.tolist()), expected)
+    np.testing.assert_array_equal(ss.ik(tuple(Q_EQ30)), expected)
+    strided = np.zeros(12)
+    strided[::2] = Q_EQ30
+    np.testing.assert_array_equal(ss.ik(strided[::2]), expected)
+    big_endian = Q_EQ30.astype(">f8")
+    np.testing.assert_array_equal(ss.ik(big_endian), expected)
+    np.testing.assert_allclose(ss.ik(Q_EQ30.astype(np.float32)), expected, atol=1e-6)
+    fortran = np.asfortranarray(np.stack([Q_EQ30, Q_HOME]))
+    np.testing.assert_array_equal(ss.ik(fortran), ss.ik(np.stack([Q_EQ30, Q_HOME])))
+    # Integers are real numbers too.
+    ints = np.array([0, 0, 0, 0, -2, 0])
+    ss.jacobian_inv(ints)  # far from the stroke check; must just work
+    np.testing.assert_array_equal(ss.jacobian_inv(ints), ss.jacobian_inv(ints.astype(float)))
+
+
+def test_ik_check_limits(ss: hexapod.Machine) -> None:
+    far = Q_HOME + np.array([0.0, -1.5, 0.0, 0.0, 0.0, 0.0])
+    with pytest.raises(hexapod.StrutOutOfRangeError):
+        ss.ik(far)
+    l = ss.ik(far, check_limits=False)
+    assert np.all(l > ss.stroke[1])
+
+
+# --- kinematics relations through the API ----------------------------------------------------
+
+
+def test_jacobian_and_rates_agree_with_finite_differences(
+    machine: hexapod.Machine, rng: np.random.Generator
+) -> None:
+    q = near_home(rng, 1)[0]
+    qd = rng.uniform(-1.0, 1.0, 6)
+    qdd = rng.uniform(-1.0, 1.0, 6)
+    h = 1e-6
+    jinv = machine.jacobian_inv(q)
+    fd = (machine.ik(q + h * qd) - machine.ik(q - h * qd)) / (2 * h)
+    np.testing.assert_allclose(jinv @ qd, fd, atol=1e-8)
+    np.testing.assert_allclose(machine.strut_velocities(q, qd), jinv @ qd, rtol=1e-13, atol=1e-14)
+    jdot = machine.jacobian_inv_dot(q, qd)
+    fd_j = (machine.jacobian_inv(q + h * qd) - machine.jacobian_inv(q - h * qd)) / (2 * h)
+    np.testing.assert_allclose(jdot, fd_j, atol=1e-8)
+    # eq. 23: lddot = Jinv qdd + d(Jinv)/dt qd.
+    lddot = machine.strut_accelerations(q, qd, qdd)
+    np.testing.assert_allclose(lddot, jinv @ qdd + jdot @ qd, rtol=1e-12, atol=1e-13)
+
+
+def test_singularity_report(ss: hexapod.Machine) -> None:
+    r = ss.singularity(Q_HOME)
+    assert set(r) == {
+        "det_j1inv",
+        "cond_j1inv",
+        "sin_theta",
+        "det_jinv",
+        "near_configuration_singularity",
+        "near_formulation_singularity",
+    }
+    assert r["near_configuration_singularity"] is False
+    assert r["near_formulation_singularity"] is False
+    assert 1.0 < r["cond_j1inv"] < 100.0
+    assert r["sin_theta"] == pytest.approx(1.0)
+    # det Jinv = det J1inv det T with det T = -sin(theta) = 1 at home.
+    assert r["det_jinv"] == pytest.approx(np.linalg.det(ss.jacobian_inv(Q_HOME)), rel=1e-12)
+    flat = Q_HOME.copy()
+    flat[4] = 0.0
+    s = ss.singularity(flat)
+    assert s["near_formulation_singularity"] is True and abs(s["det_jinv"]) < 1e-12
+    batch = ss.singularity(np.stack([Q_HOME, flat]))
+    np.testing.assert_array_equal(batch["near_formulation_singularity"], [False, True])
+    assert batch["cond_j1inv"].shape == (2,)
+
+
+# --- the Machine object ---------------------------------------------------------------------
+
+
+def test_properties_of_the_default_machine() -> None:
+    m = hexapod.Machine.ingersoll()
+    assert m.name == "ingersoll"
+    assert m.joints == ["SS"] * 6
+    np.testing.assert_array_equal(m.gravity, [0.0, -9.81, 0.0])
+    assert m.platform_points.shape == (6, 3) and m.base_points.shape == (6, 3)
+    np.testing.assert_array_equal(m.platform_points[1], [0.1125, 0.1949, -0.228])  # Table I
+    np.testing.assert_array_equal(m.base_points[5], [0.0, 3.07, 1.85])  # Table II
+    assert m.stroke == (2.5, 4.2)
+    assert m.platform_mass == 300.0
+    np.testing.assert_array_equal(m.platform_com, [0.0, 0.0, -0.10])
+    np.testing.assert_array_equal(m.platform_inertia, np.diag([20.0, 20.0, 10.0]))
+    np.testing.assert_array_equal(m.u_axes, np.zeros((6, 3)))
+    d = m.to_dict()
+    assert m.part1 == d["struts"]["part1"] and m.part1["com_from_platform_joint"] == 0.8
+    assert m.part2 == d["struts"]["part2"] and m.part2["mass"] == 40.0
+    assert m.actuator == d["actuator"] and m.actuator["torque_constant"] == 0.5
+    assert m.friction == {"coefficient": 0.1, "ball_radius": 0.025}
+    # Arrays are copies: changing one does not change the machine.
+    p = m.platform_points
+    p[0, 0] = 99.0
+    assert m.platform_points[0, 0] == 0.225
+
+
+def test_u_joint_axes_follow_spec() -> None:
+    us = hexapod.Machine.ingersoll("US")
+    b = us.base_points
+    expected = np.stack([b[:, 2], np.zeros(6), -b[:, 0]], axis=1)
+    expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+    np.testing.assert_allclose(us.u_axes, expected, rtol=0, atol=1e-15)
+    su = hexapod.Machine.ingersoll("SU")
+    a = su.platform_points
+    expected = np.stack([-a[:, 1], a[:, 0], np.zeros(6)], axis=1)
+    expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+    np.testing.assert_allclose(su.u_axes, expected, rtol=0, atol=1e-15)
+    assert us.joints == ["US"] * 6 and su.joints == ["SU"] * 6
+
+
+def test_equality_repr_pickle() -> None:
+    ss, us = hexapod.Machine.ingersoll(), hexapod.Machine.ingersoll("US")
+    assert ss == hexapod.Machine.ingersoll()
+    assert ss != us
+    assert ss != "ingersoll"
+    assert "ingersoll" in repr(ss) and '"US"' in repr(us)
+    assert pickle.loads(pickle.dumps(us)) == us
+    with pytest.raises(TypeError):
+        hash(ss)
+    with pytest.raises(AttributeError):
+        ss.name = "other"  # type: ignore[misc]
+
+
+def test_fk_result_type(ss: hexapod.Machine) -> None:
+    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3)
+    assert isinstance(r, hexapod.FkResult)
+    assert isinstance(r.iterations, int) and isinstance(r.converged, bool)
+    assert "FkResult(q=array(" in repr(r)
+    made = hexapod.FkResult(np.zeros(6), 0, 0.0, True)
+    assert made.history is None and made.iterations == 0
+
+
+def test_batch_calls_release_the_gil(ss: hexapod.Machine) -> None:
+    """Another thread runs Python code while a batch computes.
+
+    A thread that holds the GIL can give it away only between bytecodes, i.e. before or after
+    the native call; so a tick stamped in the middle of the call proves the call released it.
+    """
+    import threading
+    import time
+
+    rows = 200_000
+    l = ss.ik(np.tile(Q_HOME, (rows, 1)))
+    guess = Q_HOME + 0.01
+    stamps: list[float] = []
+    done = threading.Event()
+
+    def tick() -> None:
+        while not done.is_set():
+            stamps.append(time.perf_counter())
+
+    t = threading.Thread(target=tick)
+    t.start()
+    try:
+        time.sleep(0.01)
+        start = time.perf_counter()
+        r = ss.fk(l, guess=guess)
+        end = time.perf_counter()
+    finally:
+        done.set()
+        t.join()
+    assert isinstance(r.converged, np.ndarray) and bool(np.all(r.converged))
+    width = end - start
+    assert width > 0.05, "batch too fast to observe; make it longer"
+    middle = [s for s in stamps if start + 0.4 * width < s < start + 0.6 * width]
+    assert len(middle) > 10
+
+
+def test_angles_are_radians(ss: hexapod.Machine) -> None:
+    # A full turn of psi is the same pose.
+    q = Q_EQ30.copy()
+    q[5] += 2 * math.pi
+    np.testing.assert_allclose(ss.ik(q), ss.ik(Q_EQ30), rtol=0, atol=1e-12)

@@ -1,0 +1,37 @@
+"""The README example and the demo run as shown."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import runpy
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_readme_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S)
+    assert block is not None
+    monkeypatch.chdir(tmp_path)  # the example writes machine.toml
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(block.group(1), "README.md", "exec"), {})
+    lines = out.getvalue().splitlines()
+    assert lines[0] == "True 3"
+    assert lines[-1] == "platform.mass - platform.mass: must be > 0, got -1"
+    assert (tmp_path / "machine.toml").exists()
+
+
+def test_demo_prints_the_papers_numbers() -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        runpy.run_module("hexapod.demo", run_name="__main__")
+    text = out.getvalue()
+    assert "3.232344" in text
+    assert "converged: True after 3 iterations" in text
+    assert "Table III" in text

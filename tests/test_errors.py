@@ -1,0 +1,240 @@
+"""Bad input raises the documented exception, naming the argument; exceptions are ValueError
+subclasses carrying their numbers; fuzzed input never crashes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import hexapod
+from paper import Q0_TABLE3, Q_EQ30, Q_HOME
+
+ERROR_CLASSES = [
+    hexapod.MachineFileError,
+    hexapod.StrutOutOfRangeError,
+    hexapod.SingularError,
+    hexapod.DegenerateStrutError,
+    hexapod.NotConvergedError,
+    hexapod.UJointSingularError,
+]
+
+
+def test_exception_hierarchy() -> None:
+    assert issubclass(hexapod.HexapodError, ValueError)
+    for cls in ERROR_CLASSES:
+        assert issubclass(cls, hexapod.HexapodError), cls
+        assert cls.__module__ == "hexapod"
+        assert cls.__doc__
+
+
+@pytest.mark.parametrize(
+    ("bad", "shape"),
+    [
+        (np.zeros(5), "(5,)"),
+        (np.zeros(7), "(7,)"),
+        (np.zeros((3, 5)), "(3, 5)"),
+        (np.zeros((2, 3, 6)), "(2, 3, 6)"),
+        (np.float64(1.0), "()"),
+        ([1.0, 2.0, 3.0], "(3,)"),
+        ([[1.0] * 6, [2.0] * 6, [3.0] * 5 + [4.0]], None),  # fine: (3, 6)
+    ],
+)
+def test_wrong_shapes_name_argument_and_shape(
+    ss: hexapod.Machine, bad: Any, shape: str | None
+) -> None:
+    if shape is None:
+        assert ss.ik(bad, check_limits=False).shape == (3, 6)
+        return
+    for call, name in [
+        (lambda: ss.ik(bad), "q"),
+        (lambda: ss.jacobian_inv(bad), "q"),
+        (lambda: ss.strut_velocities(Q_HOME, bad), "qd"),
+        (lambda: ss.strut_accelerations(Q_HOME, Q_HOME, bad), "qdd"),
+        (lambda: ss.fk(bad), "l"),
+        (lambda: ss.fk(ss.ik(Q_HOME), guess=bad), "guess"),
+    ]:
+        with pytest.raises(hexapod.HexapodError) as info:
+            call()
+        assert str(info.value) == f"{name}: expected shape (6,) or (N, 6), got {shape}"
+        assert info.value.argument == name
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        "abcdef",
+        ["a", "b", "c", "d", "e", "f"],
+        [1.0, 2.0, "x", 4.0, 5.0, 6.0],
+        np.ones(6, dtype=complex),
+        [1j] * 6,
+        np.ones(6, dtype=bool),
+        np.array([object()] * 6),
+        None,
+        {"q": 1.0},
+        [[1.0, 2.0], [3.0]],
+        object(),
+    ],
+)
+def test_non_numeric_input_names_argument(ss: hexapod.Machine, bad: Any) -> None:
+    with pytest.raises(hexapod.HexapodError, match=r"^q: ") as info:
+        ss.ik(bad)
+    assert info.value.argument == "q"
+    with pytest.raises(hexapod.HexapodError, match=r"^qd: "):
+        ss.strut_velocities(Q_HOME, bad)
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_non_finite_input_names_argument_and_index(ss: hexapod.Machine, value: float) -> None:
+    q = Q_HOME.copy()
+    q[4] = value
+    with pytest.raises(hexapod.HexapodError, match=r"^q\[4\] is not finite") as info:
+        ss.ik(q)
+    assert (info.value.argument, info.value.index) == ("q", 4)
+    assert info.value.row is None
+    qd = np.zeros(6)
+    qd[2] = value
+    with pytest.raises(hexapod.HexapodError, match=r"^qd\[2\] is not finite"):
+        ss.jacobian_inv_dot(Q_HOME, qd)
+    l = ss.ik(Q_HOME)
+    l[0] = value
+    with pytest.raises(hexapod.HexapodError, match=r"^l\[0\] is not finite"):
+        ss.fk(l)
+    guess = Q_HOME.copy()
+    guess[5] = value
+    with pytest.raises(hexapod.HexapodError, match=r"^guess\[5\] is not finite"):
+        ss.fk(ss.ik(Q_HOME), guess=guess)
+    batch = np.tile(Q_HOME, (20, 1))
+    batch[17, 1] = value
+    with pytest.raises(hexapod.HexapodError, match=r"^row 17: q\[1\] is not finite") as info:
+        ss.ik(batch)
+    assert (info.value.row, info.value.index) == (17, 1)
+
+
+def test_mismatched_batches(ss: hexapod.Machine) -> None:
+    q = np.tile(Q_HOME, (10, 1))
+    with pytest.raises(
+        hexapod.HexapodError, match=r"^qd: expected shape \(10, 6\) to match q, got \(9, 6\)$"
+    ):
+        ss.strut_velocities(q, np.zeros((9, 6)))
+    with pytest.raises(
+        hexapod.HexapodError, match=r"^qd: expected shape \(10, 6\) to match q, got \(6,\)$"
+    ):
+        ss.jacobian_inv_dot(q, np.zeros(6))
+    with pytest.raises(
+        hexapod.HexapodError, match=r"^qdd: expected shape \(6,\) to match q, got \(3, 6\)$"
+    ):
+        ss.strut_accelerations(Q_HOME, np.zeros(6), np.zeros((3, 6)))
+    l = ss.ik(q)
+    with pytest.raises(hexapod.HexapodError, match=r"^guess: expected shape \(6,\) or \(10, 6\)"):
+        ss.fk(l, guess=np.tile(Q_HOME, (4, 1)))
+    with pytest.raises(hexapod.HexapodError, match=r"^guess: expected shape \(6,\) to match l"):
+        ss.fk(l[0], guess=q)
+
+
+def test_out_of_stroke_lengths(ss: hexapod.Machine) -> None:
+    l = ss.ik(Q_EQ30)
+    l[3] = 5.0
+    with pytest.raises(hexapod.StrutOutOfRangeError) as info:
+        ss.fk(l)
+    e = info.value
+    assert (e.strut, e.length, e.min, e.max) == (3, 5.0, 2.5, 4.2)
+    assert "strut 3" in str(e) and e.row is None
+    batch = np.tile(ss.ik(Q_EQ30), (30, 1))
+    batch[17, 0] = 2.0
+    with pytest.raises(hexapod.StrutOutOfRangeError, match=r"^row 17: strut 0 ") as info:
+        ss.fk(batch)
+    assert info.value.row == 17 and info.value.strut == 0
+    # check_limits=False lets such lengths through to the solver.
+    low = Q_HOME + np.array([0.0, -1.2, 0.0, 0.0, 0.0, 0.0])
+    r = ss.fk(ss.ik(low, check_limits=False), check_limits=False)
+    assert r.converged
+
+
+def test_singular_guess_raises(ss: hexapod.Machine) -> None:
+    guess = Q_EQ30.copy()
+    guess[4] = 0.0  # theta = 0: the z-x-z formulation singularity, det T = 0
+    with pytest.raises(hexapod.SingularError) as info:
+        ss.fk(ss.ik(Q_EQ30), guess=guess)
+    e = info.value
+    assert "Jacobian" in e.what and e.measure < e.threshold
+
+
+def test_degenerate_strut(ss: hexapod.Machine) -> None:
+    # Put platform joint a_1 on base joint b_1 with the platform horizontal.
+    theta = -np.pi / 2
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # R(0, -pi/2, 0)
+    x = ss.base_points[0] - rot @ ss.platform_points[0]
+    q = np.array([*x, 0.0, theta, 0.0])
+    with pytest.raises(hexapod.DegenerateStrutError) as info:
+        ss.ik(q, check_limits=False)
+    assert info.value.strut == 0 and info.value.length < 1e-9
+
+
+def test_bad_fk_options(ss: hexapod.Machine) -> None:
+    l = ss.ik(Q_EQ30)
+    for kwargs, name in [
+        ({"tol": 0.0}, "tol"),
+        ({"tol": float("nan")}, "tol"),
+        ({"max_iter": 0}, "max_iter"),
+        ({"max_iter": -3}, "max_iter"),
+        ({"max_step": -1.0}, "max_step"),
+        ({"method": "bisection"}, "method"),
+    ]:
+        with pytest.raises(hexapod.HexapodError, match=rf"^{name}: ") as info:
+            ss.fk(l, guess=Q0_TABLE3, **kwargs)
+        assert info.value.argument == name
+    with pytest.raises(hexapod.HexapodError, match=r"^history: "):
+        ss.fk(np.tile(l, (2, 1)), history=True)
+
+
+# --- fuzzing --------------------------------------------------------------------------------
+
+DTYPES = st.sampled_from(
+    [np.float64, np.float32, np.int64, np.int8, np.uint16, np.bool_, np.complex128, ">f8"]
+)
+SHAPES = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=7)
+
+
+@st.composite
+def arrays_or_junk(draw: st.DrawFn) -> Any:
+    kind = draw(st.sampled_from(["array", "pose-like", "list", "junk"]))
+    if kind == "array":
+        return draw(hnp.arrays(DTYPES, SHAPES))
+    if kind == "pose-like":
+        rows = draw(st.sampled_from([(6,), (1, 6), (3, 6)]))
+        values = st.floats(allow_nan=True, allow_infinity=True, width=64)
+        return draw(hnp.arrays(np.float64, rows, elements=values))
+    if kind == "list":
+        item = st.one_of(st.floats(), st.integers(-(10**20), 10**20), st.text(max_size=2))
+        return draw(st.lists(st.one_of(item, st.lists(item, max_size=7)), max_size=7))
+    return draw(
+        st.one_of(st.none(), st.text(max_size=8), st.binary(max_size=8), st.complex_numbers())
+    )
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(x=arrays_or_junk())
+def test_fuzzed_q_never_crashes(x: Any) -> None:
+    m = hexapod.Machine.ingersoll()
+    calls = [
+        lambda: m.ik(x),
+        lambda: m.ik(x, check_limits=False),
+        lambda: m.jacobian_inv(x),
+        lambda: m.singularity(x),
+        lambda: m.strut_velocities(x, x),
+        lambda: m.strut_accelerations(x, x, x),
+        lambda: m.fk(x, max_iter=5),
+        lambda: m.fk(x, check_limits=False, max_iter=5, method="damped"),
+    ]
+    for call in calls:
+        try:
+            out = call()
+        except hexapod.HexapodError:
+            continue
+        if isinstance(out, np.ndarray):
+            assert out.dtype == np.float64 and out.shape[-1] == 6

@@ -1,0 +1,225 @@
+"""Machine files (TOML) and dicts: exact round trips and errors that name the field."""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import hexapod
+from paper import JOINT_CODES, MIXED_JOINTS, Q_EQ30
+
+
+def _mixed() -> hexapod.Machine:
+    d = hexapod.Machine.ingersoll("US").to_dict()
+    d["struts"]["joints"] = list(MIXED_JOINTS)
+    su_axes = hexapod.Machine.ingersoll("SU").u_axes
+    for i, code in enumerate(MIXED_JOINTS):
+        if code == "SU":
+            d["struts"]["u_axes"][i] = su_axes[i].tolist()
+    return hexapod.Machine.from_dict(d)
+
+
+MACHINES: list[Callable[[], hexapod.Machine]] = [
+    *(lambda j=j: hexapod.Machine.ingersoll(j) for j in JOINT_CODES),
+    _mixed,
+]
+IDS = [*JOINT_CODES, "mixed"]
+
+
+@pytest.mark.parametrize("make", MACHINES, ids=IDS)
+def test_toml_file_round_trip_is_exact(make: Callable[[], hexapod.Machine], tmp_path: Path) -> None:
+    m = make()
+    path = tmp_path / "machine.toml"
+    m.to_toml(path)
+    back = hexapod.Machine.from_toml(path)
+    assert back == m
+    assert back.to_toml_str() == m.to_toml_str() == path.read_text()
+    assert hexapod.Machine.from_toml(str(path)) == m  # str paths too
+    np.testing.assert_array_equal(back.ik(Q_EQ30), m.ik(Q_EQ30))
+
+
+@pytest.mark.parametrize("make", MACHINES, ids=IDS)
+def test_dict_round_trip_is_exact(make: Callable[[], hexapod.Machine]) -> None:
+    m = make()
+    d = m.to_dict()
+    assert hexapod.Machine.from_dict(d) == m
+    assert hexapod.Machine.from_dict(d).to_dict() == d
+    assert hexapod.Machine.from_toml_str(m.to_toml_str()).to_dict() == d
+
+
+def test_mixed_machine_keeps_its_joint_list() -> None:
+    m = _mixed()
+    assert m.joints == MIXED_JOINTS
+    assert m.to_dict()["struts"]["joints"] == MIXED_JOINTS
+    np.testing.assert_array_equal(m.u_axes[1], [0.0, 0.0, 0.0])  # an SS strut
+
+
+def test_dict_schema_matches_spec() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    assert list(d) == ["name", "gravity", "platform", "base", "struts", "actuator", "friction"]
+    assert set(d["platform"]) == {"points", "mass", "com", "inertia"}
+    assert d["struts"]["joints"] == "SS" and "u_axes" not in d["struts"]
+    assert d["struts"]["part1"] == {
+        "mass": 15.0,
+        "com_from_platform_joint": 0.8,
+        "inertia_axial": 0.01,
+        "inertia_normal": 1.5,
+    }
+    assert d["actuator"]["screw_pitch"] == 0.010 and d["friction"]["ball_radius"] == 0.025
+    assert isinstance(d["platform"]["mass"], float)
+    assert "u_axes" in hexapod.Machine.ingersoll("US").to_dict()["struts"]
+
+
+def test_numpy_values_are_accepted_in_dicts() -> None:
+    m = hexapod.Machine.ingersoll("US")
+    d = m.to_dict()
+    d["base"]["points"] = np.array(d["base"]["points"])
+    d["platform"]["inertia"] = np.array(d["platform"]["inertia"])
+    d["struts"]["u_axes"] = [np.array(u) for u in d["struts"]["u_axes"]]
+    d["platform"]["mass"] = np.float64(300.0)
+    d["struts"]["length_min"] = np.float32(2.5)
+    d["gravity"] = (0, -9.81, 0)  # tuples and ints too
+    assert hexapod.Machine.from_dict(d) == m
+
+
+def _set(path: str, value: Any) -> Callable[[dict[str, Any]], None]:
+    """A mutation of the dict that sets the dotted `path` (list indices in brackets)."""
+
+    def apply(d: dict[str, Any]) -> None:
+        keys = path.replace("[", ".").replace("]", "").split(".")
+        node: Any = d
+        for k in keys[:-1]:
+            node = node[int(k)] if k.isdigit() else node[k]
+        last = keys[-1]
+        if last.isdigit():
+            node[int(last)] = value
+        else:
+            node[last] = value
+
+    return apply
+
+
+def _delete(path: str) -> Callable[[dict[str, Any]], None]:
+    def apply(d: dict[str, Any]) -> None:
+        *parents, last = path.split(".")
+        node: Any = d
+        for k in parents:
+            node = node[k]
+        del node[last]
+
+    return apply
+
+
+BAD_FIELDS: list[tuple[str, str, Callable[[dict[str, Any]], None], str]] = [
+    # (id, joints of the base machine, mutation, field named by the error)
+    ("negative mass", "SS", _set("platform.mass", -300.0), "platform.mass"),
+    ("zero mass", "SS", _set("platform.mass", 0.0), "platform.mass"),
+    ("negative strut mass", "SS", _set("struts.part1.mass", -1.0), "struts.part1.mass"),
+    ("nan", "SS", _set("actuator.resistance", float("nan")), "actuator.resistance"),
+    ("inf", "SS", _set("platform.com[2]", float("inf")), "platform.com[2]"),
+    ("string for number", "SS", _set("struts.part2.mass", "heavy"), "struts.part2.mass"),
+    ("string in points", "SS", _set("base.points[3][1]", "x"), "base.points[3][1]"),
+    ("unknown key", "SS", _set("friction.bogus", 1.0), "friction.bogus"),
+    ("unknown top-level key", "SS", _set("bogus", 1.0), "bogus"),
+    ("missing key", "SS", _delete("friction.ball_radius"), "friction.ball_radius"),
+    ("missing table", "SS", _delete("actuator"), "actuator"),
+    ("bad joint code", "SS", _set("struts.joints", "XS"), "struts.joints"),
+    ("bad joint in list", "US", _set("struts.joints", ["US"] * 5 + ["QQ"]), "struts.joints[5]"),
+    ("short joint list", "US", _set("struts.joints", ["US"] * 5), "struts.joints"),
+    ("joint not a string", "SS", _set("struts.joints", 5), "struts.joints"),
+    ("coincident points", "SS", _set("base.points[3]", [1.758, 2.8, -1.015]), "base.points[3]"),
+    (
+        "five points",
+        "SS",
+        _set("platform.points", [[0.0, 0.0, float(i)] for i in range(5)]),
+        "platform.points",
+    ),
+    (
+        "non-PD inertia",
+        "SS",
+        _set("platform.inertia", [[20, 0, 0], [0, -1, 0], [0, 0, 10]]),
+        "platform.inertia",
+    ),
+    (
+        "asymmetric inertia",
+        "SS",
+        _set("platform.inertia", [[20, 1, 0], [0, 20, 0], [0, 0, 10]]),
+        "platform.inertia",
+    ),
+    (
+        "triangle inequality",
+        "SS",
+        _set("platform.inertia", [[1, 0, 0], [0, 1, 0], [0, 0, 10]]),
+        "platform.inertia",
+    ),
+    ("missing u_axes for US", "US", _delete("struts.u_axes"), "struts.u_axes"),
+    ("zero u axis", "US", _set("struts.u_axes[2]", [0.0, 0.0, 0.0]), "struts.u_axes[2]"),
+    ("length_min >= length_max", "SS", _set("struts.length_min", 4.2), "struts.length_max"),
+    ("negative length_min", "SS", _set("struts.length_min", -1.0), "struts.length_min"),
+    ("zero pitch", "SS", _set("actuator.screw_pitch", 0.0), "actuator.screw_pitch"),
+    ("negative friction", "SS", _set("friction.coefficient", -0.1), "friction.coefficient"),
+    ("object value", "SS", _set("platform.com", object()), "platform.com"),
+    ("complex value", "SS", _set("platform.mass", 1j), "platform.mass"),
+]
+
+
+@pytest.mark.parametrize(
+    ("joints", "mutate", "field"), [c[1:] for c in BAD_FIELDS], ids=[c[0] for c in BAD_FIELDS]
+)
+def test_bad_dict_field_is_named(
+    joints: str, mutate: Callable[[dict[str, Any]], None], field: str
+) -> None:
+    d = copy.deepcopy(hexapod.Machine.ingersoll(joints).to_dict())
+    mutate(d)
+    with pytest.raises(hexapod.MachineFileError) as info:
+        hexapod.Machine.from_dict(d)
+    assert info.value.field == field
+    assert str(info.value).startswith(field + ": ")
+    assert isinstance(info.value, ValueError)
+
+
+def test_bad_toml_fields_are_named(tmp_path: Path) -> None:
+    good = hexapod.Machine.ingersoll().to_toml_str()
+    cases = [
+        (good.replace("mass = 300.0", "mass = -300.0"), "platform.mass"),
+        (good.replace('joints = "SS"', 'joints = "XS"'), "struts.joints"),
+        (good.replace("length_min = 2.5", "length_min = 5.0"), "struts.length_max"),
+        (good.replace("resistance = 1.0", "resistance = nan"), "actuator.resistance"),
+    ]
+    for text, field in cases:
+        assert text != good
+        path = tmp_path / "bad.toml"
+        path.write_text(text)
+        with pytest.raises(hexapod.MachineFileError) as info:
+            hexapod.Machine.from_toml(path)
+        assert info.value.field == field, str(info.value)
+    # Unknown keys and type errors are reported by the TOML reader with the line.
+    with pytest.raises(hexapod.MachineFileError, match="bogus"):
+        hexapod.Machine.from_toml_str(good.replace("[friction]", "[friction]\nbogus = 1"))
+    with pytest.raises(hexapod.MachineFileError, match=r"mass = \"x\""):
+        hexapod.Machine.from_toml_str(good.replace("mass = 300.0", 'mass = "x"'))
+    with pytest.raises(hexapod.MachineFileError):
+        hexapod.Machine.from_toml_str("this is not toml = = =")
+
+
+def test_file_errors(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError):
+        hexapod.Machine.from_toml(tmp_path / "missing.toml")
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00name")
+    with pytest.raises(hexapod.MachineFileError, match="UTF-8"):
+        hexapod.Machine.from_toml(binary)
+    with pytest.raises(hexapod.MachineFileError) as info:
+        hexapod.Machine.from_dict([1, 2, 3])  # type: ignore[arg-type]
+    assert info.value.field == "<root>"
+
+
+def test_ingersoll_rejects_unknown_joint_code() -> None:
+    with pytest.raises(hexapod.HexapodError, match="joints") as info:
+        hexapod.Machine.ingersoll("XX")  # type: ignore[arg-type]
+    assert info.value.argument == "joints"
