@@ -198,11 +198,16 @@ def test_bad_toml_fields_are_named(tmp_path: Path) -> None:
         with pytest.raises(hexapod.MachineFileError) as info:
             hexapod.Machine.from_toml(path)
         assert info.value.field == field, str(info.value)
-    # Unknown keys and type errors are reported by the TOML reader with the line.
-    with pytest.raises(hexapod.MachineFileError, match="bogus"):
+    # Unknown keys, missing keys and type errors name the dotted path (and the line).
+    with pytest.raises(hexapod.MachineFileError, match="bogus") as info:
         hexapod.Machine.from_toml_str(good.replace("[friction]", "[friction]\nbogus = 1"))
-    with pytest.raises(hexapod.MachineFileError, match=r"mass = \"x\""):
+    assert info.value.field == "friction.bogus"
+    with pytest.raises(hexapod.MachineFileError, match=r"expected f64 \(line \d+\)") as info:
         hexapod.Machine.from_toml_str(good.replace("mass = 300.0", 'mass = "x"'))
+    assert info.value.field == "platform.mass"
+    with pytest.raises(hexapod.MachineFileError, match="missing field `coefficient`") as info:
+        hexapod.Machine.from_toml_str(good.replace("coefficient = 0.1\n", ""))
+    assert info.value.field == "friction"
     with pytest.raises(hexapod.MachineFileError):
         hexapod.Machine.from_toml_str("this is not toml = = =")
 

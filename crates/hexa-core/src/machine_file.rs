@@ -163,9 +163,31 @@ fn unit_axis(v: Vector3) -> Vector3 {
 }
 
 impl MachineFile {
-    /// Parses a TOML document; syntax and type errors name the key and line.
+    /// Parses a TOML document. A syntax error is reported at `<toml>` with toml's message
+    /// (line and column); a missing key, an unknown key or a value of the wrong type is
+    /// reported at its dotted path, e.g. `platform.mass` or `struts.part1`.
     pub fn from_toml_str(s: &str) -> Result<Self> {
-        toml::from_str(s).map_err(|e| field_err("<toml>", e.to_string().trim_end().to_owned()))
+        let de = toml::Deserializer::parse(s)
+            .map_err(|e| field_err("<toml>", e.to_string().trim_end().to_owned()))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." || path.is_empty() {
+                "<toml>".to_owned()
+            } else {
+                path
+            };
+            let inner = e.into_inner();
+            let line = inner
+                .span()
+                .map(|r| {
+                    format!(
+                        " (line {})",
+                        s[..r.start.min(s.len())].matches('\n').count() + 1
+                    )
+                })
+                .unwrap_or_default();
+            field_err(field, format!("{}{line}", inner.message()))
+        })
     }
 
     /// Writes the file as TOML. Floats are written in shortest round-trip form.
