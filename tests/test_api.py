@@ -75,9 +75,14 @@ def test_fk_inverts_ik_near_home(
 
 def test_damped_fk_converges_where_newton_may_not(ss: hexapod.Machine) -> None:
     q = Q_HOME + np.array([0.15, -0.1, 0.1, 0.2, 0.15, -0.2])
-    far = Q_HOME + np.array([-0.3, 0.3, -0.3, -0.4, -0.3, 0.4])
-    r = ss.fk(ss.ik(q), guess=far, method="damped", max_step=0.05, max_iter=200)
+    # A guess 1.5 (m, rad) away, from the basin study: plain Newton converges from it, but to
+    # another assembly of the same six lengths.
+    far = Q_HOME + np.array([-0.605, -0.187, -0.223, 1.442, 0.234, -0.332])
+    r = ss.fk(ss.ik(q), guess=far, method="damped")
     assert r.converged and np.max(np.abs(r.q - q)) < 1e-9
+    plain = ss.fk(ss.ik(q), guess=far)
+    assert plain.converged and np.max(np.abs(plain.q - q)) > 0.1
+    np.testing.assert_allclose(ss.ik(plain.q), ss.ik(q), rtol=0, atol=1e-9)
 
 
 def test_non_convergence_is_reported_not_raised(ss: hexapod.Machine) -> None:

@@ -230,6 +230,15 @@ def test_fuzzed_q_never_crashes(x: Any) -> None:
         lambda: m.strut_accelerations(x, x, x),
         lambda: m.fk(x, max_iter=5),
         lambda: m.fk(x, check_limits=False, max_iter=5, method="damped"),
+        lambda: m.inverse_dynamics(x, x, x),
+        lambda: m.cartesian_forces(x, x, x),
+        lambda: m.mass_matrix(x),
+        lambda: m.bias_forces(x, x),
+        lambda: m.forward_dynamics(x, x, x),
+        lambda: m.forward_dynamics_cartesian(x, x, x),
+        lambda: m.inverse_dynamics_details(x, x, x),
+        lambda: m.joint_space_dynamics(x, x),
+        lambda: m.energy(x, x),
     ]
     for call in calls:
         try:
@@ -238,3 +247,5 @@ def test_fuzzed_q_never_crashes(x: Any) -> None:
             continue
         if isinstance(out, np.ndarray):
             assert out.dtype == np.float64 and out.shape[-1] == 6
+            # Never a silent NaN or inf: finite inputs give finite outputs or an error.
+            assert np.all(np.isfinite(out))

@@ -56,7 +56,8 @@ def test_mixed_machine_keeps_its_joint_list() -> None:
     m = _mixed()
     assert m.joints == MIXED_JOINTS
     assert m.to_dict()["struts"]["joints"] == MIXED_JOINTS
-    np.testing.assert_array_equal(m.u_axes[1], [0.0, 0.0, 0.0])  # an SS strut
+    # An SS strut does not use its row of u_axes, but keeps it as given (here the US axis).
+    np.testing.assert_array_equal(m.u_axes[1], hexapod.Machine.ingersoll("US").u_axes[1])
 
 
 def test_dict_schema_matches_spec() -> None:
@@ -207,9 +208,25 @@ def test_bad_toml_fields_are_named(tmp_path: Path) -> None:
     assert info.value.field == "platform.mass"
     with pytest.raises(hexapod.MachineFileError, match="missing field `coefficient`") as info:
         hexapod.Machine.from_toml_str(good.replace("coefficient = 0.1\n", ""))
-    assert info.value.field == "friction"
+    assert info.value.field == "friction.coefficient"
     with pytest.raises(hexapod.MachineFileError):
         hexapod.Machine.from_toml_str("this is not toml = = =")
+
+
+def test_huge_integer_in_dict_names_the_field() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["platform"]["mass"] = 10**400
+    with pytest.raises(hexapod.MachineFileError) as info:
+        hexapod.Machine.from_dict(d)
+    assert info.value.field == "platform.mass"
+
+
+def test_ss_u_axes_round_trip() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["struts"]["u_axes"] = [[0.0, 0.0, 1.0]] * 6
+    m = hexapod.Machine.from_dict(d)
+    assert m.to_dict() == d
+    assert m.inverse_dynamics(m.neutral_pose(), [0] * 6, [0] * 6).shape == (6,)
 
 
 def test_file_errors(tmp_path: Path) -> None:

@@ -90,3 +90,23 @@ def test_fk_iterates_match_oracle() -> None:
     np.testing.assert_allclose(r.history, np.array(hist), rtol=0, atol=1e-12)
     np.testing.assert_allclose(r.q, q, rtol=0, atol=1e-12)
     assert abs(r.residual - res) < 1e-12
+
+
+def _assert_same_tree(ours: object, theirs: object, path: str = "") -> None:
+    if isinstance(theirs, dict):
+        assert isinstance(ours, dict) and set(ours) == set(theirs), path
+        for k in theirs:
+            _assert_same_tree(ours[k], theirs[k], f"{path}.{k}")
+    elif isinstance(theirs, str):
+        assert ours == theirs, path
+    else:
+        # U axes are normalised by each side in its own arithmetic: allow an ulp or two.
+        np.testing.assert_allclose(np.asarray(ours), np.asarray(theirs), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("joints", ["SS", "US", "SU"])
+def test_default_machine_matches_the_oracles_typed_in_numbers(joints: str) -> None:
+    """The oracle types SPEC §2's numbers in by itself: every oracle comparison above builds
+    the oracle from the Rust machine, so this is what checks `Machine.ingersoll` itself."""
+    ours = hexapod.Machine.ingersoll(joints).to_dict()
+    _assert_same_tree(ours, oracle.ingersoll_dict(joints))

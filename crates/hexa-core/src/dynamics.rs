@@ -7,7 +7,7 @@
 //! platform away from the base); `τ = J⁻ᵀ F` (eq. 74) is the generalized force conjugate to
 //! `q` (Euler angles, not ω).
 
-use crate::error::{HexaError, Result};
+use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::{jacobian_inv_dot, Accels, Pose, Rates};
 use crate::linalg::Factored6;
 use crate::machine::{JointCode, Machine};
@@ -123,14 +123,10 @@ fn newton_euler(
             - reaction_platform[i]
             - gravity * (p1.mass + p2.mass);
     }
+    // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
+    // from overflow in inputs far outside any physical range.
+    let f = check_result("actuator forces F", f)?;
     let tau = pose.jacobian_inv().tr_mul(&f);
-    if !f.iter().all(|x| x.is_finite()) {
-        return Err(HexaError::Singular {
-            what: "J1^-T system of eq. 68",
-            measure: j1t.pivot_ratio(),
-            threshold: crate::linalg::PIVOT_RATIO_MIN,
-        });
-    }
     Ok(InverseDynamicsDetails {
         f,
         tau,
@@ -308,7 +304,7 @@ fn solve_mass(mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
     if !(ratio >= MASS_RCOND_MIN) {
         return Err(singular(if ratio.is_nan() { 0.0 } else { ratio }));
     }
-    Ok(chol.solve(rhs))
+    check_result("accelerations qdd", chol.solve(rhs))
 }
 
 /// The joint-space form `M_j l̈ + N_j + G_j = F` (eqs. 78–81).
@@ -377,6 +373,9 @@ pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
                 + wi.dot(&axisym(p1.inertia_axial, p1.inertia_normal, &n, &wi))
                 + wi.dot(&axisym(p2.inertia_axial, p2.inertia_normal, &n, &wi)));
         potential -= p1.mass * g.dot(&(b + n * d1)) + p2.mass * g.dot(&(b + n * p2.com_distance));
+    }
+    if !(kinetic.is_finite() && potential.is_finite()) {
+        return Err(HexaError::NonFiniteResult { what: "energy" });
     }
     Ok(Energy { kinetic, potential })
 }

@@ -68,6 +68,13 @@ pub enum HexaError {
         /// Residual norm at the last iterate.
         residual: f64,
     },
+    /// A result overflowed to infinity or NaN although every input was finite (inputs far
+    /// outside any physical range, e.g. velocities of 1e200).
+    #[error("{what} is not finite: the inputs are too large for double precision")]
+    NonFiniteResult {
+        /// What overflowed (`"strut length"`, `"actuator forces F"`, …).
+        what: &'static str,
+    },
     /// An argument is out of its allowed range (a tolerance, an iteration count, …).
     #[error("{argument}: {message}")]
     InvalidArgument {
@@ -84,6 +91,19 @@ pub enum HexaError {
         /// What is wrong with it.
         message: String,
     },
+}
+
+/// Checks that every element of a computed `v` is finite; names `what` otherwise.
+#[inline]
+pub(crate) fn check_result<const N: usize>(
+    what: &'static str,
+    v: nalgebra::SVector<f64, N>,
+) -> Result<nalgebra::SVector<f64, N>> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(HexaError::NonFiniteResult { what })
+    }
 }
 
 /// Shorthand for `Result<T, HexaError>`.

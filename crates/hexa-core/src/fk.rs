@@ -170,9 +170,8 @@ pub fn fk_observed(
                     t *= 0.5;
                 }
                 if !accepted {
-                    // A local minimum of ‖F‖ that is not a root: no step decreases it.
-                    k += 1;
-                    observe(k, &q, res);
+                    // A local minimum of ‖F‖ that is not a root: no step decreases it, so
+                    // no update is made (nor counted).
                     return Ok(FkResult {
                         q,
                         iterations: k,

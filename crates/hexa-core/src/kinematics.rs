@@ -5,13 +5,32 @@
 //! everything above it: [`Pose`] (position level), [`Rates`] (velocity level) and [`Accels`]
 //! (acceleration level). All are plain stack values; nothing here allocates.
 
-use crate::error::{check_finite, HexaError, Result};
+use crate::error::{check_finite, check_result, HexaError, Result};
 use crate::machine::Machine;
 use crate::rotation::{omega_map_dot, omega_map_sc, rotation_sc};
 use crate::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
 pub const MIN_STRUT_LENGTH: f64 = 1e-9;
+
+/// `‖L_i‖` (eq. 8), refused when too short for `n_i` to exist or overflowed.
+#[inline]
+fn checked_length(strut: usize, big_l: &Vector3) -> Result<f64> {
+    let li = big_l.norm();
+    if !(li >= MIN_STRUT_LENGTH) {
+        return Err(HexaError::DegenerateStrut {
+            strut,
+            length: li,
+            threshold: MIN_STRUT_LENGTH,
+        });
+    }
+    if !li.is_finite() {
+        return Err(HexaError::NonFiniteResult {
+            what: "strut length",
+        });
+    }
+    Ok(li)
+}
 
 /// Position-level state of the machine at one pose `q` (eqs. 3, 6–9, 14, 16).
 #[derive(Debug, Clone, PartialEq)]
@@ -56,14 +75,7 @@ impl Pose {
             r[i] = rot * m.platform_points[i];
             a[i] = x + r[i];
             let big_l = a[i] - m.base_points[i];
-            let li = big_l.norm();
-            if !(li >= MIN_STRUT_LENGTH) {
-                return Err(HexaError::DegenerateStrut {
-                    strut: i,
-                    length: li,
-                    threshold: MIN_STRUT_LENGTH,
-                });
-            }
+            let li = checked_length(i, &big_l)?;
             l[i] = li;
             n[i] = big_l / li;
             let rxn = r[i].cross(&n[i]);
@@ -247,15 +259,7 @@ pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
     let x = Vector3::new(q[0], q[1], q[2]);
     let mut l = Lengths::zeros();
     for i in 0..N_STRUTS {
-        let li = (x + rot * m.platform_points[i] - m.base_points[i]).norm();
-        if !(li >= MIN_STRUT_LENGTH) {
-            return Err(HexaError::DegenerateStrut {
-                strut: i,
-                length: li,
-                threshold: MIN_STRUT_LENGTH,
-            });
-        }
-        l[i] = li;
+        l[i] = checked_length(i, &(x + rot * m.platform_points[i] - m.base_points[i]))?;
     }
     Ok(l)
 }
@@ -263,14 +267,17 @@ pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
 /// Strut extension rates `l̇ = J⁻¹ q̇` (eq. 15).
 pub fn strut_velocities(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Vector6> {
     let pose = Pose::new(m, q)?;
-    Ok(Rates::new(&pose, qd)?.ldot)
+    check_result("strut velocities", Rates::new(&pose, qd)?.ldot)
 }
 
 /// Strut accelerations `l̈` from point accelerations (eqs. 17–18).
 pub fn strut_accelerations(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
-    Ok(Accels::new(&pose, &rates, qdd)?.lddot)
+    check_result(
+        "strut accelerations",
+        Accels::new(&pose, &rates, qdd)?.lddot,
+    )
 }
 
 /// Strut accelerations by the Jacobian form `l̈ = J⁻¹ q̈ + d(J⁻¹)/dt q̇` (eq. 23). Agrees with
@@ -353,18 +360,16 @@ mod tests {
     proptest! {
         #[test]
         fn jacobian_inv_matches_central_differences((q, _qd, _qdd) in pose_strategy()) {
-            for joints in [JointCode::SS] {
-                let m = Machine::ingersoll(joints);
-                let pose = Pose::new(&m, &q).unwrap();
-                prop_assert_eq!(lengths(&m, &q).unwrap(), pose.l);
-                let j = pose.jacobian_inv();
-                let h = 1e-6;
-                for k in 0..6 {
-                    let mut qp = q; qp[k] += h;
-                    let mut qm = q; qm[k] -= h;
-                    let col = (Pose::new(&m, &qp).unwrap().l - Pose::new(&m, &qm).unwrap().l) / (2.0 * h);
-                    prop_assert!((col - j.column(k)).norm() < 1e-8);
-                }
+            let m = Machine::ingersoll(JointCode::SS);
+            let pose = Pose::new(&m, &q).unwrap();
+            prop_assert_eq!(lengths(&m, &q).unwrap(), pose.l);
+            let j = pose.jacobian_inv();
+            let h = 1e-6;
+            for k in 0..6 {
+                let mut qp = q; qp[k] += h;
+                let mut qm = q; qm[k] -= h;
+                let col = (Pose::new(&m, &qp).unwrap().l - Pose::new(&m, &qm).unwrap().l) / (2.0 * h);
+                prop_assert!((col - j.column(k)).norm() < 1e-8);
             }
         }
 

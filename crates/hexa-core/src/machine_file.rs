@@ -65,8 +65,8 @@ pub enum JointsFile {
 pub struct StrutsFile {
     /// Joint codes.
     pub joints: JointsFile,
-    /// Six U-joint axes (W for `US`, P for `SU`); present only when a U joint is used, rows of
-    /// `SS` struts ignored (written as zeros).
+    /// Six U-joint axes (W for `US`, P for `SU`); required when a U joint is used. Rows of
+    /// `SS` struts are not used, but kept as given (zeros when hexapod writes them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub u_axes: Option<Vec<[f64; 3]>>,
     /// Lower stroke limit, m.
@@ -134,6 +134,23 @@ pub struct FrictionFile {
     pub ball_radius: f64,
 }
 
+/// The dotted field that a serde error at `path` is about. A missing key is reported at the
+/// key itself (`friction.coefficient`), not at the table that lacks it; an error about the
+/// tree as a whole at `<root>`. Shared by the TOML reader and the dict reader of the Python
+/// binding, so that both name the same field.
+pub fn error_field(path: &str, message: &str) -> String {
+    let path = if path == "." { "" } else { path };
+    let missing = message
+        .strip_prefix("missing field `")
+        .and_then(|rest| rest.split('`').next());
+    match (path, missing) {
+        ("", None) => "<root>".to_owned(),
+        ("", Some(key)) => key.to_owned(),
+        (p, Some(key)) => format!("{p}.{key}"),
+        (p, None) => p.to_owned(),
+    }
+}
+
 fn field_err(field: impl Into<String>, message: impl Into<String>) -> HexaError {
     HexaError::MachineFile {
         field: field.into(),
@@ -171,22 +188,19 @@ impl MachineFile {
             .map_err(|e| field_err("<toml>", e.to_string().trim_end().to_owned()))?;
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." || path.is_empty() {
-                "<toml>".to_owned()
-            } else {
-                path
-            };
             let inner = e.into_inner();
+            let message = inner.message();
             let line = inner
                 .span()
                 .map(|r| {
+                    let before = &s.as_bytes()[..r.start.min(s.len())];
                     format!(
                         " (line {})",
-                        s[..r.start.min(s.len())].matches('\n').count() + 1
+                        before.iter().filter(|&&b| b == b'\n').count() + 1
                     )
                 })
                 .unwrap_or_default();
-            field_err(field, format!("{}{line}", inner.message()))
+            field_err(error_field(&path, message), format!("{message}{line}"))
         })
     }
 
@@ -259,6 +273,9 @@ impl MachineFile {
                             ));
                         }
                         out[i] = unit_axis(raw[i]);
+                    } else {
+                        // Unused by an S-S strut, but kept so that the file round-trips.
+                        out[i] = raw[i];
                     }
                 }
                 out
@@ -318,11 +335,9 @@ impl MachineFile {
         } else {
             JointsFile::Each(m.joints.iter().map(|j| j.as_str().to_owned()).collect())
         };
-        let u_axes = m
-            .joints
-            .iter()
-            .any(|j| j.has_universal())
-            .then(|| pts(&m.u_axes));
+        let u_axes = (m.joints.iter().any(|j| j.has_universal())
+            || m.u_axes.iter().any(|u| *u != Vector3::zeros()))
+        .then(|| pts(&m.u_axes));
         let i = &m.platform_inertia;
         MachineFile {
             name: m.name.clone(),
@@ -457,7 +472,7 @@ fn check_points(field: &str, pts: &[Vector3; 6]) -> Result<()> {
 
 fn check_part(prefix: &str, p: &StrutPart, distance_key: &str) -> Result<()> {
     non_negative(&format!("{prefix}.mass"), p.mass)?;
-    finite(&format!("{prefix}.{distance_key}"), p.com_distance)?;
+    non_negative(&format!("{prefix}.{distance_key}"), p.com_distance)?;
     non_negative(&format!("{prefix}.inertia_axial"), p.inertia_axial)?;
     non_negative(&format!("{prefix}.inertia_normal"), p.inertia_normal)
 }
@@ -558,6 +573,15 @@ mod tests {
     }
 
     #[test]
+    fn u_axes_of_ss_struts_are_kept() {
+        let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        f.struts.u_axes = Some(vec![[0.0, 0.0, 2.0]; 6]);
+        let text = f.to_toml_string().unwrap();
+        let m = Machine::from_toml_str(&text).unwrap();
+        assert_eq!(m.to_toml_string().unwrap(), text);
+    }
+
+    #[test]
     fn mixed_joint_list_round_trips() {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::US));
         f.struts.joints = JointsFile::Each(
@@ -577,10 +601,7 @@ mod tests {
     fn expect_field(text: &str, field: &str) {
         match Machine::from_toml_str(text) {
             Err(HexaError::MachineFile { field: f, message }) => {
-                assert!(
-                    f == field || message.contains(field),
-                    "expected field {field}, got {f}: {message}"
-                )
+                assert!(f == field, "expected field {field}, got {f}: {message}")
             }
             other => panic!("expected a MachineFile error for {field}, got {other:?}"),
         }
@@ -603,7 +624,19 @@ mod tests {
         );
         expect_field(
             &good.replace("[friction]", "[friction]\nbogus = 1"),
-            "bogus",
+            "friction.bogus",
+        );
+        expect_field(
+            &good.replace("mass = 300.0", "mass = \"heavy\""),
+            "platform.mass",
+        );
+        expect_field(
+            &good.replace("coefficient = 0.1\n", ""),
+            "friction.coefficient",
+        );
+        expect_field(
+            &good.replace("com_from_base_joint = 0.7", "com_from_base_joint = -0.7"),
+            "struts.part2.com_from_base_joint",
         );
         expect_field(
             &good.replace("resistance = 1.0", "resistance = nan"),

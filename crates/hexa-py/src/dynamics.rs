@@ -112,7 +112,8 @@ impl PyMachine {
         details_dict(py, &d)
     }
 
-    /// The mass matrix M(q) of τ = M q̈ + h (eq. 76), kg and kg·m (Euler-angle coordinates).
+    /// The mass matrix M(q) of τ = M q̈ + h (eq. 76) in Euler-angle coordinates: kg in the
+    /// X, Y, Z block, kg·m in the coupling blocks, kg·m² in the angle block.
     ///
     /// q: (6,) → (6, 6), or (N, 6) → (N, 6, 6). `method="direct"` (default) assembles M from
     /// the bodies' kinetic energy through their Jacobians; `"unit_acceleration"` is the

@@ -46,7 +46,7 @@ create_exception!(
     hexapod,
     NotConvergedError,
     HexapodError,
-    "An iteration stopped at its cap without meeting its tolerance.\n\nAttributes: `iterations` (int), `residual` (float)."
+    "An iteration stopped at its cap without meeting its tolerance.\n\nRaised by iterations that have no usable partial result; `Machine.fk` instead returns its last iterate with `FkResult.converged` False.\n\nAttributes: `iterations` (int), `residual` (float)."
 );
 create_exception!(
     hexapod,

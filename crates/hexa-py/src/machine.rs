@@ -1,5 +1,5 @@
 //! `hexapod.Machine`: construction (factory, TOML file, dict), read-only properties and
-//! equality. The per-pose methods are in [`crate::kinematics`] (and later `dynamics`), in
+//! equality. The per-pose methods are in [`crate::kinematics`] and [`crate::dynamics`], in
 //! further `#[pymethods]` blocks of the same class.
 
 use std::path::PathBuf;

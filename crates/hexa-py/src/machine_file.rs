@@ -49,7 +49,10 @@ fn py_to_value(obj: &Bound<'_, PyAny>, path: &mut String, depth: usize) -> PyRes
         if let Ok(i) = obj.extract::<i64>() {
             return Ok(Value::Number(i.into()));
         }
-        let f: f64 = obj.extract()?;
+        // Beyond i64: as a float, which for |i| > 1.8e308 does not exist.
+        let f: f64 = obj.extract().map_err(|_| {
+            machine_file_error(py, field_name(path), "integer too large for a float")
+        })?;
         return finite_number(py, f, path);
     }
     if let Ok(f) = obj.cast::<PyFloat>() {
@@ -126,21 +129,6 @@ fn finite_number(py: Python<'_>, f: f64, path: &str) -> PyResult<Value> {
     }
 }
 
-/// The field a serde error is about: its path, extended by the key of a missing field.
-fn error_field(path: &str, message: &str) -> String {
-    let path = if path == "." { "" } else { path };
-    if let Some(rest) = message.strip_prefix("missing field `") {
-        if let Some(key) = rest.split('`').next() {
-            return if path.is_empty() {
-                key.to_owned()
-            } else {
-                format!("{path}.{key}")
-            };
-        }
-    }
-    field_name(path).to_owned()
-}
-
 /// Builds and validates a machine from a schema dict.
 pub(crate) fn machine_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Machine> {
     let py = obj.py();
@@ -166,7 +154,11 @@ pub(crate) fn machine_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Machine> {
             message =
                 "expected a joint code (\"US\", \"SU\" or \"SS\") or a list of six".to_owned();
         }
-        machine_file_error(py, &error_field(&path, &message), &message)
+        machine_file_error(
+            py,
+            &hexa_core::machine_file::error_field(&path, &message),
+            &message,
+        )
     })?;
     file.to_machine().py_err(py)
 }
