@@ -2,7 +2,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::fk::{fk, FkMethod, FkOptions};
-use hexa_core::kinematics::{ik, jacobian_inv_dot, strut_accelerations, Pose, Rates};
+use hexa_core::kinematics::{
+    ik, jacobian_inv_dot, lengths_and_jacobian_inv, strut_accelerations, Pose, Rates,
+};
 use hexa_core::{JointCode, Machine, Vector6};
 use std::hint::black_box;
 
@@ -17,7 +19,10 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("kinematics");
     g.bench_function("ik", |b| b.iter(|| ik(black_box(&m), black_box(&q))));
     g.bench_function("jacobian_inv", |b| {
-        b.iter(|| Pose::new(black_box(&m), black_box(&q)).map(|p| p.jacobian_inv()))
+        b.iter(|| lengths_and_jacobian_inv(black_box(&m), black_box(&q)))
+    });
+    g.bench_function("pose_full", |b| {
+        b.iter(|| Pose::new(black_box(&m), black_box(&q)))
     });
     g.bench_function("jacobian_inv_dot", |b| {
         b.iter(|| {

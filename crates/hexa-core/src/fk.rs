@@ -7,7 +7,7 @@
 //! `iterations` counts the Newton updates done (Table III: 3).
 
 use crate::error::{check_finite, HexaError, Result};
-use crate::kinematics::Pose;
+use crate::kinematics::lengths_and_jacobian_inv;
 use crate::linalg::Factored6;
 use crate::machine::Machine;
 use crate::types::{Lengths, Pose6, Vector6};
@@ -121,13 +121,13 @@ pub fn fk_observed(
         m.check_stroke(l_given)?;
     }
     let mut q = *guess;
-    let mut pose = Pose::new(m, &q)?;
-    let mut r = pose.l - l_given;
+    let (l0, mut jinv) = lengths_and_jacobian_inv(m, &q)?;
+    let mut r = l0 - l_given;
     let mut res = r.norm();
     let mut k = 0;
     observe(0, &q, res);
     while res >= opts.tol && k < opts.max_iter {
-        let lu = Factored6::new(&pose.jacobian_inv(), "inverse Jacobian J^-1")?;
+        let lu = Factored6::new(&jinv, "inverse Jacobian J^-1")?;
         let step: Vector6 = lu.solve(&r);
         if !step.iter().all(|x| x.is_finite()) {
             return Err(HexaError::Singular {
@@ -139,8 +139,9 @@ pub fn fk_observed(
         match opts.method {
             FkMethod::Newton => {
                 q -= step;
-                pose = Pose::new(m, &q)?;
-                r = pose.l - l_given;
+                let (l, j) = lengths_and_jacobian_inv(m, &q)?;
+                jinv = j;
+                r = l - l_given;
                 res = r.norm();
             }
             FkMethod::Damped => {
@@ -154,13 +155,13 @@ pub fn fk_observed(
                 for _ in 0..MAX_HALVINGS {
                     let trial = q - step * t;
                     // A trial that collapses a strut is just a step too far: shorten it.
-                    if let Ok(p) = Pose::new(m, &trial) {
-                        let rt = p.l - l_given;
+                    if let Ok((lt, jt)) = lengths_and_jacobian_inv(m, &trial) {
+                        let rt = lt - l_given;
                         let rest = rt.norm();
                         // Armijo on ½‖F‖²: the Newton direction decreases it at rate ‖F‖².
                         if rest * rest <= (1.0 - 2e-4 * t) * res * res {
                             q = trial;
-                            pose = p;
+                            jinv = jt;
                             r = rt;
                             res = rest;
                             accepted = true;

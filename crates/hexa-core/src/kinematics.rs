@@ -32,6 +32,85 @@ fn checked_length(strut: usize, big_l: &Vector3) -> Result<f64> {
     Ok(li)
 }
 
+/// The orientation-level part of every position-level computation: the sines and cosines
+/// of the Euler angles and `W_R_P`, computed once per pose.
+struct Orientation {
+    x: Vector3,
+    rot: Matrix3,
+    sf: f64,
+    cf: f64,
+    st: f64,
+    ct: f64,
+}
+
+/// One strut at a pose: `r_i = W_R_P ᴾa_i`, `n_i`, `l_i`.
+struct StrutGeometry {
+    r: Vector3,
+    n: Vector3,
+    l: f64,
+}
+
+impl Orientation {
+    #[inline(always)]
+    fn new(q: &Pose6) -> Result<Self> {
+        check_finite("q", q)?;
+        let (sf, cf) = q[3].sin_cos();
+        let (st, ct) = q[4].sin_cos();
+        let (sp, cp) = q[5].sin_cos();
+        Ok(Orientation {
+            x: Vector3::new(q[0], q[1], q[2]),
+            rot: rotation_sc(sf, cf, st, ct, sp, cp),
+            sf,
+            cf,
+            st,
+            ct,
+        })
+    }
+
+    /// Eqs. 6–9 for strut `i`.
+    #[inline(always)]
+    fn strut(&self, m: &Machine, i: usize) -> Result<StrutGeometry> {
+        let r = self.rot * m.platform_points[i];
+        let big_l = self.x + r - m.base_points[i];
+        let l = checked_length(i, &big_l)?;
+        Ok(StrutGeometry {
+            r,
+            n: big_l * (1.0 / l),
+            l,
+        })
+    }
+
+    /// `Tᵀ w`, skipping T's zeros and unit entry: the angular part of a row of `J⁻¹` is
+    /// `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
+    #[inline(always)]
+    fn t_transpose_times(&self, w: &Vector3) -> Vector3 {
+        let (sf, cf, st, ct) = (self.sf, self.cf, self.st, self.ct);
+        Vector3::new(
+            w.z,
+            cf * w.x + sf * w.y,
+            sf * st * w.x - cf * st * w.y + ct * w.z,
+        )
+    }
+}
+
+/// Strut lengths and `J⁻¹` at `q`, and nothing else: the forward-kinematics step, which
+/// needs neither the directions nor `J1⁻¹` kept.
+pub fn lengths_and_jacobian_inv(m: &Machine, q: &Pose6) -> Result<(Lengths, Matrix6)> {
+    let o = Orientation::new(q)?;
+    let mut l = Lengths::zeros();
+    let mut jinv = Matrix6::zeros();
+    for i in 0..N_STRUTS {
+        let s = o.strut(m, i)?;
+        l[i] = s.l;
+        let wt = o.t_transpose_times(&s.r.cross(&s.n));
+        for k in 0..3 {
+            jinv[(i, k)] = s.n[k];
+            jinv[(i, 3 + k)] = wt[k];
+        }
+    }
+    Ok((l, jinv))
+}
+
 /// Position-level state of the machine at one pose `q` (eqs. 3, 6–9, 14, 16).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
@@ -51,6 +130,8 @@ pub struct Pose {
     pub n: PerStrut3,
     /// `J1⁻¹` (eq. 14): rows `(n_iᵀ, (r_i × n_i)ᵀ)`, maps `(ẋ, ω)` to `l̇`.
     pub j1inv: Matrix6,
+    /// `J⁻¹ = J1⁻¹ J2⁻¹` (eq. 15): maps `q̇` to `l̇`.
+    pub jinv: Matrix6,
 }
 
 impl Pose {
@@ -60,39 +141,35 @@ impl Pose {
     /// when a strut has (near) zero length. Stroke limits are *not* checked here (see
     /// [`Machine::check_stroke`] and [`ik`]).
     pub fn new(m: &Machine, q: &Pose6) -> Result<Self> {
-        check_finite("q", q)?;
-        let (sf, cf) = q[3].sin_cos();
-        let (st, ct) = q[4].sin_cos();
-        let (sp, cp) = q[5].sin_cos();
-        let rot = rotation_sc(sf, cf, st, ct, sp, cp);
-        let x = Vector3::new(q[0], q[1], q[2]);
+        let o = Orientation::new(q)?;
         let mut r = [Vector3::zeros(); N_STRUTS];
         let mut a = [Vector3::zeros(); N_STRUTS];
         let mut n = [Vector3::zeros(); N_STRUTS];
         let mut l = Lengths::zeros();
         let mut j1inv = Matrix6::zeros();
+        let mut jinv = Matrix6::zeros();
         for i in 0..N_STRUTS {
-            r[i] = rot * m.platform_points[i];
-            a[i] = x + r[i];
-            let big_l = a[i] - m.base_points[i];
-            let li = checked_length(i, &big_l)?;
-            l[i] = li;
-            n[i] = big_l / li;
-            let rxn = r[i].cross(&n[i]);
+            let s = o.strut(m, i)?;
+            (r[i], a[i], n[i], l[i]) = (s.r, o.x + s.r, s.n, s.l);
+            let w = s.r.cross(&s.n);
+            let wt = o.t_transpose_times(&w);
             for k in 0..3 {
-                j1inv[(i, k)] = n[i][k];
-                j1inv[(i, 3 + k)] = rxn[k];
+                j1inv[(i, k)] = s.n[k];
+                j1inv[(i, 3 + k)] = w[k];
+                jinv[(i, k)] = s.n[k];
+                jinv[(i, 3 + k)] = wt[k];
             }
         }
         Ok(Pose {
             q: *q,
-            rot,
-            omega_map: omega_map_sc(sf, cf, st, ct),
+            rot: o.rot,
+            omega_map: omega_map_sc(o.sf, o.cf, o.st, o.ct),
             r,
             a,
             l,
             n,
             j1inv,
+            jinv,
         })
     }
 
@@ -104,18 +181,8 @@ impl Pose {
     }
 
     /// The inverse Jacobian `J⁻¹ = J1⁻¹ J2⁻¹` (eq. 15), with `l̇ = J⁻¹ q̇`.
-    pub fn jacobian_inv(&self) -> Matrix6 {
-        let mut j = self.j1inv;
-        // Row i's angular part is (r_i × n_i)ᵀ T = (Tᵀ (r_i × n_i))ᵀ; T's zeros and unit
-        // entry are skipped.
-        let t = &self.omega_map;
-        for i in 0..N_STRUTS {
-            let (wx, wy, wz) = (self.j1inv[(i, 3)], self.j1inv[(i, 4)], self.j1inv[(i, 5)]);
-            j[(i, 3)] = wz;
-            j[(i, 4)] = t[(0, 1)] * wx + t[(1, 1)] * wy;
-            j[(i, 5)] = t[(0, 2)] * wx + t[(1, 2)] * wy + t[(2, 2)] * wz;
-        }
-        j
+    pub fn jacobian_inv(&self) -> &Matrix6 {
+        &self.jinv
     }
 
     /// `|sin theta|`: distance from the z-x-z formulation singularity.
@@ -251,15 +318,10 @@ pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
 /// Strut lengths at `q` (eqs. 6–8) without the stroke check and without the directions and
 /// Jacobian that [`Pose::new`] also computes: the servo-loop path.
 pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    check_finite("q", q)?;
-    let (sf, cf) = q[3].sin_cos();
-    let (st, ct) = q[4].sin_cos();
-    let (sp, cp) = q[5].sin_cos();
-    let rot = rotation_sc(sf, cf, st, ct, sp, cp);
-    let x = Vector3::new(q[0], q[1], q[2]);
+    let o = Orientation::new(q)?;
     let mut l = Lengths::zeros();
     for i in 0..N_STRUTS {
-        l[i] = checked_length(i, &(x + rot * m.platform_points[i] - m.base_points[i]))?;
+        l[i] = checked_length(i, &(o.x + o.rot * m.platform_points[i] - m.base_points[i]))?;
     }
     Ok(l)
 }
@@ -363,7 +425,7 @@ mod tests {
             let m = Machine::ingersoll(JointCode::SS);
             let pose = Pose::new(&m, &q).unwrap();
             prop_assert_eq!(lengths(&m, &q).unwrap(), pose.l);
-            let j = pose.jacobian_inv();
+            let j = *pose.jacobian_inv();
             let h = 1e-6;
             for k in 0..6 {
                 let mut qp = q; qp[k] += h;
@@ -379,8 +441,8 @@ mod tests {
             let pose = Pose::new(&m, &q).unwrap();
             let d = jacobian_inv_dot(&pose, &Rates::new(&pose, &qd).unwrap());
             let h = 1e-6;
-            let jp = Pose::new(&m, &(q + qd * h)).unwrap().jacobian_inv();
-            let jm = Pose::new(&m, &(q - qd * h)).unwrap().jacobian_inv();
+            let jp = *Pose::new(&m, &(q + qd * h)).unwrap().jacobian_inv();
+            let jm = *Pose::new(&m, &(q - qd * h)).unwrap().jacobian_inv();
             prop_assert!(((jp - jm) / (2.0 * h) - d).norm() < 1e-8);
         }
 

@@ -2,7 +2,8 @@
 
 use hexa_core::fk::{fk_observed, FkMethod, FkOptions, FkResult};
 use hexa_core::kinematics::{
-    ik, jacobian_inv_dot, lengths, strut_accelerations, strut_velocities, Pose, Rates,
+    ik, jacobian_inv_dot, lengths, lengths_and_jacobian_inv, strut_accelerations, strut_velocities,
+    Pose, Rates,
 };
 use hexa_core::singularity::singularity;
 use hexa_core::{Machine, Vector6};
@@ -228,7 +229,7 @@ impl PyMachine {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
-        apply(py, [(q, "q")], |[q]| Ok(Pose::new(m, q)?.jacobian_inv()))
+        apply(py, [(q, "q")], |[q]| Ok(lengths_and_jacobian_inv(m, q)?.1))
     }
 
     /// The time derivative d(J⁻¹)/dt at pose q moving with Euler rates qd (eqs. 24–26).
