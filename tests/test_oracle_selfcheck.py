@@ -13,18 +13,13 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 o = importlib.import_module("oracle")
+paper = importlib.import_module("paper")
 
-Q30 = np.array([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
-Q0_TABLE3 = np.array([0.25, 0.25, -0.45, 0.07, -1.7, 0.07])
-TABLE3 = np.array(
-    [
-        [0.25, 0.25, -0.45, 0.07, -1.7, 0.07],
-        [0.1933094, 0.3077386, -0.4089530, 0.1126940, -1.404225, 0.1023974],
-        [0.2000163, 0.2999979, -0.4000039, 0.0999466, -1.400029, 0.0999672],
-        [0.2000000, 0.3000000, -0.4000000, 0.1000000, -1.400000, 0.1000000],
-    ]
-)
-EQ31 = np.array([3.0508, 3.232344, 3.2997, 3.4560, 3.5797, 3.6935])
+# The paper's numbers, shared with the other tests (TABLE3 here starts with the guess q0).
+Q30 = paper.Q_EQ30
+Q0_TABLE3 = paper.Q0_TABLE3
+TABLE3 = np.vstack([paper.Q0_TABLE3, paper.TABLE3])
+EQ31 = paper.L_EQ31
 
 # A pose near home, generic velocity and acceleration.
 Q1 = np.array([0.03, 0.32, -0.04, 0.05, -1.52, -0.08])

@@ -2,6 +2,8 @@
 //! and friction parameters. Built once (validated), then shared read-only by every call, as
 //! Pinocchio's `Model`. Per-state quantities live in [`crate::kinematics::Pose`] and friends.
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{HexaError, Result};
 use crate::types::{Matrix3, PerStrut3, Vector3, N_STRUTS};
 
@@ -57,7 +59,9 @@ pub struct StrutPart {
 }
 
 /// Ballscrew and DC-motor drive of one strut (eqs. 82–85, 94–96), identical for all six.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Also the `[actuator]` table of the machine file, key for key.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Actuator {
     /// Ballscrew lead `p`, m/rev.
     pub screw_pitch: f64,
@@ -81,8 +85,10 @@ pub struct Actuator {
     pub inductance: f64,
 }
 
-/// Coulomb friction in the spherical joints (section 10).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Coulomb friction in the spherical joints (section 10). Also the `[friction]` table of the
+/// machine file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Friction {
     /// Coulomb coefficient `μ` (≥ 0).
     pub coefficient: f64,

@@ -22,9 +22,9 @@ pub struct MachineFile {
     /// Struts: joints, stroke, parts.
     pub struts: StrutsFile,
     /// Actuator parameters.
-    pub actuator: ActuatorFile,
+    pub actuator: Actuator,
     /// Friction parameters.
-    pub friction: FrictionFile,
+    pub friction: Friction,
 }
 
 /// `[platform]`.
@@ -105,33 +105,6 @@ pub struct Part2File {
     pub inertia_axial: f64,
     /// kg·m².
     pub inertia_normal: f64,
-}
-
-/// `[actuator]`; see [`Actuator`] for units.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct ActuatorFile {
-    pub screw_pitch: f64,
-    pub gear_ratio: f64,
-    pub screw_inertia: f64,
-    pub motor_inertia: f64,
-    pub screw_damping: f64,
-    pub motor_damping: f64,
-    pub torque_constant: f64,
-    pub back_emf_constant: f64,
-    pub resistance: f64,
-    pub inductance: f64,
-}
-
-/// `[friction]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FrictionFile {
-    /// Coulomb coefficient.
-    pub coefficient: f64,
-    /// Ball radius, m.
-    pub ball_radius: f64,
 }
 
 /// The dotted field that a serde error at `path` is about. A missing key is reported at the
@@ -305,22 +278,8 @@ impl MachineFile {
                 inertia_axial: self.struts.part2.inertia_axial,
                 inertia_normal: self.struts.part2.inertia_normal,
             },
-            actuator: Actuator {
-                screw_pitch: self.actuator.screw_pitch,
-                gear_ratio: self.actuator.gear_ratio,
-                screw_inertia: self.actuator.screw_inertia,
-                motor_inertia: self.actuator.motor_inertia,
-                screw_damping: self.actuator.screw_damping,
-                motor_damping: self.actuator.motor_damping,
-                torque_constant: self.actuator.torque_constant,
-                back_emf_constant: self.actuator.back_emf_constant,
-                resistance: self.actuator.resistance,
-                inductance: self.actuator.inductance,
-            },
-            friction: Friction {
-                coefficient: self.friction.coefficient,
-                ball_radius: self.friction.ball_radius,
-            },
+            actuator: self.actuator,
+            friction: self.friction,
         };
         validate(&m)?;
         Ok(m)
@@ -373,22 +332,8 @@ impl MachineFile {
                     inertia_normal: m.part2.inertia_normal,
                 },
             },
-            actuator: ActuatorFile {
-                screw_pitch: m.actuator.screw_pitch,
-                gear_ratio: m.actuator.gear_ratio,
-                screw_inertia: m.actuator.screw_inertia,
-                motor_inertia: m.actuator.motor_inertia,
-                screw_damping: m.actuator.screw_damping,
-                motor_damping: m.actuator.motor_damping,
-                torque_constant: m.actuator.torque_constant,
-                back_emf_constant: m.actuator.back_emf_constant,
-                resistance: m.actuator.resistance,
-                inductance: m.actuator.inductance,
-            },
-            friction: FrictionFile {
-                coefficient: m.friction.coefficient,
-                ball_radius: m.friction.ball_radius,
-            },
+            actuator: m.actuator,
+            friction: m.friction,
         }
     }
 }
