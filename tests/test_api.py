@@ -85,6 +85,16 @@ def test_damped_fk_converges_where_newton_may_not(ss: hexapod.Machine) -> None:
     np.testing.assert_allclose(ss.ik(plain.q), ss.ik(q), rtol=0, atol=1e-9)
 
 
+def test_damped_fk_stops_at_a_local_minimum_without_counting_it(ss: hexapod.Machine) -> None:
+    # Lengths within the stroke that no pose has: the damped iteration descends to a local
+    # minimum of |l(q) - l| and stops there, before max_iter, when no step decreases it.
+    lengths = np.array([3.46, 3.794, 3.36, 4.122, 3.795, 2.631])
+    r = ss.fk(lengths, guess=Q_HOME, method="damped", max_iter=200, history=True)
+    assert r.converged is False and r.iterations < 200 and r.residual > 0.1
+    assert r.history is not None and r.history.shape == (r.iterations + 1, 6)
+    assert not np.array_equal(r.history[-1], r.history[-2])  # the last row is a real update
+
+
 def test_non_convergence_is_reported_not_raised(ss: hexapod.Machine) -> None:
     r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, max_iter=1, history=True)
     assert r.converged is False and r.iterations == 1 and r.residual > 1e-4

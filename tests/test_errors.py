@@ -227,6 +227,7 @@ def test_fuzzed_q_never_crashes(x: Any) -> None:
         lambda: m.jacobian_inv(x),
         lambda: m.singularity(x),
         lambda: m.strut_velocities(x, x),
+        lambda: m.jacobian_inv_dot(x, x),
         lambda: m.strut_accelerations(x, x, x),
         lambda: m.fk(x, max_iter=5),
         lambda: m.fk(x, check_limits=False, max_iter=5, method="damped"),
@@ -246,6 +247,6 @@ def test_fuzzed_q_never_crashes(x: Any) -> None:
         except hexapod.HexapodError:
             continue
         if isinstance(out, np.ndarray):
-            assert out.dtype == np.float64 and out.shape[-1] == 6
+            assert out.dtype == np.float64 and out.shape[-1] in (3, 6)
             # Never a silent NaN or inf: finite inputs give finite outputs or an error.
             assert np.all(np.isfinite(out))

@@ -154,6 +154,8 @@ class HexapodError(ValueError):
     argument: str | None
     index: int | None
     value: float | None
+    # What overflowed (e.g. "strut length") when inputs were finite but a result was not.
+    what: str | None
 
 class MachineFileError(HexapodError):
     field: str
@@ -165,7 +167,7 @@ class StrutOutOfRangeError(HexapodError):
     max: float
 
 class SingularError(HexapodError):
-    what: str
+    # `what` (inherited) names the singular matrix here, e.g. "mass matrix M(q)".
     measure: float
     threshold: float
 

@@ -106,6 +106,19 @@ pub(crate) fn check_result<const N: usize>(
     }
 }
 
+/// [`check_result`] for a computed matrix.
+#[inline]
+pub(crate) fn check_result_matrix<const R: usize, const C: usize>(
+    what: &'static str,
+    m: nalgebra::SMatrix<f64, R, C>,
+) -> Result<nalgebra::SMatrix<f64, R, C>> {
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(m)
+    } else {
+        Err(HexaError::NonFiniteResult { what })
+    }
+}
+
 /// Shorthand for `Result<T, HexaError>`.
 pub type Result<T> = core::result::Result<T, HexaError>;
 

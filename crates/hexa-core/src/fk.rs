@@ -73,7 +73,8 @@ const MAX_HALVINGS: usize = 30;
 ///
 /// Errors: non-finite inputs, `l_given` outside the stroke (when checked), invalid options,
 /// [`HexaError::Singular`] when `J⁻¹` at an iterate is singular, [`HexaError::DegenerateStrut`]
-/// when an iterate collapses a strut.
+/// when an iterate collapses a strut, [`HexaError::NonFiniteResult`] when an iterate
+/// overflows.
 ///
 /// # Example
 /// ```

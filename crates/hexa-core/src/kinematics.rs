@@ -5,7 +5,7 @@
 //! everything above it: [`Pose`] (position level), [`Rates`] (velocity level) and [`Accels`]
 //! (acceleration level). All are plain stack values; nothing here allocates.
 
-use crate::error::{check_finite, check_result, HexaError, Result};
+use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
 use crate::machine::Machine;
 use crate::rotation::{omega_map_dot, omega_map_sc, rotation_sc};
 use crate::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
@@ -326,6 +326,14 @@ pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
     Ok(l)
 }
 
+/// `d(J⁻¹)/dt` at `q` moving with `qd` (eqs. 24–26), from the machine and the state; an
+/// overflowed result (inputs far outside any physical range) is an error.
+pub fn jacobian_inv_dot_at(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Matrix6> {
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    check_result_matrix("d(J^-1)/dt", jacobian_inv_dot(&pose, &rates))
+}
+
 /// Strut extension rates `l̇ = J⁻¹ q̇` (eq. 15).
 pub fn strut_velocities(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Vector6> {
     let pose = Pose::new(m, q)?;
@@ -353,7 +361,10 @@ pub fn strut_accelerations_jacobian(
     check_finite("qdd", qdd)?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
-    Ok(pose.jacobian_inv() * qdd + jacobian_inv_dot(&pose, &rates) * qd)
+    check_result(
+        "strut accelerations",
+        pose.jacobian_inv() * qdd + jacobian_inv_dot(&pose, &rates) * qd,
+    )
 }
 
 #[cfg(test)]

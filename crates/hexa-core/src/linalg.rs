@@ -102,6 +102,8 @@ impl Factored6 {
         let lu = &self.lu;
         let mut y = [0.0; 6];
         for r in 0..6 {
+            // `perm` only ever holds a permutation of 0..6; `% 6` proves the index in range
+            // to the compiler without a panicking bounds check.
             let mut s = b[self.perm[r] % 6];
             for c in 0..6 {
                 if c < r {
@@ -142,15 +144,27 @@ mod tests {
     proptest! {
         #[test]
         fn solves_agree_with_nalgebra(a in prop::array::uniform32(-1.0..1.0f64), b in prop::array::uniform6(-1.0..1.0f64)) {
-            // A random 6×6 (the last 4 entries repeat the first: enough for a generic matrix).
-            let m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == c { 2.0 } else { 0.0 });
+            // A random 6×6, strictly diagonally dominant so that it is safely regular (the
+            // last 4 entries repeat the first: enough for a generic matrix).
+            let m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == c { 6.0 } else { 0.0 });
             let b = Vector6::from(b);
             let f = Factored6::new(&m, "test").unwrap();
             let x = f.solve(&b);
-            prop_assert!((m * x - b).amax() < 1e-12);
+            let reference = m.lu().solve(&b).unwrap();
+            prop_assert!((x - reference).amax() < 1e-13 * (1.0 + reference.amax()));
+            prop_assert!((m * x - b).amax() < 1e-13);
             let xm = f.solve_matrix(&Matrix6::identity());
-            prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-12);
+            prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-13);
         }
+    }
+
+    #[test]
+    fn pivoting_applies_a_cyclic_permutation_the_right_way_round() {
+        // Row r of m is e_{(r+1) mod 6}: a cyclic permutation, which is not its own inverse.
+        let m = Matrix6::from_fn(|r, c| if c == (r + 1) % 6 { 1.0 } else { 0.0 });
+        let f = Factored6::new(&m, "test").unwrap();
+        let b = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+        assert!((m * f.solve(&b) - b).amax() < 1e-15);
     }
 
     #[test]

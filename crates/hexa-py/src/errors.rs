@@ -60,7 +60,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     // Class-level defaults, so that these are None on every instance that does not set them.
     let base = py.get_type::<HexapodError>();
-    for name in ["row", "argument", "index", "value"] {
+    for name in ["row", "argument", "index", "value", "what"] {
         base.setattr(name, py.None())?;
     }
     m.add("HexapodError", py.get_type::<HexapodError>())?;
@@ -230,6 +230,9 @@ pub(crate) fn to_pyerr(py: Python<'_>, err: HexaError, row: Option<usize>) -> Py
             row,
             &[("argument", Attr::Str(argument.to_owned()))],
         ),
+        HexaError::NonFiniteResult { what } => {
+            raise::<HexapodError>(py, message, row, &[("what", Attr::Str(what.to_owned()))])
+        }
         HexaError::MachineFile { field, .. } => {
             raise::<MachineFileError>(py, message, row, &[("field", Attr::Str(field))])
         }

@@ -2,8 +2,8 @@
 
 use hexa_core::fk::{fk_observed, FkMethod, FkOptions, FkResult};
 use hexa_core::kinematics::{
-    ik, jacobian_inv_dot, lengths, lengths_and_jacobian_inv, strut_accelerations, strut_velocities,
-    Pose, Rates,
+    ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, strut_accelerations,
+    strut_velocities,
 };
 use hexa_core::singularity::singularity;
 use hexa_core::{Machine, Vector6};
@@ -243,8 +243,7 @@ impl PyMachine {
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         apply(py, [(q, "q"), (qd, "qd")], |[q, qd]| {
-            let pose = Pose::new(m, q)?;
-            Ok(jacobian_inv_dot(&pose, &Rates::new(&pose, qd)?))
+            jacobian_inv_dot_at(m, q, qd)
         })
     }
 
