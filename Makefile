@@ -16,7 +16,7 @@ VPY := $(VENV)/bin/python
 export PYO3_PYTHON := $(abspath $(VPY))
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "hypothesis>=6.100"
+TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "hypothesis>=6.100" "scipy>=1.11"
 LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
 
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock

@@ -29,7 +29,8 @@ def test_eq31_from_eq30(ss: hexapod.Machine) -> None:
 
 
 def test_table_iii_is_reproduced(ss: hexapod.Machine) -> None:
-    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-6, history=True)
+    # The paper's iteration is Newton-Raphson on the Euler angles (eqs. 27-29).
+    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-6, history=True, method="euler")
     assert r.converged is True
     assert r.iterations == 3
     assert isinstance(r.residual, float) and r.residual < 1e-6
@@ -40,20 +41,35 @@ def test_table_iii_is_reproduced(ss: hexapod.Machine) -> None:
     assert np.max(np.abs(hist[2] - TABLE3[1])) < 2e-7
     np.testing.assert_array_equal(hist[-1], r.q)
     # A looser tolerance stops earlier; the history has one row per iterate either way.
-    r2 = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-2, history=True)
+    r2 = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-2, history=True, method="euler")
     assert r2.iterations == 2 and r2.history is not None and r2.history.shape == (3, 6)
+    # The default iteration, on the pose itself, takes other steps (its first iterate is not
+    # the table's) but needs as few of them.
+    r3 = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-6, history=True)
+    assert r3.converged and r3.iterations == 3 and r3.history is not None
+    assert np.max(np.abs(r3.history[1] - TABLE3[0])) > 1e-4
+    assert np.max(np.abs(r3.q - Q_EQ30)) < 1e-6
 
 
-def test_home_pose_and_neutral_pose(ss: hexapod.Machine) -> None:
+def test_home_pose(ss: hexapod.Machine) -> None:
     l = ss.ik(Q_HOME)
     lo, hi = ss.stroke
     assert np.all((l > lo) & (l < hi))
     # The octahedral layout is symmetric under a third of a turn: struts 1, 3, 5 and 2, 4, 6.
     assert np.ptp(l[::2]) < 1e-4 and np.ptp(l[1::2]) < 1e-4
-    q0 = ss.neutral_pose()
-    assert q0.shape == (6,) and np.max(np.abs(q0 - Q_HOME)) < 0.1
-    r = ss.fk(l)  # default guess: the neutral pose
-    assert r.converged and np.max(np.abs(r.q - Q_HOME)) < 1e-9
+    q0 = ss.home
+    assert q0.shape == (6,)
+    np.testing.assert_array_equal(q0, Q_HOME)  # given in the built-in machine file
+    r = ss.fk(ss.ik(Q_EQ30), max_iter=1)  # default guess: home
+    first = ss.fk(ss.ik(Q_EQ30), guess=Q_HOME, max_iter=1)
+    np.testing.assert_array_equal(r.q, first.q)
+    # Without the home key, the derived home: horizontal, centred, mean strut mid-stroke.
+    d = ss.to_dict()
+    del d["home"]
+    derived = hexapod.Machine.from_dict(d).home
+    assert np.max(np.abs(derived - Q_HOME)) < 0.1
+    np.testing.assert_allclose(derived[3:], Q_HOME[3:], rtol=0, atol=1e-15)
+    assert np.mean(ss.ik(derived)) == pytest.approx((lo + hi) / 2, abs=1e-9)
 
 
 # --- round trips ----------------------------------------------------------------------------
@@ -76,13 +92,15 @@ def test_fk_inverts_ik_near_home(
 def test_damped_fk_converges_where_newton_may_not(ss: hexapod.Machine) -> None:
     q = Q_HOME + np.array([0.15, -0.1, 0.1, 0.2, 0.15, -0.2])
     # A guess 1.5 (m, rad) away, from the basin study: plain Newton converges from it, but to
-    # another assembly of the same six lengths.
-    far = Q_HOME + np.array([-0.605, -0.187, -0.223, 1.442, 0.234, -0.332])
+    # another assembly of the same six lengths (another position and rotation, not just
+    # other angles of the same rotation).
+    far = Q_HOME + np.array([0.632, -0.724, -0.129, 0.738, 0.578, 0.851])
     r = ss.fk(ss.ik(q), guess=far, method="damped")
     assert r.converged and np.max(np.abs(r.q - q)) < 1e-9
     plain = ss.fk(ss.ik(q), guess=far)
-    assert plain.converged and np.max(np.abs(plain.q - q)) > 0.1
-    np.testing.assert_allclose(ss.ik(plain.q), ss.ik(q), rtol=0, atol=1e-9)
+    assert plain.converged and np.max(np.abs(plain.q[:3] - q[:3])) > 0.1
+    assert np.max(np.abs(plain.rotation - ss.rotation(q))) > 0.1
+    np.testing.assert_allclose(ss.ik(plain.q, check_limits=False), ss.ik(q), rtol=0, atol=1e-9)
 
 
 def test_damped_fk_stops_at_a_local_minimum_without_counting_it(ss: hexapod.Machine) -> None:
@@ -160,13 +178,13 @@ def test_batch_fk_warm_starts_along_a_trajectory(ss: hexapod.Machine) -> None:
     l = ss.ik(q)
     r = ss.fk(l)
     assert np.all(r.converged) and np.max(np.abs(r.q - q)) < 1e-9
-    # Row 0 starts from the neutral pose, every later row from its predecessor's solution.
-    first = ss.fk(l[0], guess=ss.neutral_pose())
+    # Row 0 starts from the home pose, every later row from its predecessor's solution.
+    first = ss.fk(l[0], guess=ss.home)
     np.testing.assert_array_equal(r.q[0], first.q)
     for i in (1, 50, 100):
         np.testing.assert_array_equal(r.q[i], ss.fk(l[i], guess=r.q[i - 1]).q)
-    # Warm starts need fewer iterations than starting every row from the neutral pose.
-    cold = ss.fk(l, guess=ss.neutral_pose())
+    # Warm starts need fewer iterations than starting every row from the home pose.
+    cold = ss.fk(l, guess=ss.home)
     assert isinstance(r.iterations, np.ndarray) and isinstance(cold.iterations, np.ndarray)
     assert r.iterations.sum() < cold.iterations.sum()
 
@@ -234,7 +252,7 @@ def test_singularity_report(ss: hexapod.Machine) -> None:
     assert set(r) == {
         "det_j1inv",
         "cond_j1inv",
-        "sin_theta",
+        "formulation_margin",
         "det_jinv",
         "near_configuration_singularity",
         "near_formulation_singularity",
@@ -242,7 +260,7 @@ def test_singularity_report(ss: hexapod.Machine) -> None:
     assert r["near_configuration_singularity"] is False
     assert r["near_formulation_singularity"] is False
     assert 1.0 < r["cond_j1inv"] < 100.0
-    assert r["sin_theta"] == pytest.approx(1.0)
+    assert r["formulation_margin"] == pytest.approx(1.0)  # |sin theta| for z-x-z
     # det Jinv = det J1inv det T with det T = -sin(theta) = 1 at home.
     assert r["det_jinv"] == pytest.approx(np.linalg.det(ss.jacobian_inv(Q_HOME)), rel=1e-12)
     flat = Q_HOME.copy()
@@ -313,7 +331,9 @@ def test_fk_result_type(ss: hexapod.Machine) -> None:
     assert isinstance(r, hexapod.FkResult)
     assert isinstance(r.iterations, int) and isinstance(r.converged, bool)
     assert "FkResult(q=array(" in repr(r)
-    made = hexapod.FkResult(np.zeros(6), 0, 0.0, True)
+    assert r.rotation.shape == (3, 3)
+    np.testing.assert_allclose(r.rotation, ss.rotation(r.q), rtol=0, atol=1e-15)
+    made = hexapod.FkResult(np.zeros(6), np.eye(3), 0, 0.0, True)
     assert made.history is None and made.iterations == 0
 
 

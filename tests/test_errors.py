@@ -159,9 +159,12 @@ def test_singular_guess_raises(ss: hexapod.Machine) -> None:
     guess = Q_EQ30.copy()
     guess[4] = 0.0  # theta = 0: the z-x-z formulation singularity, det T = 0
     with pytest.raises(hexapod.SingularError) as info:
-        ss.fk(ss.ik(Q_EQ30), guess=guess)
+        ss.fk(ss.ik(Q_EQ30), guess=guess, method="euler")
     e = info.value
     assert "Jacobian" in e.what and e.measure < e.threshold
+    # The default iteration works on the pose, where theta = 0 is nothing special.
+    r = ss.fk(ss.ik(Q_EQ30), guess=guess)
+    assert r.converged and np.max(np.abs(r.q - Q_EQ30)) < 1e-9
 
 
 def test_degenerate_strut(ss: hexapod.Machine) -> None:

@@ -62,7 +62,18 @@ def test_mixed_machine_keeps_its_joint_list() -> None:
 
 def test_dict_schema_matches_spec() -> None:
     d = hexapod.Machine.ingersoll().to_dict()
-    assert list(d) == ["name", "gravity", "platform", "base", "struts", "actuator", "friction"]
+    assert list(d) == [
+        "name",
+        "orientation",
+        "gravity",
+        "home",
+        "platform",
+        "base",
+        "struts",
+        "actuator",
+        "friction",
+    ]
+    assert d["orientation"] == "ZXZ" and d["home"] == [0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0]
     assert set(d["platform"]) == {"points", "mass", "com", "inertia"}
     assert d["struts"]["joints"] == "SS" and "u_axes" not in d["struts"]
     assert d["struts"]["part1"] == {
@@ -128,7 +139,12 @@ BAD_FIELDS: list[tuple[str, str, Callable[[dict[str, Any]], None], str]] = [
     ("unknown key", "SS", _set("friction.bogus", 1.0), "friction.bogus"),
     ("unknown top-level key", "SS", _set("bogus", 1.0), "bogus"),
     ("missing key", "SS", _delete("friction.ball_radius"), "friction.ball_radius"),
-    ("missing table", "SS", _delete("actuator"), "actuator"),
+    ("missing table", "SS", _delete("base"), "base"),
+    ("bad orientation", "SS", _set("orientation", "ZZX"), "orientation"),
+    ("home too short", "SS", _set("home", [0.0] * 5), "home"),
+    ("home not finite", "SS", _set("home[1]", float("nan")), "home[1]"),
+    ("home out of reach", "SS", _set("home[1]", 5.0), "home"),
+    ("part of the mass properties", "SS", _delete("struts.part2"), "struts.part2"),
     ("bad joint code", "SS", _set("struts.joints", "XS"), "struts.joints"),
     ("bad joint in list", "US", _set("struts.joints", ["US"] * 5 + ["QQ"]), "struts.joints[5]"),
     ("short joint list", "US", _set("struts.joints", ["US"] * 5), "struts.joints"),
@@ -226,7 +242,7 @@ def test_ss_u_axes_round_trip() -> None:
     d["struts"]["u_axes"] = [[0.0, 0.0, 1.0]] * 6
     m = hexapod.Machine.from_dict(d)
     assert m.to_dict() == d
-    assert m.inverse_dynamics(m.neutral_pose(), [0] * 6, [0] * 6).shape == (6,)
+    assert m.inverse_dynamics(m.home, [0] * 6, [0] * 6).shape == (6,)
 
 
 def test_file_errors(tmp_path: Path) -> None:

@@ -84,7 +84,7 @@ def test_fk_iterates_match_oracle() -> None:
     om = oracle.machine_from_dict(m.to_dict())
     l = m.ik(Q_EQ30)
     q, k, res, hist = oracle.fk(om, l, Q0_TABLE3, tol=1e-6)
-    r = m.fk(l, guess=Q0_TABLE3, tol=1e-6, history=True)
+    r = m.fk(l, guess=Q0_TABLE3, tol=1e-6, history=True, method="euler")
     assert r.iterations == k == 3
     assert r.history is not None
     np.testing.assert_allclose(r.history, np.array(hist), rtol=0, atol=1e-12)
@@ -109,4 +109,8 @@ def test_default_machine_matches_the_oracles_typed_in_numbers(joints: str) -> No
     """The oracle types SPEC §2's numbers in by itself: every oracle comparison above builds
     the oracle from the Rust machine, so this is what checks `Machine.ingersoll` itself."""
     ours = hexapod.Machine.ingersoll(joints).to_dict()
+    # The two keys that issue 6 added (the oracle, like the paper, knows only z-x-z and has
+    # no home key): checked against SPEC §2 here, the rest against the oracle's tree.
+    assert ours.pop("orientation") == "ZXZ"
+    np.testing.assert_array_equal(ours.pop("home"), [0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
     _assert_same_tree(ours, oracle.ingersoll_dict(joints))

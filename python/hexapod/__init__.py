@@ -2,7 +2,8 @@
 
 After Harib & Srinivasan, "Kinematic and dynamic analysis of Stewart platform-based machine
 tool structures", Robotica 21 (2003); equation numbers in the docstrings are the paper's.
-SI units throughout, world Y up, q = (X, Y, Z, phi, theta, psi) with z-x-z Euler angles.
+SI units throughout. q = (X, Y, Z, a1, a2, a3): the tool point in the world frame, then three
+Euler angles in the machine's `orientation` (the paper's z-x-z, with Y up, by default).
 
 >>> import hexapod
 >>> m = hexapod.Machine.ingersoll()
@@ -17,6 +18,7 @@ from ._core import (
     HexapodError,
     Machine,
     MachineFileError,
+    MissingTableError,
     NotConvergedError,
     SingularError,
     StrutOutOfRangeError,
@@ -30,6 +32,7 @@ __all__ = [
     "HexapodError",
     "Machine",
     "MachineFileError",
+    "MissingTableError",
     "NotConvergedError",
     "SingularError",
     "StrutOutOfRangeError",

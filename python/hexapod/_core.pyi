@@ -1,8 +1,8 @@
 """Typed interface of the native module `hexapod._core` (hand-written; checked against the
 built module by `python -m mypy.stubtest hexapod._core` in `make lint`).
 
-Units are SI throughout. Poses are q = (X, Y, Z, phi, theta, psi) in m and rad (z-x-z Euler
-angles); arrays are float64, row-major, struts in the order 1..6. Every per-pose method takes
+Units are SI throughout. Poses are q = (X, Y, Z, a1, a2, a3) in m and rad, the angles in the
+machine's `orientation` (z-x-z Euler angles phi, theta, psi by default); arrays are float64, row-major, struts in the order 1..6. Every per-pose method takes
 one pose of shape (6,) or a batch of shape (N, 6) and returns the result with the same
 leading axis.
 """
@@ -19,6 +19,7 @@ __all__ = [
     "HexapodError",
     "Machine",
     "MachineFileError",
+    "MissingTableError",
     "NotConvergedError",
     "SingularError",
     "StrutOutOfRangeError",
@@ -59,20 +60,25 @@ class Machine:
     @property
     def stroke(self) -> tuple[float, float]: ...
     @property
-    def platform_mass(self) -> float: ...
+    def orientation(self) -> str: ...
     @property
-    def platform_com(self) -> NDArray[np.float64]: ...
+    def home(self) -> NDArray[np.float64]: ...
     @property
-    def platform_inertia(self) -> NDArray[np.float64]: ...
+    def has_mass_properties(self) -> bool: ...
     @property
-    def part1(self) -> dict[str, float]: ...
+    def platform_mass(self) -> float | None: ...
     @property
-    def part2(self) -> dict[str, float]: ...
+    def platform_com(self) -> NDArray[np.float64] | None: ...
     @property
-    def actuator(self) -> dict[str, float]: ...
+    def platform_inertia(self) -> NDArray[np.float64] | None: ...
     @property
-    def friction(self) -> dict[str, float]: ...
-    def neutral_pose(self) -> NDArray[np.float64]: ...
+    def part1(self) -> dict[str, float] | None: ...
+    @property
+    def part2(self) -> dict[str, float] | None: ...
+    @property
+    def actuator(self) -> dict[str, float] | None: ...
+    @property
+    def friction(self) -> dict[str, float] | None: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
@@ -84,6 +90,10 @@ class Machine:
     def strut_accelerations(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
     ) -> NDArray[np.float64]: ...
+    def rotation(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def pose(
+        self, position: ArrayLike, rotation: ArrayLike, reference: ArrayLike | None = None
+    ) -> NDArray[np.float64]: ...
     def singularity(self, q: ArrayLike) -> dict[str, Any]: ...
     def fk(
         self,
@@ -91,7 +101,7 @@ class Machine:
         guess: ArrayLike | None = None,
         tol: float = 1e-10,
         max_iter: int = 50,
-        method: Literal["newton", "damped"] = "newton",
+        method: Literal["newton", "damped", "euler"] = "newton",
         max_step: float = 0.5,
         history: bool = False,
         check_limits: bool = True,
@@ -131,6 +141,7 @@ class FkResult:
     def __new__(
         cls,
         q: Any,
+        rotation: Any,
         iterations: Any,
         residual: Any,
         converged: Any,
@@ -138,6 +149,8 @@ class FkResult:
     ) -> FkResult: ...
     @property
     def q(self) -> NDArray[np.float64]: ...
+    @property
+    def rotation(self) -> NDArray[np.float64]: ...
     @property
     def iterations(self) -> int | NDArray[np.int64]: ...
     @property
@@ -179,6 +192,10 @@ class DegenerateStrutError(HexapodError):
 class NotConvergedError(HexapodError):
     iterations: int
     residual: float
+
+class MissingTableError(HexapodError):
+    table: str
+    method: str
 
 class UJointSingularError(HexapodError):
     strut: int

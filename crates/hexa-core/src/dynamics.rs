@@ -10,7 +10,7 @@
 use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::{jacobian_inv_dot, Accels, Pose, Rates};
 use crate::linalg::Factored6;
-use crate::machine::{JointCode, Machine};
+use crate::machine::{JointCode, Machine, MassProperties};
 use crate::struts::{angular_velocity_map, u_frames, StrutMotion};
 use crate::types::{skew, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
@@ -47,14 +47,21 @@ fn axisym(i_aa: f64, i_nn: f64, n: &Vector3, x: &Vector3) -> Vector3 {
 /// unit-acceleration mass matrix can reuse both across its six calls.
 fn newton_euler(
     m: &Machine,
+    mp: &MassProperties,
     pose: &Pose,
     rates: &Rates,
     accels: &Accels,
     j1t: &Factored6,
     gravity: &Vector3,
 ) -> Result<InverseDynamicsDetails> {
-    let motion = StrutMotion::new(m, pose, rates, accels)?;
-    let (p1, p2) = (&m.part1, &m.part2);
+    let motion = StrutMotion::new(
+        m,
+        pose,
+        rates,
+        accels,
+        (mp.part1.com_distance, mp.part2.com_distance),
+    )?;
+    let (p1, p2) = (&mp.part1, &mp.part2);
     let (i_aa, i_nn) = (
         p1.inertia_axial + p2.inertia_axial,
         p1.inertia_normal + p2.inertia_normal,
@@ -95,11 +102,11 @@ fn newton_euler(
     // Platform (eqs. 63–69).
     let w = rates.omega;
     let alpha = accels.alpha;
-    let rbar = pose.rot * m.platform_com;
-    let ip = pose.rot * m.platform_inertia * pose.rot.transpose(); // eq. 67
+    let rbar = pose.rot * mp.platform_com;
+    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
     let xdd = Vector3::new(accels.qdd[0], accels.qdd[1], accels.qdd[2]);
     let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
-    let mp = m.platform_mass;
+    let mp = mp.platform_mass;
     let c_top = gravity * mp - xg_dd * mp - sum_fn;
     let c_bot = rbar.cross(gravity) * mp
         - rbar.cross(&xg_dd) * mp
@@ -150,10 +157,28 @@ pub fn inverse_dynamics_details(
     qd: &Vector6,
     qdd: &Vector6,
 ) -> Result<InverseDynamicsDetails> {
+    id_details(m, m.require_mass("inverse_dynamics_details")?, q, qd, qdd)
+}
+
+fn id_details(
+    m: &Machine,
+    mp: &MassProperties,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<InverseDynamicsDetails> {
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
     let accels = Accels::new(&pose, &rates, qdd)?;
-    newton_euler(m, &pose, &rates, &accels, &factor_j1t(&pose)?, &m.gravity)
+    newton_euler(
+        m,
+        mp,
+        &pose,
+        &rates,
+        &accels,
+        &factor_j1t(&pose)?,
+        &m.gravity,
+    )
 }
 
 /// Actuator forces `F` (eq. 72), N, for the motion `(q, q̇, q̈)`; rigid bodies, no friction.
@@ -167,35 +192,37 @@ pub fn inverse_dynamics_details(
 /// assert!(f.iter().all(|&fi| fi < 0.0)); // the struts hold the hanging platform up: they pull
 /// ```
 pub fn inverse_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
-    Ok(inverse_dynamics_details(m, q, qd, qdd)?.f)
+    Ok(id_details(m, m.require_mass("inverse_dynamics")?, q, qd, qdd)?.f)
 }
 
 /// Generalized (Cartesian) forces `τ = J⁻ᵀ F` (eqs. 74–75).
 pub fn cartesian_forces(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
-    Ok(inverse_dynamics_details(m, q, qd, qdd)?.tau)
+    Ok(id_details(m, m.require_mass("cartesian_forces")?, q, qd, qdd)?.tau)
 }
 
 /// Bias forces `h(q, q̇) = N(q, q̇) + G(q) = τ(q, q̇, 0)` (section 8).
 pub fn bias_forces(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Vector6> {
-    cartesian_forces(m, q, qd, &Vector6::zeros())
+    Ok(id_details(m, m.require_mass("bias_forces")?, q, qd, &Vector6::zeros())?.tau)
 }
 
 /// Gravity forces `G(q) = τ(q, 0, 0)`.
 pub fn gravity_forces(m: &Machine, q: &Pose6) -> Result<Vector6> {
-    cartesian_forces(m, q, &Vector6::zeros(), &Vector6::zeros())
+    let mp = m.require_mass("gravity_forces")?;
+    Ok(id_details(m, mp, q, &Vector6::zeros(), &Vector6::zeros())?.tau)
 }
 
 /// `M(q)` by the paper's method (section 8): column k is `τ(q, 0, e_k)` with gravity off.
 /// Six Newton–Euler calls (sharing one pose and one factorisation); kept as the reference
 /// for [`mass_matrix`].
 pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
+    let mp = m.require_mass("mass_matrix_unit_accel")?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, &Vector6::zeros())?;
     let j1t = factor_j1t(&pose)?;
     let mut out = Matrix6::zeros();
     for k in 0..6 {
         let accels = Accels::new(&pose, &rates, &Vector6::ith(k, 1.0))?;
-        let d = newton_euler(m, &pose, &rates, &accels, &j1t, &Vector3::zeros())?;
+        let d = newton_euler(m, mp, &pose, &rates, &accels, &j1t, &Vector3::zeros())?;
         out.set_column(k, &d.tau);
     }
     Ok(out)
@@ -209,14 +236,15 @@ pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
 /// `I_e = I_nn1 + I_nn2 + m1 (l_i − l1)² + m2 l2²`. About a fifth of the cost of
 /// [`mass_matrix_unit_accel`]; the two agree to rounding.
 pub fn mass_matrix(m: &Machine, q: &Pose6) -> Result<Matrix6> {
+    let mp = m.require_mass("mass_matrix")?;
     let pose = Pose::new(m, q)?;
-    mass_matrix_at(m, &pose)
+    mass_matrix_at(m, mp, &pose)
 }
 
-fn mass_matrix_at(m: &Machine, pose: &Pose) -> Result<Matrix6> {
+fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matrix6> {
     let frames = u_frames(m, pose)?;
     let maps = angular_velocity_map(m, pose, &frames);
-    let (p1, p2) = (&m.part1, &m.part2);
+    let (p1, p2) = (&mp.part1, &mp.part2);
     let i_aa = p1.inertia_axial + p2.inertia_axial;
     let mut mx = Matrix6::zeros();
     for i in 0..N_STRUTS {
@@ -234,10 +262,10 @@ fn mass_matrix_at(m: &Machine, pose: &Pose) -> Result<Matrix6> {
         mx += j.transpose() * j * p1.mass;
     }
     // Platform: v_g = ẋ − [r̄]× ω, and ½ ωᵀ I_p ω with I_p in W (eq. 67).
-    let rbar = pose.rot * m.platform_com;
+    let rbar = pose.rot * mp.platform_com;
     let s = skew(&rbar);
-    let ip = pose.rot * m.platform_inertia * pose.rot.transpose();
-    let mp = m.platform_mass;
+    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose();
+    let mp = mp.platform_mass;
     let mut plat = Matrix6::zeros();
     plat.fixed_view_mut::<3, 3>(0, 0)
         .copy_from(&(Matrix3::identity() * mp));
@@ -260,7 +288,8 @@ fn mass_matrix_at(m: &Machine, pose: &Pose) -> Result<Matrix6> {
 /// `q̈ = M⁻¹ (τ − h)` (eq. 77) by Cholesky, for generalized forces `τ`.
 ///
 /// Errors with [`HexaError::Singular`] when `M` is not numerically positive definite (which
-/// happens only at a formulation singularity, `sin theta = 0`, where `M` loses rank).
+/// happens only on the angle convention's singular set, e.g. `sin theta = 0` for z-x-z, where
+/// `M` loses rank).
 pub fn forward_dynamics_cartesian(
     m: &Machine,
     q: &Pose6,
@@ -268,24 +297,26 @@ pub fn forward_dynamics_cartesian(
     tau: &Vector6,
 ) -> Result<Vector6> {
     crate::error::check_finite("tau", tau)?;
+    let mp = m.require_mass("forward_dynamics_cartesian")?;
     let pose = Pose::new(m, q)?;
-    let h = bias_at(m, &pose, qd)?;
-    solve_mass(&mass_matrix_at(m, &pose)?, &(tau - h))
+    let h = bias_at(m, mp, &pose, qd)?;
+    solve_mass(&mass_matrix_at(m, mp, &pose)?, &(tau - h))
 }
 
 /// `q̈` from actuator forces `F` (eqs. 74, 77): `q̈ = M⁻¹ (J⁻ᵀ F − h)`.
 pub fn forward_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, f: &Vector6) -> Result<Vector6> {
     crate::error::check_finite("F", f)?;
+    let mp = m.require_mass("forward_dynamics")?;
     let pose = Pose::new(m, q)?;
-    let h = bias_at(m, &pose, qd)?;
+    let h = bias_at(m, mp, &pose, qd)?;
     let tau = pose.jacobian_inv().tr_mul(f);
-    solve_mass(&mass_matrix_at(m, &pose)?, &(tau - h))
+    solve_mass(&mass_matrix_at(m, mp, &pose)?, &(tau - h))
 }
 
-fn bias_at(m: &Machine, pose: &Pose, qd: &Vector6) -> Result<Vector6> {
+fn bias_at(m: &Machine, mp: &MassProperties, pose: &Pose, qd: &Vector6) -> Result<Vector6> {
     let rates = Rates::new(pose, qd)?;
     let accels = Accels::new(pose, &rates, &Vector6::zeros())?;
-    Ok(newton_euler(m, pose, &rates, &accels, &factor_j1t(pose)?, &m.gravity)?.tau)
+    Ok(newton_euler(m, mp, pose, &rates, &accels, &factor_j1t(pose)?, &m.gravity)?.tau)
 }
 
 /// Smallest accepted ratio of the smallest to the largest diagonal entry of the Cholesky
@@ -320,11 +351,12 @@ pub struct JointSpaceDynamics {
 
 /// Joint-space dynamics at `(q, q̇)` (eqs. 78–81), with `J = (J⁻¹)⁻¹` applied by solving.
 pub fn joint_space_dynamics(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<JointSpaceDynamics> {
+    let mp = m.require_mass("joint_space_dynamics")?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
-    let mass = mass_matrix_at(m, &pose)?;
-    let h = bias_at(m, &pose, qd)?;
-    let g = bias_at(m, &pose, &Vector6::zeros())?;
+    let mass = mass_matrix_at(m, mp, &pose)?;
+    let h = bias_at(m, mp, &pose, qd)?;
+    let g = bias_at(m, mp, &pose, &Vector6::zeros())?;
     let jinv_t = Factored6::new(&pose.jacobian_inv().transpose(), "inverse Jacobian J^-1")?;
     // Jᵀ X = J⁻ᵀ X: solve with (J⁻¹)ᵀ.
     let jt_m = jinv_t.solve_matrix(&mass);
@@ -347,20 +379,21 @@ pub struct Energy {
 /// Energy at `(q, q̇)`, computed from each body's COM velocity and angular velocity (not
 /// from `M`), so that `d/dt (T + V) = Σ F_i l̇_i` is an independent check of the dynamics.
 pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
+    let mass = m.require_mass("energy")?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
     let frames = u_frames(m, &pose)?;
     let omega = crate::struts::angular_velocities(m, &pose, &rates, &frames);
-    let (p1, p2) = (&m.part1, &m.part2);
+    let (p1, p2) = (&mass.part1, &mass.part2);
     let g = &m.gravity;
     let w = rates.omega;
-    let rbar = pose.rot * m.platform_com;
+    let rbar = pose.rot * mass.platform_com;
     let x = Vector3::new(q[0], q[1], q[2]);
     let xd = Vector3::new(qd[0], qd[1], qd[2]);
     let vg = xd + w.cross(&rbar);
-    let ip = pose.rot * m.platform_inertia * pose.rot.transpose();
-    let mut kinetic = 0.5 * (m.platform_mass * vg.norm_squared() + w.dot(&(ip * w)));
-    let mut potential = -m.platform_mass * g.dot(&(x + rbar));
+    let ip = pose.rot * mass.platform_inertia * pose.rot.transpose();
+    let mut kinetic = 0.5 * (mass.platform_mass * vg.norm_squared() + w.dot(&(ip * w)));
+    let mut potential = -mass.platform_mass * g.dot(&(x + rbar));
     for i in 0..N_STRUTS {
         let (n, l, b) = (pose.n[i], pose.l[i], m.base_points[i]);
         let wi = omega[i];

@@ -83,6 +83,15 @@ pub enum HexaError {
         /// What is wrong with it.
         message: String,
     },
+    /// The machine lacks a table that the method needs (a kinematics-only machine file has
+    /// no mass properties, `[actuator]` or `[friction]`).
+    #[error("this machine has no {table}; {method} needs it")]
+    MissingTable {
+        /// What is missing, as the machine file names it (`"[actuator] table"`, …).
+        table: &'static str,
+        /// The method that needs it.
+        method: &'static str,
+    },
     /// A machine description is invalid; `field` is the dotted path in the machine file.
     #[error("{field}: {message}")]
     MachineFile {

@@ -1,26 +1,38 @@
-//! Forward kinematics by Newton–Raphson (section 5, eqs. 27–29), and a damped, step-limited
-//! variant with a backtracking line search that converges from farther guesses.
+//! Forward kinematics: the pose whose strut lengths are given.
 //!
-//! Both solve `F(q) = l(q) − l_given = 0` with `∂F/∂q = J⁻¹(q)` (eq. 28 → 29), by solving the
-//! 6×6 system rather than forming `J = (J⁻¹)⁻¹`. The stopping test is on the residual
-//! `‖l(q_k) − l_given‖₂ < tol`, checked at every iterate including the guess, so
-//! `iterations` counts the Newton updates done (Table III: 3).
+//! The default iteration works on the platform pose itself, not on its Euler angles: Newton
+//! on the residual `F = l(x, R) − l_given` with the mechanism Jacobian `J1⁻¹` (eq. 14), which
+//! maps the platform twist `(ẋ, ω)` to `l̇`, the rotation updated multiplicatively by the
+//! exponential map, `R ← exp(−[δω]×) R`. The angles of the machine's convention are read off
+//! `R` only for the answer, so the iteration neither knows nor cares where that convention is
+//! singular (the horizontal platform of a Z-up machine described in z-x-z, say). A damped
+//! variant limits each step and backtracks (Armijo). The paper's own Newton–Raphson on the
+//! Euler angles (eqs. 27–29, `∂F/∂q = J⁻¹`) is kept as [`FkMethod::Euler`]: it reproduces
+//! Table III iterate by iterate, and fails where `T` is singular.
+//!
+//! Every method solves the 6×6 system rather than forming an inverse. The stopping test is on
+//! the residual `‖l − l_given‖₂ < tol`, checked at every iterate including the guess, so
+//! `iterations` counts the updates done (Table III: 3).
 
 use crate::error::{check_finite, HexaError, Result};
-use crate::kinematics::lengths_and_jacobian_inv;
+use crate::kinematics::{angles_of, lengths_and_j1inv_at, lengths_and_jacobian_inv};
 use crate::linalg::Factored6;
 use crate::machine::Machine;
-use crate::types::{Lengths, Pose6, Vector6};
+use crate::types::{Lengths, Matrix3, Matrix6, Pose6, Vector3, Vector6};
 
 /// Which iteration to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FkMethod {
-    /// Plain Newton–Raphson, eq. 29: full steps.
+    /// Newton on the platform pose (position and rotation matrix) with `J1⁻¹`: full steps.
     #[default]
     Newton,
-    /// Newton direction, each step limited to `max_step` (m for X, Y, Z; rad for the angles,
-    /// by the largest component) and then halved until `‖F‖` decreases (Armijo, c = 1e-4).
+    /// The same Newton direction, each step limited to `max_step` (m for the position, rad
+    /// for the rotation vector, by the largest component) and then halved until `‖F‖`
+    /// decreases (Armijo, c = 1e-4).
     Damped,
+    /// The paper's Newton–Raphson on the Euler angles (eqs. 27–29), `∂F/∂q = J⁻¹`: full steps
+    /// in `q`. Fails with [`HexaError::Singular`] on the convention's singular set.
+    Euler,
 }
 
 /// Options of [`fk`].
@@ -28,7 +40,7 @@ pub enum FkMethod {
 pub struct FkOptions {
     /// Residual tolerance on `‖l(q) − l_given‖₂`, m (> 0).
     pub tol: f64,
-    /// Most Newton updates (≥ 1).
+    /// Most updates (≥ 1).
     pub max_iter: usize,
     /// Iteration to run.
     pub method: FkMethod,
@@ -56,11 +68,14 @@ impl Default for FkOptions {
 /// and its last iterate and residual: the caller decides what to do with it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FkResult {
-    /// Last iterate.
+    /// Last iterate, in the machine's angle convention. On the convention's singular set the
+    /// angles are one valid choice (the first intrinsic angle kept from the guess).
     pub q: Pose6,
-    /// Newton updates done.
+    /// The platform rotation `W_R_P` of the last iterate: exact wherever the angles are not.
+    pub rot: Matrix3,
+    /// Updates done.
     pub iterations: usize,
-    /// `‖l(q) − l_given‖₂` at `q`, m.
+    /// `‖l − l_given‖₂` at the last iterate, m.
     pub residual: f64,
     /// `residual < tol`.
     pub converged: bool,
@@ -72,32 +87,28 @@ const MAX_HALVINGS: usize = 30;
 /// Forward kinematics from `guess` (see the module doc).
 ///
 /// Errors: non-finite inputs, `l_given` outside the stroke (when checked), invalid options,
-/// [`HexaError::Singular`] when `J⁻¹` at an iterate is singular, [`HexaError::DegenerateStrut`]
-/// when an iterate collapses a strut, [`HexaError::NonFiniteResult`] when an iterate
-/// overflows.
+/// [`HexaError::Singular`] when the Jacobian at an iterate is singular (`J1⁻¹` for the pose
+/// iterations: a configuration singularity; `J⁻¹` for [`FkMethod::Euler`], also on the
+/// angle convention's singular set), [`HexaError::DegenerateStrut`] when an iterate
+/// collapses a strut, [`HexaError::NonFiniteResult`] when an iterate overflows.
 ///
 /// # Example
 /// ```
-/// use hexa_core::{fk::{fk, FkOptions}, kinematics::ik, Machine, JointCode, Vector6};
+/// use hexa_core::{fk::{fk, FkMethod, FkOptions}, kinematics::ik, Machine, JointCode, Vector6};
 /// let m = Machine::ingersoll(JointCode::SS);
 /// let l = ik(&m, &Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).unwrap();
 /// let guess = Vector6::new(0.25, 0.25, -0.45, 0.07, -1.7, 0.07);
-/// let r = fk(&m, &l, &guess, &FkOptions { tol: 1e-6, ..Default::default() }).unwrap();
+/// let opts = FkOptions { tol: 1e-6, method: FkMethod::Euler, ..Default::default() };
+/// let r = fk(&m, &l, &guess, &opts).unwrap();
 /// assert!(r.converged && r.iterations == 3); // Table III
+/// let r = fk(&m, &l, &guess, &FkOptions::default()).unwrap(); // pose-space Newton
+/// assert!(r.converged && (r.q - Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).amax() < 1e-9);
 /// ```
 pub fn fk(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Result<FkResult> {
     fk_observed(m, l_given, guess, opts, |_, _, _| {})
 }
 
-/// [`fk`], calling `observe(k, q_k, residual_k)` at every iterate, the guess (k = 0) included:
-/// the iterate history without allocation.
-pub fn fk_observed(
-    m: &Machine,
-    l_given: &Lengths,
-    guess: &Pose6,
-    opts: &FkOptions,
-    mut observe: impl FnMut(usize, &Pose6, f64),
-) -> Result<FkResult> {
+fn check_options(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Result<()> {
     check_finite("l", l_given)?;
     check_finite("guess", guess)?;
     if !(opts.tol > 0.0 && opts.tol.is_finite()) {
@@ -121,50 +132,99 @@ pub fn fk_observed(
     if opts.check_stroke {
         m.check_stroke(l_given)?;
     }
-    let mut q = *guess;
-    let (l0, mut jinv) = lengths_and_jacobian_inv(m, &q)?;
+    Ok(())
+}
+
+/// [`fk`], calling `observe(k, q_k, residual_k)` at every iterate, the guess (k = 0) included:
+/// the iterate history without allocation.
+pub fn fk_observed(
+    m: &Machine,
+    l_given: &Lengths,
+    guess: &Pose6,
+    opts: &FkOptions,
+    observe: impl FnMut(usize, &Pose6, f64),
+) -> Result<FkResult> {
+    check_options(m, l_given, guess, opts)?;
+    match opts.method {
+        FkMethod::Euler => fk_euler(m, l_given, guess, opts, observe),
+        FkMethod::Newton | FkMethod::Damped => fk_pose(m, l_given, guess, opts, observe),
+    }
+}
+
+/// A solved Newton step, refused when the Jacobian is singular or the step overflows.
+fn newton_step(jac: &Matrix6, r: &Vector6, what: &'static str) -> Result<Vector6> {
+    let lu = Factored6::new(jac, what)?;
+    let step: Vector6 = lu.solve(r);
+    if !step.iter().all(|x| x.is_finite()) {
+        return Err(HexaError::Singular {
+            what,
+            measure: lu.pivot_ratio(),
+            threshold: crate::linalg::PIVOT_RATIO_MIN,
+        });
+    }
+    Ok(step)
+}
+
+/// The damped step's length factor: the step capped at `max_step` by its largest component.
+fn capped(step: &Vector6, max_step: f64) -> f64 {
+    let biggest = step.amax();
+    if biggest > max_step {
+        max_step / biggest
+    } else {
+        1.0
+    }
+}
+
+/// Armijo's test on ½‖F‖² along a Newton direction, which decreases it at rate ‖F‖².
+fn armijo(trial: f64, res: f64, t: f64) -> bool {
+    trial * trial <= (1.0 - 2e-4 * t) * res * res
+}
+
+/// The platform pose after the step `−t·(δx, δω)`: `x − t δx`, `exp(−t [δω]×) R`.
+#[inline]
+fn retract(x: &Vector3, rot: &Matrix3, step: &Vector6, t: f64) -> (Vector3, Matrix3) {
+    let dx = Vector3::new(step[0], step[1], step[2]);
+    let dw = Vector3::new(step[3], step[4], step[5]);
+    let turn = nalgebra::Rotation3::new(dw * (-t)).into_inner();
+    (x - dx * t, turn * rot)
+}
+
+fn pose_of(x: &Vector3, a: &Vector3) -> Pose6 {
+    Pose6::new(x.x, x.y, x.z, a.x, a.y, a.z)
+}
+
+/// Newton (full or damped) on the platform pose with `J1⁻¹`.
+fn fk_pose(
+    m: &Machine,
+    l_given: &Lengths,
+    guess: &Pose6,
+    opts: &FkOptions,
+    mut observe: impl FnMut(usize, &Pose6, f64),
+) -> Result<FkResult> {
+    const WHAT: &str = "mechanism Jacobian J1^-1 (a configuration singularity)";
+    let seq = m.orientation;
+    let mut x = Vector3::new(guess[0], guess[1], guess[2]);
+    let mut angles = angles_of(guess);
+    let mut rot = seq.rotation(&angles);
+    let (l0, mut j1) = lengths_and_j1inv_at(m, &x, &rot)?;
     let mut r = l0 - l_given;
     let mut res = r.norm();
     let mut k = 0;
-    observe(0, &q, res);
+    observe(0, guess, res);
+    let mut stalled = false;
     while res >= opts.tol && k < opts.max_iter {
-        let lu = Factored6::new(&jinv, "inverse Jacobian J^-1")?;
-        let step: Vector6 = lu.solve(&r);
-        if !step.iter().all(|x| x.is_finite()) {
-            return Err(HexaError::Singular {
-                what: "inverse Jacobian J^-1",
-                measure: lu.pivot_ratio(),
-                threshold: crate::linalg::PIVOT_RATIO_MIN,
-            });
-        }
+        let step = newton_step(&j1, &r, WHAT)?;
         match opts.method {
-            FkMethod::Newton => {
-                q -= step;
-                let (l, j) = lengths_and_jacobian_inv(m, &q)?;
-                jinv = j;
-                r = l - l_given;
-                res = r.norm();
-            }
             FkMethod::Damped => {
-                let biggest = step.amax();
-                let mut t = if biggest > opts.max_step {
-                    opts.max_step / biggest
-                } else {
-                    1.0
-                };
+                let mut t = capped(&step, opts.max_step);
                 let mut accepted = false;
                 for _ in 0..MAX_HALVINGS {
-                    let trial = q - step * t;
+                    let (xt, rt) = retract(&x, &rot, &step, t);
                     // A trial that collapses a strut is just a step too far: shorten it.
-                    if let Ok((lt, jt)) = lengths_and_jacobian_inv(m, &trial) {
-                        let rt = lt - l_given;
-                        let rest = rt.norm();
-                        // Armijo on ½‖F‖²: the Newton direction decreases it at rate ‖F‖².
-                        if rest * rest <= (1.0 - 2e-4 * t) * res * res {
-                            q = trial;
-                            jinv = jt;
-                            r = rt;
-                            res = rest;
+                    if let Ok((lt, jt)) = lengths_and_j1inv_at(m, &xt, &rt) {
+                        let rest = (lt - l_given).norm();
+                        if armijo(rest, res, t) {
+                            (x, rot, j1, r, res) = (xt, rt, jt, lt - l_given, rest);
                             accepted = true;
                             break;
                         }
@@ -174,20 +234,59 @@ pub fn fk_observed(
                 if !accepted {
                     // A local minimum of ‖F‖ that is not a root: no step decreases it, so
                     // no update is made (nor counted).
-                    return Ok(FkResult {
-                        q,
-                        iterations: k,
-                        residual: res,
-                        converged: false,
-                    });
+                    stalled = true;
+                    break;
                 }
             }
+            _ => {
+                (x, rot) = retract(&x, &rot, &step, 1.0);
+                let (l, j) = lengths_and_j1inv_at(m, &x, &rot)?;
+                (j1, r, res) = (j, l - l_given, (l - l_given).norm());
+            }
         }
+        k += 1;
+        // Each iterate's angles continue the previous ones (the branch nearest to them).
+        angles = seq.angles(&rot, &angles);
+        observe(k, &pose_of(&x, &angles), res);
+    }
+    if !res.is_finite() {
+        return Err(HexaError::NonFiniteResult {
+            what: "forward kinematics residual",
+        });
+    }
+    Ok(FkResult {
+        q: pose_of(&x, &angles),
+        rot,
+        iterations: k,
+        residual: res,
+        converged: !stalled && res < opts.tol,
+    })
+}
+
+/// The paper's Newton–Raphson on the Euler angles (eqs. 27–29).
+fn fk_euler(
+    m: &Machine,
+    l_given: &Lengths,
+    guess: &Pose6,
+    opts: &FkOptions,
+    mut observe: impl FnMut(usize, &Pose6, f64),
+) -> Result<FkResult> {
+    let mut q = *guess;
+    let (l0, mut jinv) = lengths_and_jacobian_inv(m, &q)?;
+    let mut r = l0 - l_given;
+    let mut res = r.norm();
+    let mut k = 0;
+    observe(0, &q, res);
+    while res >= opts.tol && k < opts.max_iter {
+        q -= newton_step(&jinv, &r, "inverse Jacobian J^-1")?;
+        let (l, j) = lengths_and_jacobian_inv(m, &q)?;
+        (jinv, r, res) = (j, l - l_given, (l - l_given).norm());
         k += 1;
         observe(k, &q, res);
     }
     Ok(FkResult {
         q,
+        rot: m.orientation.rotation(&angles_of(&q)),
         iterations: k,
         residual: res,
         converged: res < opts.tol,
@@ -199,6 +298,7 @@ mod tests {
     use super::*;
     use crate::kinematics::ik;
     use crate::machine::JointCode;
+    use crate::types::Matrix3;
 
     const EQ30: [f64; 6] = [0.2, 0.3, -0.4, 0.1, -1.4, 0.1];
     const Q0: [f64; 6] = [0.25, 0.25, -0.45, 0.07, -1.7, 0.07];
@@ -221,6 +321,7 @@ mod tests {
         let mut hist = [Vector6::zeros(); 8];
         let opts = FkOptions {
             tol: 1e-6,
+            method: FkMethod::Euler,
             ..Default::default()
         };
         let r = fk_observed(&m, &l, &Vector6::from(Q0), &opts, |k, q, _| hist[k] = *q).unwrap();
@@ -242,6 +343,7 @@ mod tests {
         let opts = FkOptions {
             tol: 1e-14,
             max_iter: 5,
+            method: FkMethod::Euler,
             ..Default::default()
         };
         let _ = fk_observed(&m, &l, &Vector6::from(Q0), &opts, |k, q, _| hist[k] = *q).unwrap();
@@ -326,11 +428,98 @@ mod tests {
             fk(&m, &l, &g, &FkOptions::default()),
             Err(HexaError::StrutOutOfRange { strut: 3, .. })
         ));
-        // A guess on the formulation singularity (theta = 0) makes J^-1 singular.
+        // A guess on the formulation singularity (theta = 0) makes J^-1 singular for the
+        // paper's iteration; the pose iteration does not see it.
         let l = ik(&m, &Vector6::from(EQ30)).unwrap();
         let sing = Vector6::new(0.2, 0.3, -0.4, 0.1, 0.0, 0.1);
+        let euler = FkOptions {
+            method: FkMethod::Euler,
+            ..Default::default()
+        };
         assert!(matches!(
-            fk(&m, &l, &sing, &FkOptions::default()),
+            fk(&m, &l, &sing, &euler),
+            Err(HexaError::Singular { .. })
+        ));
+        let r = fk(&m, &l, &sing, &FkOptions::default()).unwrap();
+        assert!(
+            r.converged && (r.q - Vector6::from(EQ30)).amax() < 1e-9,
+            "{r:?}"
+        );
+    }
+
+    /// The Ingersoll geometry stood upright (Z up, base at z = 0), described in z-x-z, whose
+    /// horizontal platform is exactly that convention's singular set.
+    fn z_up(orientation: &str) -> Machine {
+        let mut f =
+            crate::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        for b in f.base.points.iter_mut() {
+            *b = [b[0], -b[2], 0.0];
+        }
+        f.gravity = [0.0, 0.0, -9.81];
+        f.orientation = orientation.to_owned();
+        f.home = None;
+        f.to_machine().unwrap()
+    }
+
+    #[test]
+    fn pose_newton_converges_on_and_through_the_singular_set() {
+        for seq in ["ZXZ", "xyz"] {
+            let m = z_up(seq);
+            let home = *m.home();
+            // Horizontal poses (theta = 0 in z-x-z), displaced and yawed, from home.
+            for (dx, yaw) in [(0.0, 0.0), (0.05, 0.1), (-0.1, -0.3)] {
+                let truth = crate::rotation::EulerSequence::parse("xyz")
+                    .unwrap()
+                    .rotation(&Vector3::new(0.0, 0.0, yaw));
+                let x = Vector3::new(home[0] + dx, home[1] - dx, home[2] + 0.5 * dx);
+                let (l, _) = lengths_and_j1inv_at(&m, &x, &truth).unwrap();
+                let r = fk(&m, &l, &home, &FkOptions::default()).unwrap();
+                assert!(r.converged && r.iterations <= 6, "{seq}: {r:?}");
+                assert!((r.rot - truth).amax() < 1e-12, "{seq}: {r:?}");
+                let q_rot = m.orientation().rotation(&angles_of(&r.q));
+                assert!((q_rot - truth).amax() < 1e-12, "{seq}");
+                assert!((Vector3::new(r.q[0], r.q[1], r.q[2]) - x).amax() < 1e-12);
+                let damped = FkOptions {
+                    method: FkMethod::Damped,
+                    ..Default::default()
+                };
+                let rd = fk(&m, &l, &home, &damped).unwrap();
+                assert!(
+                    rd.converged && (rd.rot - truth).amax() < 1e-12,
+                    "{seq}: {rd:?}"
+                );
+            }
+            // Through the set: from a guess tilted one way to a pose tilted the other.
+            let tilt = |a: f64| {
+                crate::rotation::EulerSequence::parse("xyz")
+                    .unwrap()
+                    .rotation(&Vector3::new(a, 0.5 * a, 0.0))
+            };
+            let (l, _) =
+                lengths_and_j1inv_at(&m, &Vector3::new(home[0], home[1], home[2]), &tilt(-0.08))
+                    .unwrap();
+            let a = m.orientation().angles(&tilt(0.08), &Vector3::zeros());
+            let guess = Pose6::new(home[0], home[1], home[2], a.x, a.y, a.z);
+            let r = fk(&m, &l, &guess, &FkOptions::default()).unwrap();
+            assert!(
+                r.converged && (r.rot - tilt(-0.08)).amax() < 1e-9,
+                "{seq}: {r:?}"
+            );
+        }
+        // The paper's iteration cannot start on the set.
+        let m = z_up("ZXZ");
+        let (l, _) = lengths_and_j1inv_at(
+            &m,
+            &Vector3::new(0.01, 0.0, m.home()[2]),
+            &Matrix3::identity(),
+        )
+        .unwrap();
+        let euler = FkOptions {
+            method: FkMethod::Euler,
+            ..Default::default()
+        };
+        assert!(matches!(
+            fk(&m, &l, m.home(), &euler),
             Err(HexaError::Singular { .. })
         ));
     }

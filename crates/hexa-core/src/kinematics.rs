@@ -7,7 +7,7 @@
 
 use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
 use crate::machine::Machine;
-use crate::rotation::{omega_map_dot, omega_map_sc, rotation_sc};
+use crate::rotation::EulerSequence;
 use crate::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
@@ -32,15 +32,12 @@ fn checked_length(strut: usize, big_l: &Vector3) -> Result<f64> {
     Ok(li)
 }
 
-/// The orientation-level part of every position-level computation: the sines and cosines
-/// of the Euler angles and `W_R_P`, computed once per pose.
+/// The orientation-level part of every position-level computation: `W_R_P` and the
+/// Euler-rate map `T` in the machine's convention, computed once per pose.
 struct Orientation {
     x: Vector3,
     rot: Matrix3,
-    sf: f64,
-    cf: f64,
-    st: f64,
-    ct: f64,
+    t: Matrix3,
 }
 
 /// One strut at a pose: `r_i = W_R_P ᴾa_i`, `n_i`, `l_i`.
@@ -50,53 +47,71 @@ struct StrutGeometry {
     l: f64,
 }
 
+/// Eqs. 6–9 for strut `i` of `m` with the platform at `(x, rot)`.
+#[inline(always)]
+fn strut_at(m: &Machine, x: &Vector3, rot: &Matrix3, i: usize) -> Result<StrutGeometry> {
+    let r = rot * m.platform_points[i];
+    let big_l = x + r - m.base_points[i];
+    let l = checked_length(i, &big_l)?;
+    Ok(StrutGeometry {
+        r,
+        n: big_l * (1.0 / l),
+        l,
+    })
+}
+
 impl Orientation {
     #[inline(always)]
-    fn new(q: &Pose6) -> Result<Self> {
+    fn new(m: &Machine, q: &Pose6) -> Result<Self> {
         check_finite("q", q)?;
-        let (sf, cf) = q[3].sin_cos();
-        let (st, ct) = q[4].sin_cos();
-        let (sp, cp) = q[5].sin_cos();
+        let (rot, t) = m.orientation.rotation_and_rate_map(&angles_of(q));
         Ok(Orientation {
             x: Vector3::new(q[0], q[1], q[2]),
-            rot: rotation_sc(sf, cf, st, ct, sp, cp),
-            sf,
-            cf,
-            st,
-            ct,
+            rot,
+            t,
         })
     }
 
-    /// Eqs. 6–9 for strut `i`.
     #[inline(always)]
     fn strut(&self, m: &Machine, i: usize) -> Result<StrutGeometry> {
-        let r = self.rot * m.platform_points[i];
-        let big_l = self.x + r - m.base_points[i];
-        let l = checked_length(i, &big_l)?;
-        Ok(StrutGeometry {
-            r,
-            n: big_l * (1.0 / l),
-            l,
-        })
+        strut_at(m, &self.x, &self.rot, i)
     }
 
-    /// `Tᵀ w`, skipping T's zeros and unit entry: the angular part of a row of `J⁻¹` is
-    /// `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
+    /// `Tᵀ w`: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
     #[inline(always)]
     fn t_transpose_times(&self, w: &Vector3) -> Vector3 {
-        let (sf, cf, st, ct) = (self.sf, self.cf, self.st, self.ct);
-        Vector3::new(
-            w.z,
-            cf * w.x + sf * w.y,
-            sf * st * w.x - cf * st * w.y + ct * w.z,
-        )
+        self.t.tr_mul(w)
     }
+}
+
+/// The angles `q[3..6]`.
+#[inline(always)]
+pub(crate) fn angles_of(q: &Pose6) -> Vector3 {
+    Vector3::new(q[3], q[4], q[5])
+}
+
+/// Strut lengths and the mechanism Jacobian `J1⁻¹` (eq. 14) with the platform at position
+/// `x` and rotation `rot`, whatever angles describe it: the step of the pose-space forward
+/// kinematics, which never goes through Euler angles.
+pub fn lengths_and_j1inv_at(m: &Machine, x: &Vector3, rot: &Matrix3) -> Result<(Lengths, Matrix6)> {
+    let mut l = Lengths::zeros();
+    let mut j1inv = Matrix6::zeros();
+    for i in 0..N_STRUTS {
+        let s = strut_at(m, x, rot, i)?;
+        l[i] = s.l;
+        let w = s.r.cross(&s.n);
+        for k in 0..3 {
+            j1inv[(i, k)] = s.n[k];
+            j1inv[(i, 3 + k)] = w[k];
+        }
+    }
+    Ok((l, j1inv))
 }
 
 /// Strut lengths and `J⁻¹` at `q`, and nothing else: the forward-kinematics step, which
 /// needs neither the directions nor `J1⁻¹` kept.
 pub fn lengths_and_jacobian_inv(m: &Machine, q: &Pose6) -> Result<(Lengths, Matrix6)> {
-    let o = Orientation::new(q)?;
+    let o = Orientation::new(m, q)?;
     let mut l = Lengths::zeros();
     let mut jinv = Matrix6::zeros();
     for i in 0..N_STRUTS {
@@ -118,7 +133,9 @@ pub struct Pose {
     pub q: Pose6,
     /// `W_R_P` (eq. 3).
     pub rot: Matrix3,
-    /// `T(phi, theta)`: Euler rates → angular velocity in W (eq. 4).
+    /// The machine's angle convention.
+    pub seq: EulerSequence,
+    /// `T`: Euler-angle rates → angular velocity in W (eq. 4 for z-x-z).
     pub omega_map: Matrix3,
     /// `W_R_P ᴾa_i`: platform attachment points relative to `p_o`, in W, m.
     pub r: PerStrut3,
@@ -141,7 +158,7 @@ impl Pose {
     /// when a strut has (near) zero length. Stroke limits are *not* checked here (see
     /// [`Machine::check_stroke`] and [`ik`]).
     pub fn new(m: &Machine, q: &Pose6) -> Result<Self> {
-        let o = Orientation::new(q)?;
+        let o = Orientation::new(m, q)?;
         let mut r = [Vector3::zeros(); N_STRUTS];
         let mut a = [Vector3::zeros(); N_STRUTS];
         let mut n = [Vector3::zeros(); N_STRUTS];
@@ -163,7 +180,8 @@ impl Pose {
         Ok(Pose {
             q: *q,
             rot: o.rot,
-            omega_map: omega_map_sc(o.sf, o.cf, o.st, o.ct),
+            seq: m.orientation,
+            omega_map: o.t,
             r,
             a,
             l,
@@ -185,9 +203,9 @@ impl Pose {
         &self.jinv
     }
 
-    /// `|sin theta|`: distance from the z-x-z formulation singularity.
-    pub fn sin_theta(&self) -> f64 {
-        self.q[4].sin().abs()
+    /// Distance from the convention's singular set, `|det T|` (`|sin theta|` for z-x-z).
+    pub fn formulation_margin(&self) -> f64 {
+        self.seq.formulation_margin(&angles_of(&self.q))
     }
 }
 
@@ -229,9 +247,12 @@ impl Rates {
         })
     }
 
-    /// `dT/dt` at this state (eq. 26's lower block).
+    /// `dT/dt` at this state (eq. 5's second matrix, eq. 26's lower block).
     pub fn omega_map_dot(&self, pose: &Pose) -> Matrix3 {
-        omega_map_dot(pose.q[3], pose.q[4], self.qd[3], self.qd[4])
+        pose.seq.rate_map_dot(
+            &pose.omega_map,
+            &Vector3::new(self.qd[3], self.qd[4], self.qd[5]),
+        )
     }
 }
 
@@ -318,12 +339,69 @@ pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
 /// Strut lengths at `q` (eqs. 6–8) without the stroke check and without the directions and
 /// Jacobian that [`Pose::new`] also computes: the servo-loop path.
 pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let o = Orientation::new(q)?;
+    let o = Orientation::new(m, q)?;
     let mut l = Lengths::zeros();
     for i in 0..N_STRUTS {
         l[i] = checked_length(i, &(o.x + o.rot * m.platform_points[i] - m.base_points[i]))?;
     }
     Ok(l)
+}
+
+/// `W_R_P` at `q`, in the machine's angle convention (eq. 3 for z-x-z).
+pub fn rotation_at(m: &Machine, q: &Pose6) -> Result<Matrix3> {
+    check_finite("q", q)?;
+    Ok(m.orientation.rotation(&angles_of(q)))
+}
+
+/// Largest `|RᵀR − I|` entry accepted from a caller as a rotation matrix.
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
+
+/// The pose `q` of a platform at `position` with rotation `rot`, its angles in the machine's
+/// convention: of the two angle triples of `rot`, the one nearest to `reference`'s angles,
+/// each within π of them (see [`EulerSequence::angles`]).
+///
+/// Errors: non-finite input, or `rot` not a proper rotation (`|RᵀR − I| > 1e-6` or
+/// `det R < 0`), as [`HexaError::InvalidArgument`] naming `rotation`.
+pub fn pose_from_rotation(
+    m: &Machine,
+    position: &Vector3,
+    rot: &Matrix3,
+    reference: &Pose6,
+) -> Result<Pose6> {
+    check_finite("position", position)?;
+    let flat = nalgebra::SVector::<f64, 9>::from_column_slice(rot.as_slice());
+    if let Err(HexaError::NonFinite { index, value, .. }) = check_finite("rotation", &flat) {
+        // Column-major index → (row, column) of the caller's row-major matrix.
+        return Err(HexaError::InvalidArgument {
+            argument: "rotation",
+            message: format!(
+                "entry [{}][{}] is not finite ({value})",
+                index % 3,
+                index / 3
+            ),
+        });
+    }
+    check_finite("reference", reference)?;
+    let err = (rot.tr_mul(rot) - Matrix3::identity()).amax();
+    if !(err <= ROTATION_TOLERANCE) {
+        return Err(HexaError::InvalidArgument {
+            argument: "rotation",
+            message: format!(
+                "not orthonormal: the largest entry of R^T R - I is {err:e}, above {ROTATION_TOLERANCE:e}"
+            ),
+        });
+    }
+    let det = rot.determinant();
+    if det < 0.0 {
+        return Err(HexaError::InvalidArgument {
+            argument: "rotation",
+            message: format!("is a reflection (det = {det}), not a rotation"),
+        });
+    }
+    let a = m.orientation.angles(rot, &angles_of(reference));
+    Ok(Pose6::new(
+        position.x, position.y, position.z, a.x, a.y, a.z,
+    ))
 }
 
 /// `d(J⁻¹)/dt` at `q` moving with `qd` (eqs. 24–26), from the machine and the state; an
@@ -407,7 +485,7 @@ mod tests {
         ));
         // Put a_0 exactly on b_0: zero-length strut.
         let b0 = m.base_points()[0];
-        let rot = crate::rotation::rotation(0.0, -1.5, 0.0);
+        let rot = EulerSequence::ZXZ.rotation(&Vector3::new(0.0, -1.5, 0.0));
         let x = b0 - rot * m.platform_points()[0];
         let q0 = Pose6::new(x.x, x.y, x.z, 0.0, -1.5, 0.0);
         assert!(matches!(

@@ -5,7 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
-use crate::types::{Matrix3, PerStrut3, Vector3, N_STRUTS};
+use crate::rotation::EulerSequence;
+use crate::types::{Matrix3, PerStrut3, Pose6, Vector3, N_STRUTS};
 
 /// Joint pair of one strut, *base end, platform end*.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -96,27 +97,53 @@ pub struct Friction {
     pub ball_radius: f64,
 }
 
+/// The inertial description of a machine: the platform's and the struts' mass properties
+/// (section 7). All of it or none of it is in a machine file; the dynamics need it, the
+/// kinematics do not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProperties {
+    /// Platform mass `m_p`, kg (> 0).
+    pub platform_mass: f64,
+    /// Platform centre of mass `ᴾr̄` in P, m.
+    pub platform_com: Vector3,
+    /// Platform inertia about its COM, in P, kg·m².
+    pub platform_inertia: Matrix3,
+    /// Strut part 1 (moving: nut, output shaft, inner tube).
+    pub part1: StrutPart,
+    /// Strut part 2 (stationary: motor, outer tube, screw).
+    pub part2: StrutPart,
+}
+
+/// What a machine without mass properties lacks, as [`HexaError::MissingTable`] names it.
+pub const MASS_TABLES: &str =
+    "mass properties (platform mass, com and inertia, [struts.part1], [struts.part2])";
+
 /// A validated Stewart-platform machine. Construct it with [`Machine::ingersoll`] or from a
 /// machine file ([`crate::machine_file`]); every constructor validates, so every method may
 /// assume a physically meaningful machine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Machine {
     pub(crate) name: String,
+    pub(crate) orientation: EulerSequence,
     pub(crate) gravity: Vector3,
+    pub(crate) home: Pose6,
+    /// Whether `home` was given (and so is written back) rather than derived.
+    pub(crate) home_given: bool,
     pub(crate) platform_points: PerStrut3,
     pub(crate) base_points: PerStrut3,
-    pub(crate) platform_mass: f64,
-    pub(crate) platform_com: Vector3,
-    pub(crate) platform_inertia: Matrix3,
     pub(crate) joints: [JointCode; N_STRUTS],
     pub(crate) u_axes: PerStrut3,
     pub(crate) length_min: f64,
     pub(crate) length_max: f64,
-    pub(crate) part1: StrutPart,
-    pub(crate) part2: StrutPart,
-    pub(crate) actuator: Actuator,
-    pub(crate) friction: Friction,
+    pub(crate) mass: Option<MassProperties>,
+    pub(crate) actuator: Option<Actuator>,
+    pub(crate) friction: Option<Friction>,
 }
+
+/// The Ingersoll machine's home pose `(0, 0.3, 0, 0, −π/2, 0)` (SPEC §2): the platform
+/// horizontal, its z axis up along W +Y, 0.3 m above the world origin.
+pub const INGERSOLL_HOME: Pose6 =
+    Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
 
 /// The Ingersoll platform attachment points `ᴾa_i`, m (Table I).
 pub const INGERSOLL_PLATFORM_POINTS: [[f64; 3]; 6] = [
@@ -163,29 +190,34 @@ impl Machine {
         });
         let m = Machine {
             name: "ingersoll".to_owned(),
+            orientation: EulerSequence::ZXZ,
             gravity: Vector3::new(0.0, -9.81, 0.0),
+            home: INGERSOLL_HOME,
+            home_given: true,
             platform_points,
             base_points,
-            platform_mass: 300.0,
-            platform_com: Vector3::new(0.0, 0.0, -0.10),
-            platform_inertia: Matrix3::from_diagonal(&Vector3::new(20.0, 20.0, 10.0)),
             joints: [joints; N_STRUTS],
             u_axes,
             length_min: 2.5,
             length_max: 4.2,
-            part1: StrutPart {
-                mass: 15.0,
-                com_distance: 0.8,
-                inertia_axial: 0.01,
-                inertia_normal: 1.5,
-            },
-            part2: StrutPart {
-                mass: 40.0,
-                com_distance: 0.7,
-                inertia_axial: 0.05,
-                inertia_normal: 5.0,
-            },
-            actuator: Actuator {
+            mass: Some(MassProperties {
+                platform_mass: 300.0,
+                platform_com: Vector3::new(0.0, 0.0, -0.10),
+                platform_inertia: Matrix3::from_diagonal(&Vector3::new(20.0, 20.0, 10.0)),
+                part1: StrutPart {
+                    mass: 15.0,
+                    com_distance: 0.8,
+                    inertia_axial: 0.01,
+                    inertia_normal: 1.5,
+                },
+                part2: StrutPart {
+                    mass: 40.0,
+                    com_distance: 0.7,
+                    inertia_axial: 0.05,
+                    inertia_normal: 5.0,
+                },
+            }),
+            actuator: Some(Actuator {
                 screw_pitch: 0.010,
                 gear_ratio: 1.0,
                 screw_inertia: 1.0e-3,
@@ -196,11 +228,11 @@ impl Machine {
                 back_emf_constant: 0.5,
                 resistance: 1.0,
                 inductance: 5.0e-3,
-            },
-            friction: Friction {
+            }),
+            friction: Some(Friction {
                 coefficient: 0.1,
                 ball_radius: 0.025,
-            },
+            }),
         };
         debug_assert!(m.validate().is_ok());
         m
@@ -222,17 +254,18 @@ impl Machine {
     pub fn base_points(&self) -> &PerStrut3 {
         &self.base_points
     }
-    /// Platform mass `m_p`, kg.
-    pub fn platform_mass(&self) -> f64 {
-        self.platform_mass
+    /// The Euler-angle convention of `q[3..6]` (default z-x-z, the paper's).
+    pub fn orientation(&self) -> EulerSequence {
+        self.orientation
     }
-    /// Platform centre of mass `ᴾr̄` in P, m.
-    pub fn platform_com(&self) -> &Vector3 {
-        &self.platform_com
+    /// The home pose: the machine file's `home`, or the derived one (see
+    /// [`Machine::derived_home`]). Forward kinematics starts from it when given no guess.
+    pub fn home(&self) -> &Pose6 {
+        &self.home
     }
-    /// Platform inertia about its COM, in P, kg·m².
-    pub fn platform_inertia(&self) -> &Matrix3 {
-        &self.platform_inertia
+    /// Whether the home pose was given in the machine file (rather than derived).
+    pub fn home_given(&self) -> bool {
+        self.home_given
     }
     /// Joint code of each strut.
     pub fn joints(&self) -> &[JointCode; N_STRUTS] {
@@ -246,21 +279,41 @@ impl Machine {
     pub fn stroke(&self) -> (f64, f64) {
         (self.length_min, self.length_max)
     }
-    /// Strut part 1 (moving: nut, output shaft, inner tube).
-    pub fn part1(&self) -> &StrutPart {
-        &self.part1
+    /// The mass properties, when the machine has them.
+    pub fn mass_properties(&self) -> Option<&MassProperties> {
+        self.mass.as_ref()
     }
-    /// Strut part 2 (stationary: motor, outer tube, screw).
-    pub fn part2(&self) -> &StrutPart {
-        &self.part2
+    /// Actuator parameters, when the machine has an `[actuator]` table.
+    pub fn actuator(&self) -> Option<&Actuator> {
+        self.actuator.as_ref()
     }
-    /// Actuator parameters.
-    pub fn actuator(&self) -> &Actuator {
-        &self.actuator
+    /// Friction parameters, when the machine has a `[friction]` table.
+    pub fn friction(&self) -> Option<&Friction> {
+        self.friction.as_ref()
     }
-    /// Friction parameters.
-    pub fn friction(&self) -> &Friction {
-        &self.friction
+
+    /// The mass properties, or [`HexaError::MissingTable`] naming `method`, which needs them.
+    pub fn require_mass(&self, method: &'static str) -> Result<&MassProperties> {
+        self.mass.as_ref().ok_or(HexaError::MissingTable {
+            table: MASS_TABLES,
+            method,
+        })
+    }
+
+    /// The `[actuator]` table, or [`HexaError::MissingTable`] naming `method`.
+    pub fn require_actuator(&self, method: &'static str) -> Result<&Actuator> {
+        self.actuator.as_ref().ok_or(HexaError::MissingTable {
+            table: "[actuator] table",
+            method,
+        })
+    }
+
+    /// The `[friction]` table, or [`HexaError::MissingTable`] naming `method`.
+    pub fn require_friction(&self, method: &'static str) -> Result<&Friction> {
+        self.friction.as_ref().ok_or(HexaError::MissingTable {
+            table: "[friction] table",
+            method,
+        })
     }
 
     /// Checks that `l` lies within the stroke limits.
@@ -278,36 +331,44 @@ impl Machine {
         Ok(())
     }
 
-    /// A default starting pose for forward kinematics when the caller has none: platform
-    /// horizontal (`phi = psi = 0`, `theta = -pi/2`, its z axis along W +Y), the centroid of
-    /// its attachment points on the vertical through the centroid of the base points, at the
-    /// height where the mean strut length is mid-stroke. Of the two such heights it takes the
-    /// one below the base when the base centroid is above the world origin (`Y > 0`, a hanging
-    /// platform such as the Ingersoll machine's) and above it otherwise. For the Ingersoll
-    /// machine this is within a few cm of the home pose `(0, 0.3, 0, 0, -pi/2, 0)`.
-    pub fn neutral_pose(&self) -> crate::types::Pose6 {
-        let theta = -core::f64::consts::FRAC_PI_2;
-        let rot = crate::rotation::rotation(0.0, theta, 0.0);
+    /// The home pose a machine file without `home` gets. The platform's z axis points
+    /// against gravity (`up = −g/|g|`; +Z of W when g = 0), turned from P's axes by the
+    /// smallest rotation that does so; its point centroid lies on the line through the base
+    /// centroid along `up`, at the distance where the mean strut length is mid-stroke. Of the
+    /// two such places it takes the one below the base when the base centroid lies above the
+    /// world origin (`base centroid · up > 0`, a hanging platform such as the Ingersoll
+    /// machine's) and above it otherwise. The angles are those of that rotation in the
+    /// machine's convention nearest to zero (for the Ingersoll machine in z-x-z:
+    /// `(0, −π/2, 0)`, within a few cm of its home).
+    pub fn derived_home(&self) -> Pose6 {
+        let g = self.gravity;
+        let up = if g.norm() > 0.0 {
+            -g / g.norm()
+        } else {
+            Vector3::z()
+        };
+        // The smallest rotation taking e_z to up (a half turn about X when up = −e_z).
+        let rot = nalgebra::Rotation3::rotation_between(&Vector3::z(), &up)
+            .unwrap_or_else(|| {
+                nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI)
+            })
+            .into_inner();
         let mean = |p: &PerStrut3| p.iter().fold(Vector3::zeros(), |acc, v| acc + v) / 6.0;
         let (cb, cp) = (mean(&self.base_points), rot * mean(&self.platform_points));
         let target = 0.5 * (self.length_min + self.length_max);
-        let below = cb.y > 0.0;
-        // Mean strut length at vertical offset d of the platform centroid from the base
-        // centroid; it grows monotonically with |d|, so bisect on |d| in [0, 2 length_max].
-        let pose_at = |d: f64| {
-            let c = Vector3::new(cb.x, cb.y + if below { -d } else { d }, cb.z) - cp;
-            crate::types::Pose6::new(c.x, c.y, c.z, 0.0, theta, 0.0)
-        };
+        let sign = if cb.dot(&up) > 0.0 { -1.0 } else { 1.0 };
+        // The platform's origin when its point centroid is d along ±up from the base centroid.
+        let origin = |d: f64| cb + up * (sign * d) - cp;
+        // The mean strut length grows monotonically with d: bisect on [0, 2 length_max].
         let mean_len = |d: f64| {
-            let q = pose_at(d);
-            let x = Vector3::new(q[0], q[1], q[2]);
+            let x = origin(d);
             (0..6)
                 .map(|i| (x + rot * self.platform_points[i] - self.base_points[i]).norm())
                 .sum::<f64>()
                 / 6.0
         };
         let (mut lo, mut hi) = (0.0, 2.0 * self.length_max);
-        for _ in 0..60 {
+        for _ in 0..80 {
             let mid = 0.5 * (lo + hi);
             if mean_len(mid) < target {
                 lo = mid;
@@ -315,7 +376,9 @@ impl Machine {
                 hi = mid;
             }
         }
-        pose_at(0.5 * (lo + hi))
+        let x = origin(0.5 * (lo + hi));
+        let a = self.orientation.angles(&rot, &Vector3::zeros());
+        Pose6::new(x.x, x.y, x.z, a.x, a.y, a.z)
     }
 
     /// Validates every field; the error names the machine-file field and the bad value.
@@ -329,9 +392,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn neutral_pose_of_ingersoll_is_near_home() {
-        let q = Machine::ingersoll(JointCode::SS).neutral_pose();
-        let home = crate::types::Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
-        assert!((q - home).amax() < 0.1, "{q}");
+    fn derived_home_of_ingersoll_is_near_its_home() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let q = m.derived_home();
+        assert!((q - INGERSOLL_HOME).amax() < 0.1, "{q}");
+        // Exactly horizontal, the z-x-z angles of the paper's home.
+        assert!((q.fixed_rows::<3>(3) - INGERSOLL_HOME.fixed_rows::<3>(3)).amax() < 1e-15);
+    }
+
+    #[test]
+    fn derived_home_of_a_z_up_machine_stands_above_the_base() {
+        let mut m = Machine::ingersoll(JointCode::SS);
+        // The Ingersoll points turned to Z up, base at z = 0.
+        for b in m.base_points.iter_mut() {
+            *b = Vector3::new(b.x, -b.z, 0.0);
+        }
+        m.gravity = Vector3::new(0.0, 0.0, -9.81);
+        m.orientation = EulerSequence::parse("xyz").unwrap();
+        let q = m.derived_home();
+        assert!(q.fixed_rows::<3>(3).amax() < 1e-15, "{q}");
+        assert!(q[2] > 1.0, "{q}");
+        let l = crate::kinematics::lengths(&m, &q).unwrap();
+        assert!((l.mean() - 3.35).abs() < 1e-9, "{l}");
     }
 }

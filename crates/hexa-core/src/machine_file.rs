@@ -4,8 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
-use crate::machine::{Actuator, Friction, JointCode, Machine, StrutPart};
-use crate::types::{Matrix3, Vector3, N_STRUTS};
+use crate::machine::{Actuator, Friction, JointCode, Machine, MassProperties, StrutPart};
+use crate::rotation::EulerSequence;
+use crate::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 
 /// The top level of a machine file. Unknown keys are rejected everywhere.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -13,18 +14,98 @@ use crate::types::{Matrix3, Vector3, N_STRUTS};
 pub struct MachineFile {
     /// Free-form name.
     pub name: String,
+    /// The Euler sequence of `q[3..6]`, spelled as scipy's `Rotation.from_euler` spells it
+    /// (uppercase intrinsic, lowercase extrinsic); `"ZXZ"` when absent.
+    #[serde(default = "default_orientation")]
+    pub orientation: String,
     /// Gravity vector in W, m/s².
+    #[serde(deserialize_with = "exact::array")]
     pub gravity: [f64; 3],
+    /// Home pose `q` (m, rad, in the machine's convention); derived when absent.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::optional_array"
+    )]
+    pub home: Option<[f64; 6]>,
     /// Platform geometry and mass properties.
     pub platform: PlatformFile,
     /// Base geometry.
     pub base: BaseFile,
     /// Struts: joints, stroke, parts.
     pub struts: StrutsFile,
-    /// Actuator parameters.
-    pub actuator: Actuator,
-    /// Friction parameters.
-    pub friction: Friction,
+    /// Actuator parameters (needed by the drive dynamics only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<Actuator>,
+    /// Friction parameters (needed by the joint-friction model only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<Friction>,
+}
+
+fn default_orientation() -> String {
+    EulerSequence::ZXZ.as_str().to_owned()
+}
+
+/// Fixed-length arrays read as lists whose length is checked: the TOML reader would
+/// otherwise drop the extra numbers of `gravity = [0, -9.81, 0, 1]` without a word.
+mod exact {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer};
+
+    fn fixed<E: Error, const N: usize>(v: Vec<f64>, what: &str) -> Result<[f64; N], E> {
+        let n = v.len();
+        v.try_into()
+            .map_err(|_| E::custom(format!("expected {N} numbers{what}, got {n}")))
+    }
+
+    pub(super) fn array<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<[f64; N], D::Error> {
+        fixed(Vec::<f64>::deserialize(d)?, "")
+    }
+
+    pub(super) fn optional_array<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?
+            .map(|v| fixed(v, ""))
+            .transpose()
+    }
+
+    fn fixed_rows<E: Error>(rows: Vec<Vec<f64>>) -> Result<Vec<[f64; 3]>, E> {
+        rows.into_iter()
+            .enumerate()
+            .map(|(i, r)| fixed(r, &format!(" in row [{i}]")))
+            .collect()
+    }
+
+    pub(super) fn rows<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 3]>, D::Error> {
+        fixed_rows(Vec::<Vec<f64>>::deserialize(d)?)
+    }
+
+    pub(super) fn optional_rows<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<Vec<[f64; 3]>>, D::Error> {
+        Option::<Vec<Vec<f64>>>::deserialize(d)?
+            .map(fixed_rows)
+            .transpose()
+    }
+
+    pub(super) fn optional_matrix<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<[[f64; 3]; 3]>, D::Error> {
+        match Option::<Vec<Vec<f64>>>::deserialize(d)? {
+            None => Ok(None),
+            Some(rows) => {
+                let n = rows.len();
+                let rows = fixed_rows(rows)?;
+                let m: [[f64; 3]; 3] = rows
+                    .try_into()
+                    .map_err(|_| D::Error::custom(format!("expected 3 rows, got {n}")))?;
+                Ok(Some(m))
+            }
+        }
+    }
 }
 
 /// `[platform]`.
@@ -32,13 +113,25 @@ pub struct MachineFile {
 #[serde(deny_unknown_fields)]
 pub struct PlatformFile {
     /// Six `ᴾa_i`, m, in P.
+    #[serde(deserialize_with = "exact::rows")]
     pub points: Vec<[f64; 3]>,
-    /// kg.
-    pub mass: f64,
+    /// kg (a mass property: all of them or none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
     /// COM in P, m.
-    pub com: [f64; 3],
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::optional_array"
+    )]
+    pub com: Option<[f64; 3]>,
     /// Inertia about the COM in P, kg·m², row by row.
-    pub inertia: [[f64; 3]; 3],
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::optional_matrix"
+    )]
+    pub inertia: Option<[[f64; 3]; 3]>,
 }
 
 /// `[base]`.
@@ -46,6 +139,7 @@ pub struct PlatformFile {
 #[serde(deny_unknown_fields)]
 pub struct BaseFile {
     /// Six `b_i`, m, in W.
+    #[serde(deserialize_with = "exact::rows")]
     pub points: Vec<[f64; 3]>,
 }
 
@@ -67,16 +161,22 @@ pub struct StrutsFile {
     pub joints: JointsFile,
     /// Six U-joint axes (W for `US`, P for `SU`); required when a U joint is used. Rows of
     /// `SS` struts are not used, but kept as given (zeros when hexapod writes them).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::optional_rows"
+    )]
     pub u_axes: Option<Vec<[f64; 3]>>,
     /// Lower stroke limit, m.
     pub length_min: f64,
     /// Upper stroke limit, m.
     pub length_max: f64,
-    /// Moving part.
-    pub part1: Part1File,
+    /// Moving part (a mass property: all of them or none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part1: Option<Part1File>,
     /// Stationary part.
-    pub part2: Part2File,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part2: Option<Part2File>,
 }
 
 /// `[struts.part1]`.
@@ -254,35 +354,95 @@ impl MachineFile {
                 out
             }
         };
-        let m = Machine {
+        let orientation = EulerSequence::parse(&self.orientation).ok_or_else(|| {
+            field_err(
+                "orientation",
+                format!(
+                    "unknown Euler sequence {:?}: expected three of the letters X, Y, Z, all \
+                     uppercase (intrinsic, rotating axes, e.g. \"ZXZ\") or all lowercase \
+                     (extrinsic, fixed axes, e.g. \"xyz\"), with no letter twice in a row",
+                    self.orientation
+                ),
+            )
+        })?;
+        let mass = self.mass_properties()?;
+        let mut m = Machine {
             name: self.name.clone(),
+            orientation,
             gravity: Vector3::from(self.gravity),
+            home: self.home.map(Pose6::from).unwrap_or_else(Pose6::zeros),
+            home_given: self.home.is_some(),
             platform_points,
             base_points,
-            platform_mass: self.platform.mass,
-            platform_com: Vector3::from(self.platform.com),
-            platform_inertia: Matrix3::from_fn(|r, c| self.platform.inertia[r][c]),
             joints,
             u_axes,
             length_min: self.struts.length_min,
             length_max: self.struts.length_max,
-            part1: StrutPart {
-                mass: self.struts.part1.mass,
-                com_distance: self.struts.part1.com_from_platform_joint,
-                inertia_axial: self.struts.part1.inertia_axial,
-                inertia_normal: self.struts.part1.inertia_normal,
-            },
-            part2: StrutPart {
-                mass: self.struts.part2.mass,
-                com_distance: self.struts.part2.com_from_base_joint,
-                inertia_axial: self.struts.part2.inertia_axial,
-                inertia_normal: self.struts.part2.inertia_normal,
-            },
+            mass,
             actuator: self.actuator,
             friction: self.friction,
         };
         validate(&m)?;
+        if !m.home_given {
+            m.home = m.derived_home();
+        }
         Ok(m)
+    }
+
+    /// The mass properties: all five entries or none of them.
+    fn mass_properties(&self) -> Result<Option<MassProperties>> {
+        let (p, s) = (&self.platform, &self.struts);
+        let present = [
+            ("platform.mass", p.mass.is_some()),
+            ("platform.com", p.com.is_some()),
+            ("platform.inertia", p.inertia.is_some()),
+            ("struts.part1", s.part1.is_some()),
+            ("struts.part2", s.part2.is_some()),
+        ];
+        match (p.mass, p.com, p.inertia, &s.part1, &s.part2) {
+            (Some(mass), Some(com), Some(inertia), Some(p1), Some(p2)) => {
+                Ok(Some(MassProperties {
+                    platform_mass: mass,
+                    platform_com: Vector3::from(com),
+                    platform_inertia: Matrix3::from_fn(|r, c| inertia[r][c]),
+                    part1: StrutPart {
+                        mass: p1.mass,
+                        com_distance: p1.com_from_platform_joint,
+                        inertia_axial: p1.inertia_axial,
+                        inertia_normal: p1.inertia_normal,
+                    },
+                    part2: StrutPart {
+                        mass: p2.mass,
+                        com_distance: p2.com_from_base_joint,
+                        inertia_axial: p2.inertia_axial,
+                        inertia_normal: p2.inertia_normal,
+                    },
+                }))
+            }
+            (None, None, None, None, None) => Ok(None),
+            _ => {
+                let (missing, _) = present
+                    .iter()
+                    .find(|(_, here)| !here)
+                    .copied()
+                    .unwrap_or_default();
+                let given: Vec<&str> = present
+                    .iter()
+                    .filter(|(_, h)| *h)
+                    .map(|(n, _)| *n)
+                    .collect();
+                Err(field_err(
+                    missing,
+                    format!(
+                        "missing: the mass properties platform.mass, platform.com, \
+                         platform.inertia, [struts.part1] and [struts.part2] are given all \
+                         together (for dynamics) or not at all (kinematics only); this file \
+                         gives {}",
+                        given.join(", ")
+                    ),
+                ))
+            }
+        }
     }
 
     /// The file describing `m`.
@@ -297,19 +457,30 @@ impl MachineFile {
         let u_axes = (m.joints.iter().any(|j| j.has_universal())
             || m.u_axes.iter().any(|u| *u != Vector3::zeros()))
         .then(|| pts(&m.u_axes));
-        let i = &m.platform_inertia;
+        let mp = m.mass.as_ref();
+        let inertia = |i: &Matrix3| {
+            [
+                [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
+                [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
+                [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
+            ]
+        };
         MachineFile {
             name: m.name.clone(),
+            orientation: m.orientation.as_str().to_owned(),
             gravity: [m.gravity.x, m.gravity.y, m.gravity.z],
+            home: m.home_given.then(|| {
+                let h = &m.home;
+                [h[0], h[1], h[2], h[3], h[4], h[5]]
+            }),
             platform: PlatformFile {
                 points: pts(&m.platform_points),
-                mass: m.platform_mass,
-                com: [m.platform_com.x, m.platform_com.y, m.platform_com.z],
-                inertia: [
-                    [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
-                    [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
-                    [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
-                ],
+                mass: mp.map(|p| p.platform_mass),
+                com: mp.map(|p| {
+                    let c = &p.platform_com;
+                    [c.x, c.y, c.z]
+                }),
+                inertia: mp.map(|p| inertia(&p.platform_inertia)),
             },
             base: BaseFile {
                 points: pts(&m.base_points),
@@ -319,18 +490,18 @@ impl MachineFile {
                 u_axes,
                 length_min: m.length_min,
                 length_max: m.length_max,
-                part1: Part1File {
-                    mass: m.part1.mass,
-                    com_from_platform_joint: m.part1.com_distance,
-                    inertia_axial: m.part1.inertia_axial,
-                    inertia_normal: m.part1.inertia_normal,
-                },
-                part2: Part2File {
-                    mass: m.part2.mass,
-                    com_from_base_joint: m.part2.com_distance,
-                    inertia_axial: m.part2.inertia_axial,
-                    inertia_normal: m.part2.inertia_normal,
-                },
+                part1: mp.map(|p| Part1File {
+                    mass: p.part1.mass,
+                    com_from_platform_joint: p.part1.com_distance,
+                    inertia_axial: p.part1.inertia_axial,
+                    inertia_normal: p.part1.inertia_normal,
+                }),
+                part2: mp.map(|p| Part2File {
+                    mass: p.part2.mass,
+                    com_from_base_joint: p.part2.com_distance,
+                    inertia_axial: p.part2.inertia_axial,
+                    inertia_normal: p.part2.inertia_normal,
+                }),
             },
             actuator: m.actuator,
             friction: m.friction,
@@ -427,9 +598,65 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
     finite3("gravity", &m.gravity)?;
     check_points("platform.points", &m.platform_points)?;
     check_points("base.points", &m.base_points)?;
-    positive("platform.mass", m.platform_mass)?;
-    finite3("platform.com", &m.platform_com)?;
-    let i = &m.platform_inertia;
+    for (k, u) in m.u_axes.iter().enumerate() {
+        finite3(&format!("struts.u_axes[{k}]"), u)?;
+        if m.joints[k].has_universal() && (u.norm() - 1.0).abs() > 1e-9 {
+            return Err(field_err(
+                format!("struts.u_axes[{k}]"),
+                format!("must be a unit vector (norm {})", u.norm()),
+            ));
+        }
+    }
+    positive("struts.length_min", m.length_min)?;
+    finite("struts.length_max", m.length_max)?;
+    if !(m.length_min < m.length_max) {
+        return Err(field_err(
+            "struts.length_max",
+            format!(
+                "must exceed struts.length_min ({} >= {})",
+                m.length_min, m.length_max
+            ),
+        ));
+    }
+    if m.home_given {
+        check_home(m)?;
+    }
+    if let Some(mp) = &m.mass {
+        check_mass(mp)?;
+    }
+    if let Some(a) = &m.actuator {
+        positive("actuator.screw_pitch", a.screw_pitch)?;
+        positive("actuator.gear_ratio", a.gear_ratio)?;
+        non_negative("actuator.screw_inertia", a.screw_inertia)?;
+        non_negative("actuator.motor_inertia", a.motor_inertia)?;
+        non_negative("actuator.screw_damping", a.screw_damping)?;
+        non_negative("actuator.motor_damping", a.motor_damping)?;
+        positive("actuator.torque_constant", a.torque_constant)?;
+        non_negative("actuator.back_emf_constant", a.back_emf_constant)?;
+        positive("actuator.resistance", a.resistance)?;
+        positive("actuator.inductance", a.inductance)?;
+    }
+    if let Some(f) = &m.friction {
+        non_negative("friction.coefficient", f.coefficient)?;
+        positive("friction.ball_radius", f.ball_radius)?;
+    }
+    Ok(())
+}
+
+/// A given home pose must be finite and reachable: every strut within the stroke.
+fn check_home(m: &Machine) -> Result<()> {
+    for (k, &v) in m.home.iter().enumerate() {
+        finite(&format!("home[{k}]"), v)?;
+    }
+    let l = crate::kinematics::lengths(m, &m.home).map_err(|e| field_err("home", e.to_string()))?;
+    m.check_stroke(&l)
+        .map_err(|e| field_err("home", format!("not reachable: {e}")))
+}
+
+fn check_mass(mp: &MassProperties) -> Result<()> {
+    positive("platform.mass", mp.platform_mass)?;
+    finite3("platform.com", &mp.platform_com)?;
+    let i = &mp.platform_inertia;
     for r in 0..3 {
         for c in 0..3 {
             finite(&format!("platform.inertia[{r}][{c}]"), i[(r, c)])?;
@@ -460,42 +687,8 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
             ),
         ));
     }
-    for (k, u) in m.u_axes.iter().enumerate() {
-        finite3(&format!("struts.u_axes[{k}]"), u)?;
-        if m.joints[k].has_universal() && (u.norm() - 1.0).abs() > 1e-9 {
-            return Err(field_err(
-                format!("struts.u_axes[{k}]"),
-                format!("must be a unit vector (norm {})", u.norm()),
-            ));
-        }
-    }
-    positive("struts.length_min", m.length_min)?;
-    finite("struts.length_max", m.length_max)?;
-    if !(m.length_min < m.length_max) {
-        return Err(field_err(
-            "struts.length_max",
-            format!(
-                "must exceed struts.length_min ({} >= {})",
-                m.length_min, m.length_max
-            ),
-        ));
-    }
-    check_part("struts.part1", &m.part1, "com_from_platform_joint")?;
-    check_part("struts.part2", &m.part2, "com_from_base_joint")?;
-    let a = &m.actuator;
-    positive("actuator.screw_pitch", a.screw_pitch)?;
-    positive("actuator.gear_ratio", a.gear_ratio)?;
-    non_negative("actuator.screw_inertia", a.screw_inertia)?;
-    non_negative("actuator.motor_inertia", a.motor_inertia)?;
-    non_negative("actuator.screw_damping", a.screw_damping)?;
-    non_negative("actuator.motor_damping", a.motor_damping)?;
-    positive("actuator.torque_constant", a.torque_constant)?;
-    non_negative("actuator.back_emf_constant", a.back_emf_constant)?;
-    positive("actuator.resistance", a.resistance)?;
-    positive("actuator.inductance", a.inductance)?;
-    non_negative("friction.coefficient", m.friction.coefficient)?;
-    positive("friction.ball_radius", m.friction.ball_radius)?;
-    Ok(())
+    check_part("struts.part1", &mp.part1, "com_from_platform_joint")?;
+    check_part("struts.part2", &mp.part2, "com_from_base_joint")
 }
 
 #[cfg(test)]
@@ -607,11 +800,177 @@ mod tests {
     #[test]
     fn non_positive_definite_inertia_is_rejected() {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
-        f.platform.inertia = [[20.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 10.0]];
+        f.platform.inertia = Some([[20.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 10.0]]);
         assert!(
             matches!(f.to_machine(), Err(HexaError::MachineFile { field, .. }) if field == "platform.inertia")
         );
-        f.platform.inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 10.0]];
+        f.platform.inertia = Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 10.0]]);
         assert!(f.to_machine().is_err(), "triangle inequality");
+    }
+
+    /// The kinematics-only description: no mass properties, `[actuator]` or `[friction]`.
+    fn kinematics_only() -> MachineFile {
+        let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        (f.platform.mass, f.platform.com, f.platform.inertia) = (None, None, None);
+        (f.struts.part1, f.struts.part2) = (None, None);
+        (f.actuator, f.friction) = (None, None);
+        f
+    }
+
+    #[test]
+    fn a_kinematics_only_machine_loads_and_its_dynamics_say_what_is_missing() {
+        let text = kinematics_only().to_toml_string().unwrap();
+        for table in [
+            "[actuator]",
+            "[friction]",
+            "[struts.part1]",
+            "[struts.part2]",
+            "mass =",
+            "inertia =",
+        ] {
+            assert!(!text.contains(table), "{table} written:\n{text}");
+        }
+        let m = Machine::from_toml_str(&text).unwrap();
+        assert_eq!(m.to_toml_string().unwrap(), text);
+        assert!(m.mass_properties().is_none() && m.actuator().is_none() && m.friction().is_none());
+        let home = *m.home();
+        assert!(crate::kinematics::ik(&m, &home).is_ok());
+        let z = crate::types::Vector6::zeros();
+        let err = crate::dynamics::inverse_dynamics(&m, &home, &z, &z).unwrap_err();
+        assert_eq!(
+            err,
+            HexaError::MissingTable {
+                table: crate::machine::MASS_TABLES,
+                method: "inverse_dynamics"
+            }
+        );
+        assert!(
+            err.to_string().contains("inverse_dynamics needs it"),
+            "{err}"
+        );
+        assert!(matches!(
+            crate::dynamics::forward_dynamics(&m, &home, &z, &z),
+            Err(HexaError::MissingTable {
+                method: "forward_dynamics",
+                ..
+            })
+        ));
+        assert!(matches!(
+            crate::dynamics::mass_matrix(&m, &home),
+            Err(HexaError::MissingTable {
+                method: "mass_matrix",
+                ..
+            })
+        ));
+        assert!(matches!(
+            m.require_actuator("state_derivative"),
+            Err(HexaError::MissingTable {
+                table: "[actuator] table",
+                method: "state_derivative"
+            })
+        ));
+    }
+
+    #[test]
+    fn mass_properties_come_all_together_or_not_at_all() {
+        let full = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        type Drop = fn(&mut MachineFile);
+        let cases: [(&str, Drop); 5] = [
+            ("platform.mass", |f| f.platform.mass = None),
+            ("platform.com", |f| f.platform.com = None),
+            ("platform.inertia", |f| f.platform.inertia = None),
+            ("struts.part1", |f| f.struts.part1 = None),
+            ("struts.part2", |f| f.struts.part2 = None),
+        ];
+        for (field, drop) in cases {
+            let mut f = full.clone();
+            drop(&mut f);
+            match f.to_machine() {
+                Err(HexaError::MachineFile {
+                    field: got,
+                    message,
+                }) => {
+                    assert_eq!(got, field, "{message}");
+                    assert!(message.contains("all"), "{message}");
+                }
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        // And the reverse: only the platform mass of a kinematics-only file.
+        let mut f = kinematics_only();
+        f.platform.mass = Some(3.0);
+        assert!(
+            matches!(f.to_machine(), Err(HexaError::MachineFile { field, .. }) if field == "platform.com")
+        );
+    }
+
+    #[test]
+    fn orientation_is_read_written_and_checked() {
+        let good = ingersoll_toml(JointCode::SS);
+        assert!(good.contains("orientation = \"ZXZ\""), "{good}");
+        let absent = good
+            .lines()
+            .filter(|l| !l.starts_with("orientation"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert_eq!(
+            Machine::from_toml_str(&absent).unwrap().orientation(),
+            EulerSequence::ZXZ
+        );
+        for s in crate::rotation::ALL_SEQUENCES {
+            let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+            f.orientation = s.to_owned();
+            f.home = None;
+            let m = f.to_machine().unwrap();
+            assert_eq!(m.orientation().as_str(), s);
+            let back = Machine::from_toml_str(&m.to_toml_string().unwrap()).unwrap();
+            assert_eq!(back, m);
+        }
+        for bad in ["zxZ", "ZZX", "ZX", "abc", ""] {
+            expect_field(
+                &good.replace("orientation = \"ZXZ\"", &format!("orientation = {bad:?}")),
+                "orientation",
+            );
+        }
+    }
+
+    #[test]
+    fn home_is_kept_when_given_and_derived_otherwise() {
+        let good = ingersoll_toml(JointCode::SS);
+        let m = Machine::from_toml_str(&good).unwrap();
+        assert!(m.home_given() && *m.home() == crate::machine::INGERSOLL_HOME);
+        let mut f = MachineFile::from_machine(&m);
+        f.home = None;
+        let derived = f.to_machine().unwrap();
+        assert!(!derived.home_given());
+        assert_eq!(*derived.home(), derived.derived_home());
+        assert!(!derived.to_toml_string().unwrap().contains("home"));
+        assert_eq!(
+            Machine::from_toml_str(&derived.to_toml_string().unwrap()).unwrap(),
+            derived
+        );
+        f.home = Some([0.0, 0.3, 0.0, 0.0, f64::NAN, 0.0]);
+        assert!(
+            matches!(f.to_machine(), Err(HexaError::MachineFile { field, .. }) if field == "home[4]")
+        );
+        f.home = Some([0.0, 5.0, 0.0, 0.0, -1.5, 0.0]);
+        match f.to_machine() {
+            Err(HexaError::MachineFile { field, message }) => {
+                assert_eq!(field, "home");
+                assert!(message.contains("stroke"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+        expect_field(&good.replace("home = [", "home = [1.0, "), "home");
+        // Extra numbers are refused, not dropped.
+        expect_field(&good.replace("gravity = [", "gravity = [1.0, "), "gravity");
+        expect_field(&good.replace("com = [", "com = [1.0, "), "platform.com");
+        expect_field(
+            &good.replace(
+                "points = [[0.225, 0.0, -0.228]",
+                "points = [[0.225, 0.0, -0.228, 1.0]",
+            ),
+            "platform.points",
+        );
     }
 }

@@ -1,5 +1,7 @@
 //! Singularity measures (section 4.2): the configuration singularity, where `J1⁻¹` is
-//! singular, and the formulation singularity of the z-x-z angles, where `sin theta = 0`.
+//! singular, and the formulation singularity of the machine's angle convention, where `T`
+//! (eq. 4) is: `sin q4 = 0` for proper Euler sequences (the paper's z-x-z: `sin theta = 0`),
+//! `cos q4 = 0` for Tait–Bryan ones.
 
 use crate::error::Result;
 use crate::kinematics::Pose;
@@ -11,9 +13,9 @@ use crate::types::Pose6;
 /// 16 significant digits. The Ingersoll machine at home has a condition number of about 10.
 pub const COND_J1INV_MAX: f64 = 1e8;
 
-/// Below this `|sin theta|` a pose is reported as near the formulation singularity: the Euler
-/// rates of a given angular velocity then grow as `1/|sin theta|` (1e6 times the angular speed).
-pub const SIN_THETA_MIN: f64 = 1e-6;
+/// Below this `|det T|` a pose is reported as near the formulation singularity: the Euler
+/// rates of a given angular velocity then grow as `1/|det T|` (1e6 times the angular speed).
+pub const FORMULATION_MARGIN_MIN: f64 = 1e-6;
 
 /// How far a pose is from the two kinds of singularity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,9 +24,10 @@ pub struct SingularityReport {
     pub det_j1inv: f64,
     /// 2-norm condition number of `J1⁻¹` (∞ when singular).
     pub cond_j1inv: f64,
-    /// `|sin theta|`.
-    pub sin_theta: f64,
-    /// `det J⁻¹ = det J1⁻¹ · det T`, where `det T = −sin theta`.
+    /// `|det T|`, the distance from the convention's singular set: `|sin q4|` (proper Euler,
+    /// e.g. z-x-z) or `|cos q4|` (Tait–Bryan, e.g. x-y-z).
+    pub formulation_margin: f64,
+    /// `det J⁻¹ = det J1⁻¹ · det T` (for z-x-z `det T = −sin theta`).
     pub det_jinv: f64,
 }
 
@@ -33,9 +36,9 @@ impl SingularityReport {
     pub fn near_configuration_singularity(&self) -> bool {
         !(self.cond_j1inv <= COND_J1INV_MAX)
     }
-    /// `sin_theta < SIN_THETA_MIN`.
+    /// `formulation_margin < FORMULATION_MARGIN_MIN`.
     pub fn near_formulation_singularity(&self) -> bool {
-        self.sin_theta < SIN_THETA_MIN
+        self.formulation_margin < FORMULATION_MARGIN_MIN
     }
 }
 
@@ -54,7 +57,7 @@ pub fn singularity(m: &Machine, q: &Pose6) -> Result<SingularityReport> {
     Ok(SingularityReport {
         det_j1inv,
         cond_j1inv,
-        sin_theta: pose.sin_theta(),
+        formulation_margin: pose.formulation_margin(),
         det_jinv: det_j1inv * det_t,
     })
 }
@@ -81,6 +84,35 @@ mod tests {
         let r = singularity(&m, &Pose6::new(0.0, 0.3, 0.0, 0.3, 0.0, 0.0)).unwrap();
         assert!(r.near_formulation_singularity());
         assert!(r.det_jinv.abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_convention_reports_its_own_singular_set() {
+        use crate::rotation::{EulerSequence, ALL_SEQUENCES};
+        let base = Machine::ingersoll(JointCode::SS);
+        for s in ALL_SEQUENCES {
+            let mut m = base.clone();
+            m.orientation = EulerSequence::parse(s).unwrap();
+            let on = if m.orientation.is_proper_euler() {
+                0.0
+            } else {
+                core::f64::consts::FRAC_PI_2
+            };
+            // The platform's rotation barely matters here: the strut lengths stay valid.
+            let r = singularity(&m, &Pose6::new(0.0, 0.3, 0.0, 0.2, on, -0.1)).unwrap();
+            assert!(
+                r.near_formulation_singularity() && r.formulation_margin < 1e-15,
+                "{s}"
+            );
+            assert!(r.det_jinv.abs() < 1e-12 * r.det_j1inv.abs(), "{s}");
+            let r = singularity(&m, &Pose6::new(0.0, 0.3, 0.0, 0.2, on + 0.3, -0.1)).unwrap();
+            assert!((r.formulation_margin - 0.3f64.sin()).abs() < 1e-15, "{s}");
+            assert!(
+                (r.det_jinv.abs() - r.det_j1inv.abs() * 0.3f64.sin()).abs()
+                    < 1e-12 * r.det_j1inv.abs(),
+                "{s}"
+            );
+        }
     }
 
     #[test]

@@ -151,8 +151,15 @@ pub struct StrutMotion {
 }
 
 impl StrutMotion {
-    /// Strut angular velocities and accelerations, and part accelerations.
-    pub fn new(m: &Machine, pose: &Pose, rates: &Rates, accels: &Accels) -> Result<Self> {
+    /// Strut angular velocities and accelerations, and the accelerations of the parts'
+    /// centres of mass at distances `com = (l1, l2)` from `a_i` and `b_i` (eqs. 51–52).
+    pub fn new(
+        m: &Machine,
+        pose: &Pose,
+        rates: &Rates,
+        accels: &Accels,
+        com: (f64, f64),
+    ) -> Result<Self> {
         let frames = u_frames(m, pose)?;
         let omega = angular_velocities(m, pose, rates, &frames);
         let w = rates.omega;
@@ -189,8 +196,7 @@ impl StrutMotion {
                 }
             };
             let axn = alpha[i].cross(&n);
-            let l1 = m.part1.com_distance;
-            let l2 = m.part2.com_distance;
+            let (l1, l2) = com;
             a1[i] = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
             a2[i] = (wwn + axn) * l2;
         }
@@ -223,7 +229,15 @@ mod tests {
         let p = Pose::new(m, q).unwrap();
         let r = Rates::new(&p, qd).unwrap();
         let a = Accels::new(&p, &r, qdd).unwrap();
-        StrutMotion::new(m, &p, &r, &a).unwrap()
+        let mp = m.mass_properties().unwrap();
+        StrutMotion::new(
+            m,
+            &p,
+            &r,
+            &a,
+            (mp.part1.com_distance, mp.part2.com_distance),
+        )
+        .unwrap()
     }
 
     proptest! {
@@ -278,8 +292,9 @@ mod tests {
             let com = |t: f64| {
                 let p = Pose::new(&m, &(q + qd * t + qdd * (0.5 * t * t))).unwrap();
                 let b = m.base_points();
-                let c1: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * (p.l[i] - m.part1.com_distance));
-                let c2: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * m.part2.com_distance);
+                let mp = m.mass_properties().unwrap();
+                let c1: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * (p.l[i] - mp.part1.com_distance));
+                let c2: PerStrut3 = core::array::from_fn(|i| b[i] + p.n[i] * mp.part2.com_distance);
                 (c1, c2)
             };
             let h = 1e-4;

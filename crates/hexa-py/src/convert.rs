@@ -338,10 +338,84 @@ impl Output for Matrix6 {
     }
 }
 
+impl Output for Matrix3 {
+    /// `(3, 3)`, batch `(N, 3, 3)`, row-major.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(matrix3_out(py, &self).into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        matrices3_out(py, &items)
+    }
+}
+
+/// `N` 3×3 matrices as an `(N, 3, 3)` array, row-major.
+pub(crate) fn matrices3_out<'py>(
+    py: Python<'py>,
+    items: &[Matrix3],
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = items.len();
+    let mut flat: Vec<f64> = Vec::with_capacity(9 * n);
+    for m in items {
+        flat.extend(matrix3_rows(m).iter().flatten());
+    }
+    Ok(PyArray1::from_vec(py, flat).reshape([n, 3, 3])?.into_any())
+}
+
+/// Reads rotation matrices: shape `(3, 3)` (one) or `(N, 3, 3)` (a batch), as rows of nine
+/// numbers in row-major order. Other shapes and non-real dtypes raise `HexapodError` naming
+/// `name`.
+pub(crate) fn rotations(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Rows<9>> {
+    let py = obj.py();
+    let asarray = NP_ASARRAY.import(py, "numpy", "asarray")?;
+    let arr = asarray.call1((obj,)).map_err(|e| {
+        invalid_argument(
+            py,
+            name,
+            format!(
+                "expected real numbers of shape (3, 3) or (N, 3, 3), got a {} that numpy cannot convert ({})",
+                type_name(obj),
+                exception_text(py, &e)
+            ),
+        )
+    })?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        return Err(invalid_argument(
+            py,
+            name,
+            format!(
+                "expected real numbers, got {} of numpy dtype kind {kind:?}",
+                type_name(obj)
+            ),
+        ));
+    }
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    let flat = match shape.as_slice() {
+        [3, 3] => arr.call_method1("reshape", (9,))?,
+        [_, 3, 3] => arr.call_method1("reshape", (shape[0], 9))?,
+        _ => {
+            return Err(invalid_argument(
+                py,
+                name,
+                format!(
+                    "expected shape (3, 3) or (N, 3, 3), got {}",
+                    shape_str(&shape)
+                ),
+            ))
+        }
+    };
+    rows::<9>(&flat, name)
+}
+
+/// The 3×3 matrix of nine row-major numbers.
+pub(crate) fn matrix3_from_rows(r: &[f64; 9]) -> Matrix3 {
+    Matrix3::new(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8])
+}
+
 const SINGULARITY_KEYS: [&str; 6] = [
     "det_j1inv",
     "cond_j1inv",
-    "sin_theta",
+    "formulation_margin",
     "det_jinv",
     "near_configuration_singularity",
     "near_formulation_singularity",
@@ -353,7 +427,7 @@ impl Output for SingularityReport {
         let d = PyDict::new(py);
         d.set_item(SINGULARITY_KEYS[0], self.det_j1inv)?;
         d.set_item(SINGULARITY_KEYS[1], self.cond_j1inv)?;
-        d.set_item(SINGULARITY_KEYS[2], self.sin_theta)?;
+        d.set_item(SINGULARITY_KEYS[2], self.formulation_margin)?;
         d.set_item(SINGULARITY_KEYS[3], self.det_jinv)?;
         d.set_item(SINGULARITY_KEYS[4], self.near_configuration_singularity())?;
         d.set_item(SINGULARITY_KEYS[5], self.near_formulation_singularity())?;
@@ -374,7 +448,7 @@ impl Output for SingularityReport {
         )?;
         d.set_item(
             SINGULARITY_KEYS[2],
-            PyArray1::from_vec(py, col(|r| r.sin_theta)),
+            PyArray1::from_vec(py, col(|r| r.formulation_margin)),
         )?;
         d.set_item(
             SINGULARITY_KEYS[3],

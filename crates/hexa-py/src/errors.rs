@@ -50,6 +50,12 @@ create_exception!(
 );
 create_exception!(
     hexapod,
+    MissingTableError,
+    HexapodError,
+    "The machine lacks a table that the method needs: a kinematics-only machine file has no mass properties, `[actuator]` or `[friction]` table.\n\nAttributes: `table` (str): what is missing; `method` (str): the method that needs it."
+);
+create_exception!(
+    hexapod,
     UJointSingularError,
     HexapodError,
     "A strut axis has come too close to the fixed axis of its universal joint.\n\nAttributes: `strut` (int, 0..5), `measure` (|n_i . c_i|), `threshold`."
@@ -76,6 +82,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("NotConvergedError", py.get_type::<NotConvergedError>())?;
     m.add("UJointSingularError", py.get_type::<UJointSingularError>())?;
+    m.add("MissingTableError", py.get_type::<MissingTableError>())?;
     Ok(())
 }
 
@@ -233,6 +240,15 @@ pub(crate) fn to_pyerr(py: Python<'_>, err: HexaError, row: Option<usize>) -> Py
         HexaError::NonFiniteResult { what } => {
             raise::<HexapodError>(py, message, row, &[("what", Attr::Str(what.to_owned()))])
         }
+        HexaError::MissingTable { table, method } => raise::<MissingTableError>(
+            py,
+            message,
+            row,
+            &[
+                ("table", Attr::Str(table.to_owned())),
+                ("method", Attr::Str(method.to_owned())),
+            ],
+        ),
         HexaError::MachineFile { field, .. } => {
             raise::<MachineFileError>(py, message, row, &[("field", Attr::Str(field))])
         }

@@ -2,29 +2,36 @@
 
 use hexa_core::fk::{fk_observed, FkMethod, FkOptions, FkResult};
 use hexa_core::kinematics::{
-    ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, strut_accelerations,
-    strut_velocities,
+    ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, pose_from_rotation, rotation_at,
+    strut_accelerations, strut_velocities,
 };
 use hexa_core::singularity::singularity;
-use hexa_core::{Machine, Vector6};
+use hexa_core::{Machine, Matrix3, Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::{apply, rows, Rows};
+use crate::convert::{
+    apply, matrices3_out, matrix3_from_rows, matrix3_out, rotations, rows, Output, Rows,
+};
 use crate::errors::{invalid_argument, to_pyerr};
 use crate::machine::PyMachine;
 
-/// Outcome of `Machine.fk`. For a single call `q` has shape (6,), `iterations` is an int,
-/// `residual` a float (m) and `converged` a bool; for a batch of N, they are arrays of
-/// shape (N, 6), (N,) int64, (N,) float64 and (N,) bool. `history` is None unless asked for
-/// (single calls only): then an array of shape (iterations + 1, 6), the guess first.
+/// Outcome of `Machine.fk`. For a single call `q` has shape (6,), `rotation` (3, 3),
+/// `iterations` is an int, `residual` a float (m) and `converged` a bool; for a batch of N,
+/// they are arrays of shape (N, 6), (N, 3, 3), (N,) int64, (N,) float64 and (N,) bool.
+/// `history` is None unless asked for (single calls only): then an array of shape
+/// (iterations + 1, 6), the guess first.
 #[pyclass(name = "FkResult", module = "hexapod", frozen)]
 #[derive(Debug)]
 pub(crate) struct PyFkResult {
-    /// The solution (last iterate), q = (X, Y, Z, phi, theta, psi): m and rad.
+    /// The solution (last iterate), q = (X, Y, Z, a1, a2, a3): m and rad, the angles in the
+    /// machine's convention. On the convention's singular set they are one valid choice.
     #[pyo3(get)]
     q: Py<PyAny>,
+    /// The platform rotation W_R_P of the solution, exact wherever the angles are not.
+    #[pyo3(get)]
+    rotation: Py<PyAny>,
     /// Newton updates done (Table III: 3 from its q0 at tol = 1e-6).
     #[pyo3(get)]
     iterations: Py<PyAny>,
@@ -42,10 +49,11 @@ pub(crate) struct PyFkResult {
 #[pymethods]
 impl PyFkResult {
     #[new]
-    #[pyo3(signature = (q, iterations, residual, converged, history = None))]
+    #[pyo3(signature = (q, rotation, iterations, residual, converged, history = None))]
     fn new(
         py: Python<'_>,
         q: Py<PyAny>,
+        rotation: Py<PyAny>,
         iterations: Py<PyAny>,
         residual: Py<PyAny>,
         converged: Py<PyAny>,
@@ -53,6 +61,7 @@ impl PyFkResult {
     ) -> Self {
         Self {
             q,
+            rotation,
             iterations,
             residual,
             converged,
@@ -62,8 +71,9 @@ impl PyFkResult {
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
-            "FkResult(q={}, iterations={}, residual={}, converged={}, history={})",
+            "FkResult(q={}, rotation={}, iterations={}, residual={}, converged={}, history={})",
             self.q.bind(py).repr()?,
+            self.rotation.bind(py).repr()?,
             self.iterations.bind(py).repr()?,
             self.residual.bind(py).repr()?,
             self.converged.bind(py).repr()?,
@@ -74,7 +84,7 @@ impl PyFkResult {
 
 /// What the guess of a batch fk is.
 enum Guess {
-    /// The neutral pose for the first row, then the last converged solution (warm start).
+    /// The home pose for the first row, then the last converged solution (warm start).
     WarmStart(Vector6),
     /// The same guess for every row.
     Same(Vector6),
@@ -93,11 +103,12 @@ fn fk_options(
     let method = match method {
         "newton" => FkMethod::Newton,
         "damped" => FkMethod::Damped,
+        "euler" => FkMethod::Euler,
         other => {
             return Err(invalid_argument(
                 py,
                 "method",
-                format!("expected \"newton\" or \"damped\", got {other:?}"),
+                format!("expected \"newton\", \"damped\" or \"euler\", got {other:?}"),
             ))
         }
     };
@@ -135,6 +146,7 @@ fn single_result(
     };
     Ok(PyFkResult {
         q: PyArray1::from_slice(py, r.q.as_slice()).into_any().unbind(),
+        rotation: matrix3_out(py, &r.rot).into_any().unbind(),
         iterations: r.iterations.into_pyobject(py)?.into_any().unbind(),
         residual: r.residual.into_pyobject(py)?.into_any().unbind(),
         converged: r
@@ -184,11 +196,13 @@ fn batch_fk(
         .collect();
     let residual: Vec<f64> = results.iter().map(|r| r.residual).collect();
     let converged: Vec<bool> = results.iter().map(|r| r.converged).collect();
+    let rots: Vec<Matrix3> = results.iter().map(|r| r.rot).collect();
     Ok(PyFkResult {
         q: PyArray1::from_vec(py, q)
             .reshape([n, 6])?
             .into_any()
             .unbind(),
+        rotation: matrices3_out(py, &rots)?.unbind(),
         iterations: PyArray1::from_vec(py, iterations).into_any().unbind(),
         residual: PyArray1::from_vec(py, residual).into_any().unbind(),
         converged: PyArray1::from_vec(py, converged).into_any().unbind(),
@@ -200,8 +214,8 @@ fn batch_fk(
 impl PyMachine {
     /// Inverse kinematics: strut lengths l (m) at pose q (eqs. 3, 6–8).
     ///
-    /// q = (X, Y, Z, phi, theta, psi) (m, rad; z-x-z Euler angles, eqs. 1, 3), shape (6,),
-    /// or a batch of shape (N, 6) giving (N, 6). With `check_limits` (default) a length
+    /// q = (X, Y, Z, a1, a2, a3) (m, rad; the angles in the machine's `orientation`, z-x-z
+    /// by default, eqs. 1, 3), shape (6,), or a batch of shape (N, 6) giving (N, 6). With `check_limits` (default) a length
     /// outside the stroke raises `StrutOutOfRangeError`; a strut of (near) zero length
     /// raises `DegenerateStrutError`; NaN/inf in q raises `HexapodError` naming the index.
     #[pyo3(signature = (q, check_limits = true))]
@@ -280,12 +294,120 @@ impl PyMachine {
         })
     }
 
+    /// The platform rotation W_R_P at pose q, shape (3, 3); a batch (N, 6) gives (N, 3, 3).
+    /// Its columns are the platform axes in W. Equal to scipy's
+    /// `Rotation.from_euler(m.orientation, q[3:6]).as_matrix()`.
+    fn rotation<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q")], |[q]| rotation_at(m, q))
+    }
+
+    /// The pose q (6,) of a platform at `position` (3,) (m, the tool point in W) with
+    /// rotation matrix `rotation` (3, 3) (W_R_P), its angles in the machine's convention; a
+    /// batch of positions (N, 3) and rotations (N, 3, 3) gives (N, 6).
+    ///
+    /// Of the two angle triples of a rotation, the one nearest to `reference` (a pose (6,),
+    /// or (N, 6) for a batch; default `home`) is returned, each angle within pi of the
+    /// reference's. On the convention's singular set the angles are one valid choice (the
+    /// first angle of the intrinsic product kept from `reference`); `rotation(pose(p, R))`
+    /// equals R to rounding everywhere. A matrix that is not a rotation (|RᵀR − I| > 1e-6,
+    /// or det R < 0) raises `HexapodError` naming `rotation`.
+    #[pyo3(signature = (position, rotation, reference = None))]
+    fn pose<'py>(
+        &self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+        reference: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        let p = rows::<3>(position, "position")?;
+        let r = rotations(rotation, "rotation")?;
+        let reference = reference.map(|g| rows::<6>(g, "reference")).transpose()?;
+        let home = *m.home();
+        let err = |e| to_pyerr(py, e, None);
+        match (p, r) {
+            (Rows::One(p), Rows::One(r)) => {
+                let reference = match reference {
+                    None => home,
+                    Some(Rows::One(g)) => Vector6::from(g),
+                    Some(Rows::Many(v)) => {
+                        return Err(invalid_argument(
+                            py,
+                            "reference",
+                            format!(
+                                "expected shape (6,) to match position, got ({}, 6)",
+                                v.len()
+                            ),
+                        ))
+                    }
+                };
+                pose_from_rotation(m, &Vector3::from(p), &matrix3_from_rows(&r), &reference)
+                    .map_err(err)?
+                    .single(py)
+            }
+            (Rows::Many(p), Rows::Many(r)) if p.len() == r.len() => {
+                let n = p.len();
+                let refs: Vec<Vector6> = match reference {
+                    None => vec![home; n],
+                    Some(Rows::One(g)) => vec![Vector6::from(g); n],
+                    Some(Rows::Many(v)) if v.len() == n => {
+                        v.into_iter().map(Vector6::from).collect()
+                    }
+                    Some(Rows::Many(v)) => {
+                        return Err(invalid_argument(
+                            py,
+                            "reference",
+                            format!(
+                                "expected shape (6,) or ({n}, 6) to match position, got ({}, 6)",
+                                v.len()
+                            ),
+                        ))
+                    }
+                };
+                let out = py
+                    .detach(|| {
+                        (0..n)
+                            .map(|i| {
+                                pose_from_rotation(
+                                    m,
+                                    &Vector3::from(p[i]),
+                                    &matrix3_from_rows(&r[i]),
+                                    &refs[i],
+                                )
+                                .map_err(|e| (i, e))
+                            })
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+                Vector6::batch(out, py)
+            }
+            (p, r) => {
+                let shape = |n: Option<usize>, w: &str| match n {
+                    None => format!("({w})"),
+                    Some(n) => format!("({n}, {w})"),
+                };
+                Err(invalid_argument(
+                    py,
+                    "rotation",
+                    format!(
+                        "shape {} does not match position of shape {}",
+                        shape(r.batch_len(), "3, 3"),
+                        shape(p.batch_len(), "3,").replace(", 3,)", ", 3)"),
+                    ),
+                ))
+            }
+        }
+    }
+
     /// How far pose q is from the two kinds of singularity (section 4.2).
     ///
     /// Returns a dict: `det_j1inv` (det J1⁻¹, m³), `cond_j1inv` (2-norm condition number of
-    /// J1⁻¹, inf when singular), `sin_theta` (|sin theta|), `det_jinv` (det J⁻¹ =
+    /// J1⁻¹, inf when singular), `formulation_margin` (|det T|, the distance from the angle
+    /// convention's singular set: |sin a2| for proper Euler sequences such as z-x-z, |cos a2|
+    /// for Tait–Bryan ones such as x-y-z), `det_jinv` (det J⁻¹ =
     /// det J1⁻¹ · det T), `near_configuration_singularity` (cond_j1inv > 1e8) and
-    /// `near_formulation_singularity` (|sin theta| < 1e-6). For q of shape (N, 6) every
+    /// `near_formulation_singularity` (formulation_margin < 1e-6). For q of shape (N, 6) every
     /// value is an array of shape (N,).
     fn singularity<'py>(
         &self,
@@ -296,24 +418,33 @@ impl PyMachine {
         apply(py, [(q, "q")], |[q]| singularity(m, q))
     }
 
-    /// Forward kinematics: the pose q whose strut lengths are l, by Newton–Raphson on
-    /// F(q) = l(q) − l = 0 with ∂F/∂q = J⁻¹ (eqs. 27–29), solving the 6×6 system each step.
+    /// Forward kinematics: the pose q whose strut lengths are l (m), shape (6,) or a batch
+    /// (N, 6).
     ///
-    /// l: strut lengths (m), shape (6,) or a batch (N, 6). The stopping test is the residual
-    /// ‖l(q_k) − l‖₂ < `tol` (m), checked at every iterate including the guess, so
-    /// `iterations` counts the updates (Table III: 3). `method="newton"` takes full steps
-    /// (eq. 29); `"damped"` limits each step to `max_step` (m or rad, largest component) and
-    /// halves it until the residual decreases, which converges from farther guesses.
-    /// With `check_limits` (default) l outside the stroke raises `StrutOutOfRangeError`.
+    /// `method="newton"` (default) iterates on the platform pose itself: Newton on the
+    /// residual l(x, R) − l with the mechanism Jacobian J1⁻¹ (eq. 14), the rotation updated
+    /// by the exponential map; the angles of the machine's convention are read off R only for
+    /// the answer, each iterate's continuing the last. It therefore converges at and through
+    /// the convention's singular set (there the returned angles are one valid choice and
+    /// `FkResult.rotation` is exact). `"damped"` is the same with each step limited to
+    /// `max_step` (m or rad, largest component) and halved until the residual decreases: it
+    /// converges from farther guesses. `"euler"` is the paper's Newton–Raphson on the Euler
+    /// angles (eqs. 27–29, ∂F/∂q = J⁻¹), which reproduces Table III iterate by iterate and
+    /// raises `SingularError` on the convention's singular set.
+    ///
+    /// The stopping test is the residual ‖l(q_k) − l‖₂ < `tol` (m), checked at every iterate
+    /// including the guess, so `iterations` counts the updates (Table III: 3). With
+    /// `check_limits` (default) l outside the stroke raises `StrutOutOfRangeError`.
     ///
     /// `guess` (shape (6,), or (N, 6) for a batch): the starting pose. When None, a single
-    /// call starts from `neutral_pose()`; a batch starts its first row from `neutral_pose()`
-    /// and every later row from the solution of the last row that converged (a warm start
-    /// along a trajectory). A guess of shape (6,) is used for every row of a batch.
+    /// call starts from `home`; a batch starts its first row from `home` and every later row
+    /// from the solution of the last row that converged (a warm start along a trajectory). A
+    /// guess of shape (6,) is used for every row of a batch.
     ///
-    /// Returns `FkResult(q, iterations, residual, converged, history)`. Not converging
-    /// within `max_iter` is not an error: `converged` is False. A singular J⁻¹ at an iterate
-    /// raises `SingularError`. `history=True` (single calls only) records the iterates.
+    /// Returns `FkResult(q, rotation, iterations, residual, converged, history)`. Not
+    /// converging within `max_iter` is not an error: `converged` is False. A singular
+    /// Jacobian at an iterate raises `SingularError`. `history=True` (single calls only)
+    /// records the iterates.
     #[pyo3(signature = (
         l,
         guess = None,
@@ -345,7 +476,7 @@ impl PyMachine {
         match rows::<6>(l, "l")? {
             Rows::One(l) => {
                 let g = match guess {
-                    None => m.neutral_pose(),
+                    None => *m.home(),
                     Some(Rows::One(g)) => Vector6::from(g),
                     Some(Rows::Many(v)) => {
                         return Err(invalid_argument(
@@ -374,7 +505,7 @@ impl PyMachine {
                 }
                 let n = ls.len();
                 let guess = match guess {
-                    None => Guess::WarmStart(m.neutral_pose()),
+                    None => Guess::WarmStart(*m.home()),
                     Some(Rows::One(g)) => Guess::Same(Vector6::from(g)),
                     Some(Rows::Many(v)) if v.len() == n => {
                         Guess::Each(v.into_iter().map(Vector6::from).collect())

@@ -12,10 +12,27 @@ use crate::convert::{matrix3_out, points_out, vector3_out};
 use crate::errors::{invalid_argument, machine_file_error, IntoPyResult};
 use crate::machine_file::{machine_from_py, machine_table_to_py, machine_to_py};
 
-/// A Stewart-platform machine: geometry, joint types, mass properties, actuator and friction
-/// parameters. Immutable; build one with `Machine.ingersoll()`, `Machine.from_toml(path)` or
-/// `Machine.from_dict(d)`. All quantities are SI (m, kg, kg·m², s); the world frame W has
-/// Y up, the platform frame P sits at the tool point p_o.
+/// A table of the machine's schema dict, or None when the machine has none.
+fn optional_table<'py>(
+    py: Python<'py>,
+    m: &Machine,
+    pointer: &str,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let present = match pointer {
+        "/actuator" => m.actuator().is_some(),
+        "/friction" => m.friction().is_some(),
+        _ => m.mass_properties().is_some(),
+    };
+    present
+        .then(|| machine_table_to_py(py, m, pointer))
+        .transpose()
+}
+
+/// A Stewart-platform machine: geometry, joint types, angle convention, home pose and,
+/// optionally, mass properties, actuator and friction parameters. Immutable; build one with
+/// `Machine.ingersoll()`, `Machine.from_toml(path)` or `Machine.from_dict(d)`. All
+/// quantities are SI (m, kg, kg·m², s); the world frame W is the machine file's (the
+/// Ingersoll machine's has Y up), the platform frame P sits at the tool point p_o.
 #[pyclass(name = "Machine", module = "hexapod", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct PyMachine {
@@ -147,59 +164,86 @@ impl PyMachine {
         self.inner.stroke()
     }
 
-    /// Platform mass m_p, kg.
+    /// The Euler-angle convention of q[3:6], spelled as scipy's `Rotation.from_euler` spells
+    /// it: uppercase intrinsic (rotating axes), lowercase extrinsic (fixed axes). "ZXZ" (the
+    /// paper's z-x-z) unless the machine file says otherwise; "xyz" is roll, pitch, yaw about
+    /// the fixed X, Y, Z axes.
     #[getter]
-    fn platform_mass(&self) -> f64 {
-        self.inner.platform_mass()
+    fn orientation(&self) -> &'static str {
+        self.inner.orientation().as_str()
     }
 
-    /// Platform centre of mass ᴾr̄ in P, m, shape (3,).
+    /// The home pose q, shape (6,) (m, rad, in the machine's convention): the machine file's
+    /// `home`, or, without one, the derived home: platform z axis against gravity, centred on
+    /// the base along that axis, at the height where the mean strut length is mid-stroke
+    /// (below the base when the base lies above the world origin, above it otherwise).
+    /// `fk` starts from it when given no guess. Ingersoll: (0, 0.3, 0, 0, -pi/2, 0).
     #[getter]
-    fn platform_com<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        vector3_out(py, self.inner.platform_com()).into_any()
+    fn home<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        numpy::PyArray1::from_slice(py, self.inner.home().as_slice()).into_any()
     }
 
-    /// Platform inertia about its centre of mass, in P, kg·m², shape (3, 3).
+    /// Whether the machine has mass properties (platform mass, com, inertia and both strut
+    /// parts), which every dynamics method needs.
     #[getter]
-    fn platform_inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        matrix3_out(py, self.inner.platform_inertia()).into_any()
+    fn has_mass_properties(&self) -> bool {
+        self.inner.mass_properties().is_some()
+    }
+
+    /// Platform mass m_p, kg; None for a machine without mass properties.
+    #[getter]
+    fn platform_mass(&self) -> Option<f64> {
+        self.inner.mass_properties().map(|p| p.platform_mass)
+    }
+
+    /// Platform centre of mass ᴾr̄ in P, m, shape (3,); None without mass properties.
+    #[getter]
+    fn platform_com<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
+        self.inner
+            .mass_properties()
+            .map(|p| vector3_out(py, &p.platform_com).into_any())
+    }
+
+    /// Platform inertia about its centre of mass, in P, kg·m², shape (3, 3); None without
+    /// mass properties.
+    #[getter]
+    fn platform_inertia<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
+        self.inner
+            .mass_properties()
+            .map(|p| matrix3_out(py, &p.platform_inertia).into_any())
     }
 
     /// Strut part 1 (moving: nut, output shaft, inner tube) as a dict with the keys of the
     /// machine file's `[struts.part1]`: `mass` (kg), `com_from_platform_joint` (l1, m),
-    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass).
+    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass); None without
+    /// mass properties.
     #[getter]
-    fn part1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        machine_table_to_py(py, &self.inner, "/struts/part1")
+    fn part1<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        optional_table(py, &self.inner, "/struts/part1")
     }
 
     /// Strut part 2 (stationary: motor, outer tube, screw) as a dict with the keys of the
     /// machine file's `[struts.part2]`: `mass` (kg), `com_from_base_joint` (l2, m),
-    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass).
+    /// `inertia_axial`, `inertia_normal` (kg·m², about its centre of mass); None without
+    /// mass properties.
     #[getter]
-    fn part2<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        machine_table_to_py(py, &self.inner, "/struts/part2")
+    fn part2<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        optional_table(py, &self.inner, "/struts/part2")
     }
 
     /// Actuator parameters (eqs. 82–85, 94–96) as a dict with the keys of the machine file's
-    /// `[actuator]` (SI units: m/rev, kg·m², N·m·s/rad, N·m/A, V·s/rad, Ω, H).
+    /// `[actuator]` (SI units: m/rev, kg·m², N·m·s/rad, N·m/A, V·s/rad, Ω, H); None when the
+    /// machine has no `[actuator]` table.
     #[getter]
-    fn actuator<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        machine_table_to_py(py, &self.inner, "/actuator")
+    fn actuator<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        optional_table(py, &self.inner, "/actuator")
     }
 
-    /// Spherical-joint friction (section 10) as a dict: `coefficient`, `ball_radius` (m).
+    /// Spherical-joint friction (section 10) as a dict: `coefficient`, `ball_radius` (m);
+    /// None when the machine has no `[friction]` table.
     #[getter]
-    fn friction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        machine_table_to_py(py, &self.inner, "/friction")
-    }
-
-    /// A default starting pose q for forward kinematics, shape (6,): platform horizontal
-    /// (phi = psi = 0, theta = -pi/2), centred under the base, at the height where the mean
-    /// strut length is mid-stroke. For the Ingersoll machine it is within a few cm of the home
-    /// pose (0, 0.3, 0, 0, -pi/2, 0).
-    fn neutral_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        numpy::PyArray1::from_slice(py, self.inner.neutral_pose().as_slice()).into_any()
+    fn friction<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        optional_table(py, &self.inner, "/friction")
     }
 
     fn __repr__(&self) -> String {
@@ -211,10 +255,14 @@ impl PyMachine {
             format!("[{}]", codes.join(", "))
         };
         let (lo, hi) = self.inner.stroke();
+        let mass = match self.inner.mass_properties() {
+            Some(p) => p.platform_mass.to_string(),
+            None => "None".to_owned(),
+        };
         format!(
-            "Machine(name={:?}, joints={joints}, stroke=({lo}, {hi}), platform_mass={})",
+            "Machine(name={:?}, orientation={:?}, joints={joints}, stroke=({lo}, {hi}), platform_mass={mass})",
             self.inner.name(),
-            self.inner.platform_mass()
+            self.inner.orientation().as_str(),
         )
     }
 

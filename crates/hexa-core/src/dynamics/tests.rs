@@ -15,21 +15,21 @@ fn home() -> Pose6 {
 fn odd_machine(j: JointCode) -> Machine {
     let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
     f.gravity = [0.4, -9.7, -0.3];
-    f.platform.mass = 217.0;
-    f.platform.com = [0.013, -0.021, -0.087];
-    f.platform.inertia = [[17.0, 0.8, -0.5], [0.8, 23.0, 0.6], [-0.5, 0.6, 12.0]];
-    f.struts.part1 = crate::machine_file::Part1File {
+    f.platform.mass = Some(217.0);
+    f.platform.com = Some([0.013, -0.021, -0.087]);
+    f.platform.inertia = Some([[17.0, 0.8, -0.5], [0.8, 23.0, 0.6], [-0.5, 0.6, 12.0]]);
+    f.struts.part1 = Some(crate::machine_file::Part1File {
         mass: 11.0,
         com_from_platform_joint: 0.63,
         inertia_axial: 0.07,
         inertia_normal: 1.1,
-    };
-    f.struts.part2 = crate::machine_file::Part2File {
+    });
+    f.struts.part2 = Some(crate::machine_file::Part2File {
         mass: 33.0,
         com_from_base_joint: 0.81,
         inertia_axial: 0.2,
         inertia_normal: 4.3,
-    };
+    });
     if let Some(axes) = f.struts.u_axes.as_mut() {
         for (i, a) in axes.iter_mut().enumerate() {
             let t = 0.3 + 0.1 * i as f64;
@@ -206,8 +206,8 @@ fn id_with_no_velocity_and_no_gravity_is_m_qdd() {
 fn ss_results_do_not_depend_on_axial_inertias() {
     let m = odd_machine(JointCode::SS);
     let mut f = MachineFile::from_machine(&m);
-    f.struts.part1.inertia_axial = 0.0;
-    f.struts.part2.inertia_axial = 9.0;
+    f.struts.part1.as_mut().unwrap().inertia_axial = 0.0;
+    f.struts.part2.as_mut().unwrap().inertia_axial = 9.0;
     let m2 = f.to_machine().unwrap();
     let q = home() + Vector6::new(0.05, -0.03, 0.02, 0.1, 0.05, -0.1);
     let qd = Vector6::new(0.1, 0.2, -0.1, 0.3, -0.2, 0.4);
@@ -221,7 +221,7 @@ fn ss_results_do_not_depend_on_axial_inertias() {
     // …whereas a U joint lets the strut spin, so its axial inertia matters.
     let mu = odd_machine(JointCode::US);
     let mut fu = MachineFile::from_machine(&mu);
-    fu.struts.part2.inertia_axial = 9.0;
+    fu.struts.part2.as_mut().unwrap().inertia_axial = 9.0;
     let mu2 = fu.to_machine().unwrap();
     assert!((mass_matrix(&mu, &q).unwrap() - mass_matrix(&mu2, &q).unwrap()).amax() > 1e-6);
 }
@@ -260,12 +260,13 @@ fn reactions_balance_each_strut_and_the_platform() {
     let pose = Pose::new(&m, &q).unwrap();
     let rates = Rates::new(&pose, &qd).unwrap();
     let acc = Accels::new(&pose, &rates, &qdd).unwrap();
-    let rbar = pose.rot * m.platform_com();
+    let mp = m.mass_properties().unwrap();
+    let rbar = pose.rot * mp.platform_com;
     let xg = Vector3::new(qdd[0], qdd[1], qdd[2])
         + acc.alpha.cross(&rbar)
         + rates.omega.cross(&rates.omega.cross(&rbar));
     let sum: Vector3 = d.reaction_platform.iter().sum();
-    assert!((-sum + g * m.platform_mass() - xg * m.platform_mass()).norm() < 1e-9);
+    assert!((-sum + g * mp.platform_mass - xg * mp.platform_mass).norm() < 1e-9);
     // Each strut: the U moment only has a c component; S-S struts carry no moment.
     for i in 0..6 {
         assert!((d.u_moment[i].cross(&d.motion.frames[i].c)).norm() < 1e-12);
