@@ -47,6 +47,7 @@ fn benches(c: &mut Criterion) {
     for (name, method) in [
         ("newton_table3", FkMethod::Newton),
         ("damped_table3", FkMethod::Damped),
+        ("euler_table3", FkMethod::Euler),
     ] {
         // Table III: from eq. 32 to tol 1e-6 (3 iterations), and to 1e-10 (4 iterations).
         for (tag, tol) in [("tol1e-6", 1e-6), ("tol1e-10", 1e-10)] {
@@ -60,6 +61,25 @@ fn benches(c: &mut Criterion) {
             });
         }
     }
+    // The Z-up desk machine described in z-x-z, from its home (exactly on that convention's
+    // singular set) to a pose 1 cm and 0.05 rad away: only the pose iteration can do this.
+    let desk = Machine::from_toml_str(include_str!("../examples/desk_hexapod.toml")).unwrap();
+    let mut f = hexa_core::machine_file::MachineFile::from_machine(&desk);
+    f.orientation = "ZXZ".to_owned();
+    let desk = f.to_machine().unwrap();
+    let target = desk.home() + Vector6::new(0.01, -0.005, 0.003, 0.05, 0.03, -0.02);
+    let l_desk = ik(&desk, &target).unwrap();
+    let opts = FkOptions::default();
+    g.bench_function("newton_desk_zxz_from_singular_home", |b| {
+        b.iter(|| {
+            fk(
+                black_box(&desk),
+                black_box(&l_desk),
+                black_box(desk.home()),
+                &opts,
+            )
+        })
+    });
     g.finish();
 }
 

@@ -53,7 +53,7 @@ def main() -> None:
         ("singularity(q)", lambda: m.singularity(q)),
         ("fk(l, guess=q)  [0 updates]", lambda: m.fk(l, guess=q)),
         ("fk(l, guess=Table III q0)", lambda: m.fk(l, guess=Q0_TABLE3)),
-        ("fk(l)  [from neutral pose]", lambda: m.fk(l)),
+        ("fk(l)  [from home]", lambda: m.fk(l)),
     ]
     batch: list[tuple[str, Callable[[], object]]] = [
         ("ik", lambda: m.ik(q_batch)),

@@ -27,6 +27,22 @@ def test_readme_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     assert (tmp_path / "machine.toml").exists()
 
 
+def test_readme_own_machine_example_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    own = [b for b in blocks if "desk_hexapod.toml" in b]
+    assert len(own) == 1
+    monkeypatch.chdir(ROOT)  # the example names the file relative to the repository
+    import hexapod
+
+    scope: dict[str, object] = {"hexapod": hexapod}
+    exec(compile(own[0], "README.md", "exec"), scope)
+    m, r = scope["m"], scope["r"]
+    assert isinstance(m, hexapod.Machine) and isinstance(r, hexapod.FkResult)
+    assert m.orientation == "xyz" and m.home[2] == pytest.approx(0.2499, abs=1e-4)
+    assert r.converged and r.iterations == 3
+
+
 def test_demo_prints_the_papers_numbers() -> None:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):

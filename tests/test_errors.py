@@ -220,6 +220,17 @@ def arrays_or_junk(draw: st.DrawFn) -> Any:
     )
 
 
+def test_huge_poses_overflow_into_an_error_not_nan() -> None:
+    # Found by the fuzz test below: m1 l^2 overflows for strut lengths near 1e154 m.
+    m = hexapod.Machine.ingersoll()
+    x = np.full(6, 1.998718e153)
+    with pytest.raises(hexapod.HexapodError, match="not finite") as info:
+        m.mass_matrix(x)
+    assert info.value.what == "mass matrix M(q)"
+    with pytest.raises(hexapod.HexapodError):
+        m.mass_matrix(x, method="unit_acceleration")
+
+
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(x=arrays_or_junk())
 def test_fuzzed_q_never_crashes(x: Any) -> None:

@@ -68,7 +68,7 @@ def main() -> None:
 
     section("Forward kinematics, Table III (Newton-Raphson, eqs. 27-29)")
     print("l given: the exact lengths of eq. 30; guess q0 =", _row(Q0_TABLE3, "{:.2f}"))
-    r = m.fk(l30, guess=Q0_TABLE3, tol=1e-6, history=True)
+    r = m.fk(l30, guess=Q0_TABLE3, tol=1e-6, history=True, method="euler")
     hist = r.history
     if hist is None:  # history=True always records it
         raise RuntimeError("fk(history=True) returned no history")
@@ -79,6 +79,19 @@ def main() -> None:
         if k < len(TABLE3):
             print(f"{'':>2} {'Table III':>9} {_row(TABLE3[k])}")
             print(f"{'':>2} {'max diff':>9} {np.max(np.abs(q - TABLE3[k])):>11.1e}")
+
+    section("Forward kinematics on the pose itself (the default method)")
+    guess = Q_EQ30.copy()
+    guess[4] = 0.0
+    print("from a guess with theta = 0, on the z-x-z singular set, where eqs. 27-29 cannot step:")
+    r = m.fk(l30, guess=guess)
+    print(f"converged: {r.converged} after {r.iterations} iterations,", end=" ")
+    print(f"max |q - q(eq. 30)| = {np.max(np.abs(r.q - Q_EQ30)):.1e}")
+    xyz = Machine.from_dict({**m.to_dict(), "orientation": "xyz", "home": None})
+    q_xyz = xyz.pose(Q_EQ30[:3], r.rotation)
+    print("the same pose as roll, pitch, yaw about the fixed X, Y, Z (orientation 'xyz'):")
+    print("q =", _row(q_xyz, "{:.6f}"), "; same strut lengths:", end=" ")
+    print(bool(np.allclose(xyz.ik(q_xyz), l30, rtol=0, atol=1e-12)))
 
     section("Statics: actuator forces F (N) that hold the platform still (eq. 72)")
     print("F > 0 pushes the platform away from the base; the platform hangs, so F < 0.")

@@ -133,7 +133,7 @@ fn newton_euler(
     // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
     // from overflow in inputs far outside any physical range.
     let f = check_result("actuator forces F", f)?;
-    let tau = pose.jacobian_inv().tr_mul(&f);
+    let tau = check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&f))?;
     Ok(InverseDynamicsDetails {
         f,
         tau,
@@ -225,7 +225,7 @@ pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
         let d = newton_euler(m, mp, &pose, &rates, &accels, &j1t, &Vector3::zeros())?;
         out.set_column(k, &d.tau);
     }
-    Ok(out)
+    crate::error::check_result_matrix("mass matrix M(q)", out)
 }
 
 /// `M(q)` assembled directly from the bodies' kinetic energy, `T = ½ q̇ᵀ M q̇`:
@@ -282,7 +282,8 @@ fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matri
     out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b01);
     out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b01.transpose());
     out.fixed_view_mut::<3, 3>(3, 3).copy_from(&b11);
-    Ok(out)
+    // Strut lengths beyond ~1e150 m overflow m1 l² (inputs far outside any physical range).
+    crate::error::check_result_matrix("mass matrix M(q)", out)
 }
 
 /// `q̈ = M⁻¹ (τ − h)` (eq. 77) by Cholesky, for generalized forces `τ`.
@@ -364,6 +365,9 @@ pub fn joint_space_dynamics(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Join
     let mj = (mj + mj.transpose()) * 0.5;
     let gj = jinv_t.solve(&g);
     let nj = jinv_t.solve(&(h - g)) - mj * (jacobian_inv_dot(&pose, &rates) * qd);
+    let mj = crate::error::check_result_matrix("joint-space mass matrix M_j", mj)?;
+    let nj = check_result("joint-space bias N_j", nj)?;
+    let gj = check_result("joint-space gravity G_j", gj)?;
     Ok(JointSpaceDynamics { mj, nj, gj })
 }
 

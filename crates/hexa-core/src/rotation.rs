@@ -220,37 +220,37 @@ impl EulerSequence {
             let c = m(i, i).hypot(m(i, j));
             ((eps * m(i, k)).atan2(c), c < GIMBAL_LOCK)
         };
-        // The two solutions: (e0, e1, e2) and (e0 + π, e1', e2 + π), e1' = −e1 (proper) or
-        // π − e1 (Tait–Bryan).
-        let e1_alt = if i == k { -e1 } else { PI - e1 };
-        let candidates = if locked { [e1, e1] } else { [e1, e1_alt] };
-        let mut best = Vector3::zeros();
-        let mut best_dist = f64::INFINITY;
-        for (branch, &mid) in candidates.iter().enumerate() {
-            let mid = near(mid, eref.y);
-            let e0 = if locked {
-                eref.x
+        let e0 = if locked {
+            eref.x
+        } else {
+            // e0 from the column of rot along the last axis: R e_k = R_i(e0) R_j(e1) e_k.
+            self.first_angle(rot, e1)
+        };
+        // The third angle from what is left, R_k(e2) = (R_i(e0) R_j(e1))ᵀ R, so that the
+        // triple reproduces rot even where e0 is ill-conditioned.
+        let (s0, c0) = e0.sin_cos();
+        let (s1, c1) = e1.sin_cos();
+        let rest = (axis_rotation(i, s0, c0) * axis_rotation(j, s1, c1)).tr_mul(rot);
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        let e2 = (rest[(k2, k1)] - rest[(k1, k2)]).atan2(rest[(k1, k1)] + rest[(k2, k2)]);
+        let first = Vector3::new(near(e0, eref.x), near(e1, eref.y), near(e2, eref.z));
+        // The twin: (e0 + π, e1', e2 + π) with e1' = −e1 (proper Euler) or π − e1
+        // (Tait–Bryan) is the same rotation. Locked, the first angle is the reference's.
+        let best = if locked {
+            first
+        } else {
+            let e1_twin = if i == k { -e1 } else { PI - e1 };
+            let twin = Vector3::new(
+                near(e0 + PI, eref.x),
+                near(e1_twin, eref.y),
+                near(e2 + PI, eref.z),
+            );
+            if (twin - eref).norm_squared() < (first - eref).norm_squared() {
+                twin
             } else {
-                // e0 from the column of rot along the last axis: R e_k = R_i(e0) R_j(e1) e_k.
-                let first = self.first_angle(rot, mid);
-                near(first, eref.x)
-            };
-            // The third angle from what is left, R_k(e2) = (R_i(e0) R_j(e1))ᵀ R, so that the
-            // triple reproduces rot even where e0 is ill-conditioned.
-            let (s0, c0) = e0.sin_cos();
-            let (s1, c1) = mid.sin_cos();
-            let left = axis_rotation(i, s0, c0) * axis_rotation(j, s1, c1);
-            let rest = left.tr_mul(rot);
-            let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-            let e2 = (rest[(k2, k1)] - rest[(k1, k2)]).atan2(rest[(k1, k1)] + rest[(k2, k2)]);
-            let e2 = near(e2, eref.z);
-            let cand = Vector3::new(e0, mid, e2);
-            let dist = (cand - eref).norm_squared();
-            if branch == 0 || dist < best_dist {
-                best = cand;
-                best_dist = dist;
+                first
             }
-        }
+        };
         if self.reversed {
             Vector3::new(best.z, best.y, best.x)
         } else {

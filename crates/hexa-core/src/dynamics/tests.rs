@@ -300,3 +300,68 @@ fn singular_inputs_are_errors() {
         })
     ));
 }
+
+/// The same physical motion `(p, R, v, ω, a, α)` written in the angles of `seq`: `(q, q̇, q̈)`
+/// with `ω = T q̇` and `α = T q̈ + Ṫ q̇` (eqs. 4–5 of the convention).
+fn in_convention(
+    m: &Machine,
+    motion: &(Vector3, Matrix3, Vector3, Vector3, Vector3, Vector3),
+) -> (Pose6, Vector6, Vector6) {
+    let (p, rot, v, w, a, alpha) = motion;
+    let seq = m.orientation();
+    let ang = seq.angles(rot, &crate::kinematics::angles_of(m.home()));
+    let t = seq.rate_map(&ang);
+    let lu = t.lu();
+    let ad = lu.solve(w).unwrap();
+    let add = lu.solve(&(alpha - seq.rate_map_dot(&t, &ad) * ad)).unwrap();
+    let six = |x: &Vector3, e: &Vector3| Vector6::new(x.x, x.y, x.z, e.x, e.y, e.z);
+    (six(p, &ang), six(v, &ad), six(a, &add))
+}
+
+proptest! {
+    /// The physics cannot depend on the description: strut rates, accelerations, actuator
+    /// forces and the platform acceleration of forward dynamics agree across conventions.
+    #[test]
+    fn the_same_motion_gives_the_same_physics_in_every_convention(
+        u in prop::array::uniform18(-1.0..1.0f64),
+    ) {
+        let base = odd_machine(JointCode::SU);
+        let turn = nalgebra::Rotation3::new(Vector3::new(u[3], u[4], u[5]) * 0.3).into_inner();
+        let rot = turn * crate::rotation::EulerSequence::ZXZ.rotation(&Vector3::new(0.0, -core::f64::consts::FRAC_PI_2, 0.0));
+        let motion = (
+            Vector3::new(u[0] * 0.2, 0.3 + u[1] * 0.2, u[2] * 0.2),
+            rot,
+            Vector3::new(u[6], u[7], u[8]) * 0.2,
+            Vector3::new(u[9], u[10], u[11]) * 0.3,
+            Vector3::new(u[12], u[13], u[14]),
+            Vector3::new(u[15], u[16], u[17]),
+        );
+        let mut reference: Option<(Vector6, Vector6, Vector6, Vector6)> = None;
+        for seq in ["ZXZ", "xyz", "ZYX", "yzy"] {
+            let mut f = MachineFile::from_machine(&base);
+            f.orientation = seq.to_owned();
+            f.home = None;
+            let m = f.to_machine().unwrap();
+            let (q, qd, qdd) = in_convention(&m, &motion);
+            let pose = Pose::new(&m, &q).unwrap();
+            prop_assert!((pose.rot - rot).amax() < 1e-14);
+            let rates = Rates::new(&pose, &qd).unwrap();
+            let acc = Accels::new(&pose, &rates, &qdd).unwrap();
+            let force = inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
+            let back = forward_dynamics(&m, &q, &qd, &force).unwrap();
+            let platform_accel = Vector6::new(back[0], back[1], back[2], 0.0, 0.0, 0.0);
+            let alpha = pose.omega_map * Vector3::new(back[3], back[4], back[5])
+                + rates.omega_map_dot(&pose) * Vector3::new(qd[3], qd[4], qd[5]);
+            let platform_accel = platform_accel + Vector6::new(0.0, 0.0, 0.0, alpha.x, alpha.y, alpha.z);
+            let now = (rates.ldot, acc.lddot, force, platform_accel);
+            if let Some(r) = &reference {
+                prop_assert!((now.0 - r.0).amax() < 1e-12 * (1.0 + r.0.amax()), "{seq} ldot");
+                prop_assert!((now.1 - r.1).amax() < 1e-11 * (1.0 + r.1.amax()), "{seq} lddot");
+                prop_assert!((now.2 - r.2).amax() < 1e-10 * r.2.amax(), "{seq} F {} vs {}", now.2, r.2);
+                prop_assert!((now.3 - r.3).amax() < 1e-9 * (1.0 + r.3.amax()), "{seq} FD {} vs {}", now.3, r.3);
+            } else {
+                reference = Some(now);
+            }
+        }
+    }
+}
