@@ -5,7 +5,8 @@ use hexa_core::fk::{fk, FkMethod, FkOptions};
 use hexa_core::kinematics::{
     ik, jacobian_inv_dot, lengths_and_jacobian_inv, strut_accelerations, Pose, Rates,
 };
-use hexa_core::{JointCode, Machine, Vector6};
+use hexa_core::rotation::EulerSequence;
+use hexa_core::{JointCode, Machine, Vector3, Vector6};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -15,6 +16,20 @@ fn benches(c: &mut Criterion) {
     let qdd = Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2);
     let l = ik(&m, &q).unwrap();
     let guess = Vector6::new(0.25, 0.25, -0.45, 0.07, -1.7, 0.07); // eq. 32
+
+    let mut g = c.benchmark_group("rotation");
+    for name in ["ZXZ", "xyz"] {
+        let seq = EulerSequence::parse(name).unwrap();
+        let a = Vector3::new(0.1, -1.4, 0.1);
+        let rot = seq.rotation(&a);
+        g.bench_function(format!("rotation_and_rate_map_{name}"), |b| {
+            b.iter(|| black_box(seq).rotation_and_rate_map(black_box(&a)))
+        });
+        g.bench_function(format!("angles_{name}"), |b| {
+            b.iter(|| black_box(seq).angles(black_box(&rot), black_box(&a)))
+        });
+    }
+    g.finish();
 
     let mut g = c.benchmark_group("kinematics");
     g.bench_function("ik", |b| b.iter(|| ik(black_box(&m), black_box(&q))));

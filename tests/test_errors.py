@@ -264,3 +264,38 @@ def test_fuzzed_q_never_crashes(x: Any) -> None:
             assert out.dtype == np.float64 and out.shape[-1] in (3, 6)
             # Never a silent NaN or inf: finite inputs give finite outputs or an error.
             assert np.all(np.isfinite(out))
+
+
+def test_reference_angles_far_from_the_principal_range_are_refused(ss: hexapod.Machine) -> None:
+    # Matching an angle to a reference of 1e12 rad would lose its digits: refused instead.
+    far = Q_HOME.copy()
+    far[5] = 1e12
+    with pytest.raises(hexapod.HexapodError, match=r"reference.*1e6") as info:
+        ss.pose(Q_HOME[:3], ss.rotation(Q_HOME), reference=far)
+    assert info.value.argument == "reference"
+    with pytest.raises(hexapod.HexapodError, match=r"guess") as info:
+        ss.fk(ss.ik(Q_HOME), guess=far)
+    assert info.value.argument == "guess"
+    # The paper's iteration works on the angles themselves and takes them as they are.
+    r = ss.fk(ss.ik(Q_HOME), guess=Q_HOME + np.array([0, 0, 0, 0, 0, 4 * np.pi]), method="euler")
+    assert r.converged and r.q[5] == pytest.approx(4 * np.pi, abs=1e-9)
+    # Within the limit, the branch is matched to the reference, however many turns away.
+    turned = Q_HOME + np.array([0, 0, 0, 0, 0, 2e5 * np.pi])
+    q = ss.pose(Q_HOME[:3], ss.rotation(Q_HOME), reference=turned)
+    assert q[5] == pytest.approx(2e5 * np.pi, abs=1e-9)
+
+
+def test_missing_tables_blame_the_machine_not_a_row() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    for key in ("mass", "com", "inertia"):
+        del d["platform"][key]
+    del d["struts"]["part1"], d["struts"]["part2"]
+    m = hexapod.Machine.from_dict(d)
+    batch = np.tile(Q_HOME, (3, 1))
+    with pytest.raises(hexapod.MissingTableError) as info:
+        m.gravity_forces(batch)
+    assert info.value.row is None and not str(info.value).startswith("row")
+    assert info.value.method == "gravity_forces"
+    with pytest.raises(hexapod.MissingTableError) as info:
+        m.mass_matrix(Q_HOME, method="unit_acceleration")
+    assert info.value.method == "mass_matrix" and "mass_matrix needs it" in str(info.value)

@@ -273,13 +273,16 @@ def test_table_iii_with_the_euler_method(ss: hexapod.Machine) -> None:
 
 
 def _disc(rng: np.random.Generator, radius: float) -> np.ndarray:
+    # Not even planar: a planar base and platform would give every mode a mirror twin.
     rad = radius * np.sqrt(rng.uniform(0.05, 1.0, 6))
     ang = rng.uniform(0.0, 2 * math.pi, 6)
-    return np.column_stack([rad * np.cos(ang), rad * np.sin(ang), np.zeros(6)])
+    z = rng.uniform(-0.2, 0.2, 6) * radius
+    return np.column_stack([rad * np.cos(ang), rad * np.sin(ang), z])
 
 
 def general_machine() -> hexapod.Machine:
-    rng = np.random.default_rng(66)
+    # Seed 5: eight real assembly modes of the lengths below are found from random guesses.
+    rng = np.random.default_rng(5)
     d = hexapod.Machine.from_toml(DESK_TOML).to_dict()
     d["name"] = "general 6-6"
     d["orientation"] = "xyz"
@@ -324,26 +327,26 @@ def test_general_6_6_assembly_modes() -> None:
         key = np.r_[p, rot.ravel()]
         if all(np.max(np.abs(key - np.r_[mp, mr.ravel()])) > 1e-6 for _, mp, mr in modes):
             modes.append((r.q.copy(), p, rot))
-    assert len(modes) >= 2, len(modes)
+    assert len(modes) >= 4, len(modes)
     assert any(max(pose_error(p, rot, true_p, true_r)) < 1e-9 for _, p, rot in modes)
-    # Mirror images through the base plane are solutions too (planar base and platform).
-    s = np.diag([1.0, 1.0, -1.0])
-    np.testing.assert_allclose(lengths_of(m, s @ true_p, s @ true_r @ s), l, rtol=0, atol=1e-14)
-    # From a guess near each mode, fk returns that mode, not a neighbour.
+    # From a guess near each mode (a fifth of the distance to its nearest neighbour, at most
+    # 0.05 m and rad), fk returns that mode, not a neighbour.
     checked = 0
     for q_mode, p_mode, r_mode in modes:
         # tol 1e-13 on the lengths gives <= cond * 1e-13 in the pose.
         if _j1inv_cond(m, p_mode, r_mode) > 1e3:
             continue
         checked += 1
+        gap = min(max(pose_error(p_mode, r_mode, p, rot)) for _, p, rot in modes if p is not p_mode)
+        spread = min(0.05, gap / 5)
         for seed in range(3):
-            guess = q_mode + np.random.default_rng(seed).uniform(-1e-3, 1e-3, 6)
+            guess = q_mode + np.random.default_rng(seed).uniform(-spread, spread, 6)
             for method in ("newton", "damped"):
                 r = m.fk(l, guess=guess, method=method, tol=1e-13)
                 assert r.converged, (method, q_mode)
                 e_p, e_r = pose_error(r.q[:3], r.rotation, p_mode, r_mode)
                 assert e_p <= 1e-9 and e_r <= 1e-9, (method, q_mode, e_p, e_r)
-    assert checked >= 2
+    assert checked >= 4
 
 
 # --- optional tables -----------------------------------------------------------------------

@@ -215,7 +215,7 @@ pub fn gravity_forces(m: &Machine, q: &Pose6) -> Result<Vector6> {
 /// Six Newton–Euler calls (sharing one pose and one factorisation); kept as the reference
 /// for [`mass_matrix`].
 pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
-    let mp = m.require_mass("mass_matrix_unit_accel")?;
+    let mp = m.require_mass("mass_matrix")?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, &Vector6::zeros())?;
     let j1t = factor_j1t(&pose)?;

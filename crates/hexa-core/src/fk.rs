@@ -68,8 +68,10 @@ impl Default for FkOptions {
 /// and its last iterate and residual: the caller decides what to do with it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FkResult {
-    /// Last iterate, in the machine's angle convention. On the convention's singular set the
-    /// angles are one valid choice (the first intrinsic angle kept from the guess).
+    /// Last iterate, in the machine's angle convention, the branch nearest the guess's angles
+    /// (see [`crate::rotation::EulerSequence::angles`]). On and near the convention's
+    /// singular set the angles are one valid choice and the split between the first and
+    /// third angle follows rounding; [`FkResult::rot`] is exact.
     pub q: Pose6,
     /// The platform rotation `W_R_P` of the last iterate: exact wherever the angles are not.
     pub rot: Matrix3,
@@ -105,7 +107,14 @@ const MAX_HALVINGS: usize = 30;
 /// assert!(r.converged && (r.q - Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).amax() < 1e-9);
 /// ```
 pub fn fk(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Result<FkResult> {
-    fk_observed(m, l_given, guess, opts, |_, _, _| {})
+    check_options(m, l_given, guess, opts)?;
+    match opts.method {
+        FkMethod::Euler => fk_euler(m, l_given, guess, opts, |_, _, _| {}),
+        // Nobody watches the iterates: their angles need not be computed.
+        FkMethod::Newton | FkMethod::Damped => {
+            fk_pose(m, l_given, guess, opts, None::<fn(usize, &Pose6, f64)>)
+        }
+    }
 }
 
 fn check_options(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Result<()> {
@@ -129,6 +138,10 @@ fn check_options(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions
             message: format!("must be a positive finite number, got {}", opts.max_step),
         });
     }
+    if opts.method != FkMethod::Euler {
+        // The answer's angles are matched to the guess's.
+        crate::kinematics::check_reference_angles("guess", guess)?;
+    }
     if opts.check_stroke {
         m.check_stroke(l_given)?;
     }
@@ -147,7 +160,7 @@ pub fn fk_observed(
     check_options(m, l_given, guess, opts)?;
     match opts.method {
         FkMethod::Euler => fk_euler(m, l_given, guess, opts, observe),
-        FkMethod::Newton | FkMethod::Damped => fk_pose(m, l_given, guess, opts, observe),
+        FkMethod::Newton | FkMethod::Damped => fk_pose(m, l_given, guess, opts, Some(observe)),
     }
 }
 
@@ -199,18 +212,20 @@ fn fk_pose(
     l_given: &Lengths,
     guess: &Pose6,
     opts: &FkOptions,
-    mut observe: impl FnMut(usize, &Pose6, f64),
+    mut observe: Option<impl FnMut(usize, &Pose6, f64)>,
 ) -> Result<FkResult> {
     const WHAT: &str = "mechanism Jacobian J1^-1 (a configuration singularity)";
     let seq = m.orientation;
     let mut x = Vector3::new(guess[0], guess[1], guess[2]);
-    let mut angles = angles_of(guess);
-    let mut rot = seq.rotation(&angles);
+    let reference = angles_of(guess);
+    let mut rot = seq.rotation(&reference);
     let (l0, mut j1) = lengths_and_j1inv_at(m, &x, &rot)?;
     let mut r = l0 - l_given;
     let mut res = r.norm();
     let mut k = 0;
-    observe(0, guess, res);
+    if let Some(f) = observe.as_mut() {
+        f(0, guess, res);
+    }
     let mut stalled = false;
     while res >= opts.tol && k < opts.max_iter {
         let step = newton_step(&j1, &r, WHAT)?;
@@ -245,9 +260,9 @@ fn fk_pose(
             }
         }
         k += 1;
-        // Each iterate's angles continue the previous ones (the branch nearest to them).
-        angles = seq.angles(&rot, &angles);
-        observe(k, &pose_of(&x, &angles), res);
+        if let Some(f) = observe.as_mut() {
+            f(k, &pose_of(&x, &seq.angles(&rot, &reference)), res);
+        }
     }
     if !res.is_finite() {
         return Err(HexaError::NonFiniteResult {
@@ -255,7 +270,7 @@ fn fk_pose(
         });
     }
     Ok(FkResult {
-        q: pose_of(&x, &angles),
+        q: pose_of(&x, &seq.angles(&rot, &reference)),
         rot,
         iterations: k,
         residual: res,
@@ -401,8 +416,9 @@ mod tests {
             basin(FkMethod::Newton, 1.5, 300),
             basin(FkMethod::Damped, 1.5, 300),
         );
+        // BENCHMARKS.md, 2000 trials: 73 % and 95 %.
         assert!(
-            damped > 0.85 && newton < 0.7,
+            damped > 0.9 && damped > newton + 0.15,
             "newton {newton}, damped {damped}"
         );
     }

@@ -80,7 +80,12 @@ impl Orientation {
     /// `Tᵀ w`: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
     #[inline(always)]
     fn t_transpose_times(&self, w: &Vector3) -> Vector3 {
-        self.t.tr_mul(w)
+        let t = &self.t;
+        Vector3::new(
+            t[(0, 0)] * w.x + t[(1, 0)] * w.y + t[(2, 0)] * w.z,
+            t[(0, 1)] * w.x + t[(1, 1)] * w.y + t[(2, 1)] * w.z,
+            t[(0, 2)] * w.x + t[(1, 2)] * w.y + t[(2, 2)] * w.z,
+        )
     }
 }
 
@@ -353,15 +358,38 @@ pub fn rotation_at(m: &Machine, q: &Pose6) -> Result<Matrix3> {
     Ok(m.orientation.rotation(&angles_of(q)))
 }
 
+/// Refuses reference angles (a guess, a reference pose) beyond
+/// ±[`crate::rotation::MAX_REFERENCE_ANGLE`], near which no angle can be matched to them
+/// without losing its digits.
+pub(crate) fn check_reference_angles(argument: &'static str, q: &Pose6) -> Result<()> {
+    let limit = crate::rotation::MAX_REFERENCE_ANGLE;
+    for k in 3..6 {
+        if !(q[k].abs() <= limit) {
+            return Err(HexaError::InvalidArgument {
+                argument,
+                message: format!(
+                    "angle [{k}] = {} rad is beyond ±{limit:e} rad: give angles near their \
+                     principal range",
+                    q[k]
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Largest `|RᵀR − I|` entry accepted from a caller as a rotation matrix.
 pub const ROTATION_TOLERANCE: f64 = 1e-6;
 
 /// The pose `q` of a platform at `position` with rotation `rot`, its angles in the machine's
 /// convention: of the two angle triples of `rot`, the one nearest to `reference`'s angles,
-/// each within π of them (see [`EulerSequence::angles`]).
+/// each within π of them (see [`EulerSequence::angles`]). A matrix up to
+/// [`ROTATION_TOLERANCE`] from orthonormal is accepted as it is: the angles then reproduce it
+/// to that tolerance, not to rounding.
 ///
-/// Errors: non-finite input, or `rot` not a proper rotation (`|RᵀR − I| > 1e-6` or
-/// `det R < 0`), as [`HexaError::InvalidArgument`] naming `rotation`.
+/// Errors: non-finite input, reference angles beyond ±1e6 rad, or `rot` not a proper
+/// rotation (`|RᵀR − I| > 1e-6` or `det R < 0`), as [`HexaError::InvalidArgument`] naming
+/// `reference` or `rotation`.
 pub fn pose_from_rotation(
     m: &Machine,
     position: &Vector3,
@@ -382,6 +410,7 @@ pub fn pose_from_rotation(
         });
     }
     check_finite("reference", reference)?;
+    check_reference_angles("reference", reference)?;
     let err = (rot.tr_mul(rot) - Matrix3::identity()).amax();
     if !(err <= ROTATION_TOLERANCE) {
         return Err(HexaError::InvalidArgument {

@@ -341,9 +341,10 @@ impl Machine {
     /// machine's convention nearest to zero (for the Ingersoll machine in z-x-z:
     /// `(0, −π/2, 0)`, within a few cm of its home).
     pub fn derived_home(&self) -> Pose6 {
-        let g = self.gravity;
-        let up = if g.norm() > 0.0 {
-            -g / g.norm()
+        // Scaled first, so that neither 1e200 nor 1e-200 m/s² overflows or underflows.
+        let g = self.gravity / self.gravity.amax();
+        let up = if self.gravity.amax() > 0.0 {
+            -g.normalize()
         } else {
             Vector3::z()
         };
@@ -393,11 +394,37 @@ mod tests {
 
     #[test]
     fn derived_home_of_ingersoll_is_near_its_home() {
-        let m = Machine::ingersoll(JointCode::SS);
+        let mut m = Machine::ingersoll(JointCode::SS);
         let q = m.derived_home();
         assert!((q - INGERSOLL_HOME).amax() < 0.1, "{q}");
+        for g in [1e200, 1e-200] {
+            m.gravity = Vector3::new(0.0, -g, 0.0);
+            assert_eq!(m.derived_home(), q, "gravity {g}");
+        }
         // Exactly horizontal, the z-x-z angles of the paper's home.
         assert!((q.fixed_rows::<3>(3) - INGERSOLL_HOME.fixed_rows::<3>(3)).amax() < 1e-15);
+    }
+
+    #[test]
+    fn derived_home_against_gravity_along_plus_z_is_turned_over() {
+        let mut m = Machine::ingersoll(JointCode::SS);
+        for b in m.base_points.iter_mut() {
+            *b = Vector3::new(b.x, -b.z, 0.0);
+        }
+        // Gravity up (+Z): the platform hangs below the base, its z axis along −Z.
+        m.gravity = Vector3::new(0.0, 0.0, 9.81);
+        m.orientation = EulerSequence::parse("xyz").unwrap();
+        let q = m.derived_home();
+        let rot = crate::kinematics::rotation_at(&m, &q).unwrap();
+        assert!(
+            (rot.column(2) - Vector3::new(0.0, 0.0, -1.0)).amax() < 1e-15,
+            "{rot}"
+        );
+        // The smallest turn is a half turn about one horizontal axis: a proper rotation.
+        assert!((rot.determinant() - 1.0).abs() < 1e-15);
+        assert!(q[2] < -1.0, "{q}");
+        let l = crate::kinematics::lengths(&m, &q).unwrap();
+        assert!((l.mean() - 3.35).abs() < 1e-9, "{l}");
     }
 
     #[test]

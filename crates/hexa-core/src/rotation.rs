@@ -28,13 +28,19 @@ pub struct EulerSequence {
     reversed: bool,
 }
 
-/// At `|sin e1| = 0` (proper Euler) or `|cos e1| = 0` (Tait–Bryan), exactly, the first and
-/// third angles are not separately defined by a rotation matrix; [`EulerSequence::angles`]
-/// then keeps the reference's first angle and puts the whole turn into the third. Anywhere
+/// Within rounding of the singular set, `|sin e1|` (proper Euler) or `|cos e1|`
+/// (Tait–Bryan) below this, the first and third angles are not separately defined by a
+/// rotation matrix; [`EulerSequence::angles`] then keeps the reference's first angle and
+/// puts the whole turn into the third (costing at most `π · 1e-14` in the matrix). Anywhere
 /// else, however close, the first angle is read off the matrix: ill-conditioned there, but
 /// the third angle is then fitted to what is left, so that the triple reproduces the matrix
 /// to rounding (an error in e0 of δ costs only `|sin e1|·δ` in the matrix).
-const GIMBAL_LOCK: f64 = f64::MIN_POSITIVE;
+pub const GIMBAL_LOCK: f64 = 1e-14;
+
+/// Largest `|angle|`, rad, accepted as a reference for [`EulerSequence::angles`] at the
+/// API boundary: beyond it a multiple of 2π can no longer be added to an angle without
+/// losing digits of the result.
+pub const MAX_REFERENCE_ANGLE: f64 = 1e6;
 
 /// Elementary rotation by `angle` about world axis `axis` (0, 1, 2).
 #[inline(always)]
@@ -44,6 +50,33 @@ fn axis_rotation(axis: usize, s: f64, c: f64) -> Matrix3 {
         1 => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
         _ => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
     }
+}
+
+/// `m ← m R_axis(angle)`: a right-multiplication by an elementary rotation only mixes the
+/// two columns normal to its axis (12 multiplications instead of a 3×3 product's 27).
+#[inline(always)]
+fn turn_columns(m: &mut Matrix3, axis: usize, s: f64, c: f64) {
+    let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+    let (u, w) = (m.column(a1).into_owned(), m.column(a2).into_owned());
+    m.set_column(a1, &(u * c + w * s));
+    m.set_column(a2, &(w * c - u * s));
+}
+
+/// `R = R_I(e0) R_J(e1) R_K(e2)` and the two turning columns of `T`, `R_I e_J` and
+/// `R_I R_J e_K`.
+#[inline(always)]
+fn kernel<const I: usize, const J: usize, const K: usize>(
+    e: &Vector3,
+) -> (Matrix3, Vector3, Vector3) {
+    let (s0, c0) = e.x.sin_cos();
+    let (s1, c1) = e.y.sin_cos();
+    let (s2, c2) = e.z.sin_cos();
+    let mut rot = axis_rotation(I, s0, c0);
+    let t1 = rot.column(J).into_owned();
+    turn_columns(&mut rot, J, s1, c1);
+    let t2 = rot.column(K).into_owned();
+    turn_columns(&mut rot, K, s2, c2);
+    (rot, t1, t2)
 }
 
 /// `angle` shifted by a multiple of 2π to lie within π of `reference`.
@@ -146,16 +179,23 @@ impl EulerSequence {
     #[inline]
     pub fn rotation_and_rate_map(&self, a: &Vector3) -> (Matrix3, Matrix3) {
         let e = self.intrinsic(a);
-        let [i, j, k] = self.axes;
-        let (s0, c0) = e.x.sin_cos();
-        let (s1, c1) = e.y.sin_cos();
-        let (s2, c2) = e.z.sin_cos();
-        let r0 = axis_rotation(i, s0, c0);
-        let r01 = r0 * axis_rotation(j, s1, c1);
-        let rot = r01 * axis_rotation(k, s2, c2);
-        let t0 = Vector3::ith(i, 1.0);
-        let t1 = r0.column(j).into_owned();
-        let t2 = r01.column(k).into_owned();
+        // One kernel, instantiated per axis triple so that every axis index is a constant
+        // (the servo-loop paths run this once per pose): a dispatch, not twelve formulas.
+        let (rot, t1, t2) = match self.axes {
+            [0, 1, 2] => kernel::<0, 1, 2>(&e),
+            [0, 2, 1] => kernel::<0, 2, 1>(&e),
+            [1, 0, 2] => kernel::<1, 0, 2>(&e),
+            [1, 2, 0] => kernel::<1, 2, 0>(&e),
+            [2, 0, 1] => kernel::<2, 0, 1>(&e),
+            [2, 1, 0] => kernel::<2, 1, 0>(&e),
+            [0, 1, 0] => kernel::<0, 1, 0>(&e),
+            [0, 2, 0] => kernel::<0, 2, 0>(&e),
+            [1, 0, 1] => kernel::<1, 0, 1>(&e),
+            [1, 2, 1] => kernel::<1, 2, 1>(&e),
+            [2, 0, 2] => kernel::<2, 0, 2>(&e),
+            _ => kernel::<2, 1, 2>(&e),
+        };
+        let t0 = Vector3::ith(self.axes[0], 1.0);
         let t = if self.reversed {
             Matrix3::from_columns(&[t2, t1, t0])
         } else {
@@ -203,9 +243,12 @@ impl EulerSequence {
 
     /// The angles `q[3..6]` of a rotation matrix `rot` (assumed orthonormal, det +1). Of the
     /// two triples that give `rot`, the one nearest to `reference` is returned, each angle
-    /// within π of the reference's; on the singular set (gimbal lock) the first angle of the
-    /// intrinsic product is the reference's and the third takes the rest of the turn. Either
-    /// way `rotation(angles(rot, r)) == rot` to rounding.
+    /// within π of the reference's (`reference` within ±[`MAX_REFERENCE_ANGLE`]). Within
+    /// rounding of the singular set ([`GIMBAL_LOCK`]) the first angle of the intrinsic
+    /// product is the reference's and the third takes the rest of the turn. Near the set the
+    /// split between the first and third angle is ill-conditioned (only their sum or
+    /// difference is well defined) and follows the matrix's last digits. Everywhere,
+    /// `rotation(angles(rot, r)) == rot` to rounding.
     pub fn angles(&self, rot: &Matrix3, reference: &Vector3) -> Vector3 {
         let [i, j, k] = self.axes;
         let eref = self.intrinsic(reference);

@@ -240,10 +240,11 @@ pub(crate) fn to_pyerr(py: Python<'_>, err: HexaError, row: Option<usize>) -> Py
         HexaError::NonFiniteResult { what } => {
             raise::<HexapodError>(py, message, row, &[("what", Attr::Str(what.to_owned()))])
         }
+        // The machine lacks the table, whatever row a batch was at.
         HexaError::MissingTable { table, method } => raise::<MissingTableError>(
             py,
             message,
-            row,
+            None,
             &[
                 ("table", Attr::Str(table.to_owned())),
                 ("method", Attr::Str(method.to_owned())),

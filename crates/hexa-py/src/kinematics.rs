@@ -308,10 +308,13 @@ impl PyMachine {
     ///
     /// Of the two angle triples of a rotation, the one nearest to `reference` (a pose (6,),
     /// or (N, 6) for a batch; default `home`) is returned, each angle within pi of the
-    /// reference's. On the convention's singular set the angles are one valid choice (the
-    /// first angle of the intrinsic product kept from `reference`); `rotation(pose(p, R))`
-    /// equals R to rounding everywhere. A matrix that is not a rotation (|RᵀR − I| > 1e-6,
-    /// or det R < 0) raises `HexapodError` naming `rotation`.
+    /// reference's (reference angles beyond ±1e6 rad are refused). Within rounding of the
+    /// convention's singular set the first angle of the intrinsic product is kept from
+    /// `reference`; near it the split between the first and third angle is ill-conditioned
+    /// and follows the matrix's last digits. `rotation(pose(p, R))` equals R to rounding
+    /// everywhere for an orthonormal R; a matrix up to 1e-6 from orthonormal is accepted and
+    /// reproduced to that tolerance. A matrix that is not a rotation (|RᵀR − I| > 1e-6, or
+    /// det R < 0) raises `HexapodError` naming `rotation`.
     #[pyo3(signature = (position, rotation, reference = None))]
     fn pose<'py>(
         &self,
@@ -424,9 +427,9 @@ impl PyMachine {
     /// `method="newton"` (default) iterates on the platform pose itself: Newton on the
     /// residual l(x, R) − l with the mechanism Jacobian J1⁻¹ (eq. 14), the rotation updated
     /// by the exponential map; the angles of the machine's convention are read off R only for
-    /// the answer, each iterate's continuing the last. It therefore converges at and through
-    /// the convention's singular set (there the returned angles are one valid choice and
-    /// `FkResult.rotation` is exact). `"damped"` is the same with each step limited to
+    /// the answer (the branch nearest the guess's angles). It therefore converges at and
+    /// through the convention's singular set (there the returned angles are one valid
+    /// choice and `FkResult.rotation` is exact). Guess angles beyond ±1e6 rad are refused. `"damped"` is the same with each step limited to
     /// `max_step` (m or rad, largest component) and halved until the residual decreases: it
     /// converges from farther guesses. `"euler"` is the paper's Newton–Raphson on the Euler
     /// angles (eqs. 27–29, ∂F/∂q = J⁻¹), which reproduces Table III iterate by iterate and
