@@ -241,7 +241,7 @@ pub fn mass_matrix(m: &Machine, q: &Pose6) -> Result<Matrix6> {
     mass_matrix_at(m, mp, &pose)
 }
 
-fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matrix6> {
+pub(crate) fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matrix6> {
     let frames = u_frames(m, pose)?;
     let maps = angular_velocity_map(m, pose, &frames);
     let (p1, p2) = (&mp.part1, &mp.part2);
@@ -314,7 +314,12 @@ pub fn forward_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, f: &Vector6) -> Re
     solve_mass(&mass_matrix_at(m, mp, &pose)?, &(tau - h))
 }
 
-fn bias_at(m: &Machine, mp: &MassProperties, pose: &Pose, qd: &Vector6) -> Result<Vector6> {
+pub(crate) fn bias_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    qd: &Vector6,
+) -> Result<Vector6> {
     let rates = Rates::new(pose, qd)?;
     let accels = Accels::new(pose, &rates, &Vector6::zeros())?;
     Ok(newton_euler(m, mp, pose, &rates, &accels, &factor_j1t(pose)?, &m.gravity)?.tau)
@@ -325,8 +330,14 @@ fn bias_at(m: &Machine, mp: &MassProperties, pose: &Pose, qd: &Vector6) -> Resul
 pub const MASS_RCOND_MIN: f64 = 1e-14;
 
 fn solve_mass(mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
+    solve_spd("mass matrix M(q)", mass, rhs)
+}
+
+/// Solves `A x = rhs` for a symmetric positive-definite `A` by Cholesky; `what` names `A`
+/// in the [`HexaError::Singular`] of a matrix that is not numerically positive definite.
+pub(crate) fn solve_spd(what: &'static str, mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
     let singular = |measure: f64| HexaError::Singular {
-        what: "mass matrix M(q)",
+        what,
         measure,
         threshold: MASS_RCOND_MIN,
     };

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod actuator;
 pub mod dynamics;
 pub mod error;
 pub mod fk;
@@ -9,6 +10,7 @@ pub mod linalg;
 pub mod machine;
 pub mod machine_file;
 pub mod rotation;
+pub mod simulate;
 pub mod singularity;
 pub mod struts;
 pub mod types;

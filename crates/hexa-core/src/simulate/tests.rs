@@ -1,0 +1,303 @@
+//! Checks of the coupled system that do not trust the paper's eqs. 86–93 as printed: the
+//! three forms against each other, power balance of the whole electromechanical system,
+//! RK4's order, equilibrium, breakpoints and divergence.
+
+use super::*;
+use crate::dynamics::{energy, inverse_dynamics, joint_space_dynamics};
+use crate::linalg::Factored6;
+use crate::machine::{JointCode, INGERSOLL_HOME};
+use crate::machine_file::MachineFile;
+use proptest::prelude::*;
+
+fn machine(j: JointCode, kb_equals_kt: bool) -> Machine {
+    let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
+    let a = f.actuator.as_mut().unwrap();
+    // Unequal constants and a gear, so that no term hides behind n = 1 or K_b = K_t.
+    a.gear_ratio = 2.5;
+    a.back_emf_constant = if kb_equals_kt {
+        a.torque_constant
+    } else {
+        0.37
+    };
+    f.to_machine().unwrap()
+}
+
+fn state() -> impl Strategy<Value = (State, Vector6)> {
+    let u = || prop::array::uniform6(-1.0..1.0f64).prop_map(Vector6::from);
+    (u(), u(), u(), u()).prop_map(|(a, b, c, d)| {
+        let s = Vector6::new(0.2, 0.2, 0.2, 0.3, 0.3, 0.3);
+        let q = INGERSOLL_HOME + a.component_mul(&s);
+        (join(&q, &(b * 0.3), &(c * 5.0)), d * 20.0)
+    })
+}
+
+/// The strut-space force of `x ↦ J x` by solving with `J⁻ᵀ`: `Jᵀ y`.
+fn jt(jinv: &Matrix6, y: &Vector6) -> Vector6 {
+    Factored6::new(&jinv.transpose(), "J^-T").unwrap().solve(y)
+}
+
+proptest! {
+    /// The symmetric form used for simulation satisfies eq. 86 (joint space) and eq. 90
+    /// (Cartesian) as printed.
+    #[test]
+    fn symmetric_form_satisfies_eqs_86_and_90((x, v) in state()) {
+        for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+            let m = machine(j, false);
+            let d = Drive::of(&m, "test").unwrap();
+            let c = coupled(&m, &x, &v, "test").unwrap();
+            let (q, qd, _) = split(&x);
+            let qdd = c.xdot.fixed_rows::<6>(6).into_owned();
+            let pose = Pose::new(&m, &q).unwrap();
+            let jinv = *pose.jacobian_inv();
+            let mm = crate::dynamics::mass_matrix(&m, &q).unwrap();
+            let h = crate::dynamics::bias_forces(&m, &q, &qd).unwrap();
+            let scale = c.motor_torque.amax() + (mm * qdd).amax() * d.k_a + h.amax() * d.k_a;
+            // Eq. 90: K_a Jᵀ (M q̈ + h) + M_a (J⁻¹ q̈ + (dJ⁻¹/dt) q̇) + V_a J⁻¹ q̇ = τ_m.
+            let eq90 = jt(&jinv, &(mm * qdd + h)) * d.k_a + c.lddot * d.m_a + c.ldot * d.v_a;
+            prop_assert!((eq90 - c.motor_torque).amax() < 1e-12 * scale, "{j:?} eq. 90");
+            // Eq. 86: K_a (M_j l̈ + N_j + G_j) + M_a l̈ + V_a l̇ = τ_m (eqs. 87–89).
+            let js = joint_space_dynamics(&m, &q, &qd).unwrap();
+            let eq86 = (js.mj * c.lddot + js.nj + js.gj) * d.k_a + c.lddot * d.m_a + c.ldot * d.v_a;
+            prop_assert!((eq86 - c.motor_torque).amax() < 1e-11 * scale, "{j:?} eq. 86");
+            // The strut forces are the rigid body's inverse dynamics of the same motion.
+            let f = inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
+            prop_assert!((f - c.force).amax() < 1e-9 * (1.0 + f.amax()), "{j:?} F");
+        }
+    }
+
+    /// Power balance of the whole system: Σ v i = d/dt(T + V + ½ (M_a/K_a) Σ l̇² + ½ L Σ i²)
+    /// + R Σ i² + (V_a/K_a) Σ l̇², for K_b = K_t; otherwise off by (K_b − K_t)(2πn/p) i·l̇.
+    #[test]
+    fn electromechanical_power_balance((x, v) in state()) {
+        for kb_equals_kt in [true, false] {
+            let m = machine(JointCode::SU, kb_equals_kt);
+            let d = Drive::of(&m, "test").unwrap();
+            let c = coupled(&m, &x, &v, "test").unwrap();
+            let (q, qd, i) = split(&x);
+            let di = c.xdot.fixed_rows::<6>(12).into_owned();
+            // d/dt (T + V) along ẋ by a central difference of the bodies' energy.
+            let e = |s: f64| {
+                let y = x + c.xdot * s;
+                let (yq, yqd, _) = split(&y);
+                let en = energy(&m, &yq, &yqd).unwrap();
+                en.kinetic + en.potential
+            };
+            let h = 1e-5;
+            let de_body = (e(h) - e(-h)) / (2.0 * h);
+            let ratio = d.m_a / d.k_a;
+            let de_drive = ratio * c.ldot.dot(&c.lddot) + d.inductance * i.dot(&di);
+            let losses = d.resistance * i.norm_squared() + d.v_a / d.k_a * c.ldot.norm_squared();
+            let power_in = v.dot(&i);
+            let rhs = de_body + de_drive + losses;
+            let offset = (d.k_b - d.k_t) * d.motor_per_length * i.dot(&c.ldot);
+            let scale = power_in.abs() + rhs.abs() + losses + 1.0;
+            prop_assert!((power_in - rhs - offset).abs() < 1e-6 * scale,
+                "K_b = K_t: {kb_equals_kt}: in {power_in}, out {rhs}, offset {offset}");
+            let _ = (q, qd);
+        }
+    }
+}
+
+/// The state that holds still at `q`: the current whose torque carries the static strut
+/// forces, and the voltage `R i` that keeps it.
+fn at_rest(m: &Machine, q: &Vector6) -> (State, Vector6) {
+    let d = Drive::of(m, "test").unwrap();
+    let f = inverse_dynamics(m, q, &Vector6::zeros(), &Vector6::zeros()).unwrap();
+    let i = f * (d.k_a / d.k_t);
+    (join(q, &Vector6::zeros(), &i), i * d.resistance)
+}
+
+#[test]
+fn the_holding_voltage_holds_the_platform_still() {
+    let m = machine(JointCode::SS, true);
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    let xdot = state_derivative(&m, &x0, &v).unwrap();
+    assert!(xdot.amax() < 1e-10, "{xdot}");
+    let mut x = x0;
+    let mut t = 0.0;
+    for _ in 0..1000 {
+        rk4_step(&m, &mut x, t, 1e-3, &mut |_, _| Ok(v)).unwrap();
+        t += 1e-3;
+    }
+    assert!((x - x0).amax() < 1e-9, "{}", (x - x0).amax());
+}
+
+#[test]
+fn rk4_is_fourth_order() {
+    let m = machine(JointCode::US, false);
+    let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
+    // A smooth input that moves the machine: the holding voltage plus a slow ripple.
+    let mut input =
+        |t: f64, _: Side| Ok(v0 + Vector6::new(1.0, -2.0, 0.5, 1.5, -1.0, 0.7) * (3.0 * t).sin());
+    let run = |dt: f64, input: &mut dyn FnMut(f64, Side) -> Result<Vector6>| {
+        let mut x = x0;
+        let n = (0.2 / dt).round() as usize;
+        for k in 0..n {
+            rk4_step(&m, &mut x, k as f64 * dt, dt, &mut |t, s| input(t, s)).unwrap();
+        }
+        x
+    };
+    let (a, b, c) = (
+        run(4e-3, &mut input),
+        run(2e-3, &mut input),
+        run(1e-3, &mut input),
+    );
+    assert!(
+        (a - x0).fixed_rows::<3>(0).amax() > 1e-4,
+        "the platform moved"
+    );
+    let ratio = (a - b).amax() / (b - c).amax();
+    assert!((ratio - 16.0).abs() < 16.0 * 0.2, "error ratio {ratio}");
+}
+
+#[test]
+fn steps_end_on_breakpoints_and_see_the_input_from_the_right_side() {
+    let m = machine(JointCode::SS, true);
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    let mut seen: Vec<(f64, Side)> = Vec::new();
+    let mut recorded = 0;
+    let opts = SimOptions {
+        t0: 0.0,
+        t_end: 0.01,
+        dt: 1e-3,
+        breakpoints: &[0.0035, 0.5],
+        record_every: 2,
+    };
+    simulate(
+        &m,
+        &x0,
+        &opts,
+        &mut |t, s| {
+            seen.push((t, s));
+            Ok(v)
+        },
+        &mut |_, _| recorded += 1,
+    )
+    .unwrap();
+    // Ten grid steps, one split in two: 11 steps of 4 evaluations.
+    assert_eq!(seen.len(), 44);
+    let at = |t: f64, s: Side| {
+        seen.iter()
+            .filter(|(u, w)| (u - t).abs() < 1e-15 && *w == s)
+            .count()
+    };
+    assert_eq!(at(0.0035, Side::Before), 1);
+    assert_eq!(at(0.0035, Side::After), 1);
+    assert_eq!(at(0.004, Side::Before), 1);
+    // The start, every second grid step, and the end (which is the tenth).
+    assert_eq!(recorded, 1 + 5);
+}
+
+#[test]
+fn a_run_that_leaves_the_stroke_stops_with_the_last_good_state() {
+    let m = machine(JointCode::SS, true);
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    // 200 V more on every strut: at the back-emf limit (0.25 m/s) they reach the end of the
+    // stroke within four seconds.
+    let push = v + Vector6::from_element(200.0);
+    let opts = SimOptions {
+        t0: 0.0,
+        t_end: 5.0,
+        dt: 1e-3,
+        breakpoints: &[],
+        record_every: 1,
+    };
+    let mut last = 0.0;
+    let stop = simulate(&m, &x0, &opts, &mut |_, _| Ok(push), &mut |t, _| last = t).unwrap_err();
+    assert!(
+        stop.t > 0.0 && stop.t < 5.0 && (stop.t - last).abs() < 1e-12,
+        "{stop:?}"
+    );
+    assert!(
+        matches!(stop.error, HexaError::StrutOutOfRange { .. }),
+        "{stop:?}"
+    );
+    let (q, _, _) = split(&stop.state);
+    assert!(m
+        .check_stroke(&crate::kinematics::lengths(&m, &q).unwrap())
+        .is_ok());
+}
+
+#[test]
+fn bad_options_and_inputs_are_errors() {
+    let m = machine(JointCode::SS, true);
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    let ok = SimOptions {
+        t0: 0.0,
+        t_end: 0.01,
+        dt: 1e-3,
+        breakpoints: &[],
+        record_every: 1,
+    };
+    let run = |o: SimOptions<'_>| {
+        simulate(&m, &x0, &o, &mut |_, _| Ok(v), &mut |_, _| {})
+            .unwrap_err()
+            .error
+    };
+    assert!(matches!(
+        run(SimOptions { dt: 0.0, ..ok }),
+        HexaError::InvalidArgument { argument: "dt", .. }
+    ));
+    assert!(matches!(
+        run(SimOptions { dt: f64::NAN, ..ok }),
+        HexaError::InvalidArgument { argument: "dt", .. }
+    ));
+    assert!(matches!(
+        run(SimOptions { t_end: -1.0, ..ok }),
+        HexaError::InvalidArgument {
+            argument: "t_end",
+            ..
+        }
+    ));
+    assert!(matches!(
+        run(SimOptions {
+            dt: 1e-12,
+            t_end: 1e3,
+            ..ok
+        }),
+        HexaError::InvalidArgument { argument: "dt", .. }
+    ));
+    assert!(matches!(
+        run(SimOptions {
+            record_every: 0,
+            ..ok
+        }),
+        HexaError::InvalidArgument {
+            argument: "record_every",
+            ..
+        }
+    ));
+    assert!(matches!(
+        run(SimOptions {
+            breakpoints: &[f64::INFINITY],
+            ..ok
+        }),
+        HexaError::InvalidArgument {
+            argument: "breakpoints",
+            ..
+        }
+    ));
+    let bad_v = simulate(
+        &m,
+        &x0,
+        &ok,
+        &mut |_, _| Ok(Vector6::from_element(f64::NAN)),
+        &mut |_, _| {},
+    )
+    .unwrap_err();
+    assert!(
+        matches!(bad_v.error, HexaError::NonFinite { argument: "v", .. }),
+        "{bad_v:?}"
+    );
+    // A kinematics-only machine says what it lacks.
+    let mut f = MachineFile::from_machine(&m);
+    f.actuator = None;
+    let k = f.to_machine().unwrap();
+    assert!(matches!(
+        state_derivative(&k, &x0, &v),
+        Err(HexaError::MissingTable {
+            table: "[actuator] table",
+            method: "state_derivative"
+        })
+    ));
+}
