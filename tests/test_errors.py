@@ -298,4 +298,5 @@ def test_missing_tables_blame_the_machine_not_a_row() -> None:
     assert info.value.method == "gravity_forces"
     with pytest.raises(hexapod.MissingTableError) as info:
         m.mass_matrix(Q_HOME, method="unit_acceleration")
-    assert info.value.method == "mass_matrix" and "mass_matrix needs it" in str(info.value)
+    assert info.value.method == "mass_matrix" and info.value.table == "mass properties"
+    assert str(info.value).startswith("mass_matrix needs the machine's mass properties")

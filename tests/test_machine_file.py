@@ -261,3 +261,31 @@ def test_ingersoll_rejects_unknown_joint_code() -> None:
     with pytest.raises(hexapod.HexapodError, match="joints") as info:
         hexapod.Machine.ingersoll("XX")  # type: ignore[arg-type]
     assert info.value.argument == "joints"
+
+
+def test_none_means_absent_for_every_optional_key() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["orientation"] = None
+    d["home"] = None
+    m = hexapod.Machine.from_dict(d)
+    assert m.orientation == "ZXZ" and "home" not in m.to_dict()
+
+
+def test_home_angles_far_from_the_principal_range_are_refused() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["home"] = [0.0, 0.3, 0.0, 2e6, -np.pi / 2, 0.0]
+    with pytest.raises(hexapod.MachineFileError) as info:
+        hexapod.Machine.from_dict(d)
+    assert info.value.field == "home[3]" and "1e6" in str(info.value)
+
+
+def test_rounding_in_the_base_plane_does_not_turn_the_derived_home_over() -> None:
+    # A base plane through the world origin stands the platform on it, whatever the sign of
+    # the rounding residue in the points or in gravity.
+    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+    base = hexapod.Machine.from_toml(desk).to_dict()
+    for residue, tilt in ((1e-12, 0.0), (-1e-12, 0.0), (0.0, 1e-9), (0.0, -1e-9)):
+        d = copy.deepcopy(base)
+        d["base"]["points"][0][2] = residue
+        d["gravity"] = [0.0, tilt, -9.81]
+        assert hexapod.Machine.from_dict(d).home[2] > 0.2, (residue, tilt)

@@ -85,9 +85,12 @@ pub enum HexaError {
     },
     /// The machine lacks a table that the method needs (a kinematics-only machine file has
     /// no mass properties, `[actuator]` or `[friction]`).
-    #[error("this machine has no {table}; {method} needs it")]
+    #[error(
+        "{method} needs the machine's {table}, which its machine file does not give{}",
+        table_detail(table)
+    )]
     MissingTable {
-        /// What is missing, as the machine file names it (`"[actuator] table"`, …).
+        /// What is missing: `"mass properties"`, `"[actuator]"` or `"[friction]"`.
         table: &'static str,
         /// The method that needs it.
         method: &'static str,
@@ -100,6 +103,15 @@ pub enum HexaError {
         /// What is wrong with it.
         message: String,
     },
+}
+
+/// What a missing table consists of, for the message of [`HexaError::MissingTable`].
+fn table_detail(table: &str) -> &'static str {
+    if table == crate::machine::MASS_TABLES {
+        " (platform.mass, platform.com, platform.inertia, [struts.part1] and [struts.part2])"
+    } else {
+        ""
+    }
 }
 
 /// Checks that every element of a computed `v` is finite; names `what` otherwise.

@@ -115,8 +115,7 @@ pub struct MassProperties {
 }
 
 /// What a machine without mass properties lacks, as [`HexaError::MissingTable`] names it.
-pub const MASS_TABLES: &str =
-    "mass properties (platform mass, com and inertia, [struts.part1], [struts.part2])";
+pub const MASS_TABLES: &str = "mass properties";
 
 /// A validated Stewart-platform machine. Construct it with [`Machine::ingersoll`] or from a
 /// machine file ([`crate::machine_file`]); every constructor validates, so every method may
@@ -303,7 +302,7 @@ impl Machine {
     /// The `[actuator]` table, or [`HexaError::MissingTable`] naming `method`.
     pub fn require_actuator(&self, method: &'static str) -> Result<&Actuator> {
         self.actuator.as_ref().ok_or(HexaError::MissingTable {
-            table: "[actuator] table",
+            table: "[actuator]",
             method,
         })
     }
@@ -311,7 +310,7 @@ impl Machine {
     /// The `[friction]` table, or [`HexaError::MissingTable`] naming `method`.
     pub fn require_friction(&self, method: &'static str) -> Result<&Friction> {
         self.friction.as_ref().ok_or(HexaError::MissingTable {
-            table: "[friction] table",
+            table: "[friction]",
             method,
         })
     }
@@ -357,7 +356,18 @@ impl Machine {
         let mean = |p: &PerStrut3| p.iter().fold(Vector3::zeros(), |acc, v| acc + v) / 6.0;
         let (cb, cp) = (mean(&self.base_points), rot * mean(&self.platform_points));
         let target = 0.5 * (self.length_min + self.length_max);
-        let sign = if cb.dot(&up) > 0.0 { -1.0 } else { 1.0 };
+        // Above the world origin beyond rounding (a base plane through the origin, as most
+        // Z-up machine files have it, stands the platform on the base).
+        let scale = self
+            .base_points
+            .iter()
+            .map(|b| b.amax())
+            .fold(self.length_max, f64::max);
+        let sign = if cb.dot(&up) > 1e-9 * scale {
+            -1.0
+        } else {
+            1.0
+        };
         // The platform's origin when its point centroid is d along ±up from the base centroid.
         let origin = |d: f64| cb + up * (sign * d) - cp;
         // The mean strut length grows monotonically with d: bisect on [0, 2 length_max].

@@ -16,7 +16,10 @@ pub struct MachineFile {
     pub name: String,
     /// The Euler sequence of `q[3..6]`, spelled as scipy's `Rotation.from_euler` spells it
     /// (uppercase intrinsic, lowercase extrinsic); `"ZXZ"` when absent.
-    #[serde(default = "default_orientation")]
+    #[serde(
+        default = "default_orientation",
+        deserialize_with = "orientation_or_default"
+    )]
     pub orientation: String,
     /// Gravity vector in W, m/s².
     #[serde(deserialize_with = "exact::array")]
@@ -44,6 +47,13 @@ pub struct MachineFile {
 
 fn default_orientation() -> String {
     EulerSequence::ZXZ.as_str().to_owned()
+}
+
+/// `orientation = null` in a dict means absent, as for every other optional key.
+fn orientation_or_default<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> core::result::Result<String, D::Error> {
+    Ok(Option::<String>::deserialize(d)?.unwrap_or_else(default_orientation))
 }
 
 /// Fixed-length arrays read as lists whose length is checked: the TOML reader would
@@ -647,6 +657,13 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
 fn check_home(m: &Machine) -> Result<()> {
     for (k, &v) in m.home.iter().enumerate() {
         finite(&format!("home[{k}]"), v)?;
+        let limit = crate::rotation::MAX_REFERENCE_ANGLE;
+        if k >= 3 && !(v.abs() <= limit) {
+            return Err(field_err(
+                format!("home[{k}]"),
+                format!("angle {v} rad is beyond ±{limit:e} rad: give it near its principal range"),
+            ));
+        }
     }
     let l = crate::kinematics::lengths(m, &m.home).map_err(|e| field_err("home", e.to_string()))?;
     m.check_stroke(&l)
@@ -845,7 +862,8 @@ mod tests {
             }
         );
         assert!(
-            err.to_string().contains("inverse_dynamics needs it"),
+            err.to_string()
+                .contains("inverse_dynamics needs the machine's mass properties"),
             "{err}"
         );
         assert!(matches!(
@@ -865,7 +883,7 @@ mod tests {
         assert!(matches!(
             m.require_actuator("state_derivative"),
             Err(HexaError::MissingTable {
-                table: "[actuator] table",
+                table: "[actuator]",
                 method: "state_derivative"
             })
         ));

@@ -58,6 +58,8 @@ impl PyMachine {
     /// q, qd, qdd: pose (m, rad), Euler-angle rates and accelerations, shape (6,) → (6,), or
     /// all (N, 6) → (N, 6) with the GIL released. F_i > 0 pushes the platform away from the
     /// base (at home the struts of the default machine pull: F < 0).
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -72,7 +74,9 @@ impl PyMachine {
     }
 
     /// The generalized forces tau = J⁻ᵀ F conjugate to q (eqs. 73–75): N for X, Y, Z and
-    /// N·m per rad for phi, theta, psi. Shapes as `inverse_dynamics`.
+    /// N·m per rad for the three angles. Shapes as `inverse_dynamics`.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn cartesian_forces<'py>(
         &self,
         py: Python<'py>,
@@ -95,6 +99,8 @@ impl PyMachine {
     /// a_i, "reaction_base" (6, 3) the base's force on strut i at b_i (eq. 111),
     /// "strut_omega"/"strut_alpha" (6, 3) strut angular velocities and accelerations
     /// (eqs. 37–50), "part1_acceleration"/"part2_acceleration" (6, 3) (eqs. 51–52).
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn inverse_dynamics_details<'py>(
         &self,
         py: Python<'py>,
@@ -119,6 +125,8 @@ impl PyMachine {
     /// the bodies' kinetic energy through their Jacobians; `"unit_acceleration"` is the
     /// paper's section-8 method (six inverse-dynamics calls with qd = 0, g = 0). They agree
     /// to rounding; the direct method is several times faster.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     #[pyo3(signature = (q, method = "direct"))]
     fn mass_matrix<'py>(
         &self,
@@ -139,6 +147,8 @@ impl PyMachine {
     }
 
     /// Bias forces h(q, qd) = N(q, qd) + G(q) = tau(q, qd, 0) (section 8). Shapes as `ik`.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn bias_forces<'py>(
         &self,
         py: Python<'py>,
@@ -150,6 +160,8 @@ impl PyMachine {
     }
 
     /// Gravity forces G(q) = tau(q, 0, 0) (eq. 76). Shapes as `ik`.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn gravity_forces<'py>(
         &self,
         py: Python<'py>,
@@ -162,7 +174,10 @@ impl PyMachine {
     /// Forward dynamics: q̈ = M⁻¹ (J⁻ᵀ F − h) (eqs. 74, 77) for actuator forces F (N).
     ///
     /// q, qd, F: (6,) → (6,), or all (N, 6) → (N, 6) with the GIL released. A singular
-    /// M (only at sin theta = 0) raises `SingularError`.
+    /// M (only on the angle convention's singular set, e.g. sin theta = 0 for z-x-z) raises
+    /// `SingularError`.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     #[allow(non_snake_case)]
     fn forward_dynamics<'py>(
         &self,
@@ -179,6 +194,8 @@ impl PyMachine {
 
     /// Forward dynamics from generalized forces: q̈ = M⁻¹ (tau − h) (eq. 77). Shapes as
     /// `forward_dynamics`.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn forward_dynamics_cartesian<'py>(
         &self,
         py: Python<'py>,
@@ -194,6 +211,8 @@ impl PyMachine {
 
     /// The joint-space form M_j l̈ + N_j + G_j = F (eqs. 78–81) at one state (shape (6,)
     /// each): returns (M_j (6, 6) kg, N_j (6,) N, G_j (6,) N).
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn joint_space_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -215,6 +234,8 @@ impl PyMachine {
     /// Mechanical energy (kinetic, potential) in J of the platform and both parts of every
     /// strut at one state, from each body's velocity (not from M). Potential is
     /// −Σ m g·r_COM, zero at the world origin. d/dt (kinetic + potential) = F · l̇.
+    ///
+    /// Needs the machine's mass properties: without them raises `MissingTableError`.
     fn energy(
         &self,
         py: Python<'_>,

@@ -52,7 +52,7 @@ create_exception!(
     hexapod,
     MissingTableError,
     HexapodError,
-    "The machine lacks a table that the method needs: a kinematics-only machine file has no mass properties, `[actuator]` or `[friction]` table.\n\nAttributes: `table` (str): what is missing; `method` (str): the method that needs it."
+    "The machine lacks a table that the method needs: a kinematics-only machine file has no mass properties, `[actuator]` or `[friction]` table.\n\nAttributes: `table` (str): what is missing, \"mass properties\", \"[actuator]\" or \"[friction]\"; `method` (str): the method that needs it."
 );
 create_exception!(
     hexapod,

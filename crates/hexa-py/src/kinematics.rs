@@ -236,7 +236,7 @@ impl PyMachine {
     /// The inverse Jacobian J⁻¹ = J1⁻¹ J2⁻¹ (eqs. 14–16), so that l̇ = J⁻¹ q̇ (eq. 15).
     ///
     /// q: shape (6,) → (6, 6), row i is strut i; or (N, 6) → (N, 6, 6). Columns are
-    /// X, Y, Z (dimensionless) and phi, theta, psi (m/rad).
+    /// X, Y, Z (dimensionless) and the three angles (m/rad).
     fn jacobian_inv<'py>(
         &self,
         py: Python<'py>,
@@ -263,7 +263,7 @@ impl PyMachine {
 
     /// Strut extension rates l̇ = J⁻¹ q̇ (eqs. 10–11, 15), m/s.
     ///
-    /// q, qd: shape (6,) → (6,), or both (N, 6) → (N, 6). qd = (Ẋ, Ẏ, Ż, φ̇, θ̇, ψ̇) in m/s
+    /// q, qd: shape (6,) → (6,), or both (N, 6) → (N, 6). qd = (Ẋ, Ẏ, Ż, ȧ1, ȧ2, ȧ3) in m/s
     /// and rad/s (Euler-angle rates, not the angular velocity).
     fn strut_velocities<'py>(
         &self,

@@ -296,7 +296,7 @@ fn bad_options_and_inputs_are_errors() {
     assert!(matches!(
         state_derivative(&k, &x0, &v),
         Err(HexaError::MissingTable {
-            table: "[actuator] table",
+            table: "[actuator]",
             method: "state_derivative"
         })
     ));
