@@ -17,6 +17,7 @@ mod errors;
 mod kinematics;
 mod machine;
 mod machine_file;
+mod simulate;
 
 /// The native module; import it as `hexapod` (the package re-exports everything here).
 #[pymodule]
