@@ -13,6 +13,7 @@ pub mod rotation;
 pub mod simulate;
 pub mod singularity;
 pub mod struts;
+pub mod trajectory;
 pub mod types;
 
 /// The nalgebra this crate is built on, re-exported so users share its version.

@@ -1,0 +1,513 @@
+//! Trajectories with exact analytic `q, q̇, q̈` and jerk `q⃛` at any time: the paths of the
+//! section 9.1 study (a circle at fixed orientation), straight lines between poses and
+//! dwells, each timed by a rest-to-rest speed profile — trapezoidal (constant acceleration
+//! phases; the acceleration jumps at its switch times) or jerk-limited ("double-S": seven
+//! segments of constant jerk `±j` or 0; the acceleration is continuous) — and chains of them.
+//!
+//! Built once (a chain is a `Vec`), then sampled allocation-free. At a switch time the
+//! profile's acceleration (trapezoid) or jerk (double-S) jumps; [`Side`] picks the limit.
+//! The angles are those of the machine the trajectory is used with.
+
+use crate::error::{HexaError, Result};
+use crate::simulate::Side;
+use crate::types::{Pose6, Vector3, Vector6};
+
+/// The speed profile of a rest-to-rest motion along a path of length `S`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Profile {
+    /// Constant acceleration `accel` up to `speed`, cruise, constant deceleration; a triangle
+    /// (peak below `speed`) when the path is too short to reach it.
+    Trapezoid {
+        /// Path speed limit (> 0), path units per s.
+        speed: f64,
+        /// Acceleration (> 0), path units per s².
+        accel: f64,
+    },
+    /// Seven segments of constant jerk: `+j, 0, −j` to reach `speed`, cruise, `−j, 0, +j` to
+    /// stop, with the acceleration limited to `accel`; on a short path the peak speed (and
+    /// if need be the peak acceleration) is lowered so that the profile still fits.
+    DoubleS {
+        /// Path speed limit (> 0).
+        speed: f64,
+        /// Acceleration limit (> 0).
+        accel: f64,
+        /// Jerk (> 0), path units per s³.
+        jerk: f64,
+    },
+}
+
+/// Most segments of a profile (double-S: 7).
+const MAX_SEGMENTS: usize = 7;
+
+/// A profile laid out on a path: segments of constant jerk, each starting at `t[k]` with
+/// path position `s[k]`, speed `v[k]` and acceleration `a[k]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    n: usize,
+    t: [f64; MAX_SEGMENTS + 1],
+    s: [f64; MAX_SEGMENTS],
+    v: [f64; MAX_SEGMENTS],
+    a: [f64; MAX_SEGMENTS],
+    j: [f64; MAX_SEGMENTS],
+}
+
+fn positive(argument: &'static str, x: f64) -> Result<()> {
+    if x > 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(HexaError::InvalidArgument {
+            argument,
+            message: format!("must be a positive finite number, got {x}"),
+        })
+    }
+}
+
+impl Timing {
+    /// Lays `profile` out on a path of length `length` (≥ 0) from rest to rest.
+    pub fn new(profile: &Profile, length: f64) -> Result<Self> {
+        if !(length >= 0.0 && length.is_finite()) {
+            return Err(HexaError::InvalidArgument {
+                argument: "length",
+                message: format!("must be finite and >= 0, got {length}"),
+            });
+        }
+        // (duration, acceleration or jerk) of each segment; accelerations are set for the
+        // trapezoid, jerks for the double-S.
+        let mut segs = [(0.0, 0.0, 0.0); MAX_SEGMENTS]; // (duration, accel at start, jerk)
+        let n;
+        match *profile {
+            Profile::Trapezoid { speed, accel } => {
+                positive("speed", speed)?;
+                positive("accel", accel)?;
+                let v = speed.min((length * accel).sqrt());
+                let ta = v / accel;
+                let tc = if v > 0.0 { (length - v * ta) / v } else { 0.0 };
+                segs[0] = (ta, accel, 0.0);
+                segs[1] = (tc.max(0.0), 0.0, 0.0);
+                segs[2] = (ta, -accel, 0.0);
+                n = 3;
+            }
+            Profile::DoubleS { speed, accel, jerk } => {
+                positive("speed", speed)?;
+                positive("accel", accel)?;
+                positive("jerk", jerk)?;
+                // Peak acceleration and speed: the largest that fit the limits and the path.
+                let (mut ap, mut v) = (accel, speed);
+                if v * jerk < ap * ap {
+                    // Speed reached before the acceleration limit: triangular acceleration.
+                    ap = (v * jerk).sqrt();
+                }
+                // Accelerating to v takes v/ap + ap/j and covers v times half of that.
+                let dist = |v: f64, ap: f64| v * (v / ap + ap / jerk);
+                if dist(v, ap) > length {
+                    // Lower v: with ap = accel, v²/a + v a/j = S; if that v is below a²/j
+                    // the acceleration peak drops too, S = 2 j t_j³ with v = j t_j².
+                    ap = accel;
+                    let b = ap / jerk;
+                    v = 0.5 * ap * (-b + (b * b + 4.0 * length / ap).sqrt());
+                    if v * jerk < ap * ap {
+                        let tj = (length / (2.0 * jerk)).cbrt();
+                        v = jerk * tj * tj;
+                        ap = jerk * tj;
+                    }
+                }
+                let tj = ap / jerk;
+                let ta = if ap > 0.0 { v / ap + tj } else { 0.0 };
+                let tc = if v > 0.0 {
+                    (length - dist(v, ap)) / v
+                } else {
+                    0.0
+                };
+                let hold = (ta - 2.0 * tj).max(0.0);
+                segs = [
+                    (tj, 0.0, jerk),
+                    (hold, 0.0, 0.0),
+                    (tj, 0.0, -jerk),
+                    (tc.max(0.0), 0.0, 0.0),
+                    (tj, 0.0, -jerk),
+                    (hold, 0.0, 0.0),
+                    (tj, 0.0, jerk),
+                ];
+                n = 7;
+            }
+        }
+        // Integrate segment by segment: piecewise-constant jerk.
+        let mut out = Timing {
+            n,
+            t: [0.0; MAX_SEGMENTS + 1],
+            s: [0.0; MAX_SEGMENTS],
+            v: [0.0; MAX_SEGMENTS],
+            a: [0.0; MAX_SEGMENTS],
+            j: [0.0; MAX_SEGMENTS],
+        };
+        let (mut t, mut s, mut v, mut a) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        // (The last segment ends at rest at `length`, to rounding: see the tests.)
+        let trapezoid = matches!(profile, Profile::Trapezoid { .. });
+        for k in 0..n {
+            let (d, acc, jerk) = segs[k];
+            if trapezoid {
+                a = acc;
+            }
+            out.t[k] = t;
+            out.s[k] = s;
+            out.v[k] = v;
+            out.a[k] = a;
+            out.j[k] = jerk;
+            s += v * d + a * d * d / 2.0 + jerk * d * d * d / 6.0;
+            v += a * d + jerk * d * d / 2.0;
+            a += jerk * d;
+            t += d;
+        }
+        out.t[n] = t;
+        Ok(out)
+    }
+
+    /// Duration, s.
+    pub fn duration(&self) -> f64 {
+        self.t[self.n]
+    }
+
+    /// The segment boundaries strictly between 0 and the end (where the acceleration or the
+    /// jerk jumps), without repeats (a zero-length cruise or hold adds none).
+    pub fn switch_times(&self) -> impl Iterator<Item = f64> + '_ {
+        let end = self.duration();
+        // Ascending, so a zero-length segment shows up as a repeat of the previous time.
+        (1..self.n)
+            .map(move |k| self.t[k])
+            .filter(move |&t| t > 0.0 && t < end)
+            .scan(f64::NEG_INFINITY, |last, t| {
+                let new = t > *last;
+                *last = t;
+                Some((new, t))
+            })
+            .filter(|&(new, _)| new)
+            .map(|(_, t)| t)
+    }
+
+    /// `(s, ṡ, s̈, s⃛)` at `t`, clamped to rest at the ends; at a segment boundary `side`
+    /// picks the segment before or after it.
+    pub fn eval(&self, t: f64, side: Side) -> [f64; 4] {
+        let end = self.duration();
+        if t <= 0.0 && !(t == 0.0 && side == Side::After && end > 0.0) {
+            return [0.0; 4];
+        }
+        if t >= end && !(t == end && side == Side::Before && end > 0.0) {
+            // At rest at the end: the path position of the end of the last segment.
+            let k = self.n - 1;
+            let d = end - self.t[k];
+            let (s, v, a, j) = (self.s[k], self.v[k], self.a[k], self.j[k]);
+            return [
+                s + v * d + a * d * d / 2.0 + j * d * d * d / 6.0,
+                0.0,
+                0.0,
+                0.0,
+            ];
+        }
+        // The segment holding t (from after: the last with start <= t; from before: the last
+        // with start < t), skipping zero-length segments.
+        let mut k = 0;
+        for i in 0..self.n {
+            let start = self.t[i];
+            let inside = match side {
+                Side::After => start <= t,
+                Side::Before => start < t,
+            };
+            if inside && self.t[i + 1] > start {
+                k = i;
+            }
+        }
+        let d = t - self.t[k];
+        let (s, v, a, j) = (self.s[k], self.v[k], self.a[k], self.j[k]);
+        [
+            s + v * d + a * d * d / 2.0 + j * d * d * d / 6.0,
+            v + a * d + j * d * d / 2.0,
+            a + j * d,
+            j,
+        ]
+    }
+}
+
+/// A pose, its rates, accelerations and jerks at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// `q`.
+    pub q: Pose6,
+    /// `q̇`.
+    pub qd: Vector6,
+    /// `q̈`.
+    pub qdd: Vector6,
+    /// `q⃛`.
+    pub qddd: Vector6,
+}
+
+/// The geometric path of one piece.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Path {
+    /// `x(s) = c + r (cos(s/r) e1 + sin(s/r) e2)`, angles fixed.
+    Circle {
+        center: Vector3,
+        radius: f64,
+        e1: Vector3,
+        e2: Vector3,
+        angles: Vector3,
+    },
+    /// `q(s) = q0 + (q1 − q0) s / S`.
+    Line { q0: Pose6, q1: Pose6, length: f64 },
+    /// Rest at `q`.
+    Dwell { q: Pose6 },
+}
+
+/// One timed piece of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Piece {
+    path: Path,
+    timing: Option<Timing>,
+    start: f64,
+    duration: f64,
+}
+
+impl Piece {
+    fn sample(&self, t: f64, side: Side) -> Sample {
+        let tau = t - self.start;
+        let [s, sd, sdd, sddd] = match &self.timing {
+            Some(timing) => timing.eval(tau, side),
+            None => [0.0; 4],
+        };
+        match self.path {
+            Path::Circle {
+                center,
+                radius,
+                e1,
+                e2,
+                angles,
+            } => {
+                let (sn, cs) = (s / radius).sin_cos();
+                let x = center + (e1 * cs + e2 * sn) * radius;
+                let d1 = e2 * cs - e1 * sn; // dx/ds
+                let d2 = -(e1 * cs + e2 * sn) / radius; // d²x/ds²
+                let d3 = (e1 * sn - e2 * cs) / (radius * radius); // d³x/ds³
+                let v = d1 * sd;
+                let a = d2 * (sd * sd) + d1 * sdd;
+                let j = d3 * (sd * sd * sd) + d2 * (3.0 * sd * sdd) + d1 * sddd;
+                let six = |p: Vector3, e: Vector3| Vector6::new(p.x, p.y, p.z, e.x, e.y, e.z);
+                Sample {
+                    q: six(x, angles),
+                    qd: six(v, Vector3::zeros()),
+                    qdd: six(a, Vector3::zeros()),
+                    qddd: six(j, Vector3::zeros()),
+                }
+            }
+            Path::Line { q0, q1, length } => {
+                let dir = if length > 0.0 {
+                    (q1 - q0) / length
+                } else {
+                    Vector6::zeros()
+                };
+                Sample {
+                    q: if length > 0.0 { q0 + dir * s } else { q0 },
+                    qd: dir * sd,
+                    qdd: dir * sdd,
+                    qddd: dir * sddd,
+                }
+            }
+            Path::Dwell { q } => Sample {
+                q,
+                qd: Vector6::zeros(),
+                qdd: Vector6::zeros(),
+                qddd: Vector6::zeros(),
+            },
+        }
+    }
+}
+
+/// A trajectory: one or more pieces, back to back, each from rest to rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pieces: Vec<Piece>,
+    switches: Vec<f64>,
+}
+
+/// The tilted circle of the section 9.1 study (SPEC §3): centre `(0, 0.3, 0)` (the Ingersoll
+/// home), radius 0.40 m, in the plane of `e1 = (1, 0, 0)` and `e2 = (0, sin 30°, cos 30°)`,
+/// the platform at the home orientation `(0, −π/2, 0)` (z-x-z), one full turn from rest at
+/// `c + r e1`; 12 m/min.
+pub fn tilted_circle(profile: Profile) -> Trajectory {
+    let (s30, c30) = (0.5f64, 3f64.sqrt() / 2.0);
+    Trajectory::circle(
+        Vector3::new(0.0, 0.3, 0.0),
+        0.40,
+        Vector3::new(1.0, 0.0, 0.0),
+        Vector3::new(0.0, s30, c30),
+        Vector3::new(0.0, -core::f64::consts::FRAC_PI_2, 0.0),
+        profile,
+    )
+    .expect("the section 9.1 circle is valid")
+}
+
+/// The section 9.1 profiles: trapezoid at 0.2 m/s and 1.0 m/s²; the jerk-limited one with
+/// 20 m/s³ as well (ramps of 0.05 s, speed changes of 0.25 s).
+pub const TRAPEZOID_9_1: Profile = Profile::Trapezoid {
+    speed: 0.2,
+    accel: 1.0,
+};
+/// See [`TRAPEZOID_9_1`].
+pub const DOUBLE_S_9_1: Profile = Profile::DoubleS {
+    speed: 0.2,
+    accel: 1.0,
+    jerk: 20.0,
+};
+
+fn finite3(argument: &'static str, v: &Vector3) -> Result<()> {
+    crate::error::check_finite(argument, v)
+}
+
+impl Trajectory {
+    fn single(path: Path, timing: Option<Timing>, duration: f64) -> Self {
+        let switches = timing
+            .as_ref()
+            .map(|t| t.switch_times().collect())
+            .unwrap_or_default();
+        Trajectory {
+            pieces: vec![Piece {
+                path,
+                timing,
+                start: 0.0,
+                duration,
+            }],
+            switches,
+        }
+    }
+
+    /// One full turn of the circle `c + r (cos(s/r) e1 + sin(s/r) e2)`, from rest at
+    /// `c + r e1`, at fixed orientation `angles`. `e1`, `e2` must be orthonormal (to 1e-9).
+    pub fn circle(
+        center: Vector3,
+        radius: f64,
+        e1: Vector3,
+        e2: Vector3,
+        angles: Vector3,
+        profile: Profile,
+    ) -> Result<Self> {
+        finite3("center", &center)?;
+        finite3("e1", &e1)?;
+        finite3("e2", &e2)?;
+        finite3("orientation", &angles)?;
+        positive("radius", radius)?;
+        let ortho = (e1.norm() - 1.0)
+            .abs()
+            .max((e2.norm() - 1.0).abs())
+            .max(e1.dot(&e2).abs());
+        if !(ortho <= 1e-9) {
+            return Err(HexaError::InvalidArgument {
+                argument: "e1",
+                message: format!("e1 and e2 must be orthonormal (off by {ortho:e})"),
+            });
+        }
+        let timing = Timing::new(&profile, 2.0 * core::f64::consts::PI * radius)?;
+        Ok(Self::single(
+            Path::Circle {
+                center,
+                radius,
+                e1,
+                e2,
+                angles,
+            },
+            Some(timing),
+            timing.duration(),
+        ))
+    }
+
+    /// A straight line from `q0` to `q1`: the position along the segment, the angles
+    /// interpolated linearly. The path parameter is the distance travelled in m; for a pure
+    /// rotation (no translation) it is the angle distance `|Δa|` in rad, so `speed` etc. are
+    /// then rad/s.
+    pub fn line(q0: Pose6, q1: Pose6, profile: Profile) -> Result<Self> {
+        crate::error::check_finite("q_start", &q0)?;
+        crate::error::check_finite("q_end", &q1)?;
+        let dx = (q1 - q0).fixed_rows::<3>(0).norm();
+        let length = if dx > 0.0 {
+            dx
+        } else {
+            (q1 - q0).fixed_rows::<3>(3).norm()
+        };
+        let timing = Timing::new(&profile, length)?;
+        Ok(Self::single(
+            Path::Line { q0, q1, length },
+            Some(timing),
+            timing.duration(),
+        ))
+    }
+
+    /// Rest at `q` for `duration` s (≥ 0).
+    pub fn dwell(q: Pose6, duration: f64) -> Result<Self> {
+        crate::error::check_finite("q", &q)?;
+        if !(duration >= 0.0 && duration.is_finite()) {
+            return Err(HexaError::InvalidArgument {
+                argument: "duration",
+                message: format!("must be finite and >= 0, got {duration}"),
+            });
+        }
+        Ok(Self::single(Path::Dwell { q }, None, duration))
+    }
+
+    /// This trajectory followed by `next`. The end of one and the start of the other must be
+    /// the same pose (to 1e-9); both are at rest there.
+    pub fn then(mut self, next: &Trajectory) -> Result<Self> {
+        let end = self.sample(self.duration(), Side::Before).q;
+        let start = next.sample(0.0, Side::After).q;
+        let gap = (end - start).amax();
+        if !(gap <= 1e-9) {
+            return Err(HexaError::InvalidArgument {
+                argument: "next",
+                message: format!("starts {gap:e} away from where this trajectory ends"),
+            });
+        }
+        let offset = self.duration();
+        if offset > 0.0 && next.duration() > 0.0 {
+            self.switches.push(offset);
+        }
+        self.switches
+            .extend(next.switches.iter().map(|t| t + offset));
+        for p in &next.pieces {
+            self.pieces.push(Piece {
+                start: p.start + offset,
+                ..*p
+            });
+        }
+        Ok(self)
+    }
+
+    /// Duration, s.
+    pub fn duration(&self) -> f64 {
+        self.pieces
+            .last()
+            .map(|p| p.start + p.duration)
+            .unwrap_or(0.0)
+    }
+
+    /// The times strictly inside the trajectory where its acceleration or jerk jumps (the
+    /// profiles' segment boundaries and the joints of a chain), ascending.
+    pub fn switch_times(&self) -> &[f64] {
+        &self.switches
+    }
+
+    /// `q, q̇, q̈, q⃛` at `t` (clamped to the ends, at rest there); at a switch time `side`
+    /// picks the limit from before or after it.
+    pub fn sample(&self, t: f64, side: Side) -> Sample {
+        // The piece holding t: the last one starting at or before it (before: strictly).
+        let mut k = 0;
+        for (i, p) in self.pieces.iter().enumerate() {
+            let inside = match side {
+                Side::After => p.start <= t,
+                Side::Before => p.start < t,
+            };
+            if inside {
+                k = i;
+            }
+        }
+        self.pieces[k].sample(t, side)
+    }
+}
+
+#[cfg(test)]
+mod tests;
