@@ -4,6 +4,7 @@
 pub mod actuator;
 pub mod dynamics;
 pub mod error;
+pub mod feedforward;
 pub mod fk;
 pub mod kinematics;
 pub mod linalg;

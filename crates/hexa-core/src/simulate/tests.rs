@@ -301,3 +301,64 @@ fn bad_options_and_inputs_are_errors() {
         })
     ));
 }
+
+/// Replays the feed-forward voltages of `traj` open loop from its exact initial state, the
+/// voltages evaluated at the RK4 stage times; returns the largest platform position error.
+fn replay(
+    m: &Machine,
+    traj: &crate::trajectory::Trajectory,
+    t_end: f64,
+    dt: f64,
+    breakpoints: bool,
+) -> f64 {
+    use crate::feedforward::feedforward;
+    let s0 = traj.sample(0.0, Side::After);
+    let i0 = feedforward(m, traj, 0.0, Side::After).unwrap().current;
+    let x0 = join(&s0.q, &s0.qd, &i0);
+    let bps: &[f64] = if breakpoints {
+        traj.switch_times()
+    } else {
+        &[]
+    };
+    let opts = SimOptions {
+        t0: 0.0,
+        t_end,
+        dt,
+        breakpoints: bps,
+        record_every: 1,
+    };
+    let mut worst: f64 = 0.0;
+    simulate(
+        m,
+        &x0,
+        &opts,
+        &mut |t, side| Ok(feedforward(m, traj, t, side)?.voltage),
+        &mut |t, x| {
+            let want = traj.sample(t, Side::After).q;
+            worst = worst.max((x.fixed_rows::<3>(0) - want.fixed_rows::<3>(0)).amax());
+        },
+    )
+    .unwrap();
+    worst
+}
+
+#[test]
+fn open_loop_replay_of_the_jerk_limited_circle_is_fourth_order() {
+    let m = Machine::ingersoll(JointCode::SS);
+    let traj = crate::trajectory::tilted_circle(crate::trajectory::DOUBLE_S_9_1);
+    let e1 = replay(&m, &traj, 1.0, 1e-3, true);
+    assert!(
+        e1 <= 1e-9,
+        "error over the first second at dt = 1 ms: {e1:e}"
+    );
+    // (8, 4, 2, 1 ms: 9.9e-8, 4.1e-9, 1.9e-10, 1.0e-11; the ratio tends to 16 from above.)
+    let (a, b) = (
+        replay(&m, &traj, 0.5, 2e-3, true),
+        replay(&m, &traj, 0.5, 1e-3, true),
+    );
+    let ratio = a / b;
+    assert!(
+        (ratio - 16.0).abs() <= 16.0 * 0.2,
+        "halving dt divides the error by {ratio} ({a:e} -> {b:e})"
+    );
+}
