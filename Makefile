@@ -59,7 +59,7 @@ lint: build $(VENV)/.lint-deps
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy python/hexapod
-	$(VPY) -m mypy.stubtest hexapod._core
+	$(VPY) -m mypy.stubtest hexapod._core --allowlist stubtest-allowlist.txt
 
 fmt: $(VENV)/.lint-deps
 	cargo fmt --all

@@ -375,3 +375,201 @@ def test_reactions(name):
         if j == "SS":
             assert d["m"][i] == 0.0
             assert np.all(d["c"][i] == 0.0)
+
+
+# --------------------------------------------------------------------------------------------
+# 7. Actuator dynamics (section 9): drive constants, eq. 86 vs eq. 90, power balance
+# --------------------------------------------------------------------------------------------
+
+# Every actuator number changed, a gear (n != 1) and K_b != K_t.
+DRIVE_ACTUATOR = {
+    "screw_pitch": 0.005,
+    "gear_ratio": 3.0,
+    "screw_inertia": 2.0e-3,
+    "motor_inertia": 3.0e-4,
+    "screw_damping": 2.0e-3,
+    "motor_damping": 1.0e-3,
+    "torque_constant": 0.8,
+    "back_emf_constant": 0.6,
+    "resistance": 0.7,
+    "inductance": 3.0e-3,
+}
+
+
+def _drive_machines():
+    out = {}
+    for j in ("SS", "US", "SU"):
+        out[f"default-{j}"] = o.ingersoll(j)
+        d = _modified_dict(j)
+        d["actuator"] = dict(DRIVE_ACTUATOR)
+        out[f"drive-{j}"] = o.machine_from_dict(d)
+    d = _modified_dict(["SS", "US", "SU", "US", "SU", "SS"], random_axes=True)
+    d["actuator"] = dict(DRIVE_ACTUATOR)
+    out["drive-mixed"] = o.machine_from_dict(d)
+    return out
+
+
+DRIVE_MACHINES = _drive_machines()
+DRIVE_ALL = sorted(DRIVE_MACHINES)
+
+
+def _drive_states(n, seed):
+    """States near home (q +-0.2, qd +-0.3, i +-5 A) and voltages +-20 V."""
+    rng = np.random.default_rng(seed)
+    q = o.Q_HOME + rng.uniform(-0.2, 0.2, (n, 6))
+    qd = rng.uniform(-0.3, 0.3, (n, 6))
+    i = rng.uniform(-5.0, 5.0, (n, 6))
+    v = rng.uniform(-20.0, 20.0, (n, 6))
+    return np.hstack([q, qd, i]), v
+
+
+def test_drive_machine_dict():
+    a = DRIVE_MACHINES["drive-SS"].actuator
+    assert a["n"] == 3.0 and a["K_t"] == 0.8 and a["K_b"] == 0.6 and a["p"] == 0.005
+    d = o.ingersoll_dict()
+    del d["actuator"]
+    m = o.machine_from_dict(d)
+    assert m.actuator is None
+    with pytest.raises(ValueError, match="actuator"):
+        o.drive_constants(m)
+    d = o.ingersoll_dict()
+    d["actuator"]["inductance"] = 0.0
+    with pytest.raises(ValueError, match="L must be > 0"):
+        o.machine_from_dict(d)
+    d = o.ingersoll_dict()
+    d["orientation"] = "xyz"
+    with pytest.raises(ValueError, match="z-x-z"):
+        o.machine_from_dict(d)
+
+
+@pytest.mark.parametrize("name", ["default-SS", "drive-SS"])
+def test_drive_constants_from_power(name):
+    """Eqs. 83-85 re-derived from the power balance of one drive,
+    tau_m theta_m dot = d/dt(J_m theta_m dot^2 / 2 + J_s theta_s dot^2 / 2)
+                        + b_m theta_m dot^2 + b_s theta_s dot^2 + F ldot,
+    theta_s = 2 pi l / p, theta_m = n theta_s, along l(t) = l0 + l1 t + l2 t^2 (central
+    differences are exact for these polynomials, up to rounding, so h need not be small)."""
+    m = DRIVE_MACHINES[name]
+    a = m.actuator
+    c = o.drive_constants(m)
+    rng = np.random.default_rng(11)
+    h = 0.25
+    worst = 0.0
+    for _ in range(40):
+        l0, l1, l2 = 3.2 + 0.5 * rng.uniform(-1, 1), rng.uniform(-0.3, 0.3), rng.uniform(-2, 2)
+        force = rng.uniform(-3000.0, 3000.0)
+        t = rng.uniform(-1.0, 1.0)
+        if abs(l1 + 2 * l2 * t) < 0.05:  # tau_m = power / theta_m dot
+            continue
+
+        def angles(tt):
+            theta_s = 2 * np.pi * (l0 + l1 * tt + l2 * tt * tt) / a["p"]
+            return a["n"] * theta_s, theta_s
+
+        def speeds(tt):
+            (mp, sp), (mm, sm) = angles(tt + h), angles(tt - h)
+            return (mp - mm) / (2 * h), (sp - sm) / (2 * h)
+
+        def kinetic(tt):
+            wm, ws = speeds(tt)
+            return 0.5 * a["J_m"] * wm**2 + 0.5 * a["J_s"] * ws**2
+
+        wm, ws = speeds(t)
+        ldot = l1 + 2 * l2 * t
+        power = (
+            (kinetic(t + h) - kinetic(t - h)) / (2 * h)
+            + a["b_m"] * wm**2
+            + a["b_s"] * ws**2
+            + force * ldot
+        )
+        tau_power = power / wm
+        tau_82 = c["M_a"] * 2 * l2 + c["V_a"] * ldot + c["K_a"] * force  # eq. 82
+        worst = max(worst, abs(tau_power - tau_82) / abs(tau_82))
+    assert worst < 1e-9, worst
+
+
+def test_drive_constants_values():
+    c = o.drive_constants(o.ingersoll())
+    # p = 0.01, n = 1, J_s + J_m = b_s + b_m = 1.5e-3 (SPEC section 2)
+    assert abs(c["M_a"] - 2 * np.pi / 0.01 * 1.5e-3) < 1e-15
+    assert abs(c["V_a"] - 2 * np.pi / 0.01 * 1.5e-3) < 1e-15
+    assert abs(c["K_a"] - 0.01 / (2 * np.pi)) < 1e-18
+
+
+@pytest.mark.parametrize("name", DRIVE_ALL)
+def test_drive_eq86_equals_eq90(name):
+    """qdd from the Cartesian form (eq. 90) = qdd from the joint-space form (eq. 86), and
+    lddot = Jinv qdd + dJinv/dt qd solves eq. 86."""
+    m = DRIVE_MACHINES[name]
+    xs, vs = _drive_states(6, 12)
+    for x, v in zip(xs, vs):
+        xd = o.state_derivative(m, x, v)
+        xj = o.state_derivative_joint(m, x, v)
+        assert np.array_equal(xd[:6], x[6:12])
+        assert np.array_equal(xd[12:], xj[12:])
+        assert _rel(xj[6:12], xd[6:12]) < 1e-12
+        q, qd, i = x[:6], x[6:12], x[12:]
+        tau_m = m.actuator["K_t"] * i
+        Mc, Nc, Gc = o.drive_terms_cartesian(m, q, qd)
+        assert _rel(Mc @ xd[6:12] + Nc + Gc, tau_m) < 1e-12
+        Mj, Nj, Gj = o.drive_terms_joint(m, q, qd)
+        lddot = o.strut_accelerations(m, q, qd, xd[6:12])
+        assert _rel(Mj @ lddot + Nj + Gj, tau_m) < 1e-12
+
+
+@pytest.mark.parametrize("name", DRIVE_ALL)
+def test_drive_newton_euler(name):
+    """Eq. 82 with F from the Newton-Euler inverse dynamics (eq. 72) at the qdd of eq. 90:
+    tau_m = M_a lddot + V_a ldot + K_a F, strut by strut."""
+    m = DRIVE_MACHINES[name]
+    c = o.drive_constants(m)
+    xs, vs = _drive_states(4, 13)
+    for x, v in zip(xs, vs):
+        q, qd, i = x[:6], x[6:12], x[12:]
+        qdd = o.state_derivative(m, x, v)[6:12]
+        forces = o.inverse_dynamics(m, q, qd, qdd)
+        ldot = o.strut_velocities(m, q, qd)
+        lddot = o.strut_accelerations(m, q, qd, qdd)
+        tau_82 = c["M_a"] * lddot + c["V_a"] * ldot + c["K_a"] * forces
+        assert _rel(tau_82, m.actuator["K_t"] * i) < 1e-11
+
+
+@pytest.mark.parametrize("name", DRIVE_ALL)
+def test_drive_rest(name):
+    """At rest, the holding currents i0 = K_a F / K_t with F = inverse_dynamics(q, 0, 0) and
+    the voltages v0 = R i0 make (q, 0, i0) an equilibrium: xdot = 0."""
+    m = DRIVE_MACHINES[name]
+    a = m.actuator
+    c = o.drive_constants(m)
+    zero = np.zeros(6)
+    for q in (o.Q_HOME, Q1):
+        i0 = c["K_a"] * o.inverse_dynamics(m, q, zero, zero) / a["K_t"]
+        xd = o.state_derivative(m, np.concatenate([q, zero, i0]), a["R"] * i0)
+        assert np.max(np.abs(xd[6:12])) < 1e-12
+        assert np.max(np.abs(xd[12:])) < 1e-9 * np.max(np.abs(a["R"] * i0)) / a["L"]
+
+
+def _drive_power_error(m, x, v, h=1e-3):
+    xd = o.state_derivative(m, x, v)
+
+    def e(s):
+        return o.drive_energy(m, x + s * h * xd)
+
+    de = (e(-2) - 8 * e(-1) + 8 * e(1) - e(2)) / (12 * h)
+    a = m.actuator
+    q, qd, i = x[:6], x[6:12], x[12:]
+    wm = o.motor_speeds(m, q, qd)
+    scale = abs(v) @ abs(i) + a["R"] * i @ i + a["b_m"] * wm @ wm
+    return abs(de - o.drive_power_sources(m, x, v)) / scale
+
+
+@pytest.mark.parametrize("name", DRIVE_ALL)
+def test_drive_power_balance(name):
+    """The coupled system of Fig. 7 conserves energy: d/dt(rigid-body T + V + rotor kinetic
+    energy + L i^2 / 2), the derivative taken along xdot from eq. 90, equals
+    v.i - R i^2 - b_m theta_m dot^2 - b_s theta_s dot^2 + (K_t - K_b) i.theta_m dot. The energy
+    comes from the body velocities, not from M, so this checks eqs. 82-96 as a whole."""
+    m = DRIVE_MACHINES[name]
+    xs, vs = _drive_states(5, 14)
+    worst = max(_drive_power_error(m, x, v) for x, v in zip(xs, vs))
+    assert worst < 1e-8, worst

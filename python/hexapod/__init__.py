@@ -12,6 +12,7 @@ Euler angles in the machine's `orientation` (the paper's z-x-z, with Y up, by de
 3.232344
 """
 
+from . import trajectory
 from ._core import (
     DegenerateStrutError,
     FkResult,
@@ -20,8 +21,10 @@ from ._core import (
     MachineFileError,
     MissingTableError,
     NotConvergedError,
+    Record,
     SingularError,
     StrutOutOfRangeError,
+    Trajectory,
     UJointSingularError,
     __version__,
 )
@@ -34,8 +37,11 @@ __all__ = [
     "MachineFileError",
     "MissingTableError",
     "NotConvergedError",
+    "Record",
     "SingularError",
     "StrutOutOfRangeError",
+    "Trajectory",
     "UJointSingularError",
     "__version__",
+    "trajectory",
 ]

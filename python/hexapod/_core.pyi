@@ -8,6 +8,7 @@ leading axis.
 """
 
 import os
+from collections.abc import Callable
 from typing import Any, ClassVar, Literal, final
 
 import numpy as np
@@ -21,8 +22,10 @@ __all__ = [
     "MachineFileError",
     "MissingTableError",
     "NotConvergedError",
+    "Record",
     "SingularError",
     "StrutOutOfRangeError",
+    "Trajectory",
     "UJointSingularError",
     "__version__",
 ]
@@ -137,6 +140,60 @@ class Machine:
     # Drives and the coupled system (paper section 9).
     def actuator_model(self) -> dict[str, float]: ...
     def state_derivative(self, x: ArrayLike, v: ArrayLike) -> NDArray[np.float64]: ...
+    def feedforward(
+        self, traj: Trajectory, t: ArrayLike, side: Literal["after", "before"] = "after"
+    ) -> Record: ...
+    def simulate(
+        self,
+        t_end: float,
+        dt: float,
+        voltage: Trajectory | ArrayLike | Callable[[float], ArrayLike],
+        x0: ArrayLike | None = None,
+        hold: Literal["zoh", "linear"] = "zoh",
+        breakpoints: ArrayLike | None = None,
+        record_every: int = 1,
+    ) -> Record: ...
+
+@final
+class Trajectory:
+    """A platform trajectory with exact q, qd, qdd and jerk (see `hexapod.trajectory`)."""
+
+    @staticmethod
+    def circle(
+        center: ArrayLike,
+        radius: float,
+        e1: ArrayLike,
+        e2: ArrayLike,
+        orientation: ArrayLike,
+        speed: float,
+        accel: float,
+        jerk: float | None = None,
+    ) -> Trajectory: ...
+    @staticmethod
+    def line(
+        q_start: ArrayLike, q_end: ArrayLike, speed: float, accel: float, jerk: float | None = None
+    ) -> Trajectory: ...
+    @staticmethod
+    def dwell(q: ArrayLike, duration: float) -> Trajectory: ...
+    def then(self, other: Trajectory) -> Trajectory: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def switch_times(self) -> NDArray[np.float64]: ...
+    def sample(
+        self, t: ArrayLike, side: Literal["after", "before"] = "after"
+    ) -> tuple[
+        NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]
+    ]: ...
+
+@final
+class Record:
+    """Named result arrays, read as attributes or as a mapping."""
+
+    def __getattr__(self, name: str) -> Any: ...
+    def __getitem__(self, key: str, /) -> Any: ...
+    def keys(self) -> Any: ...
+    def to_dict(self) -> dict[str, Any]: ...
 
 @final
 class FkResult:

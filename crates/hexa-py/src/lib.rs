@@ -18,6 +18,7 @@ mod kinematics;
 mod machine;
 mod machine_file;
 mod simulate;
+mod trajectory;
 
 /// The native module; import it as `hexapod` (the package re-exports everything here).
 #[pymodule]
@@ -25,6 +26,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<machine::PyMachine>()?;
     m.add_class::<kinematics::PyFkResult>()?;
+    m.add_class::<trajectory::PyTrajectory>()?;
+    m.add_class::<simulate::PyRecord>()?;
     errors::register(m)?;
     Ok(())
 }

@@ -89,3 +89,465 @@ impl PyMachine {
         }
     }
 }
+
+/// A result record: named arrays, read as attributes (`r.voltage`) or as a mapping
+/// (`r["voltage"]`, `r.keys()`).
+#[pyclass(name = "Record", module = "hexapod", frozen)]
+#[derive(Debug)]
+pub(crate) struct PyRecord {
+    fields: Py<PyDict>,
+}
+
+#[pymethods]
+impl PyRecord {
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        self.fields.bind(py).get_item(name)?.ok_or_else(|| {
+            pyo3::exceptions::PyAttributeError::new_err(format!("record has no field {name:?}"))
+        })
+    }
+
+    fn __getitem__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        self.fields
+            .bind(py)
+            .get_item(name)?
+            .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(name.to_owned()))
+    }
+
+    /// The field names.
+    fn keys<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self.fields.bind(py).keys().into_any())
+    }
+
+    /// The fields as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
+        self.fields.bind(py).clone()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let keys: Vec<String> = self
+            .fields
+            .bind(py)
+            .keys()
+            .iter()
+            .map(|k| k.to_string())
+            .collect();
+        Ok(format!("Record({})", keys.join(", ")))
+    }
+}
+
+impl PyRecord {
+    pub(crate) fn new(fields: Bound<'_, PyDict>) -> Self {
+        Self {
+            fields: fields.unbind(),
+        }
+    }
+}
+
+/// One time of `Machine.feedforward`: the motion, its feed-forward, the Fig. 8 components.
+type FfRow = (
+    hexa_core::trajectory::Sample,
+    hexa_core::feedforward::FeedForward,
+    [Vector6; 5],
+);
+
+/// The voltage input of `Machine.simulate`.
+enum Voltage<'a> {
+    Trajectory(&'a hexa_core::trajectory::Trajectory),
+    /// Rows on the grid `t_k = k dt`, held over each step (`linear == false`) or
+    /// interpolated between grid points.
+    Grid {
+        rows: Vec<Vector6>,
+        dt: f64,
+        linear: bool,
+    },
+}
+
+impl Voltage<'_> {
+    fn at(
+        &self,
+        m: &hexa_core::Machine,
+        t: f64,
+        side: hexa_core::simulate::Side,
+    ) -> hexa_core::Result<Vector6> {
+        use hexa_core::simulate::Side;
+        match self {
+            Voltage::Trajectory(tr) => {
+                Ok(hexa_core::feedforward::feedforward(m, tr, t, side)?.voltage)
+            }
+            Voltage::Grid { rows, dt, linear } => {
+                let x = t / dt;
+                let last = rows.len() - 1;
+                if *linear {
+                    let k = (x.floor().max(0.0) as usize).min(last.saturating_sub(1));
+                    let f = (x - k as f64).clamp(0.0, 1.0);
+                    Ok(rows[k] * (1.0 - f) + rows[(k + 1).min(last)] * f)
+                } else {
+                    // Row k over [t_k, t_k+1): its end seen from before still belongs to it.
+                    let r = x.round();
+                    let k = if (x - r).abs() < 1e-9 {
+                        match side {
+                            Side::After => r,
+                            Side::Before => r - 1.0,
+                        }
+                    } else {
+                        x.floor()
+                    };
+                    Ok(rows[(k.max(0.0) as usize).min(last)])
+                }
+            }
+        }
+    }
+}
+
+fn at_rest(m: &hexa_core::Machine) -> hexa_core::Result<hexa_core::simulate::State> {
+    let d = Drive::of(m, "simulate")?;
+    let q = *m.home();
+    let f = hexa_core::dynamics::inverse_dynamics(m, &q, &Vector6::zeros(), &Vector6::zeros())?;
+    Ok(hexa_core::simulate::join(
+        &q,
+        &Vector6::zeros(),
+        &(f * (d.k_a / d.k_t)),
+    ))
+}
+
+fn grid_rows(
+    py: Python<'_>,
+    voltage: &Bound<'_, PyAny>,
+    expected: usize,
+    hold: &str,
+) -> PyResult<Vec<Vector6>> {
+    match rows::<6>(voltage, "voltage")? {
+        Rows::Many(v) if v.len() == expected => {
+            for (k, r) in v.iter().enumerate() {
+                if let Some(j) = r.iter().position(|x| !x.is_finite()) {
+                    return Err(invalid_argument(
+                        py,
+                        "voltage",
+                        format!("[{k}][{j}] is not finite ({})", r[j]),
+                    ));
+                }
+            }
+            Ok(v.into_iter().map(Vector6::from).collect())
+        }
+        other => {
+            let got = match other.batch_len() {
+                None => "(6,)".to_owned(),
+                Some(n) => format!("({n}, 6)"),
+            };
+            Err(invalid_argument(
+                py,
+                "voltage",
+                format!("with hold={hold:?} expected shape ({expected}, 6) (one row per grid time), got {got}"),
+            ))
+        }
+    }
+}
+
+#[pymethods]
+impl PyMachine {
+    /// The feed-forward along trajectory `traj` at times `t` (a float or (N,)): the exact
+    /// inverse of the coupled model (eqs. 72, 82–96). A record with `t` and arrays (N, 6)
+    /// (or (6,) for a float t): `q, qd, qdd, l, ldot, lddot, force` (rigid-body actuator
+    /// forces F, N), `motor_torque` (τ_m, N·m), `current` (A), `current_rate` (A/s, from
+    /// τ̇_m, a fourth-order difference along the motion's cubic, error < 1e-9 relative),
+    /// `voltage` (V), and `components`: a dict of the five joint-force components of Fig. 8
+    /// in N — `rigid_inertial` (JᵀMJ l̈), `actuator_inertial` ((M_a/K_a) l̈),
+    /// `coriolis_centrifugal` (JᵀN − JᵀMJ (dJ⁻¹/dt) q̇), `actuator_damping` ((V_a/K_a) l̇),
+    /// `gravity` (JᵀG) — which sum to τ_m/K_a. At a switch time `side` ("after" or "before")
+    /// picks the limit; where q̈ jumps (a trapezoidal profile) the current jumps and the
+    /// exact voltage holds a Dirac impulse L Δi that no array can show.
+    #[pyo3(signature = (traj, t, side = "after"))]
+    fn feedforward<'py>(
+        &self,
+        py: Python<'py>,
+        traj: &crate::trajectory::PyTrajectory,
+        t: &Bound<'py, PyAny>,
+        side: &str,
+    ) -> PyResult<PyRecord> {
+        use hexa_core::feedforward::{feedforward_at, force_components};
+        let s = crate::trajectory::side(py, side)?;
+        let (ts, single) = crate::trajectory::times(t, "t")?;
+        let m = &self.inner;
+        let tr = &traj.inner;
+        let out = py
+            .detach(|| {
+                let mut out = Vec::with_capacity(ts.len());
+                for (k, &t) in ts.iter().enumerate() {
+                    let sample = tr.sample(t, s);
+                    let ff = feedforward_at(m, &sample).map_err(|e| (k, e))?;
+                    let comps = force_components(m, &sample).map_err(|e| (k, e))?;
+                    out.push((sample, ff, comps));
+                }
+                Ok(out)
+            })
+            .map_err(|(k, e)| to_pyerr(py, e, if single { None } else { Some(k) }))?;
+        let col = |f: &dyn Fn(&FfRow) -> Vector6| {
+            let v: Vec<Vector6> = out.iter().map(f).collect();
+            crate::trajectory::stack(py, &v, single)
+        };
+        let d = PyDict::new(py);
+        if single {
+            d.set_item("t", ts[0])?;
+        } else {
+            d.set_item("t", PyArray1::from_slice(py, &ts))?;
+        }
+        d.set_item("q", col(&|r| r.0.q)?)?;
+        d.set_item("qd", col(&|r| r.0.qd)?)?;
+        d.set_item("qdd", col(&|r| r.0.qdd)?)?;
+        d.set_item("l", col(&|r| r.1.l)?)?;
+        d.set_item("ldot", col(&|r| r.1.ldot)?)?;
+        d.set_item("lddot", col(&|r| r.1.lddot)?)?;
+        d.set_item("force", col(&|r| r.1.force)?)?;
+        d.set_item("motor_torque", col(&|r| r.1.motor_torque)?)?;
+        d.set_item("current", col(&|r| r.1.current)?)?;
+        d.set_item("current_rate", col(&|r| r.1.current_rate)?)?;
+        d.set_item("voltage", col(&|r| r.1.voltage)?)?;
+        let comps = PyDict::new(py);
+        for (k, name) in [
+            "rigid_inertial",
+            "actuator_inertial",
+            "coriolis_centrifugal",
+            "actuator_damping",
+            "gravity",
+        ]
+        .iter()
+        .enumerate()
+        {
+            comps.set_item(name, col(&|r| r.2[k])?)?;
+        }
+        d.set_item("components", comps)?;
+        Ok(PyRecord::new(d))
+    }
+
+    /// Simulates the platform coupled to its drives (eqs. 90, 94–96) from `x0` over
+    /// `[0, t_end]` with classical RK4 steps of `dt` s, driven by motor voltages.
+    ///
+    /// `voltage` is one of:
+    /// - a `Trajectory`: its exact feed-forward voltage (`feedforward`) is evaluated in Rust
+    ///   at every RK4 stage time, with the GIL released; `x0` defaults to the trajectory's
+    ///   start state with its feed-forward current and `breakpoints` to its switch times;
+    /// - an array of voltages on the grid t_k = k dt: K = round(t_end/dt) rows with
+    ///   `hold="zoh"` (row k applied over step k, as a digital controller does) or K + 1
+    ///   rows with `hold="linear"` (interpolated at the stage times); GIL released;
+    /// - a callable `v(t)` → (6,), called at the stage times.
+    /// `x0` (18,) = (q, q̇, i) defaults, but for a trajectory, to `home` at rest with the
+    /// current that holds it. A step that would cross a breakpoint is split so that a step
+    /// ends on it; the input is then seen from before it at the end of the step and from
+    /// after it at the start of the next.
+    ///
+    /// Returns a record with `t` (N,), `q, qd, current, voltage, l` (N, 6), recorded at the
+    /// start, every `record_every` steps and at the end, and `status` ("ok" or "stopped")
+    /// with `message`: a run whose state leaves the model (non-finite, a strut beyond its
+    /// stroke, a singular pose or the angle convention's singular set) stops there, its
+    /// record ending with the last good state. Bad arguments raise `HexapodError` naming
+    /// them.
+    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1))]
+    #[allow(clippy::result_large_err)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        t_end: f64,
+        dt: f64,
+        voltage: &Bound<'py, PyAny>,
+        x0: Option<&Bound<'py, PyAny>>,
+        hold: &str,
+        breakpoints: Option<&Bound<'py, PyAny>>,
+        record_every: i64,
+    ) -> PyResult<PyRecord> {
+        use hexa_core::simulate::{simulate, Side, SimOptions, State};
+        let m = &self.inner;
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(invalid_argument(
+                py,
+                "dt",
+                format!("must be a positive finite number, got {dt}"),
+            ));
+        }
+        if !(t_end > 0.0 && t_end.is_finite()) {
+            return Err(invalid_argument(
+                py,
+                "t_end",
+                format!("must be a positive finite number, got {t_end}"),
+            ));
+        }
+        let record_every = usize::try_from(record_every)
+            .ok()
+            .filter(|&r| r >= 1)
+            .ok_or_else(|| {
+                invalid_argument(
+                    py,
+                    "record_every",
+                    format!("must be at least 1, got {record_every}"),
+                )
+            })?;
+        let linear = match hold {
+            "zoh" => false,
+            "linear" => true,
+            other => {
+                return Err(invalid_argument(
+                    py,
+                    "hold",
+                    format!("expected \"zoh\" or \"linear\", got {other:?}"),
+                ))
+            }
+        };
+        let traj = voltage
+            .cast::<crate::trajectory::PyTrajectory>()
+            .ok()
+            .map(|t| t.get().inner.clone());
+        let callable = traj.is_none() && voltage.is_callable();
+        let steps = (t_end / dt).round() as usize;
+        let source = match &traj {
+            Some(tr) => Some(Voltage::Trajectory(tr)),
+            None if callable => None,
+            None => {
+                let expected = steps + usize::from(linear);
+                Some(Voltage::Grid {
+                    rows: grid_rows(py, voltage, expected, hold)?,
+                    dt,
+                    linear,
+                })
+            }
+        };
+        let x0: State = match x0 {
+            Some(x) => match rows::<18>(x, "x0")? {
+                Rows::One(x) => State::from(x),
+                Rows::Many(_) => {
+                    return Err(invalid_argument(
+                        py,
+                        "x0",
+                        "expected shape (18,)".to_owned(),
+                    ))
+                }
+            },
+            None => match &traj {
+                Some(tr) => {
+                    let s = tr.sample(0.0, Side::After);
+                    let i = hexa_core::feedforward::feedforward(m, tr, 0.0, Side::After)
+                        .map_err(|e| to_pyerr(py, e, None))?
+                        .current;
+                    hexa_core::simulate::join(&s.q, &s.qd, &i)
+                }
+                None => at_rest(m).map_err(|e| to_pyerr(py, e, None))?,
+            },
+        };
+        let bps: Vec<f64> = match breakpoints {
+            Some(b) => crate::trajectory::times(b, "breakpoints")?.0,
+            None => traj
+                .as_ref()
+                .map(|t| t.switch_times().to_vec())
+                .unwrap_or_default(),
+        };
+        let opts = SimOptions {
+            t0: 0.0,
+            t_end,
+            dt,
+            breakpoints: &bps,
+            record_every,
+        };
+        let mut ts: Vec<f64> = Vec::new();
+        let mut xs: Vec<State> = Vec::new();
+        let mut py_error: Option<PyErr> = None;
+        let result = match &source {
+            Some(src) => py.detach(|| {
+                simulate(m, &x0, &opts, &mut |t, s| src.at(m, t, s), &mut |t, x| {
+                    ts.push(t);
+                    xs.push(*x);
+                })
+            }),
+            None => {
+                let mut call = |t: f64, _s: Side| -> hexa_core::Result<Vector6> {
+                    let bad = hexa_core::HexaError::InvalidArgument {
+                        argument: "voltage",
+                        message: "the callable failed".to_owned(),
+                    };
+                    let out = voltage
+                        .call1((t,))
+                        .and_then(|v| match rows::<6>(&v, "voltage")? {
+                            Rows::One(v) => Ok(Vector6::from(v)),
+                            Rows::Many(r) => Err(invalid_argument(
+                                py,
+                                "voltage",
+                                format!(
+                                    "the callable must return shape (6,), got ({}, 6) at t = {t}",
+                                    r.len()
+                                ),
+                            )),
+                        });
+                    match out {
+                        Ok(v) => Ok(v),
+                        Err(e) => {
+                            py_error.get_or_insert(e);
+                            Err(bad)
+                        }
+                    }
+                };
+                simulate(m, &x0, &opts, &mut call, &mut |t, x| {
+                    ts.push(t);
+                    xs.push(*x);
+                })
+            }
+        };
+        if let Some(e) = py_error {
+            return Err(e);
+        }
+        let (status, message) = match result {
+            Ok(()) => ("ok", None),
+            Err(stop) => {
+                if let hexa_core::HexaError::InvalidArgument { .. } = stop.error {
+                    return Err(to_pyerr(py, stop.error, None));
+                }
+                if ts.last() != Some(&stop.t) {
+                    ts.push(stop.t);
+                    xs.push(stop.state);
+                }
+                (
+                    "stopped",
+                    Some(format!("stopped at t = {}: {}", stop.t, stop.error)),
+                )
+            }
+        };
+        // The voltages at the recorded times (the end's from before).
+        let n = ts.len();
+        let mut volts = Vec::with_capacity(n);
+        for (k, &t) in ts.iter().enumerate() {
+            let side = if k + 1 == n && k > 0 {
+                Side::Before
+            } else {
+                Side::After
+            };
+            let v = match &source {
+                Some(src) => src.at(m, t, side).map_err(|e| to_pyerr(py, e, None))?,
+                None => Vector6::from(match rows::<6>(&voltage.call1((t,))?, "voltage")? {
+                    Rows::One(v) => v,
+                    Rows::Many(_) => [f64::NAN; 6],
+                }),
+            };
+            volts.push(v);
+        }
+        let split: Vec<(Vector6, Vector6, Vector6)> =
+            xs.iter().map(hexa_core::simulate::split).collect();
+        let lengths: Vec<Vector6> = split
+            .iter()
+            .map(|(q, _, _)| {
+                hexa_core::kinematics::lengths(m, q)
+                    .unwrap_or_else(|_| Vector6::from_element(f64::NAN))
+            })
+            .collect();
+        let col =
+            |f: &dyn Fn(&(Vector6, Vector6, Vector6)) -> Vector6| -> PyResult<Bound<'py, PyAny>> {
+                let v: Vec<Vector6> = split.iter().map(f).collect();
+                crate::trajectory::stack(py, &v, false)
+            };
+        let d = PyDict::new(py);
+        d.set_item("t", PyArray1::from_vec(py, ts))?;
+        d.set_item("q", col(&|r| r.0)?)?;
+        d.set_item("qd", col(&|r| r.1)?)?;
+        d.set_item("current", col(&|r| r.2)?)?;
+        d.set_item("voltage", crate::trajectory::stack(py, &volts, false)?)?;
+        d.set_item("l", crate::trajectory::stack(py, &lengths, false)?)?;
+        d.set_item("status", status)?;
+        d.set_item("message", message)?;
+        Ok(PyRecord::new(d))
+    }
+}

@@ -1,0 +1,241 @@
+//! `hexapod.Trajectory`: the core's trajectories (circle, line, dwell, chains) with their
+//! exact `q, q̇, q̈, q⃛`, sampled from numpy.
+
+use hexa_core::simulate::Side;
+use hexa_core::trajectory::{Profile, Trajectory};
+use hexa_core::{Vector3, Vector6};
+use numpy::prelude::*;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::convert::{rows, Rows};
+use crate::errors::{invalid_argument, to_pyerr};
+
+/// A trajectory of the platform: q(t) with its exact rates, accelerations and jerks.
+/// Build one with `hexapod.trajectory.circle`, `line`, `dwell` or `tilted_circle`; chain
+/// them with `a.then(b)`. Times in s; poses in the angle convention of the machine they are
+/// used with.
+#[pyclass(name = "Trajectory", module = "hexapod", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyTrajectory {
+    pub(crate) inner: Trajectory,
+}
+
+pub(crate) fn profile(
+    py: Python<'_>,
+    speed: f64,
+    accel: f64,
+    jerk: Option<f64>,
+) -> PyResult<Profile> {
+    let _ = py;
+    Ok(match jerk {
+        None => Profile::Trapezoid { speed, accel },
+        Some(jerk) => Profile::DoubleS { speed, accel, jerk },
+    })
+}
+
+fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3> {
+    match rows::<3>(obj, name)? {
+        Rows::One(v) => Ok(Vector3::from(v)),
+        Rows::Many(_) => Err(invalid_argument(
+            obj.py(),
+            name,
+            "expected shape (3,)".to_owned(),
+        )),
+    }
+}
+
+fn vec6(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector6> {
+    match rows::<6>(obj, name)? {
+        Rows::One(v) => Ok(Vector6::from(v)),
+        Rows::Many(_) => Err(invalid_argument(
+            obj.py(),
+            name,
+            "expected shape (6,)".to_owned(),
+        )),
+    }
+}
+
+pub(crate) fn side(py: Python<'_>, side: &str) -> PyResult<Side> {
+    match side {
+        "after" => Ok(Side::After),
+        "before" => Ok(Side::Before),
+        other => Err(invalid_argument(
+            py,
+            "side",
+            format!("expected \"after\" or \"before\", got {other:?}"),
+        )),
+    }
+}
+
+/// Times from a float or a 1-D array: `(times, was_scalar)`.
+pub(crate) fn times(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, bool)> {
+    let py = obj.py();
+    if let Ok(t) = obj.extract::<f64>() {
+        return Ok((vec![t], true));
+    }
+    let arr = py
+        .import("numpy")?
+        .getattr("asarray")?
+        .call1((obj, py.import("numpy")?.getattr("float64")?));
+    let arr = arr.map_err(|e| {
+        invalid_argument(
+            py,
+            name,
+            format!(
+                "expected a float or an array of shape (N,): {}",
+                e.value(py)
+            ),
+        )
+    })?;
+    let arr = arr.cast::<PyArray1<f64>>().map_err(|_| {
+        invalid_argument(
+            py,
+            name,
+            "expected a float or an array of shape (N,)".to_owned(),
+        )
+    })?;
+    let v = arr.to_vec()?;
+    if let Some((k, bad)) = v.iter().enumerate().find(|(_, t)| !t.is_finite()) {
+        return Err(invalid_argument(
+            py,
+            name,
+            format!("[{k}] is not finite ({bad})"),
+        ));
+    }
+    Ok((v, false))
+}
+
+/// `(N, 6)` from `N` rows, or `(6,)` for a single one.
+pub(crate) fn stack<'py>(
+    py: Python<'py>,
+    rows: &[Vector6],
+    single: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if single {
+        return Ok(PyArray1::from_slice(py, rows[0].as_slice()).into_any());
+    }
+    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape([rows.len(), 6])?
+        .into_any())
+}
+
+#[pymethods]
+impl PyTrajectory {
+    /// One full turn of the circle c + r (cos(s/r) e1 + sin(s/r) e2) from rest at c + r e1,
+    /// at fixed orientation (three angles). `speed` (m/s) and `accel` (m/s²) limit the path
+    /// motion; without `jerk` the profile is trapezoidal (the acceleration jumps at its
+    /// switch times), with `jerk` (m/s³) it is the jerk-limited double-S.
+    #[staticmethod]
+    #[pyo3(signature = (center, radius, e1, e2, orientation, speed, accel, jerk = None))]
+    fn circle(
+        py: Python<'_>,
+        center: &Bound<'_, PyAny>,
+        radius: f64,
+        e1: &Bound<'_, PyAny>,
+        e2: &Bound<'_, PyAny>,
+        orientation: &Bound<'_, PyAny>,
+        speed: f64,
+        accel: f64,
+        jerk: Option<f64>,
+    ) -> PyResult<Self> {
+        let p = profile(py, speed, accel, jerk)?;
+        Trajectory::circle(
+            vec3(center, "center")?,
+            radius,
+            vec3(e1, "e1")?,
+            vec3(e2, "e2")?,
+            vec3(orientation, "orientation")?,
+            p,
+        )
+        .map(|inner| Self { inner })
+        .map_err(|e| to_pyerr(py, e, None))
+    }
+
+    /// A straight line from pose `q_start` to `q_end`: the position along the segment, the
+    /// angles interpolated linearly, timed over the distance (m; for a pure rotation, over
+    /// the angle distance in rad) by the profile of `speed`, `accel` and optional `jerk`.
+    #[staticmethod]
+    #[pyo3(signature = (q_start, q_end, speed, accel, jerk = None))]
+    fn line(
+        py: Python<'_>,
+        q_start: &Bound<'_, PyAny>,
+        q_end: &Bound<'_, PyAny>,
+        speed: f64,
+        accel: f64,
+        jerk: Option<f64>,
+    ) -> PyResult<Self> {
+        let p = profile(py, speed, accel, jerk)?;
+        Trajectory::line(vec6(q_start, "q_start")?, vec6(q_end, "q_end")?, p)
+            .map(|inner| Self { inner })
+            .map_err(|e| to_pyerr(py, e, None))
+    }
+
+    /// Rest at pose `q` for `duration` s.
+    #[staticmethod]
+    fn dwell(py: Python<'_>, q: &Bound<'_, PyAny>, duration: f64) -> PyResult<Self> {
+        Trajectory::dwell(vec6(q, "q")?, duration)
+            .map(|inner| Self { inner })
+            .map_err(|e| to_pyerr(py, e, None))
+    }
+
+    /// This trajectory followed by `other`, which must start where this one ends (to 1e-9).
+    fn then(&self, py: Python<'_>, other: &PyTrajectory) -> PyResult<Self> {
+        self.inner
+            .clone()
+            .then(&other.inner)
+            .map(|inner| Self { inner })
+            .map_err(|e| to_pyerr(py, e, None))
+    }
+
+    /// Duration, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// The times strictly inside the trajectory where its acceleration or jerk jumps, s,
+    /// ascending: simulate with them as breakpoints.
+    #[getter]
+    fn switch_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.switch_times())
+    }
+
+    /// `(q, qd, qdd, qddd)` at `t`: each (6,) for a float t, (N, 6) for t of shape (N,).
+    /// Outside [0, duration] the trajectory rests at its ends. At a switch time `side`
+    /// ("after", default, or "before") picks the limit.
+    #[pyo3(signature = (t, side = "after"))]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        side: &str,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let s = self::side(py, side)?;
+        let (ts, single) = times(t, "t")?;
+        let samples: Vec<_> = ts.iter().map(|&t| self.inner.sample(t, s)).collect();
+        let q: Vec<Vector6> = samples.iter().map(|s| s.q).collect();
+        let qd: Vec<Vector6> = samples.iter().map(|s| s.qd).collect();
+        let qdd: Vec<Vector6> = samples.iter().map(|s| s.qdd).collect();
+        let qddd: Vec<Vector6> = samples.iter().map(|s| s.qddd).collect();
+        PyTuple::new(
+            py,
+            [
+                stack(py, &q, single)?,
+                stack(py, &qd, single)?,
+                stack(py, &qdd, single)?,
+                stack(py, &qddd, single)?,
+            ],
+        )
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Trajectory(duration={}, switch_times={:?})",
+            self.inner.duration(),
+            self.inner.switch_times()
+        )
+    }
+}

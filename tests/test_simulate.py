@@ -1,0 +1,223 @@
+"""Section 9 through Python: trajectories, feed-forward, the Fig. 8 components and the
+open-loop simulation of the platform coupled to its drives."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import hexapod
+from hexapod import trajectory
+
+COMPONENTS = (
+    "rigid_inertial",
+    "actuator_inertial",
+    "coriolis_centrifugal",
+    "actuator_damping",
+    "gravity",
+)
+
+
+@pytest.fixture(scope="module")
+def scurve() -> hexapod.Trajectory:
+    return trajectory.tilted_circle("scurve")
+
+
+@pytest.fixture(scope="module")
+def trapezoid() -> hexapod.Trajectory:
+    return trajectory.tilted_circle("trapezoid")
+
+
+def test_tilted_circle_timing(scurve: hexapod.Trajectory, trapezoid: hexapod.Trajectory) -> None:
+    s = 2 * np.pi * 0.4
+    assert trapezoid.duration == pytest.approx(s / 0.2 + 0.2, rel=1e-14)
+    assert scurve.duration == pytest.approx(s / 0.2 + 0.25, rel=1e-14)
+    np.testing.assert_allclose(trapezoid.switch_times, [0.2, trapezoid.duration - 0.2])
+    t = scurve.duration
+    np.testing.assert_allclose(
+        scurve.switch_times, [0.05, 0.2, 0.25, t - 0.25, t - 0.2, t - 0.05], rtol=1e-13
+    )
+    q, qd, qdd, qddd = scurve.sample(np.linspace(0, t, 7))
+    assert q.shape == qd.shape == qdd.shape == qddd.shape == (7, 6)
+    q0, qd0, _, _ = scurve.sample(0.0)
+    np.testing.assert_allclose(q0, [0.4, 0.3, 0.0, 0.0, -np.pi / 2, 0.0], atol=1e-15)
+    assert np.all(qd0 == 0)
+    with pytest.raises(ValueError, match="profile"):
+        trajectory.tilted_circle("square")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="unknown"):
+        trajectory.tilted_circle(radius_m=0.3)
+
+
+def test_trajectory_derivatives_are_exact(scurve: hexapod.Trajectory) -> None:
+    t = np.linspace(0.3, 12.0, 40)
+    h = 1e-6
+    _, qd, qdd, qddd = scurve.sample(t)
+    qp, qdp, qddp, _ = scurve.sample(t + h)
+    qm, qdm, qddm, _ = scurve.sample(t - h)
+    np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-8)
+    np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-7)
+    np.testing.assert_allclose((qddp - qddm) / (2 * h), qddd, atol=1e-6)
+
+
+def test_chains_and_bad_trajectories() -> None:
+    a = np.array([0.0, 0.3, 0.0, 0.0, -1.5, 0.0])
+    b = a + np.array([0.1, -0.05, 0.02, 0.0, 0.05, 0.1])
+    chain = trajectory.line(a, b, 0.2, 1.0, 20.0).then(trajectory.dwell(b, 0.5))
+    chain = chain.then(trajectory.line(b, a, 0.2, 1.0))
+    q_end = chain.sample(chain.duration)[0]
+    np.testing.assert_allclose(q_end, a, atol=1e-12)
+    assert np.all(np.diff(chain.switch_times) > 0)
+    with pytest.raises(hexapod.HexapodError, match="next"):
+        chain.then(trajectory.dwell(b, 1.0))  # the chain ends at a, not b
+    with pytest.raises(hexapod.HexapodError, match="radius"):
+        trajectory.circle([0, 0, 0], -1.0, [1, 0, 0], [0, 1, 0], [0, 0, 0], 0.1, 1.0)
+    with pytest.raises(hexapod.HexapodError, match="e1"):
+        trajectory.circle([0, 0, 0], 1.0, [1, 0, 0], [1, 0, 0], [0, 0, 0], 0.1, 1.0)
+    with pytest.raises(hexapod.HexapodError, match="speed"):
+        trajectory.line(a, b, 0.0, 1.0)
+    with pytest.raises(hexapod.HexapodError, match="t"):
+        chain.sample([0.0, float("nan")])
+
+
+def test_feedforward_components_sum_to_the_motor_torque(
+    machine: hexapod.Machine, trapezoid: hexapod.Trajectory
+) -> None:
+    t = np.linspace(0.0, trapezoid.duration, 301)
+    ff = machine.feedforward(trapezoid, t)
+    model = machine.actuator_model()
+    total = sum(ff.components[k] for k in COMPONENTS)
+    target = ff.motor_torque / model["K_a"]
+    assert np.max(np.abs(total - target)) <= 1e-12 * np.max(np.abs(target))
+    np.testing.assert_allclose(ff.current, ff.motor_torque / model["K_t"], rtol=1e-15)
+    # Eq. 95 and the rigid body: v = L di/dt + R i + K_b theta_m, F is the inverse dynamics.
+    v = model["L"] * ff.current_rate + model["R"] * ff.current
+    v += model["K_b"] * model["motor_per_length"] * ff.ldot
+    np.testing.assert_allclose(ff.voltage, v, rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(ff.force, machine.inverse_dynamics(ff.q, ff.qd, ff.qdd), rtol=1e-13)
+    assert set(ff.keys()) >= {"t", "q", "voltage", "components"}
+
+
+def test_fig8_supports_the_papers_reading(trapezoid: hexapod.Trajectory) -> None:
+    """Gravity varies most, then damping; the inertial terms are small except at the start and
+    the end; the Coriolis and centrifugal terms are insignificant (section 9.1)."""
+    m = hexapod.Machine.ingersoll()
+    t = np.linspace(0.0, trapezoid.duration, 2001)
+    c = m.feedforward(trapezoid, t).components
+    cruise = (t > 0.3) & (t < trapezoid.duration - 0.3)
+    p2p = {k: np.ptp(c[k][cruise], axis=0) for k in COMPONENTS}
+    assert np.all(p2p["gravity"] > 4 * p2p["actuator_damping"])
+    assert np.all(p2p["actuator_damping"] > p2p["actuator_inertial"])
+    assert np.all(p2p["actuator_damping"] > 10 * p2p["coriolis_centrifugal"])
+    assert np.all(p2p["gravity"] > 100 * p2p["coriolis_centrifugal"])
+    # The acceleration phases dominate the inertial terms' range.
+    whole = np.ptp(c["rigid_inertial"], axis=0)
+    assert np.all(whole > 3 * p2p["rigid_inertial"])
+
+
+def test_trapezoid_voltages_hold_dirac_impulses(trapezoid: hexapod.Trajectory) -> None:
+    m = hexapod.Machine.ingersoll()
+    inductance = m.actuator_model()["L"]
+    for ts in trapezoid.switch_times:
+        jump = m.feedforward(trapezoid, ts, side="after").current
+        jump = jump - m.feedforward(trapezoid, ts, side="before").current
+        impulse = inductance * jump
+        assert 3e-3 < np.max(np.abs(impulse)) < 2e-2  # SPEC: up to ~13 mV s per strut
+
+
+def _path_error(traj: hexapod.Trajectory, r: Any) -> float:
+    return float(np.max(np.abs(r.q[:, :3] - traj.sample(r.t)[0][:, :3])))
+
+
+def test_open_loop_replay_of_the_jerk_limited_circle(scurve: hexapod.Trajectory) -> None:
+    m = hexapod.Machine.ingersoll()
+    first = m.simulate(1.0, 1e-3, scurve)
+    assert first.status == "ok" and first.t.shape == (1001,)
+    assert _path_error(scurve, first) <= 1e-9
+    whole = m.simulate(scurve.duration, 1e-3, scurve, record_every=10)
+    assert whole.status == "ok" and whole.t[-1] == pytest.approx(scurve.duration, abs=1e-12)
+    assert _path_error(scurve, whole) <= 1e-8
+    # Zero-order hold of the same voltages on the grid: first order, and far worse.
+    dt = 1e-3
+    k = round(1.0 / dt)
+    volts = m.feedforward(scurve, np.arange(k) * dt).voltage
+    errs = []
+    for step in (dt, dt / 2):
+        n = round(1.0 / step)
+        v = m.feedforward(scurve, np.arange(n) * step).voltage
+        errs.append(_path_error(scurve, m.simulate(1.0, step, v, x0=_start(m, scurve))))
+    assert volts.shape == (k, 6)
+    assert errs[0] > 1e3 * _path_error(scurve, first)
+    assert 1.6 < errs[0] / errs[1] < 2.5, errs
+
+
+def _start(m: hexapod.Machine, traj: hexapod.Trajectory) -> np.ndarray:
+    q, qd, _, _ = traj.sample(0.0)
+    return np.concatenate([q, qd, m.feedforward(traj, 0.0).current])
+
+
+def test_replaying_the_trapezoid_without_its_diracs_leaves_the_path(
+    trapezoid: hexapod.Trajectory,
+) -> None:
+    m = hexapod.Machine.ingersoll()
+    r = m.simulate(trapezoid.duration, 1e-3, trapezoid, record_every=10)
+    assert r.status == "ok"
+    err = np.max(np.abs(r.q[:, :3] - trapezoid.sample(r.t)[0][:, :3]), axis=1)
+    # Open loop, the missing impulse at t = 0.2 s leaves an error that does not decay.
+    early, late = err[r.t < 0.19].max(), err[(r.t > 1.0) & (r.t < 12.0)].min()
+    assert early < 1e-8 and late > 1e-5, (early, late)
+
+
+def test_simulate_inputs_and_errors() -> None:
+    m = hexapod.Machine.ingersoll()
+    x0 = m.simulate(0.01, 1e-3, np.zeros((10, 6))).to_dict()
+    assert x0["status"] == "ok"
+    # At rest with the holding voltage R i0, the platform stays put, with any input form.
+    rest = m.simulate(0.01, 1e-3, lambda t: np.zeros(6) + 0.0)
+    hold = m.feedforward(trajectory.dwell(m.home, 1.0), 0.0).voltage
+    for v in (np.tile(hold, (100, 1)), lambda t: hold):
+        r = m.simulate(0.1, 1e-3, v)
+        assert r.status == "ok" and np.max(np.abs(r.q - m.home)) < 1e-10
+    r = m.simulate(0.1, 1e-3, np.tile(hold, (101, 1)), hold="linear")
+    assert np.max(np.abs(r.q - m.home)) < 1e-10
+    assert rest.status == "ok"
+    bad: list[tuple[dict[str, Any], str]] = [
+        ({"t_end": 0.1, "dt": 0.0, "voltage": np.zeros((1, 6))}, "dt"),
+        ({"t_end": -1.0, "dt": 1e-3, "voltage": np.zeros((1, 6))}, "t_end"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((9, 6))}, "voltage"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.full((10, 6), np.nan)}, "voltage"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "hold": "cubic"}, "hold"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.zeros(5)}, "x0"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": lambda t: np.zeros(5)}, "voltage"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "record_every": 0}, "record"),
+    ]
+    for kwargs, name in bad:
+        with pytest.raises(hexapod.HexapodError, match=name):
+            m.simulate(**kwargs)
+
+    def boom(t: float) -> np.ndarray:
+        raise RuntimeError("controller crashed")
+
+    with pytest.raises(RuntimeError, match="controller crashed"):
+        m.simulate(0.01, 1e-3, boom)
+
+
+def test_a_runaway_stops_with_its_last_good_state() -> None:
+    m = hexapod.Machine.ingersoll()
+    hold = m.feedforward(trajectory.dwell(m.home, 1.0), 0.0).voltage
+    r = m.simulate(10.0, 1e-3, lambda t: hold + 200.0, record_every=50)
+    assert r.status == "stopped" and "stroke" in r.message
+    lo, hi = m.stroke
+    assert r.t[-1] < 10.0 and np.all((r.l >= lo) & (r.l <= hi))
+
+
+def test_state_derivative_without_an_actuator_table() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    del d["actuator"]
+    m = hexapod.Machine.from_dict(d)
+    with pytest.raises(hexapod.MissingTableError) as info:
+        m.state_derivative(np.zeros(18), np.zeros(6))
+    assert info.value.table == "[actuator]" and info.value.method == "state_derivative"
+    with pytest.raises(hexapod.MissingTableError):
+        m.actuator_model()
