@@ -15,6 +15,9 @@ from paper import L_EQ31, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3, near_home
 
 def test_public_names_are_exported() -> None:
     for name in hexapod.__all__:
+        if name == "trajectory":  # the one pure-Python module
+            assert hexapod.trajectory.Trajectory is hexapod._core.Trajectory
+            continue
         assert getattr(hexapod, name) is getattr(hexapod._core, name)
     assert isinstance(hexapod.__version__, str) and hexapod.__version__.count(".") == 2
 
