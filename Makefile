@@ -70,6 +70,7 @@ bench: build
 	cargo bench -p hexa-core
 	$(VPY) benches/python_overhead.py
 	$(VPY) benches/oracle_vs_rust.py
+	$(VPY) benches/simulate_vs_python.py
 
 clean:
 	cargo clean

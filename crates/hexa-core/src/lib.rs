@@ -1,21 +1,19 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-pub mod actuator;
+// Grouped as the paper is: the model, kinematics (sections 3–6), dynamics (7–8), drives and
+// simulation (9). The modules are re-exported flat so that paths stay short.
+pub mod drives;
 pub mod dynamics;
 pub mod error;
-pub mod feedforward;
-pub mod fk;
 pub mod kinematics;
 pub mod linalg;
-pub mod machine;
-pub mod machine_file;
-pub mod rotation;
-pub mod simulate;
-pub mod singularity;
-pub mod struts;
-pub mod trajectory;
+pub mod model;
 pub mod types;
+
+pub use drives::{actuator, feedforward, simulate, trajectory};
+pub use kinematics::{fk, rotation, singularity, struts};
+pub use model::{machine, machine_file};
 
 /// The nalgebra this crate is built on, re-exported so users share its version.
 pub use nalgebra;

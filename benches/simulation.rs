@@ -1,0 +1,76 @@
+//! Real-time timing of the coupled simulation (section 9):
+//! `cargo bench -p hexa-core --bench simulation`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hexa_core::feedforward::feedforward;
+use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
+use hexa_core::trajectory::{tilted_circle, DOUBLE_S_9_1};
+use hexa_core::{JointCode, Machine};
+use std::hint::black_box;
+
+fn benches(c: &mut Criterion) {
+    let traj = tilted_circle(DOUBLE_S_9_1);
+    for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+        let m = Machine::ingersoll(j);
+        let s = traj.sample(1.0, Side::After);
+        let ff = feedforward(&m, &traj, 1.0, Side::After).unwrap();
+        let x = join(&s.q, &s.qd, &ff.current);
+        let v = ff.voltage;
+        let mut g = c.benchmark_group(format!("simulation_{j:?}"));
+        g.bench_function("state_derivative", |b| {
+            b.iter(|| state_derivative(black_box(&m), black_box(&x), black_box(&v)))
+        });
+        g.bench_function("rk4_step_zoh", |b| {
+            b.iter(|| {
+                let mut y = *black_box(&x);
+                rk4_step(&m, &mut y, 1.0, 1e-4, &mut |_, _| Ok(v)).map(|_| y)
+            })
+        });
+        g.bench_function("feedforward_sample", |b| {
+            b.iter(|| feedforward(black_box(&m), black_box(&traj), black_box(1.0), Side::After))
+        });
+        g.sample_size(10);
+        // One second at 10 kHz, voltages held (as from a controller) and fed forward.
+        let opts = SimOptions {
+            t0: 0.0,
+            t_end: 1.0,
+            dt: 1e-4,
+            breakpoints: traj.switch_times(),
+            record_every: 100,
+        };
+        g.bench_function("horizon_1s_10kHz_zoh", |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                simulate(&m, &x, &opts, &mut |_, _| Ok(v), &mut |_, _| n += 1)
+                    .map(|_| n)
+                    .ok()
+            })
+        });
+        let x0 = {
+            let s0 = traj.sample(0.0, Side::After);
+            join(
+                &s0.q,
+                &s0.qd,
+                &feedforward(&m, &traj, 0.0, Side::After).unwrap().current,
+            )
+        };
+        g.bench_function("horizon_1s_10kHz_feedforward", |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                simulate(
+                    &m,
+                    &x0,
+                    &opts,
+                    &mut |t, side| Ok(feedforward(&m, &traj, t, side)?.voltage),
+                    &mut |_, _| n += 1,
+                )
+                .map(|_| n)
+                .ok()
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(simulation, benches);
+criterion_main!(simulation);
