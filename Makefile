@@ -1,7 +1,7 @@
 # hexapod: one entry point for developers and CI (`.ci/run` calls `make lint test`).
 #
 #   make test    build the extension (release) into .venv, then cargo test + pytest
-#   make demo    the paper's examples (python -m hexapod.demo)
+#   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 study into out/fig8
 #   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
@@ -18,6 +18,9 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 
 TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "hypothesis>=6.100" "scipy>=1.11"
 LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
+# The optional extra `plot`, for the demo only: `make test` and `make lint` run without it.
+DEMO_DEPS := "matplotlib>=3.8"
+DEMO_OUT := out/fig8
 
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
@@ -38,6 +41,10 @@ $(VENV)/.lint-deps: $(VENV)/.test-deps
 	$(VPY) -m pip install --quiet $(LINT_DEPS)
 	touch $@
 
+$(VENV)/.demo-deps: $(VPY) Makefile
+	$(VPY) -m pip install --quiet $(DEMO_DEPS)
+	touch $@
+
 # The extension, built in release mode and installed into .venv as an editable package
 # (the compiled module lands in python/hexapod/, the Python sources are used in place).
 $(VENV)/.built: $(VENV)/.test-deps $(RUST_SOURCES) $(PY_SOURCES)
@@ -50,8 +57,14 @@ test: build
 	cargo test -p hexa-core
 	$(VPY) -m pytest
 
-demo: build
+demo: build $(VENV)/.demo-deps
 	$(VPY) -m hexapod.demo
+	@echo
+	$(VPY) -m hexapod study circle --out $(DEMO_OUT)
+	@echo
+	@echo "make demo: the Fig. 8 study (section 9.1) is in $(DEMO_OUT)/:"
+	@echo "  $(DEMO_OUT)/fig8.png  the five strut force components of each strut over t"
+	@echo "  $(DEMO_OUT)/fig8.csv  t, the components, F, tau_m, i, v, l, ldot, lddot per strut"
 
 lint: build $(VENV)/.lint-deps
 	cargo fmt --all --check
@@ -74,4 +87,4 @@ bench: build
 
 clean:
 	cargo clean
-	rm -rf $(VENV) python/hexapod/*.so
+	rm -rf $(VENV) python/hexapod/*.so out

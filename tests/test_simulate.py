@@ -221,3 +221,15 @@ def test_state_derivative_without_an_actuator_table() -> None:
     assert info.value.table == "[actuator]" and info.value.method == "state_derivative"
     with pytest.raises(hexapod.MissingTableError):
         m.actuator_model()
+
+
+def test_strided_times_are_accepted(scurve: hexapod.Trajectory) -> None:
+    t = np.linspace(0.0, 1.0, 21)[::2]
+    q = scurve.sample(t)[0]
+    np.testing.assert_array_equal(q, scurve.sample(np.ascontiguousarray(t))[0])
+    m = hexapod.Machine.ingersoll()
+    np.testing.assert_array_equal(
+        m.feedforward(scurve, t).voltage[3], m.feedforward(scurve, t[3]).voltage
+    )
+    with pytest.raises(hexapod.HexapodError, match="shape"):
+        scurve.sample(np.zeros((2, 2)))

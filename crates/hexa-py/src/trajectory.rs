@@ -75,10 +75,11 @@ pub(crate) fn times(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, b
     if let Ok(t) = obj.extract::<f64>() {
         return Ok((vec![t], true));
     }
-    let arr = py
-        .import("numpy")?
-        .getattr("asarray")?
-        .call1((obj, py.import("numpy")?.getattr("float64")?));
+    // A copy when needed: strided and non-float64 inputs (a CSV column slice) are fine.
+    let np = py.import("numpy")?;
+    let arr = np
+        .getattr("ascontiguousarray")?
+        .call1((obj, np.getattr("float64")?));
     let arr = arr.map_err(|e| {
         invalid_argument(
             py,

@@ -1,0 +1,187 @@
+"""The `hexapod` command (also `python -m hexapod`).
+
+    hexapod study circle [--profile trapezoid|scurve] [--machine FILE] [--radius M]
+                         [--samples N] --out DIR
+
+runs the section 9.1 study (Fig. 8, `hexapod.studies.circle_study`), writes DIR/fig8.csv
+and, when matplotlib is installed (`pip install "hexapod[plot]"`), DIR/fig8.png, and prints
+the summary table. Exit status: 0 done, 1 the computation failed (the reason on stderr),
+2 bad usage or a bad machine file (the message names the argument or field).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import studies
+from ._core import HexapodError, Machine, MachineFileError, __version__
+
+__all__ = ["main"]
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+
+PLOT_HINT = 'matplotlib is not installed; for fig8.png: pip install "hexapod[plot]"'
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+    return value
+
+
+def _samples(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be at least 2, got {value}")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hexapod",
+        description="Studies of Stewart-platform machine tools (Harib & Srinivasan, 2003).",
+    )
+    parser.add_argument("--version", action="version", version=f"hexapod {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    study = commands.add_parser(
+        "study", help="run one of the paper's studies", description="Run a study of the paper."
+    )
+    studies_ = study.add_subparsers(dest="study", metavar="STUDY", required=True)
+    circle = studies_.add_parser(
+        "circle",
+        help="section 9.1, Fig. 8: strut force components along the tilted circle",
+        description=(
+            "Section 9.1 (Fig. 8): the feed-forward along a circle of 0.40 m radius at "
+            "0.2 m/s (12 m/min), in the horizontal plane tilted 30 degrees, centred at the "
+            "machine's home, and the five force components each strut's drive produces "
+            "(N): rigid-body inertial, actuator inertial, Coriolis/centrifugal, actuator "
+            "damping, gravity. Writes DIR/fig8.csv and, with matplotlib, DIR/fig8.png; "
+            "prints their peak-to-peak and peak values, the peak currents (A) and "
+            "voltages (V), and the Dirac impulses (V s) of the exact voltage at the "
+            "switch times."
+        ),
+        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
+    )
+    circle.add_argument(
+        "--profile",
+        choices=("trapezoid", "scurve"),
+        default="trapezoid",
+        help="speed profile: the paper's trapezoid (1.0 m/s^2; the default) or the "
+        "jerk-limited S-curve (20 m/s^3)",
+    )
+    circle.add_argument(
+        "--machine",
+        metavar="FILE",
+        type=Path,
+        help="machine file (TOML) with mass properties and [actuator]; default: the "
+        "paper's Ingersoll hexapod",
+    )
+    circle.add_argument(
+        "--radius",
+        metavar="M",
+        type=_positive_float,
+        default=0.40,
+        help="circle radius in m (default 0.40, the paper's)",
+    )
+    circle.add_argument(
+        "--samples",
+        metavar="N",
+        type=_samples,
+        default=2001,
+        help="uniform samples over the motion (default 2001), plus both limits at every "
+        "switch time",
+    )
+    circle.add_argument(
+        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
+    )
+    circle.set_defaults(run=_study_circle)
+    return parser
+
+
+def _error(message: str) -> None:
+    print(f"hexapod: {message}", file=sys.stderr)
+
+
+def _study_circle(args: argparse.Namespace) -> int:
+    if args.machine is None:
+        machine = Machine.ingersoll()
+    else:
+        try:
+            machine = Machine.from_toml(args.machine)
+        except MachineFileError as e:
+            field = "" if e.field in str(e) else f" (field {e.field})"
+            _error(f"--machine {args.machine}: {e}{field}")
+            return EXIT_USAGE
+        except OSError as e:
+            _error(f"--machine {args.machine}: cannot read it: {e.strerror or e}")
+            return EXIT_USAGE
+
+    out: Path = args.out
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        _error(f"--out {out}: cannot create the directory: {e.strerror or e}")
+        return EXIT_USAGE
+
+    try:
+        result = studies.circle_study(
+            machine, args.profile, samples=args.samples, radius=args.radius
+        )
+    except HexapodError as e:
+        _error(f"study circle failed on machine {machine.name!r}: {e}")
+        return EXIT_FAILED
+
+    written = []
+    try:
+        csv = out / "fig8.csv"
+        studies.write_csv(result, csv)
+        written.append(csv)
+        if studies.plotting_available():
+            png = out / "fig8.png"
+            studies.plot_fig8(result, png)
+            written.append(png)
+        else:
+            _error(PLOT_HINT)
+    except OSError as e:
+        _error(f"cannot write to {out}: {e}")
+        return EXIT_FAILED
+    print(studies.format_summary(result))
+    print()
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the `hexapod` command with `argv` (default `sys.argv[1:]`); returns the exit
+    status (0 done, 1 the computation failed, 2 bad usage or machine file)."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # --help, --version (0) and usage errors (2)
+        return e.code if isinstance(e.code, int) else EXIT_USAGE
+    try:
+        status: int = args.run(args)
+    except BrokenPipeError:  # stdout closed early (`hexapod ... | head`); the files are written
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes it
+        except (OSError, ValueError):
+            pass
+        return EXIT_FAILED
+    return status
