@@ -189,6 +189,7 @@ def test_simulate_inputs_and_errors() -> None:
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.full((10, 6), np.nan)}, "voltage"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "hold": "cubic"}, "hold"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.zeros(5)}, "x0"),
+        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.full(18, np.nan)}, "x0"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": lambda t: np.zeros(5)}, "voltage"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "record_every": 0}, "record"),
     ]

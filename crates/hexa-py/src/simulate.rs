@@ -411,7 +411,16 @@ impl PyMachine {
         };
         let x0: State = match x0 {
             Some(x) => match rows::<18>(x, "x0")? {
-                Rows::One(x) => State::from(x),
+                Rows::One(x) => {
+                    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                        return Err(invalid_argument(
+                            py,
+                            "x0",
+                            format!("[{k}] is not finite ({})", x[k]),
+                        ));
+                    }
+                    State::from(x)
+                }
                 Rows::Many(_) => {
                     return Err(invalid_argument(
                         py,

@@ -58,7 +58,7 @@ proptest! {
             // Eq. 86: K_a (M_j l̈ + N_j + G_j) + M_a l̈ + V_a l̇ = τ_m (eqs. 87–89).
             let js = joint_space_dynamics(&m, &q, &qd).unwrap();
             let eq86 = (js.mj * c.lddot + js.nj + js.gj) * d.k_a + c.lddot * d.m_a + c.ldot * d.v_a;
-            prop_assert!((eq86 - c.motor_torque).amax() < 1e-11 * scale, "{j:?} eq. 86");
+            prop_assert!((eq86 - c.motor_torque).amax() < 1e-12 * scale, "{j:?} eq. 86");
             // The strut forces are the rigid body's inverse dynamics of the same motion.
             let f = inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
             prop_assert!((f - c.force).amax() < 1e-9 * (1.0 + f.amax()), "{j:?} F");
@@ -361,4 +361,63 @@ fn open_loop_replay_of_the_jerk_limited_circle_is_fourth_order() {
         (ratio - 16.0).abs() <= 16.0 * 0.2,
         "halving dt divides the error by {ratio} ({a:e} -> {b:e})"
     );
+}
+
+/// The energy of the whole system: the bodies' `T + V`, the drives' `½ (M_a/K_a) Σ l̇²` and
+/// the inductances' `½ L Σ i²`.
+fn stored_energy(m: &Machine, d: &Drive, x: &State) -> f64 {
+    let (q, qd, i) = split(x);
+    let e = energy(m, &q, &qd).unwrap();
+    let ldot = crate::kinematics::strut_velocities(m, &q, &qd).unwrap();
+    e.kinetic
+        + e.potential
+        + 0.5 * d.m_a / d.k_a * ldot.norm_squared()
+        + 0.5 * d.inductance * i.norm_squared()
+}
+
+#[test]
+fn energy_balance_along_a_simulation() {
+    // Over a simulated motion: E(T) − E(0) = ∫ (v·i − R Σ i² − (V_a/K_a) Σ l̇² − offset) dt,
+    // offset = (K_b − K_t)(2πn/p) i·l̇, by Simpson's rule on every step.
+    for kb_equals_kt in [true, false] {
+        let m = machine(JointCode::SU, kb_equals_kt);
+        let d = Drive::of(&m, "test").unwrap();
+        let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
+        let volts =
+            |t: f64| v0 + Vector6::new(3.0, -2.0, 1.5, 2.5, -1.0, 2.0) * (5.0 * (20.0 * t).sin());
+        let dt = 4e-4;
+        let opts = SimOptions {
+            t0: 0.0,
+            t_end: 0.1,
+            dt: dt / 2.0,
+            breakpoints: &[],
+            record_every: 1,
+        };
+        let mut xs: Vec<State> = Vec::new();
+        simulate(&m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {
+            xs.push(*x)
+        })
+        .unwrap();
+        let net = |k: usize| {
+            let (q, qd, i) = split(&xs[k]);
+            let ldot = crate::kinematics::strut_velocities(&m, &q, &qd).unwrap();
+            let t = k as f64 * dt / 2.0;
+            volts(t).dot(&i)
+                - d.resistance * i.norm_squared()
+                - d.v_a / d.k_a * ldot.norm_squared()
+                - (d.k_b - d.k_t) * d.motor_per_length * i.dot(&ldot)
+        };
+        let (mut work, mut scale) = (0.0, 0.0);
+        for k in (0..xs.len() - 2).step_by(2) {
+            work += dt / 6.0 * (net(k) + 4.0 * net(k + 1) + net(k + 2));
+            scale += dt * net(k).abs();
+        }
+        let de = stored_energy(&m, &d, xs.last().unwrap()) - stored_energy(&m, &d, &xs[0]);
+        assert!(scale > 1.0, "the run does work: {scale}");
+        // (Measured: |ΔE − work| / scale = 7e-9 and 5e-9; Simpson's and RK4's own error.)
+        assert!(
+            (de - work).abs() < 1e-6 * scale,
+            "K_b = K_t: {kb_equals_kt}: ΔE {de}, work {work}"
+        );
+    }
 }
