@@ -109,6 +109,7 @@ def test_fig8_supports_the_papers_reading(trapezoid: hexapod.Trajectory) -> None
     p2p = {k: np.ptp(c[k][cruise], axis=0) for k in COMPONENTS}
     assert np.all(p2p["gravity"] > 4 * p2p["actuator_damping"])
     assert np.all(p2p["actuator_damping"] > p2p["actuator_inertial"])
+    assert np.all(p2p["actuator_damping"] > p2p["rigid_inertial"])
     assert np.all(p2p["actuator_damping"] > 10 * p2p["coriolis_centrifugal"])
     assert np.all(p2p["gravity"] > 100 * p2p["coriolis_centrifugal"])
     # The acceleration phases dominate the inertial terms' range.
@@ -189,7 +190,10 @@ def test_simulate_inputs_and_errors() -> None:
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.full((10, 6), np.nan)}, "voltage"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "hold": "cubic"}, "hold"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.zeros(5)}, "x0"),
-        ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.full(18, np.nan)}, "x0"),
+        (
+            {"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "x0": np.full(18, np.nan)},
+            "x0",
+        ),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": lambda t: np.zeros(5)}, "voltage"),
         ({"t_end": 0.01, "dt": 1e-3, "voltage": np.zeros((10, 6)), "record_every": 0}, "record"),
     ]
@@ -234,3 +238,52 @@ def test_strided_times_are_accepted(scurve: hexapod.Trajectory) -> None:
     )
     with pytest.raises(hexapod.HexapodError, match="shape"):
         scurve.sample(np.zeros((2, 2)))
+
+
+def test_review_edge_cases_of_simulate(scurve: hexapod.Trajectory) -> None:
+    m = hexapod.Machine.ingersoll()
+    hold = m.feedforward(trajectory.dwell(m.home, 1.0), 0.0).voltage
+    # A grid needs a whole number of steps, at least one.
+    for t_end, rows in ((0.0004, 0), (0.0104, 10), (0.0104, 11)):
+        with pytest.raises(hexapod.HexapodError, match="t_end"):
+            m.simulate(t_end, 1e-3, np.tile(hold, (rows, 1)))
+    with pytest.raises(hexapod.HexapodError, match="dt"):
+        m.simulate(1e300, 1e-300, np.zeros((1, 6)), hold="linear")
+    with pytest.raises(hexapod.HexapodError, match="hold"):
+        m.simulate(0.01, 1e-3, scurve, hold="linear")
+    with pytest.raises(hexapod.HexapodError, match="record"):
+        m.simulate(1e3, 1e-5, scurve, record_every=1)
+    # A callable's non-finite voltage raises; the callable is called in time order.
+    with pytest.raises(hexapod.HexapodError, match="v"):
+        m.simulate(0.01, 1e-3, lambda t: np.full(6, np.nan))
+    calls: list[float] = []
+
+    def controller(t: float) -> np.ndarray:
+        calls.append(t)
+        return hold
+
+    r = m.simulate(0.01, 1e-3, controller, record_every=3)
+    assert np.all(np.diff(calls) >= 0) and len(calls) == 40
+    assert r.t.tolist() == pytest.approx([0.0, 0.003, 0.006, 0.009, 0.01])
+    np.testing.assert_array_equal(r.voltage, np.tile(hold, (5, 1)))
+    # Without an [actuator] table, every kind of input raises.
+    d = m.to_dict()
+    del d["actuator"]
+    bare = hexapod.Machine.from_dict(d)
+    with pytest.raises(hexapod.MissingTableError):
+        bare.simulate(0.01, 1e-3, controller, x0=np.zeros(18))
+    # Past the end of a trajectory the default breakpoints include its end: still 4th order.
+    small = trajectory.tilted_circle("scurve", radius=0.01)
+    assert small.duration < 1.0
+    assert _path_error(small, m.simulate(1.5, 1e-3, small)) < 1e-9  # 2e-7 without the end
+    # Records behave as mappings.
+    assert "t" in r and len(r) == len(list(r)) == 8 and r["status"] == "ok"
+
+
+def test_long_runs_go_in_chunks_with_the_same_result(scurve: hexapod.Trajectory) -> None:
+    m = hexapod.Machine.ingersoll()
+    # 2.5 chunks of 10 000 steps against the same run recorded once at the end.
+    r = m.simulate(2.5, 1e-4, scurve, record_every=1000)
+    assert r.t.shape == (26,) and r.t[-1] == pytest.approx(2.5)
+    assert np.all(np.diff(r.t) > 0)
+    assert _path_error(scurve, r) < 1e-10

@@ -113,6 +113,24 @@ impl PyRecord {
             .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(name.to_owned()))
     }
 
+    fn __contains__(&self, py: Python<'_>, name: &str) -> PyResult<bool> {
+        self.fields.bind(py).contains(name)
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.fields.bind(py).len()
+    }
+
+    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self
+            .fields
+            .bind(py)
+            .keys()
+            .into_any()
+            .try_iter()?
+            .into_any())
+    }
+
     /// The field names.
     fn keys<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(self.fields.bind(py).keys().into_any())
@@ -325,22 +343,29 @@ impl PyMachine {
     /// `voltage` is one of:
     /// - a `Trajectory`: its exact feed-forward voltage (`feedforward`) is evaluated in Rust
     ///   at every RK4 stage time, with the GIL released; `x0` defaults to the trajectory's
-    ///   start state with its feed-forward current and `breakpoints` to its switch times;
-    /// - an array of voltages on the grid t_k = k dt: K = round(t_end/dt) rows with
-    ///   `hold="zoh"` (row k applied over step k, as a digital controller does) or K + 1
-    ///   rows with `hold="linear"` (interpolated at the stage times); GIL released;
-    /// - a callable `v(t)` → (6,), called at the stage times.
-    /// `x0` (18,) = (q, q̇, i) defaults, but for a trajectory, to `home` at rest with the
-    /// current that holds it. A step that would cross a breakpoint is split so that a step
-    /// ends on it; the input is then seen from before it at the end of the step and from
-    /// after it at the start of the next.
+    ///   start state with its feed-forward current and `breakpoints` to its switch times and
+    ///   its end (where the jerk or the acceleration jumps);
+    /// - an array of voltages on the grid t_k = k dt (t_end a whole number K of steps):
+    ///   K rows with `hold="zoh"` (row k applied over step k, as a digital controller does)
+    ///   or K + 1 rows with `hold="linear"` (interpolated at the stage times); GIL released;
+    /// - a callable `v(t)` → (6,), called at the stage times in increasing order of steps
+    ///   (within a step: t, t + dt/2 twice, t + dt).
+    /// `hold` applies to arrays only. `x0` (18,) = (q, q̇, i) defaults, but for a
+    /// trajectory, to `home` at rest with the current that holds it. A step that would
+    /// cross a breakpoint is split so that a step ends on it (a breakpoint within 1e-9 dt of
+    /// a grid time moves that step's end onto it); the input is then seen from before it at
+    /// the end of the step and from after it at the start of the next.
     ///
-    /// Returns a record with `t` (N,), `q, qd, current, voltage, l` (N, 6), recorded at the
-    /// start, every `record_every` steps and at the end, and `status` ("ok" or "stopped")
-    /// with `message`: a run whose state leaves the model (non-finite, a strut beyond its
-    /// stroke, a singular pose or the angle convention's singular set) stops there, its
-    /// record ending with the last good state. Bad arguments raise `HexapodError` naming
-    /// them.
+    /// Returns a record with `t` (N,), `q, qd, current, voltage, l` (N, 6) — `voltage` is
+    /// the one applied at each recorded time (at the end, its limit from before) — recorded
+    /// at the start, every `record_every` steps and at the end, and `status` ("ok" or
+    /// "stopped") with `message`: a run whose state leaves the model (non-finite, a strut
+    /// beyond its stroke, a singular pose or the angle convention's singular set) stops
+    /// there, its record ending with the last good state. Bad arguments (non-positive or
+    /// non-finite `dt`/`t_end`, wrong shapes, non-finite voltages or `x0`, more than 1e8
+    /// recorded rows, a callable returning the wrong shape) raise `HexapodError` naming
+    /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
+    /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).
     #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1))]
     #[allow(clippy::result_large_err)]
     fn simulate<'py>(
@@ -354,8 +379,12 @@ impl PyMachine {
         breakpoints: Option<&Bound<'py, PyAny>>,
         record_every: i64,
     ) -> PyResult<PyRecord> {
-        use hexa_core::simulate::{simulate, Side, SimOptions, State};
+        use hexa_core::simulate::{simulate, Side, SimOptions, State, MAX_STEPS};
         let m = &self.inner;
+        let err = |e| to_pyerr(py, e, None);
+        // What the run needs, before anything else.
+        Drive::of(m, "simulate").map_err(err)?;
+        m.require_mass("simulate").map_err(err)?;
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(invalid_argument(
                 py,
@@ -370,16 +399,36 @@ impl PyMachine {
                 format!("must be a positive finite number, got {t_end}"),
             ));
         }
-        let record_every = usize::try_from(record_every)
+        let record_every: usize = usize::try_from(record_every)
             .ok()
             .filter(|&r| r >= 1)
             .ok_or_else(|| {
                 invalid_argument(
                     py,
                     "record_every",
-                    format!("must be at least 1, got {record_every}"),
+                    format!("must be an integer >= 1, got {record_every}"),
                 )
             })?;
+        let ratio = t_end / dt;
+        if !(ratio <= MAX_STEPS) {
+            return Err(invalid_argument(
+                py,
+                "dt",
+                format!("t_end / dt = {ratio:e} steps exceed the limit {MAX_STEPS:e}"),
+            ));
+        }
+        let steps = (ratio * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        const MAX_ROWS: usize = 100_000_000;
+        if steps / record_every + 2 > MAX_ROWS {
+            return Err(invalid_argument(
+                py,
+                "record_every",
+                format!(
+                    "{} recorded rows exceed the limit {MAX_ROWS:e}: record less often",
+                    steps / record_every + 2
+                ),
+            ));
+        }
         let linear = match hold {
             "zoh" => false,
             "linear" => true,
@@ -396,12 +445,29 @@ impl PyMachine {
             .ok()
             .map(|t| t.get().inner.clone());
         let callable = traj.is_none() && voltage.is_callable();
-        let steps = (t_end / dt).round() as usize;
+        if (traj.is_some() || callable) && linear {
+            return Err(invalid_argument(
+                py,
+                "hold",
+                "applies to arrays of voltages only, not to a trajectory or a callable".to_owned(),
+            ));
+        }
         let source = match &traj {
             Some(tr) => Some(Voltage::Trajectory(tr)),
             None if callable => None,
             None => {
-                let expected = steps + usize::from(linear);
+                let k = ratio.round();
+                if !((ratio - k).abs() <= 1e-9 * ratio.max(1.0) && k >= 1.0) {
+                    return Err(invalid_argument(
+                        py,
+                        "t_end",
+                        format!(
+                            "with an array of voltages, t_end must be a whole number of steps dt, \
+                             got t_end / dt = {ratio}"
+                        ),
+                    ));
+                }
+                let expected = k as usize + usize::from(linear);
                 Some(Voltage::Grid {
                     rows: grid_rows(py, voltage, expected, hold)?,
                     dt,
@@ -433,82 +499,205 @@ impl PyMachine {
                 Some(tr) => {
                     let s = tr.sample(0.0, Side::After);
                     let i = hexa_core::feedforward::feedforward(m, tr, 0.0, Side::After)
-                        .map_err(|e| to_pyerr(py, e, None))?
+                        .map_err(err)?
                         .current;
                     hexa_core::simulate::join(&s.q, &s.qd, &i)
                 }
-                None => at_rest(m).map_err(|e| to_pyerr(py, e, None))?,
+                None => at_rest(m).map_err(err)?,
             },
         };
         let bps: Vec<f64> = match breakpoints {
             Some(b) => crate::trajectory::times(b, "breakpoints")?.0,
             None => traj
                 .as_ref()
-                .map(|t| t.switch_times().to_vec())
+                .map(|t| {
+                    let mut v = t.switch_times().to_vec();
+                    v.push(t.duration());
+                    v
+                })
                 .unwrap_or_default(),
         };
-        let opts = SimOptions {
-            t0: 0.0,
-            t_end,
-            dt,
-            breakpoints: &bps,
-            record_every,
-        };
+
+        // The run, in chunks of CHUNK steps, so that Ctrl-C is seen between them. Each
+        // recorded row gets the voltage applied at its time: the first stage's input of the
+        // step that starts there, or for the last row the last stage's (from before).
+        let chunk = record_every * (10_000 / record_every).max(1);
         let mut ts: Vec<f64> = Vec::new();
         let mut xs: Vec<State> = Vec::new();
+        let mut volts: Vec<Vector6> = Vec::new();
         let mut py_error: Option<PyErr> = None;
-        let result = match &source {
-            Some(src) => py.detach(|| {
-                simulate(m, &x0, &opts, &mut |t, s| src.at(m, t, s), &mut |t, x| {
-                    ts.push(t);
-                    xs.push(*x);
-                })
-            }),
-            None => {
-                let mut call = |t: f64, _s: Side| -> hexa_core::Result<Vector6> {
-                    let bad = hexa_core::HexaError::InvalidArgument {
-                        argument: "voltage",
-                        message: "the callable failed".to_owned(),
-                    };
-                    let out = voltage
-                        .call1((t,))
-                        .and_then(|v| match rows::<6>(&v, "voltage")? {
-                            Rows::One(v) => Ok(Vector6::from(v)),
-                            Rows::Many(r) => Err(invalid_argument(
-                                py,
-                                "voltage",
-                                format!(
-                                    "the callable must return shape (6,), got ({}, 6) at t = {t}",
-                                    r.len()
-                                ),
-                            )),
-                        });
-                    match out {
-                        Ok(v) => Ok(v),
-                        Err(e) => {
-                            py_error.get_or_insert(e);
-                            Err(bad)
+        let mut stop: Option<hexa_core::simulate::SimStop> = None;
+        // (the last input from before, the time and value of the last input from after)
+        let mut last = (Vector6::from_element(f64::NAN), f64::NAN, Vector6::zeros());
+        let mut x = x0;
+        let mut k0 = 0usize;
+        // Each chunk starts where the last one ended, on the same float (a breakpoint may
+        // have moved that end off the grid by an ulp).
+        let mut c0 = 0.0f64;
+        while k0 < steps && stop.is_none() {
+            let k1 = (k0 + chunk).min(steps);
+            let c1 = if k1 == steps { t_end } else { k1 as f64 * dt };
+            let opts = SimOptions {
+                t0: c0,
+                t_end: c1,
+                dt,
+                breakpoints: &bps,
+                record_every,
+            };
+            let first_chunk = k0 == 0;
+            let mut pending: Option<usize> = None;
+            let input_fn = |t: f64,
+                            side: Side,
+                            pending: &mut Option<usize>,
+                            ts: &[f64],
+                            volts: &mut Vec<Vector6>,
+                            last: &mut (Vector6, f64, Vector6),
+                            v: Vector6| {
+                if side == Side::After {
+                    (last.1, last.2) = (t, v);
+                    if let Some(i) = *pending {
+                        if ts[i] == t {
+                            volts[i] = v;
+                            *pending = None;
                         }
                     }
-                };
-                simulate(m, &x0, &opts, &mut call, &mut |t, x| {
-                    ts.push(t);
-                    xs.push(*x);
-                })
+                } else {
+                    last.0 = v;
+                }
+            };
+            // Rows already recorded at chunk starts are not repeated.
+            let skip_first = !first_chunk;
+            let result = match &source {
+                Some(src) => py.detach(|| {
+                    let mut skipped = !skip_first;
+                    let cell = std::cell::RefCell::new((
+                        &mut ts,
+                        &mut xs,
+                        &mut volts,
+                        &mut pending,
+                        &mut last,
+                    ));
+                    simulate(
+                        m,
+                        &x,
+                        &opts,
+                        &mut |t, side| {
+                            let v = src.at(m, t, side)?;
+                            let mut c = cell.borrow_mut();
+                            let (ts, _, volts, pending, last) = &mut *c;
+                            input_fn(t, side, pending, ts, volts, last, v);
+                            Ok(v)
+                        },
+                        &mut |t, s| {
+                            let mut c = cell.borrow_mut();
+                            let (ts, xs, volts, pending, _) = &mut *c;
+                            if !skipped {
+                                skipped = true;
+                                **pending = Some(ts.len() - 1);
+                                return;
+                            }
+                            ts.push(t);
+                            xs.push(*s);
+                            volts.push(Vector6::from_element(f64::NAN));
+                            **pending = Some(ts.len() - 1);
+                        },
+                    )
+                }),
+                None => {
+                    let mut skipped = !skip_first;
+                    let cell = std::cell::RefCell::new((
+                        &mut ts,
+                        &mut xs,
+                        &mut volts,
+                        &mut pending,
+                        &mut last,
+                        &mut py_error,
+                    ));
+                    simulate(
+                        m,
+                        &x,
+                        &opts,
+                        &mut |t, side| {
+                            let out = voltage.call1((t,)).and_then(|v| match rows::<6>(&v, "voltage")? {
+                                Rows::One(v) => Ok(Vector6::from(v)),
+                                Rows::Many(r) => Err(invalid_argument(
+                                    py,
+                                    "voltage",
+                                    format!("the callable must return shape (6,), got ({}, 6) at t = {t}", r.len()),
+                                )),
+                            });
+                            let mut c = cell.borrow_mut();
+                            let (ts, _, volts, pending, last, py_error) = &mut *c;
+                            match out {
+                                Ok(v) => {
+                                    input_fn(t, side, pending, ts, volts, last, v);
+                                    Ok(v)
+                                }
+                                Err(e) => {
+                                    py_error.get_or_insert(e);
+                                    Err(hexa_core::HexaError::InvalidArgument {
+                                        argument: "voltage",
+                                        message: "the callable failed".to_owned(),
+                                    })
+                                }
+                            }
+                        },
+                        &mut |t, s| {
+                            let mut c = cell.borrow_mut();
+                            let (ts, xs, volts, pending, _, _) = &mut *c;
+                            if !skipped {
+                                skipped = true;
+                                **pending = Some(ts.len() - 1);
+                                return;
+                            }
+                            ts.push(t);
+                            xs.push(*s);
+                            volts.push(Vector6::from_element(f64::NAN));
+                            **pending = Some(ts.len() - 1);
+                        },
+                    )
+                }
+            };
+            if let Some(e) = py_error.take() {
+                return Err(e);
             }
-        };
-        if let Some(e) = py_error {
-            return Err(e);
+            match result {
+                Ok(()) => {
+                    x = *xs.last().unwrap_or(&x);
+                    c0 = *ts.last().unwrap_or(&c1);
+                    k0 = k1;
+                }
+                Err(s) => stop = Some(s),
+            }
+            py.check_signals()?;
         }
-        let (status, message) = match result {
-            Ok(()) => ("ok", None),
-            Err(stop) => {
-                if let hexa_core::HexaError::InvalidArgument { .. } = stop.error {
-                    return Err(to_pyerr(py, stop.error, None));
+        // The last row's voltage: the input from before its time.
+        if stop.is_none() {
+            if let Some(v) = volts.last_mut() {
+                if v.iter().any(|x| x.is_nan()) {
+                    *v = last.0;
+                }
+            }
+        }
+        let (status, message) = match stop {
+            None => ("ok", None),
+            Some(stop) => {
+                match stop.error {
+                    hexa_core::HexaError::InvalidArgument { .. }
+                    | hexa_core::HexaError::NonFinite { argument: "v", .. }
+                    | hexa_core::HexaError::MissingTable { .. } => return Err(err(stop.error)),
+                    _ => {}
                 }
                 if ts.last() != Some(&stop.t) {
                     ts.push(stop.t);
                     xs.push(stop.state);
+                    volts.push(Vector6::from_element(f64::NAN));
+                }
+                // The failed step's first input is the one applied at the last good state.
+                if let Some(v) = volts.last_mut() {
+                    if last.1 == stop.t {
+                        *v = last.2;
+                    }
                 }
                 (
                     "stopped",
@@ -516,23 +705,18 @@ impl PyMachine {
                 )
             }
         };
-        // The voltages at the recorded times (the end's from before).
-        let n = ts.len();
-        let mut volts = Vec::with_capacity(n);
-        for (k, &t) in ts.iter().enumerate() {
-            let side = if k + 1 == n && k > 0 {
-                Side::Before
-            } else {
-                Side::After
-            };
-            let v = match &source {
-                Some(src) => src.at(m, t, side).map_err(|e| to_pyerr(py, e, None))?,
-                None => Vector6::from(match rows::<6>(&voltage.call1((t,))?, "voltage")? {
-                    Rows::One(v) => v,
-                    Rows::Many(_) => [f64::NAN; 6],
-                }),
-            };
-            volts.push(v);
+        // Any row still without its voltage (none is known) is evaluated rather than left
+        // NaN; a callable is then called once more at that time.
+        for (k, v) in volts.iter_mut().enumerate() {
+            if v.iter().any(|x| x.is_nan()) {
+                *v = match &source {
+                    Some(src) => src.at(m, ts[k], Side::After).map_err(err)?,
+                    None => match rows::<6>(&voltage.call1((ts[k],))?, "voltage")? {
+                        Rows::One(v) => Vector6::from(v),
+                        Rows::Many(_) => Vector6::from_element(f64::NAN),
+                    },
+                };
+            }
         }
         let split: Vec<(Vector6, Vector6, Vector6)> =
             xs.iter().map(hexa_core::simulate::split).collect();

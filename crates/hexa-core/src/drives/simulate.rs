@@ -255,18 +255,25 @@ pub fn simulate(
     let steps = steps as usize;
     let mut x = *x0;
     record(t0, &x);
+    // Breakpoints closer than this to a grid time are taken as on it: the step then ends
+    // exactly on the breakpoint, whose float is what the input compares with.
+    let tol = 1e-9 * dt;
+    let mut t = t0;
     for k in 0..steps {
-        let a = t0 + k as f64 * dt;
-        let b = if k + 1 == steps {
+        let grid = if k + 1 == steps {
             t_end
         } else {
             t0 + (k + 1) as f64 * dt
         };
-        // Sub-steps: [a, b] split at every breakpoint strictly inside it (allocation-free:
+        let b = opts
+            .breakpoints
+            .iter()
+            .copied()
+            .find(|&bp| (bp - grid).abs() <= tol && bp > t + tol)
+            .unwrap_or(grid);
+        // Sub-steps: [t, b] split at every breakpoint strictly inside it (allocation-free:
         // the next breakpoint after the current time, found by a scan).
-        let mut t = a;
         while t < b {
-            let tol = 1e-9 * dt;
             let next = opts
                 .breakpoints
                 .iter()

@@ -164,17 +164,27 @@ impl Timing {
 
     /// Duration, s.
     pub fn duration(&self) -> f64 {
-        self.t[self.n]
+        self.t[self.n] - self.t[0]
+    }
+
+    /// The same timing starting at `start` instead of 0: every segment time is shifted, so
+    /// that its switch times and the times it is sampled at are the same floats.
+    fn shifted(&self, start: f64) -> Self {
+        let mut out = *self;
+        for t in out.t.iter_mut() {
+            *t += start;
+        }
+        out
     }
 
     /// The segment boundaries strictly between 0 and the end (where the acceleration or the
     /// jerk jumps), without repeats (a zero-length cruise or hold adds none).
     pub fn switch_times(&self) -> impl Iterator<Item = f64> + '_ {
-        let end = self.duration();
+        let (start, end) = (self.t[0], self.t[self.n]);
         // Ascending, so a zero-length segment shows up as a repeat of the previous time.
         (1..self.n)
             .map(move |k| self.t[k])
-            .filter(move |&t| t > 0.0 && t < end)
+            .filter(move |&t| t > start && t < end)
             .scan(f64::NEG_INFINITY, |last, t| {
                 let new = t > *last;
                 *last = t;
@@ -187,11 +197,12 @@ impl Timing {
     /// `(s, ṡ, s̈, s⃛)` at `t`, clamped to rest at the ends; at a segment boundary `side`
     /// picks the segment before or after it.
     pub fn eval(&self, t: f64, side: Side) -> [f64; 4] {
-        let end = self.duration();
-        if t <= 0.0 && !(t == 0.0 && side == Side::After && end > 0.0) {
+        let (start, end) = (self.t[0], self.t[self.n]);
+        let moving = end > start;
+        if t <= start && !(t == start && side == Side::After && moving) {
             return [0.0; 4];
         }
-        if t >= end && !(t == end && side == Side::Before && end > 0.0) {
+        if t >= end && !(t == end && side == Side::Before && moving) {
             // At rest at the end: the path position of the end of the last segment.
             let k = self.n - 1;
             let d = end - self.t[k];
@@ -267,10 +278,19 @@ struct Piece {
 }
 
 impl Piece {
+    /// When the piece ends: its timing's last time (the float the timing compares with), or
+    /// the end of a dwell.
+    fn end(&self) -> f64 {
+        match &self.timing {
+            Some(t) => t.t[t.n],
+            None => self.start + self.duration,
+        }
+    }
+
     fn sample(&self, t: f64, side: Side) -> Sample {
-        let tau = t - self.start;
+        // The timing is in absolute times (see `Trajectory::then`).
         let [s, sd, sdd, sddd] = match &self.timing {
-            Some(timing) => timing.eval(tau, side),
+            Some(timing) => timing.eval(t, side),
             None => [0.0; 4],
         };
         match self.path {
@@ -471,6 +491,7 @@ impl Trajectory {
         for p in &next.pieces {
             self.pieces.push(Piece {
                 start: p.start + offset,
+                timing: p.timing.map(|t| t.shifted(offset)),
                 ..*p
             });
         }
@@ -479,10 +500,7 @@ impl Trajectory {
 
     /// Duration, s.
     pub fn duration(&self) -> f64 {
-        self.pieces
-            .last()
-            .map(|p| p.start + p.duration)
-            .unwrap_or(0.0)
+        self.pieces.last().map(Piece::end).unwrap_or(0.0)
     }
 
     /// The times strictly inside the trajectory where its acceleration or jerk jumps (the

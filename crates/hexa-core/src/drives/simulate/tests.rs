@@ -315,11 +315,10 @@ fn replay(
     let s0 = traj.sample(0.0, Side::After);
     let i0 = feedforward(m, traj, 0.0, Side::After).unwrap().current;
     let x0 = join(&s0.q, &s0.qd, &i0);
-    let bps: &[f64] = if breakpoints {
-        traj.switch_times()
-    } else {
-        &[]
-    };
+    // The switch times and the end, where the input (at rest after it) jumps too.
+    let mut with_end = traj.switch_times().to_vec();
+    with_end.push(traj.duration());
+    let bps: &[f64] = if breakpoints { &with_end } else { &[] };
     let opts = SimOptions {
         t0: 0.0,
         t_end,
@@ -419,5 +418,31 @@ fn energy_balance_along_a_simulation() {
             (de - work).abs() < 1e-6 * scale,
             "K_b = K_t: {kb_equals_kt}: ΔE {de}, work {work}"
         );
+    }
+}
+
+#[test]
+fn replay_stays_fourth_order_when_switch_times_miss_the_grid_and_across_chains() {
+    use crate::trajectory::{Profile, Trajectory};
+    let m = Machine::ingersoll(JointCode::SS);
+    let home = INGERSOLL_HOME;
+    let profile = Profile::DoubleS {
+        speed: 0.1,
+        accel: 1.0,
+        jerk: 20.0,
+    };
+    let to = home + Vector6::new(0.05, 0.0, 0.02, 0.0, 0.0, 0.0);
+    // Switch times a hair off the 1 ms grid (0.10000000000000002 …), and a chain whose second
+    // piece's switch times are sums of the first's duration and its own.
+    let line = Trajectory::line(home, to, profile).unwrap();
+    let chain = Trajectory::dwell(home, 0.3).unwrap().then(&line).unwrap();
+    for (traj, dts) in [(&line, [2e-3, 1e-3]), (&chain, [1.4e-3, 7e-4])] {
+        let end = traj.duration() + 0.05;
+        let (a, b) = (
+            replay(&m, traj, end, dts[0], true),
+            replay(&m, traj, end, dts[1], true),
+        );
+        assert!(a < 1e-9, "{a:e}");
+        assert!(a / b > 10.0, "not fourth order: {a:e} -> {b:e}");
     }
 }
