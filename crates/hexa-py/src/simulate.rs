@@ -217,6 +217,83 @@ impl Voltage<'_> {
     }
 }
 
+/// What `Machine.simulate` records: the states at the recorded times and the voltage
+/// applied at each, which is the first stage's input of the step that starts there (for the
+/// last row, the last stage's, from before).
+struct Recorder {
+    ts: Vec<f64>,
+    xs: Vec<hexa_core::simulate::State>,
+    volts: Vec<Vector6>,
+    /// The recorded row still waiting for its voltage.
+    pending: Option<usize>,
+    /// Whether the next record repeats the last row (the start of a later chunk).
+    skip_next: bool,
+    last_before: Vector6,
+    last_after: (f64, Vector6),
+}
+
+impl Recorder {
+    fn new() -> Self {
+        Recorder {
+            ts: Vec::new(),
+            xs: Vec::new(),
+            volts: Vec::new(),
+            pending: None,
+            skip_next: false,
+            last_before: Vector6::from_element(f64::NAN),
+            last_after: (f64::NAN, Vector6::zeros()),
+        }
+    }
+
+    fn input(&mut self, t: f64, side: hexa_core::simulate::Side, v: Vector6) {
+        if side == hexa_core::simulate::Side::After {
+            self.last_after = (t, v);
+            if let Some(i) = self.pending {
+                if self.ts[i] == t {
+                    self.volts[i] = v;
+                    self.pending = None;
+                }
+            }
+        } else {
+            self.last_before = v;
+        }
+    }
+
+    fn record(&mut self, t: f64, x: &hexa_core::simulate::State) {
+        if std::mem::take(&mut self.skip_next) {
+            self.pending = self.ts.len().checked_sub(1);
+            return;
+        }
+        self.ts.push(t);
+        self.xs.push(*x);
+        self.volts.push(Vector6::from_element(f64::NAN));
+        self.pending = Some(self.ts.len() - 1);
+    }
+
+    /// One call of the core's `simulate`, recording through `self`.
+    #[allow(clippy::result_large_err)]
+    fn run(
+        &mut self,
+        m: &hexa_core::Machine,
+        x: &hexa_core::simulate::State,
+        opts: &hexa_core::simulate::SimOptions<'_>,
+        input: &mut dyn FnMut(f64, hexa_core::simulate::Side) -> hexa_core::Result<Vector6>,
+    ) -> Result<(), hexa_core::simulate::SimStop> {
+        let me = std::cell::RefCell::new(self);
+        hexa_core::simulate::simulate(
+            m,
+            x,
+            opts,
+            &mut |t, side| {
+                let v = input(t, side)?;
+                me.borrow_mut().input(t, side, v);
+                Ok(v)
+            },
+            &mut |t, x| me.borrow_mut().record(t, x),
+        )
+    }
+}
+
 fn at_rest(m: &hexa_core::Machine) -> hexa_core::Result<hexa_core::simulate::State> {
     let d = Drive::of(m, "simulate")?;
     let q = *m.home();
@@ -379,7 +456,7 @@ impl PyMachine {
         breakpoints: Option<&Bound<'py, PyAny>>,
         record_every: i64,
     ) -> PyResult<PyRecord> {
-        use hexa_core::simulate::{simulate, Side, SimOptions, State, MAX_STEPS};
+        use hexa_core::simulate::{Side, SimOptions, State, MAX_STEPS};
         let m = &self.inner;
         let err = |e| to_pyerr(py, e, None);
         // What the run needs, before anything else.
@@ -518,17 +595,11 @@ impl PyMachine {
                 .unwrap_or_default(),
         };
 
-        // The run, in chunks of CHUNK steps, so that Ctrl-C is seen between them. Each
-        // recorded row gets the voltage applied at its time: the first stage's input of the
-        // step that starts there, or for the last row the last stage's (from before).
+        // The run, in chunks of about 10⁴ steps, so that Ctrl-C is seen between them.
         let chunk = record_every * (10_000 / record_every).max(1);
-        let mut ts: Vec<f64> = Vec::new();
-        let mut xs: Vec<State> = Vec::new();
-        let mut volts: Vec<Vector6> = Vec::new();
+        let mut rec = Recorder::new();
         let mut py_error: Option<PyErr> = None;
         let mut stop: Option<hexa_core::simulate::SimStop> = None;
-        // (the last input from before, the time and value of the last input from after)
-        let mut last = (Vector6::from_element(f64::NAN), f64::NAN, Vector6::zeros());
         let mut x = x0;
         let mut k0 = 0usize;
         // Each chunk starts where the last one ended, on the same float (a breakpoint may
@@ -544,138 +615,59 @@ impl PyMachine {
                 breakpoints: &bps,
                 record_every,
             };
-            let first_chunk = k0 == 0;
-            let mut pending: Option<usize> = None;
-            let input_fn = |t: f64,
-                            side: Side,
-                            pending: &mut Option<usize>,
-                            ts: &[f64],
-                            volts: &mut Vec<Vector6>,
-                            last: &mut (Vector6, f64, Vector6),
-                            v: Vector6| {
-                if side == Side::After {
-                    (last.1, last.2) = (t, v);
-                    if let Some(i) = *pending {
-                        if ts[i] == t {
-                            volts[i] = v;
-                            *pending = None;
-                        }
-                    }
-                } else {
-                    last.0 = v;
-                }
-            };
-            // Rows already recorded at chunk starts are not repeated.
-            let skip_first = !first_chunk;
+            // The start of a later chunk was recorded as the end of the one before.
+            rec.skip_next = k0 > 0;
             let result = match &source {
-                Some(src) => py.detach(|| {
-                    let mut skipped = !skip_first;
-                    let cell = std::cell::RefCell::new((
-                        &mut ts,
-                        &mut xs,
-                        &mut volts,
-                        &mut pending,
-                        &mut last,
-                    ));
-                    simulate(
-                        m,
-                        &x,
-                        &opts,
-                        &mut |t, side| {
-                            let v = src.at(m, t, side)?;
-                            let mut c = cell.borrow_mut();
-                            let (ts, _, volts, pending, last) = &mut *c;
-                            input_fn(t, side, pending, ts, volts, last, v);
-                            Ok(v)
-                        },
-                        &mut |t, s| {
-                            let mut c = cell.borrow_mut();
-                            let (ts, xs, volts, pending, _) = &mut *c;
-                            if !skipped {
-                                skipped = true;
-                                **pending = Some(ts.len() - 1);
-                                return;
-                            }
-                            ts.push(t);
-                            xs.push(*s);
-                            volts.push(Vector6::from_element(f64::NAN));
-                            **pending = Some(ts.len() - 1);
-                        },
-                    )
+                Some(src) => py.detach(|| rec.run(m, &x, &opts, &mut |t, side| src.at(m, t, side))),
+                None => rec.run(m, &x, &opts, &mut |t, _| {
+                    let out = voltage
+                        .call1((t,))
+                        .and_then(|v| match rows::<6>(&v, "voltage")? {
+                            Rows::One(v) => Ok(Vector6::from(v)),
+                            Rows::Many(r) => Err(invalid_argument(
+                                py,
+                                "voltage",
+                                format!(
+                                    "the callable must return shape (6,), got ({}, 6) at t = {t}",
+                                    r.len()
+                                ),
+                            )),
+                        });
+                    out.map_err(|e| {
+                        py_error.get_or_insert(e);
+                        hexa_core::HexaError::InvalidArgument {
+                            argument: "voltage",
+                            message: "the callable failed".to_owned(),
+                        }
+                    })
                 }),
-                None => {
-                    let mut skipped = !skip_first;
-                    let cell = std::cell::RefCell::new((
-                        &mut ts,
-                        &mut xs,
-                        &mut volts,
-                        &mut pending,
-                        &mut last,
-                        &mut py_error,
-                    ));
-                    simulate(
-                        m,
-                        &x,
-                        &opts,
-                        &mut |t, side| {
-                            let out = voltage.call1((t,)).and_then(|v| match rows::<6>(&v, "voltage")? {
-                                Rows::One(v) => Ok(Vector6::from(v)),
-                                Rows::Many(r) => Err(invalid_argument(
-                                    py,
-                                    "voltage",
-                                    format!("the callable must return shape (6,), got ({}, 6) at t = {t}", r.len()),
-                                )),
-                            });
-                            let mut c = cell.borrow_mut();
-                            let (ts, _, volts, pending, last, py_error) = &mut *c;
-                            match out {
-                                Ok(v) => {
-                                    input_fn(t, side, pending, ts, volts, last, v);
-                                    Ok(v)
-                                }
-                                Err(e) => {
-                                    py_error.get_or_insert(e);
-                                    Err(hexa_core::HexaError::InvalidArgument {
-                                        argument: "voltage",
-                                        message: "the callable failed".to_owned(),
-                                    })
-                                }
-                            }
-                        },
-                        &mut |t, s| {
-                            let mut c = cell.borrow_mut();
-                            let (ts, xs, volts, pending, _, _) = &mut *c;
-                            if !skipped {
-                                skipped = true;
-                                **pending = Some(ts.len() - 1);
-                                return;
-                            }
-                            ts.push(t);
-                            xs.push(*s);
-                            volts.push(Vector6::from_element(f64::NAN));
-                            **pending = Some(ts.len() - 1);
-                        },
-                    )
-                }
             };
             if let Some(e) = py_error.take() {
                 return Err(e);
             }
             match result {
                 Ok(()) => {
-                    x = *xs.last().unwrap_or(&x);
-                    c0 = *ts.last().unwrap_or(&c1);
+                    x = *rec.xs.last().unwrap_or(&x);
+                    c0 = *rec.ts.last().unwrap_or(&c1);
                     k0 = k1;
                 }
                 Err(s) => stop = Some(s),
             }
             py.check_signals()?;
         }
+        let Recorder {
+            mut ts,
+            mut xs,
+            mut volts,
+            last_before,
+            last_after,
+            ..
+        } = rec;
         // The last row's voltage: the input from before its time.
         if stop.is_none() {
             if let Some(v) = volts.last_mut() {
                 if v.iter().any(|x| x.is_nan()) {
-                    *v = last.0;
+                    *v = last_before;
                 }
             }
         }
@@ -695,8 +687,8 @@ impl PyMachine {
                 }
                 // The failed step's first input is the one applied at the last good state.
                 if let Some(v) = volts.last_mut() {
-                    if last.1 == stop.t {
-                        *v = last.2;
+                    if last_after.0 == stop.t {
+                        *v = last_after.1;
                     }
                 }
                 (
