@@ -9,6 +9,7 @@ import pytest
 
 import hexapod
 import oracle
+from machines import odd_dict
 
 Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
 
@@ -29,34 +30,15 @@ DRIVE_ACTUATOR = {
 
 def drive_dict(joints: str | list[str], odd_masses: bool = False) -> dict:
     """The default machine with the DRIVE_ACTUATOR table; optionally every mass property,
-    the gravity and the U axes changed too."""
-    if isinstance(joints, str):
+    the gravity and the U axes changed too (`machines.odd_dict`)."""
+    if odd_masses:
+        d = odd_dict(joints)
+    elif isinstance(joints, str):
         d = hexapod.Machine.ingersoll(joints=joints).to_dict()
-    else:  # mixed codes: start from the US axes (tilted below when odd_masses)
+    else:  # mixed codes: start from the US axes
         d = hexapod.Machine.ingersoll(joints="US").to_dict()
         d["struts"]["joints"] = joints
     d["actuator"] = dict(DRIVE_ACTUATOR)
-    if odd_masses:
-        d["gravity"] = [0.4, -9.7, -0.3]
-        d["platform"]["mass"] = 217.0
-        d["platform"]["com"] = [0.013, -0.021, -0.087]
-        d["platform"]["inertia"] = [[17.0, 0.8, -0.5], [0.8, 23.0, 0.6], [-0.5, 0.6, 12.0]]
-        d["struts"]["part1"] = {
-            "mass": 11.0,
-            "com_from_platform_joint": 0.63,
-            "inertia_axial": 0.07,
-            "inertia_normal": 1.1,
-        }
-        d["struts"]["part2"] = {
-            "mass": 33.0,
-            "com_from_base_joint": 0.81,
-            "inertia_axial": 0.2,
-            "inertia_normal": 4.3,
-        }
-        if "u_axes" in d["struts"]:
-            rng = np.random.default_rng(7)
-            axes = np.asarray(d["struts"]["u_axes"]) + 0.4 * rng.standard_normal((6, 3))
-            d["struts"]["u_axes"] = (axes / np.linalg.norm(axes, axis=1)[:, None]).tolist()
     return d
 
 

@@ -22,37 +22,22 @@ pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
 }
 
-pub(crate) fn profile(
-    py: Python<'_>,
-    speed: f64,
-    accel: f64,
-    jerk: Option<f64>,
-) -> PyResult<Profile> {
-    let _ = py;
-    Ok(match jerk {
+/// The profile of `speed`, `accel` and, for the jerk-limited double-S, `jerk`.
+pub(crate) fn profile(speed: f64, accel: f64, jerk: Option<f64>) -> Profile {
+    match jerk {
         None => Profile::Trapezoid { speed, accel },
         Some(jerk) => Profile::DoubleS { speed, accel, jerk },
-    })
-}
-
-fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3> {
-    match rows::<3>(obj, name)? {
-        Rows::One(v) => Ok(Vector3::from(v)),
-        Rows::Many(_) => Err(invalid_argument(
-            obj.py(),
-            name,
-            "expected shape (3,)".to_owned(),
-        )),
     }
 }
 
-fn vec6(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector6> {
-    match rows::<6>(obj, name)? {
-        Rows::One(v) => Ok(Vector6::from(v)),
+/// One row of `N` numbers, shape `(N,)`.
+fn one_row<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
+    match rows::<N>(obj, name)? {
+        Rows::One(v) => Ok(v),
         Rows::Many(_) => Err(invalid_argument(
             obj.py(),
             name,
-            "expected shape (6,)".to_owned(),
+            format!("expected shape ({N},)"),
         )),
     }
 }
@@ -142,13 +127,13 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let p = profile(py, speed, accel, jerk)?;
+        let p = profile(speed, accel, jerk);
         Trajectory::circle(
-            vec3(center, "center")?,
+            Vector3::from(one_row::<3>(center, "center")?),
             radius,
-            vec3(e1, "e1")?,
-            vec3(e2, "e2")?,
-            vec3(orientation, "orientation")?,
+            Vector3::from(one_row::<3>(e1, "e1")?),
+            Vector3::from(one_row::<3>(e2, "e2")?),
+            Vector3::from(one_row::<3>(orientation, "orientation")?),
             p,
         )
         .map(|inner| Self { inner })
@@ -168,16 +153,20 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let p = profile(py, speed, accel, jerk)?;
-        Trajectory::line(vec6(q_start, "q_start")?, vec6(q_end, "q_end")?, p)
-            .map(|inner| Self { inner })
-            .map_err(|e| to_pyerr(py, e, None))
+        let p = profile(speed, accel, jerk);
+        Trajectory::line(
+            Vector6::from(one_row::<6>(q_start, "q_start")?),
+            Vector6::from(one_row::<6>(q_end, "q_end")?),
+            p,
+        )
+        .map(|inner| Self { inner })
+        .map_err(|e| to_pyerr(py, e, None))
     }
 
     /// Rest at pose `q` for `duration` s.
     #[staticmethod]
     fn dwell(py: Python<'_>, q: &Bound<'_, PyAny>, duration: f64) -> PyResult<Self> {
-        Trajectory::dwell(vec6(q, "q")?, duration)
+        Trajectory::dwell(Vector6::from(one_row::<6>(q, "q")?), duration)
             .map(|inner| Self { inner })
             .map_err(|e| to_pyerr(py, e, None))
     }

@@ -16,7 +16,7 @@
 //! contains a Dirac impulse `L Δi` per strut; [`dirac_impulse`] gives its size.
 
 use crate::actuator::Drive;
-use crate::dynamics::{inverse_dynamics, joint_space_dynamics};
+use crate::dynamics::{joint_space_dynamics, newton_euler_at};
 use crate::error::Result;
 use crate::kinematics::{Accels, Pose, Rates};
 use crate::machine::Machine;
@@ -59,7 +59,7 @@ fn torque(
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
     let acc = Accels::new(&pose, &rates, qdd)?;
-    let f = inverse_dynamics(m, q, qd, qdd)?;
+    let f = newton_euler_at(m, m.require_mass("feedforward")?, &pose, &rates, &acc)?.f;
     Ok([
         d.motor_torque(&f, &rates.ldot, &acc.lddot),
         pose.l,

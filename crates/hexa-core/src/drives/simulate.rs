@@ -25,7 +25,7 @@
 //! and the state, when the state leaves what the model can describe.
 
 use crate::actuator::Drive;
-use crate::dynamics::{bias_at, mass_matrix_at, solve_spd};
+use crate::dynamics::{mass_matrix_at, newton_euler_at, solve_spd};
 use crate::error::{check_finite, HexaError, Result};
 use crate::kinematics::{angles_of, Accels, Pose, Rates};
 use crate::machine::Machine;
@@ -92,13 +92,14 @@ pub fn coupled(m: &Machine, x: &State, v: &Vector6, method: &'static str) -> Res
     let (q, qd, i) = split(x);
     let pose = Pose::new(m, &q)?;
     let rates = Rates::new(&pose, &qd)?;
-    // (dJ⁻¹/dt) q̇: the strut accelerations at q̈ = 0 (eq. 23).
-    let c = Accels::new(&pose, &rates, &Vector6::zeros())?.lddot;
+    // (dJ⁻¹/dt) q̇: the strut accelerations at q̈ = 0 (eq. 23); the same state gives h.
+    let at_rest = Accels::new(&pose, &rates, &Vector6::zeros())?;
+    let c = at_rest.lddot;
     let jinv = pose.jacobian_inv();
     let ldot = rates.ldot;
     let ratio = drive.m_a / drive.k_a;
     let mass = mass_matrix_at(m, mp, &pose)? + jinv.tr_mul(jinv) * ratio;
-    let h = bias_at(m, mp, &pose, &qd)?;
+    let h = newton_euler_at(m, mp, &pose, &rates, &at_rest)?.tau;
     let tau_m = i * drive.k_t;
     let rhs = jinv.tr_mul(&((tau_m - c * drive.m_a - ldot * drive.v_a) / drive.k_a)) - h;
     let qdd = solve_spd(

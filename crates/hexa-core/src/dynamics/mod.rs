@@ -170,15 +170,19 @@ fn id_details(
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
     let accels = Accels::new(&pose, &rates, qdd)?;
-    newton_euler(
-        m,
-        mp,
-        &pose,
-        &rates,
-        &accels,
-        &factor_j1t(&pose)?,
-        &m.gravity,
-    )
+    newton_euler_at(m, mp, &pose, &rates, &accels)
+}
+
+/// Newton–Euler at a state whose kinematics the caller already has (the coupled system and
+/// the feed-forward compute them for their own use too).
+pub(crate) fn newton_euler_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<InverseDynamicsDetails> {
+    newton_euler(m, mp, pose, rates, accels, &factor_j1t(pose)?, &m.gravity)
 }
 
 /// Actuator forces `F` (eq. 72), N, for the motion `(q, q̇, q̈)`; rigid bodies, no friction.
@@ -322,7 +326,7 @@ pub(crate) fn bias_at(
 ) -> Result<Vector6> {
     let rates = Rates::new(pose, qd)?;
     let accels = Accels::new(pose, &rates, &Vector6::zeros())?;
-    Ok(newton_euler(m, mp, pose, &rates, &accels, &factor_j1t(pose)?, &m.gravity)?.tau)
+    Ok(newton_euler_at(m, mp, pose, &rates, &accels)?.tau)
 }
 
 /// Smallest accepted ratio of the smallest to the largest diagonal entry of the Cholesky
