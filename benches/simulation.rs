@@ -5,7 +5,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::feedforward::feedforward;
 use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
 use hexa_core::trajectory::{tilted_circle, DOUBLE_S_9_1};
-use hexa_core::{JointCode, Machine};
+use hexa_core::{JointCode, JointModel, Machine};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -13,21 +13,44 @@ fn benches(c: &mut Criterion) {
     for j in [JointCode::SS, JointCode::US, JointCode::SU] {
         let m = Machine::ingersoll(j);
         let s = traj.sample(1.0, Side::After);
-        let ff = feedforward(&m, &traj, 1.0, Side::After).unwrap();
+        let ff = feedforward(&m, &traj, 1.0, Side::After, JointModel::Frictionless).unwrap();
         let x = join(&s.q, &s.qd, &ff.current);
         let v = ff.voltage;
         let mut g = c.benchmark_group(format!("simulation_{j:?}"));
         g.bench_function("state_derivative", |b| {
-            b.iter(|| state_derivative(black_box(&m), black_box(&x), black_box(&v)))
+            b.iter(|| {
+                state_derivative(
+                    black_box(&m),
+                    black_box(&x),
+                    black_box(&v),
+                    JointModel::Frictionless,
+                )
+            })
         });
         g.bench_function("rk4_step_zoh", |b| {
             b.iter(|| {
                 let mut y = *black_box(&x);
-                rk4_step(&m, &mut y, 1.0, 1e-4, &mut |_, _| Ok(v)).map(|_| y)
+                rk4_step(
+                    &m,
+                    &mut y,
+                    1.0,
+                    1e-4,
+                    JointModel::Frictionless,
+                    &mut |_, _| Ok(v),
+                )
+                .map(|_| y)
             })
         });
         g.bench_function("feedforward_sample", |b| {
-            b.iter(|| feedforward(black_box(&m), black_box(&traj), black_box(1.0), Side::After))
+            b.iter(|| {
+                feedforward(
+                    black_box(&m),
+                    black_box(&traj),
+                    black_box(1.0),
+                    Side::After,
+                    JointModel::Frictionless,
+                )
+            })
         });
         g.sample_size(10);
         // One second at 10 kHz, voltages held (as from a controller) and fed forward.
@@ -37,6 +60,7 @@ fn benches(c: &mut Criterion) {
             dt: 1e-4,
             breakpoints: traj.switch_times(),
             record_every: 100,
+            joints: JointModel::Frictionless,
         };
         g.bench_function("horizon_1s_10kHz_zoh", |b| {
             b.iter(|| {
@@ -51,7 +75,9 @@ fn benches(c: &mut Criterion) {
             join(
                 &s0.q,
                 &s0.qd,
-                &feedforward(&m, &traj, 0.0, Side::After).unwrap().current,
+                &feedforward(&m, &traj, 0.0, Side::After, JointModel::Frictionless)
+                    .unwrap()
+                    .current,
             )
         };
         g.bench_function("horizon_1s_10kHz_feedforward", |b| {
@@ -61,7 +87,9 @@ fn benches(c: &mut Criterion) {
                     &m,
                     &x0,
                     &opts,
-                    &mut |t, side| Ok(feedforward(&m, &traj, t, side)?.voltage),
+                    &mut |t, side| {
+                        Ok(feedforward(&m, &traj, t, side, JointModel::Frictionless)?.voltage)
+                    },
                     &mut |_, _| n += 1,
                 )
                 .map(|_| n)

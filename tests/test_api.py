@@ -295,7 +295,13 @@ def test_properties_of_the_default_machine() -> None:
     assert m.part1 == d["struts"]["part1"] and m.part1["com_from_platform_joint"] == 0.8
     assert m.part2 == d["struts"]["part2"] and m.part2["mass"] == 40.0
     assert m.actuator == d["actuator"] and m.actuator["torque_constant"] == 0.5
-    assert m.friction == {"coefficient": 0.1, "ball_radius": 0.025}
+    assert m.friction == {
+        "coefficient": 0.1,
+        "ball_radius": 0.025,
+        "slip_band": 1e-3,
+        "tolerance": 1e-10,
+        "max_iterations": 50,
+    }
     # Arrays are copies: changing one does not change the machine.
     p = m.platform_points
     p[0, 0] = 99.0

@@ -110,26 +110,26 @@ class Machine:
         check_limits: bool = True,
     ) -> FkResult: ...
 
-    # Dynamics (paper sections 7-9).
+    # Dynamics (paper sections 7-10).
     def inverse_dynamics(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
     ) -> NDArray[np.float64]: ...
     def cartesian_forces(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
     ) -> NDArray[np.float64]: ...
     def inverse_dynamics_details(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
-    ) -> dict[str, NDArray[np.float64]]: ...
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
+    ) -> dict[str, Any]: ...
     def mass_matrix(
         self, q: ArrayLike, method: Literal["direct", "unit_acceleration"] = "direct"
     ) -> NDArray[np.float64]: ...
     def bias_forces(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
     def gravity_forces(self, q: ArrayLike) -> NDArray[np.float64]: ...
     def forward_dynamics(
-        self, q: ArrayLike, qd: ArrayLike, F: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, F: ArrayLike, friction: bool = False
     ) -> NDArray[np.float64]: ...
     def forward_dynamics_cartesian(
-        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, friction: bool = False
     ) -> NDArray[np.float64]: ...
     def joint_space_dynamics(
         self, q: ArrayLike, qd: ArrayLike
@@ -139,9 +139,15 @@ class Machine:
 
     # Drives and the coupled system (paper section 9).
     def actuator_model(self) -> dict[str, float]: ...
-    def state_derivative(self, x: ArrayLike, v: ArrayLike) -> NDArray[np.float64]: ...
+    def state_derivative(
+        self, x: ArrayLike, v: ArrayLike, friction: bool = False
+    ) -> NDArray[np.float64]: ...
     def feedforward(
-        self, traj: Trajectory, t: ArrayLike, side: Literal["after", "before"] = "after"
+        self,
+        traj: Trajectory,
+        t: ArrayLike,
+        side: Literal["after", "before"] = "after",
+        friction: bool = False,
     ) -> Record: ...
     def simulate(
         self,
@@ -152,6 +158,8 @@ class Machine:
         hold: Literal["zoh", "linear"] = "zoh",
         breakpoints: ArrayLike | None = None,
         record_every: int = 1,
+        friction: bool = False,
+        feedforward_friction: bool | None = None,
     ) -> Record: ...
 
 @final

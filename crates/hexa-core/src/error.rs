@@ -61,8 +61,10 @@ pub enum HexaError {
         threshold: f64,
     },
     /// An iteration stopped at its cap without meeting its tolerance.
-    #[error("not converged after {iterations} iterations: residual {residual:e}")]
+    #[error("{what}: not converged after {iterations} iterations: residual {residual:e}")]
     NotConverged {
+        /// The iteration, e.g. the joint-friction fixed point.
+        what: &'static str,
         /// Iterations done.
         iterations: usize,
         /// Residual norm at the last iterate.

@@ -6,9 +6,10 @@ use std::alloc::System;
 
 use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
 use hexa_core::fk::{fk, FkOptions};
+use hexa_core::friction;
 use hexa_core::kinematics::ik;
 use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, SimOptions};
-use hexa_core::{JointCode, Machine, Vector6};
+use hexa_core::{JointCode, JointModel, Machine, Vector6};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
@@ -36,14 +37,23 @@ fn per_call_paths_do_not_allocate() {
         dt: 1e-3,
         breakpoints: &[0.0125, 0.03],
         record_every: 5,
+        joints: JointModel::Frictionless,
     };
     let l = ik(&m, &q).unwrap();
     // Warm up anything lazily initialised (none is known, but the count must be of the calls).
-    let _ = state_derivative(&m, &x, &v);
+    let _ = state_derivative(&m, &x, &v, JointModel::Frictionless);
     let n = allocations_in(|| {
-        let xd = state_derivative(&m, &x, &v).unwrap();
+        let xd = state_derivative(&m, &x, &v, JointModel::Frictionless).unwrap();
         let mut y = x;
-        rk4_step(&m, &mut y, 0.0, 1e-3, &mut |_, _| Ok(v)).unwrap();
+        rk4_step(
+            &m,
+            &mut y,
+            0.0,
+            1e-3,
+            JointModel::Frictionless,
+            &mut |_, _| Ok(v),
+        )
+        .unwrap();
         let mut sum = 0.0;
         simulate(&m, &x, &opts, &mut |t, _| Ok(v * (1.0 + t)), &mut |t, s| {
             sum += t + s[0]
@@ -53,6 +63,19 @@ fn per_call_paths_do_not_allocate() {
         let a = forward_dynamics(&m, &q, &qd, &f).unwrap();
         let r = fk(&m, &l, m.home(), &FkOptions::default()).unwrap();
         std::hint::black_box((xd, y, sum, a, r));
+        // With joint friction (section 10).
+        let c = JointModel::Coulomb;
+        let xd = state_derivative(&m, &x, &v, c).unwrap();
+        let mut y = x;
+        rk4_step(&m, &mut y, 0.0, 1e-3, c, &mut |_, _| Ok(v)).unwrap();
+        let opts = SimOptions { joints: c, ..opts };
+        simulate(&m, &x, &opts, &mut |t, _| Ok(v * (1.0 + t)), &mut |t, s| {
+            sum += t + s[0]
+        })
+        .unwrap();
+        let d = friction::inverse_dynamics_details(&m, &q, &qd, &Vector6::zeros()).unwrap();
+        let a = friction::forward_dynamics(&m, &q, &qd, &d.f).unwrap();
+        std::hint::black_box((xd, y, sum, a, d));
     });
     assert_eq!(n, 0, "allocations on the per-call paths");
     // The counter itself works.

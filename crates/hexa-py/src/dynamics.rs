@@ -6,6 +6,7 @@ use hexa_core::dynamics::{
     gravity_forces, inverse_dynamics, inverse_dynamics_details, joint_space_dynamics, mass_matrix,
     mass_matrix_unit_accel, InverseDynamicsDetails,
 };
+use hexa_core::friction;
 use hexa_core::kinematics::Pose;
 use hexa_core::{Vector3, Vector6};
 use numpy::PyArray1;
@@ -53,40 +54,57 @@ fn details_dict<'py>(py: Python<'py>, d: &InverseDynamicsDetails) -> PyResult<Bo
 #[pymethods]
 impl PyMachine {
     /// Newton–Euler inverse dynamics: the actuator forces F (N) that produce the motion
-    /// (q, qd, qdd) (eqs. 53–72); rigid bodies, frictionless joints.
+    /// (q, qd, qdd) (eqs. 53–72); rigid bodies.
     ///
     /// q, qd, qdd: pose (m, rad), Euler-angle rates and accelerations, shape (6,) → (6,), or
     /// all (N, 6) → (N, 6) with the GIL released. F_i > 0 pushes the platform away from the
     /// base (at home the struts of the default machine pull: F < 0).
     ///
+    /// friction: False (default) for frictionless joints; True for Coulomb friction in the
+    /// spherical joints (section 10, eqs. 97–111), solved by a fixed point on the joint
+    /// reactions (`NotConvergedError` if it fails; needs `[friction]`).
+    ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
+    #[pyo3(signature = (q, qd, qdd, friction = false))]
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         apply(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")], |[q, qd, qdd]| {
-            inverse_dynamics(m, q, qd, qdd)
+            if friction {
+                friction::inverse_dynamics(m, q, qd, qdd)
+            } else {
+                inverse_dynamics(m, q, qd, qdd)
+            }
         })
     }
 
     /// The generalized forces tau = J⁻ᵀ F conjugate to q (eqs. 73–75): N for X, Y, Z and
-    /// N·m per rad for the three angles. Shapes as `inverse_dynamics`.
+    /// N·m per rad for the three angles. Shapes and `friction` as `inverse_dynamics`; with
+    /// friction this is τ = M q̈ + N + G + T_f (eq. 107).
     ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
+    #[pyo3(signature = (q, qd, qdd, friction = false))]
     fn cartesian_forces<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         apply(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")], |[q, qd, qdd]| {
-            cartesian_forces(m, q, qd, qdd)
+            if friction {
+                friction::cartesian_forces(m, q, qd, qdd)
+            } else {
+                cartesian_forces(m, q, qd, qdd)
+            }
         })
     }
 
@@ -100,22 +118,56 @@ impl PyMachine {
     /// "strut_omega"/"strut_alpha" (6, 3) strut angular velocities and accelerations
     /// (eqs. 37–50), "part1_acceleration"/"part2_acceleration" (6, 3) (eqs. 51–52).
     ///
+    /// With friction=True (section 10) the reactions and forces include the joint friction,
+    /// and the dict adds "friction_platform", "friction_base" (6, 3) the friction torques
+    /// (N·m) on strut i at its platform and base joints (zero at a U joint), "slip_platform",
+    /// "slip_base" (6, 3) the angular velocity of strut i relative to the platform (ω_i − ω)
+    /// and to the base (ω_i), rad/s, "axial_residual" (6,) n_i · (τ_ai + τ_bi) of an S–S
+    /// strut, N·m, the axial friction moment that the no-spin assumption leaves to whatever
+    /// stops the strut spinning (zero for struts with a U joint, which carries it),
+    /// "friction_power" (float, W, ≤ 0) Σ τ · ω_r, "T_f" (6,) the friction part of tau
+    /// (eq. 108), "iterations" (int) and "reaction_change" (float) the fixed point's count
+    /// and last relative change.
+    ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
+    #[pyo3(signature = (q, qd, qdd, friction = false))]
     fn inverse_dynamics_details<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let [q, qd, qdd] = one_state(
             py,
             [(q, "q"), (qd, "qd"), (qdd, "qdd")],
             "inverse_dynamics_details",
         )?;
-        let d = inverse_dynamics_details(&self.inner, &q, &qd, &qdd)
-            .map_err(|e| to_pyerr(py, e, None))?;
-        details_dict(py, &d)
+        let m = &self.inner;
+        let err = |e| to_pyerr(py, e, None);
+        if !friction {
+            let d = inverse_dynamics_details(m, &q, &qd, &qdd).map_err(err)?;
+            return details_dict(py, &d);
+        }
+        let d = friction::inverse_dynamics_details(m, &q, &qd, &qdd).map_err(err)?;
+        let out = details_dict(py, &d)?;
+        let t_f = friction::friction_forces(m, &q, &d).map_err(err)?;
+        if let Some(s) = &d.friction {
+            out.set_item("friction_platform", points_out(py, &s.torque_platform))?;
+            out.set_item("friction_base", points_out(py, &s.torque_base))?;
+            out.set_item("slip_platform", points_out(py, &s.slip_platform))?;
+            out.set_item("slip_base", points_out(py, &s.slip_base))?;
+            out.set_item(
+                "axial_residual",
+                PyArray1::from_slice(py, s.axial_residual.as_slice()),
+            )?;
+            out.set_item("friction_power", s.power())?;
+            out.set_item("T_f", PyArray1::from_slice(py, t_f.as_slice()))?;
+            out.set_item("iterations", s.iterations)?;
+            out.set_item("reaction_change", s.change)?;
+        }
+        Ok(out)
     }
 
     /// The mass matrix M(q) of τ = M q̈ + h (eq. 76) in Euler-angle coordinates: kg in the
@@ -177,35 +229,51 @@ impl PyMachine {
     /// M (only on the angle convention's singular set, e.g. sin theta = 0 for z-x-z) raises
     /// `SingularError`.
     ///
+    /// friction=True adds Coulomb friction in the spherical joints (section 10): M q̈ =
+    /// J⁻ᵀ F − h − T_f(q, q̇, q̈), solved by a fixed point on q̈ and the joint reactions
+    /// together (`NotConvergedError` if it fails; needs `[friction]`).
+    ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
     #[allow(non_snake_case)]
+    #[pyo3(signature = (q, qd, F, friction = false))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         F: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         apply(py, [(q, "q"), (qd, "qd"), (F, "F")], |[q, qd, f]| {
-            forward_dynamics(m, q, qd, f)
+            if friction {
+                Ok(friction::forward_dynamics(m, q, qd, f)?.0)
+            } else {
+                forward_dynamics(m, q, qd, f)
+            }
         })
     }
 
     /// Forward dynamics from generalized forces: q̈ = M⁻¹ (tau − h) (eq. 77). Shapes as
-    /// `forward_dynamics`.
+    /// `forward_dynamics`, and `friction` too (then M q̈ = tau − h − T_f, eq. 107).
     ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
+    #[pyo3(signature = (q, qd, tau, friction = false))]
     fn forward_dynamics_cartesian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         apply(py, [(q, "q"), (qd, "qd"), (tau, "tau")], |[q, qd, t]| {
-            forward_dynamics_cartesian(m, q, qd, t)
+            if friction {
+                Ok(friction::forward_dynamics_cartesian(m, q, qd, t)?.0)
+            } else {
+                forward_dynamics_cartesian(m, q, qd, t)
+            }
         })
     }
 

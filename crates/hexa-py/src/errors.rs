@@ -222,6 +222,7 @@ pub(crate) fn to_pyerr(py: Python<'_>, err: HexaError, row: Option<usize>) -> Py
         HexaError::NotConverged {
             iterations,
             residual,
+            ..
         } => raise::<NotConvergedError>(
             py,
             message,

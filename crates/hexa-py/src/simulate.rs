@@ -2,6 +2,7 @@
 
 use hexa_core::actuator::Drive;
 use hexa_core::simulate::{state_derivative, State};
+use hexa_core::JointModel;
 use hexa_core::Vector6;
 use numpy::prelude::*;
 use numpy::PyArray1;
@@ -43,16 +44,23 @@ impl PyMachine {
     /// with τ_m = K_t i, by Cholesky; L di/dt = v − R i − K_b θ̇_m (eq. 95). Needs mass
     /// properties and `[actuator]` (`MissingTableError`); raises `SingularError` on the
     /// angle convention's singular set or at a configuration singularity.
+    ///
+    /// friction=True adds Coulomb friction in the spherical joints (section 10): T_f joins h
+    /// on the right, q̈ and the joint reactions found together by a fixed point (needs
+    /// `[friction]`; `NotConvergedError` if it fails).
+    #[pyo3(signature = (x, v, friction = false))]
     fn state_derivative<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
+        friction: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
+        let joints = joint_model(friction);
         match (rows::<18>(x, "x")?, rows::<6>(v, "v")?) {
             (Rows::One(x), Rows::One(v)) => {
-                let xd = state_derivative(m, &State::from(x), &Vector6::from(v))
+                let xd = state_derivative(m, &State::from(x), &Vector6::from(v), joints)
                     .map_err(|e| to_pyerr(py, e, None))?;
                 Ok(PyArray1::from_slice(py, xd.as_slice()).into_any())
             }
@@ -62,8 +70,13 @@ impl PyMachine {
                     .detach(|| {
                         let mut out = Vec::with_capacity(18 * n);
                         for k in 0..n {
-                            let xd = state_derivative(m, &State::from(x[k]), &Vector6::from(v[k]))
-                                .map_err(|e| (k, e))?;
+                            let xd = state_derivative(
+                                m,
+                                &State::from(x[k]),
+                                &Vector6::from(v[k]),
+                                joints,
+                            )
+                            .map_err(|e| (k, e))?;
                             out.extend_from_slice(xd.as_slice());
                         }
                         Ok(out)
@@ -165,12 +178,21 @@ impl PyRecord {
 type FfRow = (
     hexa_core::trajectory::Sample,
     hexa_core::feedforward::FeedForward,
-    [Vector6; 5],
+    [Vector6; 6],
 );
+
+pub(crate) fn joint_model(friction: bool) -> JointModel {
+    if friction {
+        JointModel::Coulomb
+    } else {
+        JointModel::Frictionless
+    }
+}
 
 /// The voltage input of `Machine.simulate`.
 enum Voltage<'a> {
-    Trajectory(&'a hexa_core::trajectory::Trajectory),
+    /// A trajectory's feed-forward, by the given joint model.
+    Trajectory(&'a hexa_core::trajectory::Trajectory, JointModel),
     /// Rows on the grid `t_k = k dt`, held over each step (`linear == false`) or
     /// interpolated between grid points.
     Grid {
@@ -189,8 +211,8 @@ impl Voltage<'_> {
     ) -> hexa_core::Result<Vector6> {
         use hexa_core::simulate::Side;
         match self {
-            Voltage::Trajectory(tr) => {
-                Ok(hexa_core::feedforward::feedforward(m, tr, t, side)?.voltage)
+            Voltage::Trajectory(tr, joints) => {
+                Ok(hexa_core::feedforward::feedforward(m, tr, t, side, *joints)?.voltage)
             }
             Voltage::Grid { rows, dt, linear } => {
                 let x = t / dt;
@@ -351,14 +373,20 @@ impl PyMachine {
     /// `gravity` (JᵀG) — which sum to τ_m/K_a. At a switch time `side` ("after" or "before")
     /// picks the limit; where q̈ jumps (a trapezoidal profile) the current jumps and the
     /// exact voltage holds a Dirac impulse L Δi that no array can show.
-    #[pyo3(signature = (traj, t, side = "after"))]
+    ///
+    /// friction=True puts Coulomb friction in the spherical joints into F (section 10;
+    /// needs `[friction]`), and `components` gains `friction`, the force change it causes
+    /// (F with friction − F without), so that the six still sum to τ_m/K_a.
+    #[pyo3(signature = (traj, t, side = "after", friction = false))]
     fn feedforward<'py>(
         &self,
         py: Python<'py>,
         traj: &crate::trajectory::PyTrajectory,
         t: &Bound<'py, PyAny>,
         side: &str,
+        friction: bool,
     ) -> PyResult<PyRecord> {
+        let joints = joint_model(friction);
         use hexa_core::feedforward::{feedforward_at, force_components};
         let s = crate::trajectory::side(py, side)?;
         let (ts, single) = crate::trajectory::times(t, "t")?;
@@ -369,8 +397,8 @@ impl PyMachine {
                 let mut out = Vec::with_capacity(ts.len());
                 for (k, &t) in ts.iter().enumerate() {
                     let sample = tr.sample(t, s);
-                    let ff = feedforward_at(m, &sample).map_err(|e| (k, e))?;
-                    let comps = force_components(m, &sample).map_err(|e| (k, e))?;
+                    let ff = feedforward_at(m, &sample, joints).map_err(|e| (k, e))?;
+                    let comps = force_components(m, &sample, joints).map_err(|e| (k, e))?;
                     out.push((sample, ff, comps));
                 }
                 Ok(out)
@@ -404,8 +432,10 @@ impl PyMachine {
             "coriolis_centrifugal",
             "actuator_damping",
             "gravity",
+            "friction",
         ]
         .iter()
+        .take(if friction { 6 } else { 5 })
         .enumerate()
         {
             comps.set_item(name, col(&|r| r.2[k])?)?;
@@ -443,7 +473,14 @@ impl PyMachine {
     /// recorded rows, a callable returning the wrong shape) raise `HexapodError` naming
     /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
     /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).
-    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1))]
+    ///
+    /// friction=True simulates Coulomb friction in the spherical joints (section 10; needs
+    /// `[friction]`); a friction fixed point that fails stops the run like a singular pose.
+    /// `feedforward_friction` is the joint model of a trajectory's feed-forward voltage
+    /// (default: the same as `friction`, which tracks the trajectory to the integration
+    /// error; False with friction=True shows the tracking error uncompensated friction
+    /// causes in open loop).
+    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None))]
     #[allow(clippy::result_large_err)]
     fn simulate<'py>(
         &self,
@@ -455,6 +492,8 @@ impl PyMachine {
         hold: &str,
         breakpoints: Option<&Bound<'py, PyAny>>,
         record_every: i64,
+        friction: bool,
+        feedforward_friction: Option<bool>,
     ) -> PyResult<PyRecord> {
         use hexa_core::simulate::{Side, SimOptions, State, MAX_STEPS};
         let m = &self.inner;
@@ -462,6 +501,13 @@ impl PyMachine {
         // What the run needs, before anything else.
         Drive::of(m, "simulate").map_err(err)?;
         m.require_mass("simulate").map_err(err)?;
+        let joints = joint_model(friction);
+        let ff_joints = joint_model(feedforward_friction.unwrap_or(friction));
+        for j in [joints, ff_joints] {
+            if j == JointModel::Coulomb {
+                m.require_friction("simulate").map_err(err)?;
+            }
+        }
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(invalid_argument(
                 py,
@@ -522,6 +568,14 @@ impl PyMachine {
             .ok()
             .map(|t| t.get().inner.clone());
         let callable = traj.is_none() && voltage.is_callable();
+        if traj.is_none() && feedforward_friction.is_some() {
+            return Err(invalid_argument(
+                py,
+                "feedforward_friction",
+                "applies to a trajectory's feed-forward only, not to arrays or callables"
+                    .to_owned(),
+            ));
+        }
         if (traj.is_some() || callable) && linear {
             return Err(invalid_argument(
                 py,
@@ -530,7 +584,7 @@ impl PyMachine {
             ));
         }
         let source = match &traj {
-            Some(tr) => Some(Voltage::Trajectory(tr)),
+            Some(tr) => Some(Voltage::Trajectory(tr, ff_joints)),
             None if callable => None,
             None => {
                 let k = ratio.round();
@@ -575,7 +629,7 @@ impl PyMachine {
             None => match &traj {
                 Some(tr) => {
                     let s = tr.sample(0.0, Side::After);
-                    let i = hexa_core::feedforward::feedforward(m, tr, 0.0, Side::After)
+                    let i = hexa_core::feedforward::feedforward(m, tr, 0.0, Side::After, ff_joints)
                         .map_err(err)?
                         .current;
                     hexa_core::simulate::join(&s.q, &s.qd, &i)
@@ -614,6 +668,7 @@ impl PyMachine {
                 dt,
                 breakpoints: &bps,
                 record_every,
+                joints,
             };
             // The start of a later chunk was recorded as the end of the one before.
             rec.skip_next = k0 > 0;

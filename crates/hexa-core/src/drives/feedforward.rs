@@ -18,6 +18,7 @@
 use crate::actuator::Drive;
 use crate::dynamics::{joint_space_dynamics, newton_euler_at};
 use crate::error::Result;
+use crate::friction::{newton_euler_friction_at, JointModel};
 use crate::kinematics::{Accels, Pose, Rates};
 use crate::machine::Machine;
 use crate::simulate::Side;
@@ -52,6 +53,7 @@ pub struct FeedForward {
 fn torque(
     m: &Machine,
     d: &Drive,
+    joints: JointModel,
     q: &Vector6,
     qd: &Vector6,
     qdd: &Vector6,
@@ -59,7 +61,14 @@ fn torque(
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
     let acc = Accels::new(&pose, &rates, qdd)?;
-    let f = newton_euler_at(m, m.require_mass("feedforward")?, &pose, &rates, &acc)?.f;
+    let mp = m.require_mass("feedforward")?;
+    let f = match joints {
+        JointModel::Frictionless => newton_euler_at(m, mp, &pose, &rates, &acc)?.f,
+        JointModel::Coulomb => {
+            let fr = m.require_friction("feedforward")?;
+            newton_euler_friction_at(m, mp, fr, &pose, &rates, &acc)?.f
+        }
+    };
     Ok([
         d.motor_torque(&f, &rates.ldot, &acc.lddot),
         pose.l,
@@ -70,28 +79,41 @@ fn torque(
 }
 
 /// `τ_m` along the cubic through `s` at `t + h`.
-fn torque_along(m: &Machine, d: &Drive, s: &Sample, h: f64) -> Result<Vector6> {
+fn torque_along(m: &Machine, d: &Drive, j: JointModel, s: &Sample, h: f64) -> Result<Vector6> {
     let q = s.q + s.qd * h + s.qdd * (h * h / 2.0) + s.qddd * (h * h * h / 6.0);
     let qd = s.qd + s.qdd * h + s.qddd * (h * h / 2.0);
     let qdd = s.qdd + s.qddd * h;
-    Ok(torque(m, d, &q, &qd, &qdd)?[0])
+    Ok(torque(m, d, j, &q, &qd, &qdd)?[0])
 }
 
 /// `τ̇_m` by the fourth-order central difference of step `h` along the cubic.
-pub(crate) fn torque_rate(m: &Machine, d: &Drive, s: &Sample, h: f64) -> Result<Vector6> {
-    let (p2, p1) = (torque_along(m, d, s, 2.0 * h)?, torque_along(m, d, s, h)?);
-    let (m1, m2) = (torque_along(m, d, s, -h)?, torque_along(m, d, s, -2.0 * h)?);
+pub(crate) fn torque_rate(
+    m: &Machine,
+    d: &Drive,
+    j: JointModel,
+    s: &Sample,
+    h: f64,
+) -> Result<Vector6> {
+    let (p2, p1) = (
+        torque_along(m, d, j, s, 2.0 * h)?,
+        torque_along(m, d, j, s, h)?,
+    );
+    let (m1, m2) = (
+        torque_along(m, d, j, s, -h)?,
+        torque_along(m, d, j, s, -2.0 * h)?,
+    );
     Ok((m2 - p2 + (p1 - m1) * 8.0) / (12.0 * h))
 }
 
 /// The feed-forward of the motion sample `s` (see the module doc). Needs mass properties
-/// and `[actuator]`.
-pub fn feedforward_at(m: &Machine, s: &Sample) -> Result<FeedForward> {
+/// and `[actuator]`, and `[friction]` with [`JointModel::Coulomb`], which puts the joint
+/// friction into `F` (section 10).
+pub fn feedforward_at(m: &Machine, s: &Sample, joints: JointModel) -> Result<FeedForward> {
     let d = Drive::of(m, "feedforward")?;
     m.require_mass("feedforward")?;
-    let [tau, l, ldot, lddot, force] = torque(m, &d, &s.q, &s.qd, &s.qdd)?;
+    let [tau, l, ldot, lddot, force] = torque(m, &d, joints, &s.q, &s.qd, &s.qdd)?;
     let current = tau / d.k_t;
-    let current_rate = torque_rate(m, &d, s, FD_STEP)? / d.k_t;
+    let current_rate = torque_rate(m, &d, joints, s, FD_STEP)? / d.k_t;
     let voltage = d.voltage(&current, &current_rate, &ldot);
     crate::error::check_result("feed-forward voltage", voltage)?;
     Ok(FeedForward {
@@ -107,16 +129,30 @@ pub fn feedforward_at(m: &Machine, s: &Sample) -> Result<FeedForward> {
 }
 
 /// The feed-forward of `traj` at `t`, its limit from `side` at a switch time.
-pub fn feedforward(m: &Machine, traj: &Trajectory, t: f64, side: Side) -> Result<FeedForward> {
-    feedforward_at(m, &traj.sample(t, side))
+pub fn feedforward(
+    m: &Machine,
+    traj: &Trajectory,
+    t: f64,
+    side: Side,
+    joints: JointModel,
+) -> Result<FeedForward> {
+    feedforward_at(m, &traj.sample(t, side), joints)
 }
 
-/// The five joint-force components of Fig. 8 at one motion sample, N along the struts:
+/// The joint-force components of Fig. 8 at one motion sample, N along the struts:
 /// `[rigid inertial Jᵀ M J l̈, actuator inertial (M_a/K_a) l̈, Coriolis and centrifugal
-/// Jᵀ N − Jᵀ M J (dJ⁻¹/dt) q̇, actuator damping (V_a/K_a) l̇, gravity Jᵀ G]` (eqs. 79–81,
-/// 86–89). Their sum is `τ_m / K_a`.
-pub fn force_components(m: &Machine, s: &Sample) -> Result<[Vector6; 5]> {
+/// Jᵀ N − Jᵀ M J (dJ⁻¹/dt) q̇, actuator damping (V_a/K_a) l̇, gravity Jᵀ G, joint friction
+/// Jᵀ T_f]` (eqs. 79–81, 86–89, 107); the last is zero for frictionless joints. Their sum
+/// is `τ_m / K_a`.
+pub fn force_components(m: &Machine, s: &Sample, joints: JointModel) -> Result<[Vector6; 6]> {
     let d = Drive::of(m, "feedforward")?;
+    let friction = match joints {
+        JointModel::Frictionless => Vector6::zeros(),
+        JointModel::Coulomb => {
+            crate::friction::inverse_dynamics(m, &s.q, &s.qd, &s.qdd)?
+                - crate::dynamics::inverse_dynamics(m, &s.q, &s.qd, &s.qdd)?
+        }
+    };
     let js = joint_space_dynamics(m, &s.q, &s.qd)?;
     let pose = Pose::new(m, &s.q)?;
     let rates = Rates::new(&pose, &s.qd)?;
@@ -127,14 +163,20 @@ pub fn force_components(m: &Machine, s: &Sample) -> Result<[Vector6; 5]> {
         js.nj,
         rates.ldot * (d.v_a / d.k_a),
         js.gj,
+        friction,
     ])
 }
 
 /// The Dirac impulse `L Δi` of the exact voltage at time `t` (V·s per strut): `L` times the
 /// jump of the feed-forward current across `t`. Zero where `q̈` is continuous.
-pub fn dirac_impulse(m: &Machine, traj: &Trajectory, t: f64) -> Result<Vector6> {
-    let before = feedforward(m, traj, t, Side::Before)?.current;
-    let after = feedforward(m, traj, t, Side::After)?.current;
+pub fn dirac_impulse(
+    m: &Machine,
+    traj: &Trajectory,
+    t: f64,
+    joints: JointModel,
+) -> Result<Vector6> {
+    let before = feedforward(m, traj, t, Side::Before, joints)?.current;
+    let after = feedforward(m, traj, t, Side::After, joints)?.current;
     Ok((after - before) * Drive::of(m, "feedforward")?.inductance)
 }
 
@@ -152,8 +194,11 @@ mod tests {
             let tr = tilted_circle(TRAPEZOID_9_1);
             for k in 0..50 {
                 let s = tr.sample(tr.duration() * k as f64 / 50.0, Side::After);
-                let sum: Vector6 = force_components(&m, &s).unwrap().iter().sum();
-                let ff = feedforward_at(&m, &s).unwrap();
+                let sum: Vector6 = force_components(&m, &s, JointModel::Frictionless)
+                    .unwrap()
+                    .iter()
+                    .sum();
+                let ff = feedforward_at(&m, &s, JointModel::Frictionless).unwrap();
                 let target = ff.motor_torque / d.k_a;
                 assert!(
                     (sum - target).amax() < 1e-12 * target.amax(),
@@ -173,10 +218,10 @@ mod tests {
             let t = tr.duration() * (k as f64 + 0.5) / 200.0;
             let s = tr.sample(t, Side::After);
             let (a, b) = (
-                torque_rate(&m, &d, &s, FD_STEP).unwrap(),
-                torque_rate(&m, &d, &s, FD_STEP / 2.0).unwrap(),
+                torque_rate(&m, &d, JointModel::Frictionless, &s, FD_STEP).unwrap(),
+                torque_rate(&m, &d, JointModel::Frictionless, &s, FD_STEP / 2.0).unwrap(),
             );
-            let c = torque_rate(&m, &d, &s, FD_STEP * 2.0).unwrap();
+            let c = torque_rate(&m, &d, JointModel::Frictionless, &s, FD_STEP * 2.0).unwrap();
             // Richardson: the h-stencil's error is about (a − b)·16/15; rounding shows in a − c.
             let scale = a.amax().max(1e-3);
             worst = worst
@@ -192,9 +237,13 @@ mod tests {
         let tr = tilted_circle(DOUBLE_S_9_1);
         let h = 1e-4;
         for t in [0.03, 0.1, 0.22, 3.0, 7.5] {
-            let ff = feedforward(&m, &tr, t, Side::After).unwrap();
-            let ip = feedforward(&m, &tr, t + h, Side::After).unwrap().current;
-            let im = feedforward(&m, &tr, t - h, Side::After).unwrap().current;
+            let ff = feedforward(&m, &tr, t, Side::After, JointModel::Frictionless).unwrap();
+            let ip = feedforward(&m, &tr, t + h, Side::After, JointModel::Frictionless)
+                .unwrap()
+                .current;
+            let im = feedforward(&m, &tr, t - h, Side::After, JointModel::Frictionless)
+                .unwrap()
+                .current;
             let fd = (ip - im) / (2.0 * h);
             assert!(
                 (fd - ff.current_rate).amax() < 1e-5 * (1.0 + ff.current_rate.amax()),
@@ -209,12 +258,17 @@ mod tests {
         let m = Machine::ingersoll(JointCode::SS);
         let tr = tilted_circle(TRAPEZOID_9_1);
         for &t in tr.switch_times() {
-            let dirac = dirac_impulse(&m, &tr, t).unwrap();
+            let dirac = dirac_impulse(&m, &tr, t, JointModel::Frictionless).unwrap();
             assert!(dirac.amax() > 1e-3 && dirac.amax() < 0.05, "{t}: {dirac}");
         }
         let smooth = tilted_circle(DOUBLE_S_9_1);
         for &t in smooth.switch_times() {
-            assert!(dirac_impulse(&m, &smooth, t).unwrap().amax() < 1e-12);
+            assert!(
+                dirac_impulse(&m, &smooth, t, JointModel::Frictionless)
+                    .unwrap()
+                    .amax()
+                    < 1e-12
+            );
         }
     }
 }

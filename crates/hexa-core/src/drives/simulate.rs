@@ -25,8 +25,9 @@
 //! and the state, when the state leaves what the model can describe.
 
 use crate::actuator::Drive;
-use crate::dynamics::{mass_matrix_at, newton_euler_at, solve_spd};
-use crate::error::{check_finite, HexaError, Result};
+use crate::dynamics::{factor_spd, mass_matrix_at, newton_euler_at};
+use crate::error::{check_finite, check_result, HexaError, Result};
+use crate::friction::{accelerations_with_friction, FrictionSolution, JointModel};
 use crate::kinematics::{angles_of, Accels, Pose, Rates};
 use crate::machine::Machine;
 use crate::singularity::FORMULATION_MARGIN_MIN;
@@ -70,6 +71,8 @@ pub struct CoupledState {
     pub motor_torque: Vector6,
     /// Strut forces `F = (τ_m − M_a l̈ − V_a l̇) / K_a` the drives exert (eq. 82), N.
     pub force: Vector6,
+    /// The joint friction, with [`JointModel::Coulomb`].
+    pub friction: Option<FrictionSolution>,
 }
 
 /// The state derivative `ẋ = f(x, v)` of the coupled system (see the module doc).
@@ -79,13 +82,27 @@ pub struct CoupledState {
 /// [`Pose::new`]; [`HexaError::Singular`] when the coupled mass matrix is not numerically
 /// positive definite (on the angle convention's singular set, or at a configuration
 /// singularity).
-pub fn state_derivative(m: &Machine, x: &State, v: &Vector6) -> Result<State> {
-    Ok(coupled(m, x, v, "state_derivative")?.xdot)
+///
+/// With [`JointModel::Coulomb`] the spherical joints have friction (section 10): `T_f` joins
+/// `h` on the right, found by the fixed point of [`crate::friction`]; the machine then needs
+/// `[friction]`, and a fixed point that does not converge is [`HexaError::NotConverged`].
+pub fn state_derivative(m: &Machine, x: &State, v: &Vector6, joints: JointModel) -> Result<State> {
+    Ok(coupled(m, x, v, joints, "state_derivative")?.xdot)
 }
 
 /// [`state_derivative`] with the strut motion and forces it passes through.
-pub fn coupled(m: &Machine, x: &State, v: &Vector6, method: &'static str) -> Result<CoupledState> {
+pub fn coupled(
+    m: &Machine,
+    x: &State,
+    v: &Vector6,
+    joints: JointModel,
+    method: &'static str,
+) -> Result<CoupledState> {
     let mp = m.require_mass(method)?;
+    let friction = match joints {
+        JointModel::Frictionless => None,
+        JointModel::Coulomb => Some(m.require_friction(method)?),
+    };
     let drive = Drive::of(m, method)?;
     check_finite("x", x)?;
     check_finite("v", v)?;
@@ -102,11 +119,17 @@ pub fn coupled(m: &Machine, x: &State, v: &Vector6, method: &'static str) -> Res
     let h = newton_euler_at(m, mp, &pose, &rates, &at_rest)?.tau;
     let tau_m = i * drive.k_t;
     let rhs = jinv.tr_mul(&((tau_m - c * drive.m_a - ldot * drive.v_a) / drive.k_a)) - h;
-    let qdd = solve_spd(
+    let chol = factor_spd(
         "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)",
         &symmetrized(&mass),
-        &rhs,
     )?;
+    let (qdd, friction) = match friction {
+        None => (check_result("accelerations qdd", chol.solve(&rhs))?, None),
+        Some(fr) => {
+            let (qdd, sol) = accelerations_with_friction(m, mp, fr, &pose, &rates, &chol, &rhs)?;
+            (qdd, Some(sol))
+        }
+    };
     let lddot = jinv * qdd + c;
     let di = drive.current_rate(&i, &ldot, v);
     let xdot = join(&qd, &qdd, &di);
@@ -117,6 +140,7 @@ pub fn coupled(m: &Machine, x: &State, v: &Vector6, method: &'static str) -> Res
         lddot,
         motor_torque: tau_m,
         force: (tau_m - lddot * drive.m_a - ldot * drive.v_a) / drive.k_a,
+        friction,
     })
 }
 
@@ -149,13 +173,15 @@ pub fn rk4_step(
     x: &mut State,
     t: f64,
     dt: f64,
+    joints: JointModel,
     input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
 ) -> Result<()> {
     let half = 0.5 * dt;
-    let k1 = state_derivative(m, x, &input(t, Side::After)?)?;
-    let k2 = state_derivative(m, &(*x + k1 * half), &input(t + half, Side::After)?)?;
-    let k3 = state_derivative(m, &(*x + k2 * half), &input(t + half, Side::After)?)?;
-    let k4 = state_derivative(m, &(*x + k3 * dt), &input(t + dt, Side::Before)?)?;
+    let f = |x: &State, v: Vector6| state_derivative(m, x, &v, joints);
+    let k1 = f(x, input(t, Side::After)?)?;
+    let k2 = f(&(*x + k1 * half), input(t + half, Side::After)?)?;
+    let k3 = f(&(*x + k2 * half), input(t + half, Side::After)?)?;
+    let k4 = f(&(*x + k3 * dt), input(t + dt, Side::Before)?)?;
     let next = *x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
     *x = crate::error::check_result("simulation state", next)?;
     Ok(())
@@ -174,6 +200,8 @@ pub struct SimOptions<'a> {
     pub breakpoints: &'a [f64],
     /// Record every this many grid steps (≥ 1); the start and the end are always recorded.
     pub record_every: usize,
+    /// Frictionless joints, or Coulomb friction in the spherical ones (section 10).
+    pub joints: JointModel,
 }
 
 /// How a simulation that stopped early stopped.
@@ -282,7 +310,8 @@ pub fn simulate(
                 .filter(|&bp| bp > t + tol && bp < b - tol)
                 .fold(b, f64::min);
             let before = x;
-            rk4_step(m, &mut x, t, next - t, input).map_err(|e| stop(t, &before, e))?;
+            rk4_step(m, &mut x, t, next - t, opts.joints, input)
+                .map_err(|e| stop(t, &before, e))?;
             check_state(m, &x).map_err(|e| stop(t, &before, e))?;
             t = next;
         }

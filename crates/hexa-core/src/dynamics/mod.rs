@@ -8,10 +8,14 @@
 //! `q` (Euler angles, not ω).
 
 use crate::error::{check_result, HexaError, Result};
+use crate::friction::FrictionSolution;
 use crate::kinematics::{jacobian_inv_dot, Accels, Pose, Rates};
 use crate::linalg::Factored6;
 use crate::machine::{JointCode, Machine, MassProperties};
 use crate::struts::{angular_velocity_map, u_frames, StrutMotion};
+use nalgebra::{Cholesky, U6};
+pub mod friction;
+
 use crate::types::{skew, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
 /// Intermediate quantities of the Newton–Euler solution at one state (eqs. 53–72, 111).
@@ -33,6 +37,8 @@ pub struct InverseDynamicsDetails {
     pub reaction_base: PerStrut3,
     /// Strut kinematics the solution was built on.
     pub motion: StrutMotion,
+    /// The joint friction solution (section 10), when friction was asked for.
+    pub friction: Option<FrictionSolution>,
 }
 
 /// The axisymmetric inertia of a strut about its COM, `I_aa n nᵀ + I_nn (I − n nᵀ)`
@@ -43,17 +49,35 @@ fn axisym(i_aa: f64, i_nn: f64, n: &Vector3, x: &Vector3) -> Vector3 {
     n * (i_aa * xn) + (x - n * xn) * i_nn
 }
 
-/// Newton–Euler with an explicit gravity vector and a factorised `J1⁻ᵀ`, so that the
-/// unit-acceleration mass matrix can reuse both across its six calls.
-fn newton_euler(
+/// The parts of Newton–Euler that do not depend on the joint friction torques: the strut
+/// kinematics, each strut's moment `N_i` of eq. 57 without friction, and the platform's own
+/// terms of `C` (eq. 69 without the strut reactions).
+pub(crate) struct NeTerms {
+    pub(crate) motion: StrutMotion,
+    big_n: PerStrut3,
+    c_top: Vector3,
+    c_bot: Vector3,
+}
+
+/// The reactions and forces of Newton–Euler for given joint friction torques.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Reactions {
+    pub(crate) f: Vector6,
+    pub(crate) f_normal: PerStrut3,
+    pub(crate) f_axial: Vector6,
+    pub(crate) u_moment: PerStrut3,
+    pub(crate) platform: PerStrut3,
+    pub(crate) base: PerStrut3,
+}
+
+pub(crate) fn ne_terms(
     m: &Machine,
     mp: &MassProperties,
     pose: &Pose,
     rates: &Rates,
     accels: &Accels,
-    j1t: &Factored6,
     gravity: &Vector3,
-) -> Result<InverseDynamicsDetails> {
+) -> Result<NeTerms> {
     let motion = StrutMotion::new(
         m,
         pose,
@@ -66,22 +90,62 @@ fn newton_euler(
         p1.inertia_axial + p2.inertia_axial,
         p1.inertia_normal + p2.inertia_normal,
     );
-    let mut f_normal = [Vector3::zeros(); N_STRUTS];
-    let mut u_moment = [Vector3::zeros(); N_STRUTS];
-    let mut sum_fn = Vector3::zeros();
-    let mut sum_r_fn = Vector3::zeros();
-    let mut sum_m_platform = Vector3::zeros();
-    for i in 0..N_STRUTS {
+    let big_n = core::array::from_fn(|i| {
         let (n, l) = (pose.n[i], pose.l[i]);
         let (wi, ai) = (motion.omega[i], motion.alpha[i]);
         let d1 = l - p1.com_distance;
         let d2 = p2.com_distance;
         // Eq. 57, with the gyroscopic term ω_i × (I ω_i) (SPEC §5; eq. 59 for axisymmetric parts).
-        let big_n = -(n.cross(gravity)) * (p1.mass * d1 + p2.mass * d2)
+        -(n.cross(gravity)) * (p1.mass * d1 + p2.mass * d2)
             + axisym(i_aa, i_nn, &n, &ai)
             + wi.cross(&axisym(i_aa, i_nn, &n, &wi))
             + n.cross(&motion.a1[i]) * (p1.mass * d1)
-            + n.cross(&motion.a2[i]) * (p2.mass * d2);
+            + n.cross(&motion.a2[i]) * (p2.mass * d2)
+    });
+    // Platform (eqs. 63–69).
+    let w = rates.omega;
+    let alpha = accels.alpha;
+    let rbar = pose.rot * mp.platform_com;
+    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
+    let xdd = Vector3::new(accels.qdd[0], accels.qdd[1], accels.qdd[2]);
+    let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
+    let mass = mp.platform_mass;
+    let c_top = gravity * mass - xg_dd * mass;
+    let c_bot =
+        rbar.cross(gravity) * mass - rbar.cross(&xg_dd) * mass - ip * alpha - w.cross(&(ip * w));
+    Ok(NeTerms {
+        motion,
+        big_n,
+        c_top,
+        c_bot,
+    })
+}
+
+/// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
+/// platform and base ball: both are subtracted from `N_i` (eq. 57) and `Σ τ_ai` from the
+/// moment half of `C` (eqs. 64, 69, 109). Zero torques give the frictionless solution to
+/// the bit (`x − 0 = x`).
+pub(crate) fn ne_reactions(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    terms: &NeTerms,
+    j1t: &Factored6,
+    gravity: &Vector3,
+    tau_a: &PerStrut3,
+    tau_b: &PerStrut3,
+) -> Result<Reactions> {
+    let motion = &terms.motion;
+    let p1 = &mp.part1;
+    let mut f_normal = [Vector3::zeros(); N_STRUTS];
+    let mut u_moment = [Vector3::zeros(); N_STRUTS];
+    let mut sum_fn = Vector3::zeros();
+    let mut sum_r_fn = Vector3::zeros();
+    let mut sum_m_platform = Vector3::zeros();
+    let mut sum_tau_a = Vector3::zeros();
+    for i in 0..N_STRUTS {
+        let (n, l) = (pose.n[i], pose.l[i]);
+        let big_n = terms.big_n[i] - tau_a[i] - tau_b[i];
         let c = motion.frames[i].c;
         // Eq. 60: the U joint carries the axial part of N_i; S-S struts carry none.
         let mi = if m.joints[i] == JointCode::SS {
@@ -98,55 +162,81 @@ fn newton_euler(
         if m.joints[i] == JointCode::SU {
             sum_m_platform += u_moment[i];
         }
+        sum_tau_a += tau_a[i];
     }
-    // Platform (eqs. 63–69).
-    let w = rates.omega;
-    let alpha = accels.alpha;
-    let rbar = pose.rot * mp.platform_com;
-    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
-    let xdd = Vector3::new(accels.qdd[0], accels.qdd[1], accels.qdd[2]);
-    let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
-    let mp = mp.platform_mass;
-    let c_top = gravity * mp - xg_dd * mp - sum_fn;
-    let c_bot = rbar.cross(gravity) * mp
-        - rbar.cross(&xg_dd) * mp
-        - ip * alpha
-        - w.cross(&(ip * w))
-        - sum_r_fn
-        - sum_m_platform;
+    let c_top = terms.c_top - sum_fn;
+    let c_bot = terms.c_bot - sum_r_fn - sum_m_platform - sum_tau_a;
     let c_vec = Vector6::new(c_top.x, c_top.y, c_top.z, c_bot.x, c_bot.y, c_bot.z);
     // Eq. 68: solve (J1⁻¹)ᵀ fᵃ = C.
     let f_axial = j1t.solve(&c_vec);
     let mut f = Vector6::zeros();
-    let mut reaction_platform = [Vector3::zeros(); N_STRUTS];
-    let mut reaction_base = [Vector3::zeros(); N_STRUTS];
+    let mut platform = [Vector3::zeros(); N_STRUTS];
+    let mut base = [Vector3::zeros(); N_STRUTS];
+    let p2 = &mp.part2;
     for i in 0..N_STRUTS {
         let n = pose.n[i];
         // Eqs. 70–72.
         f[i] = p1.mass * (motion.a1[i] - gravity).dot(&n) - f_axial[i];
-        reaction_platform[i] = f_normal[i] + n * f_axial[i];
+        platform[i] = f_normal[i] + n * f_axial[i];
         // Eq. 111.
-        reaction_base[i] = motion.a1[i] * p1.mass + motion.a2[i] * p2.mass
-            - reaction_platform[i]
+        base[i] = motion.a1[i] * p1.mass + motion.a2[i] * p2.mass
+            - platform[i]
             - gravity * (p1.mass + p2.mass);
     }
     // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
     // from overflow in inputs far outside any physical range.
     let f = check_result("actuator forces F", f)?;
-    let tau = check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&f))?;
-    Ok(InverseDynamicsDetails {
+    Ok(Reactions {
         f,
-        tau,
         f_normal,
         f_axial,
         u_moment,
-        reaction_platform,
-        reaction_base,
-        motion,
+        platform,
+        base,
     })
 }
 
-fn factor_j1t(pose: &Pose) -> Result<Factored6> {
+pub(crate) const NO_TORQUES: PerStrut3 = [Vector3::new(0.0, 0.0, 0.0); N_STRUTS];
+
+impl InverseDynamicsDetails {
+    pub(crate) fn assemble(
+        pose: &Pose,
+        r: Reactions,
+        motion: StrutMotion,
+        friction: Option<FrictionSolution>,
+    ) -> Result<Self> {
+        let tau = check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&r.f))?;
+        Ok(InverseDynamicsDetails {
+            f: r.f,
+            tau,
+            f_normal: r.f_normal,
+            f_axial: r.f_axial,
+            u_moment: r.u_moment,
+            reaction_platform: r.platform,
+            reaction_base: r.base,
+            motion,
+            friction,
+        })
+    }
+}
+
+/// Newton–Euler with an explicit gravity vector and a factorised `J1⁻ᵀ`, so that the
+/// unit-acceleration mass matrix can reuse both across its six calls.
+fn newton_euler(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+    j1t: &Factored6,
+    gravity: &Vector3,
+) -> Result<InverseDynamicsDetails> {
+    let terms = ne_terms(m, mp, pose, rates, accels, gravity)?;
+    let r = ne_reactions(m, mp, pose, &terms, j1t, gravity, &NO_TORQUES, &NO_TORQUES)?;
+    InverseDynamicsDetails::assemble(pose, r, terms.motion, None)
+}
+
+pub(crate) fn factor_j1t(pose: &Pose) -> Result<Factored6> {
     Factored6::new(&pose.j1inv.transpose(), "J1^-T (eq. 68)")
 }
 
@@ -340,6 +430,12 @@ fn solve_mass(mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
 /// Solves `A x = rhs` for a symmetric positive-definite `A` by Cholesky; `what` names `A`
 /// in the [`HexaError::Singular`] of a matrix that is not numerically positive definite.
 pub(crate) fn solve_spd(what: &'static str, mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
+    check_result("accelerations qdd", factor_spd(what, mass)?.solve(rhs))
+}
+
+/// The Cholesky factor of a symmetric positive-definite `A`, or [`HexaError::Singular`]
+/// naming it (`what`) when it is not numerically positive definite.
+pub(crate) fn factor_spd(what: &'static str, mass: &Matrix6) -> Result<Cholesky<f64, U6>> {
     let singular = |measure: f64| HexaError::Singular {
         what,
         measure,
@@ -351,7 +447,7 @@ pub(crate) fn solve_spd(what: &'static str, mass: &Matrix6, rhs: &Vector6) -> Re
     if !(ratio >= MASS_RCOND_MIN) {
         return Err(singular(if ratio.is_nan() { 0.0 } else { ratio }));
     }
-    check_result("accelerations qdd", chol.solve(rhs))
+    Ok(chol)
 }
 
 /// The joint-space form `M_j l̈ + N_j + G_j = F` (eqs. 78–81).
@@ -433,4 +529,4 @@ pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -5,14 +5,14 @@ use super::*;
 use crate::machine_file::MachineFile;
 use proptest::prelude::*;
 
-fn home() -> Pose6 {
+pub(crate) fn home() -> Pose6 {
     Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0)
 }
 
 /// A machine whose every mass property differs from the default, with gravity off-axis and
 /// (for U joints) U axes tilted away from the default tangents, so that no term hides behind
 /// a symmetry of the default machine.
-fn odd_machine(j: JointCode) -> Machine {
+pub(crate) fn odd_machine(j: JointCode) -> Machine {
     let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
     f.gravity = [0.4, -9.7, -0.3];
     f.platform.mass = Some(217.0);
@@ -39,13 +39,13 @@ fn odd_machine(j: JointCode) -> Machine {
     f.to_machine().unwrap()
 }
 
-fn zero_gravity(m: &Machine) -> Machine {
+pub(crate) fn zero_gravity(m: &Machine) -> Machine {
     let mut f = MachineFile::from_machine(m);
     f.gravity = [0.0; 3];
     f.to_machine().unwrap()
 }
 
-fn machines() -> Vec<Machine> {
+pub(crate) fn machines() -> Vec<Machine> {
     let mut v = Vec::new();
     for j in [JointCode::SS, JointCode::US, JointCode::SU] {
         v.push(Machine::ingersoll(j));
@@ -66,7 +66,7 @@ fn machines() -> Vec<Machine> {
 
 /// A smooth trajectory q(t) = q0 + A sin(w t + p), with analytic q̇ and q̈.
 #[derive(Debug, Clone)]
-struct Traj {
+pub(crate) struct Traj {
     q0: Pose6,
     amp: Vector6,
     w: Vector6,
@@ -74,7 +74,7 @@ struct Traj {
 }
 
 impl Traj {
-    fn at(&self, t: f64) -> (Pose6, Vector6, Vector6) {
+    pub(crate) fn at(&self, t: f64) -> (Pose6, Vector6, Vector6) {
         let mut q = self.q0;
         let mut qd = Vector6::zeros();
         let mut qdd = Vector6::zeros();
@@ -88,7 +88,7 @@ impl Traj {
     }
 }
 
-fn traj_strategy() -> impl Strategy<Value = Traj> {
+pub(crate) fn traj_strategy() -> impl Strategy<Value = Traj> {
     let u = || prop::array::uniform6(-1.0..1.0f64).prop_map(Vector6::from);
     (u(), u(), u(), u()).prop_map(|(a, b, c, d)| Traj {
         q0: home() + a.component_mul(&Vector6::new(0.1, 0.1, 0.1, 0.2, 0.2, 0.2)),

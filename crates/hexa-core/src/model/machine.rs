@@ -87,7 +87,7 @@ pub struct Actuator {
 }
 
 /// Coulomb friction in the spherical joints (section 10). Also the `[friction]` table of the
-/// machine file.
+/// machine file; the last three keys are optional.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Friction {
@@ -95,6 +95,48 @@ pub struct Friction {
     pub coefficient: f64,
     /// Ball radius `r`, m.
     pub ball_radius: f64,
+    /// Slip speed, rad/s, below which the Coulomb torque is faded out to zero at zero slip
+    /// (`x (2 − x)` of `x = |ω_r| / slip_band`), so that it is continuous there. Default 1e-3.
+    #[serde(default = "Friction::default_slip_band")]
+    pub slip_band: f64,
+    /// Relative tolerance of the fixed-point iteration on the joint reactions (eqs. 107–111):
+    /// the largest change of a reaction, over the largest reaction. Default 1e-10.
+    #[serde(default = "Friction::default_tolerance")]
+    pub tolerance: f64,
+    /// Iteration cap of that fixed point (1 to 1000). Default 50.
+    #[serde(default = "Friction::default_max_iterations")]
+    pub max_iterations: u32,
+}
+
+impl Friction {
+    /// Default of [`Friction::slip_band`], rad/s.
+    pub const SLIP_BAND: f64 = 1e-3;
+    /// Default of [`Friction::tolerance`].
+    pub const TOLERANCE: f64 = 1e-10;
+    /// Default of [`Friction::max_iterations`].
+    pub const MAX_ITERATIONS: u32 = 50;
+    /// The largest accepted [`Friction::max_iterations`].
+    pub const MAX_ITERATIONS_LIMIT: u32 = 1000;
+
+    /// The table with `μ` and `r` and the defaults for the rest.
+    pub fn new(coefficient: f64, ball_radius: f64) -> Self {
+        Friction {
+            coefficient,
+            ball_radius,
+            slip_band: Self::SLIP_BAND,
+            tolerance: Self::TOLERANCE,
+            max_iterations: Self::MAX_ITERATIONS,
+        }
+    }
+    fn default_slip_band() -> f64 {
+        Self::SLIP_BAND
+    }
+    fn default_tolerance() -> f64 {
+        Self::TOLERANCE
+    }
+    fn default_max_iterations() -> u32 {
+        Self::MAX_ITERATIONS
+    }
 }
 
 /// The inertial description of a machine: the platform's and the struts' mass properties
@@ -228,10 +270,7 @@ impl Machine {
                 resistance: 1.0,
                 inductance: 5.0e-3,
             }),
-            friction: Some(Friction {
-                coefficient: 0.1,
-                ball_radius: 0.025,
-            }),
+            friction: Some(Friction::new(0.1, 0.025)),
         };
         debug_assert!(m.validate().is_ok());
         m

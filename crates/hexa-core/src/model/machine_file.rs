@@ -649,6 +649,24 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
     if let Some(f) = &m.friction {
         non_negative("friction.coefficient", f.coefficient)?;
         positive("friction.ball_radius", f.ball_radius)?;
+        positive("friction.slip_band", f.slip_band)?;
+        positive("friction.tolerance", f.tolerance)?;
+        if !(f.tolerance < 1.0) {
+            return Err(field_err(
+                "friction.tolerance",
+                format!("must be < 1, got {}", f.tolerance),
+            ));
+        }
+        if !(1..=Friction::MAX_ITERATIONS_LIMIT).contains(&f.max_iterations) {
+            return Err(field_err(
+                "friction.max_iterations",
+                format!(
+                    "must be 1 to {}, got {}",
+                    Friction::MAX_ITERATIONS_LIMIT,
+                    f.max_iterations
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -44,7 +44,7 @@ proptest! {
         for j in [JointCode::SS, JointCode::US, JointCode::SU] {
             let m = machine(j, false);
             let d = Drive::of(&m, "test").unwrap();
-            let c = coupled(&m, &x, &v, "test").unwrap();
+            let c = coupled(&m, &x, &v, JointModel::Frictionless, "test").unwrap();
             let (q, qd, _) = split(&x);
             let qdd = c.xdot.fixed_rows::<6>(6).into_owned();
             let pose = Pose::new(&m, &q).unwrap();
@@ -72,7 +72,7 @@ proptest! {
         for kb_equals_kt in [true, false] {
             let m = machine(JointCode::SU, kb_equals_kt);
             let d = Drive::of(&m, "test").unwrap();
-            let c = coupled(&m, &x, &v, "test").unwrap();
+            let c = coupled(&m, &x, &v, JointModel::Frictionless, "test").unwrap();
             let (q, qd, i) = split(&x);
             let di = c.xdot.fixed_rows::<6>(12).into_owned();
             // d/dt (T + V) along ẋ by a central difference of the bodies' energy.
@@ -111,12 +111,20 @@ fn at_rest(m: &Machine, q: &Vector6) -> (State, Vector6) {
 fn the_holding_voltage_holds_the_platform_still() {
     let m = machine(JointCode::SS, true);
     let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
-    let xdot = state_derivative(&m, &x0, &v).unwrap();
+    let xdot = state_derivative(&m, &x0, &v, JointModel::Frictionless).unwrap();
     assert!(xdot.amax() < 1e-10, "{xdot}");
     let mut x = x0;
     let mut t = 0.0;
     for _ in 0..1000 {
-        rk4_step(&m, &mut x, t, 1e-3, &mut |_, _| Ok(v)).unwrap();
+        rk4_step(
+            &m,
+            &mut x,
+            t,
+            1e-3,
+            JointModel::Frictionless,
+            &mut |_, _| Ok(v),
+        )
+        .unwrap();
         t += 1e-3;
     }
     assert!((x - x0).amax() < 1e-9, "{}", (x - x0).amax());
@@ -133,7 +141,15 @@ fn rk4_is_fourth_order() {
         let mut x = x0;
         let n = (0.2 / dt).round() as usize;
         for k in 0..n {
-            rk4_step(&m, &mut x, k as f64 * dt, dt, &mut |t, s| input(t, s)).unwrap();
+            rk4_step(
+                &m,
+                &mut x,
+                k as f64 * dt,
+                dt,
+                JointModel::Frictionless,
+                &mut |t, s| input(t, s),
+            )
+            .unwrap();
         }
         x
     };
@@ -162,6 +178,7 @@ fn steps_end_on_breakpoints_and_see_the_input_from_the_right_side() {
         dt: 1e-3,
         breakpoints: &[0.0035, 0.5],
         record_every: 2,
+        joints: JointModel::Frictionless,
     };
     simulate(
         &m,
@@ -201,6 +218,7 @@ fn a_run_that_leaves_the_stroke_stops_with_the_last_good_state() {
         dt: 1e-3,
         breakpoints: &[],
         record_every: 1,
+        joints: JointModel::Frictionless,
     };
     let mut last = 0.0;
     let stop = simulate(&m, &x0, &opts, &mut |_, _| Ok(push), &mut |t, _| last = t).unwrap_err();
@@ -228,6 +246,7 @@ fn bad_options_and_inputs_are_errors() {
         dt: 1e-3,
         breakpoints: &[],
         record_every: 1,
+        joints: JointModel::Frictionless,
     };
     let run = |o: SimOptions<'_>| {
         simulate(&m, &x0, &o, &mut |_, _| Ok(v), &mut |_, _| {})
@@ -294,7 +313,7 @@ fn bad_options_and_inputs_are_errors() {
     f.actuator = None;
     let k = f.to_machine().unwrap();
     assert!(matches!(
-        state_derivative(&k, &x0, &v),
+        state_derivative(&k, &x0, &v, JointModel::Frictionless),
         Err(HexaError::MissingTable {
             table: "[actuator]",
             method: "state_derivative"
@@ -313,7 +332,9 @@ fn replay(
 ) -> f64 {
     use crate::feedforward::feedforward;
     let s0 = traj.sample(0.0, Side::After);
-    let i0 = feedforward(m, traj, 0.0, Side::After).unwrap().current;
+    let i0 = feedforward(m, traj, 0.0, Side::After, JointModel::Frictionless)
+        .unwrap()
+        .current;
     let x0 = join(&s0.q, &s0.qd, &i0);
     // The switch times and the end, where the input (at rest after it) jumps too.
     let mut with_end = traj.switch_times().to_vec();
@@ -325,13 +346,14 @@ fn replay(
         dt,
         breakpoints: bps,
         record_every: 1,
+        joints: JointModel::Frictionless,
     };
     let mut worst: f64 = 0.0;
     simulate(
         m,
         &x0,
         &opts,
-        &mut |t, side| Ok(feedforward(m, traj, t, side)?.voltage),
+        &mut |t, side| Ok(feedforward(m, traj, t, side, JointModel::Frictionless)?.voltage),
         &mut |t, x| {
             let want = traj.sample(t, Side::After).q;
             worst = worst.max((x.fixed_rows::<3>(0) - want.fixed_rows::<3>(0)).amax());
@@ -391,6 +413,7 @@ fn energy_balance_along_a_simulation() {
             dt: dt / 2.0,
             breakpoints: &[],
             record_every: 1,
+            joints: JointModel::Frictionless,
         };
         let mut xs: Vec<State> = Vec::new();
         simulate(&m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {

@@ -21,8 +21,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ._core import Machine, StrutOutOfRangeError
-from .trajectory import tilted_circle
+from .._core import Machine, StrutOutOfRangeError
+from ..trajectory import tilted_circle
 
 __all__ = [
     "COMPONENTS",

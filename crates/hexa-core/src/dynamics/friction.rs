@@ -1,0 +1,522 @@
+//! Coulomb friction in the spherical joints (section 10, eqs. 97–111) and the implicit
+//! dynamics it creates.
+//!
+//! # The torque at one ball
+//!
+//! The ball is fixed to the strut, the socket to the base or the platform (Fig. 9). `ω_r` is
+//! the ball's angular velocity relative to its socket (`ω_i` at a base ball, `ω_i − ω` at a
+//! platform ball) and `s = ω_r/|ω_r|` the screw axis (eq. 97). `R`, the socket's force on the
+//! ball, is split into a normal part `N` through the centre and a friction part `F ⊥ s`
+//! tangent to the ball, `|F| = μ|N|` (eqs. 98–101); the contact is at `ρ = −r N/|N|`, where
+//! the socket pushes the ball towards its centre, so the friction torque about the centre is
+//! `ρ × F = −(r/N) R × F`: eq. 102 as printed, with its physical sign.
+//!
+//! `F ⊥ s` and `F ⊥ N` leave two candidates (the roots of eq. 106), mirror images about the
+//! part `R_⊥` of `R` normal to `s`. Without eq. 103's frame (undefined for `s ∥ k`) they are
+//! `F = (F/ρ²) (F R_⊥ ± w s × R_⊥)` with `ρ = |R_⊥|`, `w = √(ρ² − F²)`; the `+` root is the
+//! one whose torque opposes `ω_r` (the paper's rule): its component along `s` is `−r μ w`,
+//! so the friction power `τ · ω_r = −r μ w |ω_r|` is never positive. The result is the
+//! paper's for any reference axis `k` not along `s` (a test builds eq. 103 literally with
+//! several).
+//!
+//! Two choices the paper leaves open, and this crate's answer:
+//! - **No real root** (`ρ < F`: `R` lies within `atan μ` of the screw axis, and the contact
+//!   point of a radial `N` would be on the axis, where nothing slips): `F` is clamped to `ρ`,
+//!   so `F = R_⊥`, `N = R_s s`, and the torque `−r sign(R_s) s × R_⊥` is normal to `s` and
+//!   does no work (static contact). Continuous at `ρ = F`.
+//! - **Zero slip**, where `s` is undefined: the torque is faded out as `g(x) τ` with
+//!   `x = |ω_r| / slip_band` and `g = x (2 − x)` for `x < 1` (C¹ at the band's edge, zero at
+//!   zero slip), `g = 1` outside the band, where it is exactly the Coulomb torque above.
+//!
+//! U joints are frictionless.
+//!
+//! # Where the torques go, and the fixed point
+//!
+//! `τ_ai`, `τ_bi` act on strut i and are subtracted from `N_i` (eq. 57); `−τ_ai` acts on the
+//! platform and `Σ τ_ai` is subtracted from the lower half of `C` (eqs. 64, 69, 109). A U
+//! joint carries the axial part of `N_i` (eq. 60); an S–S strut cannot (eq. 61), so the axial
+//! part `n_i · (τ_ai + τ_bi)` of its friction moments is reported as the *axial residual*: the
+//! moment that keeps the strut from spinning about its axis, which the model does not
+//! resolve (on a machine it is whatever stops that spin: anti-rotation springs as on the
+//! Ingersoll hexapod, the drive's torsional stiffness; a free strut would spin until the
+//! residual vanished).
+//!
+//! The torques depend on the reactions, which depend on the torques (eqs. 107–111): inverse
+//! dynamics iterates on the reactions from the frictionless ones until the largest change is
+//! below `tolerance` times the largest reaction, and reports the iteration count and the
+//! last relative change; at the cap it fails with [`HexaError::NotConverged`]. On the
+//! default machine (μ = 0.1, r = 0.025 m) each step shrinks the change 100- to 1000-fold, so
+//! it takes 4 to 7 iterations. The torque is not Lipschitz at the clamp's edge (it grows as
+//! the square root of the distance to it), so a state whose reaction sits right at that
+//! edge converges only linearly; with μ ≳ 1 that can take hundreds of iterations (raise
+//! `max_iterations`). The torques reported are the ones the final reactions were solved with,
+//! so Newton–Euler holds exactly for them. Forward dynamics iterates on `q̈` and the
+//! reactions together: `q̈ ← A⁻¹ (b − T_f)` with `T_f = −J2⁻ᵀ C_f` (eqs. 107–110) from the
+//! torques of the reactions at the previous `q̈`.
+
+use crate::dynamics::{
+    factor_j1t, ne_reactions, ne_terms, InverseDynamicsDetails, Reactions, NO_TORQUES,
+};
+use crate::error::{check_finite, check_result, HexaError, Result};
+use crate::kinematics::{Accels, Pose, Rates};
+use crate::machine::{Friction, JointCode, Machine, MassProperties};
+use crate::struts::StrutMotion;
+use crate::types::{PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use nalgebra::{Cholesky, SMatrix, SVector, U6};
+
+/// The name of the friction fixed point in its [`HexaError::NotConverged`].
+pub const FIXED_POINT: &str =
+    "joint friction fixed point on the reactions (eqs. 107-111; see [friction] tolerance, max_iterations)";
+
+/// Whether the spherical joints have Coulomb friction (section 10) or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JointModel {
+    /// Frictionless joints (sections 7–9).
+    #[default]
+    Frictionless,
+    /// Coulomb friction in every spherical joint, from the machine's `[friction]` table.
+    Coulomb,
+}
+
+/// The joint friction at one state (section 10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionSolution {
+    /// Friction torque on strut i at its platform ball `a_i`, N·m (zero at a U joint).
+    pub torque_platform: PerStrut3,
+    /// Friction torque on strut i at its base ball `b_i`, N·m (zero at a U joint).
+    pub torque_base: PerStrut3,
+    /// Angular velocity of strut i relative to the platform at `a_i`, `ω_i − ω`, rad/s.
+    pub slip_platform: PerStrut3,
+    /// Angular velocity of strut i relative to the base at `b_i`, `ω_i`, rad/s.
+    pub slip_base: PerStrut3,
+    /// `n_i · (τ_ai + τ_bi)` of an S–S strut, N·m: the axial friction moment eq. 61 cannot
+    /// carry (see the module doc); zero for struts with a U joint, which carries it.
+    pub axial_residual: Vector6,
+    /// Fixed-point iterations done.
+    pub iterations: usize,
+    /// The last relative change of the reactions (below the tolerance).
+    pub change: f64,
+}
+
+impl FrictionSolution {
+    /// Friction power `Σ τ · ω_r` over the twelve joints, W (never positive).
+    pub fn power(&self) -> f64 {
+        (0..N_STRUTS)
+            .map(|i| {
+                self.torque_platform[i].dot(&self.slip_platform[i])
+                    + self.torque_base[i].dot(&self.slip_base[i])
+            })
+            .sum()
+    }
+}
+
+/// The Coulomb friction torque on a ball (eqs. 97–106, see the module doc), N·m, for the
+/// socket's force `reaction` on it, N, and its angular velocity `slip` relative to the
+/// socket, rad/s.
+pub fn ball_torque(fr: &Friction, reaction: &Vector3, slip: &Vector3) -> Vector3 {
+    let speed = slip.norm();
+    if !(speed > 0.0) || fr.coefficient == 0.0 {
+        return Vector3::zeros();
+    }
+    let s = slip / speed;
+    let r_abs = reaction.norm();
+    let r_perp = reaction - s * reaction.dot(&s);
+    let rho = r_perp.norm();
+    // Eq. 100, written so that a huge μ cannot overflow.
+    let f_coulomb = fr.coefficient / fr.coefficient.hypot(1.0) * r_abs;
+    let f = f_coulomb.min(rho); // the clamp where eq. 106 has no real root
+    let normal = ((r_abs - f) * (r_abs + f)).max(0.0).sqrt();
+    if !(rho > 0.0 && normal > 0.0) {
+        return Vector3::zeros();
+    }
+    let w = ((rho - f) * (rho + f)).max(0.0).sqrt();
+    let force = (r_perp * f + s.cross(&r_perp) * w) * (f / (rho * rho));
+    let tau = -reaction.cross(&force) * (fr.ball_radius / normal); // eq. 102
+    let x = speed / fr.slip_band;
+    if x < 1.0 {
+        tau * (x * (2.0 - x))
+    } else {
+        tau
+    }
+}
+
+/// Relative angular velocities at the platform and base joints.
+fn slips(rates: &Rates, motion: &StrutMotion) -> (PerStrut3, PerStrut3) {
+    (
+        core::array::from_fn(|i| motion.omega[i] - rates.omega),
+        motion.omega,
+    )
+}
+
+/// The friction torques of the reactions `r` at the spherical joints.
+fn torques(
+    m: &Machine,
+    fr: &Friction,
+    slip: &(PerStrut3, PerStrut3),
+    r: &(PerStrut3, PerStrut3),
+) -> (PerStrut3, PerStrut3) {
+    let mut ta = NO_TORQUES;
+    let mut tb = NO_TORQUES;
+    for i in 0..N_STRUTS {
+        if m.joints[i] != JointCode::SU {
+            ta[i] = ball_torque(fr, &r.0[i], &slip.0[i]);
+        }
+        if m.joints[i] != JointCode::US {
+            tb[i] = ball_torque(fr, &r.1[i], &slip.1[i]);
+        }
+    }
+    (ta, tb)
+}
+
+fn relative(delta: f64, scale: f64) -> f64 {
+    if scale > 0.0 {
+        delta / scale
+    } else {
+        delta
+    }
+}
+
+fn solution(
+    m: &Machine,
+    pose: &Pose,
+    slip: (PerStrut3, PerStrut3),
+    tau: (PerStrut3, PerStrut3),
+    iterations: usize,
+    change: f64,
+) -> FrictionSolution {
+    let axial_residual = Vector6::from_fn(|i, _| {
+        if m.joints[i] == JointCode::SS {
+            pose.n[i].dot(&(tau.0[i] + tau.1[i]))
+        } else {
+            0.0
+        }
+    });
+    FrictionSolution {
+        torque_platform: tau.0,
+        torque_base: tau.1,
+        slip_platform: slip.0,
+        slip_base: slip.1,
+        axial_residual,
+        iterations,
+        change,
+    }
+}
+
+/// `T_f = −J2⁻ᵀ C_f` (eqs. 107–110): the generalized forces the friction torques add to
+/// `τ`, for any joint codes. `C_f` is the change of eq. 69's `C` when `N_i` changes by
+/// `N_fi = −τ_ai − τ_bi` (eq. 110), through eqs. 60–61 and the platform's `−Σ τ_ai`; for S–S
+/// struts it is eq. 109 as printed.
+pub(crate) fn generalized_friction(
+    m: &Machine,
+    pose: &Pose,
+    motion: &StrutMotion,
+    tau: &(PerStrut3, PerStrut3),
+) -> Vector6 {
+    let mut top = Vector3::zeros();
+    let mut bot = Vector3::zeros();
+    for i in 0..N_STRUTS {
+        let (n, l) = (pose.n[i], pose.l[i]);
+        let n_f = -tau.0[i] - tau.1[i];
+        let frame = &motion.frames[i];
+        let mi = if m.joints[i] == JointCode::SS {
+            0.0
+        } else {
+            n_f.dot(&n) / frame.n_dot_c
+        };
+        let d_fn = (n_f - frame.c * mi).cross(&n) / l;
+        top -= d_fn;
+        bot -= pose.r[i].cross(&d_fn) + tau.0[i];
+        if m.joints[i] == JointCode::SU {
+            bot -= frame.c * mi;
+        }
+    }
+    let bot = pose.omega_map.tr_mul(&bot);
+    -Vector6::new(top.x, top.y, top.z, bot.x, bot.y, bot.z)
+}
+
+/// The reactions of the twelve joints as one vector: platform joints, then base joints.
+type Flat = SVector<f64, 36>;
+
+fn pack(r: &Reactions) -> Flat {
+    Flat::from_fn(|k, _| {
+        let (side, rest) = (k / 18, k % 18);
+        let arr = if side == 0 { &r.platform } else { &r.base };
+        arr[rest / 3][rest % 3]
+    })
+}
+
+fn unpack(x: &Flat) -> (PerStrut3, PerStrut3) {
+    let at = |k: usize| Vector3::new(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
+    (
+        core::array::from_fn(at),
+        core::array::from_fn(|i| at(N_STRUTS + i)),
+    )
+}
+
+/// The largest joint's change `|g − x|` and the largest joint's reaction `|g|`.
+fn measure(x: &Flat, g: &Flat) -> (f64, f64) {
+    let mut delta: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    for k in 0..2 * N_STRUTS {
+        let gk = g.fixed_rows::<3>(3 * k);
+        delta = delta.max((gk - x.fixed_rows::<3>(3 * k)).norm());
+        scale = scale.max(gk.norm());
+    }
+    (delta, scale)
+}
+
+/// Depth of the Anderson acceleration.
+const DEPTH: usize = 3;
+
+/// The fixed point `x = Φ(x)` on the joint reactions, from `x0`: `phi(x)` returns `Φ(x)`
+/// (the reactions Newton–Euler gives with the friction torques of `x`) and what the caller
+/// keeps of that evaluation. Stops when `|Φ(x) − x|` is below `tolerance` times the largest
+/// reaction, at every joint, and returns the last evaluation (so the reactions and the
+/// torques it holds satisfy Newton–Euler exactly), the evaluation count and the relative
+/// change.
+///
+/// The first step is the plain `x ← Φ(x)`. After it, Anderson acceleration of depth 3
+/// (Walker & Ni, 2011): `x ← Φ(x) − ΔG γ`, `γ` the least-squares fit of the last residual
+/// by the last three residual differences. The plain iteration contracts 100- to 1000-fold
+/// per step on the default machine, but only linearly, and slowly, where a reaction sits at
+/// the edge of the clamp (the torque grows as the square root of the distance to it; at
+/// μ r ≳ 0.03 that can take hundreds of steps); the accelerated one takes a few. A step
+/// whose residual is not smaller than ten times the last restarts the history.
+fn fixed_point<T>(
+    fr: &Friction,
+    x0: Flat,
+    mut phi: impl FnMut(&Flat) -> Result<(Flat, T)>,
+) -> Result<(T, usize, f64)> {
+    let mut x = x0;
+    let (mut g, mut out) = phi(&x)?;
+    let mut f = g - x;
+    let mut df = [Flat::zeros(); DEPTH];
+    let mut dg = [Flat::zeros(); DEPTH];
+    let mut stored = 0usize;
+    let mut next_slot = 0usize;
+    let max = fr.max_iterations as usize;
+    let mut last;
+    let mut k = 1;
+    loop {
+        let (delta, scale) = measure(&x, &g);
+        last = relative(delta, scale);
+        if delta <= fr.tolerance * scale {
+            return Ok((out, k, last));
+        }
+        if k == max {
+            break;
+        }
+        let x_next = match anderson(&df, &dg, stored, &f) {
+            Some(correction) => g - correction,
+            None => g,
+        };
+        let (g_next, out_next) = phi(&x_next)?;
+        let f_next = g_next - x_next;
+        if f_next.norm() > 10.0 * f.norm() {
+            stored = 0; // the extrapolation overshot: start again from the plain step
+        } else {
+            df[next_slot] = f_next - f;
+            dg[next_slot] = g_next - g;
+            next_slot = (next_slot + 1) % DEPTH;
+            stored = (stored + 1).min(DEPTH);
+        }
+        (x, g, f, out) = (x_next, g_next, f_next, out_next);
+        k += 1;
+    }
+    Err(HexaError::NotConverged {
+        what: FIXED_POINT,
+        iterations: max,
+        residual: last,
+    })
+}
+
+/// `ΔG γ` with `γ = argmin |f − ΔF γ|` over the `n` stored differences (normal equations,
+/// lightly regularised); None without history or when the fit is singular.
+fn anderson(df: &[Flat; DEPTH], dg: &[Flat; DEPTH], n: usize, f: &Flat) -> Option<Flat> {
+    if n == 0 {
+        return None;
+    }
+    let mut h = SMatrix::<f64, DEPTH, DEPTH>::identity();
+    let mut rhs = SVector::<f64, DEPTH>::zeros();
+    let mut trace = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            h[(i, j)] = df[i].dot(&df[j]);
+        }
+        rhs[i] = df[i].dot(f);
+        trace += h[(i, i)];
+    }
+    if !(trace > 0.0 && trace.is_finite()) {
+        return None;
+    }
+    for i in 0..n {
+        h[(i, i)] += 1e-12 * trace;
+    }
+    let gamma = h.cholesky()?.solve(&rhs);
+    let mut out = Flat::zeros();
+    for i in 0..n {
+        out += dg[i] * gamma[i];
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// Newton–Euler with joint friction at a state whose kinematics the caller has: the fixed
+/// point on the reactions (see the module doc).
+pub(crate) fn newton_euler_friction_at(
+    m: &Machine,
+    mp: &MassProperties,
+    fr: &Friction,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<InverseDynamicsDetails> {
+    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    let j1t = factor_j1t(pose)?;
+    let slip = slips(rates, &terms.motion);
+    let solve = |tau: &(PerStrut3, PerStrut3)| {
+        ne_reactions(m, mp, pose, &terms, &j1t, &m.gravity, &tau.0, &tau.1)
+    };
+    let r0 = solve(&(NO_TORQUES, NO_TORQUES))?;
+    let ((r, tau), k, change) = fixed_point(fr, pack(&r0), |x| {
+        let tau = torques(m, fr, &slip, &unpack(x));
+        let r = solve(&tau)?;
+        Ok((pack(&r), (r, tau)))
+    })?;
+    let sol = solution(m, pose, slip, tau, k, change);
+    InverseDynamicsDetails::assemble(pose, r, terms.motion, Some(sol))
+}
+
+/// `q̈` of `A q̈ = b − T_f(q, q̇, q̈)` for the SPD matrix `A` (factorised) and right side `b`
+/// of the frictionless equations: `A = M`, `b = τ − h` for the rigid body (eq. 107), the
+/// coupled matrix and right side of eq. 90 with the drives. The fixed point is on the
+/// reactions, as in inverse dynamics, through `q̈`: the torques of the reactions give `T_f`,
+/// `T_f` gives `q̈`, and `q̈` with the torques gives the reactions.
+pub(crate) fn accelerations_with_friction(
+    m: &Machine,
+    mp: &MassProperties,
+    fr: &Friction,
+    pose: &Pose,
+    rates: &Rates,
+    a: &Cholesky<f64, U6>,
+    b: &Vector6,
+) -> Result<(Vector6, FrictionSolution)> {
+    let j1t = factor_j1t(pose)?;
+    let qdd0 = check_result("accelerations qdd", a.solve(b))?;
+    let reactions = |qdd: &Vector6, tau: &(PerStrut3, PerStrut3)| -> Result<_> {
+        let accels = Accels::new(pose, rates, qdd)?;
+        let terms = ne_terms(m, mp, pose, rates, &accels, &m.gravity)?;
+        let r = ne_reactions(m, mp, pose, &terms, &j1t, &m.gravity, &tau.0, &tau.1)?;
+        Ok((r, terms.motion))
+    };
+    let (r0, motion) = reactions(&qdd0, &(NO_TORQUES, NO_TORQUES))?;
+    let slip = slips(rates, &motion);
+    let ((qdd, tau), k, change) = fixed_point(fr, pack(&r0), |x| {
+        let tau = torques(m, fr, &slip, &unpack(x));
+        let t_f = generalized_friction(m, pose, &motion, &tau);
+        let qdd = check_result("accelerations qdd", a.solve(&(b - t_f)))?;
+        let (r, _) = reactions(&qdd, &tau)?;
+        Ok((pack(&r), (qdd, tau)))
+    })?;
+    Ok((qdd, solution(m, pose, slip, tau, k, change)))
+}
+
+fn details(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+    method: &'static str,
+) -> Result<InverseDynamicsDetails> {
+    let mp = m.require_mass(method)?;
+    let fr = m.require_friction(method)?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let accels = Accels::new(&pose, &rates, qdd)?;
+    newton_euler_friction_at(m, mp, fr, &pose, &rates, &accels)
+}
+
+/// [`crate::dynamics::inverse_dynamics_details`] with joint friction; `friction` is `Some`.
+/// Needs mass properties and `[friction]`.
+pub fn inverse_dynamics_details(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<InverseDynamicsDetails> {
+    details(m, q, qd, qdd, "inverse_dynamics_details")
+}
+
+/// Actuator forces `F`, N, with joint friction (eq. 107 through eq. 74).
+pub fn inverse_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
+    Ok(details(m, q, qd, qdd, "inverse_dynamics")?.f)
+}
+
+/// Generalized forces `τ = M q̈ + N + G + T_f` (eq. 107).
+pub fn cartesian_forces(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
+    Ok(details(m, q, qd, qdd, "cartesian_forces")?.tau)
+}
+
+fn forward(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    rhs: impl FnOnce(&Pose) -> Vector6,
+    method: &'static str,
+) -> Result<(Vector6, FrictionSolution)> {
+    let mp = m.require_mass(method)?;
+    let fr = m.require_friction(method)?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let h = crate::dynamics::bias_at(m, mp, &pose, qd)?;
+    let mass = crate::dynamics::mass_matrix_at(m, mp, &pose)?;
+    let chol = crate::dynamics::factor_spd("mass matrix M(q)", &mass)?;
+    accelerations_with_friction(m, mp, fr, &pose, &rates, &chol, &(rhs(&pose) - h))
+}
+
+/// `q̈` from actuator forces `F` with joint friction: `M q̈ = J⁻ᵀ F − h − T_f` (eqs. 74,
+/// 107), and the friction at the solution.
+pub fn forward_dynamics(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    f: &Vector6,
+) -> Result<(Vector6, FrictionSolution)> {
+    check_finite("F", f)?;
+    forward(
+        m,
+        q,
+        qd,
+        |pose| pose.jacobian_inv().tr_mul(f),
+        "forward_dynamics",
+    )
+}
+
+/// `q̈` from generalized forces `τ` with joint friction: `M q̈ = τ − h − T_f` (eq. 107).
+pub fn forward_dynamics_cartesian(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    tau: &Vector6,
+) -> Result<(Vector6, FrictionSolution)> {
+    check_finite("tau", tau)?;
+    forward(m, q, qd, |_| *tau, "forward_dynamics_cartesian")
+}
+
+/// `T_f` of eq. 108 at the solution `d` of [`inverse_dynamics_details`], for the tests and
+/// for callers that want the friction part of `τ`.
+pub fn friction_forces(m: &Machine, q: &Pose6, d: &InverseDynamicsDetails) -> Result<Vector6> {
+    let sol = d.friction.as_ref().ok_or(HexaError::InvalidArgument {
+        argument: "d",
+        message: "has no friction solution".to_owned(),
+    })?;
+    let pose = Pose::new(m, q)?;
+    Ok(generalized_friction(
+        m,
+        &pose,
+        &d.motion,
+        &(sol.torque_platform, sol.torque_base),
+    ))
+}
+
+#[cfg(test)]
+mod tests;

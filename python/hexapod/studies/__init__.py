@@ -1,0 +1,30 @@
+"""The paper's studies: section 9.1 (Fig. 8, `hexapod.studies.circle`) and section 10.1
+(Fig. 10, `hexapod.studies.friction`). `hexapod study circle|friction` runs them."""
+
+from __future__ import annotations
+
+from . import circle
+from .circle import (
+    COMPONENT_LABELS,
+    COMPONENTS,
+    CircleStudy,
+    circle_study,
+    csv_columns,
+    format_summary,
+    plot_fig8,
+    plotting_available,
+    write_csv,
+)
+
+__all__ = [
+    "COMPONENTS",
+    "COMPONENT_LABELS",
+    "CircleStudy",
+    "circle",
+    "circle_study",
+    "csv_columns",
+    "format_summary",
+    "plot_fig8",
+    "plotting_available",
+    "write_csv",
+]

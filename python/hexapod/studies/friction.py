@@ -1,0 +1,444 @@
+"""The section 10.1 study (Fig. 10): actuator forces along the tilted circle with and
+without Coulomb friction in the spherical joints.
+
+`friction_study(machine)` evaluates the rigid-body inverse dynamics (eq. 78: no drive
+dynamics, as in the paper) along the trapezoidal tilted circle of section 9.1, frictionless
+and with friction (`Machine.inverse_dynamics(..., friction=True)`, eqs. 97-111), and
+measures the paper's reading of Fig. 10: that friction raises the forces where the platform
+moves up and lowers them where it moves down. `write_csv`, `plot_fig10` and
+`format_summary` save and tabulate it; `hexapod study friction` does all three.
+
+Why the reading can only hold in aggregate: friction always costs power, so
+`sum_i (F_i - F0_i) ldot_i = -P_friction >= 0` at every instant (checked here at every
+sample), and that is the only sign-definite statement about the change of the forces. Each
+strut's change is the sum of the friction moments of all twelve joints mapped through the
+Jacobian, and each moment opposes its ball's rotation, which follows the strut's swing, not
+the platform's vertical motion; so the sign of a single strut's change need not follow
+"up" or "down". The study splits the change into the part of the torques along each
+joint's slip axis (the part that does work) and the rest, to show which dominates.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._core import Machine, MissingTableError
+from ..trajectory import tilted_circle
+from .circle import _check_stroke, _circle_for, _table
+
+__all__ = [
+    "PAPER_PEAK",
+    "FrictionStudy",
+    "csv_columns",
+    "format_summary",
+    "friction_study",
+    "plot_fig10",
+    "write_csv",
+]
+
+Array = NDArray[np.float64]
+
+PAPER_PEAK = 300.0
+"""The largest force change the paper reports for Fig. 10, N ("about 0.3 KN")."""
+
+
+@dataclass(frozen=True, eq=False)
+class FrictionStudy:
+    """The Fig. 10 study along one circle. Arrays are (N, 6), struts in columns, except the
+    per-sample series (N,); SI units, angles in degrees."""
+
+    machine_name: str
+    profile: str
+    radius: float
+    """Circle radius (m)."""
+    duration: float
+    """Duration of the motion (s)."""
+    coefficient: float
+    """Coulomb coefficient mu of the spherical joints."""
+    ball_radius: float
+    """Ball radius r (m)."""
+    t: Array
+    """Times (s), (N,), strictly inside the motion."""
+    angle: Array
+    """Position on the circle (deg, 0 at the start, increasing along the path), (N,)."""
+    vertical_speed: Array
+    """The platform's speed against gravity (m/s), (N,): > 0 moving up."""
+    force_frictionless: Array
+    """Actuator forces F (N) with frictionless joints."""
+    force_friction: Array
+    """Actuator forces F (N) with joint friction."""
+    difference: Array
+    """`force_friction - force_frictionless` (N)."""
+    working: Array
+    """The part of `difference` due to the torque components along each joint's slip axis
+    (the components that do work); the rest comes from the components normal to it."""
+    ldot: Array
+    """Strut rates (m/s)."""
+    friction_power: Array
+    """Friction power sum tau . omega_r over the twelve joints (W, <= 0), (N,)."""
+    supplied_power: Array
+    """`sum_i difference_i ldot_i` (W), (N,): equals `-friction_power`."""
+    iterations: NDArray[np.int64]
+    """Fixed-point iterations per sample, (N,)."""
+    cruise: tuple[float, float]
+    """Start and end of the constant-speed part (s)."""
+    peak: Array
+    """max |difference| per strut (N), (6,)."""
+    peak_time: Array
+    """When it occurs (s), (6,)."""
+    peak_angle: Array
+    """Where on the circle (deg), (6,)."""
+    raised_up: Array
+    """Per strut, the share of the constant-speed samples moving up where friction raises
+    |F| (the paper's reading), (6,)."""
+    lowered_down: Array
+    """Per strut, the share of the constant-speed samples moving down where friction
+    lowers |F|, (6,)."""
+    ball_radius_for_paper: float
+    """The ball radius (m) at this mu whose peak change is the paper's 0.3 kN."""
+    peak_at_that_radius: float
+    """The largest change (N) found with that radius (a check of the scaling)."""
+    coefficient_for_paper: float
+    """The mu at this ball radius whose peak change is 0.3 kN (NaN if none below 10)."""
+
+
+def reading(raised_up: float, lowered_down: float) -> str:
+    """The verdict on the paper's reading for one strut: "holds" when friction raises |F|
+    on at least 3/4 of the way up and lowers it on 3/4 of the way down, "reversed" when it
+    does the opposite, "no clear trend" otherwise."""
+    if raised_up >= 0.75 and lowered_down >= 0.75:
+        return "holds"
+    if raised_up <= 0.25 and lowered_down <= 0.25:
+        return "reversed"
+    return "no clear trend"
+
+
+def _with_friction(machine: Machine, coefficient: float, ball_radius: float) -> Machine:
+    d = machine.to_dict()
+    table = dict(d.get("friction") or {})
+    table.update(coefficient=coefficient, ball_radius=ball_radius)
+    d["friction"] = table
+    return Machine.from_dict(d)
+
+
+def _samples(machine: Machine, profile: str, samples: int, radius: float):  # type: ignore[no-untyped-def]
+    geometry = _circle_for(machine, radius)
+    traj = tilted_circle(profile, **geometry)
+    duration = float(traj.duration)
+    t = np.linspace(0.0, duration, samples + 2)[1:-1]
+    rec = machine.feedforward(traj, t)
+    q = np.asarray(rec.q, dtype=np.float64)
+    _check_stroke(machine, t, q)
+    return geometry, duration, t, q, np.asarray(rec.qd), np.asarray(rec.qdd)
+
+
+def _forces(
+    machine: Machine, q: Array, qd: Array, qdd: Array
+) -> tuple[Array, Array, Array, NDArray[np.int64]]:
+    """F with friction, its working part, the friction power and the iteration counts,
+    sample by sample."""
+    n = q.shape[0]
+    force = np.empty((n, 6))
+    working = np.empty((n, 6))
+    power = np.empty(n)
+    iterations = np.empty(n, dtype=np.int64)
+    eye = np.eye(6)
+    zero = np.zeros(6)
+    for k in range(n):
+        d = machine.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
+        force[k] = d["F"]
+        power[k] = d["friction_power"]
+        iterations[k] = d["iterations"]
+        # The slip maps d(omega_r)/d(qd) (the slips are linear in qd).
+        maps = [
+            machine.inverse_dynamics_details(q[k], eye[j], zero, friction=True) for j in range(6)
+        ]
+        t_f = np.zeros(6)
+        for torque, slip in (
+            ("friction_platform", "slip_platform"),
+            ("friction_base", "slip_base"),
+        ):
+            w = np.asarray(d[slip])
+            norm = np.linalg.norm(w, axis=1, keepdims=True)
+            s = np.divide(w, norm, out=np.zeros_like(w), where=norm > 0)
+            along = np.sum(np.asarray(d[torque]) * s, axis=1, keepdims=True) * s
+            g = np.stack([np.asarray(mj[slip]) for mj in maps], axis=-1)  # (6, 3, 6)
+            t_f -= np.einsum("ixj,ix->j", g, along)  # virtual work: T_f = -sum G^T tau
+        working[k] = np.linalg.solve(machine.jacobian_inv(q[k]).T, t_f)  # J^T T_f
+    return force, working, power, iterations
+
+
+def _peak(
+    machine: Machine, profile: str, samples: int, radius: float, mu: float, r: float
+) -> float:
+    m = _with_friction(machine, mu, r)
+    _, _, _, q, qd, qdd = _samples(m, profile, samples, radius)
+    f0 = m.inverse_dynamics(q, qd, qdd)
+    return float(np.max(np.abs(m.inverse_dynamics(q, qd, qdd, friction=True) - f0)))
+
+
+def friction_study(
+    machine: Machine,
+    profile: Literal["trapezoid", "scurve"] = "trapezoid",
+    samples: int = 801,
+    radius: float = 0.40,
+    coefficient: float | None = None,
+    ball_radius: float | None = None,
+) -> FrictionStudy:
+    """Run the Fig. 10 study on `machine` (mass properties and `[friction]` needed, or give
+    `coefficient` and `ball_radius`, which override its table): the rigid-body actuator
+    forces along the tilted circle of section 9.1 (radius `radius` m, 0.2 m/s; see
+    `hexapod.studies.circle.circle_study`) at `samples` uniform times strictly inside the
+    motion, frictionless and with joint friction. Raises `StrutOutOfRangeError` if the
+    circle leaves the stroke, `NotConvergedError` if a friction fixed point fails, another
+    `HexapodError` at a singularity, `MissingTableError` without the tables."""
+    if samples < 2:
+        raise ValueError(f"samples: expected at least 2, got {samples}")
+    table = machine.friction
+    if table is None and (coefficient is None or ball_radius is None):
+        err = MissingTableError(
+            "friction_study needs the machine's [friction] table, or both coefficient and "
+            "ball_radius"
+        )
+        err.table, err.method = "[friction]", "friction_study"
+        raise err
+    if coefficient is not None or ball_radius is not None:
+        machine = _with_friction(
+            machine,
+            float(coefficient if coefficient is not None else table["coefficient"]),  # type: ignore[index]
+            float(ball_radius if ball_radius is not None else table["ball_radius"]),  # type: ignore[index]
+        )
+    table = machine.friction
+    assert table is not None
+    mu, r = float(table["coefficient"]), float(table["ball_radius"])
+
+    geometry, duration, t, q, qd, qdd = _samples(machine, profile, samples, radius)
+    f0 = machine.inverse_dynamics(q, qd, qdd)
+    f1, working, power, iterations = _forces(machine, q, qd, qdd)
+    diff = f1 - f0
+    ldot = np.einsum("nij,nj->ni", machine.jacobian_inv(q), qd)
+
+    center = np.asarray(geometry["center"])
+    e1, e2 = np.asarray(geometry["e1"]), np.asarray(geometry["e2"])
+    rel = q[:, :3] - center
+    angle = np.degrees(np.unwrap(np.arctan2(rel @ e2, rel @ e1)))
+    angle = angle - angle[0] + math.degrees(math.atan2(rel[0] @ e2, rel[0] @ e1)) % 360.0
+    g = np.asarray(machine.gravity, dtype=np.float64)
+    vertical = qd[:, :3] @ (-g / np.linalg.norm(g))
+
+    speed = np.linalg.norm(qd[:, :3], axis=1)
+    top = speed >= (1.0 - 1e-9) * speed.max()
+    cruise = (float(t[top].min()), float(t[top].max()))
+    at_speed = (t >= cruise[0]) & (t <= cruise[1])
+    grows = np.abs(f1) > np.abs(f0)
+    up = at_speed & (vertical > 0)
+    down = at_speed & (vertical < 0)
+    raised = grows[up].mean(axis=0) if up.any() else np.full(6, np.nan)
+    lowered = (~grows[down]).mean(axis=0) if down.any() else np.full(6, np.nan)
+
+    where = np.argmax(np.abs(diff), axis=0)
+    peak = np.abs(diff)[where, np.arange(6)]
+    # The paper's 0.3 kN: the change scales with r at fixed reactions; check by a rerun.
+    coarse = max(101, samples // 4)
+    r_paper = r * PAPER_PEAK / float(peak.max()) if peak.max() > 0 else math.inf
+    check = (
+        _peak(machine, profile, coarse, radius, mu, r_paper) if math.isfinite(r_paper) else math.nan
+    )
+    mu_paper = _coefficient_for(machine, profile, coarse, radius, r, mu, float(peak.max()))
+
+    return FrictionStudy(
+        machine_name=machine.name,
+        profile=profile,
+        radius=radius,
+        duration=duration,
+        coefficient=mu,
+        ball_radius=r,
+        t=t,
+        angle=angle,
+        vertical_speed=vertical,
+        force_frictionless=f0,
+        force_friction=f1,
+        difference=diff,
+        working=working,
+        ldot=ldot,
+        friction_power=power,
+        supplied_power=np.sum(diff * ldot, axis=1),
+        iterations=iterations,
+        cruise=cruise,
+        peak=peak,
+        peak_time=t[where],
+        peak_angle=angle[where],
+        raised_up=raised,
+        lowered_down=lowered,
+        ball_radius_for_paper=r_paper,
+        peak_at_that_radius=check,
+        coefficient_for_paper=mu_paper,
+    )
+
+
+def _coefficient_for(
+    machine: Machine, profile: str, samples: int, radius: float, r: float, mu: float, peak: float
+) -> float:
+    """The mu (at ball radius r) whose peak change is 0.3 kN, by bisection on mu in
+    [mu, 10] (NaN if even mu = 10 falls short or the fixed point fails)."""
+    if not peak > 0:
+        return math.nan
+    lo, hi = mu, 10.0
+    try:
+        if _peak(machine, profile, samples, radius, hi, r) < PAPER_PEAK:
+            return math.nan
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if _peak(machine, profile, samples, radius, mid, r) < PAPER_PEAK:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo < 1e-3 * hi:
+                break
+    except Exception:  # noqa: BLE001 - a fixed point that fails at a large mu: no answer
+        return math.nan
+    return 0.5 * (lo + hi)
+
+
+def csv_columns() -> list[str]:
+    """The CSV header: `t` (s), `angle` (deg), `vertical_speed` (m/s), per strut
+    `F0_1..6` (frictionless, N), `F_1..6` (with friction, N), `dF_1..6` (N),
+    `dF_working_1..6` (N), `ldot_1..6` (m/s), then `friction_power` (W) and
+    `iterations`."""
+    names = ["t", "angle", "vertical_speed"]
+    for key in ("F0", "F", "dF", "dF_working", "ldot"):
+        names += [f"{key}_{k + 1}" for k in range(6)]
+    return [*names, "friction_power", "iterations"]
+
+
+def write_csv(result: FrictionStudy, path: str | os.PathLike[str]) -> None:
+    """Write `result` as CSV (columns of `csv_columns()`, SI units, 15 significant
+    digits)."""
+    table = np.hstack(
+        [
+            result.t[:, None],
+            result.angle[:, None],
+            result.vertical_speed[:, None],
+            result.force_frictionless,
+            result.force_friction,
+            result.difference,
+            result.working,
+            result.ldot,
+            result.friction_power[:, None],
+            result.iterations[:, None].astype(np.float64),
+        ]
+    )
+    np.savetxt(path, table, fmt="%.15g", delimiter=",", header=",".join(csv_columns()), comments="")
+
+
+def plot_fig10(result: FrictionStudy, path: str | os.PathLike[str]) -> None:
+    """Draw Fig. 10 into `path` (PNG, or any format matplotlib infers from the suffix): six
+    panels, one per strut, the actuator force (kN) over t (s), frictionless solid and with
+    friction dashed as in the paper; the stretches where the platform moves up are shaded.
+    Needs matplotlib (ImportError otherwise)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11.0, 10.0), layout="constrained")
+    axes = fig.subplots(3, 2, sharex=True)
+    up = result.vertical_speed > 0
+    for k, ax in enumerate(axes.flat):
+        ax.plot(
+            result.t,
+            result.force_frictionless[:, k] / 1e3,
+            "-",
+            color="black",
+            lw=1.4,
+            label="frictionless joints",
+        )
+        ax.plot(
+            result.t,
+            result.force_friction[:, k] / 1e3,
+            "--",
+            color="tab:red",
+            lw=1.4,
+            label=f"spherical joints with friction (mu = {result.coefficient:g})",
+        )
+        ax.fill_between(
+            result.t,
+            0,
+            1,
+            where=up,
+            transform=ax.get_xaxis_transform(),
+            color="0.9",
+            zorder=0,
+            label="platform moving up",
+        )
+        ax.set_title(f"strut {k + 1}: largest change {result.peak[k]:.1f} N")
+        ax.grid(True, alpha=0.3)
+        if k % 2 == 0:
+            ax.set_ylabel("actuator force (kN)")
+        if k >= 4:
+            ax.set_xlabel("t (s)")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=3, frameon=False)
+    fig.suptitle(
+        f"Fig. 10: actuator forces along the tilted circle (radius {result.radius:g} m, "
+        f"{result.profile}), ball radius {result.ball_radius:g} m, machine "
+        f"{result.machine_name}"
+    )
+    fig.savefig(path, dpi=110)
+
+
+def format_summary(result: FrictionStudy) -> str:
+    """The study's numbers as text: per strut the largest change and where it occurs, the
+    paper's reading tested per strut, the iteration counts, the power check, and the ball
+    radius or mu that would give the paper's 0.3 kN."""
+    c0, c1 = result.cruise
+    lines = [
+        f"Fig. 10 study: tilted circle, radius {result.radius:g} m, {result.profile} profile, "
+        f'machine "{result.machine_name}", mu = {result.coefficient:g}, ball radius '
+        f"{result.ball_radius:g} m",
+        f"duration {result.duration:.4f} s, constant speed from {c0:.4f} s to {c1:.4f} s, "
+        f"{result.t.size} samples",
+        "",
+    ]
+    lines += _table(
+        "Largest change of the actuator force with friction",
+        [
+            ("|F - F0| (N)", result.peak),
+            ("  at t (s)", result.peak_time),
+            ("  at angle (deg)", result.peak_angle),
+            ("  working part (N)", np.max(np.abs(result.working), axis=0)),
+        ],
+    )
+    lines.append("")
+    lines += _table(
+        "Paper's reading at constant speed: share of samples where friction",
+        [
+            ("raises |F| moving up", result.raised_up),
+            ("lowers |F| moving down", result.lowered_down),
+        ],
+    )
+    verdicts = [
+        reading(float(a), float(b))
+        for a, b in zip(result.raised_up, result.lowered_down, strict=True)
+    ]
+    lines.append(f"{'verdict':<22}" + "".join(f"{v:>16}" for v in verdicts))
+    lines.append("")
+    its = result.iterations
+    lines.append(
+        f"fixed-point iterations per sample: median {int(np.median(its))}, max {int(its.max())}"
+    )
+    balance = np.max(np.abs(result.supplied_power + result.friction_power))
+    lines.append(
+        f"power: friction dissipates up to {-result.friction_power.min():.3f} W; the actuators "
+        f"supply it (sum dF ldot = -P_friction to {balance:.1e} W; min sum dF ldot "
+        f"{result.supplied_power.min():.3e} W)"
+    )
+    lines.append(
+        f"the paper's 0.3 kN needs a ball radius of {result.ball_radius_for_paper:.3f} m at "
+        f"mu = {result.coefficient:g} (rerun: {result.peak_at_that_radius:.1f} N), or mu = "
+        f"{result.coefficient_for_paper:.2f} with {result.ball_radius:g} m balls"
+    )
+    return "\n".join(lines)
