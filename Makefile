@@ -1,7 +1,8 @@
 # hexapod: one entry point for developers and CI (`.ci/run` calls `make lint test`).
 #
 #   make test    build the extension (release) into .venv, then cargo test + pytest
-#   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 study into out/fig8
+#   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 and Fig. 10
+#                studies into out/fig8 and out/fig10
 #   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
@@ -21,6 +22,7 @@ LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
 # The optional extra `plot`, for the demo only: `make test` and `make lint` run without it.
 DEMO_DEPS := "matplotlib>=3.8"
 DEMO_OUT := out/fig8
+DEMO_OUT_10 := out/fig10
 
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
@@ -65,6 +67,12 @@ demo: build $(VENV)/.demo-deps
 	@echo "make demo: the Fig. 8 study (section 9.1) is in $(DEMO_OUT)/:"
 	@echo "  $(DEMO_OUT)/fig8.png  the five strut force components of each strut over t"
 	@echo "  $(DEMO_OUT)/fig8.csv  t, the components, F, tau_m, i, v, l, ldot, lddot per strut"
+	@echo
+	$(VPY) -m hexapod study friction --out $(DEMO_OUT_10)
+	@echo
+	@echo "make demo: the Fig. 10 study (section 10.1) is in $(DEMO_OUT_10)/:"
+	@echo "  $(DEMO_OUT_10)/fig10.png  each strut's force, frictionless and with joint friction"
+	@echo "  $(DEMO_OUT_10)/fig10.csv  t, angle, F0, F, their difference, ldot, friction power"
 
 lint: build $(VENV)/.lint-deps
 	cargo fmt --all --check

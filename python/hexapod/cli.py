@@ -2,10 +2,14 @@
 
     hexapod study circle [--profile trapezoid|scurve] [--machine FILE] [--radius M]
                          [--samples N] --out DIR
+    hexapod study friction [--profile trapezoid|scurve] [--machine FILE] [--radius M]
+                           [--samples N] [--coefficient MU] [--ball-radius M] --out DIR
 
-runs the section 9.1 study (Fig. 8, `hexapod.studies.circle_study`), writes DIR/fig8.csv
-and, when matplotlib is installed (`pip install "hexapod[plot]"`), DIR/fig8.png, and prints
-the summary table. Exit status: 0 done, 1 the computation failed (the reason on stderr),
+`study circle` runs the section 9.1 study (Fig. 8, `hexapod.studies.circle_study`) and
+writes DIR/fig8.csv; `study friction` runs the section 10.1 study (Fig. 10,
+`hexapod.studies.friction.friction_study`) and writes DIR/fig10.csv. With matplotlib
+(`pip install "hexapod[plot]"`) each also draws its figure (DIR/fig8.png, DIR/fig10.png);
+both print a summary. Exit status: 0 done, 1 the computation failed (the reason on stderr),
 2 bad usage or a bad machine file (the message names the argument or field).
 """
 
@@ -15,11 +19,12 @@ import argparse
 import math
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import studies
 from ._core import HexapodError, Machine, MachineFileError, __version__
+from .studies import friction as friction_studies
 
 __all__ = ["main"]
 
@@ -27,7 +32,7 @@ EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 
-PLOT_HINT = 'matplotlib is not installed; for fig8.png: pip install "hexapod[plot]"'
+PLOT_HINT = 'matplotlib is not installed; for {png}: pip install "hexapod[plot]"'
 
 
 def _positive_float(text: str) -> float:
@@ -37,6 +42,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
     return value
 
 
@@ -110,6 +125,65 @@ def _parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
     )
     circle.set_defaults(run=_study_circle)
+
+    friction = studies_.add_parser(
+        "friction",
+        help="section 10.1, Fig. 10: actuator forces with and without joint friction",
+        description=(
+            "Section 10.1 (Fig. 10): the rigid-body actuator forces (N) along the same "
+            "tilted circle with frictionless joints and with Coulomb friction in the "
+            "spherical joints (the machine's [friction] table: mu 0.1 and 0.025 m balls on "
+            "the default machine). Writes DIR/fig10.csv and, with matplotlib, "
+            "DIR/fig10.png; prints per strut the largest change and where on the circle it "
+            "occurs, the paper's reading (friction raises |F| moving up, lowers it moving "
+            "down) tested per strut, the fixed-point iteration counts, the power check, and "
+            "the ball radius or mu that would give the paper's 0.3 kN."
+        ),
+        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
+    )
+    friction.add_argument(
+        "--profile",
+        choices=("trapezoid", "scurve"),
+        default="trapezoid",
+        help="speed profile: the paper's trapezoid (the default) or the S-curve",
+    )
+    friction.add_argument(
+        "--machine",
+        metavar="FILE",
+        type=Path,
+        help="machine file (TOML) with mass properties and [friction]; default: the "
+        "paper's Ingersoll hexapod",
+    )
+    friction.add_argument(
+        "--radius",
+        metavar="M",
+        type=_positive_float,
+        default=0.40,
+        help="circle radius in m (default 0.40, the paper's)",
+    )
+    friction.add_argument(
+        "--samples",
+        metavar="N",
+        type=_samples,
+        default=801,
+        help="uniform samples strictly inside the motion (default 801)",
+    )
+    friction.add_argument(
+        "--coefficient",
+        metavar="MU",
+        type=_non_negative_float,
+        help="Coulomb coefficient, overriding the machine's [friction] table",
+    )
+    friction.add_argument(
+        "--ball-radius",
+        metavar="M",
+        type=_positive_float,
+        help="ball radius in m, overriding the machine's [friction] table",
+    )
+    friction.add_argument(
+        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
+    )
+    friction.set_defaults(run=_study_friction)
     return parser
 
 
@@ -117,7 +191,9 @@ def _error(message: str) -> None:
     print(f"hexapod: {message}", file=sys.stderr)
 
 
-def _study_circle(args: argparse.Namespace) -> int:
+def _machine_and_out(args: argparse.Namespace) -> Machine | int:
+    """The machine of `--machine` (default: the paper's) with `--out` created, or the exit
+    status of a bad file or directory."""
     if args.machine is None:
         machine = Machine.ingersoll()
     else:
@@ -130,14 +206,48 @@ def _study_circle(args: argparse.Namespace) -> int:
         except OSError as e:
             _error(f"--machine {args.machine}: cannot read it: {e.strerror or e}")
             return EXIT_USAGE
-
     out: Path = args.out
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         _error(f"--out {out}: cannot create the directory: {e.strerror or e}")
         return EXIT_USAGE
+    return machine
 
+
+def _write(
+    out: Path,
+    name: str,
+    write_csv: Callable[[Path], None],
+    plot: Callable[[Path], None],
+    summary: str,
+) -> int:
+    """Write out/name.csv and, with matplotlib, out/name.png; print the summary."""
+    written = []
+    try:
+        csv = out / f"{name}.csv"
+        write_csv(csv)
+        written.append(csv)
+        if studies.plotting_available():
+            png = out / f"{name}.png"
+            plot(png)
+            written.append(png)
+        else:
+            _error(PLOT_HINT.format(png=f"{name}.png"))
+    except OSError as e:
+        _error(f"cannot write to {out}: {e}")
+        return EXIT_FAILED
+    print(summary)
+    print()
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _study_circle(args: argparse.Namespace) -> int:
+    machine = _machine_and_out(args)
+    if isinstance(machine, int):
+        return machine
     try:
         result = studies.circle_study(
             machine, args.profile, samples=args.samples, radius=args.radius
@@ -145,26 +255,38 @@ def _study_circle(args: argparse.Namespace) -> int:
     except HexapodError as e:
         _error(f"study circle failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
+    return _write(
+        args.out,
+        "fig8",
+        lambda p: studies.write_csv(result, p),
+        lambda p: studies.plot_fig8(result, p),
+        studies.format_summary(result),
+    )
 
-    written = []
+
+def _study_friction(args: argparse.Namespace) -> int:
+    machine = _machine_and_out(args)
+    if isinstance(machine, int):
+        return machine
     try:
-        csv = out / "fig8.csv"
-        studies.write_csv(result, csv)
-        written.append(csv)
-        if studies.plotting_available():
-            png = out / "fig8.png"
-            studies.plot_fig8(result, png)
-            written.append(png)
-        else:
-            _error(PLOT_HINT)
-    except OSError as e:
-        _error(f"cannot write to {out}: {e}")
+        result = friction_studies.friction_study(
+            machine,
+            args.profile,
+            samples=args.samples,
+            radius=args.radius,
+            coefficient=args.coefficient,
+            ball_radius=args.ball_radius,
+        )
+    except HexapodError as e:
+        _error(f"study friction failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
-    print(studies.format_summary(result))
-    print()
-    for path in written:
-        print(f"wrote {path}")
-    return EXIT_OK
+    return _write(
+        args.out,
+        "fig10",
+        lambda p: friction_studies.write_csv(result, p),
+        lambda p: friction_studies.plot_fig10(result, p),
+        friction_studies.format_summary(result),
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from . import circle
+from . import circle, friction
 from .circle import (
     COMPONENT_LABELS,
     COMPONENTS,
@@ -15,16 +15,21 @@ from .circle import (
     plotting_available,
     write_csv,
 )
+from .friction import FrictionStudy, friction_study, plot_fig10
 
 __all__ = [
     "COMPONENTS",
     "COMPONENT_LABELS",
     "CircleStudy",
+    "FrictionStudy",
     "circle",
     "circle_study",
     "csv_columns",
     "format_summary",
+    "friction",
+    "friction_study",
     "plot_fig8",
+    "plot_fig10",
     "plotting_available",
     "write_csv",
 ]

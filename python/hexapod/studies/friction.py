@@ -111,12 +111,12 @@ class FrictionStudy:
 def reading(raised_up: float, lowered_down: float) -> str:
     """The verdict on the paper's reading for one strut: "holds" when friction raises |F|
     on at least 3/4 of the way up and lowers it on 3/4 of the way down, "reversed" when it
-    does the opposite, "no clear trend" otherwise."""
+    does the opposite on 3/4 of both, "unclear" otherwise."""
     if raised_up >= 0.75 and lowered_down >= 0.75:
         return "holds"
     if raised_up <= 0.25 and lowered_down <= 0.25:
         return "reversed"
-    return "no clear trend"
+    return "unclear"
 
 
 def _with_friction(machine: Machine, coefficient: float, ball_radius: float) -> Machine:
@@ -301,7 +301,7 @@ def _coefficient_for(
                 hi = mid
             if hi - lo < 1e-3 * hi:
                 break
-    except Exception:  # noqa: BLE001 - a fixed point that fails at a large mu: no answer
+    except Exception:
         return math.nan
     return 0.5 * (lo + hi)
 
@@ -424,7 +424,7 @@ def format_summary(result: FrictionStudy) -> str:
         reading(float(a), float(b))
         for a, b in zip(result.raised_up, result.lowered_down, strict=True)
     ]
-    lines.append(f"{'verdict':<22}" + "".join(f"{v:>16}" for v in verdicts))
+    lines.append(f"{'verdict':<22}" + "".join(f"{v:>10}" for v in verdicts))
     lines.append("")
     its = result.iterations
     lines.append(

@@ -6,6 +6,11 @@
 //! Sign conventions: `F_i` is the actuator force on part 1 along `n_i` (positive pushes the
 //! platform away from the base); `τ = J⁻ᵀ F` (eq. 74) is the generalized force conjugate to
 //! `q` (Euler angles, not ω).
+//!
+//! Coulomb friction in the spherical joints (section 10) is in [`friction`]; everything here
+//! is frictionless.
+
+pub mod friction;
 
 use crate::error::{check_result, HexaError, Result};
 use crate::friction::FrictionSolution;
@@ -14,7 +19,6 @@ use crate::linalg::Factored6;
 use crate::machine::{JointCode, Machine, MassProperties};
 use crate::struts::{angular_velocity_map, u_frames, StrutMotion};
 use nalgebra::{Cholesky, U6};
-pub mod friction;
 
 use crate::types::{skew, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 

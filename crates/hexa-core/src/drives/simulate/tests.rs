@@ -330,11 +330,21 @@ fn replay(
     dt: f64,
     breakpoints: bool,
 ) -> f64 {
+    replay_with(m, traj, t_end, dt, breakpoints, [JointModel::Frictionless; 2])
+}
+
+/// [`replay`] with the joint models of the plant and of the feed-forward.
+fn replay_with(
+    m: &Machine,
+    traj: &crate::trajectory::Trajectory,
+    t_end: f64,
+    dt: f64,
+    breakpoints: bool,
+    [plant, ff]: [JointModel; 2],
+) -> f64 {
     use crate::feedforward::feedforward;
     let s0 = traj.sample(0.0, Side::After);
-    let i0 = feedforward(m, traj, 0.0, Side::After, JointModel::Frictionless)
-        .unwrap()
-        .current;
+    let i0 = feedforward(m, traj, 0.0, Side::After, ff).unwrap().current;
     let x0 = join(&s0.q, &s0.qd, &i0);
     // The switch times and the end, where the input (at rest after it) jumps too.
     let mut with_end = traj.switch_times().to_vec();
@@ -346,14 +356,14 @@ fn replay(
         dt,
         breakpoints: bps,
         record_every: 1,
-        joints: JointModel::Frictionless,
+        joints: plant,
     };
     let mut worst: f64 = 0.0;
     simulate(
         m,
         &x0,
         &opts,
-        &mut |t, side| Ok(feedforward(m, traj, t, side, JointModel::Frictionless)?.voltage),
+        &mut |t, side| Ok(feedforward(m, traj, t, side, ff)?.voltage),
         &mut |t, x| {
             let want = traj.sample(t, Side::After).q;
             worst = worst.max((x.fixed_rows::<3>(0) - want.fixed_rows::<3>(0)).amax());
@@ -467,5 +477,79 @@ fn replay_stays_fourth_order_when_switch_times_miss_the_grid_and_across_chains()
         );
         assert!(a < 1e-9, "{a:e}");
         assert!(a / b > 10.0, "not fourth order: {a:e} -> {b:e}");
+    }
+}
+
+/// A machine with strong joint friction (μ = 0.3, 0.05 m balls), so that its terms are not
+/// lost in the others.
+fn sticky(j: JointCode) -> Machine {
+    let mut f = MachineFile::from_machine(&machine(j, false));
+    f.friction = Some(crate::machine::Friction::new(0.3, 0.05));
+    f.to_machine().unwrap()
+}
+
+#[test]
+fn the_friction_feed_forward_tracks_the_friction_plant_and_the_frictionless_one_does_not() {
+    let m = Machine::ingersoll(JointCode::SS);
+    let traj = crate::trajectory::tilted_circle(crate::trajectory::DOUBLE_S_9_1);
+    let (c, f) = (JointModel::Coulomb, JointModel::Frictionless);
+    let exact = replay_with(&m, &traj, 1.0, 1e-3, true, [c, c]);
+    // (Measured 1.0e-11 m, as without friction: the two models invert each other.)
+    assert!(exact <= 1e-9, "friction plant, friction feed-forward: {exact:e}");
+    let open = replay_with(&m, &traj, 1.0, 1e-3, true, [c, f]);
+    // (Measured: 0.21 mm after one second; uncompensated friction, open loop.)
+    assert!(open > 1e-5, "friction plant, frictionless feed-forward: {open:e}");
+}
+
+#[test]
+fn energy_balance_along_a_simulation_with_friction() {
+    // E(T) − E(0) = ∫ (v·i − R Σ i² − (V_a/K_a) Σ l̇² − offset + P_friction) dt, P ≤ 0.
+    for j in [JointCode::SS, JointCode::SU] {
+        let m = sticky(j);
+        let d = Drive::of(&m, "test").unwrap();
+        let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
+        let volts =
+            |t: f64| v0 + Vector6::new(3.0, -2.0, 1.5, 2.5, -1.0, 2.0) * (5.0 * (20.0 * t).sin());
+        let dt = 1e-4;
+        let opts = SimOptions {
+            t0: 0.0,
+            t_end: 0.1,
+            dt: dt / 2.0,
+            breakpoints: &[],
+            record_every: 1,
+            joints: JointModel::Coulomb,
+        };
+        let mut xs: Vec<State> = Vec::new();
+        simulate(&m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {
+            xs.push(*x)
+        })
+        .unwrap();
+        let terms = |k: usize| {
+            let t = k as f64 * dt / 2.0;
+            let c = coupled(&m, &xs[k], &volts(t), JointModel::Coulomb, "test").unwrap();
+            let (_, _, i) = split(&xs[k]);
+            let net = volts(t).dot(&i)
+                - d.resistance * i.norm_squared()
+                - d.v_a / d.k_a * c.ldot.norm_squared()
+                - (d.k_b - d.k_t) * d.motor_per_length * i.dot(&c.ldot);
+            (net, c.friction.unwrap().power())
+        };
+        let (mut work, mut lost, mut scale) = (0.0, 0.0, 0.0);
+        for k in (0..xs.len() - 2).step_by(2) {
+            let (a, b, c) = (terms(k), terms(k + 1), terms(k + 2));
+            work += dt / 6.0 * (a.0 + 4.0 * b.0 + c.0);
+            lost += dt / 6.0 * (a.1 + 4.0 * b.1 + c.1);
+            scale += dt * a.0.abs();
+        }
+        let de = stored_energy(&m, &d, xs.last().unwrap()) - stored_energy(&m, &d, &xs[0]);
+        assert!(lost < -1e-4 * scale, "{j:?}: friction dissipates: {lost} of {scale}");
+        // (Measured: |ΔE − work − friction| / scale = 2.5e-8 (SS) and 1.4e-8 (SU), friction
+        // taking 29 % and 2.2 % of the work; at dt = 0.4 ms the kinks of the slip band
+        // raise the first to 2e-6.)
+        assert!(
+            (de - work - lost).abs() < 1e-6 * scale,
+            "{j:?}: ΔE {de}, work {work}, friction {lost}"
+        );
+        assert!((de - work).abs() > 10.0 * (de - work - lost).abs());
     }
 }

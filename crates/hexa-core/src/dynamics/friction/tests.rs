@@ -133,9 +133,12 @@ fn the_torque_is_continuous_across_the_clamp_and_the_slip_band_and_zero_at_rest(
     assert!(ball_torque(&sticky, &r, &s).iter().all(|x| x.is_finite()));
 }
 
-fn with_friction(m: &Machine, mu: f64, r: f64) -> Machine {
+fn with_friction(m: &Machine, mu: f64, r: f64, tolerance: f64) -> Machine {
     let mut f = MachineFile::from_machine(m);
-    f.friction = Some(Friction::new(mu, r));
+    f.friction = Some(Friction {
+        tolerance,
+        ..Friction::new(mu, r)
+    });
     f.to_machine().unwrap()
 }
 
@@ -170,13 +173,15 @@ proptest! {
     ) {
         let (q, qd, qdd) = traj.at(t);
         for m in machines() {
-            let m = if big { with_friction(&m, 0.4, 0.08) } else { m };
+            // The big friction (13 times the default μ r) with a tighter tolerance: near the
+            // clamp's edge q̈ is sensitive to the last digits of the reactions.
+            let m = if big { with_friction(&m, 0.4, 0.08, 1e-12) } else { m };
             let d0 = crate::dynamics::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
             let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
             let sol = d.friction.unwrap();
             let cap = if big { 25 } else { 8 };
             prop_assert!(sol.iterations >= 1 && sol.iterations <= cap, "{}", sol.iterations);
-            prop_assert!(sol.change <= 1e-10);
+            prop_assert!(sol.change <= m.friction().unwrap().tolerance);
             for i in 0..6 {
                 for (tau, w) in [
                     (sol.torque_platform[i], sol.slip_platform[i]),
@@ -232,7 +237,7 @@ fn mu_zero_gives_the_frictionless_numbers_to_the_bit() {
         Vector6::new(-0.5, 0.3, 0.2, 0.4, 0.7, -0.3),
     );
     for m0 in machines() {
-        let m = with_friction(&m0, 0.0, 0.025);
+        let m = with_friction(&m0, 0.0, 0.025, 1e-10);
         let d0 = crate::dynamics::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
         let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
         assert_eq!((d.f, d.tau), (d0.f, d0.tau));
@@ -254,7 +259,7 @@ fn mu_zero_gives_the_frictionless_numbers_to_the_bit() {
 #[test]
 fn the_coupled_system_with_friction_is_the_drive_against_friction_inverse_dynamics() {
     for m in machines() {
-        let m = with_friction(&m, 0.3, 0.05);
+        let m = with_friction(&m, 0.3, 0.05, 1e-10);
         let q = home() + Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.1);
         let qd = Vector6::new(0.2, -0.1, 0.15, 0.2, -0.3, 0.1);
         let x = join(&q, &qd, &Vector6::new(20.0, -10.0, 5.0, 30.0, -25.0, 10.0));
@@ -289,7 +294,7 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
         other => panic!("{other:?}"),
     }
     // A ball as large as the machine and a sticky joint: the map does not contract.
-    let m = with_friction(&m0, 5.0, 3.0);
+    let m = with_friction(&m0, 5.0, 3.0, 1e-10);
     assert!(matches!(
         inverse_dynamics(&m, &q, &qd, &Vector6::zeros()),
         Err(HexaError::NotConverged { iterations: 50, .. })
