@@ -170,9 +170,7 @@ def test_details_match_oracle(name: str) -> None:
                 np.sum(np.linalg.norm(e["tau_a"], axis=1) * np.linalg.norm(e["slip_a"], axis=1))
                 + np.sum(np.linalg.norm(e["tau_b"], axis=1) * np.linalg.norm(e["slip_b"], axis=1))
             )
-            errs["friction_power"] = abs(float(d["friction_power"]) - power) / max(
-                p_scale, 1e-300
-            )
+            errs["friction_power"] = abs(float(d["friction_power"]) - power) / max(p_scale, 1e-300)
         u_moment = e["m"][:, None] * e["c"]
         if np.any(u_moment):
             # On the friction torques' scale too: without friction the U joint's moment can

@@ -23,12 +23,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._core import Machine, MissingTableError
+from .._core import HexapodError, Machine, MissingTableError
 from ..trajectory import tilted_circle
 from .circle import _check_stroke, _circle_for, _table
 
@@ -43,6 +43,7 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+Profile = Literal["trapezoid", "scurve"]
 
 PAPER_PEAK = 300.0
 """The largest force change the paper reports for Fig. 10, N ("about 0.3 KN")."""
@@ -105,7 +106,7 @@ class FrictionStudy:
     peak_at_that_radius: float
     """The largest change (N) found with that radius (a check of the scaling)."""
     coefficient_for_paper: float
-    """The mu at this ball radius whose peak change is 0.3 kN (NaN if none below 10)."""
+    """The mu at this ball radius whose peak change is 0.3 kN (NaN if none up to 3)."""
 
 
 def reading(raised_up: float, lowered_down: float) -> str:
@@ -127,7 +128,9 @@ def _with_friction(machine: Machine, coefficient: float, ball_radius: float) -> 
     return Machine.from_dict(d)
 
 
-def _samples(machine: Machine, profile: str, samples: int, radius: float):  # type: ignore[no-untyped-def]
+def _samples(
+    machine: Machine, profile: Profile, samples: int, radius: float
+) -> tuple[dict[str, Any], float, Array, Array, Array, Array]:
     geometry = _circle_for(machine, radius)
     traj = tilted_circle(profile, **geometry)
     duration = float(traj.duration)
@@ -175,7 +178,7 @@ def _forces(
 
 
 def _peak(
-    machine: Machine, profile: str, samples: int, radius: float, mu: float, r: float
+    machine: Machine, profile: Profile, samples: int, radius: float, mu: float, r: float
 ) -> float:
     m = _with_friction(machine, mu, r)
     _, _, _, q, qd, qdd = _samples(m, profile, samples, radius)
@@ -185,7 +188,7 @@ def _peak(
 
 def friction_study(
     machine: Machine,
-    profile: Literal["trapezoid", "scurve"] = "trapezoid",
+    profile: Profile = "trapezoid",
     samples: int = 801,
     radius: float = 0.40,
     coefficient: float | None = None,
@@ -283,13 +286,20 @@ def friction_study(
 
 
 def _coefficient_for(
-    machine: Machine, profile: str, samples: int, radius: float, r: float, mu: float, peak: float
+    machine: Machine,
+    profile: Profile,
+    samples: int,
+    radius: float,
+    r: float,
+    mu: float,
+    peak: float,
 ) -> float:
     """The mu (at ball radius r) whose peak change is 0.3 kN, by bisection on mu in
-    [mu, 10] (NaN if even mu = 10 falls short or the fixed point fails)."""
+    [mu, 3] (NaN if even mu = 3 falls short or a fixed point fails). The change grows with
+    mu as mu / sqrt(1 + mu^2) does, so it saturates: beyond mu = 3 it hardly grows."""
     if not peak > 0:
         return math.nan
-    lo, hi = mu, 10.0
+    lo, hi = mu, 3.0
     try:
         if _peak(machine, profile, samples, radius, hi, r) < PAPER_PEAK:
             return math.nan
@@ -301,7 +311,7 @@ def _coefficient_for(
                 hi = mid
             if hi - lo < 1e-3 * hi:
                 break
-    except Exception:
+    except HexapodError:
         return math.nan
     return 0.5 * (lo + hi)
 

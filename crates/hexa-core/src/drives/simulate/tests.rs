@@ -330,7 +330,14 @@ fn replay(
     dt: f64,
     breakpoints: bool,
 ) -> f64 {
-    replay_with(m, traj, t_end, dt, breakpoints, [JointModel::Frictionless; 2])
+    replay_with(
+        m,
+        traj,
+        t_end,
+        dt,
+        breakpoints,
+        [JointModel::Frictionless; 2],
+    )
 }
 
 /// [`replay`] with the joint models of the plant and of the feed-forward.
@@ -494,11 +501,20 @@ fn the_friction_feed_forward_tracks_the_friction_plant_and_the_frictionless_one_
     let traj = crate::trajectory::tilted_circle(crate::trajectory::DOUBLE_S_9_1);
     let (c, f) = (JointModel::Coulomb, JointModel::Frictionless);
     let exact = replay_with(&m, &traj, 1.0, 1e-3, true, [c, c]);
-    // (Measured 1.0e-11 m, as without friction: the two models invert each other.)
-    assert!(exact <= 1e-9, "friction plant, friction feed-forward: {exact:e}");
+    // (Measured 3.3e-10 m: the two models invert each other; 1.0e-11 without friction, the
+    // difference being the slip band's steep torque at the start, where the motion starts
+    // from rest.)
+    assert!(
+        exact <= 1e-9,
+        "friction plant, friction feed-forward: {exact:e}"
+    );
     let open = replay_with(&m, &traj, 1.0, 1e-3, true, [c, f]);
-    // (Measured: 0.21 mm after one second; uncompensated friction, open loop.)
-    assert!(open > 1e-5, "friction plant, frictionless feed-forward: {open:e}");
+    // (Measured: 1.7 mm after one second, 7.5 mm over the whole circle; uncompensated
+    // friction, open loop.)
+    assert!(
+        open > 1e-3,
+        "friction plant, frictionless feed-forward: {open:e}"
+    );
 }
 
 #[test]
@@ -542,7 +558,10 @@ fn energy_balance_along_a_simulation_with_friction() {
             scale += dt * a.0.abs();
         }
         let de = stored_energy(&m, &d, xs.last().unwrap()) - stored_energy(&m, &d, &xs[0]);
-        assert!(lost < -1e-4 * scale, "{j:?}: friction dissipates: {lost} of {scale}");
+        assert!(
+            lost < -1e-4 * scale,
+            "{j:?}: friction dissipates: {lost} of {scale}"
+        );
         // (Measured: |ΔE − work − friction| / scale = 2.5e-8 (SS) and 1.4e-8 (SU), friction
         // taking 29 % and 2.2 % of the work; at dt = 0.4 ms the kinks of the slip band
         // raise the first to 2e-6.)
