@@ -5,7 +5,7 @@ use hexa_core::dynamics::{
     bias_forces, forward_dynamics, inverse_dynamics, joint_space_dynamics, mass_matrix,
     mass_matrix_unit_accel,
 };
-use hexa_core::{JointCode, Machine, Vector6};
+use hexa_core::{friction, JointCode, Machine, Vector6};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -23,6 +23,39 @@ fn benches(c: &mut Criterion) {
                     black_box(&q),
                     black_box(&qd),
                     black_box(&qdd),
+                )
+            })
+        });
+        // Joint friction (section 10): the fixed point on the reactions; its iteration
+        // count at this state is printed once.
+        let d = friction::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
+        let ff = d.f;
+        let its = d.friction.unwrap().iterations;
+        let fd_its = friction::forward_dynamics(&m, &q, &qd, &ff)
+            .unwrap()
+            .1
+            .iterations;
+        println!(
+            "{}: friction fixed point {its} iterations (ID), {fd_its} (FD)",
+            joints.as_str()
+        );
+        g.bench_function("inverse_dynamics_friction", |b| {
+            b.iter(|| {
+                friction::inverse_dynamics(
+                    black_box(&m),
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                )
+            })
+        });
+        g.bench_function("forward_dynamics_friction", |b| {
+            b.iter(|| {
+                friction::forward_dynamics(
+                    black_box(&m),
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&ff),
                 )
             })
         });

@@ -41,6 +41,16 @@ fn benches(c: &mut Criterion) {
                 .map(|_| y)
             })
         });
+        let c = JointModel::Coulomb;
+        g.bench_function("state_derivative_friction", |b| {
+            b.iter(|| state_derivative(black_box(&m), black_box(&x), black_box(&v), c))
+        });
+        g.bench_function("rk4_step_zoh_friction", |b| {
+            b.iter(|| {
+                let mut y = *black_box(&x);
+                rk4_step(&m, &mut y, 1.0, 1e-4, c, &mut |_, _| Ok(v)).map(|_| y)
+            })
+        });
         g.bench_function("feedforward_sample", |b| {
             b.iter(|| {
                 feedforward(

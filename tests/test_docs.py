@@ -51,3 +51,43 @@ def test_demo_prints_the_papers_numbers() -> None:
     assert "3.232344" in text
     assert "converged: True after 3 iterations" in text
     assert "Table III" in text
+
+
+def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    """The friction block runs in the scope of the section 9 block it continues."""
+    import numpy as np
+
+    text = (ROOT / "README.md").read_text()
+    blocks = []
+    for name in ("## Section 9", "## Section 10"):
+        section = text.split(name, 1)[1].split("\n## ", 1)[0]
+        block = re.search(r"```python\n(.*?)```", section, re.S)
+        assert block is not None
+        blocks.append(block.group(1))
+    assert "hexapod study friction --out out/fig10" in text
+    scope: dict[str, object] = {}
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), scope)
+    capsys.readouterr()
+    f, f0, qdd, qdd2 = (np.asarray(scope[k]) for k in ("F", "F0", "qdd", "qdd2"))
+    assert f.shape == (1001, 6) and 1.0 < np.max(np.abs(f - f0)) < 100.0
+    assert np.max(np.abs(qdd2 - qdd)) < 1e-9 * (1 + np.max(np.abs(qdd)))
+    d = scope["d"]
+    assert isinstance(d, dict) and "friction_power" in d
+    r = scope["r"]
+    assert r.status == "ok"  # type: ignore[attr-defined]
+
+
+def test_the_friction_doc_example_runs() -> None:
+    import numpy as np
+
+    text = (ROOT / "docs" / "friction.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S)
+    assert block is not None
+    scope: dict[str, object] = {}
+    exec(compile(block.group(1), "docs/friction.md", "exec"), scope)
+    d = scope["d"]
+    assert isinstance(d, dict)
+    assert d["friction_power"] <= 0.0 and 1 <= d["iterations"] <= 8
+    f, f0 = np.asarray(scope["F"]), np.asarray(scope["F0"])
+    assert 1.0 < np.max(np.abs(f - f0)) < 100.0

@@ -114,58 +114,112 @@ impl FrictionSolution {
 /// socket's force `reaction` on it, N, and its angular velocity `slip` relative to the
 /// socket, rad/s.
 pub fn ball_torque(fr: &Friction, reaction: &Vector3, slip: &Vector3) -> Vector3 {
-    let speed = slip.norm();
-    if !(speed > 0.0) || fr.coefficient == 0.0 {
-        return Vector3::zeros();
-    }
-    let s = slip / speed;
-    let r_abs = reaction.norm();
-    let r_perp = reaction - s * reaction.dot(&s);
-    let rho = r_perp.norm();
-    // Eq. 100, written so that a huge μ cannot overflow.
-    let f_coulomb = fr.coefficient / fr.coefficient.hypot(1.0) * r_abs;
-    let f = f_coulomb.min(rho); // the clamp where eq. 106 has no real root
-    let normal = ((r_abs - f) * (r_abs + f)).max(0.0).sqrt();
-    if !(rho > 0.0 && normal > 0.0) {
-        return Vector3::zeros();
-    }
-    let w = ((rho - f) * (rho + f)).max(0.0).sqrt();
-    let force = (r_perp * f + s.cross(&r_perp) * w) * (f / (rho * rho));
-    let tau = -reaction.cross(&force) * (fr.ball_radius / normal); // eq. 102
-    let x = speed / fr.slip_band;
-    if x < 1.0 {
-        tau * (x * (2.0 - x))
-    } else {
-        tau
+    Coulomb::of(fr).torque(reaction, &Ball::new(fr, slip))
+}
+
+/// What the fixed point keeps of one ball's slip: the screw axis `s` (eq. 97) and the
+/// torque's scale, the ball radius times the slip band's fade (zero at a U joint and at
+/// zero slip).
+#[derive(Debug, Clone, Copy)]
+struct Ball {
+    s: Vector3,
+    scale: f64,
+}
+
+impl Ball {
+    const NONE: Ball = Ball {
+        s: Vector3::new(0.0, 0.0, 0.0),
+        scale: 0.0,
+    };
+
+    fn new(fr: &Friction, slip: &Vector3) -> Ball {
+        let speed = slip.norm();
+        if !(speed > 0.0) || fr.coefficient == 0.0 {
+            return Ball::NONE;
+        }
+        let x = speed / fr.slip_band;
+        let fade = if x < 1.0 { x * (2.0 - x) } else { 1.0 };
+        Ball {
+            s: slip / speed,
+            scale: fr.ball_radius * fade,
+        }
     }
 }
 
-/// Relative angular velocities at the platform and base joints.
-fn slips(rates: &Rates, motion: &StrutMotion) -> (PerStrut3, PerStrut3) {
-    (
-        core::array::from_fn(|i| motion.omega[i] - rates.omega),
-        motion.omega,
-    )
+/// `μ / √(1 + μ²)` of eq. 100, written so that a huge μ cannot overflow.
+#[derive(Debug, Clone, Copy)]
+struct Coulomb(f64);
+
+impl Coulomb {
+    fn of(fr: &Friction) -> Coulomb {
+        Coulomb(fr.coefficient / fr.coefficient.hypot(1.0))
+    }
+
+    #[inline]
+    fn torque(self, reaction: &Vector3, ball: &Ball) -> Vector3 {
+        if ball.scale == 0.0 {
+            return Vector3::zeros();
+        }
+        let s = &ball.s;
+        let r_abs = reaction.norm();
+        let r_perp = reaction - s * reaction.dot(s);
+        let rho = r_perp.norm();
+        let f = (self.0 * r_abs).min(rho); // eq. 100; the clamp where eq. 106 has no root
+        let normal = ((r_abs - f) * (r_abs + f)).max(0.0).sqrt();
+        if !(rho > 0.0 && normal > 0.0) {
+            return Vector3::zeros();
+        }
+        let w = ((rho - f) * (rho + f)).max(0.0).sqrt();
+        let force = (r_perp * f + s.cross(&r_perp) * w) * (f / (rho * rho));
+        -reaction.cross(&force) * (ball.scale / normal) // eq. 102
+    }
 }
 
-/// The friction torques of the reactions `r` at the spherical joints.
-fn torques(
-    m: &Machine,
-    fr: &Friction,
-    slip: &(PerStrut3, PerStrut3),
-    r: &(PerStrut3, PerStrut3),
-) -> (PerStrut3, PerStrut3) {
-    let mut ta = NO_TORQUES;
-    let mut tb = NO_TORQUES;
-    for i in 0..N_STRUTS {
-        if m.joints[i] != JointCode::SU {
-            ta[i] = ball_torque(fr, &r.0[i], &slip.0[i]);
-        }
-        if m.joints[i] != JointCode::US {
-            tb[i] = ball_torque(fr, &r.1[i], &slip.1[i]);
+/// The twelve joints' slips: relative angular velocities (platform joints `ω_i − ω`, base
+/// joints `ω_i`) and the balls the fixed point evaluates (none at a U joint).
+struct Slips {
+    platform: PerStrut3,
+    base: PerStrut3,
+    balls: [Ball; 2 * N_STRUTS],
+    coulomb: Coulomb,
+}
+
+impl Slips {
+    fn new(m: &Machine, fr: &Friction, rates: &Rates, motion: &StrutMotion) -> Slips {
+        let platform: PerStrut3 = core::array::from_fn(|i| motion.omega[i] - rates.omega);
+        let base = motion.omega;
+        let balls = core::array::from_fn(|k| {
+            let i = k % N_STRUTS;
+            match (k < N_STRUTS, m.joints[i]) {
+                (true, JointCode::SU) | (false, JointCode::US) => Ball::NONE,
+                (true, _) => Ball::new(fr, &platform[i]),
+                (false, _) => Ball::new(fr, &base[i]),
+            }
+        });
+        Slips {
+            platform,
+            base,
+            balls,
+            coulomb: Coulomb::of(fr),
         }
     }
-    (ta, tb)
+
+    /// The friction torques on the struts of the reactions `x` (platform joints, then base).
+    fn torques(&self, x: &Flat) -> (PerStrut3, PerStrut3) {
+        let mut out = (NO_TORQUES, NO_TORQUES);
+        for (k, ball) in self.balls.iter().enumerate() {
+            if ball.scale != 0.0 {
+                let r: Vector3 = x.fixed_rows::<3>(3 * k).into_owned();
+                let tau = self.coulomb.torque(&r, ball);
+                if k < N_STRUTS {
+                    out.0[k] = tau;
+                } else {
+                    out.1[k - N_STRUTS] = tau;
+                }
+            }
+        }
+        out
+    }
 }
 
 fn relative(delta: f64, scale: f64) -> f64 {
@@ -179,7 +233,7 @@ fn relative(delta: f64, scale: f64) -> f64 {
 fn solution(
     m: &Machine,
     pose: &Pose,
-    slip: (PerStrut3, PerStrut3),
+    slip: &Slips,
     tau: (PerStrut3, PerStrut3),
     iterations: usize,
     change: f64,
@@ -194,8 +248,8 @@ fn solution(
     FrictionSolution {
         torque_platform: tau.0,
         torque_base: tau.1,
-        slip_platform: slip.0,
-        slip_base: slip.1,
+        slip_platform: slip.platform,
+        slip_base: slip.base,
         axial_residual,
         iterations,
         change,
@@ -238,19 +292,13 @@ pub(crate) fn generalized_friction(
 type Flat = SVector<f64, 36>;
 
 fn pack(r: &Reactions) -> Flat {
-    Flat::from_fn(|k, _| {
-        let (side, rest) = (k / 18, k % 18);
-        let arr = if side == 0 { &r.platform } else { &r.base };
-        arr[rest / 3][rest % 3]
-    })
-}
-
-fn unpack(x: &Flat) -> (PerStrut3, PerStrut3) {
-    let at = |k: usize| Vector3::new(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
-    (
-        core::array::from_fn(at),
-        core::array::from_fn(|i| at(N_STRUTS + i)),
-    )
+    let mut x = Flat::zeros();
+    for i in 0..N_STRUTS {
+        x.fixed_rows_mut::<3>(3 * i).copy_from(&r.platform[i]);
+        x.fixed_rows_mut::<3>(3 * (N_STRUTS + i))
+            .copy_from(&r.base[i]);
+    }
+    x
 }
 
 /// The largest joint's change `|g − x|` and the largest joint's reaction `|g|`.
@@ -372,17 +420,17 @@ pub(crate) fn newton_euler_friction_at(
 ) -> Result<InverseDynamicsDetails> {
     let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
     let j1t = factor_j1t(pose)?;
-    let slip = slips(rates, &terms.motion);
+    let slip = Slips::new(m, fr, rates, &terms.motion);
     let solve = |tau: &(PerStrut3, PerStrut3)| {
         ne_reactions(m, mp, pose, &terms, &j1t, &m.gravity, &tau.0, &tau.1)
     };
     let r0 = solve(&(NO_TORQUES, NO_TORQUES))?;
     let ((r, tau), k, change) = fixed_point(fr, pack(&r0), |x| {
-        let tau = torques(m, fr, &slip, &unpack(x));
+        let tau = slip.torques(x);
         let r = solve(&tau)?;
         Ok((pack(&r), (r, tau)))
     })?;
-    let sol = solution(m, pose, slip, tau, k, change);
+    let sol = solution(m, pose, &slip, tau, k, change);
     InverseDynamicsDetails::assemble(pose, r, terms.motion, Some(sol))
 }
 
@@ -409,15 +457,15 @@ pub(crate) fn accelerations_with_friction(
         Ok((r, terms.motion))
     };
     let (r0, motion) = reactions(&qdd0, &(NO_TORQUES, NO_TORQUES))?;
-    let slip = slips(rates, &motion);
+    let slip = Slips::new(m, fr, rates, &motion);
     let ((qdd, tau), k, change) = fixed_point(fr, pack(&r0), |x| {
-        let tau = torques(m, fr, &slip, &unpack(x));
+        let tau = slip.torques(x);
         let t_f = generalized_friction(m, pose, &motion, &tau);
         let qdd = check_result("accelerations qdd", a.solve(&(b - t_f)))?;
         let (r, _) = reactions(&qdd, &tau)?;
         Ok((pack(&r), (qdd, tau)))
     })?;
-    Ok((qdd, solution(m, pose, slip, tau, k, change)))
+    Ok((qdd, solution(m, pose, &slip, tau, k, change)))
 }
 
 fn details(
