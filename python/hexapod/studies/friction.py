@@ -120,10 +120,14 @@ def reading(raised_up: float, lowered_down: float) -> str:
     return "unclear"
 
 
-def _with_friction(machine: Machine, coefficient: float, ball_radius: float) -> Machine:
+def _with_friction(
+    machine: Machine, coefficient: float, ball_radius: float, max_iterations: int | None = None
+) -> Machine:
     d = machine.to_dict()
     table = dict(d.get("friction") or {})
     table.update(coefficient=coefficient, ball_radius=ball_radius)
+    if max_iterations is not None:
+        table["max_iterations"] = max_iterations
     d["friction"] = table
     return Machine.from_dict(d)
 
@@ -180,7 +184,9 @@ def _forces(
 def _peak(
     machine: Machine, profile: Profile, samples: int, radius: float, mu: float, r: float
 ) -> float:
-    m = _with_friction(machine, mu, r)
+    # The sweep reaches mu ~ 1.7, where a rare state whose reaction sits at the clamp's
+    # edge needs some 100 iterations (the default cap is 50).
+    m = _with_friction(machine, mu, r, max_iterations=1000)
     _, _, _, q, qd, qdd = _samples(m, profile, samples, radius)
     f0 = m.inverse_dynamics(q, qd, qdd)
     return float(np.max(np.abs(m.inverse_dynamics(q, qd, qdd, friction=True) - f0)))
@@ -248,12 +254,13 @@ def friction_study(
     where = np.argmax(np.abs(diff), axis=0)
     peak = np.abs(diff)[where, np.arange(6)]
     # The paper's 0.3 kN: the change scales with r at fixed reactions; check by a rerun.
-    coarse = max(101, samples // 4)
     r_paper = r * PAPER_PEAK / float(peak.max()) if peak.max() > 0 else math.inf
     check = (
-        _peak(machine, profile, coarse, radius, mu, r_paper) if math.isfinite(r_paper) else math.nan
+        _peak(machine, profile, samples, radius, mu, r_paper)
+        if math.isfinite(r_paper)
+        else math.nan
     )
-    mu_paper = _coefficient_for(machine, profile, coarse, radius, r, mu, float(peak.max()))
+    mu_paper = _coefficient_for(machine, profile, samples, radius, r, mu, float(peak.max()))
 
     return FrictionStudy(
         machine_name=machine.name,

@@ -315,3 +315,4 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
         })
     ));
 }
+
