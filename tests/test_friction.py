@@ -268,7 +268,7 @@ def test_fig10_and_the_papers_reading(fig10: fstudy.FrictionStudy) -> None:
     """The paper: friction raises the forces where the platform moves up and lowers them
     where it moves down, by up to about 0.3 kN. On the default machine (mu 0.1, 0.025 m
     balls) the change is tens of newtons, the aggregate statement holds at every sample and
-    the per-strut one does not: it holds on strut 2, is reversed on struts 1 and 4."""
+    the per-strut one does not: it holds on struts 2 and 3, is reversed on struts 1 and 4."""
     r = fig10
     assert np.all((r.peak > 20.0) & (r.peak < 60.0)), r.peak
     assert np.all(r.friction_power <= 0.0)
@@ -276,8 +276,10 @@ def test_fig10_and_the_papers_reading(fig10: fstudy.FrictionStudy) -> None:
     scale = np.sum(np.abs(r.force_friction) * np.abs(r.ldot), axis=1)
     assert np.all(np.abs(r.supplied_power + r.friction_power) <= 1e-9 * scale)
     verdicts = [fstudy.reading(a, b) for a, b in zip(r.raised_up, r.lowered_down, strict=True)]
-    assert verdicts[1] == "holds" and verdicts[0] == verdicts[3] == "reversed", verdicts
-    assert "unclear" in verdicts
+    assert verdicts == ["reversed", "holds", "holds", "reversed", "unclear", "unclear"], verdicts
+    # Clear of the thresholds (2/3, 1/3), so that the verdicts are no accident of sampling.
+    both = np.stack([r.raised_up, r.lowered_down])
+    assert np.all(both[:, [1, 2]] > 2 / 3 + 0.02) and np.all(both[:, [0, 3]] < 1 / 3 - 0.05), both
     # The working part of the torques (along each slip axis) carries the change.
     assert np.all(np.max(np.abs(r.working - r.difference), axis=0) < 0.1 * r.peak)
     assert int(r.iterations.max()) <= 8 and np.median(r.iterations) <= 6
@@ -285,6 +287,13 @@ def test_fig10_and_the_papers_reading(fig10: fstudy.FrictionStudy) -> None:
     assert 0.15 < r.ball_radius_for_paper < 0.25
     assert abs(r.peak_at_that_radius - 300.0) < 15.0
     assert 1.2 < r.coefficient_for_paper < 2.0
+
+
+def test_the_study_needs_no_actuator_table() -> None:
+    d = hexapod.Machine.ingersoll().to_dict()
+    del d["actuator"]
+    r = fstudy.friction_study(hexapod.Machine.from_dict(d), samples=21)
+    assert r.force_friction.shape == (21, 6)
 
 
 def test_study_friction_on_the_command_line(

@@ -111,11 +111,11 @@ class FrictionStudy:
 
 def reading(raised_up: float, lowered_down: float) -> str:
     """The verdict on the paper's reading for one strut: "holds" when friction raises |F|
-    on at least 3/4 of the way up and lowers it on 3/4 of the way down, "reversed" when it
-    does the opposite on 3/4 of both, "unclear" otherwise."""
-    if raised_up >= 0.75 and lowered_down >= 0.75:
+    on at least two thirds of the way up and lowers it on two thirds of the way down,
+    "reversed" when it does the opposite on two thirds of both, "unclear" otherwise."""
+    if raised_up >= 2 / 3 and lowered_down >= 2 / 3:
         return "holds"
-    if raised_up <= 0.25 and lowered_down <= 0.25:
+    if raised_up <= 1 / 3 and lowered_down <= 1 / 3:
         return "reversed"
     return "unclear"
 
@@ -139,10 +139,9 @@ def _samples(
     traj = tilted_circle(profile, **geometry)
     duration = float(traj.duration)
     t = np.linspace(0.0, duration, samples + 2)[1:-1]
-    rec = machine.feedforward(traj, t)
-    q = np.asarray(rec.q, dtype=np.float64)
+    q, qd, qdd, _ = traj.sample(t)  # the rigid-body study needs no [actuator]
     _check_stroke(machine, t, q)
-    return geometry, duration, t, q, np.asarray(rec.qd), np.asarray(rec.qdd)
+    return geometry, duration, t, q, qd, qdd
 
 
 def _forces(
@@ -201,8 +200,9 @@ def friction_study(
     ball_radius: float | None = None,
 ) -> FrictionStudy:
     """Run the Fig. 10 study on `machine` (mass properties and `[friction]` needed, or give
-    `coefficient` and `ball_radius`, which override its table): the rigid-body actuator
-    forces along the tilted circle of section 9.1 (radius `radius` m, 0.2 m/s; see
+    `coefficient` and `ball_radius`, which override its table; no `[actuator]`): the
+    rigid-body actuator forces along the tilted circle of section 9.1 (radius `radius` m,
+    0.2 m/s; see
     `hexapod.studies.circle.circle_study`) at `samples` uniform times strictly inside the
     motion, frictionless and with joint friction. Raises `StrutOutOfRangeError` if the
     circle leaves the stroke, `NotConvergedError` if a friction fixed point fails, another

@@ -42,17 +42,16 @@
 //! residual vanished).
 //!
 //! The torques depend on the reactions, which depend on the torques (eqs. 107–111): inverse
-//! dynamics iterates on the reactions from the frictionless ones until the largest change is
-//! below `tolerance` times the largest reaction, and reports the iteration count and the
-//! last relative change; at the cap it fails with [`HexaError::NotConverged`]. On the
-//! default machine (μ = 0.1, r = 0.025 m) each step shrinks the change 100- to 1000-fold, so
-//! it takes 4 to 7 iterations. The torque is not Lipschitz at the clamp's edge (it grows as
-//! the square root of the distance to it), so a state whose reaction sits right at that
-//! edge converges only linearly; with μ ≳ 1 that can take hundreds of iterations (raise
-//! `max_iterations`). The torques reported are the ones the final reactions were solved with,
-//! so Newton–Euler holds exactly for them. Forward dynamics iterates on `q̈` and the
-//! reactions together: `q̈ ← A⁻¹ (b − T_f)` with `T_f = −J2⁻ᵀ C_f` (eqs. 107–110) from the
-//! torques of the reactions at the previous `q̈`.
+//! dynamics solves the fixed point on the twelve reactions from the frictionless ones (see
+//! `fixed_point`: plain first step, Anderson-accelerated after it) until no reaction
+//! changes by more than `tolerance` times the largest, and reports the iteration count and
+//! the last relative change; at the cap it fails with [`HexaError::NotConverged`]. On the
+//! default machine (μ = 0.1, r = 0.025 m) that is 4 to 7 iterations; the worst found up to
+//! μ = 3 is 33 (test `the_fixed_point_converges_within_the_default_cap_up_to_mu_3`). The
+//! torques reported are the ones the final reactions were solved with, so Newton–Euler
+//! holds exactly for them. Forward dynamics runs the same fixed point through `q̈`: the
+//! torques of the reactions give `T_f = −J2⁻ᵀ C_f` (eqs. 107–110), `T_f` gives
+//! `q̈ = A⁻¹ (b − T_f)`, and `q̈` with the torques gives the reactions.
 
 use crate::dynamics::{
     factor_j1t, ne_reactions, ne_terms, InverseDynamicsDetails, Reactions, NO_TORQUES,
@@ -328,8 +327,11 @@ const DEPTH: usize = 3;
 /// by the last three residual differences. The plain iteration contracts 100- to 1000-fold
 /// per step on the default machine, but only linearly, and slowly, where a reaction sits at
 /// the edge of the clamp (the torque grows as the square root of the distance to it; at
-/// μ r ≳ 0.03 that can take hundreds of steps); the accelerated one takes a few. A step
-/// whose residual is not smaller than ten times the last restarts the history.
+/// μ r ≳ 0.03 that can take hundreds of steps); the accelerated one mostly takes a few. A
+/// step whose residual exceeds ten times the last is discarded and the history forgotten
+/// (the next step is the plain one from the last iterate); so is the history when the
+/// residual has not improved on its best for four steps (the iterates then hop across a
+/// kink of the clamp or the slip band).
 fn fixed_point<T>(
     fr: &Friction,
     x0: Flat,
@@ -342,6 +344,8 @@ fn fixed_point<T>(
     let mut dg = [Flat::zeros(); DEPTH];
     let mut stored = 0usize;
     let mut next_slot = 0usize;
+    let mut best = f.norm();
+    let mut since_best = 0usize;
     let max = fr.max_iterations as usize;
     let mut last;
     let mut k = 1;
@@ -360,8 +364,23 @@ fn fixed_point<T>(
         };
         let (g_next, out_next) = phi(&x_next)?;
         let f_next = g_next - x_next;
-        if f_next.norm() > 10.0 * f.norm() {
-            stored = 0; // the extrapolation overshot: start again from the plain step
+        k += 1;
+        let norm = f_next.norm();
+        if norm < best {
+            (best, since_best) = (norm, 0);
+        } else {
+            since_best += 1;
+        }
+        if norm > 10.0 * f.norm() {
+            // The extrapolation overshot: forget the history and take the plain step from
+            // the last iterate instead.
+            (stored, next_slot, since_best) = (0, 0, 0);
+            continue;
+        }
+        if since_best > DEPTH {
+            // Stagnation (the iterates hop across a kink of the clamp or the band): forget
+            // the history, so that the next step is a plain one from here.
+            (stored, next_slot, since_best, best) = (0, 0, 0, norm);
         } else {
             df[next_slot] = f_next - f;
             dg[next_slot] = g_next - g;
@@ -369,7 +388,6 @@ fn fixed_point<T>(
             stored = (stored + 1).min(DEPTH);
         }
         (x, g, f, out) = (x_next, g_next, f_next, out_next);
-        k += 1;
     }
     Err(HexaError::NotConverged {
         what: FIXED_POINT,

@@ -520,7 +520,7 @@ fn the_friction_feed_forward_tracks_the_friction_plant_and_the_frictionless_one_
 #[test]
 fn energy_balance_along_a_simulation_with_friction() {
     // E(T) − E(0) = ∫ (v·i − R Σ i² − (V_a/K_a) Σ l̇² − offset + P_friction) dt, P ≤ 0.
-    for j in [JointCode::SS, JointCode::SU] {
+    for j in [JointCode::SS, JointCode::US, JointCode::SU] {
         let m = sticky(j);
         let d = Drive::of(&m, "test").unwrap();
         let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
@@ -562,8 +562,8 @@ fn energy_balance_along_a_simulation_with_friction() {
             lost < -1e-4 * scale,
             "{j:?}: friction dissipates: {lost} of {scale}"
         );
-        // (Measured: |ΔE − work − friction| / scale = 2.5e-8 (SS) and 1.4e-8 (SU), friction
-        // taking 29 % and 2.2 % of the work; at dt = 0.4 ms the kinks of the slip band
+        // (Measured: |ΔE − work − friction| / scale = 2.5e-8 (SS), 1.7e-8 (US) and 1.4e-8
+        // (SU), friction taking 29 %, 24 % and 2.2 % of the work; at dt = 0.4 ms the kinks of the slip band
         // raise the first to 2e-6.)
         assert!(
             (de - work - lost).abs() < 1e-6 * scale,

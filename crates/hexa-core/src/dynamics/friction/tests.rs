@@ -316,3 +316,77 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
     ));
 }
 
+/// The default cap (50) is enough, with room, for μ up to 3: along the Fig. 10 circle and on
+/// random states, including the two states where an earlier version stagnated.
+#[test]
+fn the_fixed_point_converges_within_the_default_cap_up_to_mu_3() {
+    use crate::trajectory::{tilted_circle, TRAPEZOID_9_1};
+    let circle = tilted_circle(TRAPEZOID_9_1);
+    let mut states: Vec<[Vector6; 3]> = (1..=801)
+        .map(|k| {
+            let s = circle.sample(
+                circle.duration() * k as f64 / 802.0,
+                crate::simulate::Side::After,
+            );
+            [s.q, s.qd, s.qdd]
+        })
+        .collect();
+    // A fixed linear congruential sequence: the same states on every run.
+    let mut seed: u64 = 20031;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..300 {
+        let mut v = || Vector6::from_fn(|_, _| uniform());
+        let q = home() + v().component_mul(&Vector6::new(0.1, 0.1, 0.1, 0.2, 0.2, 0.2));
+        states.push([q, v() * 0.3, v() * 2.0]);
+    }
+    let stalled = [
+        (
+            1.55,
+            [
+                -0.26652, 0.15086, -0.25831, 0.14914, -0.06663, -0.11541, 0.06663, 0.03728, 0.06458,
+            ],
+        ),
+        (
+            1.73125,
+            [
+                0.39970627566913,
+                0.30766311279299,
+                0.01327290070160,
+                -0.00670904936238,
+                0.08748563430931,
+                0.15152956355611,
+                -0.11490916958389,
+                0.49816440269593,
+                0.86284605599156,
+            ],
+        ),
+    ];
+    for j in [JointCode::SS, JointCode::US] {
+        let mut worst = 0;
+        for mu in [0.1, 1.0, 1.55, 1.73125, 2.0, 3.0] {
+            let m = with_friction(&Machine::ingersoll(j), mu, 0.025, 1e-10);
+            for (at, s) in stalled {
+                if at == mu && j == JointCode::SS {
+                    let p = |k: usize| Vector6::new(s[k], s[k + 1], s[k + 2], 0.0, 0.0, 0.0);
+                    let q =
+                        p(0) + Vector6::new(0.0, 0.0, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
+                    let d = inverse_dynamics_details(&m, &q, &p(3), &p(6)).unwrap();
+                    worst = worst.max(d.friction.unwrap().iterations);
+                }
+            }
+            for [q, qd, qdd] in &states {
+                let d = inverse_dynamics_details(&m, q, qd, qdd)
+                    .unwrap_or_else(|e| panic!("{j:?} mu {mu}: {e}"));
+                worst = worst.max(d.friction.unwrap().iterations);
+            }
+        }
+        // (Measured: at most 19 (SS) and 20 (US) iterations; on 1000 other random states
+        // at μ = 3, 33 and 23.)
+        assert!(worst <= 40, "{j:?}: {worst} iterations");
+    }
+}
