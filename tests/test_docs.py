@@ -51,6 +51,8 @@ def test_demo_prints_the_papers_numbers() -> None:
     assert "3.232344" in text
     assert "converged: True after 3 iterations" in text
     assert "Table III" in text
+    power = re.search(r"friction power (-?[\d.]+) W = -\(F - F0\) \. ldot = (-?[\d.]+) W", text)
+    assert power is not None and power.group(1) == power.group(2) and float(power.group(1)) < 0
 
 
 def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> None:

@@ -116,6 +116,19 @@ def main() -> None:
     kin, _ = m.energy(Q_EQ30, qd)
     print(f"kinetic energy {kin:.4f} J = qd^T M qd / 2 = {0.5 * qd @ mm @ qd:.4f} J")
 
+    section("Joint friction at the same motion (section 10, eqs. 97-111)")
+    fr = m.friction or {}
+    print(f"Coulomb friction in the spherical joints: mu = {fr.get('coefficient')},", end=" ")
+    print(f"ball radius {fr.get('ball_radius')} m")
+    d = m.inverse_dynamics_details(Q_EQ30, qd, qdd, friction=True)
+    print("F   =", " ".join(f"{x:.2f}" for x in d["F"]), "N")
+    print("F - F(frictionless) =", " ".join(f"{x:+.2f}" for x in d["F"] - f), "N")
+    print(f"friction power {d['friction_power']:.4f} W = -(F - F0) . ldot =", end=" ")
+    ldot = m.jacobian_inv(Q_EQ30) @ qd
+    print(f"{-(d['F'] - f) @ ldot:.4f} W; fixed point: {d['iterations']} iterations")
+    back = m.forward_dynamics(Q_EQ30, qd, d["F"], friction=True)
+    print(f"forward_dynamics(F, friction=True) recovers qdd to {np.max(np.abs(back - qdd)):.1e}")
+
 
 if __name__ == "__main__":
     main()
