@@ -6,6 +6,7 @@
 #   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
+#   make soak    10^7 mixed calls across 4 threads: no error, no RSS growth, same checksums
 #
 # Needs only cargo and Python 3.11 with pip; everything else goes into .venv.
 
@@ -27,7 +28,7 @@ DEMO_OUT_10 := out/fig10
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: all test demo lint fmt bench build clean
+.PHONY: all test demo lint fmt bench soak build clean
 
 all: test
 
@@ -73,6 +74,9 @@ demo: build $(VENV)/.demo-deps
 	@echo "make demo: the Fig. 10 study (section 10.1) is in $(DEMO_OUT_10)/:"
 	@echo "  $(DEMO_OUT_10)/fig10.png  each strut's force, frictionless and with joint friction"
 	@echo "  $(DEMO_OUT_10)/fig10.csv  t, angle, F0, F, their difference, ldot, friction power"
+
+soak: build
+	$(VPY) benches/soak.py
 
 lint: build $(VENV)/.lint-deps
 	cargo fmt --all --check

@@ -10,6 +10,7 @@ use hexa_core::{Machine, Matrix3, Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::{
     apply, matrices3_out, matrix3_from_rows, matrix3_out, rotations, rows, Output, Rows,
@@ -67,6 +68,25 @@ impl PyFkResult {
             converged,
             history: history.unwrap_or_else(|| py.None()),
         }
+    }
+
+    /// Pickling: the same fields, arrays copied by numpy's own pickling.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let args = PyTuple::new(
+            py,
+            [
+                self.q.clone_ref(py),
+                self.rotation.clone_ref(py),
+                self.iterations.clone_ref(py),
+                self.residual.clone_ref(py),
+                self.converged.clone_ref(py),
+                self.history.clone_ref(py),
+            ],
+        )?;
+        Ok((py.get_type::<PyFkResult>().into_any(), args))
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {

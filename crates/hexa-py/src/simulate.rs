@@ -113,6 +113,20 @@ pub(crate) struct PyRecord {
 
 #[pymethods]
 impl PyRecord {
+    /// A record of the named arrays in `fields` (a dict, copied).
+    #[new]
+    fn py_new(fields: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Ok(Self::new(fields.copy()?))
+    }
+
+    /// Pickling: the fields' dict.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> (Bound<'py, PyAny>, (Bound<'py, PyDict>,)) {
+        (
+            py.get_type::<PyRecord>().into_any(),
+            (self.fields.bind(py).clone(),),
+        )
+    }
+
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         self.fields.bind(py).get_item(name)?.ok_or_else(|| {
             pyo3::exceptions::PyAttributeError::new_err(format!("record has no field {name:?}"))
