@@ -396,6 +396,7 @@ impl MachineFile {
         if !m.home_given {
             m.home = m.derived_home();
         }
+        check_architecture(&m)?;
         Ok(m)
     }
 
@@ -601,6 +602,66 @@ fn check_part(prefix: &str, p: &StrutPart, distance_key: &str) -> Result<()> {
     non_negative(&format!("{prefix}.{distance_key}"), p.com_distance)?;
     non_negative(&format!("{prefix}.inertia_axial"), p.inertia_axial)?;
     non_negative(&format!("{prefix}.inertia_normal"), p.inertia_normal)
+}
+
+/// Below this ratio of the smallest to the largest singular value of `J1⁻¹` at every trial
+/// pose, a design is refused as architecturally singular.
+pub const ARCHITECTURE_RCOND_MIN: f64 = 1e-10;
+
+/// Refuses an architecturally singular design: one whose `J1⁻¹` is singular at every pose
+/// (for example base and platform hexagons that are similar and aligned), which no
+/// controller could move or hold. `J1⁻¹` is tried at home and at six poses about it (turned
+/// 0.3 rad about each axis in turn, moved by a tenth of the base's size), and at the same
+/// seven with the platform a base's size above the base's centre; a design that is singular
+/// only on a set of poses (every other one) is regular at nearly all of them.
+fn check_architecture(m: &Machine) -> Result<()> {
+    let centre = m.base_points.iter().sum::<Vector3>() / N_STRUTS as f64;
+    let size = m
+        .base_points
+        .iter()
+        .map(|b| (b - centre).norm())
+        .fold(0.0, f64::max);
+    // About home, and about a pose a base's size above the base's centre (so that a home
+    // made absurd by an extreme stroke cannot hide a regular design).
+    let up = if m.gravity.norm() > 0.0 {
+        -m.gravity.normalize()
+    } else {
+        Vector3::z()
+    };
+    let above = centre + up * size.max(MIN_POINT_SEPARATION);
+    let mut best: f64 = 0.0;
+    for k in 0..14 {
+        let mut q = m.home;
+        if k >= 7 {
+            q.fixed_rows_mut::<3>(0).copy_from(&above);
+        }
+        let k = k % 7;
+        if k > 0 {
+            let (axis, sign) = ((k - 1) % 3, if k <= 3 { 1.0 } else { -1.0 });
+            q[3 + axis] += 0.3 * sign;
+            q[axis] += 0.1 * size * sign;
+        }
+        let Ok(pose) = crate::kinematics::Pose::new(m, &q) else {
+            continue; // a zero-length strut at this trial pose: try the next
+        };
+        let sv = pose.j1inv.singular_values();
+        let rcond = sv.min() / sv.max();
+        if rcond.is_finite() {
+            best = best.max(rcond);
+        }
+        if best >= ARCHITECTURE_RCOND_MIN {
+            return Ok(());
+        }
+    }
+    Err(field_err(
+        "platform.points",
+        format!(
+            "architecturally singular design: J1^-1 is singular at every pose tried (at best \
+             1/cond = {best:e} < {ARCHITECTURE_RCOND_MIN:e}), so no pose can be held or \
+             controlled; e.g. base and platform hexagons similar and aligned (check \
+             platform.points against base.points)"
+        ),
+    ))
 }
 
 /// Validates every field of `m` (see [`Machine::validate`]).
@@ -841,6 +902,36 @@ mod tests {
         );
         f.platform.inertia = Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 10.0]]);
         assert!(f.to_machine().is_err(), "triangle inequality");
+    }
+
+    #[test]
+    fn architecturally_singular_designs_are_refused() {
+        // Similar, aligned hexagons, each platform point joined to its image on the base:
+        // J1⁻¹ is singular at every pose (rank 3). The same points with the struts crossing
+        // over (platform point i + 1 to base point i, as real hexapods do) are regular.
+        let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        f.gravity = [0.0, 0.0, -9.81];
+        f.home = None;
+        let base: Vec<[f64; 3]> = (0..6)
+            .map(|i| {
+                let a = (i as f64) * 1.0472 + if i % 2 == 0 { 0.2 } else { -0.2 };
+                [2.0 * a.cos(), 2.0 * a.sin(), 0.0]
+            })
+            .collect();
+        let platform: Vec<[f64; 3]> = base.iter().map(|b| [0.3 * b[0], 0.3 * b[1], 0.0]).collect();
+        f.base.points = base;
+        f.platform.points = platform.clone();
+        f.struts.length_min = 1.0;
+        f.struts.length_max = 3.0;
+        let err = f.to_machine().unwrap_err();
+        assert!(
+            matches!(&err, HexaError::MachineFile { field, message }
+                if field == "platform.points" && message.contains("architecturally singular")),
+            "{err}"
+        );
+        f.platform.points = (0..6).map(|i| platform[(i + 1) % 6]).collect();
+        let ok = f.to_machine();
+        assert!(ok.is_ok(), "{:?}", ok.err());
     }
 
     /// The kinematics-only description: no mass properties, `[actuator]` or `[friction]`.
