@@ -24,6 +24,7 @@ from pathlib import Path
 
 from . import studies
 from ._core import HexapodError, Machine, MachineFileError, __version__
+from .cli_tools import UsageError, add_commands
 from .studies import friction as friction_studies
 
 __all__ = ["main"]
@@ -68,7 +69,10 @@ def _samples(text: str) -> int:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hexapod",
-        description="Studies of Stewart-platform machine tools (Harib & Srinivasan, 2003).",
+        description="Kinematics, dynamics and the studies of Stewart-platform machine tools "
+        "(Harib & Srinivasan, 2003). Every command takes --help.",
+        epilog="Exit status: 0 success, 1 a computation that did not succeed (the reason on "
+        "stderr), 2 bad usage or a bad input file.",
     )
     parser.add_argument("--version", action="version", version=f"hexapod {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -184,7 +188,21 @@ def _parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
     )
     friction.set_defaults(run=_study_friction)
+    add_commands(commands, _guarded)
     return parser
+
+
+def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    """`command` with its bad-usage and bad-file errors turned into exit status 2."""
+
+    def run(args: argparse.Namespace) -> int:
+        try:
+            return command(args)
+        except UsageError as e:
+            _error(str(e))
+            return EXIT_USAGE
+
+    return run
 
 
 def _error(message: str) -> None:

@@ -1,0 +1,492 @@
+"""The tool subcommands of `hexapod`: `ik`, `fk`, `machine show|validate|convert` and
+`simulate` (the studies are in `hexapod.cli`).
+
+Numbers come from the arguments (`--pose`, `--lengths`) or from a file (`--input`): CSV with
+six numbers a row (a header line is skipped) or JSON (a list of six numbers, a list of such
+lists, or an object holding one under the command's key). Results go to stdout as a text
+table, or as CSV (`--csv`) or JSON (`--json`); `--out FILE` writes them to a file instead,
+as CSV or JSON by its suffix. Rows and struts are numbered from 1 in messages.
+
+Exit status: 0 success, 1 a computation that did not succeed (not converged, out of the
+stroke, singular, a simulation that stopped) with the reason on stderr, 2 bad usage or a bad
+input file (the message names the file, row, field or argument).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import trajectory
+from ._core import HexapodError, Machine, MachineFileError, StrutOutOfRangeError
+
+__all__ = ["add_commands"]
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+
+Array = NDArray[np.float64]
+
+COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
+"""Column names of a pose: m, m, m, then the machine's three Euler angles in rad."""
+
+
+class UsageError(Exception):
+    """Bad usage or a bad input file: exit status 2."""
+
+
+def _error(message: str) -> None:
+    print(f"hexapod: {message}", file=sys.stderr)
+
+
+def load_machine(path: Path | None) -> Machine:
+    """The machine file at `path` (TOML, or JSON by its suffix), or the paper's machine."""
+    if path is None:
+        return Machine.ingersoll()
+    try:
+        if path.suffix.lower() == ".json":
+            return Machine.from_dict(json.loads(path.read_text()))
+        return Machine.from_toml(path)
+    except MachineFileError as e:
+        field = "" if e.field in str(e) else f" (field {e.field})"
+        raise UsageError(f"--machine {path}: {e}{field}") from None
+    except json.JSONDecodeError as e:
+        raise UsageError(f"--machine {path}: not valid JSON: {e}") from None
+    except OSError as e:
+        raise UsageError(f"--machine {path}: cannot read it: {e.strerror or e}") from None
+
+
+def read_rows(values: Sequence[float] | None, path: Path | None, key: str, flag: str) -> Array:
+    """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6)."""
+    if (values is None) == (path is None):
+        raise UsageError(f"give either {flag} with six numbers or --input FILE")
+    if values is not None:
+        rows = np.array([values], dtype=np.float64)
+        where = flag
+    else:
+        assert path is not None
+        where = str(path)
+        try:
+            text = path.read_text()
+        except OSError as e:
+            raise UsageError(f"--input {path}: cannot read it: {e.strerror or e}") from None
+        rows = (
+            _parse_json(text, key, where)
+            if path.suffix.lower() == ".json"
+            else _parse_csv(text, where)
+        )
+    if rows.ndim != 2 or rows.shape[1] != 6 or rows.shape[0] == 0:
+        raise UsageError(f"{where}: expected rows of 6 numbers, got shape {rows.shape}")
+    bad = np.argwhere(~np.isfinite(rows))
+    if bad.size:
+        r, c = bad[0]
+        raise UsageError(f"{where}: row {r + 1}, column {c + 1} is not finite ({rows[r, c]})")
+    return rows
+
+
+def _parse_csv(text: str, where: str) -> Array:
+    rows: list[list[float]] = []
+    for k, line in enumerate(csv.reader(io.StringIO(text))):
+        cells = [c.strip() for c in line if c.strip()]
+        if not cells or cells[0].startswith("#"):
+            continue
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            if not rows and k == 0:
+                continue  # a header line
+            raise UsageError(f"{where}: line {k + 1}: not a number in {line}") from None
+        if len(rows[-1]) != 6:
+            raise UsageError(f"{where}: line {k + 1}: expected 6 numbers, got {len(rows[-1])}")
+    return np.array(rows, dtype=np.float64).reshape(-1, 6) if rows else np.zeros((0, 6))
+
+
+def _parse_json(text: str, key: str, where: str) -> Array:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise UsageError(f"{where}: not valid JSON: {e}") from None
+    if isinstance(data, dict):
+        if key not in data:
+            raise UsageError(f"{where}: expected a list or an object with the key {key!r}")
+        data = data[key]
+    try:
+        rows = np.array(data, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise UsageError(f"{where}: expected numbers, in rows of 6") from None
+    return rows.reshape(1, -1) if rows.ndim == 1 else rows
+
+
+def emit(
+    args: argparse.Namespace,
+    columns: Sequence[str],
+    table: Array,
+    formats: Sequence[str] | None = None,
+    summary: str | None = None,
+) -> None:
+    """Write `table` (rows by columns) as text, CSV or JSON, to stdout or `--out` (whose
+    suffix, .csv or .json, picks the format when neither --csv nor --json is given)."""
+    out = io.StringIO()
+    suffix = args.out.suffix.lower() if args.out is not None else ""
+    as_json = getattr(args, "json", False) or (suffix == ".json" and not args.csv)
+    as_csv = getattr(args, "csv", False) or (suffix == ".csv" and not as_json)
+    if as_json:
+        rows = [dict(zip(columns, (_plain(v) for v in row), strict=True)) for row in table]
+        json.dump(rows if len(rows) != 1 else rows[0], out, indent=2)
+        out.write("\n")
+    elif as_csv:
+        out.write(",".join(columns) + "\n")
+        for row in table:
+            out.write(",".join(f"{v:.17g}" for v in row) + "\n")
+    else:
+        fmts = formats or ["{:>14.9f}"] * len(columns)
+        out.write(" ".join(f"{c:>14}" for c in columns) + "\n")
+        for row in table:
+            out.write(" ".join(f.format(v) for f, v in zip(fmts, row, strict=True)) + "\n")
+        if summary:
+            out.write(summary + "\n")
+    if args.out is not None:
+        try:
+            args.out.write_text(out.getvalue())
+        except OSError as e:
+            raise UsageError(f"--out {args.out}: cannot write it: {e.strerror or e}") from None
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(out.getvalue())
+
+
+def _plain(v: float) -> float | int | bool:
+    return int(v) if float(v).is_integer() and abs(v) < 2**53 else float(v)
+
+
+def _failed(e: HexapodError) -> int:
+    """Exit status of a HexapodError: 1 for a computation that did not succeed, 2 for a bad
+    argument (the base class) or input."""
+    if isinstance(e, StrutOutOfRangeError):
+        row = "" if e.row is None else f"row {e.row + 1}: "
+        _error(
+            f"{row}strut {e.strut + 1} would be {e.length:.6g} m long, outside the stroke "
+            f"[{e.min:g}, {e.max:g}] m"
+        )
+    else:
+        _error(str(e))
+    if type(e) is HexapodError or isinstance(e, MachineFileError):
+        return EXIT_USAGE
+    return EXIT_FAILED
+
+
+# --- ik, fk -------------------------------------------------------------------------------
+
+
+def _ik(args: argparse.Namespace) -> int:
+    m = load_machine(args.machine)
+    q = read_rows(args.pose, args.input, "q", "--pose")
+    try:
+        l = m.ik(q, check_limits=not args.no_limits)
+    except HexapodError as e:
+        return _failed(e)
+    emit(args, [f"l{i + 1}" for i in range(6)], l)
+    return EXIT_OK
+
+
+def _fk(args: argparse.Namespace) -> int:
+    m = load_machine(args.machine)
+    l = read_rows(args.lengths, args.input, "l", "--lengths")
+    guess = np.array(args.guess if args.guess is not None else m.home, dtype=np.float64)
+    try:
+        r = m.fk(
+            l,
+            guess=np.tile(guess, (l.shape[0], 1)),
+            tol=args.tol,
+            max_iter=args.max_iter,
+            method=args.method,
+            check_limits=not args.no_limits,
+        )
+    except HexapodError as e:
+        return _failed(e)
+    table = np.column_stack(
+        [
+            np.asarray(r.q),
+            np.asarray(r.converged, float),
+            np.asarray(r.iterations, float),
+            np.asarray(r.residual),
+        ]
+    )
+    formats = ["{:>14.9f}"] * 6 + ["{:>14.0f}", "{:>14.0f}", "{:>14.2e}"]
+    emit(args, [*COORDS, "converged", "iterations", "residual"], table, formats)
+    failed = np.flatnonzero(~np.asarray(r.converged, bool))
+    if failed.size:
+        rows = ", ".join(str(k + 1) for k in failed[:10])
+        _error(
+            f"fk did not converge for {failed.size} of {l.shape[0]} rows (rows {rows}); "
+            "try --guess nearer the pose or --method damped"
+        )
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# --- machine show | validate | convert ----------------------------------------------------
+
+
+def _machine_show(args: argparse.Namespace) -> int:
+    m = load_machine(args.machine)
+    if args.json:
+        print(json.dumps(m.to_dict(), indent=2))
+        return EXIT_OK
+    lo, hi = m.stroke
+    tables = [
+        name
+        for name, present in (
+            ("mass properties", m.has_mass_properties),
+            ("[actuator]", m.actuator is not None),
+            ("[friction]", m.friction is not None),
+        )
+        if present
+    ]
+    joints = sorted(set(m.joints))
+    s = m.singularity(m.home)
+    at_home = ", ".join(f"{x:.4f}" for x in m.ik(m.home, check_limits=False))
+    lines = [
+        f"name         {m.name}",
+        f"orientation  {m.orientation}",
+        f"joints       {', '.join(m.joints) if len(joints) > 1 else joints[0]}",
+        f"stroke       {lo:g} to {hi:g} m",
+        f"gravity      {', '.join(f'{g:g}' for g in m.gravity)} m/s^2",
+        f"home         {', '.join(f'{x:.6g}' for x in m.home)}",
+        f"at home      strut lengths {at_home} m; cond(J1^-1) {s['cond_j1inv']:.3g}",
+        f"tables       {', '.join(tables) if tables else 'none (kinematics only)'}",
+    ]
+    print("\n".join(lines))
+    return EXIT_OK
+
+
+def _machine_validate(args: argparse.Namespace) -> int:
+    status = EXIT_OK
+    for path in args.files:
+        try:
+            m = load_machine(path)
+        except UsageError as e:
+            print(f"{path}: {str(e).split(': ', 1)[1]}")
+            status = EXIT_USAGE
+            continue
+        print(f"{path}: ok ({m.name}, joints {'/'.join(sorted(set(m.joints)))})")
+    return status
+
+
+def _machine_convert(args: argparse.Namespace) -> int:
+    m = load_machine(args.source)
+    suffix = args.target.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise UsageError(f"{args.target}: the target's suffix must be .toml or .json")
+    text = json.dumps(m.to_dict(), indent=2) + "\n" if suffix == ".json" else m.to_toml_str()
+    try:
+        args.target.write_text(text)
+    except OSError as e:
+        raise UsageError(f"{args.target}: cannot write it: {e.strerror or e}") from None
+    print(f"wrote {args.target}")
+    return EXIT_OK
+
+
+# --- simulate -----------------------------------------------------------------------------
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    m = load_machine(args.machine)
+    if (args.trajectory is None) == (args.voltages is None):
+        raise UsageError("give either --trajectory NAME or --voltages FILE")
+    traj = None
+    if args.trajectory is not None:
+        traj = trajectory.tilted_circle(
+            "scurve" if args.trajectory == "circle-scurve" else "trapezoid"
+        )
+        t_end = args.t_end if args.t_end is not None else float(traj.duration)
+        voltage: Any = traj
+    else:
+        voltage = read_rows(None, args.voltages, "voltage", "--voltages")
+        t_end = voltage.shape[0] * args.dt
+        if args.t_end is not None and not math.isclose(args.t_end, t_end, rel_tol=1e-9):
+            raise UsageError(
+                f"--t-end {args.t_end}: with --voltages, t_end is the rows times --dt ({t_end})"
+            )
+    try:
+        r = m.simulate(
+            t_end, args.dt, voltage, record_every=args.record_every, friction=args.friction
+        )
+    except HexapodError as e:
+        return _failed(e)
+    q, current, volts = (np.asarray(x) for x in (r.q, r.current, r.voltage))
+    table = np.column_stack([np.asarray(r.t), q, current, volts])
+    columns = ["t", *COORDS, *(f"i{k + 1}" for k in range(6)), *(f"v{k + 1}" for k in range(6))]
+    summary = f"status {r.status}; {len(r.t)} rows to t = {r.t[-1]:.6g} s"
+    if traj is not None:
+        err = float(np.max(np.abs(q[:, :3] - traj.sample(np.asarray(r.t))[0][:, :3])))
+        summary += f"; largest position error against the trajectory {err:.3e} m"
+    if args.json or args.csv or args.out is not None:
+        emit(args, columns, table)
+        print(summary, file=sys.stderr)
+    else:
+        emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
+    if r.status != "ok":
+        _error(str(r.message))
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# --- the parsers --------------------------------------------------------------------------
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+EPILOG = (
+    "Exit status: 0 success, 1 the computation did not succeed (the reason on stderr), "
+    "2 bad usage or a bad input file."
+)
+
+
+def _common(p: argparse.ArgumentParser, output: bool = True) -> None:
+    p.add_argument(
+        "--machine",
+        metavar="FILE",
+        type=Path,
+        help="machine file (TOML, or JSON by its suffix); default: the paper's Ingersoll hexapod",
+    )
+    if output:
+        fmt = p.add_mutually_exclusive_group()
+        fmt.add_argument("--csv", action="store_true", help="write CSV")
+        fmt.add_argument("--json", action="store_true", help="write JSON")
+        p.add_argument("--out", metavar="FILE", type=Path, help="write to FILE, not stdout")
+
+
+def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], int]], Any]) -> None:
+    """Add the tool subcommands to `commands` (an argparse subparsers object); `run` wraps
+    each command's function for `set_defaults(run=...)`."""
+    ik = commands.add_parser(
+        "ik",
+        help="inverse kinematics: strut lengths of poses",
+        description="Strut lengths l1..l6 (m) of one pose (--pose X Y Z a1 a2 a3: m, rad "
+        "in the machine's orientation convention) or of every row of --input (CSV/JSON).",
+        epilog=EPILOG,
+    )
+    _common(ik)
+    ik.add_argument("--pose", nargs=6, type=_finite, metavar="N", help="X Y Z a1 a2 a3")
+    ik.add_argument("--input", type=Path, metavar="FILE", help="poses, 6 numbers a row")
+    ik.add_argument(
+        "--no-limits", action="store_true", help="do not check the stroke (exit 1 outside it)"
+    )
+    ik.set_defaults(run=run(_ik))
+
+    fk = commands.add_parser(
+        "fk",
+        help="forward kinematics: poses of strut lengths",
+        description="The pose (X Y Z m, a1 a2 a3 rad) of strut lengths (--lengths l1..l6, m, "
+        "or rows of --input) by Newton's method from --guess (default: home); prints the "
+        "pose, whether it converged, the iterations and the residual (m). Exit 1 when a "
+        "row does not converge.",
+        epilog=EPILOG,
+    )
+    _common(fk)
+    fk.add_argument("--lengths", nargs=6, type=_finite, metavar="L", help="l1 .. l6 (m)")
+    fk.add_argument("--input", type=Path, metavar="FILE", help="strut lengths, 6 a row")
+    fk.add_argument("--guess", nargs=6, type=_finite, metavar="N", help="start pose")
+    fk.add_argument("--tol", type=_positive, default=1e-10, help="residual tolerance, m")
+    fk.add_argument("--max-iter", type=_count, default=50, help="iteration cap (default 50)")
+    fk.add_argument(
+        "--method", choices=("newton", "damped", "euler"), default="newton", help="iteration"
+    )
+    fk.add_argument("--no-limits", action="store_true", help="do not check the stroke")
+    fk.set_defaults(run=run(_fk))
+
+    machine = commands.add_parser(
+        "machine",
+        help="show, validate or convert machine files",
+        description=("Machine files: show one, validate some, convert between TOML and JSON."),
+        epilog=EPILOG,
+    )
+    sub = machine.add_subparsers(dest="action", metavar="ACTION", required=True)
+    show = sub.add_parser(
+        "show",
+        help="summarise a machine",
+        description="A summary of the machine, or "
+        "with --json its whole tree (the machine-file schema).",
+        epilog=EPILOG,
+    )
+    show.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    show.add_argument("--json", action="store_true", help="the whole machine as JSON")
+    show.set_defaults(run=run(_machine_show))
+    validate = sub.add_parser(
+        "validate",
+        help="check machine files",
+        description="Reads each file and reports "
+        "'ok' or the first bad field. Exit 2 if any file is bad.",
+        epilog=EPILOG,
+    )
+    validate.add_argument("files", nargs="+", type=Path, metavar="FILE")
+    validate.set_defaults(run=run(_machine_validate))
+    convert = sub.add_parser(
+        "convert",
+        help="TOML <-> JSON",
+        description="Converts a machine file between TOML "
+        "and JSON (by the suffixes), checking it on the way.",
+        epilog=EPILOG,
+    )
+    convert.add_argument("source", type=Path, metavar="SOURCE")
+    convert.add_argument("target", type=Path, metavar="TARGET")
+    convert.set_defaults(run=run(_machine_convert))
+
+    sim = commands.add_parser(
+        "simulate",
+        help="simulate the platform with its drives",
+        description="RK4 simulation of the platform coupled to its drives (state q, qd, "
+        "motor currents), driven by the feed-forward voltages of a named trajectory "
+        "(circle: the section 9.1 tilted circle, trapezoidal; circle-scurve: jerk-limited) "
+        "or by a CSV of motor voltages (6 a row, held over each step of --dt). Writes t, "
+        "the pose, the currents (A) and the voltages (V). Exit 1 if the run stops (out of "
+        "the stroke, singular, not converged).",
+        epilog=EPILOG,
+    )
+    _common(sim)
+    sim.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="named motion")
+    sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
+    sim.add_argument("--dt", type=_positive, default=1e-3, help="step, s (default 1e-3)")
+    sim.add_argument("--t-end", type=_positive, help="end time, s (default: the motion's)")
+    sim.add_argument(
+        "--record-every", type=_count, default=10, help="record every N steps (default 10)"
+    )
+    sim.add_argument("--friction", action="store_true", help="Coulomb friction in the joints")
+    sim.set_defaults(run=run(_simulate))

@@ -1,0 +1,202 @@
+"""The tool subcommands of `hexapod`: ik, fk, machine show|validate|convert, simulate — their
+outputs in each format, and exit statuses 0 (done), 1 (computation failed), 2 (bad usage or
+input), with messages that name the file, row and argument."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hexapod
+from hexapod import trajectory
+from hexapod.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+DESK = str(ROOT / "examples" / "desk_hexapod.toml")
+
+
+def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _poses(m: hexapod.Machine, n: int) -> np.ndarray:
+    rng = np.random.default_rng(3)
+    return np.asarray(m.home) + rng.uniform(-1, 1, (n, 6)) * [0.02, 0.02, 0.02, 0.05, 0.05, 0.05]
+
+
+def test_ik_from_arguments_and_files_in_every_format(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    m = hexapod.Machine.ingersoll()
+    q = _poses(m, 4)
+    code, out, _ = _run(["ik", "--pose", *(repr(float(x)) for x in q[0]), "--json"], capsys)
+    assert code == 0
+    got = json.loads(out)
+    assert [got[f"l{i + 1}"] for i in range(6)] == m.ik(q[0]).tolist()
+    path = tmp_path / "q.csv"
+    np.savetxt(path, q, delimiter=",", header="X,Y,Z,a1,a2,a3", comments="", fmt="%.17g")
+    code, out, _ = _run(["ik", "--input", str(path), "--csv"], capsys)
+    lines = out.strip().splitlines()
+    assert code == 0 and lines[0] == "l1,l2,l3,l4,l5,l6"
+    np.testing.assert_array_equal(np.loadtxt(lines[1:], delimiter=","), m.ik(q))
+    jpath = tmp_path / "q.json"
+    jpath.write_text(json.dumps({"q": q.tolist()}))
+    out_file = tmp_path / "l.json"
+    code, out, _ = _run(["ik", "--input", str(jpath), "--out", str(out_file)], capsys)
+    assert code == 0 and f"wrote {out_file}" in out
+    rows = json.loads(out_file.read_text())
+    assert [r["l1"] for r in rows] == m.ik(q)[:, 0].tolist()
+    code, out, _ = _run(
+        ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "0", "0"], capsys
+    )
+    assert code == 0 and out.splitlines()[0].split() == [f"l{i + 1}" for i in range(6)]
+
+
+def test_fk_round_trip_and_failure(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    m = hexapod.Machine.from_toml(DESK)
+    q = _poses(m, 5)
+    path = tmp_path / "l.csv"
+    np.savetxt(path, m.ik(q), delimiter=",", fmt="%.17g")
+    code, out, _ = _run(["fk", "--machine", DESK, "--input", str(path), "--csv"], capsys)
+    assert code == 0
+    table = np.loadtxt(out.strip().splitlines()[1:], delimiter=",")
+    assert np.max(np.abs(table[:, :6] - q)) < 1e-9
+    assert np.all(table[:, 6] == 1) and np.all(table[:, 8] < 1e-10)
+    # Not converged within the cap: exit 1, the rows named, the last iterate printed.
+    near = m.ik(q[0] + [0.02, 0, 0, 0, 0, 0])
+    code, out, err = _run(
+        ["fk", "--machine", DESK, "--max-iter", "1", "--lengths", *(repr(float(x)) for x in near)],
+        capsys,
+    )
+    assert code == 1 and "did not converge" in err and "rows 1" in err
+    # Lengths no pose has: a singular Jacobian on the way, exit 1 with the reason.
+    code, _, err = _run(
+        [
+            "fk",
+            "--machine",
+            DESK,
+            "--no-limits",
+            "--lengths",
+            "0.3",
+            "0.3",
+            "0.3",
+            "0.3",
+            "0.3",
+            "0.6",
+        ],
+        capsys,
+    )
+    assert code == 1 and "singular" in err
+    assert "converged" in out  # the last iterate is still printed
+
+
+@pytest.mark.parametrize(
+    ("argv", "code", "message"),
+    [
+        (["ik"], 2, "give either --pose"),
+        (["ik", "--pose", "1", "2"], 2, "--pose"),
+        (["ik", "--pose", "0", "nan", "0", "0", "0", "0"], 2, "must be finite"),
+        (["ik", "--pose", "0", "9", "0", "0", "-1.5708", "0"], 1, "strut 1 would be"),
+        (["ik", "--input", "missing.csv"], 2, "cannot read it"),
+        (
+            ["ik", "--machine", "missing.toml", "--pose", "0", "0", "0", "0", "0", "0"],
+            2,
+            "--machine",
+        ),
+        (["fk", "--lengths", "3", "3", "3", "3", "3", "9"], 1, "strut 6 would be 9 m"),
+        (["fk", "--lengths", "3", "3", "3", "3", "3", "3", "--tol", "-1"], 2, "--tol"),
+        (["machine"], 2, "required"),
+        (["machine", "convert", DESK, "out.yaml"], 2, "suffix must be .toml or .json"),
+        (["simulate"], 2, "give either --trajectory"),
+        (["simulate", "--trajectory", "square"], 2, "invalid choice"),
+        (["simulate", "--trajectory", "circle", "--dt", "0"], 2, "--dt"),
+    ],
+)
+def test_errors_and_exit_statuses(
+    argv: list[str],
+    code: int,
+    message: str,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    got, _, err = _run(argv, capsys)
+    assert got == code and message in err, err
+
+
+def test_bad_input_files_name_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cases = {
+        "short.csv": ("0,0.3,0,0,-1.57,0\n0,0.3,0\n", "line 2: expected 6 numbers, got 3"),
+        "text.csv": ("0,0.3,0,0,-1.57,0\n0,x,0,0,0,0\n", "line 2: not a number"),
+        "inf.csv": ("0,0.3,0,0,-1.57,inf\n", "row 1, column 6 is not finite"),
+        "bad.json": ("[1, 2", "not valid JSON"),
+        "key.json": ('{"l": [1, 2, 3, 4, 5, 6]}', "with the key 'q'"),
+        "empty.csv": ("X,Y,Z,a1,a2,a3\n", "expected rows of 6 numbers"),
+    }
+    for name, (text, message) in cases.items():
+        path = tmp_path / name
+        path.write_text(text)
+        code, _, err = _run(["ik", "--input", str(path)], capsys)
+        assert code == 2 and str(path) in err and message in err, (name, err)
+
+
+def test_machine_show_validate_convert(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(["machine", "show"], capsys)
+    assert code == 0 and "ingersoll" in out and "[friction]" in out and "cond(J1^-1)" in out
+    code, out, _ = _run(["machine", "show", "--machine", DESK, "--json"], capsys)
+    assert code == 0
+    assert hexapod.Machine.from_dict(json.loads(out)) == hexapod.Machine.from_toml(DESK)
+    j = tmp_path / "desk.json"
+    t = tmp_path / "desk.toml"
+    assert _run(["machine", "convert", DESK, str(j)], capsys)[0] == 0
+    assert _run(["machine", "convert", str(j), str(t)], capsys)[0] == 0
+    assert hexapod.Machine.from_toml(t) == hexapod.Machine.from_toml(DESK)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(Path(DESK).read_text().replace("mass = 2.0", "mass = -2.0", 1))
+    code, out, _ = _run(["machine", "validate", DESK, str(j), str(bad)], capsys)
+    assert code == 2
+    lines = out.splitlines()
+    assert lines[0].endswith("ok (desk, joints SS)") and lines[1].endswith("ok (desk, joints SS)")
+    assert str(bad) in lines[2] and "platform.mass" in lines[2]
+    assert _run(["machine", "validate", DESK], capsys)[0] == 0
+
+
+def test_simulate_a_trajectory_and_a_voltage_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out_file = tmp_path / "sim.csv"
+    code, out, err = _run(
+        ["simulate", "--trajectory", "circle-scurve", "--t-end", "0.5", "--out", str(out_file)],
+        capsys,
+    )
+    assert code == 0 and "status ok" in err and "position error" in err
+    header = out_file.read_text().splitlines()[0].split(",")
+    assert header[:7] == ["t", "X", "Y", "Z", "a1", "a2", "a3"] and header[-1] == "v6"
+    table = np.loadtxt(out_file, delimiter=",", skiprows=1)
+    traj = trajectory.tilted_circle("scurve")
+    assert table.shape == (51, 19)
+    assert np.max(np.abs(table[:, 1:4] - traj.sample(table[:, 0])[0][:, :3])) < 1e-9
+    # The same voltages held on the grid, from a CSV: the run ends near the path.
+    m = hexapod.Machine.ingersoll()
+    volts = m.feedforward(traj, np.arange(100) * 1e-3).voltage
+    vfile = tmp_path / "v.csv"
+    np.savetxt(vfile, volts, delimiter=",")
+    code, out, err = _run(
+        ["simulate", "--voltages", str(vfile), "--json", "--record-every", "50"], capsys
+    )
+    assert code == 0, err
+    rows = json.loads(out)
+    assert [r["t"] for r in rows] == pytest.approx([0.0, 0.05, 0.1])
+    # A run that leaves the stroke stops, exit 1, with the record up to there.
+    push = np.full((1000, 6), 800.0)
+    pfile = tmp_path / "push.csv"
+    np.savetxt(pfile, push, delimiter=",")
+    code, out, err = _run(["simulate", "--voltages", str(pfile), "--csv"], capsys)
+    assert code == 1 and "stopped at t =" in err
+    assert len(out.splitlines()) > 2
