@@ -110,6 +110,23 @@ class Machine:
         check_limits: bool = True,
     ) -> FkResult: ...
 
+    # The workspace.
+    @property
+    def limits(self) -> dict[str, Any] | None: ...
+    def in_workspace(self, q: ArrayLike) -> Any: ...
+    def workspace_report(self, q: ArrayLike) -> dict[str, Any]: ...
+    def workspace_slice(
+        self,
+        plane: Literal["xy", "xz", "yz"] = "xy",
+        half_width: float = 0.5,
+        n: int = 101,
+        center: ArrayLike | None = None,
+        angles: ArrayLike | None = None,
+    ) -> dict[str, Any]: ...
+    def rotation_range(
+        self, q: ArrayLike, axis: ArrayLike, max_angle: float = ..., step: float = 0.02
+    ) -> tuple[float, float] | None: ...
+
     # Dynamics (paper sections 7-10).
     def inverse_dynamics(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False

@@ -13,7 +13,7 @@ pub mod types;
 
 pub use drives::{actuator, feedforward, simulate, trajectory};
 pub use dynamics::friction;
-pub use kinematics::{fk, rotation, singularity, struts};
+pub use kinematics::{fk, rotation, singularity, struts, workspace};
 pub use model::{machine, machine_file};
 
 /// The nalgebra this crate is built on, re-exported so users share its version.

@@ -19,6 +19,7 @@ mod machine;
 mod machine_file;
 mod simulate;
 mod trajectory;
+mod workspace;
 
 /// The native module; import it as `hexapod` (the package re-exports everything here).
 #[pymodule]

@@ -139,6 +139,29 @@ impl Friction {
     }
 }
 
+/// Joint limits of the workspace (the optional `[limits]` table of the machine file). Each
+/// is optional; the stroke limits are the struts' own. Joint angles are measured from the
+/// machine's home pose, where every joint is at its centre.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Largest angle, rad, between a strut and its spherical joint's axis (the strut's
+    /// direction at home, fixed in the base or the platform): the ball's cone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spherical_cone: Option<f64>,
+    /// Ranges `[[lo, hi], [lo, hi]]`, rad, of the base U joints (`US` struts): the turn
+    /// about the fixed axis `u_i` and the tilt about the second axis, from home.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_base: Option<[[f64; 2]; 2]>,
+    /// The same for the platform U joints (`SU` struts), the axis `ᴾu_i` fixed in P.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_platform: Option<[[f64; 2]; 2]>,
+    /// Largest condition number of `J1⁻¹` accepted in the workspace (default
+    /// [`crate::singularity::COND_J1INV_MAX`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cond_j1inv_max: Option<f64>,
+}
+
 /// The inertial description of a machine: the platform's and the struts' mass properties
 /// (section 7). All of it or none of it is in a machine file; the dynamics need it, the
 /// kinematics do not.
@@ -179,6 +202,7 @@ pub struct Machine {
     pub(crate) mass: Option<MassProperties>,
     pub(crate) actuator: Option<Actuator>,
     pub(crate) friction: Option<Friction>,
+    pub(crate) limits: Option<Limits>,
 }
 
 /// The Ingersoll machine's home pose `(0, 0.3, 0, 0, −π/2, 0)` (SPEC §2): the platform
@@ -271,6 +295,7 @@ impl Machine {
                 inductance: 5.0e-3,
             }),
             friction: Some(Friction::new(0.1, 0.025)),
+            limits: None,
         };
         debug_assert!(m.validate().is_ok());
         m
@@ -324,6 +349,10 @@ impl Machine {
     /// Actuator parameters, when the machine has an `[actuator]` table.
     pub fn actuator(&self) -> Option<&Actuator> {
         self.actuator.as_ref()
+    }
+    /// Joint limits, when the machine has a `[limits]` table.
+    pub fn limits(&self) -> Option<&Limits> {
+        self.limits.as_ref()
     }
     /// Friction parameters, when the machine has a `[friction]` table.
     pub fn friction(&self) -> Option<&Friction> {

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
-use crate::machine::{Actuator, Friction, JointCode, Machine, MassProperties, StrutPart};
+use crate::machine::{Actuator, Friction, JointCode, Limits, Machine, MassProperties, StrutPart};
 use crate::rotation::EulerSequence;
 use crate::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 
@@ -43,6 +43,9 @@ pub struct MachineFile {
     /// Friction parameters (needed by the joint-friction model only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<Friction>,
+    /// Joint limits of the workspace (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<Limits>,
 }
 
 fn default_orientation() -> String {
@@ -391,6 +394,7 @@ impl MachineFile {
             mass,
             actuator: self.actuator,
             friction: self.friction,
+            limits: self.limits,
         };
         validate(&m)?;
         if !m.home_given {
@@ -516,6 +520,7 @@ impl MachineFile {
             },
             actuator: m.actuator,
             friction: m.friction,
+            limits: m.limits,
         }
     }
 }
@@ -706,6 +711,42 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
         non_negative("actuator.back_emf_constant", a.back_emf_constant)?;
         positive("actuator.resistance", a.resistance)?;
         positive("actuator.inductance", a.inductance)?;
+    }
+    if let Some(lim) = &m.limits {
+        if let Some(c) = lim.spherical_cone {
+            positive("limits.spherical_cone", c)?;
+            if !(c <= core::f64::consts::PI) {
+                return Err(field_err(
+                    "limits.spherical_cone",
+                    format!("must be at most pi, got {c}"),
+                ));
+            }
+        }
+        for (key, range) in [
+            ("limits.u_base", lim.u_base),
+            ("limits.u_platform", lim.u_platform),
+        ] {
+            for (k, [lo, hi]) in range.into_iter().flatten().enumerate() {
+                let field = format!("{key}[{k}]");
+                finite(&field, lo)?;
+                finite(&field, hi)?;
+                if !(lo < hi && lo >= -core::f64::consts::PI && hi <= core::f64::consts::PI) {
+                    return Err(field_err(
+                        field,
+                        format!("must be [lo, hi] with -pi <= lo < hi <= pi, got [{lo}, {hi}]"),
+                    ));
+                }
+            }
+        }
+        if let Some(c) = lim.cond_j1inv_max {
+            finite("limits.cond_j1inv_max", c)?;
+            if !(c > 1.0) {
+                return Err(field_err(
+                    "limits.cond_j1inv_max",
+                    format!("must exceed 1, got {c}"),
+                ));
+            }
+        }
     }
     if let Some(f) = &m.friction {
         non_negative("friction.coefficient", f.coefficient)?;
@@ -914,7 +955,8 @@ mod tests {
         f.home = None;
         let base: Vec<[f64; 3]> = (0..6)
             .map(|i| {
-                let a = (i as f64) * 1.0472 + if i % 2 == 0 { 0.2 } else { -0.2 };
+                let a =
+                    (i as f64) * core::f64::consts::FRAC_PI_3 + if i % 2 == 0 { 0.2 } else { -0.2 };
                 [2.0 * a.cos(), 2.0 * a.sin(), 0.0]
             })
             .collect();

@@ -1,0 +1,366 @@
+//! The workspace: whether a pose is reachable, and by how much, limit by limit — the stroke,
+//! the spherical joints' cones and the U joints' ranges of the machine's `[limits]` table,
+//! the conditioning of `J1⁻¹` and the angle convention's singular set.
+//!
+//! Joint angles are measured from home, where every joint is taken to be at the centre of
+//! its range: a spherical joint's angle is the angle between the strut and its direction at
+//! home (fixed in the base for a base joint, in the platform for a platform joint); a U
+//! joint's two angles are the strut's turn about the fixed axis `u_i` and its tilt out of
+//! the plane normal to `u_i`, both from home. Every margin is in the limit's own unit
+//! (m, rad, or the ratio of condition numbers) and negative outside the limit.
+
+use crate::error::Result;
+use crate::kinematics::Pose;
+use crate::machine::{JointCode, Machine};
+use crate::singularity::{COND_J1INV_MAX, FORMULATION_MARGIN_MIN};
+use crate::types::{Pose6, Vector3, N_STRUTS};
+
+/// Which limit a pose breaks first (in this order of checking).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Limit {
+    /// A strut is outside `[length_min, length_max]`.
+    Stroke,
+    /// A spherical joint beyond `limits.spherical_cone`.
+    SphericalCone,
+    /// A U joint outside `limits.u_base` / `limits.u_platform`.
+    UJoint,
+    /// `J1⁻¹` too ill-conditioned (`limits.cond_j1inv_max`, default 1e8).
+    Conditioning,
+    /// On (or within 1e-6 of) the angle convention's singular set.
+    Formulation,
+}
+
+impl Limit {
+    /// The limit's name: `"stroke"`, `"spherical_cone"`, `"u_joint"`, `"conditioning"`,
+    /// `"formulation"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Limit::Stroke => "stroke",
+            Limit::SphericalCone => "spherical_cone",
+            Limit::UJoint => "u_joint",
+            Limit::Conditioning => "conditioning",
+            Limit::Formulation => "formulation",
+        }
+    }
+}
+
+/// The workspace check of one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkspaceReport {
+    /// The first limit broken and its strut (0-based; `None` for the last two), or `None`
+    /// inside the workspace.
+    pub violation: Option<(Limit, Option<usize>)>,
+    /// Strut lengths, m.
+    pub lengths: [f64; N_STRUTS],
+    /// Smallest distance of a strut length to its stroke limits, m.
+    pub stroke_margin: f64,
+    /// Angle of each spherical joint from home, rad: `[base, platform]` per strut, NaN where
+    /// the joint is a U joint.
+    pub cone_angles: [[f64; 2]; N_STRUTS],
+    /// `limits.spherical_cone` minus the largest cone angle, rad (∞ without that limit).
+    pub cone_margin: f64,
+    /// The two angles of each strut's U joint from home, rad (turn about `u_i`, tilt), NaN
+    /// for S–S struts.
+    pub u_angles: [[f64; 2]; N_STRUTS],
+    /// Smallest distance of a U-joint angle to its range's ends, rad (∞ without the limit).
+    pub u_margin: f64,
+    /// 2-norm condition number of `J1⁻¹`.
+    pub cond_j1inv: f64,
+    /// `log10(cond_max / cond)`: decades of conditioning left (negative beyond the limit).
+    pub cond_margin: f64,
+    /// `|det T|` minus [`FORMULATION_MARGIN_MIN`].
+    pub formulation_margin: f64,
+}
+
+impl WorkspaceReport {
+    /// Whether the pose is inside every limit.
+    pub fn inside(&self) -> bool {
+        self.violation.is_none()
+    }
+}
+
+fn angle_between(a: &Vector3, b: &Vector3) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// The U joint's (turn about `u`, tilt) of the strut direction `n` from its direction `n0`
+/// at home, both in the frame that holds `u`.
+fn u_angles(u: &Vector3, n: &Vector3, n0: &Vector3) -> [f64; 2] {
+    let flat = |x: &Vector3| x - u * x.dot(u);
+    let (p, p0) = (flat(n), flat(n0));
+    let turn = u.dot(&p0.cross(&p)).atan2(p0.dot(&p));
+    let tilt = n.dot(u).clamp(-1.0, 1.0).asin() - n0.dot(u).clamp(-1.0, 1.0).asin();
+    [turn, tilt]
+}
+
+/// The workspace check of the pose `q` (see the module doc). Errors only where the pose
+/// itself cannot be evaluated (non-finite `q`, a zero-length strut).
+pub fn report(m: &Machine, q: &Pose6) -> Result<WorkspaceReport> {
+    let pose = Pose::new(m, q)?;
+    let home = Pose::new(m, m.home())?;
+    let limits = m.limits().copied().unwrap_or_default();
+    let (lmin, lmax) = (m.length_min, m.length_max);
+    let mut lengths = [0.0; N_STRUTS];
+    let mut stroke_margin = f64::INFINITY;
+    let mut first_stroke = None;
+    for i in 0..N_STRUTS {
+        lengths[i] = pose.l[i];
+        let margin = (pose.l[i] - lmin).min(lmax - pose.l[i]);
+        if margin < 0.0 && first_stroke.is_none() {
+            first_stroke = Some(i);
+        }
+        stroke_margin = stroke_margin.min(margin);
+    }
+    let (rot, rot0) = (pose.rot, home.rot);
+    let mut cone_angles = [[f64::NAN; 2]; N_STRUTS];
+    let mut u = [[f64::NAN; 2]; N_STRUTS];
+    let (mut cone_margin, mut first_cone) = (f64::INFINITY, None);
+    let (mut u_margin, mut first_u) = (f64::INFINITY, None);
+    for i in 0..N_STRUTS {
+        let (n, n0) = (pose.n[i], home.n[i]);
+        let (np, n0p) = (rot.tr_mul(&n), rot0.tr_mul(&n0)); // in P
+        let joint = m.joints[i];
+        if joint != JointCode::US {
+            cone_angles[i][0] = angle_between(&n, &n0);
+        }
+        if joint != JointCode::SU {
+            cone_angles[i][1] = angle_between(&np, &n0p);
+        }
+        if let Some(cone) = limits.spherical_cone {
+            for a in cone_angles[i].iter().filter(|a| !a.is_nan()) {
+                cone_margin = cone_margin.min(cone - a);
+                if cone < *a && first_cone.is_none() {
+                    first_cone = Some(i);
+                }
+            }
+        }
+        let (range, angles) = match joint {
+            JointCode::SS => (None, None),
+            JointCode::US => (limits.u_base, Some(u_angles(&m.u_axes[i], &n, &n0))),
+            JointCode::SU => (limits.u_platform, Some(u_angles(&m.u_axes[i], &np, &n0p))),
+        };
+        if let Some(a) = angles {
+            u[i] = a;
+            if let Some(r) = range {
+                for k in 0..2 {
+                    let margin = (a[k] - r[k][0]).min(r[k][1] - a[k]);
+                    u_margin = u_margin.min(margin);
+                    if margin < 0.0 && first_u.is_none() {
+                        first_u = Some(i);
+                    }
+                }
+            }
+        }
+    }
+    let sv = pose.j1inv.singular_values();
+    let cond = if sv.min() > 0.0 {
+        sv.max() / sv.min()
+    } else {
+        f64::INFINITY
+    };
+    let cond_max = limits.cond_j1inv_max.unwrap_or(COND_J1INV_MAX);
+    let cond_margin = (cond_max / cond).log10();
+    let formulation_margin = pose.formulation_margin() - FORMULATION_MARGIN_MIN;
+    let violation = if let Some(i) = first_stroke {
+        Some((Limit::Stroke, Some(i)))
+    } else if let Some(i) = first_cone {
+        Some((Limit::SphericalCone, Some(i)))
+    } else if let Some(i) = first_u {
+        Some((Limit::UJoint, Some(i)))
+    } else if !(cond <= cond_max) {
+        Some((Limit::Conditioning, None))
+    } else if !(formulation_margin >= 0.0) {
+        Some((Limit::Formulation, None))
+    } else {
+        None
+    };
+    Ok(WorkspaceReport {
+        violation,
+        lengths,
+        stroke_margin,
+        cone_angles,
+        cone_margin,
+        u_angles: u,
+        u_margin,
+        cond_j1inv: cond,
+        cond_margin,
+        formulation_margin,
+    })
+}
+
+/// Whether `q` is inside the workspace (see [`report`]); a pose that cannot be evaluated
+/// is not.
+pub fn in_workspace(m: &Machine, q: &Pose6) -> bool {
+    report(m, q).is_ok_and(|r| r.inside())
+}
+
+/// The reachable range of the rotation by an angle about the unit axis `axis` (in W) from
+/// the rotation of `q0`, at `q0`'s position: `(lo, hi)`, rad, with `lo ≤ 0 ≤ hi`, each found
+/// by stepping out by `step` up to `max_angle` and bisecting the first crossing to 1e-9
+/// rad. `None` when `q0` itself is outside the workspace.
+pub fn rotation_range(
+    m: &Machine,
+    q0: &Pose6,
+    axis: &Vector3,
+    max_angle: f64,
+    step: f64,
+) -> Result<Option<(f64, f64)>> {
+    crate::error::check_finite("q0", q0)?;
+    if !in_workspace(m, q0) {
+        return Ok(None);
+    }
+    let rot0 = crate::kinematics::rotation_at(m, q0)?;
+    let axis = axis.normalize();
+    let at = |angle: f64| -> bool {
+        let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle)
+            .into_inner()
+            * rot0;
+        let a = m
+            .orientation
+            .angles(&r, &q0.fixed_rows::<3>(3).into_owned());
+        let q = Pose6::new(q0[0], q0[1], q0[2], a.x, a.y, a.z);
+        in_workspace(m, &q)
+    };
+    let edge = |sign: f64| -> f64 {
+        let mut inside = 0.0;
+        let mut k = 1.0;
+        while k * step <= max_angle {
+            let a = k * step;
+            if !at(sign * a) {
+                let (mut lo, mut hi) = (inside, a);
+                while hi - lo > 1e-9 {
+                    let mid = 0.5 * (lo + hi);
+                    if at(sign * mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return sign * lo;
+            }
+            inside = a;
+            k += 1.0;
+        }
+        sign * inside
+    };
+    Ok(Some((edge(-1.0), edge(1.0))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machine::Limits;
+    use crate::machine_file::MachineFile;
+
+    fn limited(j: JointCode) -> Machine {
+        let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
+        f.limits = Some(Limits {
+            spherical_cone: Some(0.5),
+            u_base: Some([[-0.4, 0.4], [-0.3, 0.3]]),
+            u_platform: Some([[-0.4, 0.4], [-0.3, 0.3]]),
+            cond_j1inv_max: Some(1e3),
+        });
+        f.to_machine().unwrap()
+    }
+
+    #[test]
+    fn home_is_inside_with_every_joint_at_its_centre() {
+        for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+            let m = limited(j);
+            let r = report(&m, m.home()).unwrap();
+            assert!(r.inside(), "{j:?}: {:?}", r.violation);
+            assert!(r
+                .cone_angles
+                .iter()
+                .flatten()
+                .all(|a| a.is_nan() || a.abs() < 1e-12));
+            assert!(r
+                .u_angles
+                .iter()
+                .flatten()
+                .all(|a| a.is_nan() || a.abs() < 1e-12));
+            assert!((r.cone_margin - 0.5).abs() < 1e-12, "{}", r.cone_margin);
+        }
+    }
+
+    #[test]
+    fn each_limit_is_reported_with_its_margin() {
+        let m = limited(JointCode::SS);
+        let h = *m.home();
+        let at = |m: &Machine, dq: [f64; 6]| report(m, &(h + Pose6::from(dq))).unwrap();
+        // Down by 1 m: struts 2, 4, 6 reach 4.33 m > 4.2 m.
+        let r = at(&m, [0.0, -1.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(r.violation, Some((Limit::Stroke, Some(1))));
+        let longest = r.lengths.iter().fold(0.0f64, |a, b| a.max(*b));
+        assert!((r.stroke_margin - (4.2 - longest)).abs() < 1e-12 && r.stroke_margin < 0.0);
+        // Turned by 0.9 rad about the vertical (within the stroke): the platform balls turn
+        // by more than the 0.5 rad cone.
+        let r = at(&m, [0.0, 0.0, 0.0, 0.0, 0.0, 0.9]);
+        assert!(r.stroke_margin > 0.0);
+        let worst = r
+            .cone_angles
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(*b));
+        assert!(
+            worst > 0.5 && (r.cone_margin - (0.5 - worst)).abs() < 1e-12,
+            "{worst}"
+        );
+        assert!(matches!(r.violation, Some((Limit::SphericalCone, Some(_)))));
+        // A 0.8 rad turn with a wide cone and U joints limited to ±0.02 rad: the base U
+        // joints of a US machine turn by up to 0.053 rad.
+        let mut f = MachineFile::from_machine(&limited(JointCode::US));
+        let lim = f.limits.as_mut().unwrap();
+        lim.spherical_cone = Some(3.0);
+        lim.u_base = Some([[-0.02, 0.02], [-0.02, 0.02]]);
+        let us = f.to_machine().unwrap();
+        let r = at(&us, [0.0, 0.0, 0.0, 0.0, 0.0, 0.8]);
+        let worst_u = r
+            .u_angles
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(
+            worst_u > 0.05 && (r.u_margin - (0.02 - worst_u)).abs() < 1e-12,
+            "{:?}",
+            r.u_angles
+        );
+        assert!(matches!(r.violation, Some((Limit::UJoint, Some(_)))));
+        // Without the table the same pose is inside: only the stroke, J1⁻¹ and T limit it.
+        let free = Machine::ingersoll(JointCode::US);
+        let r = at(&free, [0.0, 0.0, 0.0, 0.0, 0.0, 0.8]);
+        assert!(r.inside() && r.cone_margin.is_infinite() && r.u_margin.is_infinite());
+        // Conditioning: a limit below the home's condition number (13) puts home outside.
+        let mut f = MachineFile::from_machine(&m);
+        f.limits.as_mut().unwrap().cond_j1inv_max = Some(5.0);
+        let tight = f.to_machine().unwrap();
+        let r = report(&tight, tight.home()).unwrap();
+        assert_eq!(r.violation, Some((Limit::Conditioning, None)));
+        assert!((r.cond_margin - (5.0 / r.cond_j1inv).log10()).abs() < 1e-12);
+        // The convention's singular set: theta = 0 for z-x-z.
+        let r = report(&free, &Pose6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0)).unwrap();
+        assert_eq!(r.violation.map(|v| v.0), Some(Limit::Formulation));
+    }
+
+    #[test]
+    fn rotation_ranges_bracket_zero_and_end_on_a_limit() {
+        let m = limited(JointCode::SS);
+        let (lo, hi) = rotation_range(&m, m.home(), &Vector3::y(), 3.0, 0.05)
+            .unwrap()
+            .unwrap();
+        assert!(lo < 0.0 && hi > 0.0, "{lo} {hi}");
+        for edge in [lo, hi] {
+            let just_out = edge * (1.0 + 1e-6) + edge.signum() * 1e-7;
+            let r = nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), just_out).into_inner()
+                * crate::kinematics::rotation_at(&m, m.home()).unwrap();
+            let a = m
+                .orientation
+                .angles(&r, &m.home().fixed_rows::<3>(3).into_owned());
+            let h = m.home();
+            assert!(!in_workspace(
+                &m,
+                &Pose6::new(h[0], h[1], h[2], a.x, a.y, a.z)
+            ));
+        }
+    }
+}

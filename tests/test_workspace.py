@@ -1,0 +1,116 @@
+"""The workspace: the optional `[limits]` table, `in_workspace`, `workspace_report`,
+`workspace_slice`, `rotation_range`, checked against the definitions computed here from
+the strut directions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hexapod
+
+
+def _limited(joints: str = "SS", **limits: object) -> hexapod.Machine:
+    d = hexapod.Machine.ingersoll(joints).to_dict()  # type: ignore[arg-type]
+    d["limits"] = {
+        "spherical_cone": 0.5,
+        "u_base": [[-0.4, 0.4], [-0.3, 0.3]],
+        "u_platform": [[-0.4, 0.4], [-0.3, 0.3]],
+        **limits,
+    }
+    return hexapod.Machine.from_dict(d)
+
+
+def test_the_limits_table_round_trips_and_is_checked(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    m = _limited(cond_j1inv_max=1e4)
+    assert m.limits == {
+        "spherical_cone": 0.5,
+        "u_base": [[-0.4, 0.4], [-0.3, 0.3]],
+        "u_platform": [[-0.4, 0.4], [-0.3, 0.3]],
+        "cond_j1inv_max": 1e4,
+    }
+    path = tmp_path / "m.toml"
+    m.to_toml(path)
+    assert hexapod.Machine.from_toml(path) == m
+    assert hexapod.Machine.ingersoll().limits is None
+    for key, value, message in [
+        ("spherical_cone", -0.1, "> 0"),
+        ("spherical_cone", 4.0, "at most pi"),
+        ("u_base", [[0.4, -0.4], [-0.3, 0.3]], "lo < hi"),
+        ("u_platform", [[-0.4, 0.4]], "u_platform"),
+        ("cond_j1inv_max", 0.5, "exceed 1"),
+        ("cone", 0.5, "cone"),
+    ]:
+        d = m.to_dict()
+        d["limits"][key] = value
+        with pytest.raises(hexapod.MachineFileError) as e:
+            hexapod.Machine.from_dict(d)
+        assert e.value.field.startswith(f"limits.{key}") and message in str(e.value), str(e.value)
+
+
+def test_the_report_matches_the_definitions() -> None:
+    """Cone angles are the angles of the strut directions from their directions at home
+    (in W at the base, in P at the platform); the margins are the limits minus them."""
+    m = _limited()
+    rng = np.random.default_rng(4)
+    home = np.asarray(m.home)
+    n0 = m.strut_unit_vectors(home)
+    r0 = m.rotation(home)
+    for _ in range(50):
+        q = home + rng.uniform(-1, 1, 6) * [0.2, 0.2, 0.2, 0.4, 0.4, 0.4]
+        r = m.workspace_report(q)
+        n = m.strut_unit_vectors(q)
+        rot = m.rotation(q)
+        base = np.arccos(np.clip(np.sum(n * n0, axis=1), -1, 1))
+        plat = np.arccos(np.clip(np.sum((n @ rot) * (n0 @ r0), axis=1), -1, 1))
+        np.testing.assert_allclose(r["cone_angles"][:, 0], base, atol=1e-7)
+        np.testing.assert_allclose(r["cone_angles"][:, 1], plat, atol=1e-7)
+        assert r["cone_margin"] == pytest.approx(0.5 - max(base.max(), plat.max()), abs=1e-7)
+        lo, hi = m.stroke
+        l = m.ik(q, check_limits=False)
+        np.testing.assert_array_equal(r["lengths"], l)
+        assert r["stroke_margin"] == pytest.approx(min((l - lo).min(), (hi - l).min()))
+        inside = r["stroke_margin"] >= 0 and r["cone_margin"] >= 0
+        assert r["in_workspace"] == (inside and r["cond_margin"] >= 0), r
+        assert m.in_workspace(q) == r["in_workspace"]
+        if not r["in_workspace"]:
+            assert r["reason"] in ("stroke", "spherical_cone", "conditioning", "formulation")
+
+
+def test_u_joint_angles_and_the_batch() -> None:
+    m = _limited("US", spherical_cone=3.0, u_base=[[-0.02, 0.02], [-0.02, 0.02]])
+    q = np.asarray(m.home) + np.array([0, 0, 0, 0, 0, 0.8])
+    r = m.workspace_report(q)
+    assert r["reason"] == "u_joint" and r["strut"] == 0 and r["u_margin"] < 0
+    assert np.all(np.isnan(r["cone_angles"][:, 0])) and np.all(np.isfinite(r["u_angles"]))
+    ss = m.workspace_report(hexapod.Machine.ingersoll().home)
+    assert np.all(np.isnan(hexapod.Machine.ingersoll().workspace_report(m.home)["u_angles"]))
+    assert ss["in_workspace"]
+    qs = np.vstack([m.home, q, np.asarray(m.home) + np.array([0, -1.0, 0, 0, 0, 0])])
+    np.testing.assert_array_equal(m.in_workspace(qs), [True, False, False])
+    with pytest.raises(hexapod.HexapodError, match="q"):
+        m.in_workspace([0, 0, 0, 0, np.nan, 0])
+    with pytest.raises(hexapod.HexapodError, match="one pose"):
+        m.workspace_report(qs)
+
+
+def test_slices_and_rotation_ranges() -> None:
+    m = _limited()
+    s = m.workspace_slice("xz", half_width=1.0, n=41)
+    assert s["plane"] == ("X", "Z") and s["inside"].shape == (41, 41)
+    k = 20  # the centre is home
+    assert s["u"][k] == pytest.approx(m.home[0]) and s["inside"][k, k]
+    # The slice is the report on its grid.
+    for i, j in [(0, 0), (5, 30), (20, 40), (33, 7)]:
+        q = np.array(m.home, dtype=float)
+        q[0], q[2] = s["u"][j], s["v"][i]
+        assert s["inside"][i, j] == m.in_workspace(q)
+        assert s["cond_j1inv"][i, j] == pytest.approx(m.workspace_report(q)["cond_j1inv"])
+    assert 0.2 < s["inside"].mean() < 1.0  # the cone and the stroke cut it
+    lo, hi = m.rotation_range(m.home, [0, 1, 0])  # type: ignore[misc]
+    assert -1.0 < lo < 0 < hi < 1.0
+    assert m.rotation_range(np.asarray(m.home) + np.array([0, -1.0, 0, 0, 0, 0]), [0, 1, 0]) is None
+    with pytest.raises(hexapod.HexapodError, match="plane"):
+        m.workspace_slice("xw")
+    with pytest.raises(hexapod.HexapodError, match="axis"):
+        m.rotation_range(m.home, [0, 0, 0])
