@@ -5,6 +5,8 @@ input), with messages that name the file, row and argument."""
 from __future__ import annotations
 
 import json
+import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -200,3 +202,62 @@ def test_simulate_a_trajectory_and_a_voltage_file(
     code, out, err = _run(["simulate", "--voltages", str(pfile), "--csv"], capsys)
     assert code == 1 and "stopped at t =" in err
     assert len(out.splitlines()) > 2
+
+
+def test_workspace_writes_the_map_and_the_ranges(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # the PNG is tested below
+    out = tmp_path / "ws"
+    code, text, err = _run(["workspace", "--machine", DESK, "--n", "31", "--out", str(out)], capsys)
+    assert code == 0 and "matplotlib is not installed" in err
+    table = np.loadtxt(out / "workspace.csv", delimiter=",", skiprows=1)
+    assert (out / "workspace.csv").read_text().startswith("X,Y,inside,cond_j1inv,reason")
+    m = hexapod.Machine.from_toml(DESK)
+    for row in table[::97]:
+        q = np.array(m.home, dtype=float)
+        q[:2] = row[:2]
+        assert bool(row[2]) == m.in_workspace(q)
+    share = float(re.search(r"inside: ([\d.]+) %", text).group(1))  # type: ignore[union-attr]
+    assert share == pytest.approx(100 * table[:, 2].mean(), abs=0.05)
+    ranges = (out / "rotation_ranges.csv").read_text().splitlines()
+    assert ranges[0] == "axis,lo,hi" and len(ranges) == 4
+    lo, hi = (float(x) for x in ranges[3].split(",")[1:])
+    assert (lo, hi) == pytest.approx(m.rotation_range(m.home, [0, 0, 1]))
+    # Home outside its own limits: exit 1 with the reason.
+    d = m.to_dict()
+    d["limits"] = {"cond_j1inv_max": 2.0}
+    tight = tmp_path / "tight.toml"
+    hexapod.Machine.from_dict(d).to_toml(tight)
+    code, _, err = _run(
+        ["workspace", "--machine", str(tight), "--n", "5", "--out", str(out)], capsys
+    )
+    assert code == 1 and "home is outside the workspace: conditioning" in err
+
+
+def test_draw_writes_the_numbers_behind_the_picture(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "m.png"
+    code, out, _ = _run(["draw", "--trajectory", "circle", "--out", str(png)], capsys)
+    assert f"wrote {png}" in out
+    assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = np.loadtxt(tmp_path / "m.csv", delimiter=",", skiprows=1)
+    m = hexapod.Machine.ingersoll()
+    np.testing.assert_allclose(rows[:, 7], m.ik(m.home))
+    np.testing.assert_allclose(rows[:, 9], m.inverse_dynamics(m.home, np.zeros(6), np.zeros(6)))
+    code, _, err = _run(
+        ["draw", "--pose", "0", "-2", "0", "0", "-1.5708", "0", "--out", str(png)], capsys
+    )
+    assert code == 1 and "outside the stroke" in err
+    assert _run(["draw", "--out", str(tmp_path / "m.jpg")], capsys)[0] == 2
+
+
+def test_workspace_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("matplotlib")
+    code, _, _ = _run(["workspace", "--n", "21", "--out", str(tmp_path)], capsys)
+    png = tmp_path / "workspace.png"
+    assert (
+        code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    )

@@ -1,5 +1,5 @@
-"""The tool subcommands of `hexapod`: `ik`, `fk`, `machine show|validate|convert` and
-`simulate` (the studies are in `hexapod.cli`).
+"""The tool subcommands of `hexapod`: `ik`, `fk`, `machine show|validate|convert`,
+`simulate`, `workspace` and `draw` (the studies are in `hexapod.cli`).
 
 Numbers come from the arguments (`--pose`, `--lengths`) or from a file (`--input`): CSV with
 six numbers a row (a header line is skipped) or JSON (a list of six numbers, a list of such
@@ -343,6 +343,141 @@ def _simulate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# --- workspace, draw ----------------------------------------------------------------------
+
+PLOT_HINT = 'matplotlib is not installed; for {png}: pip install "hexapod[plot]"'
+
+
+def _plotting() -> bool:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _out_dir(path: Path) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {path}: cannot create the directory: {e.strerror or e}") from None
+    return path
+
+
+def _horizontal_plane(m: Machine) -> str:
+    """The world plane normal to the axis gravity is most along."""
+    vertical = int(np.argmax(np.abs(np.asarray(m.gravity))))
+    return ("yz", "xz", "xy")[vertical]
+
+
+def _workspace(args: argparse.Namespace) -> int:
+    from . import pictures
+
+    m = load_machine(args.machine)
+    out = _out_dir(args.out)
+    plane = args.plane or _horizontal_plane(m)
+    size = float(np.max(np.linalg.norm(m.base_points - m.base_points.mean(axis=0), axis=1)))
+    half = args.half_width if args.half_width is not None else 0.5 * size
+    s = m.workspace_slice(plane, half, args.n)  # type: ignore[arg-type]
+    axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
+    ranges = {k: m.rotation_range(m.home, a) for k, a in axes.items()}
+    uu, vv = np.meshgrid(s["u"], s["v"])
+    table = np.column_stack(
+        [uu.ravel(), vv.ravel(), s["inside"].ravel(), s["cond_j1inv"].ravel(), s["reason"].ravel()]
+    )
+    a, b = s["plane"]
+    header = f"{a},{b},inside,cond_j1inv,reason"
+    np.savetxt(out / "workspace.csv", table, delimiter=",", header=header, comments="", fmt="%.12g")
+    with open(out / "rotation_ranges.csv", "w") as f:
+        f.write("axis,lo,hi\n")
+        for k, r in ranges.items():
+            f.write(f"{k},{r[0] if r else 'nan'},{r[1] if r else 'nan'}\n")
+    written = [out / "workspace.csv", out / "rotation_ranges.csv"]
+    if _plotting():
+        pictures.plot_workspace(s, ranges, out / "workspace.png", title=f"machine {m.name}")
+        written.append(out / "workspace.png")
+    else:
+        _error(PLOT_HINT.format(png="workspace.png"))
+    inside = s["inside"]
+    print(
+        f"workspace of machine {m.name!r} on the {a}{b} plane through home, "
+        f"{args.n} x {args.n} points over +-{half:g} m:"
+    )
+    print(f"  inside: {inside.mean() * 100:.1f} % of the grid")
+    for c in sorted(set(s["reason"][~inside].tolist())):
+        share = np.sum(s["reason"] == c) / inside.size * 100
+        print(f"  outside by {pictures.REASONS[c]}: {share:.1f} % of the grid")
+    if inside.any():
+        cond = s["cond_j1inv"][inside]
+        print(f"  cond(J1^-1) inside: {cond.min():.3g} to {cond.max():.3g}")
+    for k, r in ranges.items():
+        text = (
+            "home is outside the workspace"
+            if r is None
+            else (f"{np.degrees(r[0]):.2f} to {np.degrees(r[1]):.2f} deg")
+        )
+        print(f"  rotation about {k} at home: {text}")
+    for p in written:
+        print(f"wrote {p}")
+    if not m.in_workspace(m.home):
+        _error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+def _draw(args: argparse.Namespace) -> int:
+    from . import pictures
+
+    m = load_machine(args.machine)
+    q = np.asarray(args.pose if args.pose is not None else m.home, dtype=np.float64)
+    try:
+        g = pictures.machine_geometry(m, q)
+    except HexapodError as e:
+        return _failed(e)
+    path = None
+    if args.trajectory is not None:
+        traj = trajectory.tilted_circle(
+            "scurve" if args.trajectory == "circle-scurve" else "trapezoid"
+        )
+        path = traj.sample(np.linspace(0.0, traj.duration, 400))[0][:, :3]
+    out: Path = args.out
+    if out.suffix.lower() != ".png":
+        raise UsageError(f"--out {out}: expected a .png file")
+    numbers = out.with_suffix(".csv")
+    rows = np.column_stack(
+        [np.arange(1, 7), g["base"], g["platform"], g["lengths"], g["stroke_used"], g["force"]]
+    )
+    header = "strut,bx,by,bz,ax,ay,az,length,stroke_used,force"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        np.savetxt(numbers, rows, delimiter=",", header=header, comments="", fmt="%.12g")
+    except OSError as e:
+        raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
+    print(f"wrote {numbers}")
+    if _plotting():
+        title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in q)})"
+        up = ("x", "y", "z")[int(np.argmax(np.abs(np.asarray(m.gravity))))]
+        pictures.plot_machine(
+            g,
+            out,
+            color=args.color,
+            trajectory=path,
+            title=title,
+            vertical=up,  # type: ignore[arg-type]
+        )
+        print(f"wrote {out}")
+    else:
+        _error(PLOT_HINT.format(png=out.name))
+    lo, hi = m.stroke
+    outside = np.flatnonzero((g["lengths"] < lo) | (g["lengths"] > hi))
+    if outside.size:
+        _error(
+            f"struts {', '.join(str(i + 1) for i in outside)} are outside the stroke at this pose"
+        )
+        return EXIT_FAILED
+    return EXIT_OK
+
+
 # --- the parsers --------------------------------------------------------------------------
 
 
@@ -490,3 +625,38 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     )
     sim.add_argument("--friction", action="store_true", help="Coulomb friction in the joints")
     sim.set_defaults(run=run(_simulate))
+
+    ws = commands.add_parser(
+        "workspace",
+        help="map the workspace and the rotation ranges at home",
+        description="The reachable set on a plane through home at home's orientation "
+        "(default: the horizontal plane), limited by the stroke, the [limits] table's joint "
+        "limits, the conditioning of J1^-1 and the angle convention's singular set, on an "
+        "N x N grid; and the reachable rotation about the world X, Y, Z axes at home. "
+        "Writes DIR/workspace.csv, DIR/rotation_ranges.csv and, with matplotlib, "
+        "DIR/workspace.png. Exit 1 if home itself is outside.",
+        epilog=EPILOG,
+    )
+    ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    ws.add_argument("--plane", choices=("xy", "xz", "yz"), help="default: horizontal")
+    ws.add_argument("--half-width", type=_positive, help="m (default: half the base radius)")
+    ws.add_argument("--n", type=_count, default=101, help="grid points a side (default 101)")
+    ws.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory")
+    ws.set_defaults(run=run(_workspace))
+
+    draw = commands.add_parser(
+        "draw",
+        help="a 3-D picture of the machine at a pose",
+        description="Draws the machine at --pose (default: home): base and platform, the "
+        "struts coloured by the share of the stroke they use (--color stroke) or by their "
+        "force at rest (--color force), and with --trajectory the path on it. Writes the "
+        "PNG and, beside it, a CSV of the numbers behind it (joint centres, lengths, "
+        "stroke used, forces). Exit 1 if a strut is outside the stroke.",
+        epilog=EPILOG,
+    )
+    draw.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    draw.add_argument("--pose", nargs=6, type=_finite, metavar="N", help="X Y Z a1 a2 a3")
+    draw.add_argument("--color", choices=("stroke", "force"), default="stroke")
+    draw.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="draw a path")
+    draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
+    draw.set_defaults(run=run(_draw))
