@@ -188,7 +188,7 @@ def test_a_failed_computation_exits_1_with_the_reason(
     ("argv", "message"),
     [
         ([], "required"),
-        (["draw"], "invalid choice"),
+        (["paint"], "invalid choice"),
         (["study"], "required"),
         (["study", "square", "--out", "x"], "invalid choice"),
         (["study", "circle"], "--out"),

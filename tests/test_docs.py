@@ -29,9 +29,9 @@ def test_readme_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
 
 def test_readme_own_machine_example_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     text = (ROOT / "README.md").read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    own = [b for b in blocks if "desk_hexapod.toml" in b]
-    assert len(own) == 1
+    section = text.split("## Your own machine", 1)[1].split("\n## ", 1)[0]
+    own = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(own) == 1 and "desk_hexapod.toml" in own[0]
     monkeypatch.chdir(ROOT)  # the example names the file relative to the repository
     import hexapod
 
@@ -93,3 +93,15 @@ def test_the_friction_doc_example_runs() -> None:
     assert d["friction_power"] <= 0.0 and 1 <= d["iterations"] <= 8
     f, f0 = np.asarray(scope["F"]), np.asarray(scope["F0"])
     assert 1.0 < np.max(np.abs(f - f0)) < 100.0
+
+
+def test_readme_workspace_example_runs(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## The workspace", 1)[1].split("\n## ", 1)[0]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block is not None
+    monkeypatch.chdir(ROOT)
+    exec(compile(block.group(1), "README.md", "exec"), {})
+    assert capsys.readouterr().out.splitlines() == ["33% of the square is reachable", "stroke"]
