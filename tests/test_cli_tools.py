@@ -4,6 +4,7 @@ input), with messages that name the file, row and argument."""
 
 from __future__ import annotations
 
+import io
 import json
 import re
 import sys
@@ -261,3 +262,37 @@ def test_workspace_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert (
         code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     )
+
+
+class _Tty(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bars_only_on_a_terminal_after_a_second(monkeypatch: pytest.MonkeyPatch) -> None:
+    from hexapod.cli_tools import Progress
+
+    quiet = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", quiet)
+    bar = Progress("run", after=0.0)
+    bar(0.5)
+    bar.close()
+    assert quiet.getvalue() == ""  # not a terminal: nothing, even after the delay
+    tty = _Tty()
+    monkeypatch.setattr(sys, "stderr", tty)
+    bar = Progress("run", after=3600.0)
+    bar(0.5)
+    assert tty.getvalue() == ""  # a terminal, but the run has been short
+    bar = Progress("run", after=0.0)
+    bar(0.5)
+    bar(1.0)
+    bar.close()
+    text = tty.getvalue()
+    assert "\rrun [" in text and "50.0 %" in text and text.endswith("100.0 %\n")
+    # The commands report through it: a long simulation calls it between chunks.
+    seen: list[float] = []
+    m = hexapod.Machine.ingersoll()
+    m.simulate(
+        2.5, 1e-4, trajectory.tilted_circle("scurve"), record_every=100, progress=seen.append
+    )
+    assert seen == pytest.approx([0.4, 0.8, 1.0])

@@ -122,6 +122,7 @@ class Machine:
         n: int = 101,
         center: ArrayLike | None = None,
         angles: ArrayLike | None = None,
+        progress: Callable[[float], object] | None = None,
     ) -> dict[str, Any]: ...
     def rotation_range(
         self, q: ArrayLike, axis: ArrayLike, max_angle: float = ..., step: float = 0.02
@@ -177,6 +178,7 @@ class Machine:
         record_every: int = 1,
         friction: bool = False,
         feedforward_friction: bool | None = None,
+        progress: Callable[[float], object] | None = None,
     ) -> Record: ...
 
 @final

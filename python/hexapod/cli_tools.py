@@ -20,6 +20,7 @@ import io
 import json
 import math
 import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,32 @@ Array = NDArray[np.float64]
 
 COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
 """Column names of a pose: m, m, m, then the machine's three Euler angles in rad."""
+
+
+class Progress:
+    """A progress bar on stderr for a long run: drawn only when stderr is a terminal and
+    the run has taken more than `after` seconds, so pipes, files and CI stay quiet. Call
+    it with the fraction done; `close()` ends the line."""
+
+    def __init__(self, label: str, after: float = 1.0) -> None:
+        self.label = label
+        self.after = after
+        self.start = time.monotonic()
+        self.drawn = False
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, fraction: float) -> None:
+        if not self.tty or time.monotonic() - self.start < self.after:
+            return
+        width = 30
+        done = round(max(0.0, min(1.0, fraction)) * width)
+        bar = "#" * done + "-" * (width - done)
+        print(f"\r{self.label} [{bar}] {fraction * 100:5.1f} %", end="", file=sys.stderr)
+        self.drawn = True
+
+    def close(self) -> None:
+        if self.drawn:
+            print(file=sys.stderr)
 
 
 class UsageError(Exception):
@@ -319,12 +346,20 @@ def _simulate(args: argparse.Namespace) -> int:
             raise UsageError(
                 f"--t-end {args.t_end}: with --voltages, t_end is the rows times --dt ({t_end})"
             )
+    bar = Progress("simulate")
     try:
         r = m.simulate(
-            t_end, args.dt, voltage, record_every=args.record_every, friction=args.friction
+            t_end,
+            args.dt,
+            voltage,
+            record_every=args.record_every,
+            friction=args.friction,
+            progress=bar,
         )
     except HexapodError as e:
         return _failed(e)
+    finally:
+        bar.close()
     q, current, volts = (np.asarray(x) for x in (r.q, r.current, r.voltage))
     table = np.column_stack([np.asarray(r.t), q, current, volts])
     columns = ["t", *COORDS, *(f"i{k + 1}" for k in range(6)), *(f"v{k + 1}" for k in range(6))]
@@ -378,7 +413,11 @@ def _workspace(args: argparse.Namespace) -> int:
     plane = args.plane or _horizontal_plane(m)
     size = float(np.max(np.linalg.norm(m.base_points - m.base_points.mean(axis=0), axis=1)))
     half = args.half_width if args.half_width is not None else 0.5 * size
-    s = m.workspace_slice(plane, half, args.n)  # type: ignore[arg-type]
+    bar = Progress("workspace")
+    try:
+        s = m.workspace_slice(plane, half, args.n, progress=bar)  # type: ignore[arg-type]
+    finally:
+        bar.close()
     axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
     ranges = {k: m.rotation_range(m.home, a) for k, a in axes.items()}
     uu, vv = np.meshgrid(s["u"], s["v"])

@@ -494,7 +494,10 @@ impl PyMachine {
     /// (default: the same as `friction`, which tracks the trajectory to the integration
     /// error; False with friction=True shows the tracking error uncompensated friction
     /// causes in open loop).
-    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None))]
+    ///
+    /// `progress`, a callable, is called with the fraction of the run done (0 to 1) between
+    /// chunks of about 10⁴ steps, for a progress bar; an exception it raises stops the run.
+    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None, progress = None))]
     #[allow(clippy::result_large_err)]
     fn simulate<'py>(
         &self,
@@ -508,6 +511,7 @@ impl PyMachine {
         record_every: i64,
         friction: bool,
         feedforward_friction: Option<bool>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyRecord> {
         use hexa_core::simulate::{Side, SimOptions, State, MAX_STEPS};
         let m = &self.inner;
@@ -723,6 +727,9 @@ impl PyMachine {
                 Err(s) => stop = Some(s),
             }
             py.check_signals()?;
+            if let Some(p) = progress {
+                p.call1(((k0 as f64 / steps as f64).min(1.0),))?;
+            }
         }
         let Recorder {
             mut ts,

@@ -109,8 +109,9 @@ impl PyMachine {
     /// the grid's coordinates along the plane's first and second axes (m), `inside` (n, n)
     /// bool (row k is v[k]), `cond_j1inv` (n, n) (NaN where the pose cannot be evaluated),
     /// `reason` (n, n) int codes (0 inside, 1 stroke, 2 spherical cone, 3 U joint,
-    /// 4 conditioning, 5 formulation, 6 not evaluable). Computed with the GIL released.
-    #[pyo3(signature = (plane = "xy", half_width = 0.5, n = 101, center = None, angles = None))]
+    /// 4 conditioning, 5 formulation, 6 not evaluable). Computed with the GIL released, in
+    /// bands of rows; `progress`, a callable, is called with the fraction done between them.
+    #[pyo3(signature = (plane = "xy", half_width = 0.5, n = 101, center = None, angles = None, progress = None))]
     fn workspace_slice<'py>(
         &self,
         py: Python<'py>,
@@ -119,6 +120,7 @@ impl PyMachine {
         n: usize,
         center: Option<[f64; 3]>,
         angles: Option<[f64; 3]>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (a, b) = match plane {
             "xy" => (0, 1),
@@ -166,34 +168,40 @@ impl PyMachine {
         let grid: Vec<f64> = (0..n)
             .map(|k| -half_width + 2.0 * half_width * k as f64 / (n - 1) as f64)
             .collect();
-        let (inside, cond, reason) = py.detach(|| {
-            let mut inside = Vec::with_capacity(n * n);
-            let mut cond = Vec::with_capacity(n * n);
-            let mut reason = Vec::with_capacity(n * n);
-            for &v in &grid {
-                for &u in &grid {
-                    let mut q = Vector6::new(c.x, c.y, c.z, ang.x, ang.y, ang.z);
-                    q[a] += u;
-                    q[b] += v;
-                    match report(m, &q) {
-                        Ok(r) => {
-                            inside.push(r.inside());
-                            cond.push(r.cond_j1inv);
-                            reason.push(match r.violation {
-                                None => 0i64,
-                                Some((l, _)) => 1 + l as i64,
-                            });
-                        }
-                        Err(_) => {
-                            inside.push(false);
-                            cond.push(f64::NAN);
-                            reason.push(6);
+        let mut inside = Vec::with_capacity(n * n);
+        let mut cond = Vec::with_capacity(n * n);
+        let mut reason = Vec::with_capacity(n * n);
+        let band = (20_000 / n).max(1);
+        for rows in grid.chunks(band) {
+            py.detach(|| {
+                for &v in rows {
+                    for &u in &grid {
+                        let mut q = Vector6::new(c.x, c.y, c.z, ang.x, ang.y, ang.z);
+                        q[a] += u;
+                        q[b] += v;
+                        match report(m, &q) {
+                            Ok(r) => {
+                                inside.push(r.inside());
+                                cond.push(r.cond_j1inv);
+                                reason.push(match r.violation {
+                                    None => 0i64,
+                                    Some((l, _)) => 1 + l as i64,
+                                });
+                            }
+                            Err(_) => {
+                                inside.push(false);
+                                cond.push(f64::NAN);
+                                reason.push(6);
+                            }
                         }
                     }
                 }
+            });
+            py.check_signals()?;
+            if let Some(p) = progress {
+                p.call1((inside.len() as f64 / (n * n) as f64,))?;
             }
-            (inside, cond, reason)
-        });
+        }
         let d = PyDict::new(py);
         let axes = ["X", "Y", "Z"];
         d.set_item("plane", (axes[a], axes[b]))?;
