@@ -39,7 +39,7 @@ def test_ik_from_arguments_and_files_in_every_format(
     q = _poses(m, 4)
     code, out, _ = _run(["ik", "--pose", *(repr(float(x)) for x in q[0]), "--json"], capsys)
     assert code == 0
-    got = json.loads(out)
+    (got,) = json.loads(out)  # JSON output is always a list of rows
     assert [got[f"l{i + 1}"] for i in range(6)] == m.ik(q[0]).tolist()
     path = tmp_path / "q.csv"
     np.savetxt(path, q, delimiter=",", header="X,Y,Z,a1,a2,a3", comments="", fmt="%.17g")
@@ -222,7 +222,7 @@ def test_workspace_writes_the_map_and_the_ranges(
     share = float(re.search(r"inside: ([\d.]+) %", text).group(1))  # type: ignore[union-attr]
     assert share == pytest.approx(100 * table[:, 2].mean(), abs=0.05)
     ranges = (out / "rotation_ranges.csv").read_text().splitlines()
-    assert ranges[0] == "axis,lo,hi" and len(ranges) == 4
+    assert ranges[0] == "axis,lo_rad,hi_rad" and len(ranges) == 4
     lo, hi = (float(x) for x in ranges[3].split(",")[1:])
     assert (lo, hi) == pytest.approx(m.rotation_range(m.home, [0, 0, 1]))
     # Home outside its own limits: exit 1 with the reason.
@@ -296,3 +296,88 @@ def test_progress_bars_only_on_a_terminal_after_a_second(monkeypatch: pytest.Mon
         2.5, 1e-4, trajectory.tilted_circle("scurve"), record_every=100, progress=seen.append
     )
     assert seen == pytest.approx([0.4, 0.8, 1.0])
+
+
+def test_outputs_read_back_as_inputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """ik's output is fk's input and fk's is ik's, in CSV and JSON."""
+    m = hexapod.Machine.ingersoll()
+    q = _poses(m, 3)
+    qfile = tmp_path / "q.csv"
+    np.savetxt(qfile, q, delimiter=",", fmt="%.17g")
+    for fmt in ("csv", "json"):
+        lfile = tmp_path / f"l.{fmt}"
+        assert _run(["ik", "--input", str(qfile), "--out", str(lfile)], capsys)[0] == 0
+        back = tmp_path / f"back.{fmt}"
+        assert _run(["fk", "--input", str(lfile), "--out", str(back)], capsys)[0] == 0
+        again = tmp_path / f"again.{fmt}"
+        assert _run(["ik", "--input", str(back), "--out", str(again)], capsys)[0] == 0
+        if fmt == "json":
+            rows = json.loads(back.read_text())
+            assert all(r["converged"] is True for r in rows)
+            l2 = np.array(
+                [[r[f"l{i + 1}"] for i in range(6)] for r in json.loads(again.read_text())]
+            )
+        else:
+            l2 = np.loadtxt(again, delimiter=",", skiprows=1)
+        np.testing.assert_allclose(l2, m.ik(q), atol=1e-9)
+
+
+def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    binary = tmp_path / "bin.json"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    for argv in (
+        ["ik", "--machine", str(binary), "--pose", "0", "0", "0", "0", "0", "0"],
+        ["ik", "--input", str(binary)],
+        ["machine", "validate", str(binary), DESK],
+        ["workspace", "--n", "1", "--out", str(tmp_path / "w")],
+        ["workspace", "--n", "3000", "--out", str(tmp_path / "w")],
+        ["draw", "--out", str(tmp_path)],
+    ):
+        code, _, err = _run(argv, capsys)
+        assert code == 2, (argv, err)
+    cells = tmp_path / "cells.csv"
+    cells.write_text("0,,0.3,0,0,-1.5707963,0\n")
+    code, _, err = _run(["ik", "--input", str(cells)], capsys)
+    assert code == 2 and "line 1: an empty cell" in err, err
+    # Messages count rows and struts from 1.
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,nan,0\n")
+    code, _, err = _run(["ik", "--input", str(bad)], capsys)
+    assert code == 2 and "row 3, column 5" in err
+    code, _, err = _run(["simulate", "--trajectory", "circle", "--dt", "5"], capsys)
+    assert code == 1 and "strut 0" not in err and "strut" in err
+    # The circle of simulate and draw is the machine's, as in study circle.
+    code, _, err = _run(
+        [
+            "simulate",
+            "--machine",
+            DESK,
+            "--trajectory",
+            "circle-scurve",
+            "--radius",
+            "0.02",
+            "--t-end",
+            "0.5",
+            "--csv",
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    # A kinematics-only machine can still be drawn coloured by force (grey struts).
+    d = hexapod.Machine.from_toml(DESK).to_dict()
+    for key in ("mass", "com", "inertia"):
+        del d["platform"][key]
+    del d["struts"]["part1"], d["struts"]["part2"], d["actuator"], d["friction"]
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps(d))
+    code, _, err = _run(
+        ["draw", "--machine", str(bare), "--color", "force", "--out", str(tmp_path / "b.png")],
+        capsys,
+    )
+    assert code == 0, err
+    # study reads JSON machines too.
+    code, _, err = _run(
+        ["study", "circle", "--machine", str(tmp_path / "bare.json"), "--out", str(tmp_path)],
+        capsys,
+    )
+    assert code == 1 and "[actuator]" in err

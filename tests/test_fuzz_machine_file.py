@@ -296,6 +296,9 @@ def _machines(draw: st.DrawFn) -> dict[str, Any]:
     d["friction"] = {
         "coefficient": draw(st.floats(0.0, 0.4)),
         "ball_radius": draw(st.floats(0.005, 0.05)),
+        # The friction FD∘ID round trip is as good as the fixed point's tolerance.
+        "tolerance": 1e-13,
+        "max_iterations": 1000,
     }
     return d
 

@@ -36,7 +36,8 @@ def test_the_limits_table_round_trips_and_is_checked(tmp_path) -> None:  # type:
     for key, value, message in [
         ("spherical_cone", -0.1, "> 0"),
         ("spherical_cone", 4.0, "at most pi"),
-        ("u_base", [[0.4, -0.4], [-0.3, 0.3]], "lo < hi"),
+        ("u_base", [[0.4, -0.4], [-0.3, 0.3]], "lo < 0 < hi"),
+        ("u_base", [[-0.4, 0.4], [0.1, 0.3]], "lo < 0 < hi"),
         ("u_platform", [[-0.4, 0.4]], "u_platform"),
         ("cond_j1inv_max", 0.5, "exceed 1"),
         ("cone", 0.5, "cone"),

@@ -23,8 +23,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import studies
-from ._core import HexapodError, Machine, MachineFileError, __version__
-from .cli_tools import UsageError, add_commands
+from ._core import HexapodError, Machine, __version__
+from .cli_tools import UsageError, add_commands, load_machine
 from .studies import friction as friction_studies
 
 __all__ = ["main"]
@@ -212,18 +212,11 @@ def _error(message: str) -> None:
 def _machine_and_out(args: argparse.Namespace) -> Machine | int:
     """The machine of `--machine` (default: the paper's) with `--out` created, or the exit
     status of a bad file or directory."""
-    if args.machine is None:
-        machine = Machine.ingersoll()
-    else:
-        try:
-            machine = Machine.from_toml(args.machine)
-        except MachineFileError as e:
-            field = "" if e.field in str(e) else f" (field {e.field})"
-            _error(f"--machine {args.machine}: {e}{field}")
-            return EXIT_USAGE
-        except OSError as e:
-            _error(f"--machine {args.machine}: cannot read it: {e.strerror or e}")
-            return EXIT_USAGE
+    try:
+        machine = load_machine(args.machine)  # TOML, or JSON by its suffix
+    except UsageError as e:
+        _error(str(e))
+        return EXIT_USAGE
     out: Path = args.out
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -19,6 +19,7 @@ import csv
 import io
 import json
 import math
+import re
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -41,6 +42,9 @@ Array = NDArray[np.float64]
 
 COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
 """Column names of a pose: m, m, m, then the machine's three Euler angles in rad."""
+
+LENGTHS = ("l1", "l2", "l3", "l4", "l5", "l6")
+"""Column names of strut lengths, m."""
 
 
 class Progress:
@@ -90,12 +94,22 @@ def load_machine(path: Path | None) -> Machine:
         raise UsageError(f"--machine {path}: {e}{field}") from None
     except json.JSONDecodeError as e:
         raise UsageError(f"--machine {path}: not valid JSON: {e}") from None
+    except UnicodeDecodeError:
+        raise UsageError(f"--machine {path}: not a text file (not UTF-8)") from None
     except OSError as e:
         raise UsageError(f"--machine {path}: cannot read it: {e.strerror or e}") from None
 
 
-def read_rows(values: Sequence[float] | None, path: Path | None, key: str, flag: str) -> Array:
-    """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6)."""
+def read_rows(
+    values: Sequence[float] | None,
+    path: Path | None,
+    key: str,
+    flag: str,
+    names: Sequence[str] = (),
+) -> Array:
+    """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6).
+    A file may also be another command's output: a CSV whose header has the columns
+    `names` (its other columns are ignored), or JSON rows (objects) with those keys."""
     if (values is None) == (path is None):
         raise UsageError(f"give either {flag} with six numbers or --input FILE")
     if values is not None:
@@ -106,13 +120,14 @@ def read_rows(values: Sequence[float] | None, path: Path | None, key: str, flag:
         where = str(path)
         try:
             text = path.read_text()
+        except UnicodeDecodeError:
+            raise UsageError(f"{path}: not a text file (not UTF-8)") from None
         except OSError as e:
-            raise UsageError(f"--input {path}: cannot read it: {e.strerror or e}") from None
-        rows = (
-            _parse_json(text, key, where)
-            if path.suffix.lower() == ".json"
-            else _parse_csv(text, where)
-        )
+            raise UsageError(f"{path}: cannot read it: {e.strerror or e}") from None
+        if path.suffix.lower() == ".json":
+            rows = _parse_json(text, key, where, names)
+        else:
+            rows = _parse_csv(text, where, names)
     if rows.ndim != 2 or rows.shape[1] != 6 or rows.shape[0] == 0:
         raise UsageError(f"{where}: expected rows of 6 numbers, got shape {rows.shape}")
     bad = np.argwhere(~np.isfinite(rows))
@@ -122,37 +137,63 @@ def read_rows(values: Sequence[float] | None, path: Path | None, key: str, flag:
     return rows
 
 
-def _parse_csv(text: str, where: str) -> Array:
+def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
     rows: list[list[float]] = []
+    pick: list[int] | None = None
+    header_seen = False
     for k, line in enumerate(csv.reader(io.StringIO(text))):
-        cells = [c.strip() for c in line if c.strip()]
-        if not cells or cells[0].startswith("#"):
+        cells = [c.strip() for c in line]
+        if not any(cells) or cells[0].startswith("#"):
             continue
         try:
-            rows.append([float(c) for c in cells])
+            values = [float(c) for c in cells]
         except ValueError:
-            if not rows and k == 0:
-                continue  # a header line
+            if not rows and not header_seen and "" not in cells:
+                header_seen = True  # a header line
+                if names and all(n in cells for n in names):
+                    pick = [cells.index(n) for n in names]
+                continue
+            if "" in cells:
+                raise UsageError(f"{where}: line {k + 1}: an empty cell") from None
             raise UsageError(f"{where}: line {k + 1}: not a number in {line}") from None
-        if len(rows[-1]) != 6:
-            raise UsageError(f"{where}: line {k + 1}: expected 6 numbers, got {len(rows[-1])}")
+        if pick is not None and len(values) > max(pick):
+            values = [values[i] for i in pick]
+        if len(values) != 6:
+            raise UsageError(f"{where}: line {k + 1}: expected 6 numbers, got {len(values)}")
+        rows.append(values)
     return np.array(rows, dtype=np.float64).reshape(-1, 6) if rows else np.zeros((0, 6))
 
 
-def _parse_json(text: str, key: str, where: str) -> Array:
+def _parse_json(text: str, key: str, where: str, names: Sequence[str] = ()) -> Array:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise UsageError(f"{where}: not valid JSON: {e}") from None
+    if isinstance(data, dict) and names and all(n in data for n in names):
+        data = [data]
     if isinstance(data, dict):
         if key not in data:
             raise UsageError(f"{where}: expected a list or an object with the key {key!r}")
         data = data[key]
+    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
+        if not names or not all(all(n in r for n in names) for r in data):
+            raise UsageError(f"{where}: rows as objects need the keys {', '.join(names)}")
+        data = [[r[n] for n in names] for r in data]
+    if _has_bools(data):
+        raise UsageError(f"{where}: expected numbers, not true/false")
     try:
         rows = np.array(data, dtype=np.float64)
     except (TypeError, ValueError):
         raise UsageError(f"{where}: expected numbers, in rows of 6") from None
     return rows.reshape(1, -1) if rows.ndim == 1 else rows
+
+
+def _has_bools(data: Any) -> bool:
+    if isinstance(data, bool):
+        return True
+    if isinstance(data, list):
+        return any(_has_bools(x) for x in data)
+    return False
 
 
 def emit(
@@ -169,8 +210,14 @@ def emit(
     as_json = getattr(args, "json", False) or (suffix == ".json" and not args.csv)
     as_csv = getattr(args, "csv", False) or (suffix == ".csv" and not as_json)
     if as_json:
-        rows = [dict(zip(columns, (_plain(v) for v in row), strict=True)) for row in table]
-        json.dump(rows if len(rows) != 1 else rows[0], out, indent=2)
+        rows = [
+            {
+                c: (bool(v) if c == "converged" else _plain(v))
+                for c, v in zip(columns, row, strict=True)
+            }
+            for row in table
+        ]
+        json.dump(rows, out, indent=2)
         out.write("\n")
     elif as_csv:
         out.write(",".join(columns) + "\n")
@@ -193,6 +240,12 @@ def emit(
         sys.stdout.write(out.getvalue())
 
 
+def one_based(message: str) -> str:
+    """A core message with its row and strut numbers counted from 1, as the command line
+    counts them (Python's errors count from 0, as arrays do)."""
+    return re.sub(r"\b(row|strut) (\d+)\b", lambda m: f"{m[1]} {int(m[2]) + 1}", message)
+
+
 def _plain(v: float) -> float | int | bool:
     return int(v) if float(v).is_integer() and abs(v) < 2**53 else float(v)
 
@@ -207,7 +260,7 @@ def _failed(e: HexapodError) -> int:
             f"[{e.min:g}, {e.max:g}] m"
         )
     else:
-        _error(str(e))
+        _error(one_based(str(e)))
     if type(e) is HexapodError or isinstance(e, MachineFileError):
         return EXIT_USAGE
     return EXIT_FAILED
@@ -218,18 +271,18 @@ def _failed(e: HexapodError) -> int:
 
 def _ik(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    q = read_rows(args.pose, args.input, "q", "--pose")
+    q = read_rows(args.pose, args.input, "q", "--pose", COORDS)
     try:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
         return _failed(e)
-    emit(args, [f"l{i + 1}" for i in range(6)], l)
+    emit(args, list(LENGTHS), l)
     return EXIT_OK
 
 
 def _fk(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    l = read_rows(args.lengths, args.input, "l", "--lengths")
+    l = read_rows(args.lengths, args.input, "l", "--lengths", LENGTHS)
     guess = np.array(args.guess if args.guess is not None else m.home, dtype=np.float64)
     try:
         r = m.fk(
@@ -334,9 +387,7 @@ def _simulate(args: argparse.Namespace) -> int:
         raise UsageError("give either --trajectory NAME or --voltages FILE")
     traj = None
     if args.trajectory is not None:
-        traj = trajectory.tilted_circle(
-            "scurve" if args.trajectory == "circle-scurve" else "trapezoid"
-        )
+        traj = _circle(m, args.trajectory, args.radius)
         t_end = args.t_end if args.t_end is not None else float(traj.duration)
         voltage: Any = traj
     else:
@@ -373,9 +424,19 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
     if r.status != "ok":
-        _error(str(r.message))
+        _error(one_based(str(r.message)))
         return EXIT_FAILED
     return EXIT_OK
+
+
+def _circle(m: Machine, name: str, radius: float) -> Any:
+    """The section 9.1 tilted circle placed on the machine (centred at its home, in its
+    horizontal plane tilted 30 degrees), as `hexapod study circle` places it."""
+    from .studies.circle import _circle_for
+
+    return trajectory.tilted_circle(
+        "scurve" if name == "circle-scurve" else "trapezoid", **_circle_for(m, radius)
+    )
 
 
 # --- workspace, draw ----------------------------------------------------------------------
@@ -416,6 +477,8 @@ def _workspace(args: argparse.Namespace) -> int:
     bar = Progress("workspace")
     try:
         s = m.workspace_slice(plane, half, args.n, progress=bar)  # type: ignore[arg-type]
+    except HexapodError as e:
+        return _failed(e)
     finally:
         bar.close()
     axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
@@ -426,17 +489,20 @@ def _workspace(args: argparse.Namespace) -> int:
     )
     a, b = s["plane"]
     header = f"{a},{b},inside,cond_j1inv,reason"
-    np.savetxt(out / "workspace.csv", table, delimiter=",", header=header, comments="", fmt="%.12g")
-    with open(out / "rotation_ranges.csv", "w") as f:
-        f.write("axis,lo,hi\n")
-        for k, r in ranges.items():
-            f.write(f"{k},{r[0] if r else 'nan'},{r[1] if r else 'nan'}\n")
     written = [out / "workspace.csv", out / "rotation_ranges.csv"]
-    if _plotting():
-        pictures.plot_workspace(s, ranges, out / "workspace.png", title=f"machine {m.name}")
-        written.append(out / "workspace.png")
-    else:
-        _error(PLOT_HINT.format(png="workspace.png"))
+    try:
+        np.savetxt(written[0], table, delimiter=",", header=header, comments="", fmt="%.12g")
+        with open(written[1], "w") as f:
+            f.write("axis,lo_rad,hi_rad\n")
+            for k, r in ranges.items():
+                f.write(f"{k},{r[0] if r else 'nan'},{r[1] if r else 'nan'}\n")
+        if _plotting():
+            pictures.plot_workspace(s, ranges, out / "workspace.png", title=f"machine {m.name}")
+            written.append(out / "workspace.png")
+        else:
+            _error(PLOT_HINT.format(png="workspace.png"))
+    except OSError as e:
+        raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
     inside = s["inside"]
     print(
         f"workspace of machine {m.name!r} on the {a}{b} plane through home, "
@@ -475,13 +541,13 @@ def _draw(args: argparse.Namespace) -> int:
         return _failed(e)
     path = None
     if args.trajectory is not None:
-        traj = trajectory.tilted_circle(
-            "scurve" if args.trajectory == "circle-scurve" else "trapezoid"
-        )
+        traj = _circle(m, args.trajectory, args.radius)
         path = traj.sample(np.linspace(0.0, traj.duration, 400))[0][:, :3]
     out: Path = args.out
     if out.suffix.lower() != ".png":
         raise UsageError(f"--out {out}: expected a .png file")
+    if out.is_dir():
+        raise UsageError(f"--out {out}: is a directory")
     numbers = out.with_suffix(".csv")
     rows = np.column_stack(
         [np.arange(1, 7), g["base"], g["platform"], g["lengths"], g["stroke_used"], g["force"]]
@@ -544,6 +610,13 @@ def _count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _grid(text: str) -> int:
+    value = _count(text)
+    if not 2 <= value <= 2001:
+        raise argparse.ArgumentTypeError(f"must be 2 to 2001, got {value}")
     return value
 
 
@@ -656,6 +729,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     )
     _common(sim)
     sim.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="named motion")
+    sim.add_argument(
+        "--radius", type=_positive, default=0.40, help="the circle's radius, m (default 0.40)"
+    )
     sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
     sim.add_argument("--dt", type=_positive, default=1e-3, help="step, s (default 1e-3)")
     sim.add_argument("--t-end", type=_positive, help="end time, s (default: the motion's)")
@@ -679,7 +755,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
     ws.add_argument("--plane", choices=("xy", "xz", "yz"), help="default: horizontal")
     ws.add_argument("--half-width", type=_positive, help="m (default: half the base radius)")
-    ws.add_argument("--n", type=_count, default=101, help="grid points a side (default 101)")
+    ws.add_argument("--n", type=_grid, default=101, help="grid points a side, 2 to 2001 (101)")
     ws.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory")
     ws.set_defaults(run=run(_workspace))
 
@@ -697,5 +773,8 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     draw.add_argument("--pose", nargs=6, type=_finite, metavar="N", help="X Y Z a1 a2 a3")
     draw.add_argument("--color", choices=("stroke", "force"), default="stroke")
     draw.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="draw a path")
+    draw.add_argument(
+        "--radius", type=_positive, default=0.40, help="the circle's radius, m (default 0.40)"
+    )
     draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
     draw.set_defaults(run=run(_draw))

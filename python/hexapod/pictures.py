@@ -76,7 +76,10 @@ def plot_machine(
         ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], color=style[0], s=12)
     values = geometry["stroke_used"] if color == "stroke" else geometry["force"]
     finite = values[np.isfinite(values)]
-    lo, hi = (0.0, 1.0) if color == "stroke" else (float(finite.min()), float(finite.max()))
+    if color == "stroke" or finite.size == 0:
+        lo, hi = 0.0, 1.0
+    else:
+        lo, hi = float(finite.min()), float(finite.max())
     norm = Normalize(lo, hi if hi > lo else lo + 1.0)
     cmap = colormaps["viridis"]
     for i in range(6):

@@ -194,10 +194,17 @@ pub fn in_workspace(m: &Machine, q: &Pose6) -> bool {
     report(m, q).is_ok_and(|r| r.inside())
 }
 
+/// Most steps [`rotation_range`] takes each way.
+pub const MAX_RANGE_STEPS: f64 = 1e6;
+
 /// The reachable range of the rotation by an angle about the unit axis `axis` (in W) from
-/// the rotation of `q0`, at `q0`'s position: `(lo, hi)`, rad, with `lo ≤ 0 ≤ hi`, each found
-/// by stepping out by `step` up to `max_angle` and bisecting the first crossing to 1e-9
-/// rad. `None` when `q0` itself is outside the workspace.
+/// the rotation of `q0`, at `q0`'s position: `(lo, hi)`, rad, with `lo ≤ 0 ≤ hi`. Each edge
+/// is found by stepping out by `step` up to `max_angle` and bisecting, to 1e-9 rad, the
+/// first step that leaves the workspace or crosses a singularity — a sign change of
+/// `det J1⁻¹` (a configuration singularity, which a narrow excluded band around it would
+/// let a coarse step jump over) or of `det T` (the angle convention's singular set). An
+/// edge that nothing stops is `±max_angle` exactly. `None` when `q0` itself is outside the
+/// workspace.
 pub fn rotation_range(
     m: &Machine,
     q0: &Pose6,
@@ -205,32 +212,50 @@ pub fn rotation_range(
     max_angle: f64,
     step: f64,
 ) -> Result<Option<(f64, f64)>> {
-    crate::error::check_finite("q0", q0)?;
+    crate::error::check_finite("q", q0)?;
+    if !(step > 0.0 && max_angle > 0.0 && max_angle / step <= MAX_RANGE_STEPS) {
+        return Err(crate::error::HexaError::InvalidArgument {
+            argument: "step",
+            message: format!(
+                "step and max_angle must be positive with at most {MAX_RANGE_STEPS:e} steps, \
+                 got step {step} and max_angle {max_angle}"
+            ),
+        });
+    }
     if !in_workspace(m, q0) {
         return Ok(None);
     }
     let rot0 = crate::kinematics::rotation_at(m, q0)?;
     let axis = axis.normalize();
-    let at = |angle: f64| -> bool {
+    let reference = q0.fixed_rows::<3>(3).into_owned();
+    // (inside, sign of det J1⁻¹, sign of det T) at an angle.
+    let state = |angle: f64| -> (bool, f64, f64) {
         let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle)
             .into_inner()
             * rot0;
-        let a = m
-            .orientation
-            .angles(&r, &q0.fixed_rows::<3>(3).into_owned());
+        let a = m.orientation.angles(&r, &reference);
         let q = Pose6::new(q0[0], q0[1], q0[2], a.x, a.y, a.z);
-        in_workspace(m, &q)
+        match Pose::new(m, &q) {
+            Ok(p) => (
+                in_workspace(m, &q),
+                p.j1inv.determinant().signum(),
+                p.omega_map.determinant().signum(),
+            ),
+            Err(_) => (false, 0.0, 0.0),
+        }
     };
+    let (_, d0, t0) = state(0.0);
+    let ok = |s: (bool, f64, f64)| s.0 && s.1 == d0 && s.2 == t0;
     let edge = |sign: f64| -> f64 {
         let mut inside = 0.0;
         let mut k = 1.0;
-        while k * step <= max_angle {
-            let a = k * step;
-            if !at(sign * a) {
+        loop {
+            let a = (k * step).min(max_angle);
+            if !ok(state(sign * a)) {
                 let (mut lo, mut hi) = (inside, a);
                 while hi - lo > 1e-9 {
                     let mid = 0.5 * (lo + hi);
-                    if at(sign * mid) {
+                    if ok(state(sign * mid)) {
                         lo = mid;
                     } else {
                         hi = mid;
@@ -238,10 +263,12 @@ pub fn rotation_range(
                 }
                 return sign * lo;
             }
+            if a >= max_angle {
+                return sign * max_angle;
+            }
             inside = a;
             k += 1.0;
         }
-        sign * inside
     };
     Ok(Some((edge(-1.0), edge(1.0))))
 }
@@ -340,6 +367,55 @@ mod tests {
         // The convention's singular set: theta = 0 for z-x-z.
         let r = report(&free, &Pose6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0)).unwrap();
         assert_eq!(r.violation.map(|v| v.0), Some(Limit::Formulation));
+    }
+
+    #[test]
+    fn rotation_ranges_stop_at_singularities_a_coarse_step_would_jump() {
+        // Without joint limits the default machine's small platform turns far within the
+        // stroke; what stops it is a configuration singularity (det J1⁻¹ changes sign) or,
+        // about X, the z-x-z singular set at a quarter turn.
+        let m = Machine::ingersoll(JointCode::SS);
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let (lo, hi) = rotation_range(&m, m.home(), &axis, 3.0, 0.05)
+                .unwrap()
+                .unwrap();
+            assert!(
+                lo > -2.0 && lo < -1.3 && hi > 1.2 && hi < 1.6,
+                "{axis}: {lo} {hi}"
+            );
+            let state = |angle: f64| {
+                let r = nalgebra::Rotation3::from_axis_angle(
+                    &nalgebra::Unit::new_normalize(axis),
+                    angle,
+                )
+                .into_inner()
+                    * crate::kinematics::rotation_at(&m, m.home()).unwrap();
+                let h = m.home();
+                let a = m.orientation.angles(&r, &h.fixed_rows::<3>(3).into_owned());
+                let q = Pose6::new(h[0], h[1], h[2], a.x, a.y, a.z);
+                let p = Pose::new(&m, &q).unwrap();
+                let signs = (
+                    p.j1inv.determinant().signum(),
+                    p.omega_map.determinant().signum(),
+                );
+                (in_workspace(&m, &q), signs)
+            };
+            let start = state(0.0).1;
+            for edge in [lo, hi] {
+                // Just beyond the edge: outside (the band around the singularity) or across it.
+                let (inside, signs) = state(edge + edge.signum() * 1e-6);
+                assert!(!inside || signs != start, "{axis}: {edge}");
+                let before = state(edge * 0.999);
+                assert!(before.0 && before.1 == start, "{axis}: {edge}");
+            }
+        }
+        // Unbounded: exactly max_angle; absurd steps are refused.
+        let free = limited(JointCode::SS);
+        let (lo, hi) = rotation_range(&free, free.home(), &Vector3::y(), 0.1, 0.03)
+            .unwrap()
+            .unwrap();
+        assert_eq!((lo, hi), (-0.1, 0.1));
+        assert!(rotation_range(&m, m.home(), &Vector3::x(), 1e300, 1e-3).is_err());
     }
 
     #[test]

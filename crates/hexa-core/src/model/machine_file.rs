@@ -616,7 +616,8 @@ pub const ARCHITECTURE_RCOND_MIN: f64 = 1e-10;
 /// Refuses an architecturally singular design: one whose `J1⁻¹` is singular at every pose
 /// (for example base and platform hexagons that are similar and aligned), which no
 /// controller could move or hold. `J1⁻¹` is tried at home and at six poses about it (turned
-/// 0.3 rad about each axis in turn, moved by a tenth of the base's size), and at the same
+/// by 0.1 to 0.3 rad about all three axes at once, moved by a tenth of the base's size),
+/// and at the same
 /// seven with the platform a base's size above the base's centre; a design that is singular
 /// only on a set of poses (every other one) is regular at nearly all of them.
 fn check_architecture(m: &Machine) -> Result<()> {
@@ -642,9 +643,20 @@ fn check_architecture(m: &Machine) -> Result<()> {
         }
         let k = k % 7;
         if k > 0 {
-            let (axis, sign) = ((k - 1) % 3, if k <= 3 { 1.0 } else { -1.0 });
-            q[3 + axis] += 0.3 * sign;
-            q[axis] += 0.1 * size * sign;
+            // Turns about all three axes at once (a design can be singular under every turn
+            // about one axis and regular under a turn about two).
+            const TURNS: [[f64; 3]; 6] = [
+                [0.3, 0.2, -0.25],
+                [-0.2, 0.3, 0.15],
+                [0.25, -0.3, 0.2],
+                [-0.3, -0.15, -0.3],
+                [0.15, 0.25, 0.3],
+                [-0.25, -0.2, 0.1],
+            ];
+            for axis in 0..3 {
+                q[3 + axis] += TURNS[k - 1][axis];
+                q[axis] += 0.1 * size * TURNS[k - 1][(axis + 1) % 3];
+            }
         }
         let Ok(pose) = crate::kinematics::Pose::new(m, &q) else {
             continue; // a zero-length strut at this trial pose: try the next
@@ -730,10 +742,17 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
                 let field = format!("{key}[{k}]");
                 finite(&field, lo)?;
                 finite(&field, hi)?;
-                if !(lo < hi && lo >= -core::f64::consts::PI && hi <= core::f64::consts::PI) {
+                if !(lo < 0.0
+                    && 0.0 < hi
+                    && lo >= -core::f64::consts::PI
+                    && hi <= core::f64::consts::PI)
+                {
                     return Err(field_err(
                         field,
-                        format!("must be [lo, hi] with -pi <= lo < hi <= pi, got [{lo}, {hi}]"),
+                        format!(
+                            "must be [lo, hi] with -pi <= lo < 0 < hi <= pi (angles from home, \
+                             which is inside the range), got [{lo}, {hi}]"
+                        ),
                     ));
                 }
             }
