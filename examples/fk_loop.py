@@ -34,8 +34,9 @@ print(
 )
 print(f"{elapsed / len(t) * 1e6:.1f} us per cycle from Python (batch calls are faster)")
 
-# The same as one batch call, with the GIL released.
-r = m.fk(lengths, guess=np.vstack([m.home, q_true[:-1]]))
+# The same as one batch call, with the GIL released: without a guess, each row starts from
+# the solution of the row before (the first from home).
+r = m.fk(lengths)
 print(
     f"batch: all converged {bool(np.all(r.converged))}, worst error "
     f"{np.abs(r.q - q_true).max():.1e}"
