@@ -380,4 +380,4 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
         ["study", "circle", "--machine", str(tmp_path / "bare.json"), "--out", str(tmp_path)],
         capsys,
     )
-    assert code == 1 and "[actuator]" in err
+    assert code == 2 and "[actuator]" in err

@@ -329,7 +329,7 @@ def test_study_friction_on_the_command_line(
     del d["friction"]
     path = tmp_path / "bare.toml"
     hexapod.Machine.from_dict(d).to_toml(path)
-    assert main(["study", "friction", "--machine", str(path), "--out", str(out)]) == 1
+    assert main(["study", "friction", "--machine", str(path), "--out", str(out)]) == 2
     assert "[friction]" in capsys.readouterr().err
     code = main(
         [

@@ -10,7 +10,8 @@ writes DIR/fig8.csv; `study friction` runs the section 10.1 study (Fig. 10,
 `hexapod.studies.friction.friction_study`) and writes DIR/fig10.csv. With matplotlib
 (`pip install "hexapod[plot]"`) each also draws its figure (DIR/fig8.png, DIR/fig10.png);
 both print a summary. Exit status: 0 done, 1 the computation failed (the reason on stderr),
-2 bad usage or a bad machine file (the message names the argument or field).
+2 bad usage or a bad machine file, one that lacks a table the command needs included (the
+message names the argument or field).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import studies
-from ._core import HexapodError, Machine, __version__
+from ._core import HexapodError, Machine, MissingTableError, __version__
 from .cli_tools import UsageError, add_commands, load_machine
 from .studies import friction as friction_studies
 
@@ -263,6 +264,9 @@ def _study_circle(args: argparse.Namespace) -> int:
         result = studies.circle_study(
             machine, args.profile, samples=args.samples, radius=args.radius
         )
+    except MissingTableError as e:  # the machine file lacks what the study needs
+        _error(f"--machine: study circle needs {e.table}: {e}")
+        return EXIT_USAGE
     except HexapodError as e:
         _error(f"study circle failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
@@ -288,6 +292,9 @@ def _study_friction(args: argparse.Namespace) -> int:
             coefficient=args.coefficient,
             ball_radius=args.ball_radius,
         )
+    except MissingTableError as e:  # the machine file lacks what the study needs
+        _error(f"--machine: study friction needs {e.table}: {e}")
+        return EXIT_USAGE
     except HexapodError as e:
         _error(f"study friction failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED

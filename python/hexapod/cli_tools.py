@@ -30,7 +30,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import trajectory
-from ._core import HexapodError, Machine, MachineFileError, StrutOutOfRangeError
+from ._core import (
+    HexapodError,
+    Machine,
+    MachineFileError,
+    MissingTableError,
+    StrutOutOfRangeError,
+)
 
 __all__ = ["add_commands"]
 
@@ -261,8 +267,8 @@ def _failed(e: HexapodError) -> int:
         )
     else:
         _error(one_based(str(e)))
-    if type(e) is HexapodError or isinstance(e, MachineFileError):
-        return EXIT_USAGE
+    if type(e) is HexapodError or isinstance(e, (MachineFileError, MissingTableError)):
+        return EXIT_USAGE  # a bad argument, or a machine file without what the command needs
     return EXIT_FAILED
 
 
