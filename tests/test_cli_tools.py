@@ -381,3 +381,17 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
         capsys,
     )
     assert code == 2 and "[actuator]" in err
+
+
+def test_workspace_summary_as_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(
+        ["workspace", "--machine", DESK, "--n", "21", "--json", "--out", str(tmp_path)], capsys
+    )
+    assert code == 0
+    summary = json.loads(out)
+    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=1)
+    assert summary["inside_share"] == pytest.approx(table[:, 2].mean())
+    assert summary["home_inside"] is True and summary["plane"] == ["X", "Y"]
+    m = hexapod.Machine.from_toml(DESK)
+    expected = list(m.rotation_range(m.home, [0, 0, 1]))  # type: ignore[arg-type]
+    assert summary["rotation_ranges_rad"]["Z"] == pytest.approx(expected)

@@ -115,3 +115,27 @@ def test_slices_and_rotation_ranges() -> None:
         m.workspace_slice("xw")
     with pytest.raises(hexapod.HexapodError, match="axis"):
         m.rotation_range(m.home, [0, 0, 0])
+
+
+@pytest.mark.parametrize("joints", ["US", "SU"])
+def test_u_joint_angles_match_their_definition(joints: str) -> None:
+    """The U joint's angles from home, computed here from the strut directions: the turn
+    about the fixed axis u_i (in W for US, in P for SU) of the strut's projection on the
+    plane normal to it, and the tilt out of that plane."""
+    m = hexapod.Machine.ingersoll(joints)  # type: ignore[arg-type]
+    rng = np.random.default_rng(11)
+    home = np.asarray(m.home)
+    n0 = m.strut_unit_vectors(home)
+    r0 = m.rotation(home)
+    for _ in range(30):
+        q = home + rng.uniform(-1, 1, 6) * [0.2, 0.2, 0.2, 0.3, 0.3, 0.3]
+        n = m.strut_unit_vectors(q)
+        rot = m.rotation(q)
+        got = m.workspace_report(q)["u_angles"]
+        for i in range(6):
+            u = np.asarray(m.u_axes[i])
+            a, b = (n[i], n0[i]) if joints == "US" else (rot.T @ n[i], r0.T @ n0[i])
+            p, p0 = a - (a @ u) * u, b - (b @ u) * u
+            turn = np.arctan2(u @ np.cross(p0, p), p0 @ p)
+            tilt = np.arcsin(a @ u) - np.arcsin(b @ u)
+            np.testing.assert_allclose(got[i], [turn, tilt], atol=1e-12)

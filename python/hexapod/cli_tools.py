@@ -510,6 +510,28 @@ def _workspace(args: argparse.Namespace) -> int:
     except OSError as e:
         raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
     inside = s["inside"]
+    if args.json:
+        cond = s["cond_j1inv"][inside]
+        summary = {
+            "machine": m.name,
+            "plane": [a, b],
+            "half_width": half,
+            "n": args.n,
+            "inside_share": float(inside.mean()),
+            "outside_share_by_reason": {
+                pictures.REASONS[c]: float(np.mean(s["reason"] == c))
+                for c in sorted(set(s["reason"][~inside].tolist()))
+            },
+            "cond_j1inv_inside": [float(cond.min()), float(cond.max())] if cond.size else None,
+            "rotation_ranges_rad": {k: (list(r) if r else None) for k, r in ranges.items()},
+            "home_inside": bool(m.in_workspace(m.home)),
+            "files": [str(p) for p in written],
+        }
+        print(json.dumps(summary, indent=2))
+        if not summary["home_inside"]:
+            _error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
+            return EXIT_FAILED
+        return EXIT_OK
     print(
         f"workspace of machine {m.name!r} on the {a}{b} plane through home, "
         f"{args.n} x {args.n} points over +-{half:g} m:"
@@ -763,6 +785,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     ws.add_argument("--half-width", type=_positive, help="m (default: half the base radius)")
     ws.add_argument("--n", type=_grid, default=101, help="grid points a side, 2 to 2001 (101)")
     ws.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory")
+    ws.add_argument("--json", action="store_true", help="print the summary as JSON")
     ws.set_defaults(run=run(_workspace))
 
     draw = commands.add_parser(
