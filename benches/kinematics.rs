@@ -6,6 +6,7 @@ use hexa_core::kinematics::{
     ik, jacobian_inv_dot, lengths_and_jacobian_inv, strut_accelerations, Pose, Rates,
 };
 use hexa_core::rotation::EulerSequence;
+use hexa_core::workspace::Workspace;
 use hexa_core::{JointCode, Machine, Vector3, Vector6};
 use std::hint::black_box;
 
@@ -95,6 +96,18 @@ fn benches(c: &mut Criterion) {
             )
         })
     });
+    g.finish();
+
+    // The workspace check of one pose (section 4's J1⁻¹ conditioning, the stroke and the
+    // joints' limits); `Workspace` holds the home pose the joint angles are measured from.
+    let mut g = c.benchmark_group("workspace");
+    for j in [JointCode::SS, JointCode::US] {
+        let m = Machine::ingersoll(j);
+        let ws = Workspace::new(&m).unwrap();
+        g.bench_function(format!("report_{}", j.as_str()), |b| {
+            b.iter(|| ws.report(black_box(&q)))
+        });
+    }
     g.finish();
 }
 

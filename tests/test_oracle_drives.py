@@ -11,21 +11,11 @@ import hexapod
 import oracle
 from machines import odd_dict
 
-Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
+# Every actuator number changed from SPEC section 2, with a gear (n != 1) and K_b != K_t
+# (shared with the oracle's own checks).
+from test_oracle_selfcheck import DRIVE_ACTUATOR
 
-# Every actuator number changed from SPEC section 2, with a gear (n != 1) and K_b != K_t.
-DRIVE_ACTUATOR = {
-    "screw_pitch": 0.005,
-    "gear_ratio": 3.0,
-    "screw_inertia": 2.0e-3,
-    "motor_inertia": 3.0e-4,
-    "screw_damping": 2.0e-3,
-    "motor_damping": 1.0e-3,
-    "torque_constant": 0.8,
-    "back_emf_constant": 0.6,
-    "resistance": 0.7,
-    "inductance": 3.0e-3,
-}
+Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
 
 
 def drive_dict(joints: str | list[str], odd_masses: bool = False) -> dict:

@@ -21,36 +21,21 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 o = importlib.import_module("oracle")
+_modified_dict = importlib.import_module("test_oracle_selfcheck")._modified_dict
 
 MU, RADIUS = 0.1, 0.025  # the paper's mu, SPEC section 2's ball radius
 MIXED = ("US", "SS", "SU", "SU", "US", "SS")
 
 
 def _friction_dict(joints, table: dict | None = None, odd: bool = False) -> dict:
-    d = o.ingersoll_dict(joints)
+    """The default machine with a friction table; `odd`: with every mass property changed,
+    gravity off-axis and generic U axes (the oracle's own modified machine)."""
+    if odd:
+        has_u = "u_axes" in o.ingersoll_dict(joints)["struts"]
+        d = _modified_dict(joints, random_axes=has_u)
+    else:
+        d = o.ingersoll_dict(joints)
     d["friction"] = {"coefficient": MU, "ball_radius": RADIUS} if table is None else table
-    if odd:  # every mass property changed, gravity off-axis, generic U axes
-        d["gravity"] = [0.4, -9.7, -0.3]
-        d["platform"].update(
-            mass=250.0,
-            com=[0.02, -0.015, -0.12],
-            inertia=[[22.0, 1.5, -0.8], [1.5, 18.0, 0.6], [-0.8, 0.6, 11.0]],
-        )
-        d["struts"]["part1"] = {
-            "mass": 12.0,
-            "com_from_platform_joint": 0.65,
-            "inertia_axial": 0.3,
-            "inertia_normal": 1.2,
-        }
-        d["struts"]["part2"] = {
-            "mass": 35.0,
-            "com_from_base_joint": 0.9,
-            "inertia_axial": 0.8,
-            "inertia_normal": 4.2,
-        }
-        if "u_axes" in d["struts"]:
-            rng = np.random.default_rng(7)
-            d["struts"]["u_axes"] = rng.normal(size=(6, 3)).tolist()
     return d
 
 

@@ -17,7 +17,6 @@ message names the argument or field).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -25,7 +24,16 @@ from pathlib import Path
 
 from . import studies
 from ._core import HexapodError, Machine, MissingTableError, __version__
-from .cli_tools import UsageError, add_commands, load_machine
+from .cli_tools import (
+    PLOT_HINT,
+    UsageError,
+    add_commands,
+    error,
+    integer_at_least,
+    load_machine,
+    non_negative_float,
+    positive_float,
+)
 from .studies import friction as friction_studies
 
 __all__ = ["main"]
@@ -33,38 +41,6 @@ __all__ = ["main"]
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
-
-PLOT_HINT = 'matplotlib is not installed; for {png}: pip install "hexapod[plot]"'
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
-    return value
-
-
-def _samples(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be at least 2, got {value}")
-    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -114,14 +90,14 @@ def _parser() -> argparse.ArgumentParser:
     circle.add_argument(
         "--radius",
         metavar="M",
-        type=_positive_float,
+        type=positive_float,
         default=0.40,
         help="circle radius in m (default 0.40, the paper's)",
     )
     circle.add_argument(
         "--samples",
         metavar="N",
-        type=_samples,
+        type=integer_at_least(2),
         default=2001,
         help="uniform samples over the motion (default 2001), plus both limits at every "
         "switch time",
@@ -162,27 +138,27 @@ def _parser() -> argparse.ArgumentParser:
     friction.add_argument(
         "--radius",
         metavar="M",
-        type=_positive_float,
+        type=positive_float,
         default=0.40,
         help="circle radius in m (default 0.40, the paper's)",
     )
     friction.add_argument(
         "--samples",
         metavar="N",
-        type=_samples,
+        type=integer_at_least(2),
         default=801,
         help="uniform samples strictly inside the motion (default 801)",
     )
     friction.add_argument(
         "--coefficient",
         metavar="MU",
-        type=_non_negative_float,
+        type=non_negative_float,
         help="Coulomb coefficient, overriding the machine's [friction] table",
     )
     friction.add_argument(
         "--ball-radius",
         metavar="M",
-        type=_positive_float,
+        type=positive_float,
         help="ball radius in m, overriding the machine's [friction] table",
     )
     friction.add_argument(
@@ -200,14 +176,10 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
         try:
             return command(args)
         except UsageError as e:
-            _error(str(e))
+            error(str(e))
             return EXIT_USAGE
 
     return run
-
-
-def _error(message: str) -> None:
-    print(f"hexapod: {message}", file=sys.stderr)
 
 
 def _machine_and_out(args: argparse.Namespace) -> Machine | int:
@@ -216,13 +188,13 @@ def _machine_and_out(args: argparse.Namespace) -> Machine | int:
     try:
         machine = load_machine(args.machine)  # TOML, or JSON by its suffix
     except UsageError as e:
-        _error(str(e))
+        error(str(e))
         return EXIT_USAGE
     out: Path = args.out
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        _error(f"--out {out}: cannot create the directory: {e.strerror or e}")
+        error(f"--out {out}: cannot create the directory: {e.strerror or e}")
         return EXIT_USAGE
     return machine
 
@@ -245,9 +217,9 @@ def _write(
             plot(png)
             written.append(png)
         else:
-            _error(PLOT_HINT.format(png=f"{name}.png"))
+            error(PLOT_HINT.format(png=f"{name}.png"))
     except OSError as e:
-        _error(f"cannot write to {out}: {e}")
+        error(f"cannot write to {out}: {e}")
         return EXIT_FAILED
     print(summary)
     print()
@@ -265,10 +237,10 @@ def _study_circle(args: argparse.Namespace) -> int:
             machine, args.profile, samples=args.samples, radius=args.radius
         )
     except MissingTableError as e:  # the machine file lacks what the study needs
-        _error(f"--machine: study circle needs {e.table}: {e}")
+        error(f"--machine: study circle needs {e.table}: {e}")
         return EXIT_USAGE
     except HexapodError as e:
-        _error(f"study circle failed on machine {machine.name!r}: {e}")
+        error(f"study circle failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
     return _write(
         args.out,
@@ -293,10 +265,10 @@ def _study_friction(args: argparse.Namespace) -> int:
             ball_radius=args.ball_radius,
         )
     except MissingTableError as e:  # the machine file lacks what the study needs
-        _error(f"--machine: study friction needs {e.table}: {e}")
+        error(f"--machine: study friction needs {e.table}: {e}")
         return EXIT_USAGE
     except HexapodError as e:
-        _error(f"study friction failed on machine {machine.name!r}: {e}")
+        error(f"study friction failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
     return _write(
         args.out,

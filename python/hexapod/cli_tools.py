@@ -37,6 +37,7 @@ from ._core import (
     MissingTableError,
     StrutOutOfRangeError,
 )
+from .studies import plotting_available
 
 __all__ = ["add_commands"]
 
@@ -83,7 +84,8 @@ class UsageError(Exception):
     """Bad usage or a bad input file: exit status 2."""
 
 
-def _error(message: str) -> None:
+def error(message: str) -> None:
+    """Print `message` to stderr as the command's error."""
     print(f"hexapod: {message}", file=sys.stderr)
 
 
@@ -261,12 +263,12 @@ def _failed(e: HexapodError) -> int:
     argument (the base class) or input."""
     if isinstance(e, StrutOutOfRangeError):
         row = "" if e.row is None else f"row {e.row + 1}: "
-        _error(
+        error(
             f"{row}strut {e.strut + 1} would be {e.length:.6g} m long, outside the stroke "
             f"[{e.min:g}, {e.max:g}] m"
         )
     else:
-        _error(one_based(str(e)))
+        error(one_based(str(e)))
     if type(e) is HexapodError or isinstance(e, (MachineFileError, MissingTableError)):
         return EXIT_USAGE  # a bad argument, or a machine file without what the command needs
     return EXIT_FAILED
@@ -314,7 +316,7 @@ def _fk(args: argparse.Namespace) -> int:
     failed = np.flatnonzero(~np.asarray(r.converged, bool))
     if failed.size:
         rows = ", ".join(str(k + 1) for k in failed[:10])
-        _error(
+        error(
             f"fk did not converge for {failed.size} of {l.shape[0]} rows (rows {rows}); "
             "try --guess nearer the pose or --method damped"
         )
@@ -430,7 +432,7 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
     if r.status != "ok":
-        _error(one_based(str(r.message)))
+        error(one_based(str(r.message)))
         return EXIT_FAILED
     return EXIT_OK
 
@@ -448,14 +450,6 @@ def _circle(m: Machine, name: str, radius: float) -> Any:
 # --- workspace, draw ----------------------------------------------------------------------
 
 PLOT_HINT = 'matplotlib is not installed; for {png}: pip install "hexapod[plot]"'
-
-
-def _plotting() -> bool:
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def _out_dir(path: Path) -> Path:
@@ -502,11 +496,11 @@ def _workspace(args: argparse.Namespace) -> int:
             f.write("axis,lo_rad,hi_rad\n")
             for k, r in ranges.items():
                 f.write(f"{k},{r[0] if r else 'nan'},{r[1] if r else 'nan'}\n")
-        if _plotting():
+        if plotting_available():
             pictures.plot_workspace(s, ranges, out / "workspace.png", title=f"machine {m.name}")
             written.append(out / "workspace.png")
         else:
-            _error(PLOT_HINT.format(png="workspace.png"))
+            error(PLOT_HINT.format(png="workspace.png"))
     except OSError as e:
         raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
     inside = s["inside"]
@@ -529,7 +523,7 @@ def _workspace(args: argparse.Namespace) -> int:
         }
         print(json.dumps(summary, indent=2))
         if not summary["home_inside"]:
-            _error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
+            error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
             return EXIT_FAILED
         return EXIT_OK
     print(
@@ -553,7 +547,7 @@ def _workspace(args: argparse.Namespace) -> int:
     for p in written:
         print(f"wrote {p}")
     if not m.in_workspace(m.home):
-        _error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
+        error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
         return EXIT_FAILED
     return EXIT_OK
 
@@ -587,7 +581,7 @@ def _draw(args: argparse.Namespace) -> int:
     except OSError as e:
         raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
     print(f"wrote {numbers}")
-    if _plotting():
+    if plotting_available():
         title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in q)})"
         up = ("x", "y", "z")[int(np.argmax(np.abs(np.asarray(m.gravity))))]
         pictures.plot_machine(
@@ -600,11 +594,11 @@ def _draw(args: argparse.Namespace) -> int:
         )
         print(f"wrote {out}")
     else:
-        _error(PLOT_HINT.format(png=out.name))
+        error(PLOT_HINT.format(png=out.name))
     lo, hi = m.stroke
     outside = np.flatnonzero((g["lengths"] < lo) | (g["lengths"] > hi))
     if outside.size:
-        _error(
+        error(
             f"struts {', '.join(str(i + 1) for i in outside)} are outside the stroke at this pose"
         )
         return EXIT_FAILED
@@ -614,7 +608,8 @@ def _draw(args: argparse.Namespace) -> int:
 # --- the parsers --------------------------------------------------------------------------
 
 
-def _finite(text: str) -> float:
+def finite_float(text: str) -> float:
+    """argparse type: a finite number."""
     try:
         value = float(text)
     except ValueError:
@@ -624,25 +619,39 @@ def _finite(text: str) -> float:
     return value
 
 
-def _positive(text: str) -> float:
-    value = _finite(text)
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    value = finite_float(text)
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
 
 
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+def non_negative_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
     return value
 
 
+def integer_at_least(minimum: int) -> Callable[[str], int]:
+    """argparse type: an integer of at least `minimum`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
+        return value
+
+    return parse
+
+
 def _grid(text: str) -> int:
-    value = _count(text)
+    value = integer_at_least(1)(text)
     if not 2 <= value <= 2001:
         raise argparse.ArgumentTypeError(f"must be 2 to 2001, got {value}")
     return value
@@ -679,7 +688,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     _common(ik)
-    ik.add_argument("--pose", nargs=6, type=_finite, metavar="N", help="X Y Z a1 a2 a3")
+    ik.add_argument("--pose", nargs=6, type=finite_float, metavar="N", help="X Y Z a1 a2 a3")
     ik.add_argument("--input", type=Path, metavar="FILE", help="poses, 6 numbers a row")
     ik.add_argument(
         "--no-limits", action="store_true", help="do not check the stroke (exit 1 outside it)"
@@ -696,11 +705,13 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     _common(fk)
-    fk.add_argument("--lengths", nargs=6, type=_finite, metavar="L", help="l1 .. l6 (m)")
+    fk.add_argument("--lengths", nargs=6, type=finite_float, metavar="L", help="l1 .. l6 (m)")
     fk.add_argument("--input", type=Path, metavar="FILE", help="strut lengths, 6 a row")
-    fk.add_argument("--guess", nargs=6, type=_finite, metavar="N", help="start pose")
-    fk.add_argument("--tol", type=_positive, default=1e-10, help="residual tolerance, m")
-    fk.add_argument("--max-iter", type=_count, default=50, help="iteration cap (default 50)")
+    fk.add_argument("--guess", nargs=6, type=finite_float, metavar="N", help="start pose")
+    fk.add_argument("--tol", type=positive_float, default=1e-10, help="residual tolerance, m")
+    fk.add_argument(
+        "--max-iter", type=integer_at_least(1), default=50, help="iteration cap (default 50)"
+    )
     fk.add_argument(
         "--method", choices=("newton", "damped", "euler"), default="newton", help="iteration"
     )
@@ -758,13 +769,16 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     _common(sim)
     sim.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="named motion")
     sim.add_argument(
-        "--radius", type=_positive, default=0.40, help="the circle's radius, m (default 0.40)"
+        "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
     )
     sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
-    sim.add_argument("--dt", type=_positive, default=1e-3, help="step, s (default 1e-3)")
-    sim.add_argument("--t-end", type=_positive, help="end time, s (default: the motion's)")
+    sim.add_argument("--dt", type=positive_float, default=1e-3, help="step, s (default 1e-3)")
+    sim.add_argument("--t-end", type=positive_float, help="end time, s (default: the motion's)")
     sim.add_argument(
-        "--record-every", type=_count, default=10, help="record every N steps (default 10)"
+        "--record-every",
+        type=integer_at_least(1),
+        default=10,
+        help="record every N steps (default 10)",
     )
     sim.add_argument("--friction", action="store_true", help="Coulomb friction in the joints")
     sim.set_defaults(run=run(_simulate))
@@ -782,7 +796,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     )
     ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
     ws.add_argument("--plane", choices=("xy", "xz", "yz"), help="default: horizontal")
-    ws.add_argument("--half-width", type=_positive, help="m (default: half the base radius)")
+    ws.add_argument("--half-width", type=positive_float, help="m (default: half the base radius)")
     ws.add_argument("--n", type=_grid, default=101, help="grid points a side, 2 to 2001 (101)")
     ws.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory")
     ws.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -799,11 +813,11 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     draw.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
-    draw.add_argument("--pose", nargs=6, type=_finite, metavar="N", help="X Y Z a1 a2 a3")
+    draw.add_argument("--pose", nargs=6, type=finite_float, metavar="N", help="X Y Z a1 a2 a3")
     draw.add_argument("--color", choices=("stroke", "force"), default="stroke")
     draw.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="draw a path")
     draw.add_argument(
-        "--radius", type=_positive, default=0.40, help="the circle's radius, m (default 0.40)"
+        "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
     )
     draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
     draw.set_defaults(run=run(_draw))

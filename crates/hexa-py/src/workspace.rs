@@ -1,7 +1,7 @@
 //! The workspace as methods of `hexapod.Machine`: `in_workspace`, `workspace_report`,
 //! `workspace_slice` and `rotation_range`.
 
-use hexa_core::workspace::{report, rotation_range, WorkspaceReport};
+use hexa_core::workspace::{report, rotation_range, Workspace, WorkspaceReport};
 use hexa_core::{Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::PyArray1;
@@ -67,8 +67,8 @@ impl PyMachine {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let m = &self.inner;
-        apply(py, [(q, "q")], |[q]| match report(m, q) {
+        let ws = Workspace::new(&self.inner).map_err(|e| to_pyerr(py, e, None))?;
+        apply(py, [(q, "q")], |[q]| match ws.report(q) {
             Ok(r) => Ok(Inside(r.inside())),
             // A bad input is an error; a pose that cannot be evaluated is outside.
             Err(e @ hexa_core::HexaError::NonFinite { .. }) => Err(e),
@@ -165,6 +165,7 @@ impl PyMachine {
                 ));
             }
         }
+        let ws = Workspace::new(m).map_err(|e| to_pyerr(py, e, None))?;
         let grid: Vec<f64> = (0..n)
             .map(|k| -half_width + 2.0 * half_width * k as f64 / (n - 1) as f64)
             .collect();
@@ -179,7 +180,7 @@ impl PyMachine {
                         let mut q = Vector6::new(c.x, c.y, c.z, ang.x, ang.y, ang.z);
                         q[a] += u;
                         q[b] += v;
-                        match report(m, &q) {
+                        match ws.report(&q) {
                             Ok(r) => {
                                 inside.push(r.inside());
                                 cond.push(r.cond_j1inv);

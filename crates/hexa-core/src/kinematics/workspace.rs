@@ -93,11 +93,42 @@ fn u_angles(u: &Vector3, n: &Vector3, n0: &Vector3) -> [f64; 2] {
     [turn, tilt]
 }
 
+/// The workspace of a machine, with the home pose its joint angles are measured from
+/// computed once: for checking many poses (a slice, a rotation range, a controller's loop).
+#[derive(Debug, Clone)]
+pub struct Workspace<'m> {
+    m: &'m Machine,
+    home: Pose,
+}
+
+impl<'m> Workspace<'m> {
+    /// The workspace of `m`.
+    pub fn new(m: &'m Machine) -> Result<Self> {
+        Ok(Workspace {
+            m,
+            home: Pose::new(m, m.home())?,
+        })
+    }
+
+    /// The workspace check of `q`: [`report`].
+    pub fn report(&self, q: &Pose6) -> Result<WorkspaceReport> {
+        report_about(self.m, &self.home, q)
+    }
+
+    /// Whether `q` is inside: [`in_workspace`].
+    pub fn contains(&self, q: &Pose6) -> bool {
+        self.report(q).is_ok_and(|r| r.inside())
+    }
+}
+
 /// The workspace check of the pose `q` (see the module doc). Errors only where the pose
 /// itself cannot be evaluated (non-finite `q`, a zero-length strut).
 pub fn report(m: &Machine, q: &Pose6) -> Result<WorkspaceReport> {
+    Workspace::new(m)?.report(q)
+}
+
+fn report_about(m: &Machine, home: &Pose, q: &Pose6) -> Result<WorkspaceReport> {
     let pose = Pose::new(m, q)?;
-    let home = Pose::new(m, m.home())?;
     let limits = m.limits().copied().unwrap_or_default();
     let (lmin, lmax) = (m.length_min, m.length_max);
     let mut lengths = [0.0; N_STRUTS];
@@ -191,7 +222,7 @@ pub fn report(m: &Machine, q: &Pose6) -> Result<WorkspaceReport> {
 /// Whether `q` is inside the workspace (see [`report`]); a pose that cannot be evaluated
 /// is not.
 pub fn in_workspace(m: &Machine, q: &Pose6) -> bool {
-    report(m, q).is_ok_and(|r| r.inside())
+    Workspace::new(m).is_ok_and(|w| w.contains(q))
 }
 
 /// Most steps [`rotation_range`] takes each way.
@@ -222,7 +253,8 @@ pub fn rotation_range(
             ),
         });
     }
-    if !in_workspace(m, q0) {
+    let ws = Workspace::new(m)?;
+    if !ws.contains(q0) {
         return Ok(None);
     }
     let rot0 = crate::kinematics::rotation_at(m, q0)?;
@@ -237,7 +269,7 @@ pub fn rotation_range(
         let q = Pose6::new(q0[0], q0[1], q0[2], a.x, a.y, a.z);
         match Pose::new(m, &q) {
             Ok(p) => (
-                in_workspace(m, &q),
+                ws.contains(&q),
                 p.j1inv.determinant().signum(),
                 p.omega_map.determinant().signum(),
             ),

@@ -413,6 +413,29 @@ fn stored_energy(m: &Machine, d: &Drive, x: &State) -> f64 {
         + 0.5 * d.inductance * i.norm_squared()
 }
 
+/// A 0.1 s run from rest at home under sinusoidal voltages about the holding ones, in
+/// steps of `dt / 2`: the states at every half step (for Simpson's rule over steps of `dt`)
+/// and the voltages.
+fn sinusoid_run(m: &Machine, dt: f64, joints: JointModel) -> (Vec<State>, impl Fn(f64) -> Vector6) {
+    let (x0, v0) = at_rest(m, &INGERSOLL_HOME);
+    let volts =
+        move |t: f64| v0 + Vector6::new(3.0, -2.0, 1.5, 2.5, -1.0, 2.0) * (5.0 * (20.0 * t).sin());
+    let opts = SimOptions {
+        t0: 0.0,
+        t_end: 0.1,
+        dt: dt / 2.0,
+        breakpoints: &[],
+        record_every: 1,
+        joints,
+    };
+    let mut xs: Vec<State> = Vec::new();
+    simulate(m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {
+        xs.push(*x)
+    })
+    .unwrap();
+    (xs, volts)
+}
+
 #[test]
 fn energy_balance_along_a_simulation() {
     // Over a simulated motion: E(T) − E(0) = ∫ (v·i − R Σ i² − (V_a/K_a) Σ l̇² − offset) dt,
@@ -420,23 +443,8 @@ fn energy_balance_along_a_simulation() {
     for kb_equals_kt in [true, false] {
         let m = machine(JointCode::SU, kb_equals_kt);
         let d = Drive::of(&m, "test").unwrap();
-        let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
-        let volts =
-            |t: f64| v0 + Vector6::new(3.0, -2.0, 1.5, 2.5, -1.0, 2.0) * (5.0 * (20.0 * t).sin());
         let dt = 4e-4;
-        let opts = SimOptions {
-            t0: 0.0,
-            t_end: 0.1,
-            dt: dt / 2.0,
-            breakpoints: &[],
-            record_every: 1,
-            joints: JointModel::Frictionless,
-        };
-        let mut xs: Vec<State> = Vec::new();
-        simulate(&m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {
-            xs.push(*x)
-        })
-        .unwrap();
+        let (xs, volts) = sinusoid_run(&m, dt, JointModel::Frictionless);
         let net = |k: usize| {
             let (q, qd, i) = split(&xs[k]);
             let ldot = crate::kinematics::strut_velocities(&m, &q, &qd).unwrap();
@@ -523,23 +531,8 @@ fn energy_balance_along_a_simulation_with_friction() {
     for j in [JointCode::SS, JointCode::US, JointCode::SU] {
         let m = sticky(j);
         let d = Drive::of(&m, "test").unwrap();
-        let (x0, v0) = at_rest(&m, &INGERSOLL_HOME);
-        let volts =
-            |t: f64| v0 + Vector6::new(3.0, -2.0, 1.5, 2.5, -1.0, 2.0) * (5.0 * (20.0 * t).sin());
         let dt = 1e-4;
-        let opts = SimOptions {
-            t0: 0.0,
-            t_end: 0.1,
-            dt: dt / 2.0,
-            breakpoints: &[],
-            record_every: 1,
-            joints: JointModel::Coulomb,
-        };
-        let mut xs: Vec<State> = Vec::new();
-        simulate(&m, &x0, &opts, &mut |t, _| Ok(volts(t)), &mut |_, x| {
-            xs.push(*x)
-        })
-        .unwrap();
+        let (xs, volts) = sinusoid_run(&m, dt, JointModel::Coulomb);
         let terms = |k: usize| {
             let t = k as f64 * dt / 2.0;
             let c = coupled(&m, &xs[k], &volts(t), JointModel::Coulomb, "test").unwrap();
