@@ -7,6 +7,7 @@
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
 #   make soak    10^7 mixed calls across 4 threads: no error, no RSS growth, same checksums
+#   make pictures  redraw the pictures of the README and docs/ into docs/img/
 #
 # Needs only cargo and Python 3.11 with pip; everything else goes into .venv.
 
@@ -28,7 +29,7 @@ DEMO_OUT_10 := out/fig10
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: all test demo lint fmt bench soak build clean
+.PHONY: all test demo lint fmt bench soak pictures build clean
 
 all: test
 
@@ -77,6 +78,20 @@ demo: build $(VENV)/.demo-deps
 
 soak: build
 	$(VPY) benches/soak.py
+
+# The pictures the README and docs/ show, each from the command a user would run; the CSV
+# files beside them are not kept.
+IMG := docs/img
+pictures: build $(VENV)/.demo-deps
+	mkdir -p $(IMG)
+	$(VPY) -m hexapod study circle --out $(IMG)/tmp > /dev/null
+	$(VPY) -m hexapod study friction --out $(IMG)/tmp > /dev/null
+	mv $(IMG)/tmp/fig8.png $(IMG)/tmp/fig10.png $(IMG)/
+	$(VPY) -m hexapod workspace --machine examples/desk_hexapod.toml --out $(IMG)/tmp > /dev/null
+	mv $(IMG)/tmp/workspace.png $(IMG)/workspace.png
+	$(VPY) -m hexapod draw --trajectory circle --color force --out $(IMG)/tmp/machine.png > /dev/null
+	mv $(IMG)/tmp/machine.png $(IMG)/machine.png
+	rm -r $(IMG)/tmp
 
 lint: build $(VENV)/.lint-deps
 	cargo fmt --all --check

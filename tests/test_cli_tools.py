@@ -5,6 +5,7 @@ input), with messages that name the file, row and argument."""
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import re
 import sys
@@ -298,6 +299,77 @@ def test_progress_bars_only_on_a_terminal_after_a_second(monkeypatch: pytest.Mon
     assert seen == pytest.approx([0.4, 0.8, 1.0])
 
 
+def test_the_studies_report_progress_and_give_the_same_numbers() -> None:
+    from hexapod import studies
+    from hexapod.studies import friction as friction_studies
+
+    m = hexapod.Machine.ingersoll()
+    seen: list[float] = []
+    with_bar = studies.circle_study(m, samples=5001, progress=seen.append)
+    plain = studies.circle_study(m, samples=5001)
+    assert seen == pytest.approx([2000 / 4999, 4000 / 4999, 1.0, 1.0])  # blocks of 2000
+    np.testing.assert_array_equal(with_bar.t, plain.t)
+    for key in studies.COMPONENTS:
+        np.testing.assert_array_equal(with_bar.components[key], plain.components[key])
+    np.testing.assert_array_equal(with_bar.voltage, plain.voltage)
+
+    seen = []
+    result = friction_studies.friction_study(m, samples=201, progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0
+    assert all(b >= a for a, b in itertools.pairwise(seen))
+    assert any(0.0 < x < 0.5 for x in seen) and any(0.5 < x < 1.0 for x in seen)
+    again = friction_studies.friction_study(m, samples=201)
+    np.testing.assert_array_equal(result.difference, again.difference)
+    assert result.coefficient_for_paper == again.coefficient_for_paper
+
+    class Stop(Exception):
+        pass
+
+    def stop(fraction: float) -> None:
+        if fraction > 0.6:
+            raise Stop
+
+    with pytest.raises(Stop):
+        friction_studies.friction_study(m, samples=201, progress=stop)
+
+
+def test_a_failing_block_reports_the_row_in_the_whole_run() -> None:
+    from hexapod.studies.circle import _in_blocks
+
+    def run(t: np.ndarray) -> hexapod.Record:
+        bad = np.flatnonzero(t >= 4500.0)
+        if bad.size:
+            err = hexapod.SingularError(f"row {bad[0]}: singular")
+            raise err
+        return hexapod.Record({"t": t, "components": {"a": 2 * t}})
+
+    t = np.arange(5000.0)
+    with pytest.raises(hexapod.SingularError, match="row 4500:"):
+        _in_blocks(run, t, lambda fraction: None)
+    good = _in_blocks(run, t[:4400], lambda fraction: None)
+    np.testing.assert_array_equal(good["t"], t[:4400])
+    np.testing.assert_array_equal(good.components["a"], 2 * t[:4400])
+
+
+def test_the_study_commands_draw_a_bar_on_a_terminal(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hexapod import cli
+    from hexapod.cli_tools import Progress
+
+    class Eager(Progress):
+        def __init__(self, label: str) -> None:
+            super().__init__(label, after=0.0)
+            self.tty = True
+
+    monkeypatch.setattr(cli, "Progress", Eager)
+    for study, samples in (("circle", "5001"), ("friction", "201")):
+        argv = ["study", study, "--samples", samples, "--out", str(tmp_path)]
+        assert cli.main(argv) == 0
+        err = capsys.readouterr().err
+        assert f"\rstudy {study} [" in err and "100.0 %\n" in err
+
+
 def test_outputs_read_back_as_inputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """ik's output is fk's input and fk's is ik's, in CSV and JSON."""
     m = hexapod.Machine.ingersoll()
@@ -391,7 +463,96 @@ def test_workspace_summary_as_json(tmp_path: Path, capsys: pytest.CaptureFixture
     summary = json.loads(out)
     table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=1)
     assert summary["inside_share"] == pytest.approx(table[:, 2].mean())
-    assert summary["home_inside"] is True and summary["plane"] == ["X", "Y"]
+    assert summary["pose_inside"] is True and summary["plane"] == ["X", "Y"]
     m = hexapod.Machine.from_toml(DESK)
+    assert summary["pose"] == pytest.approx(list(m.home))
     expected = list(m.rotation_range(m.home, [0, 0, 1]))  # type: ignore[arg-type]
     assert summary["rotation_ranges_rad"]["Z"] == pytest.approx(expected)
+
+
+def test_workspace_at_another_pose(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--pose moves the plane and the orientation held over it, and the rotation ranges."""
+    m = hexapod.Machine.from_toml(DESK)
+    q = m.home + np.array([0.01, -0.005, 0.01, 0.05, -0.04, 0.03])
+    pose = [f"{x:.17g}" for x in q]
+    argv = ["workspace", "--machine", DESK, "--n", "21", "--pose", *pose, "--out", str(tmp_path)]
+    code, out, err = _run([*argv, "--json"], capsys)
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["pose"] == pytest.approx(list(q)) and summary["pose_inside"] is True
+    s = m.workspace_slice("xy", summary["half_width"], 21, center=q[:3], angles=q[3:])
+    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(table[:, 2], s["inside"].ravel())
+    np.testing.assert_allclose(table[:, 0], np.meshgrid(s["u"], s["v"])[0].ravel(), rtol=1e-11)
+    for key, axis in (("X", [1, 0, 0]), ("Y", [0, 1, 0]), ("Z", [0, 0, 1])):
+        expected = list(m.rotation_range(q, axis))  # type: ignore[arg-type]
+        assert summary["rotation_ranges_rad"][key] == pytest.approx(expected)
+    assert (
+        summary["rotation_ranges_rad"]
+        != json.loads(_run([*argv[:5], "--json", "--out", str(tmp_path)], capsys)[1])[
+            "rotation_ranges_rad"
+        ]
+    )
+    code, out, _ = _run(argv, capsys)
+    assert code == 0 and "through the pose (" in out and "rotation about Z at the pose" in out
+    # A pose out of reach: the map is still written, exit 1 with the limit that stops it.
+    far = [f"{x:.17g}" for x in m.home + np.array([0.5, 0, 0, 0, 0, 0])]
+    code, _, err = _run([*argv[:5], "--pose", *far, "--out", str(tmp_path)], capsys)
+    assert code == 1 and "the pose is outside the workspace: stroke" in err
+
+
+def test_negative_numbers_in_exponent_form_are_numbers(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """argparse alone reads `-4e-1` as an option; the command reads it as the number."""
+    code, out, err = _run(["ik", "--pose", "0.2", "0.3", "-4e-1", "0.1", "-1.4E0", "1e-1"], capsys)
+    assert code == 0, err
+    expected = hexapod.Machine.ingersoll().ik([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
+    np.testing.assert_allclose(np.loadtxt(io.StringIO(out), skiprows=1), expected, rtol=1e-9)
+    code, _, err = _run(["ik", "--pose", "0.2", "0.3", "-inf", "0.1", "-1.4", "0.1"], capsys)
+    assert code == 2 and "--pose: must be finite, got -inf" in err
+    code, _, err = _run(["ik", "--pose", "0.2", "0.3", "-x", "0.1", "-1.4", "0.1"], capsys)
+    assert code == 2  # still an unknown option, not a number
+
+
+def test_draw_along_a_path(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--trajectory writes the numbers along the path and colours by the worst of them;
+    --json prints them; a path that leaves the stroke exits 1 naming the struts."""
+    png = tmp_path / "m.png"
+    argv = ["draw", "--trajectory", "circle", "--color", "force", "--json", "--out", str(png)]
+    code, out, err = _run(argv, capsys)
+    assert code == 0, err
+    summary = json.loads(out)
+    m = hexapod.Machine.ingersoll()
+    table = np.loadtxt(tmp_path / "m_path.csv", delimiter=",", skiprows=1)
+    traj = trajectory.tilted_circle("trapezoid")
+    t = np.linspace(0.0, traj.duration, 400)
+    q, qd, qdd, _ = traj.sample(t)
+    np.testing.assert_allclose(table[:, 0], t, rtol=1e-11)
+    np.testing.assert_allclose(table[:, 7:13], m.ik(q), rtol=1e-11)
+    force = m.inverse_dynamics(q, qd, qdd)
+    np.testing.assert_allclose(table[:, 19:25], force, rtol=1e-10, atol=1e-9)
+    path = summary["path"]
+    assert path["samples"] == 400 and path["trajectory"] == "circle"
+    np.testing.assert_allclose(path["force_peak"], np.abs(force).max(axis=0), rtol=1e-12)
+    lo, hi = m.stroke
+    used = (m.ik(q) - lo) / (hi - lo)
+    np.testing.assert_allclose(path["stroke_used_max"], used.max(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(path["stroke_used_min"], used.min(axis=0), rtol=1e-12)
+    assert [s["strut"] for s in summary["struts"]] == [1, 2, 3, 4, 5, 6]
+    np.testing.assert_allclose([s["length"] for s in summary["struts"]], m.ik(m.home))
+    assert str(tmp_path / "m_path.csv") in summary["files"]
+    # Too wide a circle for the desk machine: the files are written, exit 1.
+    code, _, err = _run(
+        ["draw", "--machine", DESK, "--trajectory", "circle", "--radius", "0.2", "--out", str(png)],
+        capsys,
+    )
+    assert code == 1 and "the path leaves the stroke: struts" in err and "first at t =" in err
+
+
+def test_the_worst_share_of_the_stroke_is_the_one_nearest_an_end() -> None:
+    from hexapod.pictures import extreme_share
+
+    used = np.array([[0.5, 0.2, 0.6], [0.4, 0.9, 0.05], [0.55, 0.25, 0.7]])
+    np.testing.assert_array_equal(extreme_share(used, axis=0), [0.4, 0.9, 0.05])
+    np.testing.assert_array_equal(extreme_share(used, axis=1), [0.2, 0.05, 0.25])

@@ -105,3 +105,31 @@ def test_readme_workspace_example_runs(
     monkeypatch.chdir(ROOT)
     exec(compile(block.group(1), "README.md", "exec"), {})
     assert capsys.readouterr().out.splitlines() == ["33% of the square is reachable", "stroke"]
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor for a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"[`*]", "", heading.strip().lower())
+    return "".join(c for c in text if c.isalnum() or c in " -_").replace(" ", "-")
+
+
+def test_every_link_and_picture_of_the_docs_resolves() -> None:
+    """Relative links and images in the README and docs/ name files that exist, and their
+    #anchors headings of those files."""
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    checked = 0
+    for page in pages:
+        text = page.read_text()
+        prose = re.sub(r"```.*?```", "", text, flags=re.DOTALL)
+        for target in re.findall(r"\]\(([^)\s]+)\)", prose):
+            if re.match(r"[a-z]+:", target):
+                continue  # http(s), mailto
+            path, _, anchor = target.partition("#")
+            file = (page.parent / path).resolve() if path else page
+            assert file.exists(), f"{page.name}: {target} does not exist"
+            if anchor:
+                headings = re.findall(r"^#+ (.*)$", file.read_text(), flags=re.MULTILINE)
+                slugs = {_slug(h) for h in headings}
+                assert anchor in slugs, f"{page.name}: {target}: no such heading in {file.name}"
+            checked += 1
+    assert checked > 20

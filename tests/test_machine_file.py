@@ -289,3 +289,52 @@ def test_rounding_in_the_base_plane_does_not_turn_the_derived_home_over() -> Non
         d["base"]["points"][0][2] = residue
         d["gravity"] = [0.0, tilt, -9.81]
         assert hexapod.Machine.from_dict(d).home[2] > 0.2, (residue, tilt)
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        ("platform",),
+        ("base",),
+        ("struts",),
+        ("struts", "part1"),
+        ("struts", "part2"),
+        ("actuator",),
+        ("friction",),
+        ("limits",),
+    ],
+    ids=lambda p: ".".join(p),
+)
+def test_a_table_given_as_a_list_of_its_values_is_refused(path: tuple[str, ...]) -> None:
+    """serde alone would read `friction = [0.1, 0.025]` by position, silently."""
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["limits"] = {"spherical_cone": 0.5, "cond_j1inv_max": 1e4}
+    parent = d
+    for key in path[:-1]:
+        parent = parent[key]
+    parent[path[-1]] = list(parent[path[-1]].values())
+    field = ".".join(path)
+    with pytest.raises(hexapod.MachineFileError, match="expected a table") as e:
+        hexapod.Machine.from_dict(d)
+    assert e.value.field == field
+    parent[path[-1]] = []
+    with pytest.raises(hexapod.MachineFileError, match="expected a table"):
+        hexapod.Machine.from_dict(d)
+
+
+def test_u_joint_ranges_are_refused_where_no_strut_has_that_u_joint() -> None:
+    ranges = [[-0.4, 0.4], [-0.3, 0.3]]
+    for joints, key, accepted in (
+        ("SS", "u_base", False),
+        ("US", "u_base", True),
+        ("US", "u_platform", False),
+        ("SU", "u_platform", True),
+    ):
+        d = hexapod.Machine.ingersoll(joints).to_dict()  # type: ignore[arg-type]
+        d["limits"] = {key: ranges}
+        if accepted:
+            assert hexapod.Machine.from_dict(d).limits[key] == ranges
+        else:
+            with pytest.raises(hexapod.MachineFileError, match="no strut has a U joint") as e:
+                hexapod.Machine.from_dict(d)
+            assert e.value.field == f"limits.{key}"

@@ -9,24 +9,32 @@ import pytest
 
 import hexapod
 
+RANGES = [[-0.4, 0.4], [-0.3, 0.3]]
+
 
 def _limited(joints: str = "SS", **limits: object) -> hexapod.Machine:
-    d = hexapod.Machine.ingersoll(joints).to_dict()  # type: ignore[arg-type]
-    d["limits"] = {
-        "spherical_cone": 0.5,
-        "u_base": [[-0.4, 0.4], [-0.3, 0.3]],
-        "u_platform": [[-0.4, 0.4], [-0.3, 0.3]],
-        **limits,
-    }
+    """The Ingersoll machine with a 0.5 rad cone and 0.4/0.3 rad ranges at each U joint it
+    has; "mixed" alternates US and SU struts."""
+    if joints == "mixed":
+        d = hexapod.Machine.ingersoll("US").to_dict()
+        d["struts"]["joints"] = ["US", "SU"] * 3
+    else:
+        d = hexapod.Machine.ingersoll(joints).to_dict()  # type: ignore[arg-type]
+    d["limits"] = {"spherical_cone": 0.5}
+    if joints in ("US", "mixed"):
+        d["limits"]["u_base"] = RANGES
+    if joints in ("SU", "mixed"):
+        d["limits"]["u_platform"] = RANGES
+    d["limits"].update(limits)
     return hexapod.Machine.from_dict(d)
 
 
 def test_the_limits_table_round_trips_and_is_checked(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    m = _limited(cond_j1inv_max=1e4)
+    m = _limited("mixed", cond_j1inv_max=1e4)
     assert m.limits == {
         "spherical_cone": 0.5,
-        "u_base": [[-0.4, 0.4], [-0.3, 0.3]],
-        "u_platform": [[-0.4, 0.4], [-0.3, 0.3]],
+        "u_base": RANGES,
+        "u_platform": RANGES,
         "cond_j1inv_max": 1e4,
     }
     path = tmp_path / "m.toml"

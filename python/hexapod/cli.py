@@ -18,14 +18,17 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from . import studies
 from ._core import HexapodError, Machine, MissingTableError, __version__
 from .cli_tools import (
     PLOT_HINT,
+    Progress,
     UsageError,
     add_commands,
     error,
@@ -43,8 +46,21 @@ EXIT_FAILED = 1
 EXIT_USAGE = 2
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, with negative numbers in exponent form (`--pose 0 0 -1e-3 ...`)
+    read as numbers: argparse alone takes `-1e-3` for an option and says the argument
+    before it is short. `-inf` and `-nan` are numbers too, so that the argument's own
+    check names them."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
+        )
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="hexapod",
         description="Kinematics, dynamics and the studies of Stewart-platform machine tools "
         "(Harib & Srinivasan, 2003). Every command takes --help.",
@@ -232,9 +248,10 @@ def _study_circle(args: argparse.Namespace) -> int:
     machine = _machine_and_out(args)
     if isinstance(machine, int):
         return machine
+    bar = Progress("study circle")
     try:
         result = studies.circle_study(
-            machine, args.profile, samples=args.samples, radius=args.radius
+            machine, args.profile, samples=args.samples, radius=args.radius, progress=bar
         )
     except MissingTableError as e:  # the machine file lacks what the study needs
         error(f"--machine: study circle needs {e.table}: {e}")
@@ -242,6 +259,8 @@ def _study_circle(args: argparse.Namespace) -> int:
     except HexapodError as e:
         error(f"study circle failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
+    finally:
+        bar.close()
     return _write(
         args.out,
         "fig8",
@@ -255,6 +274,7 @@ def _study_friction(args: argparse.Namespace) -> int:
     machine = _machine_and_out(args)
     if isinstance(machine, int):
         return machine
+    bar = Progress("study friction")
     try:
         result = friction_studies.friction_study(
             machine,
@@ -263,6 +283,7 @@ def _study_friction(args: argparse.Namespace) -> int:
             radius=args.radius,
             coefficient=args.coefficient,
             ball_radius=args.ball_radius,
+            progress=bar,
         )
     except MissingTableError as e:  # the machine file lacks what the study needs
         error(f"--machine: study friction needs {e.table}: {e}")
@@ -270,6 +291,8 @@ def _study_friction(args: argparse.Namespace) -> int:
     except HexapodError as e:
         error(f"study friction failed on machine {machine.name!r}: {e}")
         return EXIT_FAILED
+    finally:
+        bar.close()
     return _write(
         args.out,
         "fig10",

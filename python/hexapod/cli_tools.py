@@ -474,15 +474,25 @@ def _workspace(args: argparse.Namespace) -> int:
     plane = args.plane or _horizontal_plane(m)
     size = float(np.max(np.linalg.norm(m.base_points - m.base_points.mean(axis=0), axis=1)))
     half = args.half_width if args.half_width is not None else 0.5 * size
+    at_home = args.pose is None
+    q = np.asarray(m.home if at_home else args.pose, dtype=np.float64)
+    where = "home" if at_home else "the pose"
     bar = Progress("workspace")
     try:
-        s = m.workspace_slice(plane, half, args.n, progress=bar)  # type: ignore[arg-type]
+        s = m.workspace_slice(
+            plane,  # type: ignore[arg-type]
+            half,
+            args.n,
+            center=tuple(q[:3]),
+            angles=tuple(q[3:]),
+            progress=bar,
+        )
     except HexapodError as e:
         return _failed(e)
     finally:
         bar.close()
     axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
-    ranges = {k: m.rotation_range(m.home, a) for k, a in axes.items()}
+    ranges = {k: m.rotation_range(q, a) for k, a in axes.items()}
     uu, vv = np.meshgrid(s["u"], s["v"])
     table = np.column_stack(
         [uu.ravel(), vv.ravel(), s["inside"].ravel(), s["cond_j1inv"].ravel(), s["reason"].ravel()]
@@ -517,19 +527,31 @@ def _workspace(args: argparse.Namespace) -> int:
                 for c in sorted(set(s["reason"][~inside].tolist()))
             },
             "cond_j1inv_inside": [float(cond.min()), float(cond.max())] if cond.size else None,
+            "pose": [float(x) for x in q],
             "rotation_ranges_rad": {k: (list(r) if r else None) for k, r in ranges.items()},
-            "home_inside": bool(m.in_workspace(m.home)),
+            "pose_inside": bool(m.in_workspace(q)),
             "files": [str(p) for p in written],
         }
         print(json.dumps(summary, indent=2))
-        if not summary["home_inside"]:
-            error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
-            return EXIT_FAILED
-        return EXIT_OK
-    print(
-        f"workspace of machine {m.name!r} on the {a}{b} plane through home, "
-        f"{args.n} x {args.n} points over +-{half:g} m:"
-    )
+    else:
+        print(
+            f"workspace of machine {m.name!r} on the {a}{b} plane through {where} "
+            f"({', '.join(f'{x:g}' for x in q)}), {args.n} x {args.n} points over "
+            f"+-{half:g} m:"
+        )
+        _print_workspace(s, ranges, where, written)
+    if not m.in_workspace(q):
+        error(f"{where} is outside the workspace: {m.workspace_report(q)['reason']}")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+def _print_workspace(
+    s: dict[str, Any], ranges: dict[str, Any], where: str, written: list[Path]
+) -> None:
+    from . import pictures
+
+    inside = s["inside"]
     print(f"  inside: {inside.mean() * 100:.1f} % of the grid")
     for c in sorted(set(s["reason"][~inside].tolist())):
         share = np.sum(s["reason"] == c) / inside.size * 100
@@ -539,17 +561,13 @@ def _workspace(args: argparse.Namespace) -> int:
         print(f"  cond(J1^-1) inside: {cond.min():.3g} to {cond.max():.3g}")
     for k, r in ranges.items():
         text = (
-            "home is outside the workspace"
+            f"{where} is outside the workspace"
             if r is None
             else (f"{np.degrees(r[0]):.2f} to {np.degrees(r[1]):.2f} deg")
         )
-        print(f"  rotation about {k} at home: {text}")
+        print(f"  rotation about {k} at {where}: {text}")
     for p in written:
         print(f"wrote {p}")
-    if not m.in_workspace(m.home):
-        error(f"home is outside the workspace: {m.workspace_report(m.home)['reason']}")
-        return EXIT_FAILED
-    return EXIT_OK
 
 
 def _draw(args: argparse.Namespace) -> int:
@@ -561,40 +579,89 @@ def _draw(args: argparse.Namespace) -> int:
         g = pictures.machine_geometry(m, q)
     except HexapodError as e:
         return _failed(e)
-    path = None
+    along = None
     if args.trajectory is not None:
-        traj = _circle(m, args.trajectory, args.radius)
-        path = traj.sample(np.linspace(0.0, traj.duration, 400))[0][:, :3]
+        try:
+            along = pictures.path_numbers(m, _circle(m, args.trajectory, args.radius))
+        except HexapodError as e:
+            return _failed(e)
     out: Path = args.out
     if out.suffix.lower() != ".png":
         raise UsageError(f"--out {out}: expected a .png file")
     if out.is_dir():
         raise UsageError(f"--out {out}: is a directory")
     numbers = out.with_suffix(".csv")
+    path_csv = out.with_name(f"{out.stem}_path.csv")
     rows = np.column_stack(
         [np.arange(1, 7), g["base"], g["platform"], g["lengths"], g["stroke_used"], g["force"]]
     )
     header = "strut,bx,by,bz,ax,ay,az,length,stroke_used,force"
+    written = [numbers]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         np.savetxt(numbers, rows, delimiter=",", header=header, comments="", fmt="%.12g")
+        if along is not None:
+            columns = ["t", *COORDS, *LENGTHS]
+            columns += [f"stroke_used_{k}" for k in range(1, 7)]
+            columns += [f"force_{k}" for k in range(1, 7)]
+            table = np.column_stack(
+                [along[k] for k in ("t", "q", "lengths", "stroke_used", "force")]
+            )
+            np.savetxt(
+                path_csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g"
+            )
+            written.append(path_csv)
+        if plotting_available():
+            title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in q)})"
+            up = ("x", "y", "z")[int(np.argmax(np.abs(np.asarray(m.gravity))))]
+            pictures.plot_machine(
+                g,
+                out,
+                color=args.color,
+                trajectory=None if along is None else along["q"][:, :3],
+                title=title,
+                vertical=up,  # type: ignore[arg-type]
+                along=along,
+            )
+            written.append(out)
+        else:
+            error(PLOT_HINT.format(png=out.name))
     except OSError as e:
         raise UsageError(f"--out {out}: cannot write there: {e.strerror or e}") from None
-    print(f"wrote {numbers}")
-    if plotting_available():
-        title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in q)})"
-        up = ("x", "y", "z")[int(np.argmax(np.abs(np.asarray(m.gravity))))]
-        pictures.plot_machine(
-            g,
-            out,
-            color=args.color,
-            trajectory=path,
-            title=title,
-            vertical=up,  # type: ignore[arg-type]
-        )
-        print(f"wrote {out}")
+    if args.json:
+        struts = [
+            {
+                "strut": i + 1,
+                "base": [float(x) for x in g["base"][i]],
+                "platform": [float(x) for x in g["platform"][i]],
+                "length": float(g["lengths"][i]),
+                "stroke_used": float(g["stroke_used"][i]),
+                "force": _finite_or_none(g["force"][i]),
+            }
+            for i in range(6)
+        ]
+        path = None
+        if along is not None:
+            path = {
+                "trajectory": args.trajectory,
+                "samples": int(along["t"].size),
+                "duration": float(along["t"][-1]),
+                **{
+                    key: [_finite_or_none(x) for x in along[key]]
+                    for key in ("stroke_used_min", "stroke_used_max", "force_peak")
+                },
+            }
+        summary = {
+            "machine": m.name,
+            "pose": [float(x) for x in q],
+            "struts": struts,
+            "path": path,
+            "files": [str(p) for p in written],
+        }
+        print(json.dumps(summary, indent=2))
     else:
-        error(PLOT_HINT.format(png=out.name))
+        for p in written:
+            print(f"wrote {p}")
     lo, hi = m.stroke
     outside = np.flatnonzero((g["lengths"] < lo) | (g["lengths"] > hi))
     if outside.size:
@@ -602,7 +669,22 @@ def _draw(args: argparse.Namespace) -> int:
             f"struts {', '.join(str(i + 1) for i in outside)} are outside the stroke at this pose"
         )
         return EXIT_FAILED
+    if along is not None:
+        off = (along["lengths"] < lo) | (along["lengths"] > hi)
+        if off.any():
+            k = int(np.flatnonzero(off.any(axis=1))[0])
+            struts_off = ", ".join(str(i + 1) for i in np.flatnonzero(off.any(axis=0)))
+            error(
+                f"the path leaves the stroke: struts {struts_off}, first at t = "
+                f"{along['t'][k]:.4g} s (sample {k + 1})"
+            )
+            return EXIT_FAILED
     return EXIT_OK
+
+
+def _finite_or_none(x: float) -> float | None:
+    """A JSON number, or null for NaN (JSON has no NaN)."""
+    return float(x) if np.isfinite(x) else None
 
 
 # --- the parsers --------------------------------------------------------------------------
@@ -786,15 +868,23 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     ws = commands.add_parser(
         "workspace",
         help="map the workspace and the rotation ranges at home",
-        description="The reachable set on a plane through home at home's orientation "
-        "(default: the horizontal plane), limited by the stroke, the [limits] table's joint "
-        "limits, the conditioning of J1^-1 and the angle convention's singular set, on an "
-        "N x N grid; and the reachable rotation about the world X, Y, Z axes at home. "
-        "Writes DIR/workspace.csv, DIR/rotation_ranges.csv and, with matplotlib, "
-        "DIR/workspace.png. Exit 1 if home itself is outside.",
+        description="The reachable set on a plane through --pose (default: home) at its "
+        "orientation (default: the horizontal plane), limited by the stroke, the [limits] "
+        "table's joint limits, the conditioning of J1^-1 and the angle convention's singular "
+        "set, on an N x N grid; and the reachable rotation about the world X, Y, Z axes at "
+        "the pose. Writes DIR/workspace.csv, DIR/rotation_ranges.csv and, with matplotlib, "
+        "DIR/workspace.png. Exit 1 if the pose itself is outside.",
         epilog=EPILOG,
     )
     ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    ws.add_argument(
+        "--pose",
+        nargs=6,
+        type=finite_float,
+        metavar="N",
+        help="X Y Z a1 a2 a3: the plane's point and the orientation held over it, where the "
+        "rotation ranges are taken (default: home)",
+    )
     ws.add_argument("--plane", choices=("xy", "xz", "yz"), help="default: horizontal")
     ws.add_argument("--half-width", type=positive_float, help="m (default: half the base radius)")
     ws.add_argument("--n", type=_grid, default=101, help="grid points a side, 2 to 2001 (101)")
@@ -807,9 +897,14 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         help="a 3-D picture of the machine at a pose",
         description="Draws the machine at --pose (default: home): base and platform, the "
         "struts coloured by the share of the stroke they use (--color stroke) or by their "
-        "force at rest (--color force), and with --trajectory the path on it. Writes the "
-        "PNG and, beside it, a CSV of the numbers behind it (joint centres, lengths, "
-        "stroke used, forces). Exit 1 if a strut is outside the stroke.",
+        "force at rest (--color force, N). With --trajectory the path is drawn on it and "
+        "the struts are coloured by their worst along it instead (the share of the stroke "
+        "used farthest from mid-stroke, or the peak |F| of the motion's rigid-body "
+        "actuator forces), the path by the worst strut at each point. Writes the PNG and, "
+        "beside it, FILE.csv, the numbers behind it (joint centres, lengths, stroke used, "
+        "forces at the pose) and with --trajectory FILE_path.csv (t, the pose, the "
+        "lengths, the stroke used and the forces at 400 times). --json prints them. Exit "
+        "1 if a strut is outside the stroke at the pose or along the path.",
         epilog=EPILOG,
     )
     draw.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
@@ -820,4 +915,5 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
     )
     draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
+    draw.add_argument("--json", action="store_true", help="print the numbers as JSON")
     draw.set_defaults(run=run(_draw))

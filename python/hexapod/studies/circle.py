@@ -21,7 +21,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .._core import Machine, StrutOutOfRangeError
+from .._core import HexapodError, Machine, Record, StrutOutOfRangeError
 from ..trajectory import tilted_circle
 
 __all__ = [
@@ -151,6 +151,41 @@ def _circle_for(machine: Machine, radius: float) -> dict[str, Any]:
     }
 
 
+_BLOCK = 2000
+"""Samples per feed-forward call between two progress reports."""
+
+
+def _in_blocks(
+    run: Callable[[Array], Any], t: Array, progress: Callable[[float], object] | None
+) -> Any:
+    """`run(t)`, in blocks of `_BLOCK` samples with `progress` told the fraction done
+    between them; the blocks' records joined into one."""
+    if progress is None or t.size <= _BLOCK:
+        record = run(t)
+    else:
+        parts = []
+        for start in range(0, t.size, _BLOCK):
+            try:
+                parts.append(run(t[start : start + _BLOCK]))
+            except HexapodError:
+                return run(t)  # raises again, with the row counted in the whole of t
+            progress(min(start + _BLOCK, t.size) / t.size)
+        record = Record(_joined([p.to_dict() for p in parts]))
+    if progress is not None:
+        progress(1.0)
+    return record
+
+
+def _joined(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The fields of records over consecutive times, joined along the time axis."""
+    return {
+        key: _joined([p[key] for p in parts])
+        if isinstance(first, dict)
+        else np.concatenate([np.asarray(p[key]) for p in parts])
+        for key, first in parts[0].items()
+    }
+
+
 def _stack(records: list[Any], order: NDArray[np.intp], key: str) -> Array:
     return np.concatenate([np.asarray(r[key], dtype=np.float64) for r in records])[order]
 
@@ -176,6 +211,7 @@ def circle_study(
     profile: Literal["trapezoid", "scurve"] = "trapezoid",
     samples: int = 2001,
     radius: float = 0.40,
+    progress: Callable[[float], object] | None = None,
 ) -> CircleStudy:
     """Run the Fig. 8 study: the feed-forward along the tilted circle of section 9.1 (radius
     `radius` m, default 0.40; 0.2 m/s, 1.0 m/s^2, for "scurve" jerk-limited at 20 m/s^3)
@@ -185,7 +221,10 @@ def circle_study(
     its home position, at its home orientation, in the plane normal to its gravity tilted 30
     degrees about world X: on the Ingersoll machine exactly `trajectory.TILTED_CIRCLE`.
     Raises `StrutOutOfRangeError` if the circle leaves the stroke, another `HexapodError` if
-    it meets a singularity, `MissingTableError` without the tables."""
+    it meets a singularity, `MissingTableError` without the tables.
+
+    `progress`, a callable, is called with the fraction done (0 to 1) between blocks of
+    samples, for a progress bar; an exception it raises stops the study."""
     if samples < 2:
         raise ValueError(f"samples: expected at least 2, got {samples}")
     traj = tilted_circle(profile, **_circle_for(machine, radius))
@@ -197,7 +236,7 @@ def circle_study(
     grid = grid[~near]
 
     records = [
-        machine.feedforward(traj, grid),
+        _in_blocks(lambda t: machine.feedforward(traj, t), grid, progress),
         machine.feedforward(traj, jumps, side="before"),
         machine.feedforward(traj, jumps, side="after"),
     ]

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -145,10 +146,10 @@ def _samples(
 
 
 def _forces(
-    machine: Machine, q: Array, qd: Array, qdd: Array
+    machine: Machine, q: Array, qd: Array, qdd: Array, progress: Callable[[float], object]
 ) -> tuple[Array, Array, Array, NDArray[np.int64]]:
     """F with friction, its working part, the friction power and the iteration counts,
-    sample by sample."""
+    sample by sample, with `progress` told the fraction of the samples done."""
     n = q.shape[0]
     force = np.empty((n, 6))
     working = np.empty((n, 6))
@@ -156,7 +157,10 @@ def _forces(
     iterations = np.empty(n, dtype=np.int64)
     eye = np.eye(6)
     zero = np.zeros(6)
+    every = max(1, n // 100)
     for k in range(n):
+        if k % every == 0:
+            progress(k / n)
         d = machine.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
         force[k] = d["F"]
         power[k] = d["friction_power"]
@@ -198,6 +202,7 @@ def friction_study(
     radius: float = 0.40,
     coefficient: float | None = None,
     ball_radius: float | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> FrictionStudy:
     """Run the Fig. 10 study on `machine` (mass properties and `[friction]` needed, or give
     `coefficient` and `ball_radius`, which override its table; no `[actuator]`): the
@@ -206,7 +211,11 @@ def friction_study(
     `hexapod.studies.circle.circle_study`) at `samples` uniform times strictly inside the
     motion, frictionless and with joint friction. Raises `StrutOutOfRangeError` if the
     circle leaves the stroke, `NotConvergedError` if a friction fixed point fails, another
-    `HexapodError` at a singularity, `MissingTableError` without the tables."""
+    `HexapodError` at a singularity, `MissingTableError` without the tables.
+
+    `progress`, a callable, is called with the fraction done (0 to 1): the samples are the
+    first half, the reruns that find the ball radius and the mu of the paper's 0.3 kN the
+    second; an exception it raises stops the study."""
     if samples < 2:
         raise ValueError(f"samples: expected at least 2, got {samples}")
     table = machine.friction
@@ -229,7 +238,16 @@ def friction_study(
 
     geometry, duration, t, q, qd, qdd = _samples(machine, profile, samples, radius)
     f0 = machine.inverse_dynamics(q, qd, qdd)
-    f1, working, power, iterations = _forces(machine, q, qd, qdd)
+    report = progress if progress is not None else (lambda fraction: None)
+    f1, working, power, iterations = _forces(machine, q, qd, qdd, lambda x: report(0.5 * x))
+    reruns = 0
+
+    def peak_at(mu: float, r: float) -> float:
+        nonlocal reruns
+        report(min(0.5 + 0.5 * reruns / _RERUNS, 0.99))
+        reruns += 1
+        return _peak(machine, profile, samples, radius, mu, r)
+
     diff = f1 - f0
     ldot = np.einsum("nij,nj->ni", machine.jacobian_inv(q), qd)
 
@@ -255,12 +273,9 @@ def friction_study(
     peak = np.abs(diff)[where, np.arange(6)]
     # The paper's 0.3 kN: the change scales with r at fixed reactions; check by a rerun.
     r_paper = r * PAPER_PEAK / float(peak.max()) if peak.max() > 0 else math.inf
-    check = (
-        _peak(machine, profile, samples, radius, mu, r_paper)
-        if math.isfinite(r_paper)
-        else math.nan
-    )
-    mu_paper = _coefficient_for(machine, profile, samples, radius, r, mu, float(peak.max()))
+    check = peak_at(mu, r_paper) if math.isfinite(r_paper) else math.nan
+    mu_paper = _coefficient_for(lambda m: peak_at(m, r), mu, float(peak.max()))
+    report(1.0)
 
     return FrictionStudy(
         machine_name=machine.name,
@@ -292,27 +307,24 @@ def friction_study(
     )
 
 
-def _coefficient_for(
-    machine: Machine,
-    profile: Profile,
-    samples: int,
-    radius: float,
-    r: float,
-    mu: float,
-    peak: float,
-) -> float:
-    """The mu (at ball radius r) whose peak change is 0.3 kN, by bisection on mu in
-    [mu, 3] (NaN if even mu = 3 falls short or a fixed point fails). The change grows with
-    mu as mu / sqrt(1 + mu^2) does, so it saturates: beyond mu = 3 it hardly grows."""
+_RERUNS = 14
+"""About how many reruns the study makes after its samples: one at the paper's ball
+radius, one at mu = 3, then the bisection's (3 / 2^12 < 1e-3). For the progress bar only."""
+
+
+def _coefficient_for(peak_at: Callable[[float], float], mu: float, peak: float) -> float:
+    """The mu whose peak change `peak_at(mu)` is 0.3 kN, by bisection on mu in [mu, 3]
+    (NaN if even mu = 3 falls short or a fixed point fails). The change grows with mu as
+    mu / sqrt(1 + mu^2) does, so it saturates: beyond mu = 3 it hardly grows."""
     if not peak > 0:
         return math.nan
     lo, hi = mu, 3.0
     try:
-        if _peak(machine, profile, samples, radius, hi, r) < PAPER_PEAK:
+        if peak_at(hi) < PAPER_PEAK:
             return math.nan
         for _ in range(30):
             mid = 0.5 * (lo + hi)
-            if _peak(machine, profile, samples, radius, mid, r) < PAPER_PEAK:
+            if peak_at(mid) < PAPER_PEAK:
                 lo = mid
             else:
                 hi = mid

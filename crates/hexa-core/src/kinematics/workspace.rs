@@ -313,10 +313,13 @@ mod tests {
 
     fn limited(j: JointCode) -> Machine {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
+        // Each U-joint range only where the machine has such joints (the file refuses it
+        // elsewhere).
+        let range = Some([[-0.4, 0.4], [-0.3, 0.3]]);
         f.limits = Some(Limits {
             spherical_cone: Some(0.5),
-            u_base: Some([[-0.4, 0.4], [-0.3, 0.3]]),
-            u_platform: Some([[-0.4, 0.4], [-0.3, 0.3]]),
+            u_base: if j == JointCode::US { range } else { None },
+            u_platform: if j == JointCode::SU { range } else { None },
             cond_j1inv_max: Some(1e3),
         });
         f.to_machine().unwrap()

@@ -32,19 +32,34 @@ pub struct MachineFile {
     )]
     pub home: Option<[f64; 6]>,
     /// Platform geometry and mass properties.
+    #[serde(deserialize_with = "table::required")]
     pub platform: PlatformFile,
     /// Base geometry.
+    #[serde(deserialize_with = "table::required")]
     pub base: BaseFile,
     /// Struts: joints, stroke, parts.
+    #[serde(deserialize_with = "table::required")]
     pub struts: StrutsFile,
     /// Actuator parameters (needed by the drive dynamics only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "table::optional"
+    )]
     pub actuator: Option<Actuator>,
     /// Friction parameters (needed by the joint-friction model only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "table::optional"
+    )]
     pub friction: Option<Friction>,
     /// Joint limits of the workspace (optional).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "table::optional"
+    )]
     pub limits: Option<Limits>,
 }
 
@@ -57,6 +72,67 @@ fn orientation_or_default<'de, D: serde::Deserializer<'de>>(
     d: D,
 ) -> core::result::Result<String, D::Error> {
     Ok(Option::<String>::deserialize(d)?.unwrap_or_else(default_orientation))
+}
+
+/// Tables read only as tables (maps): serde alone also builds a struct from a list of its
+/// fields in order, so that `limits = [0.5]` would set the spherical cone and
+/// `friction = [0.1, 0.02]` the coefficient and the ball radius, silently.
+mod table {
+    use core::fmt;
+    use core::marker::PhantomData;
+
+    use serde::de::value::MapAccessDeserializer;
+    use serde::de::{MapAccess, Visitor};
+    use serde::{Deserialize, Deserializer};
+
+    struct Table<T>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>> Visitor<'de> for Table<T> {
+        type Value = T;
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("a table")
+        }
+
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::deserialize(MapAccessDeserializer::new(map))
+        }
+    }
+
+    pub(super) fn required<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        d: D,
+    ) -> Result<T, D::Error> {
+        d.deserialize_map(Table(PhantomData))
+    }
+
+    struct OptionalTable<T>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>> Visitor<'de> for OptionalTable<T> {
+        type Value = Option<T>;
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("a table")
+        }
+
+        fn visit_none<E: serde::de::Error>(self) -> Result<Option<T>, E> {
+            Ok(None)
+        }
+
+        fn visit_unit<E: serde::de::Error>(self) -> Result<Option<T>, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Option<T>, D::Error> {
+            required(d).map(Some)
+        }
+    }
+
+    /// An optional table; `null` in a dict means absent, as for every other optional key.
+    pub(super) fn optional<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Option<T>, D::Error> {
+        d.deserialize_option(OptionalTable(PhantomData))
+    }
 }
 
 /// Fixed-length arrays read as lists whose length is checked: the TOML reader would
@@ -185,10 +261,18 @@ pub struct StrutsFile {
     /// Upper stroke limit, m.
     pub length_max: f64,
     /// Moving part (a mass property: all of them or none).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "table::optional"
+    )]
     pub part1: Option<Part1File>,
     /// Stationary part.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "table::optional"
+    )]
     pub part2: Option<Part2File>,
 }
 
@@ -757,6 +841,28 @@ pub(crate) fn validate(m: &Machine) -> Result<()> {
                 }
             }
         }
+        // A range no joint has is a mistake in the file (the wrong key, or the wrong
+        // joint codes), not a harmless extra.
+        for (key, given, code, end) in [
+            ("limits.u_base", lim.u_base.is_some(), JointCode::US, "base"),
+            (
+                "limits.u_platform",
+                lim.u_platform.is_some(),
+                JointCode::SU,
+                "platform",
+            ),
+        ] {
+            if given && !m.joints.contains(&code) {
+                return Err(field_err(
+                    key,
+                    format!(
+                        "no strut has a U joint at the {end} (no \"{}\" in struts.joints); \
+                         remove the key or change the joint codes",
+                        code.as_str()
+                    ),
+                ));
+            }
+        }
         if let Some(c) = lim.cond_j1inv_max {
             finite("limits.cond_j1inv_max", c)?;
             if !(c > 1.0) {
@@ -898,6 +1004,79 @@ mod tests {
                 assert!(f == field, "expected field {field}, got {f}: {message}")
             }
             other => panic!("expected a MachineFile error for {field}, got {other:?}"),
+        }
+    }
+
+    /// `text` without its `[name]` table (up to the next table).
+    fn without_table(text: &str, name: &str) -> String {
+        let head = format!("[{name}]\n");
+        let start = text.find(&head).unwrap();
+        let end = text[start + head.len()..]
+            .find("\n[")
+            .map_or(text.len(), |k| start + head.len() + k + 1);
+        format!("{}{}", &text[..start], &text[end..])
+    }
+
+    #[test]
+    fn tables_are_tables_not_lists_of_their_fields() {
+        // serde alone reads `friction = [0.1, 0.025]` as coefficient and ball radius.
+        let good = ingersoll_toml(JointCode::SS);
+        let cases = [
+            ("friction", "friction = [0.1, 0.025]"),
+            ("limits", "limits = [0.5]"),
+            ("limits", "limits = []"),
+            ("actuator", "actuator = [0.01, 1.0]"),
+        ];
+        for (field, line) in cases {
+            let body = if field == "limits" {
+                good.clone()
+            } else {
+                without_table(&good, field)
+            };
+            let text = body.replacen("[platform]", &format!("{line}\n\n[platform]"), 1);
+            expect_field(&text, field);
+            let message = Machine::from_toml_str(&text).unwrap_err().to_string();
+            assert!(message.contains("expected a table"), "{message}");
+        }
+        let part = without_table(&good, "struts.part1").replace(
+            "length_max = 4.2\n",
+            "length_max = 4.2\npart1 = [15.0, 0.8, 0.01, 1.5]\n",
+        );
+        expect_field(&part, "struts.part1");
+        let platform = without_table(&good, "platform").replacen(
+            "home = [",
+            "platform = [[[0.2, 0.0, 0.0]], 300.0]\nhome = [",
+            1,
+        );
+        expect_field(&platform, "platform");
+        // A table written inline is still a table.
+        let inline = without_table(&good, "friction").replacen(
+            "[platform]",
+            "friction = { coefficient = 0.1, ball_radius = 0.025 }\n\n[platform]",
+            1,
+        );
+        let m = Machine::from_toml_str(&inline).unwrap();
+        assert_eq!(m.friction().unwrap().coefficient, 0.1);
+    }
+
+    #[test]
+    fn u_joint_ranges_need_u_joints_at_that_end() {
+        let range = "[[-0.4, 0.4], [-0.3, 0.3]]";
+        for (j, key, ok) in [
+            (JointCode::SS, "u_base", false),
+            (JointCode::SS, "u_platform", false),
+            (JointCode::US, "u_base", true),
+            (JointCode::US, "u_platform", false),
+            (JointCode::SU, "u_platform", true),
+            (JointCode::SU, "u_base", false),
+        ] {
+            let text = format!("{}\n[limits]\n{key} = {range}\n", ingersoll_toml(j));
+            if ok {
+                let m = Machine::from_toml_str(&text).unwrap();
+                assert!(m.limits().is_some());
+            } else {
+                expect_field(&text, &format!("limits.{key}"));
+            }
         }
     }
 
