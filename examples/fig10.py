@@ -12,7 +12,7 @@ import hexapod
 from hexapod import studies
 from hexapod.studies import friction
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/fig10")
+out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/examples/fig10")
 out.mkdir(parents=True, exist_ok=True)
 r = friction.friction_study(hexapod.Machine.ingersoll(), samples=401)
 friction.write_csv(r, out / "fig10.csv")

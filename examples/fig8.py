@@ -9,7 +9,7 @@ from pathlib import Path
 import hexapod
 from hexapod import studies
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/fig8")
+out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/examples/fig8")
 out.mkdir(parents=True, exist_ok=True)
 result = studies.circle_study(hexapod.Machine.ingersoll(), "trapezoid", samples=1001)
 studies.write_csv(result, out / "fig8.csv")

@@ -127,8 +127,17 @@ def test_without_matplotlib_the_csv_is_still_written(
     assert code == 0
     assert (tmp_path / "fig8.csv").stat().st_size > 0
     assert not (tmp_path / "fig8.png").exists()
-    assert 'pip install "hexapod[plot]"' in err
+    assert "pip install matplotlib" in err and 'pip install "hexapod[plot]"' in err
     assert "fig8.png" not in out
+    # workspace and draw say so too, and still write their numbers.
+    for argv, png in (
+        (["workspace", "--n", "5", "--out", str(tmp_path)], "workspace.png"),
+        (["draw", "--out", str(tmp_path / "m.png")], "m.png"),
+    ):
+        code, out, err = _run(argv, capsys)
+        assert code == 0 and f"so {png} was not drawn" in err and "pip install matplotlib" in err
+        assert not (tmp_path / png).exists()
+    assert (tmp_path / "workspace.csv").exists() and (tmp_path / "m.csv").exists()
 
 
 def test_with_matplotlib_the_png_is_written(

@@ -416,8 +416,11 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
     bad.write_text("0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,nan,0\n")
     code, _, err = _run(["ik", "--input", str(bad)], capsys)
     assert code == 2 and "row 3, column 5" in err
+    code, _, err = _run(["simulate", "--trajectory", "circle", "--radius", "1.5"], capsys)
+    assert code == 1 and "strut 2 " not in err and "strut 3 length" in err, err
+    # A step RK4 cannot take with this motor: the flag and the limit are named.
     code, _, err = _run(["simulate", "--trajectory", "circle", "--dt", "5"], capsys)
-    assert code == 1 and "strut 0" not in err and "strut" in err
+    assert code == 2 and "--dt: 5e0 s exceeds RK4's stability limit" in err, err
     # The circle of simulate and draw is the machine's, as in study circle.
     code, _, err = _run(
         [
@@ -556,3 +559,102 @@ def test_the_worst_share_of_the_stroke_is_the_one_nearest_an_end() -> None:
     used = np.array([[0.5, 0.2, 0.6], [0.4, 0.9, 0.05], [0.55, 0.25, 0.7]])
     np.testing.assert_array_equal(extreme_share(used, axis=0), [0.4, 0.9, 0.05])
     np.testing.assert_array_equal(extreme_share(used, axis=1), [0.2, 0.05, 0.25])
+
+
+def test_a_file_of_the_other_kind_or_not_comma_separated_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    m = hexapod.Machine.ingersoll()
+    lengths = tmp_path / "l.csv"
+    assert _run(["ik", "--pose", *map(str, m.home), "--out", str(lengths)], capsys)[0] == 0
+    code, _, err = _run(["ik", "--no-limits", "--input", str(lengths)], capsys)
+    assert code == 2 and "the header names the columns of strut lengths" in err, err
+    poses = tmp_path / "q.csv"
+    row = [repr(float(x)) for x in m.home]
+    poses.write_text("X,Y,Z,a1,a2,a3\n" + ",".join(row) + "\n")
+    code, _, err = _run(["fk", "--input", str(poses)], capsys)
+    assert code == 2 and "the header names the columns of poses" in err, err
+    spaced = tmp_path / "s.csv"
+    spaced.write_text(" ".join(row) + "\n")
+    code, _, err = _run(["ik", "--input", str(spaced)], capsys)
+    assert code == 2 and "line 1: numbers separated by spaces" in err, err
+    narrow = tmp_path / "n.csv"
+    narrow.write_text("x,y,z\n" + ",".join(row) + "\n")
+    code, _, err = _run(["ik", "--input", str(narrow)], capsys)
+    assert code == 2 and "3 wide, not 6" in err, err
+    # A header of one's own six names is still skipped.
+    own = tmp_path / "o.csv"
+    own.write_text("x,y,z,roll,pitch,yaw\n" + ",".join(row) + "\n")
+    code, out, err = _run(["ik", "--input", str(own), "--json"], capsys)
+    assert code == 0, err
+    np.testing.assert_allclose(list(json.loads(out)[0].values()), m.ik(m.home), rtol=1e-15)
+
+
+def test_a_level_machine_in_zxz_angles_is_told_to_choose_another_orientation(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The desk machine without its orientation key (so "ZXZ") is valid, but its home is
+    on the angles' singular set: validate and show warn, workspace fails, each saying why
+    and what to do."""
+    d = hexapod.Machine.from_toml(DESK).to_dict()
+    del d["orientation"]
+    d.pop("home", None)
+    d["limits"] = {"spherical_cone": 0.6}
+    path = tmp_path / "zxz.json"
+    path.write_text(json.dumps(d))
+    code, out, err = _run(["machine", "validate", str(path)], capsys)
+    assert code == 0 and "ok" in out
+    assert "warning:" in err and "singular set of its 'ZXZ' angles" in err
+    assert 'orientation = "xyz"' in err
+    code, out, err = _run(["machine", "show", "--machine", str(path)], capsys)
+    assert code == 0 and "[limits]" in out and 'orientation = "xyz"' in err
+    code, _, err = _run(
+        ["workspace", "--machine", str(path), "--n", "5", "--out", str(tmp_path)], capsys
+    )
+    assert code == 1 and "home is outside the workspace: formulation:" in err
+    # The desk file itself is fine: no warning.
+    code, _, err = _run(["machine", "validate", DESK], capsys)
+    assert code == 0 and err == ""
+    # Other reasons in words.
+    from hexapod.cli_tools import explain
+
+    m = hexapod.Machine.from_toml(DESK)
+    far = np.asarray(m.home) + np.array([0.2, 0, 0, 0, 0, 0])
+    assert explain(m, far).startswith("stroke: strut ")  # type: ignore[union-attr]
+    assert explain(m, np.asarray(m.home)) is None
+
+
+def test_a_circle_too_wide_for_the_machine_is_told_the_radius_that_fits(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hexapod.studies.circle import largest_radius
+
+    m = hexapod.Machine.from_toml(DESK)
+    fits = largest_radius(m, 0.4)
+    assert 0.03 < fits < 0.1
+    code, _, err = _run(["study", "circle", "--machine", DESK, "--out", str(tmp_path)], capsys)
+    assert code == 1 and f"the largest radius that fits is {fits:g} m" in err, err
+    assert "strut 0 " not in err  # counted from 1 on the command line
+    # The hint is right: the radius it names runs, 1 % more does not.
+    argv = ["study", "circle", "--machine", DESK, "--samples", "201", "--out", str(tmp_path)]
+    assert _run([*argv, "--radius", f"{fits:g}"], capsys)[0] == 0
+    assert _run([*argv, "--radius", f"{fits * 1.01:g}"], capsys)[0] == 1
+    png = str(tmp_path / "d.png")
+    code, _, err = _run(["draw", "--machine", DESK, "--trajectory", "circle", "--out", png], capsys)
+    assert code == 1 and f"the largest that does is {fits:g} m" in err
+    sim = ["simulate", "--machine", DESK, "--trajectory", "circle", "--dt", "1e-4"]
+    code, _, err = _run([*sim, "--t-end", "0.01"], capsys)
+    assert code == 1 and f"the largest that does is {fits:g} m" in err
+    assert largest_radius(m, 0.01) == 0.01  # a radius that fits is returned as it is
+
+
+def test_angles_given_in_degrees_get_a_reminder(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(
+        ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "5", "0", "0"], capsys
+    )
+    assert code == 1 and "outside the stroke" in err
+    assert "note: angles are radians (a1 = 5 is 286 degrees; 5 degrees would be 0.08727 rad)" in err
+    code, _, err = _run(
+        ["ik", "--machine", DESK, "--pose", "0", "0", "0.5", "0.1", "0", "0"], capsys
+    )
+    assert code == 1 and "radians" not in err

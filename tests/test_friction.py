@@ -296,6 +296,19 @@ def test_the_study_needs_no_actuator_table() -> None:
     assert r.force_friction.shape == (21, 6)
 
 
+def test_the_study_runs_on_a_small_machine_whose_paper_comparison_fails() -> None:
+    """On the desk machine the paper's 0.3 kN needs balls metres wide, where the fixed
+    point diverges: the comparison is NaN and said so, the study itself stands."""
+    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+    m = hexapod.Machine.from_toml(desk)
+    r = fstudy.friction_study(m, samples=41, radius=0.02)
+    assert r.ball_radius_for_paper > 1.0
+    assert np.isnan(r.peak_at_that_radius) and np.isnan(r.coefficient_for_paper)
+    assert np.all(np.isfinite(r.difference)) and r.iterations.max() < 20
+    text = fstudy.format_summary(r)
+    assert "did not converge" in text and "no mu up to 3 reaches it" in text
+
+
 def test_study_friction_on_the_command_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

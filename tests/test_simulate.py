@@ -3,6 +3,7 @@ open-loop simulation of the platform coupled to its drives."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -10,6 +11,8 @@ import pytest
 
 import hexapod
 from hexapod import trajectory
+
+DESK = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
 
 COMPONENTS = (
     "rigid_inertial",
@@ -287,3 +290,26 @@ def test_long_runs_go_in_chunks_with_the_same_result(scurve: hexapod.Trajectory)
     assert r.t.shape == (26,) and r.t[-1] == pytest.approx(2.5)
     assert np.all(np.diff(r.t) > 0)
     assert _path_error(scurve, r) < 1e-10
+
+
+def test_the_tilted_circle_placed_on_a_machine() -> None:
+    """`tilted_circle(machine=m)` is centred at m's home, at its orientation, in its
+    horizontal plane tilted 30 degrees; on the Ingersoll machine it is the paper's circle."""
+    paper = trajectory.tilted_circle("scurve")
+    placed = trajectory.tilted_circle("scurve", hexapod.Machine.ingersoll())
+    t = np.linspace(0.0, paper.duration, 57)
+    for a, b in zip(paper.sample(t), placed.sample(t), strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-15)
+    desk = hexapod.Machine.from_toml(DESK)
+    traj = trajectory.tilted_circle("scurve", desk, radius=0.02)
+    q = traj.sample(np.linspace(0.0, traj.duration, 400))[0]
+    home = np.asarray(desk.home)
+    np.testing.assert_allclose(q[:, 3:], np.tile(home[3:], (400, 1)), atol=0)
+    radii = np.linalg.norm(q[:, :3] - home[:3], axis=1)
+    np.testing.assert_allclose(radii, 0.02, rtol=1e-12)
+    up = -np.asarray(desk.gravity) / np.linalg.norm(desk.gravity)
+    height = (q[:, :3] - home[:3]) @ up
+    assert height.max() == pytest.approx(0.02 * np.sin(np.radians(30.0)), rel=1e-3)
+    r = desk.simulate(0.5, 1e-4, traj)
+    assert r.status == "ok", r.message
+    assert np.max(np.abs(r.q - traj.sample(r.t)[0])) < 1e-9

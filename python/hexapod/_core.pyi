@@ -118,14 +118,18 @@ class Machine:
     def workspace_slice(
         self,
         plane: Literal["xy", "xz", "yz"] = "xy",
-        half_width: float = 0.5,
+        half_width: float | None = None,
         n: int = 101,
         center: ArrayLike | None = None,
         angles: ArrayLike | None = None,
         progress: Callable[[float], object] | None = None,
     ) -> dict[str, Any]: ...
     def rotation_range(
-        self, q: ArrayLike, axis: ArrayLike, max_angle: float = ..., step: float = 0.02
+        self,
+        q: ArrayLike,
+        axis: ArrayLike,
+        max_angle: float = 3.141592653589793,
+        step: float = 0.02,
     ) -> tuple[float, float] | None: ...
 
     # Dynamics (paper sections 7-10).

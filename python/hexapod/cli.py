@@ -35,6 +35,7 @@ from .cli_tools import (
     integer_at_least,
     load_machine,
     non_negative_float,
+    one_based,
     positive_float,
 )
 from .studies import friction as friction_studies
@@ -257,7 +258,7 @@ def _study_circle(args: argparse.Namespace) -> int:
         error(f"--machine: study circle needs {e.table}: {e}")
         return EXIT_USAGE
     except HexapodError as e:
-        error(f"study circle failed on machine {machine.name!r}: {e}")
+        error(f"study circle failed on machine {machine.name!r}: {one_based(str(e))}")
         return EXIT_FAILED
     finally:
         bar.close()
@@ -289,7 +290,7 @@ def _study_friction(args: argparse.Namespace) -> int:
         error(f"--machine: study friction needs {e.table}: {e}")
         return EXIT_USAGE
     except HexapodError as e:
-        error(f"study friction failed on machine {machine.name!r}: {e}")
+        error(f"study friction failed on machine {machine.name!r}: {one_based(str(e))}")
         return EXIT_FAILED
     finally:
         bar.close()

@@ -24,7 +24,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -156,10 +156,17 @@ def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
         try:
             values = [float(c) for c in cells]
         except ValueError:
+            if any(_spaced_numbers(c) for c in cells):
+                raise UsageError(
+                    f"{where}: line {k + 1}: numbers separated by spaces; the file must be "
+                    "comma-separated (CSV)"
+                ) from None
             if not rows and not header_seen and "" not in cells:
                 header_seen = True  # a header line
                 if names and all(n in cells for n in names):
                     pick = [cells.index(n) for n in names]
+                elif names:
+                    _check_header(cells, where, k, names)
                 continue
             if "" in cells:
                 raise UsageError(f"{where}: line {k + 1}: an empty cell") from None
@@ -170,6 +177,33 @@ def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
             raise UsageError(f"{where}: line {k + 1}: expected 6 numbers, got {len(values)}")
         rows.append(values)
     return np.array(rows, dtype=np.float64).reshape(-1, 6) if rows else np.zeros((0, 6))
+
+
+def _spaced_numbers(cell: str) -> bool:
+    parts = cell.split()
+    if len(parts) < 2:
+        return False
+    try:
+        [float(p) for p in parts]
+    except ValueError:
+        return False
+    return True
+
+
+def _check_header(cells: list[str], where: str, k: int, names: Sequence[str]) -> None:
+    """A header without the columns `names`: refused if it names another command's
+    columns (a file of strut lengths given where poses are wanted) or is not six wide."""
+    for other, what in ((COORDS, "poses"), (LENGTHS, "strut lengths")):
+        if tuple(other) != tuple(names) and all(n in cells for n in other):
+            raise UsageError(
+                f"{where}: line {k + 1}: the header names the columns of {what} "
+                f"({', '.join(other)}); expected {', '.join(names)}"
+            )
+    if len(cells) != 6:
+        raise UsageError(
+            f"{where}: line {k + 1}: a header without the columns {', '.join(names)}, "
+            f"and {len(cells)} wide, not 6"
+        )
 
 
 def _parse_json(text: str, key: str, where: str, names: Sequence[str] = ()) -> Array:
@@ -258,10 +292,20 @@ def _plain(v: float) -> float | int | bool:
     return int(v) if float(v).is_integer() and abs(v) < 2**53 else float(v)
 
 
+FLAGS = {"dt": "--dt", "t_end": "--t-end", "record_every": "--record-every"}
+"""The command line's flags of the Python arguments an error may name."""
+
+
 def _failed(e: HexapodError) -> int:
     """Exit status of a HexapodError: 1 for a computation that did not succeed, 2 for a bad
-    argument (the base class) or input."""
-    if isinstance(e, StrutOutOfRangeError):
+    argument (the base class) or input. An argument the error names is given as the
+    command line's flag (`--dt`, not `dt`)."""
+    argument = getattr(e, "argument", None)
+    argument = argument if isinstance(argument, str) else ""
+    flag = FLAGS.get(argument)
+    if flag is not None and str(e).startswith(f"{argument}:"):
+        error(f"{flag}{one_based(str(e))[len(argument) :]}")
+    elif isinstance(e, StrutOutOfRangeError):
         row = "" if e.row is None else f"row {e.row + 1}: "
         error(
             f"{row}strut {e.strut + 1} would be {e.length:.6g} m long, outside the stroke "
@@ -283,9 +327,26 @@ def _ik(args: argparse.Namespace) -> int:
     try:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
-        return _failed(e)
+        status = _failed(e)
+        hint = _radians_hint(q)
+        if hint:
+            error(hint)
+        return status
     emit(args, list(LENGTHS), l)
     return EXIT_OK
+
+
+def _radians_hint(q: Array) -> str:
+    """A reminder that angles are radians, when one given is past half a turn."""
+    big = np.argwhere(np.abs(q[:, 3:]) > math.pi)
+    if not big.size:
+        return ""
+    r, c = big[0]
+    a = float(q[r, 3 + c])
+    return (
+        f"note: angles are radians ({COORDS[3 + c]} = {a:g} is {math.degrees(a):.0f} degrees; "
+        f"{a:g} degrees would be {math.radians(a):.4g} rad)"
+    )
 
 
 def _fk(args: argparse.Namespace) -> int:
@@ -327,6 +388,45 @@ def _fk(args: argparse.Namespace) -> int:
 # --- machine show | validate | convert ----------------------------------------------------
 
 
+def explain(m: Machine, q: Array) -> str | None:
+    """Why pose q is outside the workspace, in words, or None if it is inside."""
+    r = m.workspace_report(q)
+    reason = r["reason"]
+    if reason is None:
+        return None
+    strut = "" if r["strut"] is None else f" (strut {r['strut'] + 1})"
+    if reason == "stroke":
+        lo, hi = m.stroke
+        k = int(np.argmin(np.minimum(r["lengths"] - lo, hi - r["lengths"])))
+        return (
+            f"stroke: strut {k + 1} would be {r['lengths'][k]:.6g} m long, outside the "
+            f"stroke [{lo:g}, {hi:g}] m"
+        )
+    if reason == "spherical_cone":
+        return f"spherical cone: a spherical joint{strut} turns past [limits] spherical_cone"
+    if reason == "u_joint":
+        return f"U joint: a U joint{strut} turns past its [limits] range"
+    if reason == "conditioning":
+        return (
+            f"conditioning: cond(J1^-1) = {r['cond_j1inv']:.3g}, past the limit (near a "
+            "singular configuration, where the struts cannot hold the platform)"
+        )
+    seq = m.orientation
+    text = (
+        f"formulation: the pose is on the singular set of its {seq!r} angles (|det T| < 1e-6), "
+        "where three angles cannot follow every rotation"
+    )
+    if seq[0] == seq[2]:  # a proper Euler sequence: singular where the middle angle is 0 or pi
+        text += (
+            f"; {seq!r} is singular wherever its middle angle is 0 or pi, as for a platform "
+            f'level with its base: choose another orientation, e.g. orientation = "xyz" '
+            "(roll, pitch, yaw)"
+        )
+    else:
+        text += f"; {seq!r} is singular wherever its middle angle is +-pi/2"
+    return text
+
+
 def _machine_show(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
     if args.json:
@@ -339,6 +439,7 @@ def _machine_show(args: argparse.Namespace) -> int:
             ("mass properties", m.has_mass_properties),
             ("[actuator]", m.actuator is not None),
             ("[friction]", m.friction is not None),
+            ("[limits]", m.limits is not None),
         )
         if present
     ]
@@ -356,7 +457,14 @@ def _machine_show(args: argparse.Namespace) -> int:
         f"tables       {', '.join(tables) if tables else 'none (kinematics only)'}",
     ]
     print("\n".join(lines))
+    _warn_if_home_is_outside(m, m.name)
     return EXIT_OK
+
+
+def _warn_if_home_is_outside(m: Machine, what: str) -> None:
+    why = explain(m, np.asarray(m.home))
+    if why is not None:
+        error(f"warning: {what}: home is outside the workspace: {why}")
 
 
 def _machine_validate(args: argparse.Namespace) -> int:
@@ -369,6 +477,7 @@ def _machine_validate(args: argparse.Namespace) -> int:
             status = EXIT_USAGE
             continue
         print(f"{path}: ok ({m.name}, joints {'/'.join(sorted(set(m.joints)))})")
+        _warn_if_home_is_outside(m, str(path))
     return status
 
 
@@ -432,24 +541,37 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
     if r.status != "ok":
-        error(one_based(str(r.message)))
+        hint = _radius_hint(m, args.radius) if traj is not None else ""
+        error(one_based(str(r.message)) + hint)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def _radius_hint(m: Machine, radius: float) -> str:
+    """ "; the largest radius that fits is R m" when the circle of `radius` leaves the
+    stroke, else ""."""
+    from .studies.circle import largest_radius
+
+    fits = largest_radius(m, radius)
+    if fits >= radius:
+        return ""
+    return f"; the circle of radius {radius:g} m does not fit, the largest that does is {fits:g} m"
 
 
 def _circle(m: Machine, name: str, radius: float) -> Any:
     """The section 9.1 tilted circle placed on the machine (centred at its home, in its
     horizontal plane tilted 30 degrees), as `hexapod study circle` places it."""
-    from .studies.circle import _circle_for
-
-    return trajectory.tilted_circle(
-        "scurve" if name == "circle-scurve" else "trapezoid", **_circle_for(m, radius)
-    )
+    profile: Literal["trapezoid", "scurve"] = "scurve" if name == "circle-scurve" else "trapezoid"
+    return trajectory.tilted_circle(profile, m, radius=radius)
 
 
 # --- workspace, draw ----------------------------------------------------------------------
 
-PLOT_HINT = 'matplotlib is not installed; for {png}: pip install "hexapod[plot]"'
+PLOT_HINT = (
+    "matplotlib is not installed, so {png} was not drawn (the numbers are written): "
+    'pip install matplotlib, or the "plot" extra: pip install "hexapod[plot]" (".[plot]" '
+    "in a clone)"
+)
 
 
 def _out_dir(path: Path) -> Path:
@@ -540,8 +662,9 @@ def _workspace(args: argparse.Namespace) -> int:
             f"+-{half:g} m:"
         )
         _print_workspace(s, ranges, where, written)
-    if not m.in_workspace(q):
-        error(f"{where} is outside the workspace: {m.workspace_report(q)['reason']}")
+    why = explain(m, q)
+    if why is not None:
+        error(f"{where} is outside the workspace: {why}")
         return EXIT_FAILED
     return EXIT_OK
 
@@ -612,7 +735,8 @@ def _draw(args: argparse.Namespace) -> int:
             )
             written.append(path_csv)
         if plotting_available():
-            title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in q)})"
+            shown = np.where(np.abs(q) < 1e-9, 0.0, q)  # no 3e-18 from rounding in the title
+            title = f"machine {m.name} at q = ({', '.join(f'{x:.3g}' for x in shown)})"
             up = ("x", "y", "z")[int(np.argmax(np.abs(np.asarray(m.gravity))))]
             pictures.plot_machine(
                 g,
@@ -676,7 +800,7 @@ def _draw(args: argparse.Namespace) -> int:
             struts_off = ", ".join(str(i + 1) for i in np.flatnonzero(off.any(axis=0)))
             error(
                 f"the path leaves the stroke: struts {struts_off}, first at t = "
-                f"{along['t'][k]:.4g} s (sample {k + 1})"
+                f"{along['t'][k]:.4g} s (sample {k + 1}){_radius_hint(m, args.radius)}"
             )
             return EXIT_FAILED
     return EXIT_OK
@@ -773,7 +897,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     ik.add_argument("--pose", nargs=6, type=finite_float, metavar="N", help="X Y Z a1 a2 a3")
     ik.add_argument("--input", type=Path, metavar="FILE", help="poses, 6 numbers a row")
     ik.add_argument(
-        "--no-limits", action="store_true", help="do not check the stroke (exit 1 outside it)"
+        "--no-limits",
+        action="store_true",
+        help="give the lengths even outside the stroke (without it such a pose exits 1)",
     )
     ik.set_defaults(run=run(_ik))
 
@@ -797,7 +923,11 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     fk.add_argument(
         "--method", choices=("newton", "damped", "euler"), default="newton", help="iteration"
     )
-    fk.add_argument("--no-limits", action="store_true", help="do not check the stroke")
+    fk.add_argument(
+        "--no-limits",
+        action="store_true",
+        help="accept lengths outside the stroke (without it such lengths exit 1)",
+    )
     fk.set_defaults(run=run(_fk))
 
     machine = commands.add_parser(

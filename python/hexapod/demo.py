@@ -15,7 +15,8 @@ from numpy.typing import NDArray
 from hexapod import Machine
 
 Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -math.pi / 2, 0.0])
-"""Home pose (SPEC section 2): platform horizontal, its z axis up (+Y)."""
+"""Home pose of the default machine (docs/machine-file.md): platform horizontal, its z axis
+up (+Y)."""
 
 Q_EQ30 = np.array([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
 """The pose of the paper's eq. 30."""

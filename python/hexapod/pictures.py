@@ -163,6 +163,7 @@ def plot_machine(
     half = (every.max(axis=0) - every.min(axis=0)).max() / 2
     for set_lim, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
         set_lim(c - half, c + half)
+    ax.set_box_aspect((1.0, 1.0, 1.0))  # equal limits and an equal box: lengths to scale
     ax.set_xlabel("X (m)")
     ax.set_ylabel("Y (m)")
     ax.set_zlabel("Z (m)")

@@ -13,13 +13,14 @@ the switch times, so a feed-forward current jumps there too), with `jerk` the je
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
+import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import Trajectory
+from ._core import Machine, Trajectory
 
-__all__ = ["Trajectory", "circle", "dwell", "line", "tilted_circle"]
+__all__ = ["Trajectory", "circle", "circle_on", "dwell", "line", "tilted_circle"]
 
 TILTED_CIRCLE = {
     "center": (0.0, 0.3, 0.0),
@@ -66,25 +67,56 @@ def dwell(q: ArrayLike, duration: float) -> Trajectory:
     return Trajectory.dwell(q, duration)
 
 
+def circle_on(machine: Machine, radius: float = 0.40) -> dict[str, Any]:
+    """The section 9.1 circle placed on `machine`: centred at its home position, at its home
+    orientation, in its horizontal plane (normal to gravity) tilted 30 degrees about world X
+    (about world Y if gravity is along X), radius `radius` m. Returns the `center`,
+    `radius`, `e1`, `e2` and `orientation` keys of `TILTED_CIRCLE`; for the Ingersoll
+    machine (Y up, home at (0, 0.3, 0)) they are `TILTED_CIRCLE`'s exactly."""
+    home = np.asarray(machine.home, dtype=np.float64)
+    g = np.asarray(machine.gravity, dtype=np.float64)
+    up = -g / np.linalg.norm(g)
+    e1 = np.array([1.0, 0.0, 0.0])
+    e1 = e1 - (e1 @ up) * up
+    if np.linalg.norm(e1) < 1e-6:  # gravity along X: use world Y instead
+        e1 = np.array([0.0, 1.0, 0.0]) - up[1] * up
+    e1 = e1 / np.linalg.norm(e1)
+    tilt = math.radians(30.0)
+    e2 = math.sin(tilt) * up + math.cos(tilt) * np.cross(e1, up)
+    return {
+        "center": tuple(float(x) for x in home[:3]),
+        "radius": radius,
+        "e1": tuple(float(x) for x in e1),
+        "e2": tuple(float(x) for x in e2),
+        "orientation": tuple(float(x) for x in home[3:]),
+    }
+
+
 def tilted_circle(
-    profile: Literal["trapezoid", "scurve"] = "trapezoid", **overrides: object
+    profile: Literal["trapezoid", "scurve"] = "trapezoid",
+    machine: Machine | None = None,
+    **overrides: object,
 ) -> Trajectory:
     """The section 9.1 circle (see `TILTED_CIRCLE`), with the trapezoidal profile of the
-    paper or the jerk-limited "scurve"; any of its keys may be overridden."""
+    paper or the jerk-limited "scurve". Without `machine` it is placed on the Ingersoll
+    machine (its home); with `machine`, at that machine's home, orientation and horizontal
+    plane (`circle_on`), as `hexapod study circle --machine` places it. Any of
+    `TILTED_CIRCLE`'s keys may be overridden, e.g. `radius=0.02` for a small machine."""
     if profile not in ("trapezoid", "scurve"):
         raise ValueError(f'profile: expected "trapezoid" or "scurve", got {profile!r}')
     unknown = set(overrides) - set(TILTED_CIRCLE)
     if unknown:
         raise ValueError(f"unknown argument(s) {sorted(unknown)}; known: {sorted(TILTED_CIRCLE)}")
-    args = {**TILTED_CIRCLE, **overrides}
+    placed = circle_on(machine) if machine is not None else {}
+    args = {**TILTED_CIRCLE, **placed, **overrides}
     jerk = args["jerk"] if profile == "scurve" else None
     return Trajectory.circle(
-        args["center"],  # type: ignore[arg-type]
-        args["radius"],  # type: ignore[arg-type]
-        args["e1"],  # type: ignore[arg-type]
-        args["e2"],  # type: ignore[arg-type]
-        args["orientation"],  # type: ignore[arg-type]
-        args["speed"],  # type: ignore[arg-type]
-        args["accel"],  # type: ignore[arg-type]
-        jerk,  # type: ignore[arg-type]
+        args["center"],
+        args["radius"],
+        args["e1"],
+        args["e2"],
+        args["orientation"],
+        args["speed"],
+        args["accel"],
+        jerk,
     )

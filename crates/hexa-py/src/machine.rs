@@ -51,7 +51,7 @@ fn joint_code(py: Python<'_>, joints: &str) -> PyResult<JointCode> {
 
 #[pymethods]
 impl PyMachine {
-    /// The default machine (SPEC §2): the Ingersoll Octahedral Hexapod geometry of the
+    /// The default machine (its file: `docs/machine-file.md`, "A complete file"): the Ingersoll Octahedral Hexapod geometry of the
     /// paper's Tables I and II, with representative mass, actuator and friction parameters
     /// that are *not* in the paper.
     ///
@@ -67,7 +67,7 @@ impl PyMachine {
         })
     }
 
-    /// Reads and validates a machine file (TOML, schema of SPEC §4).
+    /// Reads and validates a machine file (TOML; every key in `docs/machine-file.md`).
     ///
     /// Raises `MachineFileError` (with `field`, the dotted path of the bad field) for an
     /// invalid file, `OSError` when the file cannot be read.
@@ -80,7 +80,7 @@ impl PyMachine {
         Self::from_toml_str(py, &text)
     }
 
-    /// Reads and validates a machine from TOML text (schema of SPEC §4).
+    /// Reads and validates a machine from TOML text (every key in `docs/machine-file.md`).
     #[staticmethod]
     fn from_toml_str(py: Python<'_>, s: &str) -> PyResult<Self> {
         Ok(Self {
@@ -88,7 +88,7 @@ impl PyMachine {
         })
     }
 
-    /// Builds and validates a machine from a dict with the tree of the TOML schema (SPEC §4).
+    /// Builds and validates a machine from a dict with the tree of the TOML file (`docs/machine-file.md`).
     /// numpy arrays and scalars are accepted wherever the schema has numbers or lists.
     ///
     /// Raises `MachineFileError` naming the dotted path of the bad field (`platform.mass`,
@@ -239,8 +239,9 @@ impl PyMachine {
         optional_table(py, &self.inner, "/actuator")
     }
 
-    /// Spherical-joint friction (section 10) as a dict: `coefficient`, `ball_radius` (m);
-    /// None when the machine has no `[friction]` table.
+    /// Spherical-joint friction (section 10) as a dict: `coefficient` (μ), `ball_radius`
+    /// (m), `slip_band` (rad/s), `tolerance` (of the fixed point, relative to the largest
+    /// reaction) and `max_iterations`; None when the machine has no `[friction]` table.
     #[getter]
     fn friction<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
         optional_table(py, &self.inner, "/friction")

@@ -1,4 +1,4 @@
-//! The machine file as a Python dict: the same tree as the TOML schema (SPEC §4).
+//! The machine file as a Python dict: the same tree as the TOML file (docs/machine-file.md).
 //!
 //! `dict → Machine` walks the Python tree into a `serde_json::Value` (numpy arrays and
 //! scalars via `.tolist()`), deserializes it into [`MachineFile`] through

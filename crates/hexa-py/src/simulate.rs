@@ -483,7 +483,8 @@ impl PyMachine {
     /// "stopped") with `message`: a run whose state leaves the model (non-finite, a strut
     /// beyond its stroke, a singular pose or the angle convention's singular set) stops
     /// there, its record ending with the last good state. Bad arguments (non-positive or
-    /// non-finite `dt`/`t_end`, wrong shapes, non-finite voltages or `x0`, more than 1e8
+    /// non-finite `dt`/`t_end`, a `dt` beyond RK4's stability limit for the motor current,
+    /// 2.785 L/R, where the current would diverge whatever the input, wrong shapes, non-finite voltages or `x0`, more than 1e8
     /// recorded rows, a callable returning the wrong shape) raise `HexapodError` naming
     /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
     /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).

@@ -12,6 +12,14 @@ use crate::convert::{apply, Output};
 use crate::errors::{invalid_argument, to_pyerr};
 use crate::machine::PyMachine;
 
+/// Half the base's radius (the largest distance of a base joint from their centroid), m:
+/// the default half width of a workspace slice, as of `hexapod workspace`.
+fn half_base_radius(m: &hexa_core::Machine) -> f64 {
+    let b = m.base_points();
+    let centre = b.iter().fold(Vector3::zeros(), |s, p| s + p) / b.len() as f64;
+    0.5 * b.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max)
+}
+
 /// A pose's membership of the workspace, for `apply`.
 struct Inside(bool);
 
@@ -105,18 +113,19 @@ impl PyMachine {
 
     /// The workspace on a plane through `center` (default: home's position) at a fixed
     /// orientation (`angles`, default home's): a grid of n × n points spanning ±half_width
-    /// (m) along two world axes (`plane`: "xy", "xz" or "yz"). Returns a dict: `u`, `v` (n,)
+    /// (m; default half the base's radius, the largest distance of a base joint from their
+    /// centroid) along two world axes (`plane`: "xy", "xz" or "yz"). Returns a dict: `u`, `v` (n,)
     /// the grid's coordinates along the plane's first and second axes (m), `inside` (n, n)
     /// bool (row k is v[k]), `cond_j1inv` (n, n) (NaN where the pose cannot be evaluated),
     /// `reason` (n, n) int codes (0 inside, 1 stroke, 2 spherical cone, 3 U joint,
     /// 4 conditioning, 5 formulation, 6 not evaluable). Computed with the GIL released, in
     /// bands of rows; `progress`, a callable, is called with the fraction done between them.
-    #[pyo3(signature = (plane = "xy", half_width = 0.5, n = 101, center = None, angles = None, progress = None))]
+    #[pyo3(signature = (plane = "xy", half_width = None, n = 101, center = None, angles = None, progress = None))]
     fn workspace_slice<'py>(
         &self,
         py: Python<'py>,
         plane: &str,
-        half_width: f64,
+        half_width: Option<f64>,
         n: usize,
         center: Option<[f64; 3]>,
         angles: Option<[f64; 3]>,
@@ -134,6 +143,7 @@ impl PyMachine {
                 ))
             }
         };
+        let half_width = half_width.unwrap_or_else(|| half_base_radius(&self.inner));
         if !(half_width > 0.0 && half_width.is_finite()) {
             return Err(invalid_argument(
                 py,
@@ -224,7 +234,7 @@ impl PyMachine {
     /// `axis` (3,) from the orientation of q (6,), at q's position: lo ≤ 0 ≤ hi, each edge
     /// found by steps of `step` up to `max_angle` and bisection to 1e-9 rad. None when q is
     /// outside the workspace.
-    #[pyo3(signature = (q, axis, max_angle = std::f64::consts::PI, step = 0.02))]
+    #[pyo3(signature = (q, axis, max_angle = std::f64::consts::PI, step = 0.02), text_signature = "($self, q, axis, max_angle=3.141592653589793, step=0.02)")]
     fn rotation_range<'py>(
         &self,
         py: Python<'py>,

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import HexapodError, Machine, Record, StrutOutOfRangeError
-from ..trajectory import tilted_circle
+from ..trajectory import circle_on, tilted_circle
 
 __all__ = [
     "COMPONENTS",
@@ -128,29 +128,6 @@ class CircleStudy:
     voltage at each of `dirac_times` (V s). Zero where the acceleration is continuous."""
 
 
-def _circle_for(machine: Machine, radius: float) -> dict[str, Any]:
-    """The section 9.1 circle placed on `machine`: centred at its home position, at its home
-    orientation, in its horizontal plane (normal to gravity) tilted 30 degrees about world X.
-    For the Ingersoll machine (Y up, home at (0, 0.3, 0)) this is `TILTED_CIRCLE` exactly."""
-    home = np.asarray(machine.home, dtype=np.float64)
-    g = np.asarray(machine.gravity, dtype=np.float64)
-    up = -g / np.linalg.norm(g)
-    e1 = np.array([1.0, 0.0, 0.0])
-    e1 = e1 - (e1 @ up) * up
-    if np.linalg.norm(e1) < 1e-6:  # gravity along X: use world Y instead
-        e1 = np.array([0.0, 1.0, 0.0]) - up[1] * up
-    e1 = e1 / np.linalg.norm(e1)
-    tilt = math.radians(30.0)
-    e2 = math.sin(tilt) * up + math.cos(tilt) * np.cross(e1, up)
-    return {
-        "center": tuple(float(x) for x in home[:3]),
-        "radius": radius,
-        "e1": tuple(float(x) for x in e1),
-        "e2": tuple(float(x) for x in e2),
-        "orientation": tuple(float(x) for x in home[3:]),
-    }
-
-
 _BLOCK = 2000
 """Samples per feed-forward call between two progress reports."""
 
@@ -190,20 +167,53 @@ def _stack(records: list[Any], order: NDArray[np.intp], key: str) -> Array:
     return np.concatenate([np.asarray(r[key], dtype=np.float64) for r in records])[order]
 
 
-def _check_stroke(machine: Machine, t: Array, q: Array) -> None:
+def _check_stroke(machine: Machine, t: Array, q: Array, radius: float) -> None:
     """The feed-forward does not check the stroke: raise `StrutOutOfRangeError` (its `row`
-    the index into `t`, `strut` 0-based as everywhere) where the circle leaves it."""
+    the index into `t`, `strut` 0-based as everywhere) where the circle leaves it, with the
+    largest radius that would fit."""
     try:
         machine.ik(q)
     except StrutOutOfRangeError as e:
         row = 0 if e.row is None else e.row
+        fits = largest_radius(machine, radius)
+        hint = (
+            f"the largest radius that fits is {fits:g} m"
+            if fits > 0
+            else "home itself is outside the stroke"
+        )
         err = StrutOutOfRangeError(
-            f"the circle leaves the stroke at t = {t[row]:.4f} s: strut {e.strut + 1} "
-            f"(index {e.strut}) length {e.length:.6f} m is outside [{e.min:g}, {e.max:g}] m; "
-            "try a smaller radius"
+            f"the circle of radius {radius:g} m leaves the stroke at t = {t[row]:.4f} s: "
+            f"strut {e.strut} length {e.length:.6f} m is outside [{e.min:g}, {e.max:g}] m; " + hint
         )
         err.row, err.strut, err.length, err.min, err.max = row, e.strut, e.length, e.min, e.max
         raise err from e
+
+
+def largest_radius(machine: Machine, upto: float, points: int = 3600) -> float:
+    """The largest radius (m, at most `upto`; to 0.1 %, then rounded down to three
+    significant digits) of the section 9.1 circle placed on `machine`
+    (`hexapod.trajectory.circle_on`) whose every point, at `points` angles, keeps the
+    struts within the stroke; 0 if home itself is outside."""
+    angle = np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
+
+    def fits(r: float) -> bool:
+        c = circle_on(machine, r)
+        rim = np.outer(np.cos(angle), c["e1"]) + np.outer(np.sin(angle), c["e2"])
+        q = np.column_stack([c["center"] + r * rim, np.tile(c["orientation"], (points, 1))])
+        lengths = machine.ik(q, check_limits=False)
+        lo, hi = machine.stroke
+        return bool(np.all((lengths >= lo) & (lengths <= hi)))
+
+    if fits(upto):
+        return upto
+    lo, hi = 0.0, upto
+    if not fits(0.0):
+        return 0.0
+    while hi - lo > 1e-4 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    scale = 10.0 ** (math.floor(math.log10(lo)) - 2)
+    return math.floor(lo / scale) * scale
 
 
 def circle_study(
@@ -227,7 +237,7 @@ def circle_study(
     samples, for a progress bar; an exception it raises stops the study."""
     if samples < 2:
         raise ValueError(f"samples: expected at least 2, got {samples}")
-    traj = tilted_circle(profile, **_circle_for(machine, radius))
+    traj = tilted_circle(profile, machine, radius=radius)
     duration = float(traj.duration)
     switches = np.asarray(traj.switch_times, dtype=np.float64)
     jumps = np.unique(np.concatenate([[0.0], switches, [duration]]))
@@ -250,7 +260,7 @@ def circle_study(
     }
     series = {k: _stack(records, order, k) for k in _PER_STRUT}
     t = t_all[order]
-    _check_stroke(machine, t, _stack(records, order, "q"))
+    _check_stroke(machine, t, _stack(records, order, "q"), radius)
 
     # The constant-speed part: from the after-limit where the path speed first reaches its
     # top to the before-limit where it last has it (the accelerations jump there).

@@ -30,8 +30,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import HexapodError, Machine, MissingTableError
-from ..trajectory import tilted_circle
-from .circle import _check_stroke, _circle_for, _table
+from ..trajectory import circle_on, tilted_circle
+from .circle import _check_stroke, _table
 
 __all__ = [
     "PAPER_PEAK",
@@ -105,7 +105,9 @@ class FrictionStudy:
     ball_radius_for_paper: float
     """The ball radius (m) at this mu whose peak change is the paper's 0.3 kN."""
     peak_at_that_radius: float
-    """The largest change (N) found with that radius (a check of the scaling)."""
+    """The largest change (N) found with that radius (a check of the scaling); NaN where
+    the friction fixed point does not converge with balls that large (metres, on a small
+    machine)."""
     coefficient_for_paper: float
     """The mu at this ball radius whose peak change is 0.3 kN (NaN if none up to 3)."""
 
@@ -136,12 +138,12 @@ def _with_friction(
 def _samples(
     machine: Machine, profile: Profile, samples: int, radius: float
 ) -> tuple[dict[str, Any], float, Array, Array, Array, Array]:
-    geometry = _circle_for(machine, radius)
+    geometry = circle_on(machine, radius)
     traj = tilted_circle(profile, **geometry)
     duration = float(traj.duration)
     t = np.linspace(0.0, duration, samples + 2)[1:-1]
     q, qd, qdd, _ = traj.sample(t)  # the rigid-body study needs no [actuator]
-    _check_stroke(machine, t, q)
+    _check_stroke(machine, t, q, radius)
     return geometry, duration, t, q, qd, qdd
 
 
@@ -273,7 +275,12 @@ def friction_study(
     peak = np.abs(diff)[where, np.arange(6)]
     # The paper's 0.3 kN: the change scales with r at fixed reactions; check by a rerun.
     r_paper = r * PAPER_PEAK / float(peak.max()) if peak.max() > 0 else math.inf
-    check = peak_at(mu, r_paper) if math.isfinite(r_paper) else math.nan
+    try:
+        check = peak_at(mu, r_paper) if math.isfinite(r_paper) else math.nan
+    except HexapodError:
+        # Balls that large (metres, on a small machine) are past where the friction fixed
+        # point converges; the comparison with the paper is then NaN, not the study's end.
+        check = math.nan
     mu_paper = _coefficient_for(lambda m: peak_at(m, r), mu, float(peak.max()))
     report(1.0)
 
@@ -465,9 +472,18 @@ def format_summary(result: FrictionStudy) -> str:
         f"supply it (sum dF ldot = -P_friction to {balance:.1e} W; min sum dF ldot "
         f"{result.supplied_power.min():.3e} W)"
     )
+    rerun = (
+        f"rerun: {result.peak_at_that_radius:.1f} N"
+        if math.isfinite(result.peak_at_that_radius)
+        else "the rerun at that radius did not converge"
+    )
+    mu_text = (
+        f"or mu = {result.coefficient_for_paper:.2f} with {result.ball_radius:g} m balls"
+        if math.isfinite(result.coefficient_for_paper)
+        else f"and no mu up to 3 reaches it with {result.ball_radius:g} m balls"
+    )
     lines.append(
-        f"the paper's 0.3 kN needs a ball radius of {result.ball_radius_for_paper:.3f} m at "
-        f"mu = {result.coefficient:g} (rerun: {result.peak_at_that_radius:.1f} N), or mu = "
-        f"{result.coefficient_for_paper:.2f} with {result.ball_radius:g} m balls"
+        f"the paper's 0.3 kN needs a ball radius of {result.ball_radius_for_paper:.3g} m at "
+        f"mu = {result.coefficient:g} ({rerun}), {mu_text}"
     )
     return "\n".join(lines)

@@ -123,7 +123,7 @@ mod tests {
     fn default_machine_drive() {
         let d = Drive::of(&Machine::ingersoll(JointCode::SS), "test").unwrap();
         let two_pi = 2.0 * core::f64::consts::PI;
-        // SPEC §2: p = 0.01 m, n = 1, J_s + J_m = 1.5e-3, b_s + b_m = 1.5e-3.
+        // The default machine's drive: p = 0.01 m, n = 1, J_s + J_m = 1.5e-3, b_s + b_m = 1.5e-3.
         assert!((d.m_a - two_pi / 0.01 * 1.5e-3).abs() < 1e-15);
         assert!((d.v_a - two_pi / 0.01 * 1.5e-3).abs() < 1e-15);
         assert!((d.k_a - 0.01 / two_pi).abs() < 1e-18);

@@ -218,6 +218,10 @@ pub struct SimStop {
 /// Most grid steps of one simulation (10⁹: over a day at 10 kHz).
 pub const MAX_STEPS: f64 = 1e9;
 
+/// Where classical RK4's region of absolute stability meets the negative real axis:
+/// the `|λ dt|` at which `|1 + z + z²/2 + z³/6 + z⁴/24| = 1` for real `z = λ dt < 0`.
+pub const RK4_REAL_STABILITY: f64 = 2.785_293_563_405_282;
+
 /// Integrates from `x0` at `opts.t0` to `opts.t_end` with [`rk4_step`], calling
 /// `record(t, &x)` at the start, every `record_every` grid steps and at the end.
 ///
@@ -248,6 +252,29 @@ pub fn simulate(
             x0,
             bad("dt", format!("must be a positive finite number, got {dt}")),
         ));
+    }
+    if let Some(a) = m.actuator() {
+        // The armature current decays at the rate R/L; classical RK4 is stable on the
+        // negative real axis only to |λ dt| ≤ 2.785, so a longer step makes the current
+        // (and then the platform) diverge, whatever the input.
+        let limit = RK4_REAL_STABILITY * a.inductance / a.resistance;
+        if dt > limit {
+            return Err(stop(
+                t0,
+                x0,
+                bad(
+                    "dt",
+                    format!(
+                        "{dt:e} s exceeds RK4's stability limit for the motor current, \
+                         2.785 L/R = {limit:.3e} s (L = {:e} H, R = {:e} ohm); take dt at \
+                         most L/R = {:.3e} s for an accurate current",
+                        a.inductance,
+                        a.resistance,
+                        a.inductance / a.resistance
+                    ),
+                ),
+            ));
+        }
     }
     if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
         return Err(stop(

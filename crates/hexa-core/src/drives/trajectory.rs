@@ -347,7 +347,7 @@ pub struct Trajectory {
     switches: Vec<f64>,
 }
 
-/// The tilted circle of the section 9.1 study (SPEC §3): centre `(0, 0.3, 0)` (the Ingersoll
+/// The tilted circle of the section 9.1 study (docs/model.md, section 9): centre `(0, 0.3, 0)` (the Ingersoll
 /// home), radius 0.40 m, in the plane of `e1 = (1, 0, 0)` and `e2 = (0, sin 30°, cos 30°)`,
 /// the platform at the home orientation `(0, −π/2, 0)` (z-x-z), one full turn from rest at
 /// `c + r e1`; 12 m/min.

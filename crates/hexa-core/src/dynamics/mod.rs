@@ -99,7 +99,7 @@ pub(crate) fn ne_terms(
         let (wi, ai) = (motion.omega[i], motion.alpha[i]);
         let d1 = l - p1.com_distance;
         let d2 = p2.com_distance;
-        // Eq. 57, with the gyroscopic term ω_i × (I ω_i) (SPEC §5; eq. 59 for axisymmetric parts).
+        // Eq. 57, with the gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric parts).
         -(n.cross(gravity)) * (p1.mass * d1 + p2.mass * d2)
             + axisym(i_aa, i_nn, &n, &ai)
             + wi.cross(&axisym(i_aa, i_nn, &n, &wi))

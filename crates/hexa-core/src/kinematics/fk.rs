@@ -351,7 +351,7 @@ mod tests {
 
     #[test]
     fn step_size_test_would_stop_after_four() {
-        // SPEC §3: a stopping test on the step size instead of the residual needs a 4th update.
+        // A stopping test on the step size instead of the residual needs a 4th update.
         let m = Machine::ingersoll(JointCode::SS);
         let l = ik(&m, &Vector6::from(EQ30)).unwrap();
         let mut hist = [Vector6::zeros(); 8];

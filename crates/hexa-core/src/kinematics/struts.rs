@@ -90,7 +90,7 @@ pub fn angular_velocities(
                 f.u * wu + f.v * wv
             }
             JointCode::SU => {
-                // Eq. 39 gains the platform's spin about c_i (SPEC §5).
+                // Eq. 39 gains the platform's spin about c_i (docs/model.md, corrections).
                 let wc = rates.omega.dot(&f.c);
                 let wu = (-w.dot(&f.v) / l + n.dot(&f.u) * wc) / f.n_dot_c;
                 let wv = w.dot(&f.u) / (l * f.n_dot_c);
@@ -188,7 +188,7 @@ impl StrutMotion {
                         f.c * (alpha_p.dot(&f.c) + wu * wv - 2.0 * wu * pv + pv * pu)
                             + f.u * (pc * pv - wv * pc)
                     };
-                    // Eq. 46, less l_i K × n_i for SU (SPEC §5).
+                    // Eq. 46, less l_i K × n_i for SU (docs/model.md, corrections).
                     let ap = add - k.cross(&n) * l - n * ldd - wxn * (2.0 * ld) - wwn * l;
                     let au = -ap.dot(&f.v) / (l * f.n_dot_c);
                     let av = ap.dot(&f.u) / (l * f.n_dot_c);

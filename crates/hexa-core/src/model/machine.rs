@@ -205,7 +205,7 @@ pub struct Machine {
     pub(crate) limits: Option<Limits>,
 }
 
-/// The Ingersoll machine's home pose `(0, 0.3, 0, 0, −π/2, 0)` (SPEC §2): the platform
+/// The Ingersoll machine's home pose `(0, 0.3, 0, 0, −π/2, 0)` (docs/machine-file.md): the platform
 /// horizontal, its z axis up along W +Y, 0.3 m above the world origin.
 pub const INGERSOLL_HOME: Pose6 =
     Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
@@ -235,7 +235,7 @@ fn v3(a: [f64; 3]) -> Vector3 {
 }
 
 impl Machine {
-    /// The default machine `ingersoll` (SPEC §2): the paper's geometry (Tables I, II) with
+    /// The default machine `ingersoll` (docs/machine-file.md): the paper's geometry (Tables I, II) with
     /// representative mass, actuator and friction parameters that are *not* in the paper.
     /// `joints` applies to all six struts; the U-joint axes are the tangents of the base
     /// circle (`US`, in W) or of the platform circle (`SU`, in P).

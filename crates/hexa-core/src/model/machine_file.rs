@@ -1,4 +1,4 @@
-//! The machine file (TOML; SPEC §4): a serde schema, conversion to and from [`Machine`], and
+//! The machine file (TOML; every key in docs/machine-file.md): a serde schema, conversion to and from [`Machine`], and
 //! validation of every field with an error naming the field's dotted path.
 
 use serde::{Deserialize, Serialize};

@@ -565,3 +565,60 @@ fn energy_balance_along_a_simulation_with_friction() {
         assert!((de - work).abs() > 10.0 * (de - work - lost).abs());
     }
 }
+
+#[test]
+fn a_step_beyond_rk4s_stability_limit_for_the_current_is_refused() {
+    let z = -RK4_REAL_STABILITY;
+    let growth = |z: f64| 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
+    assert!((growth(z) - 1.0).abs() < 1e-13 && growth(z * 1.001) > 1.0);
+
+    // A fast armature, L/R = 1.7e-4 s: the paper's default step of 1e-3 s is 6 L/R.
+    let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+    let a = f.actuator.as_mut().unwrap();
+    a.inductance = 5e-4;
+    a.resistance = 3.0;
+    let m = f.to_machine().unwrap();
+    let limit = RK4_REAL_STABILITY * 5e-4 / 3.0;
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    let opts = |dt: f64| SimOptions {
+        t0: 0.0,
+        t_end: 0.05,
+        dt,
+        breakpoints: &[],
+        record_every: 1,
+        joints: JointModel::Frictionless,
+    };
+    // The error of a run, if any (the stop itself is large; keep its error only).
+    let run = |dt: f64| {
+        simulate(&m, &x0, &opts(dt), &mut |_, _| Ok(v), &mut |_, _| {})
+            .err()
+            .map(|stop| stop.error)
+    };
+    for dt in [1e-3, 1.01 * limit] {
+        let error = run(dt);
+        assert!(
+            matches!(&error, Some(HexaError::InvalidArgument { argument: "dt", message })
+                if message.contains("stability limit")),
+            "{error:?}"
+        );
+    }
+    assert!(run(0.95 * limit).is_none());
+
+    // The limit is real: stepped anyway, a current disturbance grows by step; inside it,
+    // it decays.
+    let disturbed = |dt: f64| {
+        let mut x = x0;
+        x[12] += 1.0;
+        let mut t = 0.0;
+        let mut input = |_: f64, _: Side| Ok(v);
+        for _ in 0..40 {
+            if rk4_step(&m, &mut x, t, dt, JointModel::Frictionless, &mut input).is_err() {
+                return f64::INFINITY; // diverged as far as a singular pose
+            }
+            t += dt;
+        }
+        (x[12] - x0[12]).abs()
+    };
+    let (beyond, within) = (disturbed(1.05 * limit), disturbed(0.9 * limit));
+    assert!(beyond > 10.0 && within < 0.1, "{beyond} {within}");
+}
