@@ -253,3 +253,13 @@ def test_readme_section_9_example_runs(capsys: pytest.CaptureFixture[str]) -> No
     assert block is not None and "hexapod study circle --out out/fig8" in section
     exec(compile(block.group(1), "README.md", "exec"), {})
     assert capsys.readouterr().out.splitlines()[-1] == "ok True"
+
+
+def test_a_failed_study_leaves_no_empty_directory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "a" / "b"
+    code, _, _ = _run(["study", "circle", "--radius", "3", "--out", str(out)], capsys)
+    assert code == 1 and not (tmp_path / "a").exists()
+    code, _, _ = _run(["study", "circle", "--samples", "20", "--out", str(out)], capsys)
+    assert code == 0 and (out / "fig8.csv").exists()

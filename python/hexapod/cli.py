@@ -208,12 +208,10 @@ def _machine_and_out(args: argparse.Namespace) -> Machine | int:
         error(str(e))
         return EXIT_USAGE
     out: Path = args.out
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        error(f"--out {out}: cannot create the directory: {e.strerror or e}")
+    if out.exists() and not out.is_dir():
+        error(f"--out {out}: cannot create the directory: File exists")
         return EXIT_USAGE
-    return machine
+    return machine  # the directory is made when there is something to write in it
 
 
 def _write(
@@ -225,6 +223,11 @@ def _write(
 ) -> int:
     """Write out/name.csv and, with matplotlib, out/name.png; print the summary."""
     written = []
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        error(f"--out {out}: cannot create the directory: {e.strerror or e}")
+        return EXIT_USAGE
     try:
         csv = out / f"{name}.csv"
         write_csv(csv)
