@@ -387,3 +387,43 @@ def test_angles_are_radians(ss: hexapod.Machine) -> None:
     q = Q_EQ30.copy()
     q[5] += 2 * math.pi
     np.testing.assert_allclose(ss.ik(q), ss.ik(Q_EQ30), rtol=0, atol=1e-12)
+
+
+def test_every_public_name_has_a_docstring_and_pose_methods_give_shapes() -> None:
+    """help() is the reference: every exported function, class, method and property says
+    what it is, and every Machine method on poses or states says their shapes."""
+    import inspect
+    import re
+
+    import hexapod.pictures
+    import hexapod.studies
+    import hexapod.studies.circle
+    import hexapod.studies.friction
+    import hexapod.trajectory
+
+    modules = [
+        hexapod,
+        hexapod.trajectory,
+        hexapod.pictures,
+        hexapod.studies,
+        hexapod.studies.circle,
+        hexapod.studies.friction,
+    ]
+    undocumented = []
+    for mod in modules:
+        for name in mod.__all__:
+            obj = getattr(mod, name)
+            if not (inspect.isclass(obj) or callable(obj)):
+                continue
+            if len(inspect.getdoc(obj) or "") < 20:
+                undocumented.append(f"{mod.__name__}.{name}")
+            if inspect.isclass(obj) and not issubclass(obj, Exception):
+                for key, member in vars(obj).items():
+                    if not key.startswith("_") and len(getattr(member, "__doc__", "") or "") < 10:
+                        undocumented.append(f"{mod.__name__}.{name}.{key}")
+    assert not undocumented, undocumented
+    shapes = re.compile(r"\(6,\)|\(N, 6\)|\(18,\)|[Ss]hapes\b[^.]*\bas\b|one (pose|state)|\(6, 3\)")
+    for key, member in vars(hexapod.Machine).items():
+        signature = getattr(member, "__text_signature__", None) or ""
+        if not key.startswith("_") and re.search(r"\b(q|qd|x|lengths|F|tau)\b", signature):
+            assert shapes.search(inspect.getdoc(member) or ""), key

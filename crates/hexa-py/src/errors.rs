@@ -16,7 +16,7 @@ create_exception!(
     hexapod,
     HexapodError,
     PyValueError,
-    "Base class of every hexapod error; a ValueError.\n\nAttributes (None where they do not apply): `row` (int): the row of a batch call that failed; `argument` (str): the argument at fault; `index` (int) and `value` (float): the position and value of a non-finite element."
+    "Base class of every hexapod error; a ValueError.\n\nAttributes (None where they do not apply): `row` (int): the row of a batch call that failed; `argument` (str): the argument at fault; `index` (int) and `value` (float): the position and value of a non-finite element; `what` (str): the quantity that overflowed (e.g. \"strut length\") when the inputs were finite but a result was not. Row and strut numbers count from 0, as array indices do (the command line counts from 1)."
 );
 create_exception!(
     hexapod,
