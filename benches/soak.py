@@ -1,16 +1,22 @@
 """Soak test: `make soak` (`.venv/bin/python benches/soak.py [--calls N] [--threads T]`).
 
-T threads (default 4) share one Machine and, in turn, a machine each, and repeat a fixed
-mixed workload of batch calls — kinematics (ik, J⁻¹, its rate, fk), dynamics (inverse and
-forward, with and without joint friction, the mass matrix), the coupled state derivative and
-simulation steps — until N evaluations in all (default 10⁷; a batch of k rows counts k, a
-simulation of s RK4 steps counts s). It checks that
+T threads (default 4) share one Machine and, in turn, a machine each, in two phases of N
+(default 10⁷) each:
+
+- **batch**: a fixed mixed workload of batch calls — kinematics (ik, J⁻¹, its rate, fk),
+  dynamics (inverse and forward, with and without joint friction, the mass matrix), the
+  coupled state derivative and simulation steps — until N evaluations in all (a batch of
+  k rows counts k, a simulation of s RK4 steps counts s);
+- **calls**: the same kinds of call one state at a time, each Python call counted once,
+  until N calls in all (this phase measures the per-call path and the GIL hand-over).
+
+It checks that
 
 - no call raises,
-- every repetition of the workload gives the same checksum as the first one, in every
+- every repetition of a workload gives the same checksum as the first one, in every
   thread (bitwise: a digest of the result arrays' bytes),
-- the resident set size stops growing: after the first tenth of the run it grows by less
-  than 8 MiB (no leak of arrays, records or errors).
+- the resident set size stops growing: after the first tenth of each phase it grows by
+  less than 8 MiB (no leak of arrays, records or errors).
 
 Exit status 0 when all hold, 1 otherwise, with the figures printed either way. Not part of
 `make test` (about a minute on two cores).
@@ -23,6 +29,7 @@ import hashlib
 import sys
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -79,28 +86,55 @@ class Workload:
             h.update(np.ascontiguousarray(a).tobytes())
         return h.hexdigest(), calls
 
+    def run_calls(self, m: hexapod.Machine) -> tuple[str, int]:
+        """The same kinds of call on 40 states one at a time: the digest and the number of
+        Python calls."""
+        h = hashlib.blake2b(digest_size=16)
+        calls = 0
+        for k in range(40):
+            q, qd, qdd = self.q[k], self.qd[k], self.qdd[k]
+            l = m.ik(q)
+            f = m.inverse_dynamics(q, qd, qdd)
+            out = [
+                l,
+                m.jacobian_inv(q),
+                m.jacobian_inv_dot(q, qd),
+                m.fk(l, guess=self.guess[k]).q,
+                f,
+                m.forward_dynamics(q, qd, f),
+                m.state_derivative(self.x[k], self.v[k]),
+            ]
+            calls += 7
+            if k % 4 == 0:
+                out.append(m.inverse_dynamics(q, qd, qdd, friction=True))
+                out.append(m.simulate(1e-3, 1e-3, self.v[k : k + 1]).q)  # one RK4 step
+                calls += 2
+            for a in out:
+                h.update(np.ascontiguousarray(a).tobytes())
+        return h.hexdigest(), calls
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--calls", type=float, default=1e7, help="evaluations in all (1e7)")
-    parser.add_argument("--threads", type=int, default=4, help="threads (4)")
-    args = parser.parse_args()
-    target = int(args.calls)
-    shared = hexapod.Machine.ingersoll("SU")
-    seeds = [11 + k for k in range(args.threads)]
-    loads = [Workload(s) for s in seeds]
-    reference = [w.run(shared)[0] for w in loads]
-    per_rep = loads[0].run(shared)[1]
-    reps = max(1, -(-target // (per_rep * args.threads)))
+
+def phase(
+    name: str,
+    run: Callable[[Workload, hexapod.Machine], tuple[str, int]],
+    loads: list[Workload],
+    shared: hexapod.Machine,
+    target: int,
+) -> bool:
+    """Run `run` on every workload in its own thread until `target` counts in all; print
+    the figures and return whether every check held."""
+    reference = [run(w, shared)[0] for w in loads]
+    per_rep = run(loads[0], shared)[1]
+    reps = max(1, -(-target // (per_rep * len(loads))))
     failures: list[str] = []
-    done = [0] * args.threads
+    done = [0] * len(loads)
     lock = threading.Lock()
 
     def worker(k: int) -> None:
         for rep in range(reps):
             m = shared if rep % 2 == 0 else hexapod.Machine.ingersoll("SU")
             try:
-                digest, calls = loads[k].run(m)
+                digest, calls = run(loads[k], m)
             except Exception as e:
                 with lock:
                     failures.append(f"thread {k} repetition {rep}: {type(e).__name__}: {e}")
@@ -115,7 +149,7 @@ def main() -> int:
 
     start = time.perf_counter()
     rss0 = _rss_mib()
-    threads = [threading.Thread(target=worker, args=(k,)) for k in range(args.threads)]
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(len(loads))]
     for t in threads:
         t.start()
     samples: list[tuple[int, float]] = []
@@ -124,7 +158,7 @@ def main() -> int:
         samples.append((sum(done), _rss_mib()))
         if sys.stderr.isatty():
             print(
-                f"\r{sum(done) / 1e6:6.2f} M evaluations, RSS {samples[-1][1]:.1f} MiB",
+                f"\r{name}: {sum(done) / 1e6:6.2f} M, RSS {samples[-1][1]:.1f} MiB",
                 end="",
                 file=sys.stderr,
             )
@@ -136,20 +170,39 @@ def main() -> int:
     total = sum(done)
     settled = [rss for n, rss in samples if n >= total / 10] or [_rss_mib()]
     growth = max(settled) - settled[0]
+    unit = "evaluations" if name == "batch" else "Python calls"
     print(
-        f"{total:,} evaluations in {elapsed:.1f} s on {args.threads} threads "
+        f"{name}: {total:,} {unit} in {elapsed:.1f} s on {len(loads)} threads "
         f"({reps} repetitions each), {total / elapsed / 1e6:.2f} M/s"
     )
     print(
-        f"RSS {rss0:.1f} MiB at the start, {settled[0]:.1f} after a tenth of the run, "
-        f"{max(settled):.1f} at most after it: growth {growth:.2f} MiB"
+        f"{name}: RSS {rss0:.1f} MiB at the start, {settled[0]:.1f} after a tenth of the "
+        f"phase, {max(settled):.1f} at most after it: growth {growth:.2f} MiB"
     )
-    print(f"checksums: {'identical in every repetition' if not failures else 'see below'}")
-    ok = not failures and growth < 8.0 and total >= target
+    print(f"{name}: checksums {'identical in every repetition' if not failures else 'differ'}")
     for f in failures:
-        print("FAILED:", f)
+        print(f"{name}: FAILED:", f)
     if growth >= 8.0:
-        print(f"FAILED: RSS grew by {growth:.2f} MiB")
+        print(f"{name}: FAILED: RSS grew by {growth:.2f} MiB")
+    return not failures and growth < 8.0 and total >= target
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=float, default=1e7, help="per phase (1e7)")
+    parser.add_argument("--threads", type=int, default=4, help="threads (4)")
+    parser.add_argument(
+        "--phase", choices=("batch", "calls", "both"), default="both", help="(both)"
+    )
+    args = parser.parse_args()
+    target = int(args.calls)
+    shared = hexapod.Machine.ingersoll("SU")
+    loads = [Workload(11 + k) for k in range(args.threads)]
+    ok = True
+    if args.phase in ("batch", "both"):
+        ok &= phase("batch", Workload.run, loads, shared, target)
+    if args.phase in ("calls", "both"):
+        ok &= phase("calls", Workload.run_calls, loads, shared, target)
     print("soak:", "passed" if ok else "FAILED")
     return 0 if ok else 1
 

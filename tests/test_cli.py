@@ -263,3 +263,13 @@ def test_a_failed_study_leaves_no_empty_directory(
     assert code == 1 and not (tmp_path / "a").exists()
     code, _, _ = _run(["study", "circle", "--samples", "20", "--out", str(out)], capsys)
     assert code == 0 and (out / "fig8.csv").exists()
+
+
+def test_an_out_below_a_file_is_refused_before_the_study_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    for study in ("circle", "friction"):
+        code, _, err = _run(["study", study, "--out", str(blocker / "x")], capsys)
+        assert code == 2 and f"{blocker}: a file is in the way" in err

@@ -307,7 +307,7 @@ def test_the_studies_report_progress_and_give_the_same_numbers() -> None:
     seen: list[float] = []
     with_bar = studies.circle_study(m, samples=5001, progress=seen.append)
     plain = studies.circle_study(m, samples=5001)
-    assert seen == pytest.approx([2000 / 4999, 4000 / 4999, 1.0, 1.0])  # blocks of 2000
+    assert seen == pytest.approx([2000 / 4999, 4000 / 4999, 1.0])  # blocks of 2000
     np.testing.assert_array_equal(with_bar.t, plain.t)
     for key in studies.COMPONENTS:
         np.testing.assert_array_equal(with_bar.components[key], plain.components[key])
@@ -420,7 +420,7 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
     assert code == 1 and "strut 2 " not in err and "strut 3 length" in err, err
     # A step RK4 cannot take with this motor: the flag and the limit are named.
     code, _, err = _run(["simulate", "--trajectory", "circle", "--dt", "5"], capsys)
-    assert code == 2 and "--dt: 5e0 s exceeds RK4's stability limit" in err, err
+    assert code == 2 and "--dt: 5e0 s is past RK4's stability limit" in err, err
     # The circle of simulate and draw is the machine's, as in study circle.
     code, _, err = _run(
         [
@@ -627,7 +627,7 @@ def test_a_level_machine_in_zxz_angles_is_told_to_choose_another_orientation(
 def test_a_circle_too_wide_for_the_machine_is_told_the_radius_that_fits(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from hexapod.studies.circle import largest_radius
+    from hexapod.trajectory import largest_circle_radius as largest_radius
 
     m = hexapod.Machine.from_toml(DESK)
     fits = largest_radius(m, 0.4)
@@ -653,8 +653,72 @@ def test_angles_given_in_degrees_get_a_reminder(capsys: pytest.CaptureFixture[st
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "5", "0", "0"], capsys
     )
     assert code == 1 and "outside the stroke" in err
-    assert "note: angles are radians (a1 = 5 is 286 degrees; 5 degrees would be 0.08727 rad)" in err
+    assert (
+        "note: row 1: angles are radians (a1 = 5 is 286 degrees; 5 degrees would be 0.08727 rad)"
+        in err
+    )
     code, _, err = _run(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.5", "0.1", "0", "0"], capsys
     )
     assert code == 1 and "radians" not in err
+
+
+def test_the_radians_reminder_is_about_the_row_that_failed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    poses = tmp_path / "p.csv"
+    poses.write_text(
+        "0,0.3,0,0,-1.5708,0\n0,0.3,0,0,-1.5708,0\n3,0.3,0,0,1,0\n0,0.3,0,0,-1.5708,4\n"
+    )
+    code, _, err = _run(["ik", "--input", str(poses)], capsys)
+    assert code == 1 and "row 3: strut" in err and "radians" not in err  # row 4's a3 is fine
+    poses.write_text("0,0,0.25,0,0,0\n0,0,0.25,0,-90,0\n")
+    code, _, err = _run(["ik", "--machine", DESK, "--input", str(poses)], capsys)
+    assert code == 1 and "note: row 2: angles are radians (a2 = -90 is" in err
+
+
+def test_simulate_replays_its_own_voltages_from_a_start_state(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run's CSV fed back as --voltages (its v1..v6 columns) from the same start state
+    (--x0) retraces it; --uncompensated shows friction's tracking error."""
+    run = tmp_path / "run.csv"
+    argv = ["simulate", "--trajectory", "circle-scurve", "--t-end", "0.2", "--record-every", "1"]
+    assert _run([*argv, "--out", str(run)], capsys)[0] == 0
+    table = np.loadtxt(run, delimiter=",", skiprows=1)
+    x0 = np.concatenate([table[0, 1:7], np.zeros(6), table[0, 7:13]])
+    volts = tmp_path / "v.csv"
+    header = run.read_text().splitlines()[0] + "\n"
+    volts.write_text(
+        header + "".join(",".join(f"{x:.17g}" for x in row) + "\n" for row in table[:-1])
+    )
+    replay = tmp_path / "replay.csv"
+    code, _, err = _run(
+        [
+            "simulate",
+            "--voltages",
+            str(volts),
+            "--record-every",
+            "1",
+            "--out",
+            str(replay),
+            "--x0",
+            *[f"{x:.17g}" for x in x0],
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    again = np.loadtxt(replay, delimiter=",", skiprows=1)
+    # The zero-order hold of the recorded voltages is not the trajectory's exact voltage:
+    # close, not equal.
+    assert np.max(np.abs(again[:, 1:4] - table[:, 1:4])) < 1e-4
+    assert np.max(np.abs(again[:, 1:4] - table[:, 1:4])) > 0
+    # Friction: compensated or not.
+    errs = []
+    for extra in ([], ["--uncompensated"]):
+        code, _, err = _run([*argv, "--friction", *extra, "--csv"], capsys)
+        assert code == 0, err
+        errs.append(float(err.split("trajectory ")[1].split(" m")[0]))
+    assert errs[0] < 1e-8 < errs[1]
+    code, _, err = _run([*argv, "--uncompensated"], capsys)
+    assert code == 2 and "--uncompensated needs --friction" in err

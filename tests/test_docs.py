@@ -128,8 +128,13 @@ def test_every_link_and_picture_of_the_docs_resolves() -> None:
             file = (page.parent / path).resolve() if path else page
             assert file.exists(), f"{page.name}: {target} does not exist"
             if anchor:
-                headings = re.findall(r"^#+ (.*)$", file.read_text(), flags=re.MULTILINE)
-                slugs = {_slug(h) for h in headings}
+                body = re.sub(r"```.*?```", "", file.read_text(), flags=re.DOTALL)
+                slugs: set[str] = set()
+                for h in re.findall(r"^#+ (.*)$", body, flags=re.MULTILINE):
+                    slug, k = _slug(h), 1
+                    while slug in slugs:  # GitHub numbers a repeated heading's anchor
+                        slug, k = f"{_slug(h)}-{k}", k + 1
+                    slugs.add(slug)
                 assert anchor in slugs, f"{page.name}: {target}: no such heading in {file.name}"
             checked += 1
     assert checked > 20

@@ -300,3 +300,42 @@ def test_missing_tables_blame_the_machine_not_a_row() -> None:
         m.mass_matrix(Q_HOME, method="unit_acceleration")
     assert info.value.method == "mass_matrix" and info.value.table == "mass properties"
     assert str(info.value).startswith("mass_matrix needs the machine's mass properties")
+
+
+def test_the_boundarys_own_checks_set_the_documented_attributes(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Non-finite inputs caught before the core still set argument, row, index and value;
+    a voltage callable's bad return is described as such; files are named."""
+    from hexapod import trajectory
+
+    m = hexapod.Machine.ingersoll()
+    v = np.ones((3, 6))
+    v[2, 4] = np.inf
+    with pytest.raises(hexapod.HexapodError, match=r"^voltage: \[2\]\[4\] is not finite") as e:
+        m.simulate(3e-3, 1e-3, v)
+    assert (e.value.argument, e.value.row, e.value.index, e.value.value) == (
+        "voltage",
+        2,
+        4,
+        np.inf,
+    )
+    x0 = np.zeros(18)
+    x0[7] = np.nan
+    with pytest.raises(hexapod.HexapodError) as e:
+        m.simulate(3e-3, 1e-3, np.ones((3, 6)), x0=x0)
+    assert (e.value.argument, e.value.row, e.value.index) == ("x0", None, 7)
+    traj = trajectory.tilted_circle("scurve")
+    with pytest.raises(hexapod.HexapodError) as e:
+        m.feedforward(traj, [0.0, np.nan])
+    assert (e.value.argument, e.value.index) == ("t", 1) and np.isnan(e.value.value)
+    with pytest.raises(hexapod.HexapodError, match=r"v\(t\) returned a non-finite value") as e:
+        m.simulate(3e-3, 1e-3, lambda t: np.full(6, np.nan))
+    assert e.value.argument == "voltage"
+    with pytest.raises(hexapod.HexapodError, match=r"v\(t\) returned \(5,\) at t = 0"):
+        m.simulate(3e-3, 1e-3, lambda t: np.zeros(5))
+    with pytest.raises(hexapod.HexapodError, match="rotation_range takes one pose") as e:
+        m.rotation_range(np.tile(m.home, (2, 1)), [0, 0, 1])
+    assert e.value.argument == "q"
+    missing = tmp_path / "nope.toml"
+    with pytest.raises(FileNotFoundError) as f:
+        hexapod.Machine.from_toml(missing)
+    assert f.value.filename == str(missing) and str(missing) in str(f.value)

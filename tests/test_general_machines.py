@@ -554,3 +554,26 @@ def test_bad_home_in_toml_is_named() -> None:
         with pytest.raises(hexapod.MachineFileError) as info:
             hexapod.Machine.from_toml_str(text.replace(line, replacement))
         assert info.value.field.split("[")[0] == "home", str(info.value)
+
+
+def test_forward_dynamics_on_the_angles_singular_set_says_so() -> None:
+    """The desk machine without its "xyz" (so "ZXZ", level at home: on the singular set):
+    M(q) in angle rates is singular there because T is, and the error says T, not the
+    mass matrix (which would send the user to the mass properties)."""
+    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+    d = hexapod.Machine.from_toml(desk).to_dict()
+    del d["orientation"]
+    d.pop("home", None)
+    m = hexapod.Machine.from_dict(d)
+    z = np.zeros(6)
+    for call in (
+        lambda: m.forward_dynamics(m.home, z, z),
+        lambda: m.forward_dynamics_cartesian(m.home, z, z),
+        lambda: m.forward_dynamics(m.home, z, z, friction=True),
+    ):
+        with pytest.raises(hexapod.SingularError, match="Euler-rate map T") as e:
+            call()
+        assert "singular set" in str(e.value) and e.value.threshold == 1e-6
+    # Off the set the same machine's dynamics are regular.
+    q = np.asarray(m.home) + np.array([0, 0, 0, 0, 0.2, 0])
+    assert np.all(np.isfinite(m.forward_dynamics(q, z, m.inverse_dynamics(q, z, z))))

@@ -190,10 +190,10 @@ def test_home_statics() -> None:
 
 def test_dynamics_errors() -> None:
     m = MACHINES["SS"]
-    sing = np.array([0.0, 0.3, 0.0, 0.2, 0.0, 0.0])  # theta = 0: M loses rank
+    sing = np.array([0.0, 0.3, 0.0, 0.2, 0.0, 0.0])  # theta = 0: M loses rank, as T does
     with pytest.raises(hexapod.SingularError) as e:
         m.forward_dynamics(sing, np.zeros(6), np.zeros(6))
-    assert e.value.what == "mass matrix M(q)"
+    assert e.value.what.startswith("Euler-rate map T") and e.value.threshold == 1e-6
     with pytest.raises(ValueError, match="qdd"):
         m.inverse_dynamics(Q_HOME, np.zeros(6), np.zeros(5))
     with pytest.raises(ValueError, match="F"):

@@ -47,10 +47,12 @@ def test_tilted_circle_timing(scurve: hexapod.Trajectory, trapezoid: hexapod.Tra
     q0, qd0, _, _ = scurve.sample(0.0)
     np.testing.assert_allclose(q0, [0.4, 0.3, 0.0, 0.0, -np.pi / 2, 0.0], atol=1e-15)
     assert np.all(qd0 == 0)
-    with pytest.raises(ValueError, match="profile"):
+    with pytest.raises(hexapod.HexapodError, match=r"^profile: ") as e:
         trajectory.tilted_circle("square")  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="unknown"):
+    assert e.value.argument == "profile"
+    with pytest.raises(hexapod.HexapodError, match="unknown") as e:
         trajectory.tilted_circle(radius_m=0.3)
+    assert e.value.argument == "radius_m"
 
 
 def test_trajectory_derivatives_are_exact(scurve: hexapod.Trajectory) -> None:
@@ -72,8 +74,9 @@ def test_chains_and_bad_trajectories() -> None:
     q_end = chain.sample(chain.duration)[0]
     np.testing.assert_allclose(q_end, a, atol=1e-12)
     assert np.all(np.diff(chain.switch_times) > 0)
-    with pytest.raises(hexapod.HexapodError, match="next"):
+    with pytest.raises(hexapod.HexapodError, match=r"^other: starts") as e:
         chain.then(trajectory.dwell(b, 1.0))  # the chain ends at a, not b
+    assert e.value.argument == "other"  # the name of then()'s parameter
     with pytest.raises(hexapod.HexapodError, match="radius"):
         trajectory.circle([0, 0, 0], -1.0, [1, 0, 0], [0, 1, 0], [0, 0, 0], 0.1, 1.0)
     with pytest.raises(hexapod.HexapodError, match="e1"):
@@ -313,3 +316,51 @@ def test_the_tilted_circle_placed_on_a_machine() -> None:
     r = desk.simulate(0.5, 1e-4, traj)
     assert r.status == "ok", r.message
     assert np.max(np.abs(r.q - traj.sample(r.t)[0])) < 1e-9
+
+
+def _rk4_limit_by_numpy(m: hexapod.Machine, x: np.ndarray) -> tuple[float, complex]:
+    """The step limit computed here, apart from the Rust: the Jacobian of the state
+    derivative by central differences, numpy's eigenvalues, and each ray's exit from
+    RK4's stability region by a fine scan."""
+    v = np.zeros(6)
+    a = np.empty((18, 18))
+    for j in range(18):
+        h = 1e-6 * max(1.0, abs(x[j]))
+        e = np.zeros(18)
+        e[j] = h
+        a[:, j] = (m.state_derivative(x + e, v) - m.state_derivative(x - e, v)) / (2 * h)
+    best, mode = np.inf, 0j
+    for lam in np.linalg.eigvals(a):
+        if not lam.real < -1e-6 * abs(lam):
+            continue
+        z = np.linspace(1e-6, 4.0, 400_001) / abs(lam) * lam
+        amp = np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
+        out = np.flatnonzero(amp > 1.0)
+        if out.size and abs(z[out[0]] / lam) < best:
+            best, mode = abs(z[out[0]] / lam), lam
+    return best, mode
+
+
+def test_the_step_limit_against_numpy_and_simulate_refusing_past_it() -> None:
+    base = hexapod.Machine.ingersoll()
+    strong = base.to_dict()
+    strong["actuator"].update(torque_constant=2.0, back_emf_constant=2.0)
+    fast = base.to_dict()
+    fast["actuator"].update(inductance=5e-4, resistance=3.0)
+    for m in (base, hexapod.Machine.from_dict(strong), hexapod.Machine.from_dict(fast)):
+        limit = m.step_limit()
+        traj = trajectory.tilted_circle("scurve")
+        x0 = np.concatenate([m.home, np.zeros(6), m.feedforward(traj, 0.0).current])
+        mine = m.step_limit(x0)
+        expected, mode = _rk4_limit_by_numpy(m, x0)
+        assert mine["dt_max"] == pytest.approx(expected, rel=1e-4)
+        assert mine["eigenvalue"] == pytest.approx(mode, rel=1e-5)
+        assert limit["dt_max"] == pytest.approx(mine["dt_max"], rel=1e-3)  # home at rest
+        with pytest.raises(hexapod.HexapodError, match="past RK4's stability limit") as e:
+            m.simulate(0.2, 1.01 * mine["dt_max"], traj)
+        assert e.value.argument == "dt"
+        r = m.simulate(0.2, 0.99 * mine["dt_max"], traj)
+        assert r.status == "ok" and np.all(np.isfinite(r.current))
+    # Not 2.785 L/R: the default drive's pair allows more, the strong motor's much less.
+    assert base.step_limit()["dt_max"] > 1.05 * 2.785 * 5e-3
+    assert hexapod.Machine.from_dict(strong).step_limit()["dt_max"] < 0.35 * 2.785 * 5e-3

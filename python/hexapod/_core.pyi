@@ -171,6 +171,7 @@ class Machine:
         side: Literal["after", "before"] = "after",
         friction: bool = False,
     ) -> Record: ...
+    def step_limit(self, x0: ArrayLike | None = None) -> dict[str, Any]: ...
     def simulate(
         self,
         t_end: float,

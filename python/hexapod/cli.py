@@ -208,8 +208,12 @@ def _machine_and_out(args: argparse.Namespace) -> Machine | int:
         error(str(e))
         return EXIT_USAGE
     out: Path = args.out
-    if out.exists() and not out.is_dir():
-        error(f"--out {out}: cannot create the directory: File exists")
+    existing = out
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        reason = "a file is in the way" if existing.exists() else "no such place"
+        error(f"--out {out}: cannot create the directory: {existing}: {reason}")
         return EXIT_USAGE
     return machine  # the directory is made when there is something to write in it
 

@@ -53,6 +53,9 @@ COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
 LENGTHS = ("l1", "l2", "l3", "l4", "l5", "l6")
 """Column names of strut lengths, m."""
 
+VOLTS = ("v1", "v2", "v3", "v4", "v5", "v6")
+"""Column names of motor voltages, V."""
+
 
 class Progress:
     """A progress bar on stderr for a long run: drawn only when stderr is a terminal and
@@ -158,8 +161,8 @@ def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
         except ValueError:
             if any(_spaced_numbers(c) for c in cells):
                 raise UsageError(
-                    f"{where}: line {k + 1}: numbers separated by spaces; the file must be "
-                    "comma-separated (CSV)"
+                    f"{where}: line {k + 1}: numbers separated by spaces, tabs or "
+                    "semicolons; the file must be comma-separated (CSV)"
                 ) from None
             if not rows and not header_seen and "" not in cells:
                 header_seen = True  # a header line
@@ -180,7 +183,7 @@ def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
 
 
 def _spaced_numbers(cell: str) -> bool:
-    parts = cell.split()
+    parts = cell.replace(";", " ").split()
     if len(parts) < 2:
         return False
     try:
@@ -193,7 +196,7 @@ def _spaced_numbers(cell: str) -> bool:
 def _check_header(cells: list[str], where: str, k: int, names: Sequence[str]) -> None:
     """A header without the columns `names`: refused if it names another command's
     columns (a file of strut lengths given where poses are wanted) or is not six wide."""
-    for other, what in ((COORDS, "poses"), (LENGTHS, "strut lengths")):
+    for other, what in ((COORDS, "poses"), (LENGTHS, "strut lengths"), (VOLTS, "voltages")):
         if tuple(other) != tuple(names) and all(n in cells for n in other):
             raise UsageError(
                 f"{where}: line {k + 1}: the header names the columns of {what} "
@@ -292,6 +295,11 @@ def _plain(v: float) -> float | int | bool:
     return int(v) if float(v).is_integer() and abs(v) < 2**53 else float(v)
 
 
+def _outside_stroke(strut: int, length: float, lo: float, hi: float) -> str:
+    """The command line's words for strut `strut` (0-based) outside the stroke."""
+    return f"strut {strut + 1} would be {length:.6g} m long, outside the stroke [{lo:g}, {hi:g}] m"
+
+
 FLAGS = {"dt": "--dt", "t_end": "--t-end", "record_every": "--record-every"}
 """The command line's flags of the Python arguments an error may name."""
 
@@ -307,10 +315,7 @@ def _failed(e: HexapodError) -> int:
         error(f"{flag}{one_based(str(e))[len(argument) :]}")
     elif isinstance(e, StrutOutOfRangeError):
         row = "" if e.row is None else f"row {e.row + 1}: "
-        error(
-            f"{row}strut {e.strut + 1} would be {e.length:.6g} m long, outside the stroke "
-            f"[{e.min:g}, {e.max:g}] m"
-        )
+        error(row + _outside_stroke(e.strut, e.length, e.min, e.max))
     else:
         error(one_based(str(e)))
     if type(e) is HexapodError or isinstance(e, (MachineFileError, MissingTableError)):
@@ -328,7 +333,8 @@ def _ik(args: argparse.Namespace) -> int:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
         status = _failed(e)
-        hint = _radians_hint(q)
+        row = getattr(e, "row", None)
+        hint = _radians_hint(q[[row]] if isinstance(row, int) else q[:1], row)
         if hint:
             error(hint)
         return status
@@ -336,16 +342,18 @@ def _ik(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _radians_hint(q: Array) -> str:
-    """A reminder that angles are radians, when one given is past half a turn."""
-    big = np.argwhere(np.abs(q[:, 3:]) > math.pi)
+def _radians_hint(q: Array, row: int | None = None) -> str:
+    """A reminder that angles are radians, when one of pose q (shape (1, 6), the pose that
+    failed; `row` its 0-based row in the input, if a batch) is past half a turn."""
+    big = np.flatnonzero(np.abs(q[0, 3:]) > math.pi)
     if not big.size:
         return ""
-    r, c = big[0]
-    a = float(q[r, 3 + c])
+    c = int(big[0])
+    a = float(q[0, 3 + c])
+    where = "" if row is None else f"row {row + 1}: "
     return (
-        f"note: angles are radians ({COORDS[3 + c]} = {a:g} is {math.degrees(a):.0f} degrees; "
-        f"{a:g} degrees would be {math.radians(a):.4g} rad)"
+        f"note: {where}angles are radians ({COORDS[3 + c]} = {a:g} is "
+        f"{math.degrees(a):.0f} degrees; {a:g} degrees would be {math.radians(a):.4g} rad)"
     )
 
 
@@ -389,7 +397,9 @@ def _fk(args: argparse.Namespace) -> int:
 
 
 def explain(m: Machine, q: Array) -> str | None:
-    """Why pose q is outside the workspace, in words, or None if it is inside."""
+    """Why pose q is outside the workspace, in words, or None if it is inside. At home a
+    singular angle convention is the machine file's choice, and the words say what to
+    choose instead; at another pose they say which angle is singular."""
     r = m.workspace_report(q)
     reason = r["reason"]
     if reason is None:
@@ -398,10 +408,7 @@ def explain(m: Machine, q: Array) -> str | None:
     if reason == "stroke":
         lo, hi = m.stroke
         k = int(np.argmin(np.minimum(r["lengths"] - lo, hi - r["lengths"])))
-        return (
-            f"stroke: strut {k + 1} would be {r['lengths'][k]:.6g} m long, outside the "
-            f"stroke [{lo:g}, {hi:g}] m"
-        )
+        return "stroke: " + _outside_stroke(k, float(r["lengths"][k]), lo, hi)
     if reason == "spherical_cone":
         return f"spherical cone: a spherical joint{strut} turns past [limits] spherical_cone"
     if reason == "u_joint":
@@ -416,14 +423,18 @@ def explain(m: Machine, q: Array) -> str | None:
         f"formulation: the pose is on the singular set of its {seq!r} angles (|det T| < 1e-6), "
         "where three angles cannot follow every rotation"
     )
-    if seq[0] == seq[2]:  # a proper Euler sequence: singular where the middle angle is 0 or pi
+    proper = seq[0] == seq[2]  # a proper Euler sequence: singular at a middle angle of 0, pi
+    text += (
+        f"; {seq!r} is singular wherever its middle angle a2 is {'0 or pi' if proper else '+-pi/2'}"
+    )
+    if np.array_equal(np.asarray(q), np.asarray(m.home)):
         text += (
-            f"; {seq!r} is singular wherever its middle angle is 0 or pi, as for a platform "
-            f'level with its base: choose another orientation, e.g. orientation = "xyz" '
-            "(roll, pitch, yaw)"
+            ", and home has a2 = "
+            f"{float(q[4]):.6g}: choose another orientation in the machine file"
+            + (', e.g. orientation = "xyz" (roll, pitch, yaw)' if proper else "")
         )
     else:
-        text += f"; {seq!r} is singular wherever its middle angle is +-pi/2"
+        text += f" (here a2 = {float(q[4]):.6g})"
     return text
 
 
@@ -502,13 +513,15 @@ def _simulate(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
     if (args.trajectory is None) == (args.voltages is None):
         raise UsageError("give either --trajectory NAME or --voltages FILE")
+    if args.uncompensated and not (args.friction and args.trajectory is not None):
+        raise UsageError("--uncompensated needs --friction and --trajectory")
     traj = None
     if args.trajectory is not None:
         traj = _circle(m, args.trajectory, args.radius)
         t_end = args.t_end if args.t_end is not None else float(traj.duration)
         voltage: Any = traj
     else:
-        voltage = read_rows(None, args.voltages, "voltage", "--voltages")
+        voltage = read_rows(None, args.voltages, "voltage", "--voltages", VOLTS)
         t_end = voltage.shape[0] * args.dt
         if args.t_end is not None and not math.isclose(args.t_end, t_end, rel_tol=1e-9):
             raise UsageError(
@@ -520,8 +533,10 @@ def _simulate(args: argparse.Namespace) -> int:
             t_end,
             args.dt,
             voltage,
+            x0=None if args.x0 is None else np.asarray(args.x0),
             record_every=args.record_every,
             friction=args.friction,
+            feedforward_friction=None if traj is None else args.friction and not args.uncompensated,
             progress=bar,
         )
     except HexapodError as e:
@@ -530,7 +545,7 @@ def _simulate(args: argparse.Namespace) -> int:
         bar.close()
     q, current, volts = (np.asarray(x) for x in (r.q, r.current, r.voltage))
     table = np.column_stack([np.asarray(r.t), q, current, volts])
-    columns = ["t", *COORDS, *(f"i{k + 1}" for k in range(6)), *(f"v{k + 1}" for k in range(6))]
+    columns = ["t", *COORDS, *(f"i{k + 1}" for k in range(6)), *VOLTS]
     summary = f"status {r.status}; {len(r.t)} rows to t = {r.t[-1]:.6g} s"
     if traj is not None:
         err = float(np.max(np.abs(q[:, :3] - traj.sample(np.asarray(r.t))[0][:, :3])))
@@ -548,14 +563,9 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _radius_hint(m: Machine, radius: float) -> str:
-    """ "; the largest radius that fits is R m" when the circle of `radius` leaves the
-    stroke, else ""."""
-    from .studies.circle import largest_radius
-
-    fits = largest_radius(m, radius)
-    if fits >= radius:
-        return ""
-    return f"; the circle of radius {radius:g} m does not fit, the largest that does is {fits:g} m"
+    """ "; " and `trajectory.radius_advice` when the circle does not fit, else ""."""
+    advice = trajectory.radius_advice(m, radius)
+    return f"; {advice}" if advice else ""
 
 
 def _circle(m: Machine, name: str, radius: float) -> Any:
@@ -594,8 +604,6 @@ def _workspace(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
     out = _out_dir(args.out)
     plane = args.plane or _horizontal_plane(m)
-    size = float(np.max(np.linalg.norm(m.base_points - m.base_points.mean(axis=0), axis=1)))
-    half = args.half_width if args.half_width is not None else 0.5 * size
     at_home = args.pose is None
     q = np.asarray(m.home if at_home else args.pose, dtype=np.float64)
     where = "home" if at_home else "the pose"
@@ -603,7 +611,7 @@ def _workspace(args: argparse.Namespace) -> int:
     try:
         s = m.workspace_slice(
             plane,  # type: ignore[arg-type]
-            half,
+            args.half_width,  # None: half the base's radius
             args.n,
             center=tuple(q[:3]),
             angles=tuple(q[3:]),
@@ -613,6 +621,7 @@ def _workspace(args: argparse.Namespace) -> int:
         return _failed(e)
     finally:
         bar.close()
+    half = float(s["u"][-1] - s["u"][0]) / 2
     axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
     ranges = {k: m.rotation_range(q, a) for k, a in axes.items()}
     uu, vv = np.meshgrid(s["u"], s["v"])
@@ -973,9 +982,12 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         description="RK4 simulation of the platform coupled to its drives (state q, qd, "
         "motor currents), driven by the feed-forward voltages of a named trajectory "
         "(circle: the section 9.1 tilted circle, trapezoidal; circle-scurve: jerk-limited) "
-        "or by a CSV of motor voltages (6 a row, held over each step of --dt). Writes t, "
-        "the pose, the currents (A) and the voltages (V). Exit 1 if the run stops (out of "
-        "the stroke, singular, not converged).",
+        "or by a CSV of motor voltages (6 a row, held over each step of --dt; a header "
+        "naming v1..v6 picks those columns, so a run's own CSV replays). The run starts "
+        "from --x0, or at the trajectory's start at rest, or with --voltages at home at "
+        "rest, each with the currents that hold it. Writes t, the pose, the currents (A) "
+        "and the voltages (V). Exit 1 if the run stops (out of the stroke, singular, not "
+        "converged), 2 for a --dt past RK4's stability limit (Machine.step_limit).",
         epilog=EPILOG,
     )
     _common(sim)
@@ -984,7 +996,19 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
     )
     sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
-    sim.add_argument("--dt", type=positive_float, default=1e-3, help="step, s (default 1e-3)")
+    sim.add_argument(
+        "--dt",
+        type=positive_float,
+        default=1e-3,
+        help="step, s (default 1e-3; below the machine's RK4 limit, Machine.step_limit)",
+    )
+    sim.add_argument(
+        "--x0",
+        nargs=18,
+        type=finite_float,
+        metavar="N",
+        help="start state: the pose (6), its rates (6), the motor currents (6, A)",
+    )
     sim.add_argument("--t-end", type=positive_float, help="end time, s (default: the motion's)")
     sim.add_argument(
         "--record-every",
@@ -993,17 +1017,24 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         help="record every N steps (default 10)",
     )
     sim.add_argument("--friction", action="store_true", help="Coulomb friction in the joints")
+    sim.add_argument(
+        "--uncompensated",
+        action="store_true",
+        help="with --friction and --trajectory: the feed-forward leaves friction out, to "
+        "show the tracking error it causes (default: it compensates it)",
+    )
     sim.set_defaults(run=run(_simulate))
 
     ws = commands.add_parser(
         "workspace",
-        help="map the workspace and the rotation ranges at home",
-        description="The reachable set on a plane through --pose (default: home) at its "
-        "orientation (default: the horizontal plane), limited by the stroke, the [limits] "
-        "table's joint limits, the conditioning of J1^-1 and the angle convention's singular "
-        "set, on an N x N grid; and the reachable rotation about the world X, Y, Z axes at "
-        "the pose. Writes DIR/workspace.csv, DIR/rotation_ranges.csv and, with matplotlib, "
-        "DIR/workspace.png. Exit 1 if the pose itself is outside.",
+        help="map the workspace and the rotation ranges at home or at --pose",
+        description="The reachable set on a plane (--plane; default: the horizontal one) "
+        "through --pose (default: home), at the pose's orientation, limited by the stroke, "
+        "the [limits] table's joint limits, the conditioning of J1^-1 and the angle "
+        "convention's singular set, on an N x N grid; and the reachable rotation about "
+        "the world X, Y, Z axes at the pose. Writes DIR/workspace.csv, "
+        "DIR/rotation_ranges.csv and, with matplotlib, DIR/workspace.png. Exit 1 if the "
+        "pose itself is outside.",
         epilog=EPILOG,
     )
     ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")

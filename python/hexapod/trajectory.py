@@ -18,9 +18,18 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import Machine, Trajectory
+from ._core import HexapodError, Machine, Trajectory
 
-__all__ = ["Trajectory", "circle", "circle_on", "dwell", "line", "tilted_circle"]
+__all__ = [
+    "Trajectory",
+    "circle",
+    "circle_on",
+    "dwell",
+    "largest_circle_radius",
+    "line",
+    "radius_advice",
+    "tilted_circle",
+]
 
 TILTED_CIRCLE = {
     "center": (0.0, 0.3, 0.0),
@@ -58,13 +67,21 @@ def line(
 ) -> Trajectory:
     """From pose `q_start` to `q_end` (6,): the position along the segment, the angles
     linearly, timed over the distance in m (for a pure rotation, over the angle distance in
-    rad) with `speed`, `accel` and optional `jerk`."""
+    rad) with `speed`, `accel` and optional `jerk`. When the line also moves, the limits
+    are the position's: the angle rates follow in proportion and are not limited."""
     return Trajectory.line(q_start, q_end, speed, accel, jerk)
 
 
 def dwell(q: ArrayLike, duration: float) -> Trajectory:
     """Rest at pose `q` (6,) for `duration` s."""
     return Trajectory.dwell(q, duration)
+
+
+def _bad(argument: str, message: str) -> HexapodError:
+    """A `HexapodError` naming `argument`, as the core's own argument errors are."""
+    err = HexapodError(f"{argument}: {message}")
+    err.argument = argument
+    return err
 
 
 def circle_on(machine: Machine, radius: float = 0.40) -> dict[str, Any]:
@@ -92,6 +109,48 @@ def circle_on(machine: Machine, radius: float = 0.40) -> dict[str, Any]:
     }
 
 
+def largest_circle_radius(machine: Machine, upto: float = 0.40, points: int = 3600) -> float:
+    """The largest radius (m, at most `upto`; to 0.1 %, then rounded down to three
+    significant digits) of the section 9.1 circle placed on `machine`
+    (`circle_on`) whose every point, at `points` angles, keeps the
+    struts within the stroke; 0 if home itself is outside. The trajectory's feed-forward and
+    `Machine.feedforward` do not check the stroke; this tells, before a simulation stops
+    there, what fits: `tilted_circle("scurve", m, radius=largest_circle_radius(m))`."""
+    angle = np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
+
+    def fits(r: float) -> bool:
+        c = circle_on(machine, r)
+        rim = np.outer(np.cos(angle), c["e1"]) + np.outer(np.sin(angle), c["e2"])
+        q = np.column_stack([c["center"] + r * rim, np.tile(c["orientation"], (points, 1))])
+        lengths = machine.ik(q, check_limits=False)
+        lo, hi = machine.stroke
+        return bool(np.all((lengths >= lo) & (lengths <= hi)))
+
+    if fits(upto):
+        return upto
+    lo, hi = 0.0, upto
+    if not fits(0.0):
+        return 0.0
+    while hi - lo > 1e-4 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    if lo < 1e-9 * upto:  # home is on the stroke's edge: nothing of any size fits
+        return 0.0
+    scale = 10.0 ** (math.floor(math.log10(lo)) - 2)
+    return math.floor(lo / scale) * scale
+
+
+def radius_advice(machine: Machine, radius: float) -> str:
+    """ "" if the section 9.1 circle of `radius` m fits `machine`'s stroke, else the words
+    that say so and what fits (`largest_circle_radius`), for an error message."""
+    fits = largest_circle_radius(machine, radius)
+    if fits >= radius:
+        return ""
+    if fits == 0.0:
+        return f"the circle of radius {radius:g} m does not fit: home is on the stroke's edge"
+    return f"the circle of radius {radius:g} m does not fit, the largest that does is {fits:g} m"
+
+
 def tilted_circle(
     profile: Literal["trapezoid", "scurve"] = "trapezoid",
     machine: Machine | None = None,
@@ -103,10 +162,13 @@ def tilted_circle(
     plane (`circle_on`), as `hexapod study circle --machine` places it. Any of
     `TILTED_CIRCLE`'s keys may be overridden, e.g. `radius=0.02` for a small machine."""
     if profile not in ("trapezoid", "scurve"):
-        raise ValueError(f'profile: expected "trapezoid" or "scurve", got {profile!r}')
+        raise _bad("profile", f'expected "trapezoid" or "scurve", got {profile!r}')
     unknown = set(overrides) - set(TILTED_CIRCLE)
     if unknown:
-        raise ValueError(f"unknown argument(s) {sorted(unknown)}; known: {sorted(TILTED_CIRCLE)}")
+        raise _bad(
+            sorted(unknown)[0],
+            f"unknown argument(s) {sorted(unknown)}; known: {sorted(TILTED_CIRCLE)}",
+        )
     placed = circle_on(machine) if machine is not None else {}
     args = {**TILTED_CIRCLE, **placed, **overrides}
     jerk = args["jerk"] if profile == "scurve" else None

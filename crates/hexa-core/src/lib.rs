@@ -11,7 +11,7 @@ pub mod linalg;
 pub mod model;
 pub mod types;
 
-pub use drives::{actuator, feedforward, simulate, trajectory};
+pub use drives::{actuator, feedforward, simulate, stability, trajectory};
 pub use dynamics::friction;
 pub use kinematics::{fk, rotation, singularity, struts, workspace};
 pub use model::{machine, machine_file};

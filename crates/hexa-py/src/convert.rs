@@ -537,3 +537,24 @@ pub(crate) fn points_out<'py>(py: Python<'py>, p: &[Vector3; 6]) -> Bound<'py, P
     let rows: [[f64; 3]; 6] = core::array::from_fn(|i| [p[i].x, p[i].y, p[i].z]);
     PyArray2::from_array(py, &aview2(&rows))
 }
+
+/// One row of N numbers (shape (N,)): a batch is refused naming `name` and, in `hint`, the
+/// call that takes one (e.g. "workspace_report takes one pose (in_workspace takes a batch)").
+pub(crate) fn one_row<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    hint: &str,
+) -> PyResult<[f64; N]> {
+    match rows::<N>(obj, name)? {
+        Rows::One(v) => Ok(v),
+        Rows::Many(_) => Err(invalid_argument(
+            obj.py(),
+            name,
+            if hint.is_empty() {
+                format!("expected shape ({N},)")
+            } else {
+                format!("expected shape ({N},): {hint}")
+            },
+        )),
+    }
+}

@@ -121,6 +121,36 @@ fn raise<T: PyTypeInfo>(
     err
 }
 
+/// A `HexapodError` about a non-finite element of an argument given at the Python
+/// boundary: `argument`, `index` (within its row), `value` and, in a batch, `row` are set
+/// on the instance, as for the core's own check.
+pub(crate) fn non_finite(
+    py: Python<'_>,
+    argument: &str,
+    row: Option<usize>,
+    index: usize,
+    value: f64,
+) -> PyErr {
+    let at = match row {
+        Some(r) => format!("[{r}][{index}]"),
+        None => format!("[{index}]"),
+    };
+    let err = raise::<HexapodError>(
+        py,
+        format!("{argument}: {at} is not finite ({value})"),
+        None,
+        &[
+            ("argument", Attr::Str(argument.to_owned())),
+            ("index", Attr::Int(index)),
+            ("value", Attr::Float(value)),
+        ],
+    );
+    if let Some(r) = row {
+        let _ = err.value(py).setattr(intern!(py, "row"), r);
+    }
+    err
+}
+
 /// A `HexapodError` about an argument given at the Python boundary (wrong shape, wrong type,
 /// out-of-range option); `argument` is set on the instance.
 pub(crate) fn invalid_argument(py: Python<'_>, argument: &str, message: String) -> PyErr {

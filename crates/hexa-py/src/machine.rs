@@ -73,7 +73,7 @@ impl PyMachine {
     /// invalid file, `OSError` when the file cannot be read.
     #[staticmethod]
     fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let bytes = std::fs::read(&path)?;
+        let bytes = std::fs::read(&path).map_err(|e| os_error(&e, &path))?;
         let text = String::from_utf8(bytes).map_err(|e| {
             machine_file_error(py, "<toml>", &format!("the file is not valid UTF-8 ({e})"))
         })?;
@@ -106,7 +106,7 @@ impl PyMachine {
     /// equal to this one, bit for bit.
     fn to_toml(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let text = self.to_toml_str(py)?;
-        std::fs::write(&path, text)?;
+        std::fs::write(&path, text).map_err(|e| os_error(&e, &path))?;
         Ok(())
     }
 
@@ -272,5 +272,22 @@ impl PyMachine {
         let ctor = py.get_type::<PyMachine>().getattr("from_toml_str")?;
         let text = self.to_toml_str(py)?;
         PyTuple::new(py, [ctor, PyTuple::new(py, [text])?.into_any()])
+    }
+}
+
+/// An `OSError` naming the file, as Python's own `open` raises it: `OSError(errno,
+/// strerror, filename)` becomes `FileNotFoundError`, `PermissionError`, … by its errno.
+fn os_error(e: &std::io::Error, path: &std::path::Path) -> PyErr {
+    let message = e.to_string();
+    let strerror = message
+        .split(" (os error")
+        .next()
+        .unwrap_or(&message)
+        .to_owned();
+    match e.raw_os_error() {
+        Some(code) => {
+            pyo3::exceptions::PyOSError::new_err((code, strerror, path.display().to_string()))
+        }
+        None => pyo3::exceptions::PyOSError::new_err(format!("{}: {message}", path.display())),
     }
 }

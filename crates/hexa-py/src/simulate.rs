@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{rows, Rows};
-use crate::errors::{invalid_argument, to_pyerr};
+use crate::errors::{invalid_argument, non_finite, to_pyerr};
 use crate::machine::PyMachine;
 
 #[pymethods]
@@ -351,11 +351,7 @@ fn grid_rows(
         Rows::Many(v) if v.len() == expected => {
             for (k, r) in v.iter().enumerate() {
                 if let Some(j) = r.iter().position(|x| !x.is_finite()) {
-                    return Err(invalid_argument(
-                        py,
-                        "voltage",
-                        format!("[{k}][{j}] is not finite ({})", r[j]),
-                    ));
+                    return Err(non_finite(py, "voltage", Some(k), j, r[j]));
                 }
             }
             Ok(v.into_iter().map(Vector6::from).collect())
@@ -387,6 +383,10 @@ impl PyMachine {
     /// `gravity` (JᵀG) — which sum to τ_m/K_a. At a switch time `side` ("after" or "before")
     /// picks the limit; where q̈ jumps (a trapezoidal profile) the current jumps and the
     /// exact voltage holds a Dirac impulse L Δi that no array can show.
+    ///
+    /// The stroke is not checked (the feed-forward of a motion the struts cannot make is
+    /// still its inverse model): `m.in_workspace(r.q)` or `m.ik(r.q)` checks it, and
+    /// `trajectory.largest_circle_radius(m)` says what circle fits.
     ///
     /// friction=True puts Coulomb friction in the spherical joints into F (section 10;
     /// needs `[friction]`), and `components` gains `friction`, the force change it causes
@@ -458,6 +458,44 @@ impl PyMachine {
         Ok(PyRecord::new(d))
     }
 
+    /// The longest RK4 step `simulate` can take from state `x0` (18,), default home at rest
+    /// with the current that holds it: the frictionless coupled system linearised at x0, its
+    /// eigenvalues, and the smallest step at which a decaying mode leaves RK4's region of
+    /// absolute stability. Returns a dict: `dt_max` (s; inf if no mode limits it) and
+    /// `eigenvalue` (complex, 1/s), the mode that sets it — on most machines the drives'
+    /// own current–strut pair, not the electrical pole −R/L alone. `simulate` refuses a
+    /// `dt` past it; for an accurate current take a few times less. Needs mass properties
+    /// and `[actuator]`.
+    #[pyo3(signature = (x0 = None))]
+    fn step_limit<'py>(
+        &self,
+        py: Python<'py>,
+        x0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let m = &self.inner;
+        let x: State = match x0 {
+            None => at_rest(m).map_err(|e| to_pyerr(py, e, None))?,
+            Some(x) => {
+                let x = crate::convert::one_row::<18>(x, "x0", "step_limit takes one state")?;
+                if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(non_finite(py, "x0", None, k, x[k]));
+                }
+                State::from(x)
+            }
+        };
+        let limit = py
+            .detach(|| hexa_core::stability::step_limit(m, &x, &Vector6::zeros()))
+            .map_err(|e| to_pyerr(py, e, None))?;
+        let d = PyDict::new(py);
+        d.set_item("dt_max", limit.dt_max)?;
+        let (re, im) = limit.eigenvalue;
+        d.set_item(
+            "eigenvalue",
+            pyo3::types::PyComplex::from_doubles(py, re, im),
+        )?;
+        Ok(d)
+    }
+
     /// Simulates the platform coupled to its drives (eqs. 90, 94–96) from `x0` over
     /// `[0, t_end]` with classical RK4 steps of `dt` s, driven by motor voltages.
     ///
@@ -483,8 +521,8 @@ impl PyMachine {
     /// "stopped") with `message`: a run whose state leaves the model (non-finite, a strut
     /// beyond its stroke, a singular pose or the angle convention's singular set) stops
     /// there, its record ending with the last good state. Bad arguments (non-positive or
-    /// non-finite `dt`/`t_end`, a `dt` beyond RK4's stability limit for the motor current,
-    /// 2.785 L/R, where the current would diverge whatever the input, wrong shapes, non-finite voltages or `x0`, more than 1e8
+    /// non-finite `dt`/`t_end`, a `dt` past RK4's stability limit at the start state
+    /// (`step_limit(x0)`), where the drives' fastest mode grows whatever the input, wrong shapes, non-finite voltages or `x0`, more than 1e8
     /// recorded rows, a callable returning the wrong shape) raise `HexapodError` naming
     /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
     /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).
@@ -629,11 +667,7 @@ impl PyMachine {
             Some(x) => match rows::<18>(x, "x0")? {
                 Rows::One(x) => {
                     if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-                        return Err(invalid_argument(
-                            py,
-                            "x0",
-                            format!("[{k}] is not finite ({})", x[k]),
-                        ));
+                        return Err(non_finite(py, "x0", None, k, x[k]));
                     }
                     State::from(x)
                 }
@@ -694,19 +728,33 @@ impl PyMachine {
             let result = match &source {
                 Some(src) => py.detach(|| rec.run(m, &x, &opts, &mut |t, side| src.at(m, t, side))),
                 None => rec.run(m, &x, &opts, &mut |t, _| {
-                    let out = voltage
-                        .call1((t,))
-                        .and_then(|v| match rows::<6>(&v, "voltage")? {
-                            Rows::One(v) => Ok(Vector6::from(v)),
-                            Rows::Many(r) => Err(invalid_argument(
+                    let out = voltage.call1((t,)).and_then(|v| {
+                        let wrong = |v: &Bound<'_, PyAny>| {
+                            // A numpy array's shape, else the type returned.
+                            let shape = v
+                                .getattr("shape")
+                                .map_or_else(|_| v.get_type().to_string(), |s| s.to_string());
+                            invalid_argument(
                                 py,
                                 "voltage",
-                                format!(
-                                    "the callable must return shape (6,), got ({}, 6) at t = {t}",
-                                    r.len()
-                                ),
-                            )),
-                        });
+                                format!("v(t) returned {shape} at t = {t}; expected shape (6,)"),
+                            )
+                        };
+                        match rows::<6>(&v, "voltage") {
+                            Ok(Rows::One(x)) => match x.iter().position(|e| !e.is_finite()) {
+                                None => Ok(Vector6::from(x)),
+                                Some(j) => Err(invalid_argument(
+                                    py,
+                                    "voltage",
+                                    format!(
+                                        "v(t) returned a non-finite value at t = {t}: [{j}] = {}",
+                                        x[j]
+                                    ),
+                                )),
+                            },
+                            _ => Err(wrong(&v)),
+                        }
+                    });
                     out.map_err(|e| {
                         py_error.get_or_insert(e);
                         hexa_core::HexaError::InvalidArgument {

@@ -9,7 +9,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::{rows, Rows};
+use crate::convert::one_row;
 use crate::errors::{invalid_argument, to_pyerr};
 
 /// A trajectory of the platform: q(t) with its exact rates, accelerations and jerks.
@@ -20,6 +20,179 @@ use crate::errors::{invalid_argument, to_pyerr};
 #[derive(Debug, Clone)]
 pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
+    /// The constructor calls that built it, in order, for pickling: a trajectory is rebuilt
+    /// by replaying them (`Trajectory._rebuild`), which gives it bit for bit.
+    recipe: Vec<Step>,
+}
+
+/// One constructor call of a trajectory, with its arguments as given.
+#[derive(Debug, Clone, Copy)]
+enum Step {
+    Circle {
+        center: [f64; 3],
+        radius: f64,
+        e1: [f64; 3],
+        e2: [f64; 3],
+        orientation: [f64; 3],
+        speed: f64,
+        accel: f64,
+        jerk: Option<f64>,
+    },
+    Line {
+        q_start: [f64; 6],
+        q_end: [f64; 6],
+        speed: f64,
+        accel: f64,
+        jerk: Option<f64>,
+    },
+    Dwell {
+        q: [f64; 6],
+        duration: f64,
+    },
+}
+
+/// A pickled circle step: the name, then `Trajectory.circle`'s arguments in order.
+type CircleArgs = (
+    String,
+    [f64; 3],
+    f64,
+    [f64; 3],
+    [f64; 3],
+    [f64; 3],
+    f64,
+    f64,
+    Option<f64>,
+);
+
+impl Step {
+    /// The trajectory of this one call.
+    fn build(&self) -> hexa_core::Result<Trajectory> {
+        match *self {
+            Step::Circle {
+                center,
+                radius,
+                e1,
+                e2,
+                orientation,
+                speed,
+                accel,
+                jerk,
+            } => Trajectory::circle(
+                Vector3::from(center),
+                radius,
+                Vector3::from(e1),
+                Vector3::from(e2),
+                Vector3::from(orientation),
+                profile(speed, accel, jerk),
+            ),
+            Step::Line {
+                q_start,
+                q_end,
+                speed,
+                accel,
+                jerk,
+            } => Trajectory::line(
+                Vector6::from(q_start),
+                Vector6::from(q_end),
+                profile(speed, accel, jerk),
+            ),
+            Step::Dwell { q, duration } => Trajectory::dwell(Vector6::from(q), duration),
+        }
+    }
+
+    fn as_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        match *self {
+            Step::Circle {
+                center,
+                radius,
+                e1,
+                e2,
+                orientation,
+                speed,
+                accel,
+                jerk,
+            } => (
+                "circle",
+                center,
+                radius,
+                e1,
+                e2,
+                orientation,
+                speed,
+                accel,
+                jerk,
+            )
+                .into_pyobject(py),
+            Step::Line {
+                q_start,
+                q_end,
+                speed,
+                accel,
+                jerk,
+            } => ("line", q_start, q_end, speed, accel, jerk).into_pyobject(py),
+            Step::Dwell { q, duration } => ("dwell", q, duration).into_pyobject(py),
+        }
+    }
+
+    fn from_python(step: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let kind: String = step.get_item(0)?.extract()?;
+        Ok(match kind.as_str() {
+            "circle" => {
+                let (_, center, radius, e1, e2, orientation, speed, accel, jerk): CircleArgs =
+                    step.extract()?;
+                Step::Circle {
+                    center,
+                    radius,
+                    e1,
+                    e2,
+                    orientation,
+                    speed,
+                    accel,
+                    jerk,
+                }
+            }
+            "line" => {
+                let (_, q_start, q_end, speed, accel, jerk): (
+                    String,
+                    [f64; 6],
+                    [f64; 6],
+                    f64,
+                    f64,
+                    Option<f64>,
+                ) = step.extract()?;
+                Step::Line {
+                    q_start,
+                    q_end,
+                    speed,
+                    accel,
+                    jerk,
+                }
+            }
+            "dwell" => {
+                let (_, q, duration): (String, [f64; 6], f64) = step.extract()?;
+                Step::Dwell { q, duration }
+            }
+            other => {
+                return Err(invalid_argument(
+                    step.py(),
+                    "recipe",
+                    format!("unknown step {other:?}"),
+                ))
+            }
+        })
+    }
+}
+
+impl PyTrajectory {
+    /// The trajectory of one constructor call.
+    fn of(py: Python<'_>, step: Step) -> PyResult<Self> {
+        step.build()
+            .map(|inner| Self {
+                inner,
+                recipe: vec![step],
+            })
+            .map_err(|e| to_pyerr(py, e, None))
+    }
 }
 
 /// The profile of `speed`, `accel` and, for the jerk-limited double-S, `jerk`.
@@ -27,18 +200,6 @@ pub(crate) fn profile(speed: f64, accel: f64, jerk: Option<f64>) -> Profile {
     match jerk {
         None => Profile::Trapezoid { speed, accel },
         Some(jerk) => Profile::DoubleS { speed, accel, jerk },
-    }
-}
-
-/// One row of `N` numbers, shape `(N,)`.
-fn one_row<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
-    match rows::<N>(obj, name)? {
-        Rows::One(v) => Ok(v),
-        Rows::Many(_) => Err(invalid_argument(
-            obj.py(),
-            name,
-            format!("expected shape ({N},)"),
-        )),
     }
 }
 
@@ -84,11 +245,7 @@ pub(crate) fn times(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, b
     })?;
     let v = arr.to_vec()?;
     if let Some((k, bad)) = v.iter().enumerate().find(|(_, t)| !t.is_finite()) {
-        return Err(invalid_argument(
-            py,
-            name,
-            format!("[{k}] is not finite ({bad})"),
-        ));
+        return Err(crate::errors::non_finite(py, name, None, k, *bad));
     }
     Ok((v, false))
 }
@@ -127,22 +284,24 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let p = profile(speed, accel, jerk);
-        Trajectory::circle(
-            Vector3::from(one_row::<3>(center, "center")?),
+        let step = Step::Circle {
+            center: one_row::<3>(center, "center", "")?,
             radius,
-            Vector3::from(one_row::<3>(e1, "e1")?),
-            Vector3::from(one_row::<3>(e2, "e2")?),
-            Vector3::from(one_row::<3>(orientation, "orientation")?),
-            p,
-        )
-        .map(|inner| Self { inner })
-        .map_err(|e| to_pyerr(py, e, None))
+            e1: one_row::<3>(e1, "e1", "")?,
+            e2: one_row::<3>(e2, "e2", "")?,
+            orientation: one_row::<3>(orientation, "orientation", "")?,
+            speed,
+            accel,
+            jerk,
+        };
+        Self::of(py, step)
     }
 
     /// A straight line from pose `q_start` to `q_end`: the position along the segment, the
     /// angles interpolated linearly, timed over the distance (m; for a pure rotation, over
     /// the angle distance in rad) by the profile of `speed`, `accel` and optional `jerk`.
+    /// When the line also moves, the limits are the position's: the angle rates follow in
+    /// proportion and are not limited.
     #[staticmethod]
     #[pyo3(signature = (q_start, q_end, speed, accel, jerk = None))]
     fn line(
@@ -153,22 +312,24 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let p = profile(speed, accel, jerk);
-        Trajectory::line(
-            Vector6::from(one_row::<6>(q_start, "q_start")?),
-            Vector6::from(one_row::<6>(q_end, "q_end")?),
-            p,
-        )
-        .map(|inner| Self { inner })
-        .map_err(|e| to_pyerr(py, e, None))
+        let step = Step::Line {
+            q_start: one_row::<6>(q_start, "q_start", "")?,
+            q_end: one_row::<6>(q_end, "q_end", "")?,
+            speed,
+            accel,
+            jerk,
+        };
+        Self::of(py, step)
     }
 
     /// Rest at pose `q` for `duration` s.
     #[staticmethod]
     fn dwell(py: Python<'_>, q: &Bound<'_, PyAny>, duration: f64) -> PyResult<Self> {
-        Trajectory::dwell(Vector6::from(one_row::<6>(q, "q")?), duration)
-            .map(|inner| Self { inner })
-            .map_err(|e| to_pyerr(py, e, None))
+        let step = Step::Dwell {
+            q: one_row::<6>(q, "q", "")?,
+            duration,
+        };
+        Self::of(py, step)
     }
 
     /// This trajectory followed by `other`, which must start where this one ends (to 1e-9).
@@ -176,8 +337,37 @@ impl PyTrajectory {
         self.inner
             .clone()
             .then(&other.inner)
-            .map(|inner| Self { inner })
+            .map(|inner| Self {
+                inner,
+                recipe: [self.recipe.as_slice(), other.recipe.as_slice()].concat(),
+            })
             .map_err(|e| to_pyerr(py, e, None))
+    }
+
+    /// Pickling: the constructor calls, replayed by `Trajectory._rebuild`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let steps = self
+            .recipe
+            .iter()
+            .map(|s| s.as_python(py))
+            .collect::<PyResult<Vec<_>>>()?;
+        let ctor = py.get_type::<PyTrajectory>().getattr("_rebuild")?;
+        let args = PyTuple::new(py, [pyo3::types::PyList::new(py, steps)?])?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
+    /// The trajectory of a pickled recipe (the constructor calls in order, chained).
+    #[staticmethod]
+    fn _rebuild(py: Python<'_>, steps: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut out: Option<Self> = None;
+        for step in steps.try_iter()? {
+            let next = Self::of(py, Step::from_python(&step?)?)?;
+            out = Some(match out {
+                None => next,
+                Some(t) => t.then(py, &next)?,
+            });
+        }
+        out.ok_or_else(|| invalid_argument(py, "steps", "an empty recipe".to_owned()))
     }
 
     /// Duration, s.

@@ -98,15 +98,11 @@ impl PyMachine {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let q = match crate::convert::rows::<6>(q, "q")? {
-            crate::convert::Rows::One(q) => Vector6::from(q),
-            crate::convert::Rows::Many(_) => return Err(invalid_argument(
-                py,
-                "q",
-                "expected shape (6,): workspace_report takes one pose (in_workspace takes a batch)"
-                    .to_owned(),
-            )),
-        };
+        let q = Vector6::from(crate::convert::one_row::<6>(
+            q,
+            "q",
+            "workspace_report takes one pose (in_workspace takes a batch)",
+        )?);
         let r = report(&self.inner, &q).map_err(|e| to_pyerr(py, e, None))?;
         report_dict(py, &r)
     }
@@ -168,11 +164,7 @@ impl PyMachine {
             .unwrap_or_else(|| home.fixed_rows::<3>(3).into_owned());
         for (name, v) in [("center", &c), ("angles", &ang)] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-                return Err(invalid_argument(
-                    py,
-                    if name == "center" { "center" } else { "angles" },
-                    format!("[{k}] is not finite"),
-                ));
+                return Err(crate::errors::non_finite(py, name, None, k, v[k]));
             }
         }
         let ws = Workspace::new(m).map_err(|e| to_pyerr(py, e, None))?;
@@ -232,17 +224,20 @@ impl PyMachine {
 
     /// The reachable range (lo, hi), rad, of a rotation by an angle about the world axis
     /// `axis` (3,) from the orientation of q (6,), at q's position: lo ≤ 0 ≤ hi, each edge
-    /// found by steps of `step` up to `max_angle` and bisection to 1e-9 rad. None when q is
-    /// outside the workspace.
+    /// found by steps of `step` up to `max_angle` and bisection to 1e-9 rad (`axis` need not
+    /// be a unit vector: it is normalised). None when q is outside the workspace.
     #[pyo3(signature = (q, axis, max_angle = std::f64::consts::PI, step = 0.02), text_signature = "($self, q, axis, max_angle=3.141592653589793, step=0.02)")]
     fn rotation_range<'py>(
         &self,
         py: Python<'py>,
-        q: [f64; 6],
-        axis: [f64; 3],
+        q: &Bound<'py, PyAny>,
+        axis: &Bound<'py, PyAny>,
         max_angle: f64,
         step: f64,
     ) -> PyResult<Option<(f64, f64)>> {
+        let hint = "rotation_range takes one pose and one axis";
+        let q = crate::convert::one_row::<6>(q, "q", hint)?;
+        let axis = crate::convert::one_row::<3>(axis, "axis", hint)?;
         let ax = Vector3::from(axis);
         if !(ax.norm() > 0.0 && ax.iter().all(|x| x.is_finite())) {
             return Err(invalid_argument(

@@ -12,7 +12,6 @@ matplotlib is optional (`pip install "hexapod[plot]"`); only `plot_fig8` imports
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import HexapodError, Machine, Record, StrutOutOfRangeError
-from ..trajectory import circle_on, tilted_circle
+from ..trajectory import largest_circle_radius, tilted_circle
 
 __all__ = [
     "COMPONENTS",
@@ -146,7 +145,8 @@ def _in_blocks(
                 parts.append(run(t[start : start + _BLOCK]))
             except HexapodError:
                 return run(t)  # raises again, with the row counted in the whole of t
-            progress(min(start + _BLOCK, t.size) / t.size)
+            if start + _BLOCK < t.size:  # the last block's report is the 1.0 below
+                progress((start + _BLOCK) / t.size)
         record = Record(_joined([p.to_dict() for p in parts]))
     if progress is not None:
         progress(1.0)
@@ -175,7 +175,7 @@ def _check_stroke(machine: Machine, t: Array, q: Array, radius: float) -> None:
         machine.ik(q)
     except StrutOutOfRangeError as e:
         row = 0 if e.row is None else e.row
-        fits = largest_radius(machine, radius)
+        fits = largest_circle_radius(machine, radius)
         hint = (
             f"the largest radius that fits is {fits:g} m"
             if fits > 0
@@ -187,33 +187,6 @@ def _check_stroke(machine: Machine, t: Array, q: Array, radius: float) -> None:
         )
         err.row, err.strut, err.length, err.min, err.max = row, e.strut, e.length, e.min, e.max
         raise err from e
-
-
-def largest_radius(machine: Machine, upto: float, points: int = 3600) -> float:
-    """The largest radius (m, at most `upto`; to 0.1 %, then rounded down to three
-    significant digits) of the section 9.1 circle placed on `machine`
-    (`hexapod.trajectory.circle_on`) whose every point, at `points` angles, keeps the
-    struts within the stroke; 0 if home itself is outside."""
-    angle = np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
-
-    def fits(r: float) -> bool:
-        c = circle_on(machine, r)
-        rim = np.outer(np.cos(angle), c["e1"]) + np.outer(np.sin(angle), c["e2"])
-        q = np.column_stack([c["center"] + r * rim, np.tile(c["orientation"], (points, 1))])
-        lengths = machine.ik(q, check_limits=False)
-        lo, hi = machine.stroke
-        return bool(np.all((lengths >= lo) & (lengths <= hi)))
-
-    if fits(upto):
-        return upto
-    lo, hi = 0.0, upto
-    if not fits(0.0):
-        return 0.0
-    while hi - lo > 1e-4 * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
-    scale = 10.0 ** (math.floor(math.log10(lo)) - 2)
-    return math.floor(lo / scale) * scale
 
 
 def circle_study(

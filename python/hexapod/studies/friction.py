@@ -261,9 +261,12 @@ def friction_study(
     g = np.asarray(machine.gravity, dtype=np.float64)
     vertical = qd[:, :3] @ (-g / np.linalg.norm(g))
 
-    speed = np.linalg.norm(qd[:, :3], axis=1)
+    # The constant-speed part from the profile's own switch times (the samples skip them).
+    traj = tilted_circle(profile, **geometry)
+    switches = np.asarray(traj.switch_times, dtype=np.float64)
+    speed = np.linalg.norm(traj.sample(switches)[1][:, :3], axis=1)
     top = speed >= (1.0 - 1e-9) * speed.max()
-    cruise = (float(t[top].min()), float(t[top].max()))
+    cruise = (float(switches[top].min()), float(switches[top].max()))
     at_speed = (t >= cruise[0]) & (t <= cruise[1])
     grows = np.abs(f1) > np.abs(f0)
     up = at_speed & (vertical > 0)
@@ -445,8 +448,13 @@ def format_summary(result: FrictionStudy) -> str:
             ("|F - F0| (N)", result.peak),
             ("  at t (s)", result.peak_time),
             ("  at angle (deg)", result.peak_angle),
-            ("  working part (N)", np.max(np.abs(result.working), axis=0)),
+            ("  slip-axis part (N)", np.max(np.abs(result.working), axis=0)),
         ],
+    )
+    lines.append(
+        "(the slip-axis part: the change from the friction moments along each ball's slip "
+        "axis, which do the friction work; the moments across it may add to it or cancel "
+        "it, so its peak can exceed |F - F0|'s)"
     )
     lines.append("")
     lines += _table(

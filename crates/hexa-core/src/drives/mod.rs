@@ -5,4 +5,5 @@
 pub mod actuator;
 pub mod feedforward;
 pub mod simulate;
+pub mod stability;
 pub mod trajectory;

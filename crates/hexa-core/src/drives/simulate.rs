@@ -25,12 +25,13 @@
 //! and the state, when the state leaves what the model can describe.
 
 use crate::actuator::Drive;
-use crate::dynamics::{factor_spd, mass_matrix_at, newton_euler_at};
+use crate::dynamics::{factor_mass, mass_matrix_at, newton_euler_at};
 use crate::error::{check_finite, check_result, HexaError, Result};
 use crate::friction::{accelerations_with_friction, FrictionSolution, JointModel};
 use crate::kinematics::{angles_of, Accels, Pose, Rates};
 use crate::machine::Machine;
 use crate::singularity::FORMULATION_MARGIN_MIN;
+use crate::stability::step_limit;
 use crate::types::{Matrix6, Vector6};
 use nalgebra::SVector;
 
@@ -119,7 +120,8 @@ pub fn coupled(
     let h = newton_euler_at(m, mp, &pose, &rates, &at_rest)?.tau;
     let tau_m = i * drive.k_t;
     let rhs = jinv.tr_mul(&((tau_m - c * drive.m_a - ldot * drive.v_a) / drive.k_a)) - h;
-    let chol = factor_spd(
+    let chol = factor_mass(
+        &pose,
         "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)",
         &symmetrized(&mass),
     )?;
@@ -218,17 +220,15 @@ pub struct SimStop {
 /// Most grid steps of one simulation (10⁹: over a day at 10 kHz).
 pub const MAX_STEPS: f64 = 1e9;
 
-/// Where classical RK4's region of absolute stability meets the negative real axis:
-/// the `|λ dt|` at which `|1 + z + z²/2 + z³/6 + z⁴/24| = 1` for real `z = λ dt < 0`.
-pub const RK4_REAL_STABILITY: f64 = 2.785_293_563_405_282;
-
 /// Integrates from `x0` at `opts.t0` to `opts.t_end` with [`rk4_step`], calling
 /// `record(t, &x)` at the start, every `record_every` grid steps and at the end.
 ///
 /// After every step the state is checked: finite, every strut within the stroke, and the
 /// pose off the angle convention's singular set (`|det T| ≥ 1e-6`). The first failure, or
 /// any error of the step itself, stops the run with a [`SimStop`] carrying the last good
-/// state and its time (recorded or not, by `record_every`). Allocates nothing.
+/// state and its time (recorded or not, by `record_every`). Bad options stop it before the
+/// first step with [`HexaError::InvalidArgument`]: among them a `dt` past RK4's stability
+/// limit at `x0` ([`crate::stability::step_limit`]). Allocates nothing.
 // The stop carries the state by value: boxing it would allocate, and it is returned once.
 #[allow(clippy::result_large_err)]
 pub fn simulate(
@@ -252,29 +252,6 @@ pub fn simulate(
             x0,
             bad("dt", format!("must be a positive finite number, got {dt}")),
         ));
-    }
-    if let Some(a) = m.actuator() {
-        // The armature current decays at the rate R/L; classical RK4 is stable on the
-        // negative real axis only to |λ dt| ≤ 2.785, so a longer step makes the current
-        // (and then the platform) diverge, whatever the input.
-        let limit = RK4_REAL_STABILITY * a.inductance / a.resistance;
-        if dt > limit {
-            return Err(stop(
-                t0,
-                x0,
-                bad(
-                    "dt",
-                    format!(
-                        "{dt:e} s exceeds RK4's stability limit for the motor current, \
-                         2.785 L/R = {limit:.3e} s (L = {:e} H, R = {:e} ohm); take dt at \
-                         most L/R = {:.3e} s for an accurate current",
-                        a.inductance,
-                        a.resistance,
-                        a.inductance / a.resistance
-                    ),
-                ),
-            ));
-        }
     }
     if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
         return Err(stop(
@@ -308,6 +285,31 @@ pub fn simulate(
         return Err(stop(t0, x0, bad("breakpoints", format!("not finite: {b}"))));
     }
     check_state(m, x0).map_err(|e| stop(t0, x0, e))?;
+    // A step past RK4's stability limit at the start diverges there whatever the input: a
+    // bad argument, said before the run rather than as a strut leaving its stroke later.
+    // (A state whose linearisation cannot be had is left to the steps to report.)
+    if let Ok(limit) = step_limit(m, x0, &Vector6::zeros()) {
+        if dt > limit.dt_max {
+            let (re, im) = limit.eigenvalue;
+            return Err(stop(
+                t0,
+                x0,
+                bad(
+                    "dt",
+                    format!(
+                        "{dt:e} s is past RK4's stability limit at the start state, \
+                         {:.4e} s, set by the drives' fastest mode there (eigenvalue \
+                         {re:.4e} {} {:.4e}i 1/s, from L, R, K_t, K_b and the strut's \
+                         inertia): at this step it grows whatever the input; take dt below \
+                         the limit (a few times below for an accurate current)",
+                        limit.dt_max,
+                        if im < 0.0 { '-' } else { '+' },
+                        im.abs()
+                    ),
+                ),
+            ));
+        }
+    }
     let steps = steps as usize;
     let mut x = *x0;
     record(t0, &x);

@@ -470,25 +470,25 @@ impl Trajectory {
         Ok(Self::single(Path::Dwell { q }, None, duration))
     }
 
-    /// This trajectory followed by `next`. The end of one and the start of the other must be
+    /// This trajectory followed by `other`. The end of one and the start of the other must be
     /// the same pose (to 1e-9); both are at rest there.
-    pub fn then(mut self, next: &Trajectory) -> Result<Self> {
+    pub fn then(mut self, other: &Trajectory) -> Result<Self> {
         let end = self.sample(self.duration(), Side::Before).q;
-        let start = next.sample(0.0, Side::After).q;
+        let start = other.sample(0.0, Side::After).q;
         let gap = (end - start).amax();
         if !(gap <= 1e-9) {
             return Err(HexaError::InvalidArgument {
-                argument: "next",
+                argument: "other",
                 message: format!("starts {gap:e} away from where this trajectory ends"),
             });
         }
         let offset = self.duration();
-        if offset > 0.0 && next.duration() > 0.0 {
+        if offset > 0.0 && other.duration() > 0.0 {
             self.switches.push(offset);
         }
         self.switches
-            .extend(next.switches.iter().map(|t| t + offset));
-        for p in &next.pieces {
+            .extend(other.switches.iter().map(|t| t + offset));
+        for p in &other.pieces {
             self.pieces.push(Piece {
                 start: p.start + offset,
                 timing: p.timing.map(|t| t.shifted(offset)),

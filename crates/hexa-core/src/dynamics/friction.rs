@@ -535,7 +535,7 @@ fn forward(
     let rates = Rates::new(&pose, qd)?;
     let h = crate::dynamics::bias_at(m, mp, &pose, qd)?;
     let mass = crate::dynamics::mass_matrix_at(m, mp, &pose)?;
-    let chol = crate::dynamics::factor_spd("mass matrix M(q)", &mass)?;
+    let chol = crate::dynamics::factor_mass(&pose, "mass matrix M(q)", &mass)?;
     accelerations_with_friction(m, mp, fr, &pose, &rates, &chol, &(rhs(&pose) - h))
 }
 

@@ -399,7 +399,7 @@ pub fn forward_dynamics_cartesian(
     let mp = m.require_mass("forward_dynamics_cartesian")?;
     let pose = Pose::new(m, q)?;
     let h = bias_at(m, mp, &pose, qd)?;
-    solve_mass(&mass_matrix_at(m, mp, &pose)?, &(tau - h))
+    solve_mass(&pose, &mass_matrix_at(m, mp, &pose)?, &(tau - h))
 }
 
 /// `q̈` from actuator forces `F` (eqs. 74, 77): `q̈ = M⁻¹ (J⁻ᵀ F − h)`.
@@ -409,7 +409,7 @@ pub fn forward_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, f: &Vector6) -> Re
     let pose = Pose::new(m, q)?;
     let h = bias_at(m, mp, &pose, qd)?;
     let tau = pose.jacobian_inv().tr_mul(f);
-    solve_mass(&mass_matrix_at(m, mp, &pose)?, &(tau - h))
+    solve_mass(&pose, &mass_matrix_at(m, mp, &pose)?, &(tau - h))
 }
 
 pub(crate) fn bias_at(
@@ -427,14 +427,37 @@ pub(crate) fn bias_at(
 /// factor of `M`, squared (a cheap proxy for its reciprocal condition number).
 pub const MASS_RCOND_MIN: f64 = 1e-14;
 
-fn solve_mass(mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
-    solve_spd("mass matrix M(q)", mass, rhs)
+fn solve_mass(pose: &Pose, mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
+    check_result(
+        "accelerations qdd",
+        factor_mass(pose, "mass matrix M(q)", mass)?.solve(rhs),
+    )
 }
 
-/// Solves `A x = rhs` for a symmetric positive-definite `A` by Cholesky; `what` names `A`
-/// in the [`HexaError::Singular`] of a matrix that is not numerically positive definite.
-pub(crate) fn solve_spd(what: &'static str, mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
-    check_result("accelerations qdd", factor_spd(what, mass)?.solve(rhs))
+/// The Cholesky factor of a mass matrix in angle rates at `pose` (`what` names it). A
+/// failure on the angle convention's singular set is reported as that: such a matrix loses
+/// rank there because `T` does, and "singular mass matrix" would send the user to the mass
+/// properties.
+pub(crate) fn factor_mass(
+    pose: &Pose,
+    what: &'static str,
+    mass: &Matrix6,
+) -> Result<Cholesky<f64, U6>> {
+    factor_spd(what, mass).map_err(|e| {
+        let margin = pose
+            .seq
+            .formulation_margin(&crate::kinematics::angles_of(&pose.q));
+        if margin < crate::singularity::FORMULATION_MARGIN_MIN {
+            HexaError::Singular {
+                what: "Euler-rate map T (the angle convention's singular set, where the \
+                       mass matrix in angle rates is singular)",
+                measure: margin,
+                threshold: crate::singularity::FORMULATION_MARGIN_MIN,
+            }
+        } else {
+            e
+        }
+    })
 }
 
 /// The Cholesky factor of a symmetric positive-definite `A`, or [`HexaError::Singular`]

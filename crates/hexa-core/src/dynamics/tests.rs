@@ -277,15 +277,14 @@ fn reactions_balance_each_strut_and_the_platform() {
 #[test]
 fn singular_inputs_are_errors() {
     let m = Machine::ingersoll(JointCode::SS);
-    let q = Pose6::new(0.0, 0.3, 0.0, 0.2, 0.0, 0.0); // theta = 0: M loses rank
+    // theta = 0: M in angle rates loses rank because T does, and the error says T.
+    let q = Pose6::new(0.0, 0.3, 0.0, 0.2, 0.0, 0.0);
     let r = forward_dynamics(&m, &q, &Vector6::zeros(), &Vector6::zeros());
     assert!(
         matches!(
             r,
-            Err(HexaError::Singular {
-                what: "mass matrix M(q)",
-                ..
-            })
+            Err(HexaError::Singular { what, threshold, .. })
+                if what.starts_with("Euler-rate map T") && threshold == 1e-6
         ),
         "{r:?}"
     );

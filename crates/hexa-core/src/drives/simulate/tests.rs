@@ -7,6 +7,7 @@ use crate::dynamics::{energy, inverse_dynamics, joint_space_dynamics};
 use crate::linalg::Factored6;
 use crate::machine::{JointCode, INGERSOLL_HOME};
 use crate::machine_file::MachineFile;
+use crate::stability::step_limit;
 use proptest::prelude::*;
 
 fn machine(j: JointCode, kb_equals_kt: bool) -> Machine {
@@ -566,59 +567,86 @@ fn energy_balance_along_a_simulation_with_friction() {
     }
 }
 
-#[test]
-fn a_step_beyond_rk4s_stability_limit_for_the_current_is_refused() {
-    let z = -RK4_REAL_STABILITY;
-    let growth = |z: f64| 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
-    assert!((growth(z) - 1.0).abs() < 1e-13 && growth(z * 1.001) > 1.0);
-
-    // A fast armature, L/R = 1.7e-4 s: the paper's default step of 1e-3 s is 6 L/R.
+/// The Ingersoll machine with its drive changed by `edit`.
+fn with_drive(edit: impl Fn(&mut crate::machine::Actuator)) -> Machine {
     let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
-    let a = f.actuator.as_mut().unwrap();
-    a.inductance = 5e-4;
-    a.resistance = 3.0;
-    let m = f.to_machine().unwrap();
-    let limit = RK4_REAL_STABILITY * 5e-4 / 3.0;
-    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
-    let opts = |dt: f64| SimOptions {
-        t0: 0.0,
-        t_end: 0.05,
-        dt,
-        breakpoints: &[],
-        record_every: 1,
-        joints: JointModel::Frictionless,
-    };
-    // The error of a run, if any (the stop itself is large; keep its error only).
-    let run = |dt: f64| {
-        simulate(&m, &x0, &opts(dt), &mut |_, _| Ok(v), &mut |_, _| {})
-            .err()
-            .map(|stop| stop.error)
-    };
-    for dt in [1e-3, 1.01 * limit] {
-        let error = run(dt);
-        assert!(
-            matches!(&error, Some(HexaError::InvalidArgument { argument: "dt", message })
-                if message.contains("stability limit")),
-            "{error:?}"
-        );
-    }
-    assert!(run(0.95 * limit).is_none());
+    edit(f.actuator.as_mut().unwrap());
+    f.to_machine().unwrap()
+}
 
-    // The limit is real: stepped anyway, a current disturbance grows by step; inside it,
-    // it decays.
-    let disturbed = |dt: f64| {
-        let mut x = x0;
-        x[12] += 1.0;
-        let mut t = 0.0;
-        let mut input = |_: f64, _: Side| Ok(v);
-        for _ in 0..40 {
-            if rk4_step(&m, &mut x, t, dt, JointModel::Frictionless, &mut input).is_err() {
-                return f64::INFINITY; // diverged as far as a singular pose
-            }
-            t += dt;
+/// How far a 1 A disturbance of strut 1's current has come after `steps` RK4 steps of `dt`
+/// under the holding voltage (infinite if the state left the model on the way).
+fn disturbance_after(m: &Machine, dt: f64, steps: usize) -> f64 {
+    let (x0, v) = at_rest(m, &INGERSOLL_HOME);
+    let mut x = x0;
+    x[12] += 1.0;
+    let mut t = 0.0;
+    let mut input = |_: f64, _: Side| Ok(v);
+    for _ in 0..steps {
+        if rk4_step(m, &mut x, t, dt, JointModel::Frictionless, &mut input).is_err() {
+            return f64::INFINITY;
         }
-        (x[12] - x0[12]).abs()
-    };
-    let (beyond, within) = (disturbed(1.05 * limit), disturbed(0.9 * limit));
-    assert!(beyond > 10.0 && within < 0.1, "{beyond} {within}");
+        t += dt;
+    }
+    (x - x0).fixed_rows::<6>(12).amax()
+}
+
+#[test]
+fn the_step_limit_is_where_rk4_starts_to_diverge_and_simulate_refuses_past_it() {
+    let machines = [
+        // The default drive: a complex pair, past 2.785 L/R = 13.9 ms.
+        (Machine::ingersoll(JointCode::SS), 0.014, 0.017),
+        // A strong motor (K_t = K_b = 2): the pair moves out, a third of 2.785 L/R.
+        (
+            with_drive(|a| {
+                a.torque_constant = 2.0;
+                a.back_emf_constant = 2.0;
+            }),
+            0.004,
+            0.0047,
+        ),
+        // A fast armature (L/R = 1.7e-4 s): the electrical pole, 2.785 L/R = 0.46 ms.
+        (
+            with_drive(|a| {
+                a.inductance = 5e-4;
+                a.resistance = 3.0;
+            }),
+            0.00044,
+            0.00047,
+        ),
+    ];
+    for (m, lo, hi) in &machines {
+        let (x0, v) = at_rest(m, &INGERSOLL_HOME);
+        let limit = step_limit(m, &x0, &v).unwrap();
+        assert!(*lo < limit.dt_max && limit.dt_max < *hi, "{limit:?}");
+        // The limit is real: stepped anyway just past it, a disturbance grows; just
+        // inside, it decays.
+        let grown = disturbance_after(m, 1.05 * limit.dt_max, 400);
+        let decayed = disturbance_after(m, 0.95 * limit.dt_max, 400);
+        assert!(
+            grown > 10.0 && decayed < 1e-2,
+            "{limit:?}: {grown} {decayed}"
+        );
+        // simulate refuses a step past it, naming dt, and runs one inside it.
+        let opts = |dt: f64| SimOptions {
+            t0: 0.0,
+            t_end: 40.0 * dt,
+            dt,
+            breakpoints: &[],
+            record_every: 1,
+            joints: JointModel::Frictionless,
+        };
+        let run = |dt: f64| {
+            simulate(m, &x0, &opts(dt), &mut |_, _| Ok(v), &mut |_, _| {})
+                .err()
+                .map(|stop| stop.error)
+        };
+        let refused = run(1.01 * limit.dt_max);
+        assert!(
+            matches!(&refused, Some(HexaError::InvalidArgument { argument: "dt", message })
+                if message.contains("stability limit")),
+            "{refused:?}"
+        );
+        assert!(run(0.97 * limit.dt_max).is_none());
+    }
 }

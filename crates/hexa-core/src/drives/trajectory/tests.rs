@@ -220,7 +220,7 @@ fn lines_dwells_and_chains() {
     assert!(matches!(
         go.clone().then(&go),
         Err(HexaError::InvalidArgument {
-            argument: "next",
+            argument: "other",
             ..
         })
     ));
