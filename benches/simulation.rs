@@ -4,6 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::feedforward::feedforward;
 use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
+use hexa_core::stability::step_limit;
 use hexa_core::trajectory::{tilted_circle, DOUBLE_S_9_1};
 use hexa_core::{JointCode, JointModel, Machine};
 use std::hint::black_box;
@@ -40,6 +41,10 @@ fn benches(c: &mut Criterion) {
                 )
                 .map(|_| y)
             })
+        });
+        // Once per simulate call, before the first step.
+        g.bench_function("step_limit", |b| {
+            b.iter(|| step_limit(black_box(&m), black_box(&x), black_box(&v)))
         });
         let c = JointModel::Coulomb;
         g.bench_function("state_derivative_friction", |b| {

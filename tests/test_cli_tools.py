@@ -675,6 +675,10 @@ def test_the_radians_reminder_is_about_the_row_that_failed(
     poses.write_text("0,0,0.25,0,0,0\n0,0,0.25,0,-90,0\n")
     code, _, err = _run(["ik", "--machine", DESK, "--input", str(poses)], capsys)
     assert code == 1 and "note: row 2: angles are radians (a2 = -90 is" in err
+    png = str(tmp_path / "d.png")
+    code, _, err = _run(["draw", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "-90", "0",
+                         "--out", png], capsys)
+    assert code == 1 and "note: angles are radians (a2 = -90 is" in err
 
 
 def test_simulate_replays_its_own_voltages_from_a_start_state(

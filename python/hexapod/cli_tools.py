@@ -801,6 +801,9 @@ def _draw(args: argparse.Namespace) -> int:
         error(
             f"struts {', '.join(str(i + 1) for i in outside)} are outside the stroke at this pose"
         )
+        hint = _radians_hint(q[None])
+        if hint:
+            error(hint)
         return EXIT_FAILED
     if along is not None:
         off = (along["lengths"] < lo) | (along["lengths"] > hi)
