@@ -676,8 +676,10 @@ def test_the_radians_reminder_is_about_the_row_that_failed(
     code, _, err = _run(["ik", "--machine", DESK, "--input", str(poses)], capsys)
     assert code == 1 and "note: row 2: angles are radians (a2 = -90 is" in err
     png = str(tmp_path / "d.png")
-    code, _, err = _run(["draw", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "-90", "0",
-                         "--out", png], capsys)
+    code, _, err = _run(
+        ["draw", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "-90", "0", "--out", png],
+        capsys,
+    )
     assert code == 1 and "note: angles are radians (a2 = -90 is" in err
 
 
