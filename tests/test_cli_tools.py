@@ -578,6 +578,10 @@ def test_a_file_of_the_other_kind_or_not_comma_separated_is_refused(
     spaced.write_text(" ".join(row) + "\n")
     code, _, err = _run(["ik", "--input", str(spaced)], capsys)
     assert code == 2 and "line 1: numbers separated by spaces" in err, err
+    semi = tmp_path / "semi.csv"
+    semi.write_text("X;Y;Z;a1;a2;a3\n" + ";".join(row) + "\n")
+    code, _, err = _run(["ik", "--input", str(semi)], capsys)
+    assert code == 2 and "line 1: a header separated by spaces, tabs or semicolons" in err
     narrow = tmp_path / "n.csv"
     narrow.write_text("x,y,z\n" + ",".join(row) + "\n")
     code, _, err = _run(["ik", "--input", str(narrow)], capsys)

@@ -330,8 +330,13 @@ def test_the_boundarys_own_checks_set_the_documented_attributes(tmp_path) -> Non
     with pytest.raises(hexapod.HexapodError, match=r"v\(t\) returned a non-finite value") as e:
         m.simulate(3e-3, 1e-3, lambda t: np.full(6, np.nan))
     assert e.value.argument == "voltage"
-    with pytest.raises(hexapod.HexapodError, match=r"v\(t\) returned \(5,\) at t = 0"):
+    with pytest.raises(hexapod.HexapodError, match=r"^voltage: v\(t\) at t = 0: expected shape"):
         m.simulate(3e-3, 1e-3, lambda t: np.zeros(5))
+    with pytest.raises(hexapod.HexapodError, match=r"returned shape \(2, 6\) at t = 0"):
+        m.simulate(3e-3, 1e-3, lambda t: np.zeros((2, 6)))
+    with pytest.raises(hexapod.HexapodError, match="non-finite") as e:
+        m.simulate(3e-3, 1e-3, lambda t: np.array([0, 0, np.inf, 0, 0, 0]))
+    assert (e.value.index, e.value.value) == (2, np.inf)
     with pytest.raises(hexapod.HexapodError, match="rotation_range takes one pose") as e:
         m.rotation_range(np.tile(m.home, (2, 1)), [0, 0, 1])
     assert e.value.argument == "q"

@@ -574,6 +574,10 @@ def test_forward_dynamics_on_the_angles_singular_set_says_so() -> None:
         with pytest.raises(hexapod.SingularError, match="Euler-rate map T") as e:
             call()
         assert "singular set" in str(e.value) and e.value.threshold == 1e-6
+    # Just off it the mass matrix's own test can fail first: the error says both.
+    near = np.asarray(m.home) + np.array([0, 0, 0, 0, 1.01e-6, 0])
+    with pytest.raises(hexapod.SingularError, match="near the angle convention's singular set"):
+        m.forward_dynamics(near, z, z)
     # Off the set the same machine's dynamics are regular.
     q = np.asarray(m.home) + np.array([0, 0, 0, 0, 0.2, 0])
     assert np.all(np.isfinite(m.forward_dynamics(q, z, m.inverse_dynamics(q, z, z))))

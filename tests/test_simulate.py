@@ -318,49 +318,81 @@ def test_the_tilted_circle_placed_on_a_machine() -> None:
     assert np.max(np.abs(r.q - traj.sample(r.t)[0])) < 1e-9
 
 
-def _rk4_limit_by_numpy(m: hexapod.Machine, x: np.ndarray) -> tuple[float, complex]:
-    """The step limit computed here, apart from the Rust: the Jacobian of the state
-    derivative by central differences, numpy's eigenvalues, and each ray's exit from
-    RK4's stability region by a fine scan."""
+def _jacobian(m: hexapod.Machine, x: np.ndarray, h: float) -> np.ndarray:
     v = np.zeros(6)
     a = np.empty((18, 18))
     for j in range(18):
-        h = 1e-6 * max(1.0, abs(x[j]))
         e = np.zeros(18)
-        e[j] = h
-        a[:, j] = (m.state_derivative(x + e, v) - m.state_derivative(x - e, v)) / (2 * h)
-    best, mode = np.inf, 0j
-    for lam in np.linalg.eigvals(a):
-        if not lam.real < -1e-6 * abs(lam):
-            continue
-        z = np.linspace(1e-6, 4.0, 400_001) / abs(lam) * lam
-        amp = np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
-        out = np.flatnonzero(amp > 1.0)
-        if out.size and abs(z[out[0]] / lam) < best:
-            best, mode = abs(z[out[0]] / lam), lam
-    return best, mode
+        e[j] = h * max(1.0, abs(x[j]))
+        a[:, j] = (m.state_derivative(x + e, v) - m.state_derivative(x - e, v)) / (2 * e[j])
+    return a
+
+
+def _rk4_growth(a: np.ndarray, dt: float) -> float:
+    """The largest |R(lambda dt)| of RK4 over the modes of `a` that are not the platform's
+    own zero or growing modes, from numpy's eigenvalues."""
+    lam = np.linalg.eigvals(a)
+    keep = (np.abs(lam) > 1e-6) & (lam.real <= 1e-9 * np.abs(lam))
+    z = lam[keep] * dt
+    return float(np.max(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)))
 
 
 def test_the_step_limit_against_numpy_and_simulate_refusing_past_it() -> None:
+    """Checked apart from the Rust's algorithm: at the limit, RK4's amplification |R(lambda
+    dt)| over numpy's eigenvalues of a Jacobian taken with another step crosses 1."""
     base = hexapod.Machine.ingersoll()
     strong = base.to_dict()
     strong["actuator"].update(torque_constant=2.0, back_emf_constant=2.0)
     fast = base.to_dict()
     fast["actuator"].update(inductance=5e-4, resistance=3.0)
-    for m in (base, hexapod.Machine.from_dict(strong), hexapod.Machine.from_dict(fast)):
-        limit = m.step_limit()
-        traj = trajectory.tilted_circle("scurve")
-        x0 = np.concatenate([m.home, np.zeros(6), m.feedforward(traj, 0.0).current])
-        mine = m.step_limit(x0)
-        expected, mode = _rk4_limit_by_numpy(m, x0)
-        assert mine["dt_max"] == pytest.approx(expected, rel=1e-4)
-        assert mine["eigenvalue"] == pytest.approx(mode, rel=1e-5)
-        assert limit["dt_max"] == pytest.approx(mine["dt_max"], rel=1e-3)  # home at rest
+    undamped = base.to_dict()
+    undamped["actuator"].update(resistance=1e-6, screw_damping=0.0, motor_damping=0.0)
+    machines = [base, *(hexapod.Machine.from_dict(d) for d in (strong, fast, undamped))]
+    traj = trajectory.tilted_circle("scurve")
+    for m in machines:
+        start = traj.sample(0.0)[0]
+        x0 = np.concatenate([start, np.zeros(6), m.feedforward(traj, 0.0).current])
+        limit = m.step_limit(x0)["dt_max"]
+        a = _jacobian(m, x0, 1e-5)
+        assert _rk4_growth(a, 0.999 * limit) <= 1.0 + 1e-9 < _rk4_growth(a, 1.001 * limit)
         with pytest.raises(hexapod.HexapodError, match="past RK4's stability limit") as e:
-            m.simulate(0.2, 1.01 * mine["dt_max"], traj)
+            m.simulate(0.2, 1.01 * limit, traj)
         assert e.value.argument == "dt"
-        r = m.simulate(0.2, 0.99 * mine["dt_max"], traj)
+        r = m.simulate(0.2, 0.99 * limit, traj)
         assert r.status == "ok" and np.all(np.isfinite(r.current))
+        assert m.step_limit()["dt_max"] == pytest.approx(limit, rel=1e-2)  # home at rest
     # Not 2.785 L/R: the default drive's pair allows more, the strong motor's much less.
     assert base.step_limit()["dt_max"] > 1.05 * 2.785 * 5e-3
-    assert hexapod.Machine.from_dict(strong).step_limit()["dt_max"] < 0.35 * 2.785 * 5e-3
+    assert machines[1].step_limit()["dt_max"] < 0.35 * 2.785 * 5e-3
+
+
+def test_a_trajectory_pickles_bit_for_bit_with_its_nesting() -> None:
+    """A right-nested chain rebuilt left-nested would sum its switch times in another order
+    and could pick the other side of a switch; the recipe keeps the nesting."""
+    import copy
+    import pickle
+
+    q = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
+    a, b, c = (trajectory.dwell(q, d) for d in (0.1, 0.2, 0.3))
+    d = trajectory.line(q, q + np.array([0.05, 0, 0, 0, 0, 0.1]), 0.1, 1.0, 10.0)
+    circle = trajectory.tilted_circle("scurve")
+    for t in (
+        a.then(b.then(c.then(d))),
+        a.then(b).then(c).then(d),
+        circle,
+        d.then(trajectory.dwell(d.sample(d.duration)[0], 0.5)),
+    ):
+        for back in (pickle.loads(pickle.dumps(t)), copy.deepcopy(t)):
+            assert back.duration == t.duration
+            np.testing.assert_array_equal(back.switch_times, t.switch_times)
+            times = np.concatenate([np.linspace(0, t.duration, 333), t.switch_times])
+            for side in ("before", "after"):
+                for x, y in zip(t.sample(times, side), back.sample(times, side), strict=True):
+                    np.testing.assert_array_equal(x, y)
+    nested = a.then(b.then(c.then(d)))
+    left = a.then(b).then(c).then(d)
+    assert not np.array_equal(nested.switch_times, left.switch_times)  # the nesting matters
+    with pytest.raises(hexapod.HexapodError, match="two trajectories"):
+        hexapod.Trajectory._rebuild([("then",)])
+    with pytest.raises(hexapod.HexapodError, match="empty"):
+        hexapod.Trajectory._rebuild([])

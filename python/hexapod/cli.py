@@ -212,7 +212,7 @@ def _machine_and_out(args: argparse.Namespace) -> Machine | int:
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
-        reason = "a file is in the way" if existing.exists() else "no such place"
+        reason = "not writable" if existing.is_dir() else "a file is in the way"
         error(f"--out {out}: cannot create the directory: {existing}: {reason}")
         return EXIT_USAGE
     return machine  # the directory is made when there is something to write in it

@@ -196,6 +196,11 @@ def _spaced_numbers(cell: str) -> bool:
 def _check_header(cells: list[str], where: str, k: int, names: Sequence[str]) -> None:
     """A header without the columns `names`: refused if it names another command's
     columns (a file of strut lengths given where poses are wanted) or is not six wide."""
+    if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
+        raise UsageError(
+            f"{where}: line {k + 1}: a header separated by spaces, tabs or semicolons; the "
+            "file must be comma-separated (CSV)"
+        )
     for other, what in ((COORDS, "poses"), (LENGTHS, "strut lengths"), (VOLTS, "voltages")):
         if tuple(other) != tuple(names) and all(n in cells for n in other):
             raise UsageError(
@@ -985,8 +990,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         description="RK4 simulation of the platform coupled to its drives (state q, qd, "
         "motor currents), driven by the feed-forward voltages of a named trajectory "
         "(circle: the section 9.1 tilted circle, trapezoidal; circle-scurve: jerk-limited) "
-        "or by a CSV of motor voltages (6 a row, held over each step of --dt; a header "
-        "naming v1..v6 picks those columns, so a run's own CSV replays). The run starts "
+        "or by a CSV of motor voltages (6 a row, one per step of --dt, each held over its "
+        "step; a header naming v1..v6 picks those columns: a run's own CSV, written with "
+        "--record-every 1 and without its last row, replays it from --x0). The run starts "
         "from --x0, or at the trajectory's start at rest, or with --voltages at home at "
         "rest, each with the currents that hold it. Writes t, the pose, the currents (A) "
         "and the voltages (V). Exit 1 if the run stops (out of the stroke, singular, not "

@@ -110,7 +110,7 @@ def circle_on(machine: Machine, radius: float = 0.40) -> dict[str, Any]:
 
 
 def largest_circle_radius(machine: Machine, upto: float = 0.40, points: int = 3600) -> float:
-    """The largest radius (m, at most `upto`; to 0.1 %, then rounded down to three
+    """The largest radius (m, at most `upto`; to 0.01 %, then rounded down to three
     significant digits) of the section 9.1 circle placed on `machine`
     (`circle_on`) whose every point, at `points` angles, keeps the
     struts within the stroke; 0 if home itself is outside. The trajectory's feed-forward and

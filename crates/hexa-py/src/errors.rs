@@ -135,9 +135,28 @@ pub(crate) fn non_finite(
         Some(r) => format!("[{r}][{index}]"),
         None => format!("[{index}]"),
     };
+    non_finite_said(
+        py,
+        argument,
+        row,
+        index,
+        value,
+        format!("{argument}: {at} is not finite ({value})"),
+    )
+}
+
+/// [`non_finite`] with its own message.
+pub(crate) fn non_finite_said(
+    py: Python<'_>,
+    argument: &str,
+    row: Option<usize>,
+    index: usize,
+    value: f64,
+    message: String,
+) -> PyErr {
     let err = raise::<HexapodError>(
         py,
-        format!("{argument}: {at} is not finite ({value})"),
+        message,
         None,
         &[
             ("argument", Attr::Str(argument.to_owned())),

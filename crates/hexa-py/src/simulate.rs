@@ -522,8 +522,9 @@ impl PyMachine {
     /// beyond its stroke, a singular pose or the angle convention's singular set) stops
     /// there, its record ending with the last good state. Bad arguments (non-positive or
     /// non-finite `dt`/`t_end`, a `dt` past RK4's stability limit at the start state
-    /// (`step_limit(x0)`), where the drives' fastest mode grows whatever the input, wrong shapes, non-finite voltages or `x0`, more than 1e8
-    /// recorded rows, a callable returning the wrong shape) raise `HexapodError` naming
+    /// (`step_limit(x0)`), where the drives' fastest mode grows whatever the input, wrong
+    /// shapes, non-finite voltages or `x0`, more than 1e8 recorded rows, a callable
+    /// returning the wrong shape) raise `HexapodError` naming
     /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
     /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).
     ///
@@ -728,33 +729,42 @@ impl PyMachine {
             let result = match &source {
                 Some(src) => py.detach(|| rec.run(m, &x, &opts, &mut |t, side| src.at(m, t, side))),
                 None => rec.run(m, &x, &opts, &mut |t, _| {
-                    let out = voltage.call1((t,)).and_then(|v| {
-                        let wrong = |v: &Bound<'_, PyAny>| {
-                            // A numpy array's shape, else the type returned.
-                            let shape = v
-                                .getattr("shape")
-                                .map_or_else(|_| v.get_type().to_string(), |s| s.to_string());
-                            invalid_argument(
-                                py,
-                                "voltage",
-                                format!("v(t) returned {shape} at t = {t}; expected shape (6,)"),
-                            )
-                        };
-                        match rows::<6>(&v, "voltage") {
+                    let out = voltage
+                        .call1((t,))
+                        .and_then(|v| match rows::<6>(&v, "voltage") {
                             Ok(Rows::One(x)) => match x.iter().position(|e| !e.is_finite()) {
                                 None => Ok(Vector6::from(x)),
-                                Some(j) => Err(invalid_argument(
+                                Some(j) => Err(crate::errors::non_finite_said(
                                     py,
                                     "voltage",
+                                    None,
+                                    j,
+                                    x[j],
                                     format!(
-                                        "v(t) returned a non-finite value at t = {t}: [{j}] = {}",
+                                        "voltage: v(t) returned a non-finite value at t = {t}: \
+                                         [{j}] is {}",
                                         x[j]
                                     ),
                                 )),
                             },
-                            _ => Err(wrong(&v)),
-                        }
-                    });
+                            Ok(Rows::Many(r)) => Err(invalid_argument(
+                                py,
+                                "voltage",
+                                format!(
+                                    "v(t) returned shape ({}, 6) at t = {t}; expected shape (6,)",
+                                    r.len()
+                                ),
+                            )),
+                            Err(e) => {
+                                let inner = e.value(py).to_string();
+                                let inner = inner.strip_prefix("voltage: ").unwrap_or(&inner);
+                                Err(invalid_argument(
+                                    py,
+                                    "voltage",
+                                    format!("v(t) at t = {t}: {inner}"),
+                                ))
+                            }
+                        });
                     out.map_err(|e| {
                         py_error.get_or_insert(e);
                         hexa_core::HexaError::InvalidArgument {

@@ -20,9 +20,20 @@ use crate::errors::{invalid_argument, to_pyerr};
 #[derive(Debug, Clone)]
 pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
-    /// The constructor calls that built it, in order, for pickling: a trajectory is rebuilt
-    /// by replaying them (`Trajectory._rebuild`), which gives it bit for bit.
-    recipe: Vec<Step>,
+    /// How it was built, for pickling: its constructor calls and `then`s in postfix order
+    /// (`a.then(b.then(c))` is `a b c then then`), replayed by `Trajectory._rebuild` with
+    /// the same nesting, so that the sums of switch times round the same and the trajectory
+    /// comes back bit for bit.
+    recipe: Vec<Op>,
+}
+
+/// One operation of a recipe.
+#[derive(Debug, Clone, Copy)]
+enum Op {
+    /// A constructor call.
+    Call(Step),
+    /// The two trajectories built last, chained.
+    Then,
 }
 
 /// One constructor call of a trajectory, with its arguments as given.
@@ -189,7 +200,7 @@ impl PyTrajectory {
         step.build()
             .map(|inner| Self {
                 inner,
-                recipe: vec![step],
+                recipe: vec![Op::Call(step)],
             })
             .map_err(|e| to_pyerr(py, e, None))
     }
@@ -339,7 +350,7 @@ impl PyTrajectory {
             .then(&other.inner)
             .map(|inner| Self {
                 inner,
-                recipe: [self.recipe.as_slice(), other.recipe.as_slice()].concat(),
+                recipe: [self.recipe.as_slice(), other.recipe.as_slice(), &[Op::Then]].concat(),
             })
             .map_err(|e| to_pyerr(py, e, None))
     }
@@ -349,25 +360,39 @@ impl PyTrajectory {
         let steps = self
             .recipe
             .iter()
-            .map(|s| s.as_python(py))
+            .map(|op| match op {
+                Op::Call(step) => step.as_python(py),
+                Op::Then => ("then",).into_pyobject(py),
+            })
             .collect::<PyResult<Vec<_>>>()?;
         let ctor = py.get_type::<PyTrajectory>().getattr("_rebuild")?;
         let args = PyTuple::new(py, [pyo3::types::PyList::new(py, steps)?])?;
         PyTuple::new(py, [ctor, args.into_any()])
     }
 
-    /// The trajectory of a pickled recipe (the constructor calls in order, chained).
+    /// The trajectory of a pickled recipe: constructor calls and `("then",)` in postfix
+    /// order, replayed on a stack.
     #[staticmethod]
     fn _rebuild(py: Python<'_>, steps: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let mut out: Option<Self> = None;
+        let bad = |message: &str| invalid_argument(py, "steps", message.to_owned());
+        let mut stack: Vec<Self> = Vec::new();
         for step in steps.try_iter()? {
-            let next = Self::of(py, Step::from_python(&step?)?)?;
-            out = Some(match out {
-                None => next,
-                Some(t) => t.then(py, &next)?,
-            });
+            let step = step?;
+            let kind: String = step.get_item(0)?.extract()?;
+            if kind == "then" {
+                let (Some(b), Some(a)) = (stack.pop(), stack.pop()) else {
+                    return Err(bad("\"then\" needs two trajectories before it"));
+                };
+                stack.push(a.then(py, &b)?);
+            } else {
+                stack.push(Self::of(py, Step::from_python(&step)?)?);
+            }
         }
-        out.ok_or_else(|| invalid_argument(py, "steps", "an empty recipe".to_owned()))
+        match (stack.pop(), stack.is_empty()) {
+            (Some(t), true) => Ok(t),
+            (None, _) => Err(bad("an empty recipe")),
+            (Some(_), false) => Err(bad("trajectories left unchained")),
+        }
     }
 
     /// Duration, s.

@@ -298,9 +298,9 @@ pub fn simulate(
                     "dt",
                     format!(
                         "{dt:e} s is past RK4's stability limit at the start state, \
-                         {:.4e} s, set by the drives' fastest mode there (eigenvalue \
-                         {re:.4e} {} {:.4e}i 1/s, from L, R, K_t, K_b and the strut's \
-                         inertia): at this step it grows whatever the input; take dt below \
+                         {:.4e} s, set by the linearised system's mode of eigenvalue \
+                         {re:.4e} {} {:.4e}i 1/s there (usually the drives' current and \
+                         strut): at this step it grows whatever the input; take dt below \
                          the limit (a few times below for an accurate current)",
                         limit.dt_max,
                         if im < 0.0 { '-' } else { '+' },

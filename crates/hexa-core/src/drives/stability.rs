@@ -10,7 +10,7 @@
 //! slip band makes the torque steep only within 1e-3 rad/s of zero slip, where it saturates,
 //! and a linearisation there would refuse steps that run well.
 
-use nalgebra::{Complex, SMatrix};
+use nalgebra::{Complex, SMatrix, Schur};
 
 use crate::error::{HexaError, Result};
 use crate::friction::JointModel;
@@ -27,6 +27,12 @@ pub struct StepLimit {
     /// The eigenvalue (1/s) of the mode that sets it: `(re, im)`.
     pub eigenvalue: (f64, f64),
 }
+
+/// Modes with `|Re λ| ≤ NEUTRAL |λ|` are taken as on the imaginary axis.
+const NEUTRAL: f64 = 1e-6;
+
+/// The cap on the Schur decomposition's sweeps (30 per eigenvalue, LAPACK's choice).
+const SCHUR_MAX_SWEEPS: usize = 30 * 18;
 
 /// RK4's amplification `1 + z + z²/2 + z³/6 + z⁴/24` of a mode `z = λ dt`.
 fn amplification(z: Complex<f64>) -> f64 {
@@ -61,12 +67,16 @@ fn exit_along(lambda: Complex<f64>) -> Option<f64> {
 
 /// The longest RK4 step at state `x` under voltages `v`: the frictionless coupled system
 /// linearised at `(x, v)` by central differences, its eigenvalues, and the smallest step at
-/// which a decaying mode's `λ dt` leaves RK4's stability region. Growing or neutral modes
-/// (`Re λ ≥ −1e-6 |λ|`: a platform without springs has many near zero) are the system's
-/// own, not the step's, and are passed over. `dt_max` is infinite if no mode limits it.
-/// Needs mass properties and `[actuator]`. 37 state derivatives and an 18 × 18 eigenvalue
-/// problem, on the stack.
+/// which a mode's `λ dt` leaves RK4's stability region. A mode on the imaginary axis (to
+/// 1e-6 |λ|: an undamped oscillation) leaves it at `|λ dt| = 2√2`; a growing mode
+/// (`Re λ > 1e-6 |λ|`) is the system's own, not the step's, and is passed over, as are the
+/// platform's modes at zero (it has no springs). `dt_max` is infinite if no mode limits it.
+/// Needs mass properties and `[actuator]`. 36 state derivatives and an 18 × 18 eigenvalue
+/// problem (a Schur decomposition capped at 30 sweeps per eigenvalue, or
+/// [`HexaError::NotConverged`]), on the stack.
 pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
+    m.require_mass("step_limit")?;
+    crate::actuator::Drive::of(m, "step_limit")?;
     let mut a = SMatrix::<f64, 18, 18>::zeros();
     for j in 0..18 {
         let h = 1e-6 * x[j].abs().max(1.0);
@@ -87,11 +97,25 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
         dt_max: f64::INFINITY,
         eigenvalue: (0.0, 0.0),
     };
-    for lambda in a.complex_eigenvalues().iter() {
-        if !(lambda.re < -1e-6 * lambda.norm()) {
-            continue;
+    // nalgebra's Schur iteration has no exceptional shifts and, uncapped, can cycle on a
+    // matrix such as a permutation; a cap turns that into an error.
+    let schur =
+        Schur::try_new(a, f64::EPSILON, SCHUR_MAX_SWEEPS).ok_or(HexaError::NotConverged {
+            what: "the eigenvalues of the linearised system (Schur decomposition)",
+            iterations: SCHUR_MAX_SWEEPS,
+            residual: f64::NAN,
+        })?;
+    for lambda in schur.complex_eigenvalues().iter() {
+        let size = lambda.norm();
+        if !(size > 0.0) || lambda.re > NEUTRAL * size {
+            continue; // the platform's zero modes, or a mode growing of itself
         }
-        if let Some(tau) = exit_along(*lambda) {
+        let exit = if lambda.re >= -NEUTRAL * size {
+            Some(8f64.sqrt() / size) // on the imaginary axis
+        } else {
+            exit_along(*lambda)
+        };
+        if let Some(tau) = exit {
             if tau < best.dt_max {
                 best = StepLimit {
                     dt_max: tau,
@@ -106,6 +130,17 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cycling_schur_iteration_is_capped() {
+        // The cyclic permutation: nalgebra's unshifted-exception Schur iteration cycles on
+        // it; with the cap it gives up instead of hanging.
+        let mut p = SMatrix::<f64, 18, 18>::zeros();
+        for i in 0..18 {
+            p[((i + 1) % 18, i)] = 1.0;
+        }
+        let _ = Schur::try_new(p, f64::EPSILON, SCHUR_MAX_SWEEPS); // returns, either way
+    }
 
     #[test]
     fn the_region_meets_the_axes_where_rk4s_does() {

@@ -423,6 +423,10 @@ pub(crate) fn bias_at(
     Ok(newton_euler_at(m, mp, pose, &rates, &accels)?.tau)
 }
 
+/// `|det T|` below which a mass matrix that fails its test is said to be near the angle
+/// convention's singular set.
+const NEAR_FORMULATION: f64 = 1e-3;
+
 /// Smallest accepted ratio of the smallest to the largest diagonal entry of the Cholesky
 /// factor of `M`, squared (a cheap proxy for its reciprocal condition number).
 pub const MASS_RCOND_MIN: f64 = 1e-14;
@@ -453,6 +457,20 @@ pub(crate) fn factor_mass(
                        mass matrix in angle rates is singular)",
                 measure: margin,
                 threshold: crate::singularity::FORMULATION_MARGIN_MIN,
+            }
+        } else if margin < NEAR_FORMULATION {
+            // Just off the set the matrix is still ill-conditioned as |det T|², and its test
+            // can fail before T's: say both.
+            match e {
+                HexaError::Singular {
+                    measure, threshold, ..
+                } => HexaError::Singular {
+                    what: "mass matrix in angle rates, ill-conditioned near the angle \
+                           convention's singular set (the Euler-rate map T nearly singular)",
+                    measure,
+                    threshold,
+                },
+                other => other,
             }
         } else {
             e

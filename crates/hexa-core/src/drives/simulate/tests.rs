@@ -650,3 +650,28 @@ fn the_step_limit_is_where_rk4_starts_to_diverge_and_simulate_refuses_past_it() 
         assert!(run(0.97 * limit.dt_max).is_none());
     }
 }
+
+#[test]
+fn an_undamped_drive_is_limited_where_rk4_meets_the_imaginary_axis() {
+    // No resistance to speak of and no damping: the fastest current–strut pair sits on the
+    // imaginary axis, where RK4 is stable only to |λ dt| = 2√2 (not skipped as "neutral").
+    let m = with_drive(|a| {
+        a.resistance = 1e-6;
+        a.screw_damping = 0.0;
+        a.motor_damping = 0.0;
+    });
+    let (x0, v) = at_rest(&m, &INGERSOLL_HOME);
+    let limit = step_limit(&m, &x0, &v).unwrap();
+    let (re, im) = limit.eigenvalue;
+    let size = re.hypot(im);
+    assert!(re.abs() < 1e-3 * size, "{limit:?}");
+    assert!(
+        (limit.dt_max * size - 8f64.sqrt()).abs() < 1e-9,
+        "{limit:?}"
+    );
+    assert!(0.015 < limit.dt_max && limit.dt_max < 0.018, "{limit:?}");
+    // Past it a disturbance grows; inside it, it stays (no damping to decay it).
+    let grown = disturbance_after(&m, 1.05 * limit.dt_max, 400);
+    let kept = disturbance_after(&m, 0.95 * limit.dt_max, 400);
+    assert!(grown > 10.0 && kept < 2.0, "{grown} {kept}");
+}
