@@ -6,7 +6,8 @@
 #   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
-#   make soak    10^7 mixed calls across 4 threads: no error, no RSS growth, same checksums
+#   make soak    10^7 batch evaluations, then 10^7 single Python calls, across 4 threads:
+#                no error, no RSS growth, same checksums (about a minute)
 #   make pictures  redraw the pictures of the README and docs/ into docs/img/
 #
 # Needs only cargo and Python 3.11 with pip; everything else goes into .venv.
