@@ -1,6 +1,6 @@
 //! The per-call paths allocate nothing: a counting global allocator around
-//! `state_derivative`, `rk4_step`, `simulate`, inverse and forward dynamics and forward
-//! kinematics (the machine itself is built, with its name string, before counting starts).
+//! `state_derivative`, `rk4_step`, `stability::step_limit`, `simulate`, inverse and forward
+//! dynamics and forward kinematics (the machine itself is built, with its name string, before counting starts).
 
 use std::alloc::System;
 
@@ -54,6 +54,9 @@ fn per_call_paths_do_not_allocate() {
             &mut |_, _| Ok(v),
         )
         .unwrap();
+        // simulate takes it before its first step; called here too, to be sure.
+        let limit = hexa_core::stability::step_limit(&m, &x, &v).unwrap();
+        assert!(limit.dt_max > opts.dt);
         let mut sum = 0.0;
         simulate(&m, &x, &opts, &mut |t, _| Ok(v * (1.0 + t)), &mut |t, s| {
             sum += t + s[0]
