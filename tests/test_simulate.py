@@ -396,3 +396,37 @@ def test_a_trajectory_pickles_bit_for_bit_with_its_nesting() -> None:
         hexapod.Trajectory._rebuild([("then",)])
     with pytest.raises(hexapod.HexapodError, match="empty"):
         hexapod.Trajectory._rebuild([])
+
+
+def test_an_undamped_drive_at_moving_states_runs_just_inside_its_limit() -> None:
+    """At a moving state an undamped drive's pair leans slightly into the right half-plane;
+    it still limits the step (it must not be passed over as a mode growing of itself)."""
+    d = hexapod.Machine.ingersoll().to_dict()
+    d["actuator"].update(resistance=1e-6, screw_damping=0.0, motor_damping=0.0)
+    m = hexapod.Machine.from_dict(d)
+    rng = np.random.default_rng(7)
+    home = np.asarray(m.home)
+    for _ in range(12):
+        x0 = np.concatenate(
+            [home, rng.uniform(-1, 1, 6) * [0.05, 0.05, 0.05, 0.1, 0.1, 0.1], rng.uniform(-5, 5, 6)]
+        )
+        limit = m.step_limit(x0)
+        assert abs(limit["eigenvalue"].real) < 1e-2 * abs(limit["eigenvalue"])
+        r = m.simulate(1.0, 0.995 * limit["dt_max"], lambda t: np.zeros(6), x0=x0)
+        assert r.status == "ok", r.message
+        assert np.abs(r.current).max() < 100.0
+
+
+def test_a_malformed_trajectory_recipe_is_a_clean_error() -> None:
+    rebuild = hexapod.Trajectory._rebuild
+    for steps, message in (
+        ([()], "start with its name"),
+        (["then"], "must be a tuple"),
+        ([("dwell", [0.0] * 6)], "has 3 items"),
+        ([("then", 1, 2)], "has 1 items"),
+        ([("spiral", 1.0)], "unknown step"),
+        ([("dwell", [0.0] * 6, 1.0), ("dwell", [0.0] * 6, 1.0)], "unchained"),
+    ):
+        with pytest.raises(hexapod.HexapodError, match=message) as e:
+            rebuild(steps)
+        assert e.value.argument == "steps"

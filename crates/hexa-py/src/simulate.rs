@@ -460,10 +460,11 @@ impl PyMachine {
 
     /// The longest RK4 step `simulate` can take from state `x0` (18,), default home at rest
     /// with the current that holds it: the frictionless coupled system linearised at x0, its
-    /// eigenvalues, and the smallest step at which a decaying mode leaves RK4's region of
-    /// absolute stability. Returns a dict: `dt_max` (s; inf if no mode limits it) and
-    /// `eigenvalue` (complex, 1/s), the mode that sets it — on most machines the drives'
-    /// own current–strut pair, not the electrical pole −R/L alone. `simulate` refuses a
+    /// eigenvalues, and the smallest step at which a mode leaves RK4's region of absolute
+    /// stability (an undamped mode at |λ dt| = 2√2; the platform's zero modes and modes
+    /// that grow of themselves are passed over). Returns a dict: `dt_max` (s; inf if no
+    /// mode limits it) and `eigenvalue` (complex, 1/s), the mode that sets it — on most
+    /// machines the drives' own current–strut pair, not the electrical pole −R/L alone. `simulate` refuses a
     /// `dt` past it; for an accurate current take a few times less. Needs mass properties
     /// and `[actuator]`.
     #[pyo3(signature = (x0 = None))]
@@ -758,6 +759,11 @@ impl PyMachine {
                             Err(e) => {
                                 let inner = e.value(py).to_string();
                                 let inner = inner.strip_prefix("voltage: ").unwrap_or(&inner);
+                                // v(t) returns one row: a batch is not an option here.
+                                let inner = inner.replace(
+                                    "expected shape (6,) or (N, 6)",
+                                    "expected shape (6,)",
+                                );
                                 Err(invalid_argument(
                                     py,
                                     "voltage",

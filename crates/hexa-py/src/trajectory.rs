@@ -186,7 +186,7 @@ impl Step {
             other => {
                 return Err(invalid_argument(
                     step.py(),
-                    "recipe",
+                    "steps",
                     format!("unknown step {other:?}"),
                 ))
             }
@@ -378,14 +378,33 @@ impl PyTrajectory {
         let mut stack: Vec<Self> = Vec::new();
         for step in steps.try_iter()? {
             let step = step?;
-            let kind: String = step.get_item(0)?.extract()?;
+            let Ok(step) = step.cast::<PyTuple>() else {
+                return Err(bad("each step must be a tuple"));
+            };
+            let kind: String = match step.get_item(0).and_then(|k| k.extract()) {
+                Ok(kind) => kind,
+                Err(_) => return Err(bad("each step must start with its name")),
+            };
+            let arity = match kind.as_str() {
+                "then" => 1,
+                "circle" => 9,
+                "line" => 6,
+                "dwell" => 3,
+                other => return Err(bad(&format!("unknown step {other:?}"))),
+            };
+            if step.len() != arity {
+                return Err(bad(&format!(
+                    "a {kind:?} step has {arity} items, got {}",
+                    step.len()
+                )));
+            }
             if kind == "then" {
                 let (Some(b), Some(a)) = (stack.pop(), stack.pop()) else {
                     return Err(bad("\"then\" needs two trajectories before it"));
                 };
                 stack.push(a.then(py, &b)?);
             } else {
-                stack.push(Self::of(py, Step::from_python(&step)?)?);
+                stack.push(Self::of(py, Step::from_python(step.as_any())?)?);
             }
         }
         match (stack.pop(), stack.is_empty()) {

@@ -21,15 +21,19 @@ use crate::types::Vector6;
 /// The longest stable step at a state and the mode that sets it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepLimit {
-    /// The longest RK4 step, s, for which every decaying mode of the linearised system stays
-    /// inside RK4's region of absolute stability.
+    /// The longest RK4 step, s, for which every mode of the linearised system that the step
+    /// can destabilise stays inside RK4's region of absolute stability.
     pub dt_max: f64,
     /// The eigenvalue (1/s) of the mode that sets it: `(re, im)`.
     pub eigenvalue: (f64, f64),
 }
 
-/// Modes with `|Re λ| ≤ NEUTRAL |λ|` are taken as on the imaginary axis.
+/// Modes with `−NEUTRAL |λ| ≤ Re λ ≤ GROWING |λ|` are taken as on the imaginary axis: an
+/// undamped oscillation, which a moving state's linearisation tilts slightly either way.
 const NEUTRAL: f64 = 1e-6;
+
+/// Modes with `Re λ > GROWING |λ|` grow of themselves (not by the step) and are passed over.
+const GROWING: f64 = 1e-2;
 
 /// The cap on the Schur decomposition's sweeps (30 per eigenvalue, LAPACK's choice).
 const SCHUR_MAX_SWEEPS: usize = 30 * 18;
@@ -67,10 +71,11 @@ fn exit_along(lambda: Complex<f64>) -> Option<f64> {
 
 /// The longest RK4 step at state `x` under voltages `v`: the frictionless coupled system
 /// linearised at `(x, v)` by central differences, its eigenvalues, and the smallest step at
-/// which a mode's `λ dt` leaves RK4's stability region. A mode on the imaginary axis (to
-/// 1e-6 |λ|: an undamped oscillation) leaves it at `|λ dt| = 2√2`; a growing mode
-/// (`Re λ > 1e-6 |λ|`) is the system's own, not the step's, and is passed over, as are the
-/// platform's modes at zero (it has no springs). `dt_max` is infinite if no mode limits it.
+/// which a mode's `λ dt` leaves RK4's stability region. A mode on the imaginary axis (from
+/// −1e-6 |λ| to 1e-2 |λ|: an undamped oscillation, tilted slightly either way at a moving
+/// state) leaves it at `|λ dt| = 2√2`; a mode growing faster (`Re λ > 1e-2 |λ|`) is the
+/// system's own, not the step's, and is passed over, as are the platform's modes at zero
+/// (it has no springs). `dt_max` is infinite if no mode limits it.
 /// Needs mass properties and `[actuator]`. 36 state derivatives and an 18 × 18 eigenvalue
 /// problem (a Schur decomposition capped at 30 sweeps per eigenvalue, or
 /// [`HexaError::NotConverged`]), on the stack.
@@ -107,7 +112,7 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
         })?;
     for lambda in schur.complex_eigenvalues().iter() {
         let size = lambda.norm();
-        if !(size > 0.0) || lambda.re > NEUTRAL * size {
+        if !(size > 0.0) || lambda.re > GROWING * size {
             continue; // the platform's zero modes, or a mode growing of itself
         }
         let exit = if lambda.re >= -NEUTRAL * size {
@@ -139,7 +144,7 @@ mod tests {
         for i in 0..18 {
             p[((i + 1) % 18, i)] = 1.0;
         }
-        let _ = Schur::try_new(p, f64::EPSILON, SCHUR_MAX_SWEEPS); // returns, either way
+        assert!(Schur::try_new(p, f64::EPSILON, SCHUR_MAX_SWEEPS).is_none());
     }
 
     #[test]

@@ -424,8 +424,24 @@ pub(crate) fn bias_at(
 }
 
 /// `|det T|` below which a mass matrix that fails its test is said to be near the angle
-/// convention's singular set.
+/// convention's singular set. A valid machine's mass matrix in (ẋ, ω) is positive definite
+/// (the platform's mass and inertia are), so in angle rates only T can take its rank.
 const NEAR_FORMULATION: f64 = 1e-3;
+
+/// The name of a mass matrix that failed near the angle convention's singular set.
+fn near_the_set(what: &'static str) -> &'static str {
+    match what {
+        "mass matrix M(q)" => {
+            "mass matrix M(q), ill-conditioned near the angle convention's singular set \
+             (the Euler-rate map T nearly singular)"
+        }
+        "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)" => {
+            "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90), ill-conditioned near the \
+             angle convention's singular set (the Euler-rate map T nearly singular)"
+        }
+        other => other,
+    }
+}
 
 /// Smallest accepted ratio of the smallest to the largest diagonal entry of the Cholesky
 /// factor of `M`, squared (a cheap proxy for its reciprocal condition number).
@@ -463,10 +479,11 @@ pub(crate) fn factor_mass(
             // can fail before T's: say both.
             match e {
                 HexaError::Singular {
-                    measure, threshold, ..
+                    what,
+                    measure,
+                    threshold,
                 } => HexaError::Singular {
-                    what: "mass matrix in angle rates, ill-conditioned near the angle \
-                           convention's singular set (the Euler-rate map T nearly singular)",
+                    what: near_the_set(what),
                     measure,
                     threshold,
                 },
