@@ -335,7 +335,9 @@ def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> 
         rate = (e(h) - e(-h)) / (2 * h)
         assert abs(f @ ldot - rate) < 1e-5 * (np.abs(f) @ np.abs(ldot) + 1e-3), (f @ ldot, rate)
         dfr = m.inverse_dynamics_details(q, qd, qdd, friction=True)
-        assert dfr["friction_power"] <= 0.0
+        # Dissipative, to rounding: +2e-18 W was seen where every slip was near zero.
+        scale = np.abs(dfr["F"]) @ np.abs(ldot) + 1e-9
+        assert dfr["friction_power"] <= 1e-12 * scale, (dfr["friction_power"], scale)
         supplied = (dfr["F"] - f) @ ldot
         assert abs(supplied + dfr["friction_power"]) < 1e-9 * (
             np.abs(dfr["F"]) @ np.abs(ldot) + 1e-9
