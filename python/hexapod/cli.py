@@ -36,8 +36,10 @@ from .cli_tools import (
     load_machine,
     non_negative_float,
     one_based,
+    out_dir,
     positive_float,
 )
+from .studies import circle as circle_studies
 from .studies import friction as friction_studies
 
 __all__ = ["main"]
@@ -90,39 +92,15 @@ def _parser() -> argparse.ArgumentParser:
         ),
         epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
     )
-    circle.add_argument(
-        "--profile",
-        choices=("trapezoid", "scurve"),
-        default="trapezoid",
-        help="speed profile: the paper's trapezoid (1.0 m/s^2; the default) or the "
+    _study_options(
+        circle,
+        "[actuator]",
+        2001,
+        "uniform samples over the motion (default 2001), plus both limits at every switch time",
+        "speed profile: the paper's trapezoid (1.0 m/s^2; the default) or the "
         "jerk-limited S-curve (20 m/s^3)",
     )
-    circle.add_argument(
-        "--machine",
-        metavar="FILE",
-        type=Path,
-        help="machine file (TOML) with mass properties and [actuator]; default: the "
-        "paper's Ingersoll hexapod",
-    )
-    circle.add_argument(
-        "--radius",
-        metavar="M",
-        type=positive_float,
-        default=0.40,
-        help="circle radius in m (default 0.40, the paper's)",
-    )
-    circle.add_argument(
-        "--samples",
-        metavar="N",
-        type=integer_at_least(2),
-        default=2001,
-        help="uniform samples over the motion (default 2001), plus both limits at every "
-        "switch time",
-    )
-    circle.add_argument(
-        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
-    )
-    circle.set_defaults(run=_study_circle)
+    circle.set_defaults(run=_guarded(_study_circle))
 
     friction = studies_.add_parser(
         "friction",
@@ -139,32 +117,12 @@ def _parser() -> argparse.ArgumentParser:
         ),
         epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
     )
-    friction.add_argument(
-        "--profile",
-        choices=("trapezoid", "scurve"),
-        default="trapezoid",
-        help="speed profile: the paper's trapezoid (the default) or the S-curve",
-    )
-    friction.add_argument(
-        "--machine",
-        metavar="FILE",
-        type=Path,
-        help="machine file (TOML) with mass properties and [friction]; default: the "
-        "paper's Ingersoll hexapod",
-    )
-    friction.add_argument(
-        "--radius",
-        metavar="M",
-        type=positive_float,
-        default=0.40,
-        help="circle radius in m (default 0.40, the paper's)",
-    )
-    friction.add_argument(
-        "--samples",
-        metavar="N",
-        type=integer_at_least(2),
-        default=801,
-        help="uniform samples strictly inside the motion (default 801)",
+    _study_options(
+        friction,
+        "[friction]",
+        801,
+        "uniform samples strictly inside the motion (default 801)",
+        "speed profile: the paper's trapezoid (the default) or the S-curve",
     )
     friction.add_argument(
         "--coefficient",
@@ -178,12 +136,37 @@ def _parser() -> argparse.ArgumentParser:
         type=positive_float,
         help="ball radius in m, overriding the machine's [friction] table",
     )
-    friction.add_argument(
-        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
-    )
-    friction.set_defaults(run=_study_friction)
+    friction.set_defaults(run=_guarded(_study_friction))
     add_commands(commands, _guarded)
     return parser
+
+
+def _study_options(
+    p: argparse.ArgumentParser, table: str, samples: int, samples_help: str, profile_help: str
+) -> None:
+    """The options every study takes; `table` is the machine file's table it needs besides
+    the mass properties."""
+    p.add_argument(
+        "--profile", choices=("trapezoid", "scurve"), default="trapezoid", help=profile_help
+    )
+    p.add_argument(
+        "--machine",
+        metavar="FILE",
+        type=Path,
+        help=f"machine file (TOML or JSON) with mass properties and {table}; default: the "
+        "paper's Ingersoll hexapod",
+    )
+    p.add_argument(
+        "--radius",
+        metavar="M",
+        type=positive_float,
+        default=0.40,
+        help="circle radius in m (default 0.40, the paper's)",
+    )
+    p.add_argument(
+        "--samples", metavar="N", type=integer_at_least(2), default=samples, help=samples_help
+    )
+    p.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory for the files")
 
 
 def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
@@ -199,53 +182,59 @@ def _guarded(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse
     return run
 
 
-def _machine_and_out(args: argparse.Namespace) -> Machine | int:
-    """The machine of `--machine` (default: the paper's) with `--out` created, or the exit
-    status of a bad file or directory."""
-    try:
-        machine = load_machine(args.machine)  # TOML, or JSON by its suffix
-    except UsageError as e:
-        error(str(e))
-        return EXIT_USAGE
+def _machine_and_out(args: argparse.Namespace) -> Machine:
+    """The machine of `--machine` (default: the paper's), after checking that `--out` can
+    be made; a bad file or directory is a `UsageError`."""
+    machine = load_machine(args.machine)  # TOML, or JSON by its suffix
     out: Path = args.out
     existing = out
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
         reason = "not writable" if existing.is_dir() else "a file is in the way"
-        error(f"--out {out}: cannot create the directory: {existing}: {reason}")
-        return EXIT_USAGE
+        raise UsageError(f"--out {out}: cannot create the directory: {existing}: {reason}")
     return machine  # the directory is made when there is something to write in it
 
 
-def _write(
-    out: Path,
+def _study(
+    args: argparse.Namespace,
     name: str,
-    write_csv: Callable[[Path], None],
-    plot: Callable[[Path], None],
-    summary: str,
+    figure: str,
+    compute: Callable[[Machine, Progress], Any],
+    module: Any,
+    plot: Callable[[Any, Path], None],
 ) -> int:
-    """Write out/name.csv and, with matplotlib, out/name.png; print the summary."""
+    """Run study `name` (`compute(machine, progress)`), then write its CSV (`module`'s
+    `write_csv`) and, with matplotlib, its figure (`plot`) as out/figure.csv and .png, and
+    print `module`'s summary of it."""
+    machine = _machine_and_out(args)
+    bar = Progress(f"study {name}")
+    try:
+        result = compute(machine, bar)
+    except MissingTableError as e:  # the machine file lacks what the study needs
+        raise UsageError(f"--machine: study {name} needs {e.table}: {e}") from None
+    except HexapodError as e:
+        error(f"study {name} failed on machine {machine.name!r}: {one_based(str(e))}")
+        return EXIT_FAILED
+    finally:
+        bar.close()
+    out: Path = args.out
+    out_dir(out)
     written = []
     try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        error(f"--out {out}: cannot create the directory: {e.strerror or e}")
-        return EXIT_USAGE
-    try:
-        csv = out / f"{name}.csv"
-        write_csv(csv)
+        csv = out / f"{figure}.csv"
+        module.write_csv(result, csv)
         written.append(csv)
         if studies.plotting_available():
-            png = out / f"{name}.png"
-            plot(png)
+            png = out / f"{figure}.png"
+            plot(result, png)
             written.append(png)
         else:
-            error(PLOT_HINT.format(png=f"{name}.png"))
+            error(PLOT_HINT.format(png=f"{figure}.png"))
     except OSError as e:
         error(f"cannot write to {out}: {e}")
         return EXIT_FAILED
-    print(summary)
+    print(module.format_summary(result))
     print()
     for path in written:
         print(f"wrote {path}")
@@ -253,38 +242,17 @@ def _write(
 
 
 def _study_circle(args: argparse.Namespace) -> int:
-    machine = _machine_and_out(args)
-    if isinstance(machine, int):
-        return machine
-    bar = Progress("study circle")
-    try:
-        result = studies.circle_study(
+    def compute(machine: Machine, bar: Progress) -> Any:
+        return circle_studies.circle_study(
             machine, args.profile, samples=args.samples, radius=args.radius, progress=bar
         )
-    except MissingTableError as e:  # the machine file lacks what the study needs
-        error(f"--machine: study circle needs {e.table}: {e}")
-        return EXIT_USAGE
-    except HexapodError as e:
-        error(f"study circle failed on machine {machine.name!r}: {one_based(str(e))}")
-        return EXIT_FAILED
-    finally:
-        bar.close()
-    return _write(
-        args.out,
-        "fig8",
-        lambda p: studies.write_csv(result, p),
-        lambda p: studies.plot_fig8(result, p),
-        studies.format_summary(result),
-    )
+
+    return _study(args, "circle", "fig8", compute, circle_studies, circle_studies.plot_fig8)
 
 
 def _study_friction(args: argparse.Namespace) -> int:
-    machine = _machine_and_out(args)
-    if isinstance(machine, int):
-        return machine
-    bar = Progress("study friction")
-    try:
-        result = friction_studies.friction_study(
+    def compute(machine: Machine, bar: Progress) -> Any:
+        return friction_studies.friction_study(
             machine,
             args.profile,
             samples=args.samples,
@@ -293,21 +261,8 @@ def _study_friction(args: argparse.Namespace) -> int:
             ball_radius=args.ball_radius,
             progress=bar,
         )
-    except MissingTableError as e:  # the machine file lacks what the study needs
-        error(f"--machine: study friction needs {e.table}: {e}")
-        return EXIT_USAGE
-    except HexapodError as e:
-        error(f"study friction failed on machine {machine.name!r}: {one_based(str(e))}")
-        return EXIT_FAILED
-    finally:
-        bar.close()
-    return _write(
-        args.out,
-        "fig10",
-        lambda p: friction_studies.write_csv(result, p),
-        lambda p: friction_studies.plot_fig10(result, p),
-        friction_studies.format_summary(result),
-    )
+
+    return _study(args, "friction", "fig10", compute, friction_studies, friction_studies.plot_fig10)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

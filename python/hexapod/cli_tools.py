@@ -589,7 +589,8 @@ PLOT_HINT = (
 )
 
 
-def _out_dir(path: Path) -> Path:
+def out_dir(path: Path) -> Path:
+    """`path` made as a directory (with its parents), or a `UsageError` naming --out."""
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -607,7 +608,7 @@ def _workspace(args: argparse.Namespace) -> int:
     from . import pictures
 
     m = load_machine(args.machine)
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     plane = args.plane or _horizontal_plane(m)
     at_home = args.pose is None
     q = np.asarray(m.home if at_home else args.pose, dtype=np.float64)

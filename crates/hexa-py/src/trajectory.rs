@@ -17,7 +17,7 @@ use crate::errors::{invalid_argument, to_pyerr};
 /// them with `a.then(b)`. Times in s; poses in the angle convention of the machine they are
 /// used with.
 #[pyclass(name = "Trajectory", module = "hexapod", frozen)]
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
     /// How it was built, for pickling: its constructor calls and `then`s in postfix order
@@ -28,181 +28,37 @@ pub(crate) struct PyTrajectory {
 }
 
 /// One operation of a recipe.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug)]
 enum Op {
-    /// A constructor call.
-    Call(Step),
+    /// A constructor call: its name and its arguments as checked, e.g.
+    /// `("dwell", [q0, …, q5], duration)`, replayed by calling that constructor again.
+    Call(Py<PyTuple>),
     /// The two trajectories built last, chained.
     Then,
 }
 
-/// One constructor call of a trajectory, with its arguments as given.
-#[derive(Debug, Clone, Copy)]
-enum Step {
-    Circle {
-        center: [f64; 3],
-        radius: f64,
-        e1: [f64; 3],
-        e2: [f64; 3],
-        orientation: [f64; 3],
-        speed: f64,
-        accel: f64,
-        jerk: Option<f64>,
-    },
-    Line {
-        q_start: [f64; 6],
-        q_end: [f64; 6],
-        speed: f64,
-        accel: f64,
-        jerk: Option<f64>,
-    },
-    Dwell {
-        q: [f64; 6],
-        duration: f64,
-    },
-}
-
-/// A pickled circle step: the name, then `Trajectory.circle`'s arguments in order.
-type CircleArgs = (
-    String,
-    [f64; 3],
-    f64,
-    [f64; 3],
-    [f64; 3],
-    [f64; 3],
-    f64,
-    f64,
-    Option<f64>,
-);
-
-impl Step {
-    /// The trajectory of this one call.
-    fn build(&self) -> hexa_core::Result<Trajectory> {
-        match *self {
-            Step::Circle {
-                center,
-                radius,
-                e1,
-                e2,
-                orientation,
-                speed,
-                accel,
-                jerk,
-            } => Trajectory::circle(
-                Vector3::from(center),
-                radius,
-                Vector3::from(e1),
-                Vector3::from(e2),
-                Vector3::from(orientation),
-                profile(speed, accel, jerk),
-            ),
-            Step::Line {
-                q_start,
-                q_end,
-                speed,
-                accel,
-                jerk,
-            } => Trajectory::line(
-                Vector6::from(q_start),
-                Vector6::from(q_end),
-                profile(speed, accel, jerk),
-            ),
-            Step::Dwell { q, duration } => Trajectory::dwell(Vector6::from(q), duration),
+impl Op {
+    fn copy(&self, py: Python<'_>) -> Self {
+        match self {
+            Op::Call(call) => Op::Call(call.clone_ref(py)),
+            Op::Then => Op::Then,
         }
-    }
-
-    fn as_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        match *self {
-            Step::Circle {
-                center,
-                radius,
-                e1,
-                e2,
-                orientation,
-                speed,
-                accel,
-                jerk,
-            } => (
-                "circle",
-                center,
-                radius,
-                e1,
-                e2,
-                orientation,
-                speed,
-                accel,
-                jerk,
-            )
-                .into_pyobject(py),
-            Step::Line {
-                q_start,
-                q_end,
-                speed,
-                accel,
-                jerk,
-            } => ("line", q_start, q_end, speed, accel, jerk).into_pyobject(py),
-            Step::Dwell { q, duration } => ("dwell", q, duration).into_pyobject(py),
-        }
-    }
-
-    fn from_python(step: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let kind: String = step.get_item(0)?.extract()?;
-        Ok(match kind.as_str() {
-            "circle" => {
-                let (_, center, radius, e1, e2, orientation, speed, accel, jerk): CircleArgs =
-                    step.extract()?;
-                Step::Circle {
-                    center,
-                    radius,
-                    e1,
-                    e2,
-                    orientation,
-                    speed,
-                    accel,
-                    jerk,
-                }
-            }
-            "line" => {
-                let (_, q_start, q_end, speed, accel, jerk): (
-                    String,
-                    [f64; 6],
-                    [f64; 6],
-                    f64,
-                    f64,
-                    Option<f64>,
-                ) = step.extract()?;
-                Step::Line {
-                    q_start,
-                    q_end,
-                    speed,
-                    accel,
-                    jerk,
-                }
-            }
-            "dwell" => {
-                let (_, q, duration): (String, [f64; 6], f64) = step.extract()?;
-                Step::Dwell { q, duration }
-            }
-            other => {
-                return Err(invalid_argument(
-                    step.py(),
-                    "steps",
-                    format!("unknown step {other:?}"),
-                ))
-            }
-        })
     }
 }
 
 impl PyTrajectory {
-    /// The trajectory of one constructor call.
-    fn of(py: Python<'_>, step: Step) -> PyResult<Self> {
-        step.build()
-            .map(|inner| Self {
-                inner,
-                recipe: vec![Op::Call(step)],
-            })
-            .map_err(|e| to_pyerr(py, e, None))
+    /// The trajectory a constructor built, with `call` (its name and arguments) as its
+    /// recipe.
+    fn made<'py>(
+        py: Python<'py>,
+        built: hexa_core::Result<Trajectory>,
+        call: Bound<'py, PyTuple>,
+    ) -> PyResult<Self> {
+        let inner = built.map_err(|e| to_pyerr(py, e, None))?;
+        Ok(Self {
+            inner,
+            recipe: vec![Op::Call(call.unbind())],
+        })
     }
 }
 
@@ -295,17 +151,25 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let step = Step::Circle {
-            center: one_row::<3>(center, "center", "")?,
+        let (c, u, w, o) = (
+            one_row::<3>(center, "center", "")?,
+            one_row::<3>(e1, "e1", "")?,
+            one_row::<3>(e2, "e2", "")?,
+            one_row::<3>(orientation, "orientation", "")?,
+        );
+        let built = Trajectory::circle(
+            Vector3::from(c),
             radius,
-            e1: one_row::<3>(e1, "e1", "")?,
-            e2: one_row::<3>(e2, "e2", "")?,
-            orientation: one_row::<3>(orientation, "orientation", "")?,
-            speed,
-            accel,
-            jerk,
-        };
-        Self::of(py, step)
+            Vector3::from(u),
+            Vector3::from(w),
+            Vector3::from(o),
+            profile(speed, accel, jerk),
+        );
+        Self::made(
+            py,
+            built,
+            ("circle", c, radius, u, w, o, speed, accel, jerk).into_pyobject(py)?,
+        )
     }
 
     /// A straight line from pose `q_start` to `q_end`: the position along the segment, the
@@ -323,24 +187,28 @@ impl PyTrajectory {
         accel: f64,
         jerk: Option<f64>,
     ) -> PyResult<Self> {
-        let step = Step::Line {
-            q_start: one_row::<6>(q_start, "q_start", "")?,
-            q_end: one_row::<6>(q_end, "q_end", "")?,
-            speed,
-            accel,
-            jerk,
-        };
-        Self::of(py, step)
+        let (a, b) = (
+            one_row::<6>(q_start, "q_start", "")?,
+            one_row::<6>(q_end, "q_end", "")?,
+        );
+        let built = Trajectory::line(
+            Vector6::from(a),
+            Vector6::from(b),
+            profile(speed, accel, jerk),
+        );
+        Self::made(
+            py,
+            built,
+            ("line", a, b, speed, accel, jerk).into_pyobject(py)?,
+        )
     }
 
     /// Rest at pose `q` for `duration` s.
     #[staticmethod]
     fn dwell(py: Python<'_>, q: &Bound<'_, PyAny>, duration: f64) -> PyResult<Self> {
-        let step = Step::Dwell {
-            q: one_row::<6>(q, "q", "")?,
-            duration,
-        };
-        Self::of(py, step)
+        let q = one_row::<6>(q, "q", "")?;
+        let built = Trajectory::dwell(Vector6::from(q), duration);
+        Self::made(py, built, ("dwell", q, duration).into_pyobject(py)?)
     }
 
     /// This trajectory followed by `other`, which must start where this one ends (to 1e-9).
@@ -350,7 +218,13 @@ impl PyTrajectory {
             .then(&other.inner)
             .map(|inner| Self {
                 inner,
-                recipe: [self.recipe.as_slice(), other.recipe.as_slice(), &[Op::Then]].concat(),
+                recipe: self
+                    .recipe
+                    .iter()
+                    .chain(&other.recipe)
+                    .map(|op| op.copy(py))
+                    .chain([Op::Then])
+                    .collect(),
             })
             .map_err(|e| to_pyerr(py, e, None))
     }
@@ -361,7 +235,7 @@ impl PyTrajectory {
             .recipe
             .iter()
             .map(|op| match op {
-                Op::Call(step) => step.as_python(py),
+                Op::Call(call) => Ok(call.bind(py).clone()),
                 Op::Then => ("then",).into_pyobject(py),
             })
             .collect::<PyResult<Vec<_>>>()?;
@@ -373,9 +247,9 @@ impl PyTrajectory {
     /// The trajectory of a pickled recipe: constructor calls and `("then",)` in postfix
     /// order, replayed on a stack.
     #[staticmethod]
-    fn _rebuild(py: Python<'_>, steps: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn _rebuild<'py>(py: Python<'py>, steps: &Bound<'py, PyAny>) -> PyResult<Bound<'py, Self>> {
         let bad = |message: &str| invalid_argument(py, "steps", message.to_owned());
-        let mut stack: Vec<Self> = Vec::new();
+        let mut stack: Vec<Bound<'py, Self>> = Vec::new();
         for step in steps.try_iter()? {
             let step = step?;
             let Ok(step) = step.cast::<PyTuple>() else {
@@ -402,9 +276,14 @@ impl PyTrajectory {
                 let (Some(b), Some(a)) = (stack.pop(), stack.pop()) else {
                     return Err(bad("\"then\" needs two trajectories before it"));
                 };
-                stack.push(a.then(py, &b)?);
+                stack.push(Bound::new(py, a.get().then(py, b.get())?)?);
             } else {
-                stack.push(Self::of(py, Step::from_python(step.as_any())?)?);
+                // The constructor again, on the arguments it checked the first time.
+                let made = py
+                    .get_type::<Self>()
+                    .getattr(kind.as_str())?
+                    .call1(step.get_slice(1, arity))?;
+                stack.push(made.cast_into::<Self>()?);
             }
         }
         match (stack.pop(), stack.is_empty()) {

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import HexapodError, Machine, MissingTableError
-from ..trajectory import circle_on, tilted_circle
+from ..trajectory import Trajectory, circle_on, tilted_circle
 from .circle import _check_stroke, _table
 
 __all__ = [
@@ -137,14 +137,13 @@ def _with_friction(
 
 def _samples(
     machine: Machine, profile: Profile, samples: int, radius: float
-) -> tuple[dict[str, Any], float, Array, Array, Array, Array]:
+) -> tuple[dict[str, Any], Trajectory, Array, Array, Array, Array]:
     geometry = circle_on(machine, radius)
     traj = tilted_circle(profile, **geometry)
-    duration = float(traj.duration)
-    t = np.linspace(0.0, duration, samples + 2)[1:-1]
+    t = np.linspace(0.0, float(traj.duration), samples + 2)[1:-1]
     q, qd, qdd, _ = traj.sample(t)  # the rigid-body study needs no [actuator]
     _check_stroke(machine, t, q, radius)
-    return geometry, duration, t, q, qd, qdd
+    return geometry, traj, t, q, qd, qdd
 
 
 def _forces(
@@ -238,7 +237,8 @@ def friction_study(
     assert table is not None
     mu, r = float(table["coefficient"]), float(table["ball_radius"])
 
-    geometry, duration, t, q, qd, qdd = _samples(machine, profile, samples, radius)
+    geometry, traj, t, q, qd, qdd = _samples(machine, profile, samples, radius)
+    duration = float(traj.duration)
     f0 = machine.inverse_dynamics(q, qd, qdd)
     report = progress if progress is not None else (lambda fraction: None)
     f1, working, power, iterations = _forces(machine, q, qd, qdd, lambda x: report(0.5 * x))
@@ -262,7 +262,6 @@ def friction_study(
     vertical = qd[:, :3] @ (-g / np.linalg.norm(g))
 
     # The constant-speed part from the profile's own switch times (the samples skip them).
-    traj = tilted_circle(profile, **geometry)
     switches = np.asarray(traj.switch_times, dtype=np.float64)
     speed = np.linalg.norm(traj.sample(switches)[1][:, :3], axis=1)
     top = speed >= (1.0 - 1e-9) * speed.max()
