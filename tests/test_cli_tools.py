@@ -10,6 +10,7 @@ import json
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -585,13 +586,57 @@ def test_a_file_of_the_other_kind_or_not_comma_separated_is_refused(
     narrow = tmp_path / "n.csv"
     narrow.write_text("x,y,z\n" + ",".join(row) + "\n")
     code, _, err = _run(["ik", "--input", str(narrow)], capsys)
-    assert code == 2 and "3 wide, not 6" in err, err
-    # A header of one's own six names is still skipped.
+    assert code == 2 and "the header has no column a1;" in err, err
+    # A header is never read by position: roll-pitch-yaw are not the paper's z-x-z angles.
     own = tmp_path / "o.csv"
     own.write_text("x,y,z,roll,pitch,yaw\n" + ",".join(row) + "\n")
-    code, out, err = _run(["ik", "--input", str(own), "--json"], capsys)
+    code, _, err = _run(["ik", "--input", str(own), "--json"], capsys)
+    assert code == 2, err
+    assert "no column a1 (not recognised: 'roll', 'pitch', 'yaw')" in err, err
+    assert "a1 or phi, a2 or theta, a3 or psi" in err, err
+
+
+def test_csv_headers_are_matched_by_name_and_alias_in_any_case(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 14, item 4: `y,x,z,roll,pitch,yaw` was read by position (X and Y swapped, exit
+    0); headers are now matched case-insensitively with the aliases of the machine's angle
+    convention, and one without a needed column is refused naming it."""
+    m = hexapod.Machine.from_toml(DESK)  # orientation "xyz": roll, pitch, yaw
+    q = np.asarray(m.home) + np.array([0.004, -0.003, 0.002, 0.01, -0.02, 0.03])
+    want = m.ik(q)
+
+    def lengths_of(header: str, order: list[int]) -> tuple[int, Any, str]:
+        f = tmp_path / "q.csv"
+        f.write_text(header + "\n" + ",".join(repr(float(q[k])) for k in order) + "\n")
+        code, out, err = _run(["ik", "--machine", DESK, "--input", str(f), "--json"], capsys)
+        return code, (np.array(list(json.loads(out)[0].values())) if code == 0 else None), err
+
+    for header, order in [
+        ("y,x,z,roll,pitch,yaw", [1, 0, 2, 3, 4, 5]),
+        ("Y,X,Z,A1,A2,A3", [1, 0, 2, 3, 4, 5]),
+        ("yaw,pitch,roll,z,y,x", [5, 4, 3, 2, 1, 0]),
+        ("X,Y,Z,A,B,C", [0, 1, 2, 3, 4, 5]),
+        ("c,b,a,x,y,z,comment_free_extra", [5, 4, 3, 0, 1, 2, 0]),
+    ]:
+        code, got, err = lengths_of(header, order)
+        assert code == 0, (header, err)
+        np.testing.assert_allclose(got, want, rtol=1e-15, err_msg=header)
+    for header, message in [
+        ("y,x,z,phi,theta,psi", "no column a1 (not recognised: 'phi', 'theta', 'psi')"),
+        ("x,y,z,roll,pitch,heading", "no column a3 (not recognised: 'heading')"),
+        ("x,X,y,z,a,b,c", "the header has column X twice ('x', 'X')"),
+        ("x,y,z,roll,b,c,a1", "the header has column a1 twice ('roll', 'a1')"),
+    ]:
+        code, _, err = lengths_of(header, [k % 6 for k in range(len(header.split(",")))])
+        assert code == 2 and message in err, (header, err)
+    # Strut lengths by name too, in any case, for fk.
+    f = tmp_path / "l.csv"
+    f.write_text("L6,L5,L4,L3,L2,L1\n" + ",".join(repr(float(x)) for x in want[::-1]) + "\n")
+    code, out, err = _run(["fk", "--machine", DESK, "--input", str(f), "--json"], capsys)
     assert code == 0, err
-    np.testing.assert_allclose(list(json.loads(out)[0].values()), m.ik(m.home), rtol=1e-15)
+    got = json.loads(out)[0]
+    np.testing.assert_allclose([got[c] for c in ("X", "Y", "Z", "a1", "a2", "a3")], q, atol=1e-9)
 
 
 def test_a_level_machine_in_zxz_angles_is_told_to_choose_another_orientation(

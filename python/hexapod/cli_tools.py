@@ -15,7 +15,6 @@ input file (the message names the file, row, field or argument).
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import json
 import math
@@ -29,7 +28,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from . import trajectory
+from . import tables, trajectory
 from ._core import (
     HexapodError,
     Machine,
@@ -47,14 +46,7 @@ EXIT_USAGE = 2
 
 Array = NDArray[np.float64]
 
-COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
-"""Column names of a pose: m, m, m, then the machine's three Euler angles in rad."""
-
-LENGTHS = ("l1", "l2", "l3", "l4", "l5", "l6")
-"""Column names of strut lengths, m."""
-
-VOLTS = ("v1", "v2", "v3", "v4", "v5", "v6")
-"""Column names of motor voltages, V."""
+COORDS, LENGTHS, VOLTS = tables.COORDS, tables.LENGTHS, tables.VOLTS
 
 
 class Progress:
@@ -116,134 +108,29 @@ def read_rows(
     path: Path | None,
     key: str,
     flag: str,
-    names: Sequence[str] = (),
+    columns: tables.Columns,
 ) -> Array:
-    """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6).
-    A file may also be another command's output: a CSV whose header has the columns
-    `names` (its other columns are ignored), or JSON rows (objects) with those keys."""
+    """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6),
+    in the order of `columns`. A file may also be another command's output: a CSV whose
+    header names the columns (by name or alias, in any case and order; its other columns
+    are ignored), or JSON rows (objects) with those keys (`hexapod.tables`)."""
     if (values is None) == (path is None):
         raise UsageError(f"give either {flag} with six numbers or --input FILE")
     if values is not None:
-        rows = np.array([values], dtype=np.float64)
-        where = flag
-    else:
-        assert path is not None
-        where = str(path)
-        try:
-            text = path.read_text()
-        except UnicodeDecodeError:
-            raise UsageError(f"{path}: not a text file (not UTF-8)") from None
-        except OSError as e:
-            raise UsageError(f"{path}: cannot read it: {e.strerror or e}") from None
-        if path.suffix.lower() == ".json":
-            rows = _parse_json(text, key, where, names)
-        else:
-            rows = _parse_csv(text, where, names)
-    if rows.ndim != 2 or rows.shape[1] != 6 or rows.shape[0] == 0:
-        raise UsageError(f"{where}: expected rows of 6 numbers, got shape {rows.shape}")
-    bad = np.argwhere(~np.isfinite(rows))
-    if bad.size:
-        r, c = bad[0]
-        raise UsageError(f"{where}: row {r + 1}, column {c + 1} is not finite ({rows[r, c]})")
-    return rows
-
-
-def _parse_csv(text: str, where: str, names: Sequence[str] = ()) -> Array:
-    rows: list[list[float]] = []
-    pick: list[int] | None = None
-    header_seen = False
-    for k, line in enumerate(csv.reader(io.StringIO(text))):
-        cells = [c.strip() for c in line]
-        if not any(cells) or cells[0].startswith("#"):
-            continue
-        try:
-            values = [float(c) for c in cells]
-        except ValueError:
-            if any(_spaced_numbers(c) for c in cells):
-                raise UsageError(
-                    f"{where}: line {k + 1}: numbers separated by spaces, tabs or "
-                    "semicolons; the file must be comma-separated (CSV)"
-                ) from None
-            if not rows and not header_seen and "" not in cells:
-                header_seen = True  # a header line
-                if names and all(n in cells for n in names):
-                    pick = [cells.index(n) for n in names]
-                elif names:
-                    _check_header(cells, where, k, names)
-                continue
-            if "" in cells:
-                raise UsageError(f"{where}: line {k + 1}: an empty cell") from None
-            raise UsageError(f"{where}: line {k + 1}: not a number in {line}") from None
-        if pick is not None and len(values) > max(pick):
-            values = [values[i] for i in pick]
-        if len(values) != 6:
-            raise UsageError(f"{where}: line {k + 1}: expected 6 numbers, got {len(values)}")
-        rows.append(values)
-    return np.array(rows, dtype=np.float64).reshape(-1, 6) if rows else np.zeros((0, 6))
-
-
-def _spaced_numbers(cell: str) -> bool:
-    parts = cell.replace(";", " ").split()
-    if len(parts) < 2:
-        return False
+        return np.array([values], dtype=np.float64)
+    assert path is not None
     try:
-        [float(p) for p in parts]
-    except ValueError:
-        return False
-    return True
-
-
-def _check_header(cells: list[str], where: str, k: int, names: Sequence[str]) -> None:
-    """A header without the columns `names`: refused if it names another command's
-    columns (a file of strut lengths given where poses are wanted) or is not six wide."""
-    if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
-        raise UsageError(
-            f"{where}: line {k + 1}: a header separated by spaces, tabs or semicolons; the "
-            "file must be comma-separated (CSV)"
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise UsageError(f"{path}: not a text file (not UTF-8)") from None
+    except OSError as e:
+        raise UsageError(f"{path}: cannot read it: {e.strerror or e}") from None
+    try:
+        return tables.read_table(
+            text, str(path), columns, json_key=key, as_json=path.suffix.lower() == ".json"
         )
-    for other, what in ((COORDS, "poses"), (LENGTHS, "strut lengths"), (VOLTS, "voltages")):
-        if tuple(other) != tuple(names) and all(n in cells for n in other):
-            raise UsageError(
-                f"{where}: line {k + 1}: the header names the columns of {what} "
-                f"({', '.join(other)}); expected {', '.join(names)}"
-            )
-    if len(cells) != 6:
-        raise UsageError(
-            f"{where}: line {k + 1}: a header without the columns {', '.join(names)}, "
-            f"and {len(cells)} wide, not 6"
-        )
-
-
-def _parse_json(text: str, key: str, where: str, names: Sequence[str] = ()) -> Array:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise UsageError(f"{where}: not valid JSON: {e}") from None
-    if isinstance(data, dict) and names and all(n in data for n in names):
-        data = [data]
-    if isinstance(data, dict):
-        if key not in data:
-            raise UsageError(f"{where}: expected a list or an object with the key {key!r}")
-        data = data[key]
-    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
-        if not names or not all(all(n in r for n in names) for r in data):
-            raise UsageError(f"{where}: rows as objects need the keys {', '.join(names)}")
-        data = [[r[n] for n in names] for r in data]
-    if _has_bools(data):
-        raise UsageError(f"{where}: expected numbers, not true/false")
-    try:
-        rows = np.array(data, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise UsageError(f"{where}: expected numbers, in rows of 6") from None
-    return rows.reshape(1, -1) if rows.ndim == 1 else rows
-
-
-def _has_bools(data: Any) -> bool:
-    if isinstance(data, bool):
-        return True
-    if isinstance(data, list):
-        return any(_has_bools(x) for x in data)
-    return False
+    except tables.TableError as e:
+        raise UsageError(str(e)) from None
 
 
 def emit(
@@ -333,7 +220,7 @@ def _failed(e: HexapodError) -> int:
 
 def _ik(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    q = read_rows(args.pose, args.input, "q", "--pose", COORDS)
+    q = read_rows(args.pose, args.input, "q", "--pose", tables.pose_columns(m.orientation))
     try:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
@@ -364,7 +251,7 @@ def _radians_hint(q: Array, row: int | None = None) -> str:
 
 def _fk(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    l = read_rows(args.lengths, args.input, "l", "--lengths", LENGTHS)
+    l = read_rows(args.lengths, args.input, "l", "--lengths", tables.plain_columns(LENGTHS))
     guess = np.array(args.guess if args.guess is not None else m.home, dtype=np.float64)
     try:
         r = m.fk(
@@ -526,7 +413,9 @@ def _simulate(args: argparse.Namespace) -> int:
         t_end = args.t_end if args.t_end is not None else float(traj.duration)
         voltage: Any = traj
     else:
-        voltage = read_rows(None, args.voltages, "voltage", "--voltages", VOLTS)
+        voltage = read_rows(
+            None, args.voltages, "voltage", "--voltages", tables.plain_columns(VOLTS)
+        )
         t_end = voltage.shape[0] * args.dt
         if args.t_end is not None and not math.isclose(args.t_end, t_end, rel_tol=1e-9):
             raise UsageError(

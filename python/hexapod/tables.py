@@ -1,0 +1,267 @@
+"""Tables of numbers read by column name: the CSV and JSON files that `hexapod`'s commands
+read and write, and `trajectory.from_csv`.
+
+A CSV file has one row of numbers per line, comma-separated; lines starting with `#` and
+blank lines are skipped. Its first line may be a header naming the columns. With a header,
+columns are matched by name, case-insensitively, with the aliases users write (below), in any
+order; columns the table does not need are ignored, but a header that lacks a needed column
+is refused, naming it and the columns it did not recognise: a header is never read by
+position. Without a header the rows must be exactly as wide as the table and are read in its
+order. A JSON file holds a list of numbers (one row), a list of rows, rows as objects keyed
+by column name (matched like a header), or an object holding one of those under the table's
+key (`"q"`, `"l"`, ...).
+
+Column names and their aliases:
+
+- poses: `X`, `Y`, `Z` (also `x`, `y`, `z`), then the angles `a1`, `a2`, `a3`; for a machine
+  whose `orientation` is a proper Euler sequence (three axes, the first repeated: the paper's
+  `ZXZ`) also `phi`, `theta`, `psi`; for a Tait-Bryan sequence (three different axes, e.g.
+  `xyz`, roll-pitch-yaw) the angle about x is also `roll` or `a`, about y `pitch` or `b`, about
+  z `yaw` or `c` (LinuxCNC's A, B, C);
+- strut lengths `l1` .. `l6`; motor voltages `v1` .. `v6`; time `t` (also `time`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._core import HexapodError
+
+__all__ = [
+    "COORDS",
+    "LENGTHS",
+    "VOLTS",
+    "TableError",
+    "plain_columns",
+    "pose_columns",
+    "read_table",
+]
+
+Array = NDArray[np.float64]
+
+COORDS = ("X", "Y", "Z", "a1", "a2", "a3")
+"""Column names of a pose: m, m, m, then the machine's three Euler angles in rad."""
+
+LENGTHS = ("l1", "l2", "l3", "l4", "l5", "l6")
+"""Column names of strut lengths, m."""
+
+VOLTS = ("v1", "v2", "v3", "v4", "v5", "v6")
+"""Column names of motor voltages, V."""
+
+Columns = Mapping[str, Sequence[str]]
+"""A table's columns: each canonical name with its aliases (lowercase), in the table's order."""
+
+
+class TableError(HexapodError):
+    """A table of numbers (CSV or JSON) that cannot be read as asked; the message names the
+    file, the line or row and the column."""
+
+
+_AXIS_NAMES = {"x": ("roll", "a"), "y": ("pitch", "b"), "z": ("yaw", "c")}
+
+
+def pose_columns(orientation: str = "ZXZ") -> dict[str, tuple[str, ...]]:
+    """The columns of a pose for a machine whose angles follow `orientation` (as
+    `Machine.orientation` spells it): each of `COORDS` with the aliases a header may use
+    for it (see the module's docstring)."""
+    seq = orientation.lower()
+    proper = len(seq) == 3 and seq[0] == seq[2]
+    cols: dict[str, tuple[str, ...]] = {"X": ("x",), "Y": ("y",), "Z": ("z",)}
+    for k, name in enumerate(COORDS[3:]):
+        aliases: tuple[str, ...] = (name,)
+        if proper:
+            aliases += (("phi", "theta", "psi")[k],)
+        elif len(seq) == 3 and len(set(seq)) == 3:
+            aliases += _AXIS_NAMES[seq[k]]
+        cols[name] = aliases
+    return cols
+
+
+def plain_columns(names: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    """Columns known by their own names only (`l1`..`l6`, `v1`..`v6`)."""
+    return {n: (n.lower(),) for n in names}
+
+
+KINDS: dict[str, Columns] = {
+    "poses": pose_columns("ZXZ"),
+    "strut lengths": plain_columns(LENGTHS),
+    "voltages": plain_columns(VOLTS),
+}
+"""The other tables a file might hold by mistake (named in the error when it does)."""
+
+
+def read_table(
+    text: str,
+    where: str,
+    columns: Columns,
+    *,
+    json_key: str | None = None,
+    as_json: bool = False,
+    kinds: Mapping[str, Columns] | None = None,
+) -> Array:
+    """The rows of the table `columns` in `text` (CSV, or JSON if `as_json`), shape (N, C)
+    in the order of `columns`. `where` names the file in errors; `json_key` is the key an
+    object may hold the rows under; `kinds` the other tables to name when a header holds
+    one of them instead (default: poses, strut lengths, voltages). Raises `TableError`."""
+    kinds = KINDS if kinds is None else kinds
+    if as_json:
+        rows = _parse_json(text, where, columns, json_key)
+    else:
+        rows = _parse_csv(text, where, columns, kinds)
+    width = len(columns)
+    if rows.ndim != 2 or rows.shape[1] != width or rows.shape[0] == 0:
+        raise TableError(f"{where}: expected rows of {width} numbers, got shape {rows.shape}")
+    bad = np.argwhere(~np.isfinite(rows))
+    if bad.size:
+        r, c = bad[0]
+        raise TableError(f"{where}: row {r + 1}, column {c + 1} is not finite ({rows[r, c]})")
+    return rows
+
+
+def match_header(
+    cells: Sequence[str], where: str, columns: Columns, kinds: Mapping[str, Columns] | None = None
+) -> list[int]:
+    """The index in `cells` (a header) of each of `columns`, matched by name and alias,
+    case-insensitively. Raises `TableError` for a column matched twice, and for a missing
+    column, naming it, the columns not recognised and, if the header holds another kind of
+    table (strut lengths where poses are wanted, say), that kind."""
+    kinds = KINDS if kinds is None else kinds
+    lowered = [c.strip().lower() for c in cells]
+    pick: list[int] = []
+    missing: list[str] = []
+    used: set[int] = set()
+    for name, aliases in columns.items():
+        hits = [k for k, c in enumerate(lowered) if c == name.lower() or c in aliases]
+        if len(hits) > 1:
+            raise TableError(
+                f"{where}: the header has column {name} twice "
+                f"({', '.join(repr(cells[k]) for k in hits)})"
+            )
+        if hits:
+            pick.append(hits[0])
+            used.add(hits[0])
+        else:
+            missing.append(name)
+    if not missing:
+        return pick
+    for what, other in kinds.items():
+        if list(other) != list(columns) and not _missing(lowered, other):
+            raise TableError(
+                f"{where}: line 1: the header names the columns of {what} "
+                f"({', '.join(other)}); expected {', '.join(columns)}"
+            )
+    unknown = [cells[k] for k in range(len(cells)) if k not in used]
+    known = ", ".join(
+        n + "".join(f" or {a}" for a in aliases if a != n.lower()) for n, aliases in columns.items()
+    )
+    raise TableError(
+        f"{where}: line 1: the header has no column {missing[0]}"
+        + (f" (not recognised: {', '.join(repr(u) for u in unknown)})" if unknown else "")
+        + f"; expected the columns {known}, in any case and order"
+    )
+
+
+def _missing(lowered: Sequence[str], columns: Columns) -> list[str]:
+    return [n for n, a in columns.items() if not any(c == n.lower() or c in a for c in lowered)]
+
+
+def _parse_csv(text: str, where: str, columns: Columns, kinds: Mapping[str, Columns]) -> Array:
+    width = len(columns)
+    rows: list[list[float]] = []
+    pick: list[int] | None = None
+    header_seen = False
+    for k, line in enumerate(csv.reader(io.StringIO(text))):
+        cells = [c.strip() for c in line]
+        if not any(cells) or cells[0].startswith("#"):
+            continue
+        try:
+            values = [float(c) for c in cells]
+        except ValueError:
+            if any(_spaced_numbers(c) for c in cells):
+                raise TableError(
+                    f"{where}: line {k + 1}: numbers separated by spaces, tabs or "
+                    "semicolons; the file must be comma-separated (CSV)"
+                ) from None
+            if not rows and not header_seen and "" not in cells:
+                header_seen = True
+                if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
+                    raise TableError(
+                        f"{where}: line {k + 1}: a header separated by spaces, tabs or "
+                        "semicolons; the file must be comma-separated (CSV)"
+                    ) from None
+                pick = match_header(cells, where, columns, kinds)
+                continue
+            if "" in cells:
+                raise TableError(f"{where}: line {k + 1}: an empty cell") from None
+            raise TableError(f"{where}: line {k + 1}: not a number in {line}") from None
+        if pick is not None:
+            if len(values) <= max(pick):
+                raise TableError(
+                    f"{where}: line {k + 1}: {len(values)} numbers, fewer than the header's columns"
+                )
+            values = [values[i] for i in pick]
+        if len(values) != width:
+            raise TableError(
+                f"{where}: line {k + 1}: expected {width} numbers, got {len(values)}"
+                + ("" if header_seen else " (a file without a header is read by position)")
+            )
+        rows.append(values)
+    return np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
+
+
+def _spaced_numbers(cell: str) -> bool:
+    parts = cell.replace(";", " ").split()
+    if len(parts) < 2:
+        return False
+    try:
+        [float(p) for p in parts]
+    except ValueError:
+        return False
+    return True
+
+
+def _parse_json(text: str, where: str, columns: Columns, key: str | None) -> Array:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise TableError(f"{where}: not valid JSON: {e}") from None
+    names = list(columns)
+    if isinstance(data, dict) and not (key is not None and key in data):
+        data = [data]  # one row as an object
+    elif isinstance(data, dict):
+        data = data[key]
+    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
+        out = []
+        for n, r in enumerate(data):
+            keys = list(r)
+            try:
+                pick = match_header(keys, f"{where}: row {n + 1}", columns)
+            except TableError as e:
+                message = str(e).replace(": line 1: the header", ": the object")
+                if key is not None and n == 0 and len(data) == 1:
+                    message += f" (or an object with the key {key!r} holding the rows)"
+                raise TableError(message) from None
+            out.append([r[keys[i]] for i in pick])
+        data = out
+    if _has_bools(data):
+        raise TableError(f"{where}: expected numbers, not true/false")
+    try:
+        rows = np.array(data, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TableError(f"{where}: expected numbers, in rows of {len(names)}") from None
+    return rows.reshape(1, -1) if rows.ndim == 1 else rows
+
+
+def _has_bools(data: Any) -> bool:
+    if isinstance(data, bool):
+        return True
+    if isinstance(data, list):
+        return any(_has_bools(x) for x in data)
+    return False
