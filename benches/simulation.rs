@@ -1,12 +1,12 @@
-//! Real-time timing of the coupled simulation (section 9):
-//! `cargo bench -p hexa-core --bench simulation`.
+//! Real-time timing of the coupled simulation (section 9), and of the trajectory through
+//! samples it may follow: `cargo bench -p hexa-core --bench simulation`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::feedforward::feedforward;
 use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
 use hexa_core::stability::step_limit;
-use hexa_core::trajectory::{tilted_circle, DOUBLE_S_9_1};
-use hexa_core::{JointCode, JointModel, Machine};
+use hexa_core::trajectory::{tilted_circle, Trajectory, DOUBLE_S_9_1};
+use hexa_core::{JointCode, JointModel, Machine, Pose6, Vector6};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {
@@ -115,5 +115,52 @@ fn benches(c: &mut Criterion) {
     }
 }
 
-criterion_group!(simulation, benches);
+/// `n` samples at 1 kHz of a slow motion about the default machine's home.
+fn samples(n: usize) -> (Vec<f64>, Vec<Pose6>) {
+    let home = *Machine::ingersoll(JointCode::SS).home();
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+    let q = t
+        .iter()
+        .map(|&x| {
+            let w = Vector6::new(0.02, 0.01, 0.015, 0.03, 0.02, 0.05);
+            home + w * (1.0 - (2.0 * x).cos())
+        })
+        .collect();
+    (t, q)
+}
+
+fn sampled(c: &mut Criterion) {
+    let mut g = c.benchmark_group("from_samples");
+    for n in [1000, 100_000] {
+        let (t, q) = samples(n);
+        g.bench_function(format!("build_{n}"), |b| {
+            b.iter(|| Trajectory::from_samples(black_box(&t), black_box(&q)))
+        });
+    }
+    let (t, q) = samples(1000);
+    let traj = Trajectory::from_samples(&t, &q).unwrap();
+    // A time between knots, off the grid.
+    g.bench_function("sample_1000", |b| {
+        b.iter(|| traj.sample(black_box(0.4567), Side::After))
+    });
+    let m = Machine::ingersoll(JointCode::SS);
+    g.bench_function("feedforward_sample_1000", |b| {
+        b.iter(|| {
+            feedforward(
+                black_box(&m),
+                black_box(&traj),
+                black_box(0.4567),
+                Side::After,
+                JointModel::Frictionless,
+            )
+        })
+    });
+    let circle = tilted_circle(DOUBLE_S_9_1);
+    g.bench_function("sample_circle_for_scale", |b| {
+        b.iter(|| circle.sample(black_box(1.0), Side::After))
+    });
+    g.finish();
+}
+
+criterion_group!(simulation, benches, sampled);
 criterion_main!(simulation);

@@ -8,16 +8,23 @@ the machine the trajectory is used with.
 Speed profiles: without `jerk` trapezoidal (constant acceleration; the acceleration jumps at
 the switch times, so a feed-forward current jumps there too), with `jerk` the jerk-limited
 "double-S" (seven segments of constant jerk; the acceleration is continuous).
+
+Your own motion: `from_samples(t, q)` (arrays) or `from_csv(path)` (a CSV file) gives the
+quintic spline through time-stamped poses, at rest with zero acceleration at both ends and
+with continuous jerk in between (docs/model.md, "Trajectories from samples").
 """
 
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import tables
 from ._core import HexapodError, Machine, Trajectory
 
 __all__ = [
@@ -25,6 +32,8 @@ __all__ = [
     "circle",
     "circle_on",
     "dwell",
+    "from_csv",
+    "from_samples",
     "largest_circle_radius",
     "line",
     "radius_advice",
@@ -75,6 +84,71 @@ def line(
 def dwell(q: ArrayLike, duration: float) -> Trajectory:
     """Rest at pose `q` (6,) for `duration` s."""
     return Trajectory.dwell(q, duration)
+
+
+def from_samples(t: ArrayLike, q: ArrayLike) -> Trajectory:
+    """The trajectory through the poses `q` (N, 6) at the times `t` (N,), s: per coordinate
+    the quintic spline with a knot at every sample, which passes through every sample
+    exactly and starts and ends at rest with zero acceleration (qd = qdd = 0 at the first and
+    last sample). It is C4 (q, qd, qdd and the jerk are continuous), so it has no switch
+    times and its feed-forward voltage does not jump; a simulation from rest starts on it.
+    Its time 0 is `t[0]`; before and after the samples it rests at the first and last pose.
+
+    `t` must be finite and strictly increasing (the error names the first index that is
+    not), N >= 2. The angles are splined as given, so unwrap them first if they wrap
+    (`q[:, 3:] = np.unwrap(q[:, 3:], axis=0)`): a jump of 2 pi between two samples is a full
+    turn between them. If the motion does not start or end at rest, the spline still does,
+    overshooting near the ends; between samples a jagged or noisy motion is followed with
+    the wiggles of any interpolating spline (smooth or resample it first). Building takes
+    linear time (about 0.13 ms per 1000 samples) and is done once; a sample is a binary
+    search and a polynomial (about 0.15 us), a small part of a feed-forward evaluation."""
+    return Trajectory.from_samples(t, q)
+
+
+def from_csv(
+    path: str | os.PathLike[str],
+    machine: Machine | None = None,
+    *,
+    units: str = "m",
+    degrees: bool = False,
+) -> Trajectory:
+    """`from_samples` through the time-stamped poses of the CSV file `path`: a header
+    naming the time `t` (or `time`, s) and the pose's columns `X`, `Y`, `Z` (in `units`: m,
+    mm or in) and `a1`, `a2`, `a3` (rad, or degrees with `degrees=True`, in `machine`'s
+    angle convention; the header may also use its angles' names, e.g. phi, theta, psi for
+    the default z-x-z, or roll, pitch, yaw for `"xyz"`), in any case and order, other
+    columns ignored; then one row per sample, times increasing. Without a header the rows
+    must be exactly t, X, Y, Z, a1, a2, a3. Lines starting with `#` are skipped
+    (`hexapod.tables` reads the file, as the command line does). The trajectory is SI.
+
+    Raises `OSError` when the file cannot be read and `hexapod.tables.TableError` (a
+    `HexapodError`) naming the file, the row and the column when it is not such a table,
+    including times that do not increase."""
+    if units not in tables.LENGTH_UNITS:
+        raise _bad("units", f"expected one of {', '.join(tables.LENGTH_UNITS)}, got {units!r}")
+    where = os.fspath(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise tables.TableError(f"{where}: not a text file (not UTF-8)") from None
+    orientation = "ZXZ" if machine is None else machine.orientation
+    columns = {**tables.TIME, **tables.pose_columns(orientation)}
+    rows = tables.read_table(text, where, columns)
+    t = rows[:, 0]
+    if len(t) < 2:
+        raise tables.TableError(f"{where}: {len(t)} sample; a trajectory needs at least 2 rows")
+    back = np.flatnonzero(np.diff(t) <= 0.0)
+    if back.size:
+        k = int(back[0]) + 1
+        raise tables.TableError(
+            f"{where}: row {k + 1}: column t: the times must increase, "
+            f"got {float(t[k - 1])!r} then {float(t[k])!r}"
+        )
+    q = rows[:, 1:]
+    q[:, :3] *= tables.LENGTH_UNITS[units]
+    if degrees:
+        q[:, 3:] *= math.pi / 180.0
+    return Trajectory.from_samples(t, q)
 
 
 def _bad(argument: str, message: str) -> HexapodError:

@@ -1,20 +1,20 @@
-//! `hexapod.Trajectory`: the core's trajectories (circle, line, dwell, chains) with their
-//! exact `q, q̇, q̈, q⃛`, sampled from numpy.
+//! `hexapod.Trajectory`: the core's trajectories (circle, line, dwell, the spline through
+//! samples, chains) with their exact `q, q̇, q̈, q⃛`, sampled from numpy.
 
 use hexa_core::simulate::Side;
 use hexa_core::trajectory::{Profile, Trajectory};
 use hexa_core::{Vector3, Vector6};
 use numpy::prelude::*;
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::one_row;
+use crate::convert::{one_row, rows, Rows};
 use crate::errors::{invalid_argument, to_pyerr};
 
 /// A trajectory of the platform: q(t) with its exact rates, accelerations and jerks.
-/// Build one with `hexapod.trajectory.circle`, `line`, `dwell` or `tilted_circle`; chain
-/// them with `a.then(b)`. Times in s; poses in the angle convention of the machine they are
+/// Build one with `hexapod.trajectory.circle`, `line`, `dwell`, `tilted_circle`,
+/// `from_samples` or `from_csv`; chain them with `a.then(b)`. Times in s; poses in the angle convention of the machine they are
 /// used with.
 #[pyclass(name = "Trajectory", module = "hexapod", frozen)]
 #[derive(Debug)]
@@ -211,6 +211,48 @@ impl PyTrajectory {
         Self::made(py, built, ("dwell", q, duration).into_pyobject(py)?)
     }
 
+    /// The quintic spline through the poses `q` (N, 6) at the times `t` (N,), s: per
+    /// coordinate, through every sample, starting and ending at rest with zero acceleration
+    /// (q̇ = q̈ = 0 at t[0] and t[N-1]), C⁴ inside (no switch times). The trajectory's time
+    /// 0 is t[0]. `t` finite and strictly increasing, N ≥ 2; the angles are splined as
+    /// given (unwrap them first).
+    #[staticmethod]
+    fn from_samples(py: Python<'_>, t: &Bound<'_, PyAny>, q: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (times, scalar) = times(t, "t")?;
+        if scalar {
+            return Err(invalid_argument(
+                py,
+                "t",
+                "expected an array of shape (N,), got a single number".to_owned(),
+            ));
+        }
+        let poses = match rows::<6>(q, "q")? {
+            Rows::Many(v) => v,
+            Rows::One(_) => {
+                return Err(invalid_argument(
+                    py,
+                    "q",
+                    "expected shape (N, 6), one pose per time, got a single pose (6,)".to_owned(),
+                ))
+            }
+        };
+        let q6: Vec<Vector6> = poses.iter().map(|r| Vector6::from(*r)).collect();
+        let built = Trajectory::from_samples(&times, &q6);
+        // The recipe keeps read-only copies: the caller's arrays may change afterwards.
+        let t_copy = PyArray1::from_vec(py, times);
+        let q_copy: Bound<'_, PyArray2<f64>> =
+            PyArray1::from_vec(py, poses.iter().flat_map(|r| r.iter().copied()).collect())
+                .reshape([poses.len(), 6])?;
+        for a in [t_copy.as_any(), q_copy.as_any()] {
+            a.call_method1("setflags", (false,))?;
+        }
+        Self::made(
+            py,
+            built,
+            ("from_samples", t_copy, q_copy).into_pyobject(py)?,
+        )
+    }
+
     /// This trajectory followed by `other`, which must start where this one ends (to 1e-9).
     fn then(&self, py: Python<'_>, other: &PyTrajectory) -> PyResult<Self> {
         self.inner
@@ -264,6 +306,7 @@ impl PyTrajectory {
                 "circle" => 9,
                 "line" => 6,
                 "dwell" => 3,
+                "from_samples" => 3,
                 other => return Err(bad(&format!("unknown step {other:?}"))),
             };
             if step.len() != arity {

@@ -2,15 +2,21 @@
 //! section 9.1 study (a circle at fixed orientation), straight lines between poses and
 //! dwells, each timed by a rest-to-rest speed profile — trapezoidal (constant acceleration
 //! phases; the acceleration jumps at its switch times) or jerk-limited ("double-S": seven
-//! segments of constant jerk `±j` or 0; the acceleration is continuous) — and chains of them.
+//! segments of constant jerk `±j` or 0; the acceleration is continuous) — the quintic spline
+//! through time-stamped poses ([`Trajectory::from_samples`]), and chains of them.
 //!
 //! Built once (a chain is a `Vec`), then sampled allocation-free. At a switch time the
 //! profile's acceleration (trapezoid) or jerk (double-S) jumps; [`Side`] picks the limit.
 //! The angles are those of the machine the trajectory is used with.
 
+use std::sync::Arc;
+
 use crate::error::{HexaError, Result};
 use crate::simulate::Side;
 use crate::types::{Pose6, Vector3, Vector6};
+
+mod spline;
+use spline::Spline;
 
 /// The speed profile of a rest-to-rest motion along a path of length `S`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +44,9 @@ pub enum Profile {
 
 /// Most segments of a profile (double-S: 7).
 const MAX_SEGMENTS: usize = 7;
+
+/// A cruise or hold at most this fraction of the profile's duration (4 ulps) is rounding.
+const ROUNDING_PHASE: f64 = 8.0 * f64::EPSILON;
 
 /// A profile laid out on a path: segments of constant jerk, each starting at `t[k]` with
 /// path position `s[k]`, speed `v[k]` and acceleration `a[k]`.
@@ -131,6 +140,22 @@ impl Timing {
                 n = 7;
             }
         }
+        // A cruise or a constant-acceleration hold of rounding length (the triangular
+        // trapezoid's cruise comes out as `(S − v t_a)/v`, a few ulps either side of 0) is
+        // no phase: dropped, so that the switch times are strictly increasing and as many
+        // as the profile's real phases. Dropping it moves the end by `v d`, rounding too. A
+        // jerk or acceleration phase is kept however short: it changes the speed.
+        let total: f64 = segs[..n].iter().map(|seg| seg.0).sum();
+        let rounding = ROUNDING_PHASE * total;
+        let mut kept = 0;
+        for k in 0..n {
+            let (d, acc, jerk) = segs[k];
+            if !(acc == 0.0 && jerk == 0.0 && d <= rounding) {
+                segs[kept] = segs[k];
+                kept += 1;
+            }
+        }
+        let n = kept;
         // Integrate segment by segment: piecewise-constant jerk.
         let mut out = Timing {
             n,
@@ -178,7 +203,9 @@ impl Timing {
     }
 
     /// The segment boundaries strictly between 0 and the end (where the acceleration or the
-    /// jerk jumps), without repeats (a zero-length cruise or hold adds none).
+    /// jerk jumps), strictly increasing: a cruise or hold of rounding length is no segment
+    /// (see [`Timing::new`]), and a jerk phase shorter than an ulp of its time adds no
+    /// repeat.
     pub fn switch_times(&self) -> impl Iterator<Item = f64> + '_ {
         let (start, end) = (self.t[0], self.t[self.n]);
         // Ascending, so a zero-length segment shows up as a repeat of the previous time.
@@ -252,7 +279,7 @@ pub struct Sample {
 }
 
 /// The geometric path of one piece.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 enum Path {
     /// `x(s) = c + r (cos(s/r) e1 + sin(s/r) e2)`, angles fixed.
     Circle {
@@ -266,10 +293,13 @@ enum Path {
     Line { q0: Pose6, q1: Pose6, length: f64 },
     /// Rest at `q`.
     Dwell { q: Pose6 },
+    /// The spline through samples, timed by them (no [`Timing`]); shared by the chains
+    /// built from it.
+    Samples(Arc<Spline>),
 }
 
 /// One timed piece of a trajectory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 struct Piece {
     path: Path,
     timing: Option<Timing>,
@@ -293,7 +323,24 @@ impl Piece {
             Some(timing) => timing.eval(t, side),
             None => [0.0; 4],
         };
+        let rest = |q: Pose6| Sample {
+            q,
+            qd: Vector6::zeros(),
+            qdd: Vector6::zeros(),
+            qddd: Vector6::zeros(),
+        };
         match self.path {
+            Path::Samples(ref spline) => {
+                // At rest before and after; at its ends the jerk jumps (side picks).
+                let end = self.end();
+                if t < self.start || (t == self.start && side == Side::Before) {
+                    rest(spline.first())
+                } else if t > end || (t == end && side == Side::After) {
+                    rest(spline.last())
+                } else {
+                    spline.eval(t - self.start, side)
+                }
+            }
             Path::Circle {
                 center,
                 radius,
@@ -330,12 +377,7 @@ impl Piece {
                     qddd: dir * sddd,
                 }
             }
-            Path::Dwell { q } => Sample {
-                q,
-                qd: Vector6::zeros(),
-                qdd: Vector6::zeros(),
-                qddd: Vector6::zeros(),
-            },
+            Path::Dwell { q } => rest(q),
         }
     }
 }
@@ -470,6 +512,24 @@ impl Trajectory {
         Ok(Self::single(Path::Dwell { q }, None, duration))
     }
 
+    /// The quintic spline through the poses `q[k]` at the times `t[k]` (s), per coordinate,
+    /// starting and ending at rest with zero acceleration (`q̇ = q̈ = 0` at the first and
+    /// the last sample): C⁴, so `q`, `q̇`, `q̈` and `q⃛` are continuous and there are no
+    /// switch times inside it; it passes through every sample exactly. Time 0 of the
+    /// trajectory is `t[0]`. `t` must be finite and strictly increasing (the first offending
+    /// index is named), with at least 2 samples and one pose per time. The angles are
+    /// splined as given: unwrap them first (a jump of 2π between two samples is a full turn
+    /// between them). Linear time and memory in the number of samples.
+    pub fn from_samples(t: &[f64], q: &[Pose6]) -> Result<Self> {
+        let spline = Spline::new(t, q)?;
+        let duration = spline.duration();
+        Ok(Self::single(
+            Path::Samples(Arc::new(spline)),
+            None,
+            duration,
+        ))
+    }
+
     /// This trajectory followed by `other`. The end of one and the start of the other must be
     /// the same pose (to 1e-9); both are at rest there.
     pub fn then(mut self, other: &Trajectory) -> Result<Self> {
@@ -492,7 +552,7 @@ impl Trajectory {
             self.pieces.push(Piece {
                 start: p.start + offset,
                 timing: p.timing.map(|t| t.shifted(offset)),
-                ..*p
+                ..p.clone()
             });
         }
         Ok(self)

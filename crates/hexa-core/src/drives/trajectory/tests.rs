@@ -283,3 +283,168 @@ fn bad_arguments_are_named() {
     );
     bad(Trajectory::dwell(Pose6::zeros(), -1.0), "duration");
 }
+
+/// The switch times of `tm`: strictly increasing, each more than rounding (4 ulps of the
+/// duration) past the one before, inside `(0, T)`.
+fn assert_distinct_switches(sw: &[f64], duration: f64) {
+    let gap = 8.0 * f64::EPSILON * duration;
+    assert!(sw.iter().all(|&t| t > 0.0 && t < duration), "{sw:?}");
+    assert!(
+        sw.windows(2).all(|w| w[1] - w[0] > gap),
+        "switch times closer than rounding: {sw:?}"
+    );
+}
+
+#[test]
+fn phases_of_rounding_length_are_merged() {
+    // Issue 14, item 18: the triangular trapezoid has one switch time, in the middle.
+    let tri = Timing::new(
+        &Profile::Trapezoid {
+            speed: 1.0,
+            accel: 1.0,
+        },
+        0.5,
+    )
+    .unwrap();
+    let sw: Vec<f64> = tri.switch_times().collect();
+    assert_eq!(sw.len(), 1, "{sw:?}");
+    assert!(close(sw[0], 0.5f64.sqrt(), 1e-15), "{sw:?}");
+    // A line over 0.05 m at 1 m/s, 1 m/s²: a triangle too (its cruise is 4e-17 s of rounding).
+    let a = Pose6::new(0.0, 0.3, 0.0, 0.0, -1.5, 0.0);
+    let line = Trajectory::line(
+        a,
+        a + Vector6::new(0.05, 0.0, 0.0, 0.0, 0.0, 0.0),
+        Profile::Trapezoid {
+            speed: 1.0,
+            accel: 1.0,
+        },
+    )
+    .unwrap();
+    assert_eq!(line.switch_times().len(), 1, "{:?}", line.switch_times());
+    assert!(close(line.switch_times()[0], 0.05f64.sqrt(), 1e-15));
+    assert!(close(line.duration(), 2.0 * 0.05f64.sqrt(), 1e-15));
+    assert!((line.sample(line.duration(), Side::Before).q[0] - 0.05).abs() < 1e-15);
+    // Double-S: 7 phases, less the cruise when the speed is not reached, less the two
+    // constant-acceleration holds when the acceleration is not.
+    let ds = |speed: f64, length: f64| {
+        Timing::new(
+            &Profile::DoubleS {
+                speed,
+                accel: 1.0,
+                jerk: 20.0,
+            },
+            length,
+        )
+        .unwrap()
+    };
+    // (speed, length, switch times): accel peak 1 needs a speed of at least a²/j = 0.05;
+    // the speed `speed` needs a length of speed (speed/a + a/j).
+    for (speed, length, expected) in [
+        (0.2, 1.0, 6),    // full
+        (0.2, 0.03, 5),   // no cruise: 0.03 < 0.2 (0.2 + 0.05) = 0.05
+        (0.2, 0.0125, 5), // no cruise, the lowered speed 0.0559 still reaches a = 1
+        (0.04, 1.0, 4),   // no holds: 0.04 < 0.05, with cruise
+        (0.2, 1e-3, 3),   // neither
+        (0.05, 0.005, 3), // exactly at both limits: S = 2 v sqrt(v/j)
+    ] {
+        let tm = ds(speed, length);
+        let sw: Vec<f64> = tm.switch_times().collect();
+        assert_eq!(sw.len(), expected, "speed {speed}, length {length}: {sw:?}");
+        assert_distinct_switches(&sw, tm.duration());
+        let [s, v, _, _] = tm.eval(tm.duration(), Side::Before);
+        assert!(close(s, length, 1e-13) && v.abs() < 1e-13, "{s} {v}");
+    }
+}
+
+/// The number of switch times a trapezoid (`None`) or double-S profile must have, from the
+/// limits alone: `None` near a regime boundary (where rounding decides).
+fn expected_switches(p: &Profile, length: f64) -> Option<usize> {
+    let away = |x: f64, limit: f64| (x / limit - 1.0).abs() > 1e-6;
+    match *p {
+        Profile::Trapezoid { speed, accel } => {
+            let reach = speed * speed / accel; // length needed to reach `speed`
+            away(length, reach).then_some(if length > reach { 2 } else { 1 })
+        }
+        Profile::DoubleS { speed, accel, jerk } => {
+            // Peak speed: `speed` if the path allows it; the peak acceleration `accel` if
+            // that peak speed exceeds accel²/jerk.
+            let a_peak = |v: f64| accel.min((v * jerk).sqrt());
+            let need = |v: f64| v * (v / a_peak(v) + a_peak(v) / jerk);
+            let cruise = length > need(speed);
+            // The peak speed when it is lowered: bisection on need(v) = length.
+            let v = if cruise {
+                speed
+            } else {
+                let (mut lo, mut hi) = (0.0, speed);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if need(mid) < length {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
+                }
+                lo
+            };
+            let holds = v * jerk > accel * accel;
+            if !away(length, need(speed)) || !away(v * jerk, accel * accel) {
+                return None;
+            }
+            Some(3 + 2 * usize::from(holds) + usize::from(cruise))
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn switch_times_are_distinct_and_counted(
+        speed in 0.01..2.0f64, accel in 0.1..5.0f64, jerk in 1.0..100.0f64,
+        length in 1e-4..5.0f64, smooth in any::<bool>(),
+    ) {
+        let p = if smooth {
+            Profile::DoubleS { speed, accel, jerk }
+        } else {
+            Profile::Trapezoid { speed, accel }
+        };
+        let tm = Timing::new(&p, length).unwrap();
+        let sw: Vec<f64> = tm.switch_times().collect();
+        assert_distinct_switches(&sw, tm.duration());
+        if let Some(n) = expected_switches(&p, length) {
+            prop_assert_eq!(sw.len(), n, "{:?} over {}: {:?}", p, length, sw);
+        }
+    }
+
+    #[test]
+    fn chains_have_distinct_switch_times(
+        speed in 0.01..2.0f64, accel in 0.1..5.0f64, jerk in 1.0..100.0f64,
+        dx in -0.2..0.2f64, dz in -0.2..0.2f64, da in -0.5..0.5f64,
+        radius in 0.01..0.5f64, hold in 0.0..1.0f64, smooth in any::<bool>(),
+    ) {
+        let p = if smooth {
+            Profile::DoubleS { speed, accel, jerk }
+        } else {
+            Profile::Trapezoid { speed, accel }
+        };
+        let a = Pose6::new(0.0, 0.3, 0.0, 0.0, -1.5, 0.0);
+        let b = a + Vector6::new(dx, 0.0, dz, 0.0, da, 0.0);
+        let circle = Trajectory::circle(
+            a.fixed_rows::<3>(0) - Vector3::x() * radius,
+            radius,
+            Vector3::x(),
+            Vector3::z(),
+            a.fixed_rows::<3>(3).into(),
+            p,
+        )
+        .unwrap();
+        let chain = Trajectory::dwell(a, hold)
+            .unwrap()
+            .then(&circle)
+            .unwrap()
+            .then(&Trajectory::line(a, b, p).unwrap())
+            .unwrap()
+            .then(&Trajectory::dwell(b, hold).unwrap())
+            .unwrap();
+        assert_distinct_switches(circle.switch_times(), circle.duration());
+        assert_distinct_switches(chain.switch_times(), chain.duration());
+    }
+}
