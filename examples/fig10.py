@@ -22,5 +22,8 @@ print("largest force change per strut (N):", np.round(r.peak, 1))
 verdicts = [friction.reading(a, b) for a, b in zip(r.raised_up, r.lowered_down, strict=True)]
 print("the paper's reading (more force moving up, less moving down), per strut:", verdicts)
 print(f"the actuators pay the friction loss at every sample: {bool(np.all(r.supplied_power >= 0))}")
-print(f"0.3 kN would need {r.ball_radius_for_paper:.2f} m balls at mu = {r.coefficient}")
+if r.papers_setup is None:  # the paper's machine and circle: its 0.3 kN is tested
+    print(f"0.3 kN would need {r.ball_radius_for_paper:.2f} m balls at mu = {r.coefficient}")
+else:
+    print(f"not the paper's setup, so its 0.3 kN is not tested: {r.papers_setup}")
 print(f"wrote {out}")

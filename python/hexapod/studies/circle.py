@@ -21,21 +21,46 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._core import HexapodError, Machine, Record, StrutOutOfRangeError
+from ..pictures import force_unit
 from ..trajectory import largest_circle_radius, tilted_circle
 
 __all__ = [
     "COMPONENTS",
     "COMPONENT_LABELS",
+    "MAX_SAMPLES",
+    "SAMPLES_WHY",
     "CircleStudy",
     "circle_study",
     "csv_columns",
     "format_summary",
     "plot_fig8",
     "plotting_available",
+    "samples_error",
     "write_csv",
 ]
 
 Array = NDArray[np.float64]
+
+MAX_SAMPLES = 100_000
+"""The most samples `circle_study` takes (`hexapod study circle --samples`)."""
+
+SAMPLES_WHY = (
+    "100000 already sample the paper's 12.8 s circle every 0.13 ms, 40 times in the drives' "
+    "5 ms L/R, and each sample costs about 2 kB of memory and 1.3 kB of CSV"
+)
+"""Why `MAX_SAMPLES` is the cap, as the error over it says."""
+
+
+def samples_error(samples: int, cap: int, why: str) -> str | None:
+    """What is wrong with `samples` for a study that takes 2 to `cap` of them, `why` the
+    reason for the cap; None when nothing is. The studies raise it as a ValueError naming
+    `samples`, the command line as a usage error naming --samples."""
+    if samples < 2:
+        return f"must be at least 2, got {samples}"
+    if samples > cap:
+        return f"at most {cap}, got {samples}: {why}"
+    return None
+
 
 COMPONENTS = (
     "rigid_inertial",
@@ -206,10 +231,12 @@ def circle_study(
     Raises `StrutOutOfRangeError` if the circle leaves the stroke, another `HexapodError` if
     it meets a singularity, `MissingTableError` without the tables.
 
-    `progress`, a callable, is called with the fraction done (0 to 1) between blocks of
-    samples, for a progress bar; an exception it raises stops the study."""
-    if samples < 2:
-        raise ValueError(f"samples: expected at least 2, got {samples}")
+    `samples` is 2 to `MAX_SAMPLES` (ValueError otherwise). `progress`, a callable, is called
+    with the fraction done (0 to 1) between blocks of samples, for a progress bar; an
+    exception it raises stops the study."""
+    problem = samples_error(samples, MAX_SAMPLES, SAMPLES_WHY)
+    if problem is not None:
+        raise ValueError(f"samples: {problem}")
     traj = tilted_circle(profile, machine, radius=radius)
     duration = float(traj.duration)
     switches = np.asarray(traj.switch_times, dtype=np.float64)
@@ -287,16 +314,38 @@ def csv_columns() -> list[str]:
     return names
 
 
-def write_csv(result: CircleStudy, path: str | os.PathLike[str]) -> None:
+def write_csv(
+    result: CircleStudy,
+    path: str | os.PathLike[str],
+    progress: Callable[[float], object] | None = None,
+) -> None:
     """Write `result` as CSV (columns of `csv_columns()`, SI units, 15 significant digits).
     At each of `result.dirac_times` two rows share the time: the limits from before and
-    after it."""
+    after it. `progress` is told the fraction of the rows written."""
     blocks = [result.t[:, None]]
     blocks += [result.components[k] for k in COMPONENTS]
     blocks += [getattr(result, k) for k in _PER_STRUT]
-    table = np.hstack(blocks)
-    header = ",".join(csv_columns())
-    np.savetxt(path, table, fmt="%.15g", delimiter=",", header=header, comments="")
+    _save_table(path, np.hstack(blocks), csv_columns(), progress)
+
+
+_ROWS = 5000
+"""CSV rows written between two progress reports."""
+
+
+def _save_table(
+    path: str | os.PathLike[str],
+    table: Array,
+    columns: list[str],
+    progress: Callable[[float], object] | None,
+) -> None:
+    """`table` as CSV under the header `columns`, 15 significant digits, in blocks of
+    `_ROWS` rows with `progress` told the fraction written after each."""
+    with open(path, "w") as f:
+        f.write(",".join(columns) + "\n")
+        for start in range(0, len(table), _ROWS):
+            np.savetxt(f, table[start : start + _ROWS], fmt="%.15g", delimiter=",")
+            if progress is not None:
+                progress(min(start + _ROWS, len(table)) / len(table))
 
 
 def plotting_available() -> bool:
@@ -308,23 +357,25 @@ def plotting_available() -> bool:
     return True
 
 
-def plot_fig8(result: CircleStudy, path: str | os.PathLike[str]) -> None:
+def plot_fig8(result: CircleStudy, path: str | os.PathLike[str]) -> Any:
     """Draw Fig. 8 into `path` (PNG, or any format matplotlib infers from the suffix): six
-    panels, one per strut, the five force components (N) over t (s), styled as in the paper:
-    solid rigid-body inertial, dashed actuator inertial, dash-dot Coriolis/centrifugal, dotted
-    actuator damping, circles on a line for gravity. Needs matplotlib (ImportError
-    otherwise)."""
+    panels, one per strut, the five force components over t (s), in N or kN by the data
+    (`hexapod.pictures.force_unit`), styled as in the paper: solid rigid-body inertial,
+    dashed actuator inertial, dash-dot Coriolis/centrifugal, dotted actuator damping,
+    circles on a line for gravity. Returns the matplotlib Figure. Needs matplotlib
+    (ImportError otherwise)."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11.0, 10.0), layout="constrained")
     axes = fig.subplots(3, 2, sharex=True)
     every = max(1, result.t.size // 30)
+    unit, scale = force_unit(*result.components.values())
     for k, ax in enumerate(axes.flat):
         for key in COMPONENTS:
             style, marker = _STYLES[key]
             ax.plot(
                 result.t,
-                result.components[key][:, k],
+                result.components[key][:, k] / scale,
                 linestyle=style,
                 marker=marker,
                 markevery=every if marker else None,
@@ -338,7 +389,7 @@ def plot_fig8(result: CircleStudy, path: str | os.PathLike[str]) -> None:
         ax.set_title(f"strut {k + 1}")
         ax.grid(True, alpha=0.3)
         if k % 2 == 0:
-            ax.set_ylabel("force along the strut (N)")
+            ax.set_ylabel(f"force along the strut ({unit})")
         if k >= 4:
             ax.set_xlabel("t (s)")
     handles, labels = axes.flat[0].get_legend_handles_labels()
@@ -348,6 +399,7 @@ def plot_fig8(result: CircleStudy, path: str | os.PathLike[str]) -> None:
         f"{result.profile} profile, machine {result.machine_name})"
     )
     fig.savefig(path, dpi=110)
+    return fig
 
 
 def _fmt(x: float) -> str:
