@@ -79,7 +79,8 @@ fn benches(c: &mut Criterion) {
     }
     // The Z-up desk machine described in z-x-z, from its home (exactly on that convention's
     // singular set) to a pose 1 cm and 0.05 rad away: only the pose iteration can do this.
-    let desk = Machine::from_toml_str(include_str!("../examples/desk_hexapod.toml")).unwrap();
+    let desk =
+        Machine::from_toml_str(include_str!("../crates/hexa-core/machines/desk.toml")).unwrap();
     let mut f = hexa_core::machine_file::MachineFile::from_machine(&desk);
     f.orientation = "ZXZ".to_owned();
     let desk = f.to_machine().unwrap();

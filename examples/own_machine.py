@@ -1,17 +1,24 @@
 """Describe your own machine in a TOML file, load it, and use it: a Z-up desk hexapod.
 
+The desk machine ships with hexapod; its file is the place to start one's own:
+`hexapod machine example desk > my_machine.toml`, edit it, then
+`hexapod.Machine.from_toml("my_machine.toml")`.
+
 Run: python examples/own_machine.py
 """
 
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 import hexapod
 
-HERE = Path(__file__).resolve().parent
-
-m = hexapod.Machine.from_toml(HERE / "desk_hexapod.toml")
+with tempfile.TemporaryDirectory() as tmp:
+    path = Path(tmp) / "my_machine.toml"
+    path.write_text(hexapod.Machine.example_toml("desk"))  # the shipped file, comments and all
+    m = hexapod.Machine.from_toml(path)
+assert m == hexapod.Machine.example("desk")
 print(m)
 print("home (derived, platform horizontal):", np.round(m.home, 6))
 

@@ -15,8 +15,11 @@ from paper import L_EQ31, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3, near_home
 
 def test_public_names_are_exported() -> None:
     for name in hexapod.__all__:
-        if name == "trajectory":  # the one pure-Python module
+        if name == "trajectory":  # the pure-Python modules
             assert hexapod.trajectory.Trajectory is hexapod._core.Trajectory
+            continue
+        if name == "tables":
+            assert issubclass(hexapod.tables.TableError, hexapod.HexapodError)
             continue
         assert getattr(hexapod, name) is getattr(hexapod._core, name)
     assert isinstance(hexapod.__version__, str) and hexapod.__version__.count(".") == 2
@@ -100,8 +103,11 @@ def test_damped_fk_converges_where_newton_may_not(ss: hexapod.Machine) -> None:
     far = Q_HOME + np.array([0.632, -0.724, -0.129, 0.738, 0.578, 0.851])
     r = ss.fk(ss.ik(q), guess=far, method="damped")
     assert r.converged and np.max(np.abs(r.q - q)) < 1e-9
-    plain = ss.fk(ss.ik(q), guess=far)
+    plain = ss.fk(ss.ik(q), guess=far, branch="any")
     assert plain.converged and np.max(np.abs(plain.q[:3] - q[:3])) > 0.1
+    # That assembly is not home's: with the default branch="home" it is no answer.
+    home = ss.fk(ss.ik(q), guess=far)
+    assert not home.converged and not home.branch_ok and home.residual < 1e-10
     assert np.max(np.abs(plain.rotation - ss.rotation(q))) > 0.1
     np.testing.assert_allclose(ss.ik(plain.q, check_limits=False), ss.ik(q), rtol=0, atol=1e-9)
 

@@ -182,7 +182,7 @@ def test_a_failed_computation_exits_1_with_the_reason(
     code, _, err = _run(["study", "circle", "--machine", str(path), "--out", str(tmp_path)], capsys)
     assert code == 2 and "[actuator]" in err  # the file lacks what the study needs
     # The desk machine's stroke is 0.1 m: the paper's 0.4 m circle leaves it, a small one fits.
-    desk = str(ROOT / "examples" / "desk_hexapod.toml")
+    desk = str(ROOT / "crates" / "hexa-core" / "machines" / "desk.toml")
     code, _, err = _run(["study", "circle", "--machine", desk, "--out", str(tmp_path)], capsys)
     assert code == 1 and "leaves the stroke" in err and "strut" in err
     small = ["--radius", "0.02", "--samples", "50"]

@@ -20,7 +20,7 @@ from hexapod import trajectory
 from hexapod.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
-DESK = str(ROOT / "examples" / "desk_hexapod.toml")
+DESK = str(ROOT / "crates" / "hexa-core" / "machines" / "desk.toml")
 
 
 def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
@@ -78,7 +78,11 @@ def test_fk_round_trip_and_failure(tmp_path: Path, capsys: pytest.CaptureFixture
         ["fk", "--machine", DESK, "--max-iter", "1", "--lengths", *(repr(float(x)) for x in near)],
         capsys,
     )
-    assert code == 1 and "did not converge" in err and "rows 1" in err
+    assert code == 1 and "fk did not converge; try --guess" in err, err
+    rows = tmp_path / "two.csv"
+    np.savetxt(rows, [m.ik(m.home), near], delimiter=",", fmt="%.17g")
+    code, _, err = _run(["fk", "--machine", DESK, "--max-iter", "1", "--input", str(rows)], capsys)
+    assert code == 1 and "fk did not converge for 1 of 2 rows (rows 2)" in err, err
     # Lengths no pose has: a singular Jacobian on the way, exit 1 with the reason.
     code, _, err = _run(
         [
@@ -118,7 +122,11 @@ def test_fk_round_trip_and_failure(tmp_path: Path, capsys: pytest.CaptureFixture
         (["machine"], 2, "required"),
         (["machine", "convert", DESK, "out.yaml"], 2, "suffix must be .toml or .json"),
         (["simulate"], 2, "give either --trajectory"),
-        (["simulate", "--trajectory", "square"], 2, "invalid choice"),
+        (
+            ["simulate", "--trajectory", "square"],
+            2,
+            "neither a named motion (circle, circle-scurve) nor a file",
+        ),
         (["simulate", "--trajectory", "circle", "--dt", "0"], 2, "--dt"),
     ],
 )
@@ -214,8 +222,11 @@ def test_workspace_writes_the_map_and_the_ranges(
     out = tmp_path / "ws"
     code, text, err = _run(["workspace", "--machine", DESK, "--n", "31", "--out", str(out)], capsys)
     assert code == 0 and "matplotlib is not installed" in err
-    table = np.loadtxt(out / "workspace.csv", delimiter=",", skiprows=1)
-    assert (out / "workspace.csv").read_text().startswith("X,Y,inside,cond_j1inv,reason")
+    table = np.loadtxt(out / "workspace.csv", delimiter=",", skiprows=2)
+    head = (out / "workspace.csv").read_text().splitlines()
+    # The reason codes are said in the file (issue 14, item 11).
+    assert head[0].startswith("# X, Y in m; reason: 0 inside, 1 stroke, 2 spherical cone,")
+    assert head[1] == "X,Y,inside,cond_j1inv,reason"
     m = hexapod.Machine.from_toml(DESK)
     for row in table[::97]:
         q = np.array(m.home, dtype=float)
@@ -439,17 +450,23 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
         capsys,
     )
     assert code == 0, err
-    # A kinematics-only machine can still be drawn coloured by force (grey struts).
+    # A kinematics-only machine cannot be coloured by force: issue 14, item 7 (it exited 0
+    # with grey struts, an empty colour bar and nan in the CSV).
     d = hexapod.Machine.from_toml(DESK).to_dict()
     for key in ("mass", "com", "inertia"):
         del d["platform"][key]
     del d["struts"]["part1"], d["struts"]["part2"], d["actuator"], d["friction"]
     bare = tmp_path / "bare.json"
     bare.write_text(json.dumps(d))
-    code, _, err = _run(
-        ["draw", "--machine", str(bare), "--color", "force", "--out", str(tmp_path / "b.png")],
-        capsys,
-    )
+    for extra in ([], ["--trajectory", "circle", "--radius", "0.01"]):
+        png = tmp_path / "b.png"
+        code, _, err = _run(
+            ["draw", "--machine", str(bare), "--color", "force", "--out", str(png), *extra],
+            capsys,
+        )
+        assert code == 2 and "--color force needs the machine's mass properties" in err, err
+        assert not png.exists() and not png.with_suffix(".csv").exists()
+    code, _, err = _run(["draw", "--machine", str(bare), "--out", str(png)], capsys)
     assert code == 0, err
     # study reads JSON machines too.
     code, _, err = _run(
@@ -465,7 +482,7 @@ def test_workspace_summary_as_json(tmp_path: Path, capsys: pytest.CaptureFixture
     )
     assert code == 0
     summary = json.loads(out)
-    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=1)
+    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=2)
     assert summary["inside_share"] == pytest.approx(table[:, 2].mean())
     assert summary["pose_inside"] is True and summary["plane"] == ["X", "Y"]
     m = hexapod.Machine.from_toml(DESK)
@@ -485,7 +502,7 @@ def test_workspace_at_another_pose(tmp_path: Path, capsys: pytest.CaptureFixture
     summary = json.loads(out)
     assert summary["pose"] == pytest.approx(list(q)) and summary["pose_inside"] is True
     s = m.workspace_slice("xy", summary["half_width"], 21, center=q[:3], angles=q[3:])
-    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=1)
+    table = np.loadtxt(tmp_path / "workspace.csv", delimiter=",", skiprows=2)
     np.testing.assert_array_equal(table[:, 2], s["inside"].ravel())
     np.testing.assert_allclose(table[:, 0], np.meshgrid(s["u"], s["v"])[0].ravel(), rtol=1e-11)
     for key, axis in (("X", [1, 0, 0]), ("Y", [0, 1, 0]), ("Z", [0, 0, 1])):
@@ -703,13 +720,28 @@ def test_angles_given_in_degrees_get_a_reminder(capsys: pytest.CaptureFixture[st
     )
     assert code == 1 and "outside the stroke" in err
     assert (
-        "note: row 1: angles are radians (a1 = 5 is 286 degrees; 5 degrees would be 0.08727 rad)"
-        in err
+        "warning: a1 = 5 rad is 286 degrees, beyond half a turn: angles are radians unless "
+        "--degrees is given (5 degrees would be 0.08727 rad)" in err
     )
     code, _, err = _run(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.5", "0.1", "0", "0"], capsys
     )
     assert code == 1 and "radians" not in err
+    # Issue 14, item 3: `--pose 0 0 0.508 0 0 6` meant 6 degrees and got 6 rad silently, exit
+    # 0: now a warning, and --degrees reads them as meant.
+    code, out, err = _run(
+        ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "0", "6"], capsys
+    )
+    assert code == 0 and "warning: a3 = 6 rad is 344 degrees" in err, err
+    code, out, err = _run(
+        ["ik", "--machine", DESK, "--degrees", "--json", "--pose", "0", "0", "0.25", "0", "0", "6"],
+        capsys,
+    )
+    assert code == 0 and err == "", err
+    m = hexapod.Machine.from_toml(DESK)
+    np.testing.assert_allclose(
+        list(json.loads(out)[0].values()), m.ik([0, 0, 0.25, 0, 0, np.radians(6)]), rtol=1e-15
+    )
 
 
 def test_the_radians_reminder_is_about_the_row_that_failed(
@@ -720,16 +752,17 @@ def test_the_radians_reminder_is_about_the_row_that_failed(
         "0,0.3,0,0,-1.5708,0\n0,0.3,0,0,-1.5708,0\n3,0.3,0,0,1,0\n0,0.3,0,0,-1.5708,4\n"
     )
     code, _, err = _run(["ik", "--input", str(poses)], capsys)
-    assert code == 1 and "row 3: strut" in err and "radians" not in err  # row 4's a3 is fine
+    assert code == 1 and "row 3: strut" in err
+    assert "warning: " + str(poses) + ": row 4: a3 = 4 rad is 229 degrees" in err, err
     poses.write_text("0,0,0.25,0,0,0\n0,0,0.25,0,-90,0\n")
     code, _, err = _run(["ik", "--machine", DESK, "--input", str(poses)], capsys)
-    assert code == 1 and "note: row 2: angles are radians (a2 = -90 is" in err
+    assert code == 1 and "row 2: a2 = -90 rad is -5157 degrees" in err, err
     png = str(tmp_path / "d.png")
     code, _, err = _run(
         ["draw", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "-90", "0", "--out", png],
         capsys,
     )
-    assert code == 1 and "note: angles are radians (a2 = -90 is" in err
+    assert code == 1 and "warning: a2 = -90 rad is -5157 degrees" in err, err
 
 
 def test_simulate_replays_its_own_voltages_from_a_start_state(
@@ -777,3 +810,207 @@ def test_simulate_replays_its_own_voltages_from_a_start_state(
     assert errs[0] < 1e-8 < errs[1]
     code, _, err = _run([*argv, "--uncompensated"], capsys)
     assert code == 2 and "--uncompensated needs --friction" in err
+
+
+# --- issue 14: what a new user hit ----------------------------------------------------------
+
+
+def _without_tables(tmp_path: Path, *drop: str) -> str:
+    """The desk machine's file without the tables `drop` ("mass", "actuator", "friction")."""
+    d = hexapod.Machine.example("desk").to_dict()
+    if "mass" in drop:
+        for key in ("mass", "com", "inertia"):
+            del d["platform"][key]
+        del d["struts"]["part1"], d["struts"]["part2"]
+    for table in ("actuator", "friction"):
+        if table in drop:
+            del d[table]
+    path = tmp_path / f"without-{'-'.join(drop)}.json"
+    path.write_text(json.dumps(d))
+    return str(path)
+
+
+def test_every_command_that_needs_a_table_says_which_and_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Item 19: `hexapod simulate --machine <no [actuator]>` exiting 1 instead of 2 failed no
+    test: every command that needs a table, with and without --friction."""
+    out = str(tmp_path / "out")
+    png = str(tmp_path / "m.png")
+    sim = ["simulate", "--trajectory", "circle", "--radius", "0.01", "--t-end", "0.01"]
+    cases = [
+        (("actuator",), [*sim], "[actuator]"),
+        (("actuator",), [*sim, "--friction"], "[actuator]"),
+        (("friction",), [*sim, "--friction"], "[friction]"),
+        (("mass",), [*sim], "mass properties"),
+        (("actuator",), ["study", "circle", "--radius", "0.01", "--out", out], "[actuator]"),
+        (("mass",), ["study", "circle", "--radius", "0.01", "--out", out], "mass properties"),
+        (("friction",), ["study", "friction", "--radius", "0.01", "--out", out], "[friction]"),
+        (("mass",), ["study", "friction", "--radius", "0.01", "--out", out], "mass properties"),
+        (("mass",), ["draw", "--color", "force", "--out", png], "mass properties"),
+        (
+            ("mass",),
+            [
+                "draw",
+                "--color",
+                "force",
+                "--trajectory",
+                "circle",
+                "--radius",
+                "0.01",
+                "--out",
+                png,
+            ],
+            "mass properties",
+        ),
+    ]
+    for drop, argv, table in cases:
+        machine = _without_tables(tmp_path, *drop)
+        code, _, err = _run([*argv, "--machine", machine], capsys)
+        assert code == 2 and table in err, (drop, argv, code, err)
+        assert "Traceback" not in err
+    # The same commands run on the machine with every table; the kinematic ones need none.
+    bare = _without_tables(tmp_path, "mass", "actuator", "friction")
+    for argv in (
+        ["ik", "--pose", "0", "0", "0.25", "0", "0", "0"],
+        ["fk", "--lengths", *["0.3"] * 6],
+        ["workspace", "--n", "5", "--out", out],
+        ["draw", "--out", png],
+        ["machine", "show"],
+    ):
+        code, _, err = _run([*argv, "--machine", bare], capsys)
+        assert code == 0, (argv, err)
+    code, _, err = _run([*sim, "--friction", "--machine", "desk", "--csv"], capsys)
+    assert code == 0, err
+
+
+def test_ik_says_why_a_pose_is_outside_the_workspace(capsys: pytest.CaptureFixture[str]) -> None:
+    """Item 6: `--pose 0 0 0.3 0 0 0` on the built-in Y-up machine is on the ZXZ singular
+    set and got lengths with exit 0 and nothing said."""
+    pose = ["--pose", "0", "0.3", "0", "0", "0", "0"]
+    code, out, err = _run(["ik", *pose], capsys)
+    assert code == 0 and out.splitlines()[0].split() == list(hexapod.tables.LENGTHS)
+    assert err.startswith("hexapod: warning: outside the workspace: formulation:"), err
+    code, out, err = _run(["ik", "--strict", *pose], capsys)
+    assert code == 1 and "hexapod: outside the workspace: formulation:" in err
+    # A batch names the rows; a pose inside says nothing.
+    code, _, err = _run(["ik", "--pose", *map(str, hexapod.Machine.ingersoll().home)], capsys)
+    assert code == 0 and err == ""
+
+
+def test_shipped_machines_load_by_name_anywhere(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Item 12: examples/desk_hexapod.toml, used by the README, was not in the wheel."""
+    monkeypatch.chdir(tmp_path)  # not the repository: only what the package holds
+    assert hexapod.EXAMPLES == ("ingersoll", "desk")
+    desk = hexapod.Machine.example("desk")
+    assert desk.name == "desk" and desk.orientation == "xyz"
+    assert hexapod.Machine.example("ingersoll") == hexapod.Machine.ingersoll()
+    text = hexapod.Machine.example_toml("desk")
+    assert (
+        text.startswith("# A desk-size 6-6 hexapod") and hexapod.Machine.from_toml_str(text) == desk
+    )
+    with pytest.raises(hexapod.HexapodError, match='the examples are "ingersoll", "desk"'):
+        hexapod.Machine.example("nope")
+    code, out, _ = _run(["machine", "example", "desk"], capsys)
+    assert code == 0 and out == text
+    (tmp_path / "mine.toml").write_text(out)
+    code, out, _ = _run(["machine", "validate", "mine.toml"], capsys)
+    assert code == 0 and out.startswith("mine.toml: ok (desk")
+    code, out, _ = _run(["machine", "show", "--machine", "desk"], capsys)
+    assert code == 0 and "name         desk" in out
+    code, _, err = _run(["ik", "--machine", "nowhere", "--pose", *["0"] * 6], capsys)
+    assert code == 2 and "no such file, nor an example machine (ingersoll, desk)" in err
+    # A file of that name wins over the example.
+    (tmp_path / "desk").write_text(hexapod.Machine.ingersoll().to_toml_str())
+    code, out, _ = _run(["machine", "show", "--machine", "desk"], capsys)
+    assert code == 0 and "name         ingersoll" in out
+
+
+def test_a_wrong_gravity_sign_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Item 11: a wrong gravity sign gave only "home is outside the workspace"."""
+    d = hexapod.Machine.example("desk").to_dict()
+    d["gravity"] = [0.0, 0.0, 9.81]
+    path = tmp_path / "up.json"
+    path.write_text(json.dumps(d))
+    code, out, err = _run(["machine", "validate", str(path)], capsys)
+    assert code == 0 and "ok" in out
+    assert "home is outside the workspace" in err
+    assert "puts the platform on the -Z side of the base" in err
+    assert "gravity's sign is wrong (gravity = [-0, -0, -9.81])" in err, err
+
+
+def test_simulate_follows_ones_own_poses_from_a_csv(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Item 14: `hexapod simulate --trajectory poses.csv`."""
+    m = hexapod.Machine.example("desk")
+    t = np.linspace(0.0, 1.0, 11)
+    q = np.tile(np.asarray(m.home), (t.size, 1))
+    q[:, 0] += 0.01 * np.sin(np.pi * t) ** 2  # mm, below: the file is in mm and degrees
+    q[:, 5] += 0.05 * np.sin(np.pi * t) ** 2
+    poses = tmp_path / "poses.csv"
+    table = np.column_stack([t, q[:, :3] * 1000, np.degrees(q[:, 3:])])
+    np.savetxt(poses, table, delimiter=",", header="time,x,y,z,roll,pitch,yaw", comments="")
+    out = tmp_path / "run.csv"
+    argv = ["simulate", "--machine", "desk", "--trajectory", str(poses), "--units", "mm"]
+    code, _, err = _run([*argv, "--degrees", "--record-every", "50", "--out", str(out)], capsys)
+    assert code == 0, err
+    run = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert run[-1, 0] == pytest.approx(1.0)
+    want, *_ = trajectory.from_samples(t, q).sample(run[:, 0])
+    np.testing.assert_allclose(run[:, 1:4] / 1000, want[:, :3], atol=1e-9)
+    np.testing.assert_allclose(np.radians(run[:, 4:7]), want[:, 3:], atol=1e-9)
+    assert "largest position error against the trajectory" in err and " mm" in err
+    # Without --degrees the yaw of up to 2.9 degrees is read as 2.9 rad: out of the stroke.
+    code, _, err = _run([*argv, "--csv"], capsys)
+    assert code == 1 and "outside the stroke" in err, err
+    table[:, 6] *= 3  # 8.6 "rad": beyond half a turn, said before the run
+    np.savetxt(poses, table, delimiter=",", header="time,x,y,z,roll,pitch,yaw", comments="")
+    code, _, err = _run([*argv, "--csv"], capsys)
+    assert "warning: --trajectory" in err and "a3 reaches 8.594 rad (492 degrees)" in err, err
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x,y,z\n0,0,0,0\n")
+    code, _, err = _run(["simulate", "--machine", "desk", "--trajectory", str(bad)], capsys)
+    assert code == 2 and "--trajectory" in err and "no column a1" in err, err
+    png = tmp_path / "d.png"
+    code, _, err = _run(
+        ["draw", "--machine", "desk", "--trajectory", str(poses), "--units", "mm", "--degrees",
+         "--out", str(png)],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    path = np.loadtxt(tmp_path / "d_path.csv", delimiter=",", skiprows=1)
+    assert path[:, 1].max() == pytest.approx(1000 * q[:, 0].max(), rel=1e-4)  # mm, 400 samples
+
+
+def test_import_linuxcnc_writes_a_machine_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Item 15: `hexapod machine import-linuxcnc kinematics.hal [--ini hexapod.ini]`."""
+    from test_linuxcnc import JOINT_HOME, SAMPLE_HAL, SAMPLE_INI
+
+    hal, ini = tmp_path / "kinematics.hal", tmp_path / "hexapod.ini"
+    hal.write_text(SAMPLE_HAL)
+    ini.write_text(SAMPLE_INI)
+    out = tmp_path / "mine.toml"
+    code, text, err = _run(
+        ["machine", "import-linuxcnc", str(hal), "--ini", str(ini), "--out", str(out)], capsys
+    )
+    assert code == 0 and f"wrote {out}" in text, err
+    assert "note: " in err
+    m = hexapod.Machine.from_toml(out)
+    assert m.units == "in" and m.orientation == "xyz"
+    # LinuxCNC's own numbers: the struts at its HOME are 29.7466 in long.
+    code, lengths, err = _run(["ik", "--machine", str(out), "--pose", "0", "0", "20", "0", "0",
+                               "0", "--json"], capsys)  # fmt: skip
+    assert code == 0, err
+    np.testing.assert_allclose(list(json.loads(lengths)[0].values()), JOINT_HOME, atol=3e-4)
+    code, text, err = _run(["machine", "import-linuxcnc", str(hal)], capsys)
+    assert code == 0 and text.startswith("#") and hexapod.Machine.from_toml_str(text)
+    (tmp_path / "bad.hal").write_text("setp genhexkins.base.7.x 1.0\n")
+    code, _, err = _run(["machine", "import-linuxcnc", str(tmp_path / "bad.hal")], capsys)
+    assert code == 2 and "bad.hal:1" in err and "Traceback" not in err, err
+    code, _, err = _run(["machine", "import-linuxcnc", str(tmp_path / "none.hal")], capsys)
+    assert code == 2 and "none.hal" in err

@@ -96,7 +96,7 @@ def test_errors_in_threads_stay_in_their_thread() -> None:
 
 
 def test_machines_and_results_pickle() -> None:
-    m = hexapod.Machine.from_toml("examples/desk_hexapod.toml")
+    m = hexapod.Machine.example("desk")
     m2 = pickle.loads(pickle.dumps(m))
     assert m2 == m and np.array_equal(m2.ik(m2.home), m.ik(m.home))
     r = m.fk(m.ik(np.asarray(m.home) + np.array([0.01, 0, 0, 0, 0, 0.1])), history=True)

@@ -31,7 +31,7 @@ def test_readme_own_machine_example_runs(monkeypatch: pytest.MonkeyPatch) -> Non
     text = (ROOT / "README.md").read_text()
     section = text.split("## Your own machine", 1)[1].split("\n## ", 1)[0]
     own = re.findall(r"```python\n(.*?)```", section, re.S)
-    assert len(own) == 1 and "desk_hexapod.toml" in own[0]
+    assert len(own) == 1 and 'example_toml("desk")' in own[0]
     monkeypatch.chdir(ROOT)  # the example names the file relative to the repository
     import hexapod
 

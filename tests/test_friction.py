@@ -296,17 +296,17 @@ def test_the_study_needs_no_actuator_table() -> None:
     assert r.force_friction.shape == (21, 6)
 
 
-def test_the_study_runs_on_a_small_machine_whose_paper_comparison_fails() -> None:
-    """On the desk machine the paper's 0.3 kN needs balls metres wide, where the fixed
-    point diverges: the comparison is NaN and said so, the study itself stands."""
-    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
-    m = hexapod.Machine.from_toml(desk)
+def test_the_study_runs_on_a_small_machine_without_the_papers_comparison() -> None:
+    """On the desk machine the paper's 0.3 kN is not the question (issue 14, item 9): the
+    comparison and its reruns are skipped, said so, and the study itself stands."""
+    m = hexapod.Machine.example("desk")
     r = fstudy.friction_study(m, samples=41, radius=0.02)
-    assert r.ball_radius_for_paper > 1.0
-    assert np.isnan(r.peak_at_that_radius) and np.isnan(r.coefficient_for_paper)
+    assert r.papers_setup is not None  # the reason it is not the paper's setup
+    assert np.isnan(r.ball_radius_for_paper) and np.isnan(r.peak_at_that_radius)
+    assert np.isnan(r.coefficient_for_paper)
     assert np.all(np.isfinite(r.difference)) and r.iterations.max() < 20
     text = fstudy.format_summary(r)
-    assert "did not converge" in text and "no mu up to 3 reaches it" in text
+    assert "the paper's 0.3 kN is not tested" in text and "needs a ball radius" not in text
 
 
 def test_study_friction_on_the_command_line(

@@ -19,7 +19,7 @@ import hexapod
 import oracle
 from paper import Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3
 
-DESK_TOML = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+DESK_TOML = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
 
 
 def desk(orientation: str = "xyz", **changes: Any) -> hexapod.Machine:
@@ -316,7 +316,7 @@ def test_general_6_6_assembly_modes() -> None:
     modes: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (q, p, R)
     for guess in guesses:
         try:
-            r = m.fk(l, guess=guess, method="damped", max_iter=100, tol=1e-13)
+            r = m.fk(l, guess=guess, method="damped", max_iter=100, tol=1e-13, branch="any")
         except hexapod.HexapodError:
             continue
         if not r.converged:
@@ -329,6 +329,10 @@ def test_general_6_6_assembly_modes() -> None:
             modes.append((r.q.copy(), p, rot))
     assert len(modes) >= 4, len(modes)
     assert any(max(pose_error(p, rot, true_p, true_r)) < 1e-9 for _, p, rot in modes)
+    # Home's assembly mode is told apart from the others: the side of the base and the sign
+    # of det J1^-1 (the mode of the true pose, home's neighbour, among them).
+    home_mode = [m.fk(l, guess=q, tol=1e-13).branch_ok for q, _, _ in modes]
+    assert any(home_mode) and not all(home_mode), home_mode
     # From a guess near each mode (a fifth of the distance to its nearest neighbour, at most
     # 0.05 m and rad), fk returns that mode, not a neighbour.
     checked = 0
@@ -342,7 +346,7 @@ def test_general_6_6_assembly_modes() -> None:
         for seed in range(3):
             guess = q_mode + np.random.default_rng(seed).uniform(-spread, spread, 6)
             for method in ("newton", "damped"):
-                r = m.fk(l, guess=guess, method=method, tol=1e-13)
+                r = m.fk(l, guess=guess, method=method, tol=1e-13, branch="any")
                 assert r.converged, (method, q_mode)
                 e_p, e_r = pose_error(r.q[:3], r.rotation, p_mode, r_mode)
                 assert e_p <= 1e-9 and e_r <= 1e-9, (method, q_mode, e_p, e_r)
@@ -560,7 +564,7 @@ def test_forward_dynamics_on_the_angles_singular_set_says_so() -> None:
     """The desk machine without its "xyz" (so "ZXZ", level at home: on the singular set):
     M(q) in angle rates is singular there because T is, and the error says T, not the
     mass matrix (which would send the user to the mass properties)."""
-    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+    desk = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
     d = hexapod.Machine.from_toml(desk).to_dict()
     del d["orientation"]
     d.pop("home", None)

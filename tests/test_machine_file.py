@@ -149,7 +149,7 @@ BAD_FIELDS: list[tuple[str, str, Callable[[dict[str, Any]], None], str]] = [
     ("bad joint in list", "US", _set("struts.joints", ["US"] * 5 + ["QQ"]), "struts.joints[5]"),
     ("short joint list", "US", _set("struts.joints", ["US"] * 5), "struts.joints"),
     ("joint not a string", "SS", _set("struts.joints", 5), "struts.joints"),
-    ("coincident points", "SS", _set("base.points[3]", [1.758, 2.8, -1.015]), "base.points[3]"),
+    ("all points in one", "SS", _set("base.points", [[1.758, 2.8, -1.015]] * 6), "base.points[1]"),
     (
         "five points",
         "SS",
@@ -282,7 +282,7 @@ def test_home_angles_far_from_the_principal_range_are_refused() -> None:
 def test_rounding_in_the_base_plane_does_not_turn_the_derived_home_over() -> None:
     # A base plane through the world origin stands the platform on it, whatever the sign of
     # the rounding residue in the points or in gravity.
-    desk = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+    desk = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
     base = hexapod.Machine.from_toml(desk).to_dict()
     for residue, tilt in ((1e-12, 0.0), (-1e-12, 0.0), (0.0, 1e-9), (0.0, -1e-9)):
         d = copy.deepcopy(base)

@@ -12,7 +12,7 @@ import pytest
 import hexapod
 from hexapod import trajectory
 
-DESK = Path(__file__).resolve().parent.parent / "examples" / "desk_hexapod.toml"
+DESK = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
 
 COMPONENTS = (
     "rigid_inertial",

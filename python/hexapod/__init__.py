@@ -12,13 +12,15 @@ Euler angles in the machine's `orientation` (the paper's z-x-z, with Y up, by de
 3.232344
 """
 
-from . import trajectory
+from . import tables, trajectory
 from ._core import (
+    EXAMPLES,
     DegenerateStrutError,
     FkResult,
     HexapodError,
     Machine,
     MachineFileError,
+    MachineWarning,
     MissingTableError,
     NotConvergedError,
     Record,
@@ -30,11 +32,13 @@ from ._core import (
 )
 
 __all__ = [
+    "EXAMPLES",
     "DegenerateStrutError",
     "FkResult",
     "HexapodError",
     "Machine",
     "MachineFileError",
+    "MachineWarning",
     "MissingTableError",
     "NotConvergedError",
     "Record",
@@ -43,5 +47,6 @@ __all__ = [
     "Trajectory",
     "UJointSingularError",
     "__version__",
+    "tables",
     "trajectory",
 ]

@@ -15,11 +15,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "EXAMPLES",
     "DegenerateStrutError",
     "FkResult",
     "HexapodError",
     "Machine",
     "MachineFileError",
+    "MachineWarning",
     "MissingTableError",
     "NotConvergedError",
     "Record",
@@ -31,6 +33,7 @@ __all__ = [
 ]
 
 __version__: str
+EXAMPLES: tuple[str, ...]
 
 @final
 class Machine:
@@ -39,6 +42,10 @@ class Machine:
     __hash__: ClassVar[None]  # type: ignore[assignment]
     @staticmethod
     def ingersoll(joints: Literal["SS", "US", "SU"] = "SS") -> Machine: ...
+    @staticmethod
+    def example(name: str) -> Machine: ...
+    @staticmethod
+    def example_toml(name: str) -> str: ...
     @staticmethod
     def from_toml(path: str | os.PathLike[str]) -> Machine: ...
     @staticmethod
@@ -64,6 +71,10 @@ class Machine:
     def stroke(self) -> tuple[float, float]: ...
     @property
     def orientation(self) -> str: ...
+    @property
+    def units(self) -> Literal["m", "mm", "in"] | None: ...
+    @property
+    def warnings(self) -> list[str]: ...
     @property
     def home(self) -> NDArray[np.float64]: ...
     @property
@@ -108,6 +119,7 @@ class Machine:
         max_step: float = 0.5,
         history: bool = False,
         check_limits: bool = True,
+        branch: Literal["home", "any"] = "home",
     ) -> FkResult: ...
 
     # The workspace.
@@ -207,6 +219,8 @@ class Trajectory:
     ) -> Trajectory: ...
     @staticmethod
     def dwell(q: ArrayLike, duration: float) -> Trajectory: ...
+    @staticmethod
+    def from_samples(t: ArrayLike, q: ArrayLike) -> Trajectory: ...
     def then(self, other: Trajectory) -> Trajectory: ...
     @property
     def duration(self) -> float: ...
@@ -243,6 +257,7 @@ class FkResult:
         residual: Any,
         converged: Any,
         history: Any | None = None,
+        branch_ok: Any | None = None,
     ) -> FkResult: ...
     @property
     def q(self) -> NDArray[np.float64]: ...
@@ -255,6 +270,8 @@ class FkResult:
     @property
     def converged(self) -> bool | NDArray[np.bool_]: ...
     @property
+    def branch_ok(self) -> bool | NDArray[np.bool_]: ...
+    @property
     def history(self) -> NDArray[np.float64] | None: ...
 
 class HexapodError(ValueError):
@@ -266,6 +283,9 @@ class HexapodError(ValueError):
     value: float | None
     # What overflowed (e.g. "strut length") when inputs were finite but a result was not.
     what: str | None
+
+class MachineWarning(UserWarning):
+    """A valid machine with a number that is probably not what its file meant."""
 
 class MachineFileError(HexapodError):
     field: str

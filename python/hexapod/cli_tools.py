@@ -21,6 +21,7 @@ import math
 import re
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Literal
@@ -30,9 +31,11 @@ from numpy.typing import NDArray
 
 from . import tables, trajectory
 from ._core import (
+    EXAMPLES,
     HexapodError,
     Machine,
     MachineFileError,
+    MachineWarning,
     MissingTableError,
     StrutOutOfRangeError,
 )
@@ -84,23 +87,115 @@ def error(message: str) -> None:
     print(f"hexapod: {message}", file=sys.stderr)
 
 
-def load_machine(path: Path | None) -> Machine:
-    """The machine file at `path` (TOML, or JSON by its suffix), or the paper's machine."""
+def load_machine(path: Path | None, flag: str = "--machine") -> Machine:
+    """The machine `path` names: a file (TOML, or JSON by its suffix), an example that ships
+    with hexapod by name (`hexapod.EXAMPLES`: "ingersoll", "desk", ...) when no such file
+    exists, or, for None, the paper's machine. Its `MachineWarning`s are printed to stderr
+    as warnings."""
     if path is None:
         return Machine.ingersoll()
+    where = f"{flag} {path}" if flag else str(path)
     try:
-        if path.suffix.lower() == ".json":
-            return Machine.from_dict(json.loads(path.read_text()))
-        return Machine.from_toml(path)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", MachineWarning)
+            if not path.exists() and str(path) in EXAMPLES:
+                m = Machine.example(str(path))
+            elif path.suffix.lower() == ".json":
+                m = Machine.from_dict(json.loads(path.read_text()))
+            else:
+                m = Machine.from_toml(path)
     except MachineFileError as e:
         field = "" if e.field in str(e) else f" (field {e.field})"
-        raise UsageError(f"--machine {path}: {e}{field}") from None
+        raise UsageError(f"{where}: {e}{field}") from None
     except json.JSONDecodeError as e:
-        raise UsageError(f"--machine {path}: not valid JSON: {e}") from None
+        raise UsageError(f"{where}: not valid JSON: {e}") from None
     except UnicodeDecodeError:
-        raise UsageError(f"--machine {path}: not a text file (not UTF-8)") from None
+        raise UsageError(f"{where}: not a text file (not UTF-8)") from None
+    except FileNotFoundError:
+        names = ", ".join(EXAMPLES)
+        raise UsageError(f"{where}: no such file, nor an example machine ({names})") from None
     except OSError as e:
-        raise UsageError(f"--machine {path}: cannot read it: {e.strerror or e}") from None
+        raise UsageError(f"{where}: cannot read it: {e.strerror or e}") from None
+    for w in caught:
+        if issubclass(w.category, MachineWarning):
+            error(f"warning: {where}: {w.message}")
+        else:  # not ours: as Python would show it
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return m
+
+
+class Units:
+    """The command line's units of lengths and angles: `--units` (default: the machine
+    file's `units`, else m) and `--degrees` (default: radians). Poses, strut lengths and
+    every other length a command reads or writes are in them; the library is SI."""
+
+    def __init__(self, args: argparse.Namespace, m: Machine) -> None:
+        self.length: str = getattr(args, "units", None) or m.units or "m"
+        self.degrees: bool = bool(getattr(args, "degrees", False))
+        self.scale = tables.LENGTH_UNITS[self.length]
+        self.angle = math.pi / 180.0 if self.degrees else 1.0
+
+    @property
+    def si(self) -> bool:
+        return self.length == "m" and not self.degrees
+
+    def pose_in(self, q: Array) -> Array:
+        """Poses (or their rates), (N, 6), from these units to SI."""
+        out = np.array(q, dtype=np.float64, copy=True)
+        out[..., :3] *= self.scale
+        out[..., 3:] *= self.angle
+        return out
+
+    def pose_out(self, q: Array) -> Array:
+        out = np.array(q, dtype=np.float64, copy=True)
+        out[..., :3] /= self.scale
+        out[..., 3:] /= self.angle
+        return out
+
+    def length_in(self, x: Any) -> Any:
+        return None if x is None else np.asarray(x, dtype=np.float64) * self.scale
+
+    def length_out(self, x: Any) -> Any:
+        return np.asarray(x, dtype=np.float64) / self.scale
+
+    def note(self) -> str:
+        """The units in words, for summaries: "lengths in mm, angles in degrees"."""
+        return f"lengths in {self.length}, angles in {'degrees' if self.degrees else 'rad'}"
+
+
+def radians_warning(q: Array, where: str = "") -> str | None:
+    """A warning for the first angle of the poses q (N, 6), given in radians, beyond half
+    a turn: probably degrees meant (`--pose 0 0 0.5 0 0 6` for 6 degrees is 344 degrees)."""
+    big = np.argwhere(np.abs(q[:, 3:]) > math.pi)
+    if not big.size:
+        return None
+    r, c = (int(x) for x in big[0])
+    a = float(q[r, 3 + c])
+    row = f"row {r + 1}: " if q.shape[0] > 1 else ""
+    more = f" (and {len(big) - 1} more)" if len(big) > 1 else ""
+    return (
+        f"warning: {where}{row}{COORDS[3 + c]} = {a:g} rad is {math.degrees(a):.0f} degrees, "
+        f"beyond half a turn{more}: angles are radians unless --degrees is given ({a:g} "
+        f"degrees would be {math.radians(a):.4g} rad)"
+    )
+
+
+def read_poses(
+    args: argparse.Namespace,
+    units: Units,
+    values: Sequence[float] | None,
+    path: Path | None,
+    flag: str,
+    m: Machine,
+) -> Array:
+    """Poses from `values` or the file `path` (see `read_rows`), in `units`, as SI rows;
+    angles beyond half a turn in radians are warned about."""
+    q = read_rows(values, path, "q", flag, tables.pose_columns(m.orientation))
+    if not units.degrees:
+        warn = radians_warning(q, "" if path is None else f"{path}: ")
+        if warn:
+            error(warn)
+    return units.pose_in(q)
 
 
 def read_rows(
@@ -149,7 +244,7 @@ def emit(
     if as_json:
         rows = [
             {
-                c: (bool(v) if c == "converged" else _plain(v))
+                c: (bool(v) if c in ("converged", "branch_ok") else _plain(v))
                 for c, v in zip(columns, row, strict=True)
             }
             for row in table
@@ -220,69 +315,85 @@ def _failed(e: HexapodError) -> int:
 
 def _ik(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    q = read_rows(args.pose, args.input, "q", "--pose", tables.pose_columns(m.orientation))
+    units = Units(args, m)
+    q = read_poses(args, units, args.pose, args.input, "--pose", m)
     try:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
-        status = _failed(e)
-        row = getattr(e, "row", None)
-        hint = _radians_hint(q[[row]] if isinstance(row, int) else q[:1], row)
-        if hint:
-            error(hint)
-        return status
-    emit(args, list(LENGTHS), l)
+        return _failed(e)
+    emit(args, list(LENGTHS), units.length_out(l))
+    # The lengths of a pose the machine cannot take are no answer: say why (every limit of
+    # the workspace, not the stroke alone), and with --strict fail.
+    outside = np.flatnonzero(~np.atleast_1d(m.in_workspace(q)))
+    for k in outside[:10]:
+        row = f"row {k + 1}: " if q.shape[0] > 1 else ""
+        error(f"{'' if args.strict else 'warning: '}{row}outside the workspace: {explain(m, q[k])}")
+    if outside.size > 10:
+        error(f"... and {outside.size - 10} more rows outside the workspace")
+    if outside.size and args.strict:
+        return EXIT_FAILED
     return EXIT_OK
-
-
-def _radians_hint(q: Array, row: int | None = None) -> str:
-    """A reminder that angles are radians, when one of pose q (shape (1, 6), the pose that
-    failed; `row` its 0-based row in the input, if a batch) is past half a turn."""
-    big = np.flatnonzero(np.abs(q[0, 3:]) > math.pi)
-    if not big.size:
-        return ""
-    c = int(big[0])
-    a = float(q[0, 3 + c])
-    where = "" if row is None else f"row {row + 1}: "
-    return (
-        f"note: {where}angles are radians ({COORDS[3 + c]} = {a:g} is "
-        f"{math.degrees(a):.0f} degrees; {a:g} degrees would be {math.radians(a):.4g} rad)"
-    )
 
 
 def _fk(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
-    l = read_rows(args.lengths, args.input, "l", "--lengths", tables.plain_columns(LENGTHS))
-    guess = np.array(args.guess if args.guess is not None else m.home, dtype=np.float64)
+    units = Units(args, m)
+    l = units.length_in(
+        read_rows(args.lengths, args.input, "l", "--lengths", tables.plain_columns(LENGTHS))
+    )
+    if args.guess is None:
+        guess = np.asarray(m.home, dtype=np.float64)
+    else:
+        guess = read_poses(args, units, args.guess, None, "--guess", m)[0]
     try:
         r = m.fk(
             l,
             guess=np.tile(guess, (l.shape[0], 1)),
-            tol=args.tol,
+            tol=float(units.length_in(args.tol)),
             max_iter=args.max_iter,
             method=args.method,
             check_limits=not args.no_limits,
+            branch="any" if args.any_branch else "home",
         )
     except HexapodError as e:
         return _failed(e)
+    converged = np.asarray(r.converged, bool)
+    branch_ok = np.asarray(r.branch_ok, bool)
     table = np.column_stack(
         [
-            np.asarray(r.q),
-            np.asarray(r.converged, float),
+            units.pose_out(np.asarray(r.q)),
+            converged.astype(float),
             np.asarray(r.iterations, float),
-            np.asarray(r.residual),
+            units.length_out(np.asarray(r.residual)),
+            branch_ok.astype(float),
         ]
     )
-    formats = ["{:>14.9f}"] * 6 + ["{:>14.0f}", "{:>14.0f}", "{:>14.2e}"]
-    emit(args, [*COORDS, "converged", "iterations", "residual"], table, formats)
-    failed = np.flatnonzero(~np.asarray(r.converged, bool))
-    if failed.size:
-        rows = ", ".join(str(k + 1) for k in failed[:10])
+    formats = ["{:>14.9f}"] * 6 + ["{:>14.0f}", "{:>14.0f}", "{:>14.2e}", "{:>14.0f}"]
+    emit(args, [*COORDS, "converged", "iterations", "residual", "branch_ok"], table, formats)
+    n = l.shape[0]
+    fits = np.asarray(r.residual) < args.tol * units.scale
+    mirror = np.flatnonzero(~converged & fits & ~branch_ok)
+    failed = np.flatnonzero(~converged & ~(fits & ~branch_ok))
+
+    def which(rows: NDArray[np.intp]) -> str:
+        listed = ", ".join(str(k + 1) for k in rows[:10]) + (", ..." if rows.size > 10 else "")
+        return "" if n == 1 else f" of {rows.size} of {n} rows (rows {listed})"
+
+    if mirror.size:
+        k = int(mirror[0])
+        pose = ", ".join(f"{x:.6g}" for x in units.pose_out(np.asarray(r.q))[k])
         error(
-            f"fk did not converge for {failed.size} of {l.shape[0]} rows (rows {rows}); "
+            f"fk: the lengths{which(mirror)} fit a pose in another assembly mode than home's "
+            "(the platform on the other side of the base, or mirrored: det J1^-1 of the other "
+            f"sign): {'' if n == 1 else f'row {k + 1}: '}{pose} ({' '.join(COORDS)}); give a "
+            "--guess on home's side (default: home), or --any-branch to accept it"
+        )
+    if failed.size:
+        error(
+            f"fk did not converge{which(failed).replace(' of ', ' for ', 1)}; "
             "try --guess nearer the pose or --method damped"
         )
-        return EXIT_FAILED
-    return EXIT_OK
+    return EXIT_FAILED if mirror.size or failed.size else EXIT_OK
 
 
 # --- machine show | validate | convert ----------------------------------------------------
@@ -366,15 +477,30 @@ def _machine_show(args: argparse.Namespace) -> int:
 
 def _warn_if_home_is_outside(m: Machine, what: str) -> None:
     why = explain(m, np.asarray(m.home))
-    if why is not None:
-        error(f"warning: {what}: home is outside the workspace: {why}")
+    if why is None:
+        return
+    if "home" not in m.to_dict():
+        # A derived home stands the platform against gravity: with gravity's sign wrong it
+        # hangs on the other side of the base.
+        g = np.asarray(m.gravity, dtype=np.float64)
+        up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, 1.0])
+        axis = int(np.argmax(np.abs(up)))
+        side = ("+" if up[axis] > 0 else "-") + "XYZ"[axis]
+        flipped = ", ".join(f"{-x:g}" for x in g)
+        why += (
+            f"; this home is derived from gravity ({', '.join(f'{x:g}' for x in g)}) m/s^2, "
+            f"which puts the platform on the {side} side of the base, against gravity: if the "
+            f"platform belongs on the other side, gravity's sign is wrong (gravity = "
+            f"[{flipped}]), or give home in the machine file"
+        )
+    error(f"warning: {what}: home is outside the workspace: {why}")
 
 
 def _machine_validate(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for path in args.files:
         try:
-            m = load_machine(path)
+            m = load_machine(path, "")
         except UsageError as e:
             print(f"{path}: {str(e).split(': ', 1)[1]}")
             status = EXIT_USAGE
@@ -385,7 +511,7 @@ def _machine_validate(args: argparse.Namespace) -> int:
 
 
 def _machine_convert(args: argparse.Namespace) -> int:
-    m = load_machine(args.source)
+    m = load_machine(args.source, "")
     suffix = args.target.suffix.lower()
     if suffix not in (".toml", ".json"):
         raise UsageError(f"{args.target}: the target's suffix must be .toml or .json")
@@ -398,18 +524,113 @@ def _machine_convert(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _machine_example(args: argparse.Namespace) -> int:
+    sys.stdout.write(Machine.example_toml(args.name))
+    return EXIT_OK
+
+
+def _machine_import_linuxcnc(args: argparse.Namespace) -> int:
+    from . import linuxcnc
+
+    try:
+        imported = linuxcnc.import_linuxcnc(args.hal, args.ini)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", MachineWarning)
+            m = Machine.from_dict(imported.machine)
+            text = imported.to_toml_str()
+    except linuxcnc.LinuxCNCError as e:
+        raise UsageError(str(e)) from None
+    except MachineFileError as e:
+        raise UsageError(f"{args.hal}: the machine it describes is refused: {e}") from None
+    except UnicodeDecodeError as e:
+        raise UsageError(f"not a text file (not UTF-8): {e}") from None
+    except OSError as e:
+        raise UsageError(f"{e.filename or args.hal}: cannot read it: {e.strerror or e}") from None
+    for w in caught:
+        error(f"warning: {w.message}")
+    for note in imported.notes:
+        error(f"note: {note}")
+    if args.out is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    suffix = args.out.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise UsageError(f"--out {args.out}: the suffix must be .toml or .json")
+    if suffix == ".json":
+        text = json.dumps(m.to_dict(), indent=2) + "\n"
+    try:
+        args.out.write_text(text)
+    except OSError as e:
+        raise UsageError(f"--out {args.out}: cannot write it: {e.strerror or e}") from None
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
 # --- simulate -----------------------------------------------------------------------------
+
+
+EXIT_INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT), as shells give it."""
+
+NAMED_MOTIONS = ("circle", "circle-scurve")
+"""The trajectories `--trajectory` knows by name; anything else is a CSV file of poses."""
+
+
+def _motion(m: Machine, units: Units, name: str, radius: float) -> Any:
+    """The trajectory `--trajectory` names: the section 9.1 circle (trapezoid or S-curve)
+    placed on the machine, or a CSV of time-stamped poses in the command's units."""
+    if name in NAMED_MOTIONS:
+        return _circle(m, name, float(units.length_in(radius)))
+    path = Path(name)
+    try:
+        motion = trajectory.from_csv(path, m, units=units.length, degrees=units.degrees)
+        if not units.degrees:
+            q, *_ = motion.sample(np.linspace(0.0, motion.duration, 1001))
+            big = np.abs(q[:, 3:]).max(axis=0)
+            k = int(np.argmax(big))
+            if big[k] > math.pi:
+                error(
+                    f"warning: --trajectory {name}: {COORDS[3 + k]} reaches {big[k]:.4g} rad "
+                    f"({math.degrees(big[k]):.0f} degrees), beyond half a turn: angles are "
+                    "radians unless --degrees is given"
+                )
+        return motion
+    except FileNotFoundError:
+        raise UsageError(
+            f"--trajectory {name}: neither a named motion ({', '.join(NAMED_MOTIONS)}) nor a file"
+        ) from None
+    except (tables.TableError, OSError) as e:
+        raise UsageError(f"--trajectory {e}") from None
+    except HexapodError as e:
+        raise UsageError(f"--trajectory {name}: {e}") from None
 
 
 def _simulate(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
+    units = Units(args, m)
     if (args.trajectory is None) == (args.voltages is None):
-        raise UsageError("give either --trajectory NAME or --voltages FILE")
+        raise UsageError("give either --trajectory NAME|FILE or --voltages FILE")
     if args.uncompensated and not (args.friction and args.trajectory is not None):
         raise UsageError("--uncompensated needs --friction and --trajectory")
+    # What the run needs, before reading any input (exit 2 naming the tables).
+    needs = ["mass properties", "[actuator]"] + (["[friction]"] if args.friction else [])
+    missing = [
+        t
+        for t, ok in zip(
+            needs,
+            (m.has_mass_properties, m.actuator is not None, m.friction is not None),
+            strict=False,
+        )
+        if not ok
+    ]
+    if missing:
+        raise UsageError(
+            f"--machine: simulate{' --friction' if args.friction else ''} needs the machine's "
+            f"{' and '.join(missing)}, which machine {m.name!r} does not have"
+        )
     traj = None
     if args.trajectory is not None:
-        traj = _circle(m, args.trajectory, args.radius)
+        traj = _motion(m, units, args.trajectory, args.radius)
         t_end = args.t_end if args.t_end is not None else float(traj.duration)
         voltage: Any = traj
     else:
@@ -421,36 +642,63 @@ def _simulate(args: argparse.Namespace) -> int:
             raise UsageError(
                 f"--t-end {args.t_end}: with --voltages, t_end is the rows times --dt ({t_end})"
             )
+    x0 = None
+    if args.x0 is not None:
+        x = np.asarray(args.x0, dtype=np.float64)
+        if not units.degrees:
+            warn = radians_warning(x[None, :6], "--x0: ")
+            if warn:
+                error(warn)
+        x0 = np.concatenate([units.pose_in(x[:6]), units.pose_in(x[6:12]), x[12:]])
     bar = Progress("simulate")
+    interrupted = False
     try:
         r = m.simulate(
             t_end,
             args.dt,
             voltage,
-            x0=None if args.x0 is None else np.asarray(args.x0),
+            x0=x0,
             record_every=args.record_every,
             friction=args.friction,
             feedforward_friction=None if traj is None else args.friction and not args.uncompensated,
             progress=bar,
         )
+    except KeyboardInterrupt as e:
+        # The record up to the last step done, written as a finished run's would be.
+        partial = getattr(e, "record", None)
+        if partial is None:
+            raise
+        r, interrupted = partial, True
     except HexapodError as e:
         return _failed(e)
     finally:
         bar.close()
     q, current, volts = (np.asarray(x) for x in (r.q, r.current, r.voltage))
-    table = np.column_stack([np.asarray(r.t), q, current, volts])
+    table = np.column_stack([np.asarray(r.t), units.pose_out(q), current, volts])
     columns = ["t", *COORDS, *(f"i{k + 1}" for k in range(6)), *VOLTS]
     summary = f"status {r.status}; {len(r.t)} rows to t = {r.t[-1]:.6g} s"
+    if not units.si:
+        summary += f"; {units.note()}"
     if traj is not None:
         err = float(np.max(np.abs(q[:, :3] - traj.sample(np.asarray(r.t))[0][:, :3])))
-        summary += f"; largest position error against the trajectory {err:.3e} m"
+        summary += (
+            f"; largest position error against the trajectory {err / units.scale:.3e} "
+            f"{units.length}"
+        )
     if args.json or args.csv or args.out is not None:
         emit(args, columns, table)
         print(summary, file=sys.stderr)
     else:
         emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
+    if interrupted:
+        error(f"interrupted at t = {r.t[-1]:.6g} s: the record up to there is written")
+        return EXIT_INTERRUPTED
     if r.status != "ok":
-        hint = _radius_hint(m, args.radius) if traj is not None else ""
+        hint = (
+            _radius_hint(m, float(units.length_in(args.radius)))
+            if args.trajectory in NAMED_MOTIONS
+            else ""
+        )
         error(one_based(str(r.message)) + hint)
         return EXIT_FAILED
     return EXIT_OK
@@ -497,16 +745,20 @@ def _workspace(args: argparse.Namespace) -> int:
     from . import pictures
 
     m = load_machine(args.machine)
+    units = Units(args, m)
     out = out_dir(args.out)
     plane = args.plane or _horizontal_plane(m)
     at_home = args.pose is None
-    q = np.asarray(m.home if at_home else args.pose, dtype=np.float64)
+    if at_home:
+        q = np.asarray(m.home, dtype=np.float64)
+    else:
+        q = read_poses(args, units, args.pose, None, "--pose", m)[0]
     where = "home" if at_home else "the pose"
     bar = Progress("workspace")
     try:
         s = m.workspace_slice(
             plane,  # type: ignore[arg-type]
-            args.half_width,  # None: half the base's radius
+            units.length_in(args.half_width),  # None: half the base's radius
             args.n,
             center=tuple(q[:3]),
             angles=tuple(q[3:]),
@@ -521,19 +773,35 @@ def _workspace(args: argparse.Namespace) -> int:
     ranges = {k: m.rotation_range(q, a) for k, a in axes.items()}
     uu, vv = np.meshgrid(s["u"], s["v"])
     table = np.column_stack(
-        [uu.ravel(), vv.ravel(), s["inside"].ravel(), s["cond_j1inv"].ravel(), s["reason"].ravel()]
+        [
+            units.length_out(uu.ravel()),
+            units.length_out(vv.ravel()),
+            s["inside"].ravel(),
+            s["cond_j1inv"].ravel(),
+            s["reason"].ravel(),
+        ]
     )
     a, b = s["plane"]
-    header = f"{a},{b},inside,cond_j1inv,reason"
+    # The reason codes, said where the numbers are (a comment line, which hexapod's readers
+    # and numpy's skip): 0 inside, then the first limit that stops each point.
+    codes = ", ".join(f"{k} {name}" for k, name in enumerate(pictures.REASONS))
+    header = (
+        f"# {a}, {b} in {units.length}; reason: {codes} (the first limit that stops the "
+        f"point, in that order)\n{a},{b},inside,cond_j1inv,reason"
+    )
+    angle = "deg" if units.degrees else "rad"
     written = [out / "workspace.csv", out / "rotation_ranges.csv"]
     try:
         np.savetxt(written[0], table, delimiter=",", header=header, comments="", fmt="%.12g")
         with open(written[1], "w") as f:
-            f.write("axis,lo_rad,hi_rad\n")
+            f.write(f"axis,lo_{angle},hi_{angle}\n")
             for k, r in ranges.items():
-                f.write(f"{k},{r[0] if r else 'nan'},{r[1] if r else 'nan'}\n")
+                lo, hi = (x / units.angle for x in r) if r else ("nan", "nan")
+                f.write(f"{k},{lo},{hi}\n")
         if plotting_available():
-            pictures.plot_workspace(s, ranges, out / "workspace.png", title=f"machine {m.name}")
+            pictures.plot_workspace(
+                s, ranges, out / "workspace.png", title=f"machine {m.name}", machine=m, pose=q
+            )
             written.append(out / "workspace.png")
         else:
             error(PLOT_HINT.format(png="workspace.png"))
@@ -545,7 +813,8 @@ def _workspace(args: argparse.Namespace) -> int:
         summary = {
             "machine": m.name,
             "plane": [a, b],
-            "half_width": half,
+            "units": units.length,
+            "half_width": half / units.scale,
             "n": args.n,
             "inside_share": float(inside.mean()),
             "outside_share_by_reason": {
@@ -553,8 +822,10 @@ def _workspace(args: argparse.Namespace) -> int:
                 for c in sorted(set(s["reason"][~inside].tolist()))
             },
             "cond_j1inv_inside": [float(cond.min()), float(cond.max())] if cond.size else None,
-            "pose": [float(x) for x in q],
-            "rotation_ranges_rad": {k: (list(r) if r else None) for k, r in ranges.items()},
+            "pose": [float(x) for x in units.pose_out(q)],
+            f"rotation_ranges_{angle}": {
+                k: ([x / units.angle for x in r] if r else None) for k, r in ranges.items()
+            },
             "pose_inside": bool(m.in_workspace(q)),
             "files": [str(p) for p in written],
         }
@@ -562,8 +833,8 @@ def _workspace(args: argparse.Namespace) -> int:
     else:
         print(
             f"workspace of machine {m.name!r} on the {a}{b} plane through {where} "
-            f"({', '.join(f'{x:g}' for x in q)}), {args.n} x {args.n} points over "
-            f"+-{half:g} m:"
+            f"({', '.join(f'{x:g}' for x in units.pose_out(q))}), {args.n} x {args.n} points "
+            f"over +-{half / units.scale:g} {units.length}:"
         )
         _print_workspace(s, ranges, where, written)
     why = explain(m, q)
@@ -601,7 +872,17 @@ def _draw(args: argparse.Namespace) -> int:
     from . import pictures
 
     m = load_machine(args.machine)
-    q = np.asarray(args.pose if args.pose is not None else m.home, dtype=np.float64)
+    units = Units(args, m)
+    if args.color == "force" and not m.has_mass_properties:
+        raise UsageError(
+            f"--color force needs the machine's mass properties (platform.mass, platform.com, "
+            f"platform.inertia, [struts.part1] and [struts.part2]), which machine {m.name!r} "
+            "does not have; --color stroke needs none"
+        )
+    if args.pose is None:
+        q = np.asarray(m.home, dtype=np.float64)
+    else:
+        q = read_poses(args, units, args.pose, None, "--pose", m)[0]
     try:
         g = pictures.machine_geometry(m, q)
     except HexapodError as e:
@@ -609,7 +890,7 @@ def _draw(args: argparse.Namespace) -> int:
     along = None
     if args.trajectory is not None:
         try:
-            along = pictures.path_numbers(m, _circle(m, args.trajectory, args.radius))
+            along = pictures.path_numbers(m, _motion(m, units, args.trajectory, args.radius))
         except HexapodError as e:
             return _failed(e)
     out: Path = args.out
@@ -620,7 +901,14 @@ def _draw(args: argparse.Namespace) -> int:
     numbers = out.with_suffix(".csv")
     path_csv = out.with_name(f"{out.stem}_path.csv")
     rows = np.column_stack(
-        [np.arange(1, 7), g["base"], g["platform"], g["lengths"], g["stroke_used"], g["force"]]
+        [
+            np.arange(1, 7),
+            units.length_out(g["base"]),
+            units.length_out(g["platform"]),
+            units.length_out(g["lengths"]),
+            g["stroke_used"],
+            g["force"],
+        ]
     )
     header = "strut,bx,by,bz,ax,ay,az,length,stroke_used,force"
     written = [numbers]
@@ -632,7 +920,13 @@ def _draw(args: argparse.Namespace) -> int:
             columns += [f"stroke_used_{k}" for k in range(1, 7)]
             columns += [f"force_{k}" for k in range(1, 7)]
             table = np.column_stack(
-                [along[k] for k in ("t", "q", "lengths", "stroke_used", "force")]
+                [
+                    along["t"],
+                    units.pose_out(along["q"]),
+                    units.length_out(along["lengths"]),
+                    along["stroke_used"],
+                    along["force"],
+                ]
             )
             np.savetxt(
                 path_csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g"
@@ -660,9 +954,9 @@ def _draw(args: argparse.Namespace) -> int:
         struts = [
             {
                 "strut": i + 1,
-                "base": [float(x) for x in g["base"][i]],
-                "platform": [float(x) for x in g["platform"][i]],
-                "length": float(g["lengths"][i]),
+                "base": [float(x) for x in units.length_out(g["base"][i])],
+                "platform": [float(x) for x in units.length_out(g["platform"][i])],
+                "length": float(units.length_out(g["lengths"][i])),
                 "stroke_used": float(g["stroke_used"][i]),
                 "force": _finite_or_none(g["force"][i]),
             }
@@ -681,7 +975,8 @@ def _draw(args: argparse.Namespace) -> int:
             }
         summary = {
             "machine": m.name,
-            "pose": [float(x) for x in q],
+            "units": units.length,
+            "pose": [float(x) for x in units.pose_out(q)],
             "struts": struts,
             "path": path,
             "files": [str(p) for p in written],
@@ -696,9 +991,6 @@ def _draw(args: argparse.Namespace) -> int:
         error(
             f"struts {', '.join(str(i + 1) for i in outside)} are outside the stroke at this pose"
         )
-        hint = _radians_hint(q[None])
-        if hint:
-            error(hint)
         return EXIT_FAILED
     if along is not None:
         off = (along["lengths"] < lo) | (along["lengths"] > hi)
@@ -707,7 +999,19 @@ def _draw(args: argparse.Namespace) -> int:
             struts_off = ", ".join(str(i + 1) for i in np.flatnonzero(off.any(axis=0)))
             error(
                 f"the path leaves the stroke: struts {struts_off}, first at t = "
-                f"{along['t'][k]:.4g} s (sample {k + 1}){_radius_hint(m, args.radius)}"
+                f"{along['t'][k]:.4g} s (sample {k + 1})"
+                + (
+                    _radius_hint(m, float(units.length_in(args.radius)))
+                    if args.trajectory in NAMED_MOTIONS
+                    else ""
+                )
+            )
+            return EXIT_FAILED
+        if not along["inside"].all():  # within the stroke, but past another limit
+            k = int(np.argmin(along["inside"]))
+            error(
+                f"the path leaves the workspace, first at t = {along['t'][k]:.4g} s (sample "
+                f"{k + 1}): {along['outside_reason']}"
             )
             return EXIT_FAILED
     return EXIT_OK
@@ -772,22 +1076,50 @@ def _grid(text: str) -> int:
 
 EPILOG = (
     "Exit status: 0 success, 1 the computation did not succeed (the reason on stderr), "
-    "2 bad usage or a bad input file."
+    "2 bad usage or a bad input file, 130 interrupted (Ctrl-C; simulate writes its record "
+    "up to there first)."
 )
 
 
+MACHINE_HELP = (
+    "machine file (TOML, or JSON by its suffix), or the name of one that ships with hexapod "
+    f"({', '.join(EXAMPLES)}); default: the paper's Ingersoll hexapod"
+)
+
+
+def _machine_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--machine", metavar="FILE|NAME", type=Path, help=MACHINE_HELP)
+
+
 def _common(p: argparse.ArgumentParser, output: bool = True) -> None:
-    p.add_argument(
-        "--machine",
-        metavar="FILE",
-        type=Path,
-        help="machine file (TOML, or JSON by its suffix); default: the paper's Ingersoll hexapod",
-    )
+    _machine_option(p)
     if output:
         fmt = p.add_mutually_exclusive_group()
         fmt.add_argument("--csv", action="store_true", help="write CSV")
         fmt.add_argument("--json", action="store_true", help="write JSON")
-        p.add_argument("--out", metavar="FILE", type=Path, help="write to FILE, not stdout")
+        p.add_argument(
+            "--out",
+            metavar="FILE",
+            type=Path,
+            help="write to FILE, not stdout: CSV if it ends in .csv, JSON if in .json, the "
+            "text table otherwise (unless --csv or --json)",
+        )
+
+
+def _unit_options(p: argparse.ArgumentParser) -> None:
+    """--units and --degrees: the units of every pose and length the command reads and
+    writes (the library itself is SI)."""
+    p.add_argument(
+        "--units",
+        choices=tuple(tables.LENGTH_UNITS),
+        help="unit of the lengths and positions the command reads and writes (default: the "
+        "machine file's `units`, else m)",
+    )
+    p.add_argument(
+        "--degrees",
+        action="store_true",
+        help="angles in degrees, in and out (default: radians)",
+    )
 
 
 def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], int]], Any]) -> None:
@@ -801,12 +1133,25 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     _common(ik)
+    _unit_options(ik)
     ik.add_argument("--pose", nargs=6, type=finite_float, metavar="N", help="X Y Z a1 a2 a3")
-    ik.add_argument("--input", type=Path, metavar="FILE", help="poses, 6 numbers a row")
+    ik.add_argument(
+        "--input",
+        type=Path,
+        metavar="FILE",
+        help="poses: CSV (a header names the columns, e.g. X,Y,Z,a1,a2,a3, in any case, "
+        "with the angles' aliases of the machine's convention) or JSON",
+    )
     ik.add_argument(
         "--no-limits",
         action="store_true",
         help="give the lengths even outside the stroke (without it such a pose exits 1)",
+    )
+    ik.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 1 for a pose outside the workspace (by any limit: stroke, [limits], "
+        "conditioning, the angles' singular set); without it such a pose is a warning",
     )
     ik.set_defaults(run=run(_ik))
 
@@ -820,10 +1165,19 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     _common(fk)
-    fk.add_argument("--lengths", nargs=6, type=finite_float, metavar="L", help="l1 .. l6 (m)")
+    _unit_options(fk)
+    fk.add_argument("--lengths", nargs=6, type=finite_float, metavar="L", help="l1 .. l6")
     fk.add_argument("--input", type=Path, metavar="FILE", help="strut lengths, 6 a row")
     fk.add_argument("--guess", nargs=6, type=finite_float, metavar="N", help="start pose")
-    fk.add_argument("--tol", type=positive_float, default=1e-10, help="residual tolerance, m")
+    fk.add_argument(
+        "--tol", type=positive_float, default=1e-10, help="residual tolerance (default 1e-10 m)"
+    )
+    fk.add_argument(
+        "--any-branch",
+        action="store_true",
+        help="accept a pose in another assembly mode than home's (the platform mirrored "
+        "through the base, say); without it such an answer exits 1",
+    )
     fk.add_argument(
         "--max-iter", type=integer_at_least(1), default=50, help="iteration cap (default 50)"
     )
@@ -851,7 +1205,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "with --json its whole tree (the machine-file schema).",
         epilog=EPILOG,
     )
-    show.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    _machine_option(show)
     show.add_argument("--json", action="store_true", help="the whole machine as JSON")
     show.set_defaults(run=run(_machine_show))
     validate = sub.add_parser(
@@ -870,9 +1224,35 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "and JSON (by the suffixes), checking it on the way.",
         epilog=EPILOG,
     )
-    convert.add_argument("source", type=Path, metavar="SOURCE")
+    convert.add_argument("source", type=Path, metavar="SOURCE", help="a file or an example's name")
     convert.add_argument("target", type=Path, metavar="TARGET")
     convert.set_defaults(run=run(_machine_convert))
+    example = sub.add_parser(
+        "example",
+        help="print a machine file that ships with hexapod",
+        description="Prints the machine file (TOML, with its comments) of an example "
+        f"machine ({', '.join(EXAMPLES)}): a starting point for one's own, e.g. "
+        "`hexapod machine example desk > my_machine.toml`.",
+        epilog=EPILOG,
+    )
+    example.add_argument("name", choices=EXAMPLES, metavar="NAME", help=", ".join(EXAMPLES))
+    example.set_defaults(run=run(_machine_example))
+    lcnc = sub.add_parser(
+        "import-linuxcnc",
+        help="a LinuxCNC genhexkins configuration as a machine file",
+        description="Reads the `setp genhexkins.base.N.x ...` and `platform.N` lines of a "
+        "LinuxCNC HAL file (genhexkins' defaults for the joints it does not set) and, with "
+        "--ini, the INI's units ([TRAJ] LINEAR_UNITS), home ([TRAJ] HOME) and strut limits "
+        "([JOINT_N] MIN_LIMIT, MAX_LIMIT), and writes a machine file: TOML, with the "
+        "assumptions made as comments (or JSON by --out's suffix). See docs/linuxcnc.md.",
+        epilog=EPILOG,
+    )
+    lcnc.add_argument("hal", type=Path, metavar="HAL", help="the HAL file, e.g. kinematics.hal")
+    lcnc.add_argument("--ini", type=Path, metavar="INI", help="the INI file, e.g. hexapod.ini")
+    lcnc.add_argument(
+        "--out", type=Path, metavar="FILE", help="write to FILE (.toml or .json), not stdout"
+    )
+    lcnc.set_defaults(run=run(_machine_import_linuxcnc))
 
     sim = commands.add_parser(
         "simulate",
@@ -890,9 +1270,18 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         epilog=EPILOG,
     )
     _common(sim)
-    sim.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="named motion")
+    _unit_options(sim)
     sim.add_argument(
-        "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
+        "--trajectory",
+        metavar="NAME|FILE",
+        help="a named motion (circle, circle-scurve) or a CSV of time-stamped poses (columns "
+        "t, X, Y, Z, a1, a2, a3 by name; hexapod.trajectory.from_csv)",
+    )
+    sim.add_argument(
+        "--radius",
+        type=positive_float,
+        default=0.40,
+        help="the circle's radius (default 0.40 m)",
     )
     sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
     sim.add_argument(
@@ -906,7 +1295,8 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         nargs=18,
         type=finite_float,
         metavar="N",
-        help="start state: the pose (6), its rates (6), the motor currents (6, A)",
+        help="start state: the pose (6), its rates (6), the motor currents (6, A); pose and "
+        "rates in --units and --degrees",
     )
     sim.add_argument("--t-end", type=positive_float, help="end time, s (default: the motion's)")
     sim.add_argument(
@@ -936,7 +1326,8 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "pose itself is outside.",
         epilog=EPILOG,
     )
-    ws.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    _machine_option(ws)
+    _unit_options(ws)
     ws.add_argument(
         "--pose",
         nargs=6,
@@ -946,7 +1337,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "rotation ranges are taken (default: home)",
     )
     ws.add_argument("--plane", choices=("xy", "xz", "yz"), help="default: horizontal")
-    ws.add_argument("--half-width", type=positive_float, help="m (default: half the base radius)")
+    ws.add_argument(
+        "--half-width", type=positive_float, help="in --units (default: half the base radius)"
+    )
     ws.add_argument("--n", type=_grid, default=101, help="grid points a side, 2 to 2001 (101)")
     ws.add_argument("--out", metavar="DIR", type=Path, required=True, help="directory")
     ws.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -967,12 +1360,23 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "1 if a strut is outside the stroke at the pose or along the path.",
         epilog=EPILOG,
     )
-    draw.add_argument("--machine", metavar="FILE", type=Path, help="default: the paper's")
+    _machine_option(draw)
+    _unit_options(draw)
     draw.add_argument("--pose", nargs=6, type=finite_float, metavar="N", help="X Y Z a1 a2 a3")
-    draw.add_argument("--color", choices=("stroke", "force"), default="stroke")
-    draw.add_argument("--trajectory", choices=("circle", "circle-scurve"), help="draw a path")
     draw.add_argument(
-        "--radius", type=positive_float, default=0.40, help="the circle's radius, m (default 0.40)"
+        "--color",
+        choices=("stroke", "force"),
+        default="stroke",
+        help="stroke: the share of the stroke used; force: the rigid-body actuator force "
+        "(needs the machine's mass properties)",
+    )
+    draw.add_argument(
+        "--trajectory",
+        metavar="NAME|FILE",
+        help="draw a path: circle, circle-scurve, or a CSV of time-stamped poses",
+    )
+    draw.add_argument(
+        "--radius", type=positive_float, default=0.40, help="the circle's radius (default 0.40 m)"
     )
     draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
     draw.add_argument("--json", action="store_true", help="print the numbers as JSON")

@@ -37,6 +37,8 @@ from ._core import HexapodError
 __all__ = [
     "COORDS",
     "LENGTHS",
+    "LENGTH_UNITS",
+    "TIME",
     "VOLTS",
     "TableError",
     "plain_columns",
@@ -54,6 +56,12 @@ LENGTHS = ("l1", "l2", "l3", "l4", "l5", "l6")
 
 VOLTS = ("v1", "v2", "v3", "v4", "v5", "v6")
 """Column names of motor voltages, V."""
+
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3, "in": 0.0254}
+"""Metres per unit of the lengths a table may be in (a machine file's `units`, --units)."""
+
+TIME = {"t": ("t", "time")}
+"""The time column (s) of a table of samples."""
 
 Columns = Mapping[str, Sequence[str]]
 """A table's columns: each canonical name with its aliases (lowercase), in the table's order."""

@@ -1,5 +1,5 @@
 //! Basins of convergence of the forward-kinematics iterations, on the Ingersoll machine and
-//! on the Z-up desk machine of `examples/desk_hexapod.toml` in two angle conventions.
+//! on the Z-up desk machine of `crates/hexa-core/machines/desk.toml` in two angle conventions.
 //!
 //! For random poses near home and random guesses at distance d from them (a uniformly random
 //! direction in (X/s, Y/s, Z/s, a1, a2, a3) space, s the machine's length scale: 1 m for the
@@ -127,8 +127,8 @@ fn main() {
     );
     println!("\n### Ingersoll (Y up, z-x-z), poses home ± (0.2 m, 0.2 rad)\n");
     table(&Machine::ingersoll(JointCode::SS), 1.0, 0.2, 0.0, trials);
-    let desk = Machine::from_toml_str(include_str!("../../../examples/desk_hexapod.toml"))
-        .expect("examples/desk_hexapod.toml");
+    let desk =
+        Machine::from_toml_str(include_str!("../machines/desk.toml")).expect("machines/desk.toml");
     for seq in ["xyz", "ZXZ"] {
         let mut f = hexa_core::machine_file::MachineFile::from_machine(&desk);
         f.orientation = seq.to_owned();

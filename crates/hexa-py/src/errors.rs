@@ -61,6 +61,13 @@ create_exception!(
     "A strut axis has come too close to the fixed axis of its universal joint.\n\nAttributes: `strut` (int, 0..5), `measure` (|n_i . c_i|), `threshold`."
 );
 
+create_exception!(
+    hexapod,
+    MachineWarning,
+    pyo3::exceptions::PyUserWarning,
+    "A valid machine with a number that is probably not what its file meant (lengths in the wrong unit, gravity in mm/s^2, ...): the message names the field and what was probably meant. `Machine.warnings` lists them."
+);
+
 /// Registers the exception classes on the module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -70,6 +77,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         base.setattr(name, py.None())?;
     }
     m.add("HexapodError", py.get_type::<HexapodError>())?;
+    m.add("MachineWarning", py.get_type::<MachineWarning>())?;
     m.add("MachineFileError", py.get_type::<MachineFileError>())?;
     m.add(
         "StrutOutOfRangeError",

@@ -1,6 +1,6 @@
 //! Kinematics methods of `hexapod.Machine` (section 4 and 5 of the paper) and `FkResult`.
 
-use hexa_core::fk::{fk_observed, FkMethod, FkOptions, FkResult};
+use hexa_core::fk::{fk_observed, Branch, FkMethod, FkOptions, FkResult};
 use hexa_core::kinematics::{
     ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, pose_from_rotation, rotation_at,
     strut_accelerations, strut_velocities,
@@ -39,9 +39,13 @@ pub(crate) struct PyFkResult {
     /// Residual ‖l(q) − l_given‖₂ at `q`, m.
     #[pyo3(get)]
     residual: Py<PyAny>,
-    /// Whether `residual < tol`.
+    /// Whether `residual < tol` and, with `branch="home"` (the default), `branch_ok`.
     #[pyo3(get)]
     converged: Py<PyAny>,
+    /// Whether `q` is in home's assembly mode: the platform on the same side of the base as
+    /// at home, and det J1⁻¹ of home's sign (False for the mirror image below the base).
+    #[pyo3(get)]
+    branch_ok: Py<PyAny>,
     /// The iterates q_0 (the guess) … q_k, shape (iterations + 1, 6), or None.
     #[pyo3(get)]
     history: Py<PyAny>,
@@ -50,7 +54,7 @@ pub(crate) struct PyFkResult {
 #[pymethods]
 impl PyFkResult {
     #[new]
-    #[pyo3(signature = (q, rotation, iterations, residual, converged, history = None))]
+    #[pyo3(signature = (q, rotation, iterations, residual, converged, history = None, branch_ok = None))]
     fn new(
         py: Python<'_>,
         q: Py<PyAny>,
@@ -59,15 +63,21 @@ impl PyFkResult {
         residual: Py<PyAny>,
         converged: Py<PyAny>,
         history: Option<Py<PyAny>>,
-    ) -> Self {
-        Self {
+        branch_ok: Option<Py<PyAny>>,
+    ) -> PyResult<Self> {
+        let branch_ok = match branch_ok {
+            Some(b) => b,
+            None => true.into_pyobject(py)?.to_owned().into_any().unbind(),
+        };
+        Ok(Self {
             q,
             rotation,
             iterations,
             residual,
             converged,
+            branch_ok,
             history: history.unwrap_or_else(|| py.None()),
-        }
+        })
     }
 
     /// Pickling: the same fields, arrays copied by numpy's own pickling.
@@ -84,6 +94,7 @@ impl PyFkResult {
                 self.residual.clone_ref(py),
                 self.converged.clone_ref(py),
                 self.history.clone_ref(py),
+                self.branch_ok.clone_ref(py),
             ],
         )?;
         Ok((py.get_type::<PyFkResult>().into_any(), args))
@@ -91,12 +102,14 @@ impl PyFkResult {
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
-            "FkResult(q={}, rotation={}, iterations={}, residual={}, converged={}, history={})",
+            "FkResult(q={}, rotation={}, iterations={}, residual={}, converged={}, \
+             branch_ok={}, history={})",
             self.q.bind(py).repr()?,
             self.rotation.bind(py).repr()?,
             self.iterations.bind(py).repr()?,
             self.residual.bind(py).repr()?,
             self.converged.bind(py).repr()?,
+            self.branch_ok.bind(py).repr()?,
             self.history.bind(py).repr()?,
         ))
     }
@@ -119,7 +132,19 @@ fn fk_options(
     method: &str,
     max_step: f64,
     check_limits: bool,
+    branch: &str,
 ) -> PyResult<FkOptions> {
+    let branch = match branch {
+        "home" => Branch::Home,
+        "any" => Branch::Any,
+        other => {
+            return Err(invalid_argument(
+                py,
+                "branch",
+                format!("expected \"home\" or \"any\", got {other:?}"),
+            ))
+        }
+    };
     let method = match method {
         "newton" => FkMethod::Newton,
         "damped" => FkMethod::Damped,
@@ -145,6 +170,7 @@ fn fk_options(
         method,
         max_step,
         check_stroke: check_limits,
+        branch,
     })
 }
 
@@ -171,6 +197,12 @@ fn single_result(
         residual: r.residual.into_pyobject(py)?.into_any().unbind(),
         converged: r
             .converged
+            .into_pyobject(py)?
+            .to_owned()
+            .into_any()
+            .unbind(),
+        branch_ok: r
+            .branch_ok
             .into_pyobject(py)?
             .to_owned()
             .into_any()
@@ -216,6 +248,7 @@ fn batch_fk(
         .collect();
     let residual: Vec<f64> = results.iter().map(|r| r.residual).collect();
     let converged: Vec<bool> = results.iter().map(|r| r.converged).collect();
+    let branch_ok: Vec<bool> = results.iter().map(|r| r.branch_ok).collect();
     let rots: Vec<Matrix3> = results.iter().map(|r| r.rot).collect();
     Ok(PyFkResult {
         q: PyArray1::from_vec(py, q)
@@ -226,6 +259,7 @@ fn batch_fk(
         iterations: PyArray1::from_vec(py, iterations).into_any().unbind(),
         residual: PyArray1::from_vec(py, residual).into_any().unbind(),
         converged: PyArray1::from_vec(py, converged).into_any().unbind(),
+        branch_ok: PyArray1::from_vec(py, branch_ok).into_any().unbind(),
         history: py.None(),
     })
 }
@@ -464,8 +498,14 @@ impl PyMachine {
     /// from the solution of the last row that converged (a warm start along a trajectory). A
     /// guess of shape (6,) is used for every row of a batch.
     ///
-    /// Returns `FkResult(q, rotation, iterations, residual, converged, history)`. Not
-    /// converging within `max_iter` is not an error: `converged` is False. A singular
+    /// Six lengths fit several poses (assembly modes): the one Newton finds depends on the
+    /// guess, and from a poor one it can be the platform mirrored through the base.
+    /// `FkResult.branch_ok` says whether the answer is in home's assembly mode (the platform
+    /// on home's side of the base's plane, det J1⁻¹ of home's sign). With `branch="home"`
+    /// (default) an answer in another mode has `converged` False; `branch="any"` accepts it.
+    ///
+    /// Returns `FkResult(q, rotation, iterations, residual, converged, branch_ok, history)`.
+    /// Not converging within `max_iter` is not an error: `converged` is False. A singular
     /// Jacobian at an iterate raises `SingularError`. `history=True` (single calls only)
     /// records the iterates.
     #[pyo3(signature = (
@@ -476,7 +516,8 @@ impl PyMachine {
         method = "newton",
         max_step = 0.5,
         history = false,
-        check_limits = true
+        check_limits = true,
+        branch = "home"
     ))]
     fn fk(
         &self,
@@ -489,9 +530,10 @@ impl PyMachine {
         max_step: f64,
         history: bool,
         check_limits: bool,
+        branch: &str,
     ) -> PyResult<PyFkResult> {
         let m = &self.inner;
-        let opts = fk_options(py, tol, max_iter, method, max_step, check_limits)?;
+        let opts = fk_options(py, tol, max_iter, method, max_step, check_limits, branch)?;
         let guess = match guess {
             None => None,
             Some(g) => Some(rows::<6>(g, "guess")?),

@@ -25,6 +25,10 @@ mod workspace;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "EXAMPLES",
+        pyo3::types::PyTuple::new(m.py(), hexa_core::examples::EXAMPLES)?,
+    )?;
     m.add_class::<machine::PyMachine>()?;
     m.add_class::<kinematics::PyFkResult>()?;
     m.add_class::<trajectory::PyTrajectory>()?;

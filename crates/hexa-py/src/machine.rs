@@ -67,10 +67,34 @@ impl PyMachine {
         })
     }
 
+    /// An example machine that ships with the package, by name: `"ingersoll"` (the paper's,
+    /// as `Machine.ingersoll()`) or `"desk"` (a desk-size Z-up 6-6 hexapod in roll-pitch-yaw,
+    /// with every table); `hexapod.EXAMPLES` lists them and `Machine.example_toml(name)`
+    /// gives the file itself, a starting point for one's own.
+    #[staticmethod]
+    fn example(py: Python<'_>, name: &str) -> PyResult<Self> {
+        Ok(Self {
+            inner: hexa_core::examples::example(name).py_err(py)?,
+        })
+    }
+
+    /// The machine file (TOML, with its comments) of the example machine `name`; for
+    /// `"ingersoll"`, which is built in, its `to_toml_str()`.
+    #[staticmethod]
+    fn example_toml(py: Python<'_>, name: &str) -> PyResult<String> {
+        match hexa_core::examples::example_file(name) {
+            Some(text) => Ok(text.to_owned()),
+            None => hexa_core::examples::example(name)
+                .and_then(|m| m.to_toml_string())
+                .py_err(py),
+        }
+    }
+
     /// Reads and validates a machine file (TOML; every key in `docs/machine-file.md`).
     ///
     /// Raises `MachineFileError` (with `field`, the dotted path of the bad field) for an
-    /// invalid file, `OSError` when the file cannot be read.
+    /// invalid file, `OSError` when the file cannot be read. A valid machine whose numbers
+    /// look like another unit's (see `Machine.warnings`) is loaded with a `MachineWarning`.
     #[staticmethod]
     fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let bytes = std::fs::read(&path).map_err(|e| os_error(&e, &path))?;
@@ -83,9 +107,7 @@ impl PyMachine {
     /// Reads and validates a machine from TOML text (every key in `docs/machine-file.md`).
     #[staticmethod]
     fn from_toml_str(py: Python<'_>, s: &str) -> PyResult<Self> {
-        Ok(Self {
-            inner: Machine::from_toml_str(s).py_err(py)?,
-        })
+        warned(py, Machine::from_toml_str(s).py_err(py)?)
     }
 
     /// Builds and validates a machine from a dict with the tree of the TOML file (`docs/machine-file.md`).
@@ -97,9 +119,28 @@ impl PyMachine {
     /// attachment points, unit U-joint axes, `length_min < length_max`, …).
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self {
-            inner: machine_from_py(d)?,
-        })
+        warned(d.py(), machine_from_py(d)?)
+    }
+
+    /// What looks wrong about this valid machine, one `"field: message"` each: a size beyond
+    /// 1 mm .. 50 m (lengths in mm or inches read as metres, or the reverse: set the file's
+    /// `units`), gravity beyond 100 m/s² (it is m/s² whatever `units` says), a screw lead
+    /// beyond 0.1 m per turn, balls wider than a quarter of the machine. Loading a machine
+    /// with any of them gives a `MachineWarning` for each; empty for a plausible machine.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        hexa_core::machine_file::warnings(&self.inner)
+            .iter()
+            .map(|w| w.to_string())
+            .collect()
+    }
+
+    /// The unit of the machine file's lengths (its `units` key: "m", "mm" or "in"), or None
+    /// when the file gives none (metres). The machine itself, and every method, is SI; the
+    /// unit only says how `to_toml` and `to_dict` write the lengths.
+    #[getter]
+    fn units(&self) -> Option<&'static str> {
+        self.inner.units().map(|u| u.as_str())
     }
 
     /// Writes the machine file (TOML) to `path`. `Machine.from_toml(path)` reads back a machine
@@ -273,6 +314,16 @@ impl PyMachine {
         let text = self.to_toml_str(py)?;
         PyTuple::new(py, [ctor, PyTuple::new(py, [text])?.into_any()])
     }
+}
+
+/// `m`, after a `MachineWarning` for each of its [`hexa_core::machine_file::warnings`].
+fn warned(py: Python<'_>, m: Machine) -> PyResult<PyMachine> {
+    let category = py.get_type::<crate::errors::MachineWarning>();
+    for w in hexa_core::machine_file::warnings(&m) {
+        let text = std::ffi::CString::new(w.to_string()).unwrap_or_default();
+        PyErr::warn(py, &category, &text, 2)?;
+    }
+    Ok(PyMachine { inner: m })
 }
 
 /// An `OSError` naming the file, as Python's own `open` raises it: `OSError(errno,

@@ -199,13 +199,14 @@ pub(crate) fn machine_to_py<'py>(py: Python<'py>, m: &Machine) -> PyResult<Bound
     value_to_py(py, &value)
 }
 
-/// One table of the schema dict of `m`, by its JSON pointer (`"/struts/part1"`).
+/// One table of the schema dict of `m`, by its JSON pointer (`"/struts/part1"`), in SI
+/// units whatever the file's `units` (the properties of `Machine` are SI).
 pub(crate) fn machine_table_to_py<'py>(
     py: Python<'py>,
     m: &Machine,
     pointer: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let value = serde_json::to_value(MachineFile::from_machine(m))
+    let value = serde_json::to_value(MachineFile::from_machine_si(m))
         .map_err(|e| machine_file_error(py, ROOT, &format!("cannot be serialized: {e}")))?;
     match value.pointer(pointer) {
         Some(v) => value_to_py(py, v),

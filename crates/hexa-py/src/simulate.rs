@@ -527,7 +527,9 @@ impl PyMachine {
     /// shapes, non-finite voltages or `x0`, more than 1e8 recorded rows, a callable
     /// returning the wrong shape) raise `HexapodError` naming
     /// them; an exception raised by the callable propagates as it is. Ctrl-C interrupts a
-    /// long run within about 0.1 s (`KeyboardInterrupt`; the partial result is lost).
+    /// long run between chunks of about 10⁴ steps: the `KeyboardInterrupt` raised carries,
+    /// as its attribute `record`, the record up to the last step done, with `status`
+    /// "interrupted" (also when the callable or `progress` raises `KeyboardInterrupt`).
     ///
     /// friction=True simulates Coulomb friction in the spherical joints (section 10; needs
     /// `[friction]`); a friction fixed point that fails stops the run like a singular pose.
@@ -709,12 +711,17 @@ impl PyMachine {
         let mut rec = Recorder::new();
         let mut py_error: Option<PyErr> = None;
         let mut stop: Option<hexa_core::simulate::SimStop> = None;
+        // Ctrl-C (or a KeyboardInterrupt from the callable or the progress callable): the
+        // run ends after the last whole step, and the exception carries what was recorded.
+        let mut interrupted: Option<PyErr> = None;
+        let is_interrupt =
+            |e: &PyErr| e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py);
         let mut x = x0;
         let mut k0 = 0usize;
         // Each chunk starts where the last one ended, on the same float (a breakpoint may
         // have moved that end off the grid by an ulp).
         let mut c0 = 0.0f64;
-        while k0 < steps && stop.is_none() {
+        while k0 < steps && stop.is_none() && interrupted.is_none() {
             let k1 = (k0 + chunk).min(steps);
             let c1 = if k1 == steps { t_end } else { k1 as f64 * dt };
             let opts = SimOptions {
@@ -781,7 +788,11 @@ impl PyMachine {
                 }),
             };
             if let Some(e) = py_error.take() {
-                return Err(e);
+                if !is_interrupt(&e) {
+                    return Err(e);
+                }
+                interrupted = Some(e);
+                break;
             }
             match result {
                 Ok(()) => {
@@ -791,9 +802,21 @@ impl PyMachine {
                 }
                 Err(s) => stop = Some(s),
             }
-            py.check_signals()?;
+            if let Err(e) = py.check_signals() {
+                if !is_interrupt(&e) {
+                    return Err(e);
+                }
+                interrupted = Some(e);
+                break;
+            }
             if let Some(p) = progress {
-                p.call1(((k0 as f64 / steps as f64).min(1.0),))?;
+                if let Err(e) = p.call1(((k0 as f64 / steps as f64).min(1.0),)) {
+                    if !is_interrupt(&e) {
+                        return Err(e);
+                    }
+                    interrupted = Some(e);
+                    break;
+                }
             }
         }
         let Recorder {
@@ -813,6 +836,13 @@ impl PyMachine {
             }
         }
         let (status, message) = match stop {
+            None if interrupted.is_some() => (
+                "interrupted",
+                Some(format!(
+                    "interrupted at t = {}: the record ends at the last step done",
+                    ts.last().copied().unwrap_or(0.0)
+                )),
+            ),
             None => ("ok", None),
             Some(stop) => {
                 match stop.error {
@@ -841,7 +871,8 @@ impl PyMachine {
         // Any row still without its voltage (none is known) is evaluated rather than left
         // NaN; a callable is then called once more at that time.
         for (k, v) in volts.iter_mut().enumerate() {
-            if v.iter().any(|x| x.is_nan()) {
+            // An interrupted callable is not called again: its last row keeps NaN.
+            if v.iter().any(|x| x.is_nan()) && !(source.is_none() && interrupted.is_some()) {
                 *v = match &source {
                     Some(src) => src.at(m, ts[k], Side::After).map_err(err)?,
                     None => match rows::<6>(&voltage.call1((ts[k],))?, "voltage")? {
@@ -874,6 +905,13 @@ impl PyMachine {
         d.set_item("l", crate::trajectory::stack(py, &lengths, false)?)?;
         d.set_item("status", status)?;
         d.set_item("message", message)?;
-        Ok(PyRecord::new(d))
+        let record = PyRecord::new(d);
+        match interrupted {
+            None => Ok(record),
+            Some(e) => {
+                e.value(py).setattr("record", Py::new(py, record)?)?;
+                Err(e)
+            }
+        }
     }
 }

@@ -35,6 +35,90 @@ pub enum FkMethod {
     Euler,
 }
 
+/// Which assembly mode an answer of [`fk`] may be in. Six strut lengths fit up to 40
+/// platform poses; Newton's method finds the one its guess leads to, which from a poor guess
+/// can be the platform mirrored through the base (below the floor of a Z-up machine).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Branch {
+    /// Home's assembly mode only ([`AssemblyMode::is_home`]): an answer in another is
+    /// returned with `converged == false` (and `branch_ok == false`).
+    #[default]
+    Home,
+    /// Any pose whose strut lengths match.
+    Any,
+}
+
+/// Where a platform pose lies among the assembly modes, as far as forward kinematics tells
+/// them apart: the side of the base it is on, and the sign of `det J1⁻¹` (which changes
+/// across a configuration singularity and under mirroring through the base).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssemblyMode {
+    /// The platform joints' centroid above the base joints' best-fit plane, m, measured
+    /// along its normal on home's side (positive on home's side; 0 when the machine's home
+    /// lies in that plane, where no side is judged).
+    pub side: f64,
+    /// `det J1⁻¹` (eq. 14), m³.
+    pub det_j1inv: f64,
+}
+
+impl AssemblyMode {
+    /// The mode of the platform at position `x` (m) and rotation `rot` (`W_R_P`), whose
+    /// mechanism Jacobian is `j1inv`.
+    pub fn at(m: &Machine, x: &Vector3, rot: &Matrix3, j1inv: &Matrix6) -> Self {
+        let h = &m.home_mode;
+        let centroid = x + rot * h.platform_centroid;
+        AssemblyMode {
+            side: h.base_normal.dot(&(centroid - h.base_centroid)),
+            det_j1inv: j1inv.determinant(),
+        }
+    }
+
+    /// Whether this is home's assembly mode: on home's side of the base (when the machine
+    /// has one) and with `det J1⁻¹` of home's sign.
+    pub fn is_home(&self, m: &Machine) -> bool {
+        let h = &m.home_mode;
+        let side_ok = h.base_normal == Vector3::zeros() || self.side > 0.0;
+        side_ok && self.det_j1inv * h.det_sign > 0.0
+    }
+}
+
+/// Home's assembly mode, for [`Machine`]'s constructors: the base joints' best-fit plane
+/// (the normal is the eigenvector of their scatter's smallest eigenvalue), turned to face
+/// the platform at home, and the sign of `det J1⁻¹` there.
+pub(crate) fn home_mode(m: &Machine) -> Result<crate::machine::HomeMode> {
+    let mean = |p: &[Vector3; 6]| p.iter().sum::<Vector3>() / 6.0;
+    let base_centroid = mean(&m.base_points);
+    let platform_centroid = mean(&m.platform_points);
+    let scatter = m
+        .base_points
+        .iter()
+        .map(|b| (b - base_centroid) * (b - base_centroid).transpose())
+        .sum::<Matrix3>();
+    let eig = scatter.symmetric_eigen();
+    let k = eig.eigenvalues.imin();
+    let mut normal: Vector3 = eig.eigenvectors.column(k).into_owned();
+    let x = Vector3::new(m.home[0], m.home[1], m.home[2]);
+    let rot = m.orientation.rotation(&angles_of(&m.home));
+    let offset = (x + rot * platform_centroid - base_centroid).dot(&normal);
+    let size = m
+        .base_points
+        .iter()
+        .map(|b| (b - base_centroid).norm())
+        .fold(m.length_max, f64::max);
+    if offset.abs() <= 1e-9 * size {
+        normal = Vector3::zeros();
+    } else if offset < 0.0 {
+        normal = -normal;
+    }
+    let (_, j1inv) = lengths_and_j1inv_at(m, &x, &rot)?;
+    Ok(crate::machine::HomeMode {
+        base_normal: normal,
+        base_centroid,
+        platform_centroid,
+        det_sign: j1inv.determinant().signum(),
+    })
+}
+
 /// Options of [`fk`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FkOptions {
@@ -50,6 +134,8 @@ pub struct FkOptions {
     pub max_step: f64,
     /// Whether to check `l_given` against the stroke limits first.
     pub check_stroke: bool,
+    /// Which assembly modes count as an answer (default: home's).
+    pub branch: Branch,
 }
 
 impl Default for FkOptions {
@@ -60,6 +146,7 @@ impl Default for FkOptions {
             method: FkMethod::Newton,
             max_step: 0.5,
             check_stroke: true,
+            branch: Branch::Home,
         }
     }
 }
@@ -79,8 +166,31 @@ pub struct FkResult {
     pub iterations: usize,
     /// `‖l − l_given‖₂` at the last iterate, m.
     pub residual: f64,
-    /// `residual < tol`.
+    /// `residual < tol`, and with [`Branch::Home`] also `branch_ok`.
     pub converged: bool,
+    /// Whether the last iterate is in home's assembly mode ([`AssemblyMode::is_home`]).
+    pub branch_ok: bool,
+}
+
+/// The result at the last iterate `(x, rot)` with mechanism Jacobian `j1inv`.
+fn finish(
+    m: &Machine,
+    opts: &FkOptions,
+    (x, rot, j1inv): (&Vector3, &Matrix3, &Matrix6),
+    q: Pose6,
+    iterations: usize,
+    residual: f64,
+    met: bool,
+) -> FkResult {
+    let branch_ok = AssemblyMode::at(m, x, rot, j1inv).is_home(m);
+    FkResult {
+        q,
+        rot: *rot,
+        iterations,
+        residual,
+        converged: met && residual < opts.tol && (branch_ok || opts.branch == Branch::Any),
+        branch_ok,
+    }
 }
 
 /// Most halvings of a damped step before giving up on the line search (step 2⁻³⁰ of the full).
@@ -269,13 +379,8 @@ fn fk_pose(
             what: "forward kinematics residual",
         });
     }
-    Ok(FkResult {
-        q: pose_of(&x, &seq.angles(&rot, &reference)),
-        rot,
-        iterations: k,
-        residual: res,
-        converged: !stalled && res < opts.tol,
-    })
+    let q = pose_of(&x, &seq.angles(&rot, &reference));
+    Ok(finish(m, opts, (&x, &rot, &j1), q, k, res, !stalled))
 }
 
 /// The paper's Newton–Raphson on the Euler angles (eqs. 27–29).
@@ -299,13 +404,10 @@ fn fk_euler(
         k += 1;
         observe(k, &q, res);
     }
-    Ok(FkResult {
-        q,
-        rot: m.orientation.rotation(&angles_of(&q)),
-        iterations: k,
-        residual: res,
-        converged: res < opts.tol,
-    })
+    let x = Vector3::new(q[0], q[1], q[2]);
+    let rot = m.orientation.rotation(&angles_of(&q));
+    let (_, j1inv) = lengths_and_j1inv_at(m, &x, &rot)?;
+    Ok(finish(m, opts, (&x, &rot, &j1inv), q, k, res, true))
 }
 
 #[cfg(test)]
@@ -461,6 +563,75 @@ mod tests {
             r.converged && (r.q - Vector6::from(EQ30)).amax() < 1e-9,
             "{r:?}"
         );
+    }
+
+    #[test]
+    fn the_mirror_assembly_mode_is_not_an_answer_unless_any_branch_is_asked_for() {
+        // Issue 14, item 5: `hexapod fk --guess 0 0 -0.4 0 0 0` on a Z-up machine answered
+        // with the platform below the base, `converged 1`.
+        // Standing on a Z-up base, and hanging below a Y-up one (the Ingersoll machine with
+        // its base joints levelled, so that the base has a mirror plane).
+        let mut hanging =
+            crate::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        hanging.base.points.iter_mut().for_each(|b| b[1] = 2.9);
+        let cases = [
+            (z_up("xyz"), 2, -1.0),
+            (hanging.to_machine().unwrap(), 1, 1.0),
+        ];
+        for (m, vertical, below) in cases {
+            let home = *m.home();
+            let l = ik(&m, &home).unwrap();
+            let r = fk(&m, &l, &home, &FkOptions::default()).unwrap();
+            assert!(r.converged && r.branch_ok, "{r:?}");
+            // The platform mirrored through the (planar) base: the same strut lengths. Its
+            // joints are coplanar in P (z = const), so the mirror image is the rotation
+            // S R D (S the mirror in W, D = diag(1, 1, -1) in P) and a translation.
+            let h = &m.home_mode;
+            let n = h.base_normal;
+            let mirror = |v: Vector3| v - n * (2.0 * n.dot(&(v - h.base_centroid)));
+            let x = Vector3::new(home[0], home[1], home[2]);
+            let rot = m.orientation().rotation(&angles_of(&home));
+            let s_mat = Matrix3::identity() - n * n.transpose() * 2.0;
+            let rot2 = s_mat * rot * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+            let a0 = m.platform_points()[0];
+            let x2 = mirror(x + rot * a0) - rot2 * a0;
+            let a2 = m.orientation().angles(&rot2, &Vector3::zeros());
+            let guess = Pose6::new(x2.x, x2.y, x2.z, a2.x, a2.y, a2.z);
+            let (l2, _) = lengths_and_j1inv_at(&m, &x2, &rot2).unwrap();
+            assert!((l2 - l).amax() < 1e-12, "{}", l2 - l);
+            let r = fk(&m, &l, &guess, &FkOptions::default()).unwrap();
+            assert!(r.residual < 1e-10, "{r:?}");
+            assert!(!r.branch_ok && !r.converged, "{r:?}");
+            let mode = AssemblyMode::at(
+                &m,
+                &x2,
+                &rot2,
+                &lengths_and_j1inv_at(&m, &x2, &rot2).unwrap().1,
+            );
+            assert!(
+                mode.side < 0.0 && mode.det_j1inv * h.det_sign < 0.0,
+                "{mode:?}"
+            );
+            // The vertical coordinate is on the other side of the base.
+            assert!(
+                (r.q[vertical] - h.base_centroid[vertical]) * below > 0.0,
+                "{r:?}"
+            );
+            let any = FkOptions {
+                branch: Branch::Any,
+                ..Default::default()
+            };
+            let r = fk(&m, &l, &guess, &any).unwrap();
+            assert!(r.converged && !r.branch_ok, "{r:?}");
+            // The paper's iteration reports the mode too.
+            let euler = FkOptions {
+                method: FkMethod::Euler,
+                ..Default::default()
+            };
+            if let Ok(r) = fk(&m, &l, &guess, &euler) {
+                assert!(!r.converged || r.branch_ok, "{r:?}");
+            }
+        }
     }
 
     /// The Ingersoll geometry stood upright (Z up, base at z = 0), described in z-x-z, whose

@@ -162,6 +162,125 @@ pub struct Limits {
     pub cond_j1inv_max: Option<f64>,
 }
 
+/// The unit of the lengths of a machine file (its optional `units` key): SI inside, the
+/// file's unit on the way in and out, so that a file written in mm reads and writes in mm.
+/// Every key whose SI unit is the metre is in this unit — positions, distances, the stroke,
+/// the ball radius — and so is the screw lead (length per revolution); every other key
+/// (gravity in m/s², masses, inertias in kg·m², the drive's constants) stays SI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum LengthUnit {
+    /// Metres (the default).
+    #[serde(rename = "m")]
+    Metre,
+    /// Millimetres.
+    #[serde(rename = "mm")]
+    Millimetre,
+    /// Inches (25.4 mm exactly).
+    #[serde(rename = "in")]
+    Inch,
+}
+
+impl LengthUnit {
+    /// The unit's symbol in the machine file: `"m"`, `"mm"` or `"in"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LengthUnit::Metre => "m",
+            LengthUnit::Millimetre => "mm",
+            LengthUnit::Inch => "in",
+        }
+    }
+
+    /// Parses `"m"`, `"mm"` or `"in"`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "m" => Some(LengthUnit::Metre),
+            "mm" => Some(LengthUnit::Millimetre),
+            "in" => Some(LengthUnit::Inch),
+            _ => None,
+        }
+    }
+
+    /// Metres per unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::Metre => 1.0,
+            LengthUnit::Millimetre => 1e-3,
+            LengthUnit::Inch => 0.0254,
+        }
+    }
+
+    /// `x` of this unit in metres, correctly rounded where one rounding can do it: mm by
+    /// one division by 1000, inches as `x·254` (exact for the few digits a drawing gives)
+    /// divided by 10⁴.
+    pub fn to_si(self, x: f64) -> f64 {
+        match self {
+            LengthUnit::Metre => x,
+            LengthUnit::Millimetre => x / 1000.0,
+            LengthUnit::Inch => x * 254.0 / 10_000.0,
+        }
+    }
+
+    /// `y` m in this unit: of the doubles next to `y / metres()`, the one that reads back
+    /// as `y` exactly (`to_si`), preferring the shortest decimal, so that a file written in
+    /// mm is read back bit for bit and a value the file gave is written as it was given.
+    pub fn from_si(self, y: f64) -> f64 {
+        let x0 = match self {
+            LengthUnit::Metre => return y,
+            LengthUnit::Millimetre => y * 1000.0,
+            LengthUnit::Inch => y * 10_000.0 / 254.0,
+        };
+        // x0 itself unless a neighbour reads back too and is strictly shorter (so that 0 is
+        // never written as -0).
+        let mut best = x0;
+        let mut best_len = if self.to_si(x0) == y {
+            shortest_len(x0)
+        } else {
+            usize::MAX
+        };
+        let mut x = prev_float(prev_float(x0));
+        for _ in 0..5 {
+            if x != x0 && self.to_si(x) == y {
+                let len = shortest_len(x);
+                if len < best_len {
+                    (best, best_len) = (x, len);
+                }
+            }
+            x = next_float(x);
+        }
+        best
+    }
+}
+
+/// Decimal digits of the shortest representation of `x` that reads back as `x`, counted
+/// without allocating.
+fn shortest_len(x: f64) -> usize {
+    struct Count(usize);
+    impl core::fmt::Write for Count {
+        fn write_str(&mut self, s: &str) -> core::fmt::Result {
+            self.0 += s.len();
+            Ok(())
+        }
+    }
+    let mut c = Count(0);
+    let _ = core::fmt::write(&mut c, format_args!("{x:e}"));
+    c.0
+}
+
+fn next_float(x: f64) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
+    if x == 0.0 {
+        return f64::from_bits(1);
+    }
+    let b = x.to_bits();
+    f64::from_bits(if x > 0.0 { b + 1 } else { b - 1 })
+}
+
+fn prev_float(x: f64) -> f64 {
+    -next_float(-x)
+}
+
 /// The inertial description of a machine: the platform's and the struts' mass properties
 /// (section 7). All of it or none of it is in a machine file; the dynamics need it, the
 /// kinematics do not.
@@ -203,6 +322,26 @@ pub struct Machine {
     pub(crate) actuator: Option<Actuator>,
     pub(crate) friction: Option<Friction>,
     pub(crate) limits: Option<Limits>,
+    /// The machine file's `units`, kept so that the machine is written back in it.
+    pub(crate) units: Option<LengthUnit>,
+    /// The assembly mode of home, against which forward kinematics judges its answers:
+    /// the unit normal of the base's plane on the side of the platform at home, and the
+    /// sign of `det J1⁻¹` there (see [`crate::fk::AssemblyMode`]). Set by every constructor.
+    pub(crate) home_mode: HomeMode,
+}
+
+/// The assembly mode of a machine's home pose (computed once, when the machine is built).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct HomeMode {
+    /// Unit normal of the base joints' best-fit plane, pointing to the platform's side at
+    /// home (zero when home's platform lies in that plane: the side is then not judged).
+    pub(crate) base_normal: Vector3,
+    /// The base joints' centroid in W, m.
+    pub(crate) base_centroid: Vector3,
+    /// The platform joints' centroid in P, m.
+    pub(crate) platform_centroid: Vector3,
+    /// The sign of `det J1⁻¹` at home (±1).
+    pub(crate) det_sign: f64,
 }
 
 /// The Ingersoll machine's home pose `(0, 0.3, 0, 0, −π/2, 0)` (docs/machine-file.md): the platform
@@ -296,9 +435,11 @@ impl Machine {
             }),
             friction: Some(Friction::new(0.1, 0.025)),
             limits: None,
+            units: None,
+            home_mode: HomeMode::default(),
         };
-        debug_assert!(m.validate().is_ok());
-        m
+        // The built-in machine is valid: `finish` only sets its home's assembly mode.
+        crate::machine_file::finish(m).expect("the built-in machine is valid")
     }
 
     /// The machine's name.
@@ -353,6 +494,11 @@ impl Machine {
     /// Joint limits, when the machine has a `[limits]` table.
     pub fn limits(&self) -> Option<&Limits> {
         self.limits.as_ref()
+    }
+    /// The unit of the machine file's lengths (`units`), when the file gave one; the machine
+    /// itself is SI.
+    pub fn units(&self) -> Option<LengthUnit> {
+        self.units
     }
     /// Friction parameters, when the machine has a `[friction]` table.
     pub fn friction(&self) -> Option<&Friction> {
@@ -423,9 +569,9 @@ impl Machine {
             .into_inner();
         let mean = |p: &PerStrut3| p.iter().fold(Vector3::zeros(), |acc, v| acc + v) / 6.0;
         let (cb, cp) = (mean(&self.base_points), rot * mean(&self.platform_points));
-        let target = 0.5 * (self.length_min + self.length_max);
-        // Above the world origin beyond rounding (a base plane through the origin, as most
-        // Z-up machine files have it, stands the platform on the base).
+        let target = 0.5 * self.length_min + 0.5 * self.length_max; // no overflow
+                                                                    // Above the world origin beyond rounding (a base plane through the origin, as most
+                                                                    // Z-up machine files have it, stands the platform on the base).
         let scale = self
             .base_points
             .iter()
@@ -446,7 +592,7 @@ impl Machine {
                 .sum::<f64>()
                 / 6.0
         };
-        let (mut lo, mut hi) = (0.0, 2.0 * self.length_max);
+        let (mut lo, mut hi) = (0.0, (2.0 * self.length_max).min(f64::MAX));
         for _ in 0..80 {
             let mid = 0.5 * (lo + hi);
             if mean_len(mid) < target {

@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
-use crate::machine::{Actuator, Friction, JointCode, Limits, Machine, MassProperties, StrutPart};
+use crate::machine::{
+    Actuator, Friction, HomeMode, JointCode, LengthUnit, Limits, Machine, MassProperties, StrutPart,
+};
 use crate::rotation::EulerSequence;
 use crate::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 
@@ -14,6 +16,10 @@ use crate::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 pub struct MachineFile {
     /// Free-form name.
     pub name: String,
+    /// The unit of every length of the file (`"m"`, `"mm"` or `"in"`; metres when absent):
+    /// see [`LengthUnit`]. The machine itself is SI.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<LengthUnit>,
     /// The Euler sequence of `q[3..6]`, spelled as scipy's `Rotation.from_euler` spells it
     /// (uppercase intrinsic, lowercase extrinsic); `"ZXZ"` when absent.
     #[serde(
@@ -379,8 +385,47 @@ impl MachineFile {
         toml::to_string(self).map_err(|e| field_err("<toml>", e.to_string()))
     }
 
-    /// Builds and validates the machine the file describes.
+    /// The same file with `f` applied to every length (every key whose SI unit is the metre,
+    /// and the screw lead): the one list of the file's lengths, used both ways by `units`.
+    fn map_lengths(&self, f: impl Fn(f64) -> f64) -> MachineFile {
+        let mut out = self.clone();
+        let rows = |v: &mut Vec<[f64; 3]>| v.iter_mut().flatten().for_each(|x| *x = f(*x));
+        rows(&mut out.platform.points);
+        rows(&mut out.base.points);
+        if let Some(h) = out.home.as_mut() {
+            h[..3].iter_mut().for_each(|x| *x = f(*x));
+        }
+        if let Some(c) = out.platform.com.as_mut() {
+            c.iter_mut().for_each(|x| *x = f(*x));
+        }
+        out.struts.length_min = f(out.struts.length_min);
+        out.struts.length_max = f(out.struts.length_max);
+        if let Some(p) = out.struts.part1.as_mut() {
+            p.com_from_platform_joint = f(p.com_from_platform_joint);
+        }
+        if let Some(p) = out.struts.part2.as_mut() {
+            p.com_from_base_joint = f(p.com_from_base_joint);
+        }
+        if let Some(a) = out.actuator.as_mut() {
+            a.screw_pitch = f(a.screw_pitch);
+        }
+        if let Some(fr) = out.friction.as_mut() {
+            fr.ball_radius = f(fr.ball_radius);
+        }
+        out
+    }
+
+    /// Builds and validates the machine the file describes (its lengths converted from the
+    /// file's `units` to metres).
     pub fn to_machine(&self) -> Result<Machine> {
+        match self.units {
+            Some(u) if u != LengthUnit::Metre => self.map_lengths(|x| u.to_si(x)).build(),
+            _ => self.build(),
+        }
+    }
+
+    /// [`MachineFile::to_machine`] of a file whose lengths are already in metres.
+    fn build(&self) -> Result<Machine> {
         let platform_points = six_points("platform.points", &self.platform.points)?;
         let base_points = six_points("base.points", &self.base.points)?;
         let joints: [JointCode; N_STRUTS] = match &self.struts.joints {
@@ -463,7 +508,7 @@ impl MachineFile {
             )
         })?;
         let mass = self.mass_properties()?;
-        let mut m = Machine {
+        let m = Machine {
             name: self.name.clone(),
             orientation,
             gravity: Vector3::from(self.gravity),
@@ -479,13 +524,10 @@ impl MachineFile {
             actuator: self.actuator,
             friction: self.friction,
             limits: self.limits,
+            units: self.units,
+            home_mode: HomeMode::default(),
         };
-        validate(&m)?;
-        if !m.home_given {
-            m.home = m.derived_home();
-        }
-        check_architecture(&m)?;
-        Ok(m)
+        finish(m)
     }
 
     /// The mass properties: all five entries or none of them.
@@ -544,8 +586,18 @@ impl MachineFile {
         }
     }
 
-    /// The file describing `m`.
+    /// The file describing `m`, its lengths in `m`'s file unit.
     pub fn from_machine(m: &Machine) -> Self {
+        let si = Self::from_machine_si(m);
+        match m.units {
+            Some(u) if u != LengthUnit::Metre => si.map_lengths(|y| u.from_si(y)),
+            _ => si,
+        }
+    }
+
+    /// The file describing `m` with every length in metres, whatever `m`'s file unit (its
+    /// `units` is still `m`'s): the tables as the SI machine holds them.
+    pub fn from_machine_si(m: &Machine) -> Self {
         let pts = |p: &[Vector3; 6]| p.iter().map(|v| [v.x, v.y, v.z]).collect::<Vec<_>>();
         let first = m.joints[0];
         let joints = if m.joints.iter().all(|&j| j == first) {
@@ -566,6 +618,7 @@ impl MachineFile {
         };
         MachineFile {
             name: m.name.clone(),
+            units: m.units,
             orientation: m.orientation.as_str().to_owned(),
             gravity: [m.gravity.x, m.gravity.y, m.gravity.z],
             home: m.home_given.then(|| {
@@ -621,8 +674,167 @@ impl Machine {
     }
 }
 
-/// Smallest distance, m, between two attachment points on the same body.
+/// Smallest spread, m, of the attachment points of one body: six points within this of
+/// one point or of one line leave the platform free to turn.
 pub const MIN_POINT_SEPARATION: f64 = 1e-6;
+
+/// Validates `m` and completes it: the derived home (when the file gives none), the checks
+/// of what is derived from the fields (home, its strut lengths and the conditioning of
+/// `J1⁻¹` there must be finite: a stroke of 1e20 m loads otherwise, with home 5e19 m away
+/// and J1⁻¹ singular in double precision), the architecture, and home's assembly mode.
+pub(crate) fn finish(mut m: Machine) -> Result<Machine> {
+    validate(&m)?;
+    if !m.home_given {
+        m.home = m.derived_home();
+    }
+    check_derived(&m)?;
+    check_duplicate_struts(&m)?;
+    check_architecture(&m)?;
+    check_home_regular(&m)?;
+    m.home_mode = crate::fk::home_mode(&m)?;
+    Ok(m)
+}
+
+/// The field a derived quantity is charged to: `home` when the file gives it, otherwise the
+/// stroke, whose mid-point places the derived home.
+fn derived_field(m: &Machine) -> &'static str {
+    if m.home_given {
+        "home"
+    } else {
+        "struts.length_max"
+    }
+}
+
+fn check_derived(m: &Machine) -> Result<()> {
+    let field = derived_field(m);
+    let stroke = format!(
+        "the stroke [{}, {}] m",
+        num(m.length_min),
+        num(m.length_max)
+    );
+    let home = m.home;
+    let (what, given) = if m.home_given {
+        ("home", "")
+    } else {
+        (
+            "the home derived from it",
+            " (mean strut length at mid-stroke)",
+        )
+    };
+    if let Some(k) = home.iter().position(|x| !x.is_finite()) {
+        return Err(field_err(
+            field,
+            format!(
+                "{what}{given} is not finite ([{k}] = {}) with {stroke}: are the lengths in \
+                 metres? (see the key `units`)",
+                home[k]
+            ),
+        ));
+    }
+    let l = crate::kinematics::Pose::new(m, &home)
+        .map(|p| p.l)
+        .map_err(|e| {
+            field_err(
+                field,
+                format!(
+                    "at {what} {}{given} with {stroke}: {e}; are the lengths in metres? (see the \
+                 key `units`)",
+                    show(&home)
+                ),
+            )
+        })?;
+    if let Some(k) = l.iter().position(|x| !x.is_finite()) {
+        return Err(field_err(
+            field,
+            format!(
+                "at {what} {} strut {k}'s length is not finite ({})",
+                show(&home),
+                l[k]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `J1⁻¹` must be regular at home, where forward kinematics starts (after the architecture
+/// check, which says why when it is singular everywhere).
+fn check_home_regular(m: &Machine) -> Result<()> {
+    let field = derived_field(m);
+    let stroke = format!(
+        "the stroke [{}, {}] m",
+        num(m.length_min),
+        num(m.length_max)
+    );
+    let home = m.home;
+    let (what, given) = if m.home_given {
+        ("home", "")
+    } else {
+        (
+            "the home derived from it",
+            " (mean strut length at mid-stroke)",
+        )
+    };
+    let j1inv = crate::kinematics::Pose::new(m, &home)
+        .map(|p| p.j1inv)
+        .map_err(|e| field_err(field, format!("at {what} {}: {e}", show(&home))))?;
+    let sv = j1inv.singular_values();
+    let (lo, hi) = (sv.min(), sv.max());
+    if !(lo > 0.0 && hi.is_finite() && (hi / lo).is_finite()) {
+        return Err(field_err(
+            field,
+            format!(
+                "J1^-1 is singular at {what} {}{given} (cond(J1^-1) = {:e}): no pose there \
+                 can be held, and forward kinematics starts from home; with {stroke}, are the \
+                 lengths in metres? (see the key `units`)",
+                show(&home),
+                hi / lo
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `x` for a message: plainly, or in exponent form when it is very large or very small.
+fn num(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+fn show(q: &Pose6) -> String {
+    format!(
+        "[{:.6e}, {:.6e}, {:.6e}, {:.6}, {:.6}, {:.6}]",
+        q[0], q[1], q[2], q[3], q[4], q[5]
+    )
+}
+
+/// Two struts joining the same base point to the same platform point are one strut twice:
+/// `J1⁻¹` has two equal rows at every pose. Said in those words, before the architecture
+/// check would say only "singular".
+fn check_duplicate_struts(m: &Machine) -> Result<()> {
+    let same = |a: &Vector3, b: &Vector3| (a - b).norm() < MIN_POINT_SEPARATION;
+    for i in 0..N_STRUTS {
+        for j in 0..i {
+            if same(&m.base_points[i], &m.base_points[j])
+                && same(&m.platform_points[i], &m.platform_points[j])
+            {
+                return Err(field_err(
+                    format!("platform.points[{i}]"),
+                    format!(
+                        "struts {j} and {i} join the same base point (base.points[{j}] = \
+                         base.points[{i}]) to the same platform point (platform.points[{j}] = \
+                         platform.points[{i}]): one strut twice, so J1^-1 is singular at every \
+                         pose; a 3-3 design pairs each base point with two different platform \
+                         points"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
 
 fn finite(field: &str, v: f64) -> Result<()> {
     if v.is_finite() {
@@ -658,24 +870,29 @@ fn finite3(field: &str, v: &Vector3) -> Result<()> {
     }
 }
 
+/// Finite points that span a plane. Points may coincide — two struts on one joint, as in
+/// 6-3, 3-6 and 3-3 designs — as long as the architecture check finds the design regular.
 fn check_points(field: &str, pts: &[Vector3; 6]) -> Result<()> {
     for (i, p) in pts.iter().enumerate() {
         finite3(&format!("{field}[{i}]"), p)?;
     }
-    for i in 0..N_STRUTS {
-        for j in 0..i {
-            let d = (pts[i] - pts[j]).norm();
-            if d < MIN_POINT_SEPARATION {
-                return Err(field_err(
-                    format!("{field}[{i}]"),
-                    format!("coincides with {field}[{j}] (distance {d:e} m)"),
-                ));
-            }
-        }
+    let p0 = pts[0];
+    let (far, reach) = pts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (k, (p - p0).norm()))
+        .fold((0, 0.0), |best, x| if x.1 > best.1 { x } else { best });
+    if reach < MIN_POINT_SEPARATION {
+        return Err(field_err(
+            format!("{field}[1]"),
+            format!(
+                "all six points coincide with {field}[0] (within {reach:e} m): a body needs \
+                 at least three joints not on one line"
+            ),
+        ));
     }
-    // Six collinear attachment points leave the platform free to turn about their line.
-    let (p0, p1) = (pts[0], pts[1]);
-    let axis = (p1 - p0).normalize();
+    // Attachment points on one line leave the platform free to turn about it.
+    let axis = (pts[far] - p0) / reach;
     let spread = pts
         .iter()
         .map(|p| (p - p0).cross(&axis).norm())
@@ -763,6 +980,146 @@ fn check_architecture(m: &Machine) -> Result<()> {
              platform.points against base.points)"
         ),
     ))
+}
+
+/// A number of a valid machine that is probably not what its file meant: a machine the size
+/// of a building or of a grain of sand (lengths in the wrong unit), gravity in mm/s², a
+/// screw lead or a ball radius in mm written as metres. Said, not refused.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Warning {
+    /// Dotted path of the field, as [`HexaError::MachineFile`] names it.
+    pub field: String,
+    /// What looks wrong, and what was probably meant.
+    pub message: String,
+}
+
+impl core::fmt::Display for Warning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// Above this size, m, a machine is probably written in mm (or inches) read as metres.
+pub const SIZE_MAX: f64 = 50.0;
+/// Below this size, m, a machine is probably written in metres read as mm (or inches).
+pub const SIZE_MIN: f64 = 1e-3;
+
+/// The [`Warning`]s of `m`: its size (the largest of the base's and the platform's extent and
+/// the longest stroke) beyond [`SIZE_MIN`] .. [`SIZE_MAX`], gravity beyond 100 m/s², a screw
+/// lead beyond 0.1 m per turn, a ball radius beyond a quarter of the machine's size.
+pub fn warnings(m: &Machine) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let extent = |p: &[Vector3; 6]| {
+        let mut d: f64 = 0.0;
+        for i in 0..N_STRUTS {
+            for j in 0..i {
+                d = d.max((p[i] - p[j]).norm());
+            }
+        }
+        d
+    };
+    let sizes = [
+        ("base.points", extent(&m.base_points)),
+        ("platform.points", extent(&m.platform_points)),
+        ("struts.length_max", m.length_max),
+    ];
+    let (field, size) = sizes
+        .iter()
+        .copied()
+        .fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let unit = m.units.unwrap_or(LengthUnit::Metre);
+    // The value as the file gives it, when the file is not in metres.
+    let given = |x: f64| {
+        if unit == LengthUnit::Metre {
+            String::new()
+        } else {
+            format!(" ({} {} in the file)", num(unit.from_si(x)), unit.as_str())
+        }
+    };
+    let plausible = |x: f64| (0.01..=SIZE_MAX).contains(&x);
+    if size > SIZE_MAX {
+        let mut hints = Vec::new();
+        for (u, to_m) in [("mm", 1e-3), ("in", 0.0254)] {
+            let s = unit.from_si(size) * to_m;
+            if u != unit.as_str() && plausible(s) {
+                hints.push(format!("in {u} (units = \"{u}\") it would be {} m", num(s)));
+            }
+        }
+        let hint = if hints.is_empty() {
+            "check the file's lengths and its `units`".to_owned()
+        } else {
+            format!("if its lengths are {}", hints.join("; if "))
+        };
+        out.push(Warning {
+            field: field.to_owned(),
+            message: format!(
+                "the machine is {} m across{} (this field), larger than {SIZE_MAX} m: {hint}",
+                num(size),
+                given(size)
+            ),
+        });
+    }
+    if size < SIZE_MIN {
+        let hint = if unit == LengthUnit::Metre {
+            "check the file's lengths".to_owned()
+        } else {
+            format!(
+                "the file says units = \"{}\": if its lengths are in metres, remove the key",
+                unit.as_str()
+            )
+        };
+        out.push(Warning {
+            field: field.to_owned(),
+            message: format!(
+                "the machine is {} m across{} (this field), smaller than {SIZE_MIN} m: \
+                 {hint}",
+                num(size),
+                given(size)
+            ),
+        });
+    }
+    let g = m.gravity.norm();
+    if g > 100.0 {
+        out.push(Warning {
+            field: "gravity".to_owned(),
+            message: format!(
+                "|gravity| = {} m/s^2 is {:.0} g: gravity is in m/s^2 whatever `units` says \
+                 (9.81 on Earth)",
+                num(g),
+                g / 9.81
+            ),
+        });
+    }
+    if let Some(a) = &m.actuator {
+        if a.screw_pitch > 0.1 {
+            out.push(Warning {
+                field: "actuator.screw_pitch".to_owned(),
+                message: format!(
+                    "a lead of {} m per turn{} is longer than any ballscrew's: in mm it \
+                     would be {} m",
+                    num(a.screw_pitch),
+                    given(a.screw_pitch),
+                    num(unit.from_si(a.screw_pitch) * 1e-3)
+                ),
+            });
+        }
+    }
+    if let Some(f) = &m.friction {
+        if f.ball_radius > 0.25 * size {
+            out.push(Warning {
+                field: "friction.ball_radius".to_owned(),
+                message: format!(
+                    "balls of {} m radius{} on a machine {} m across: in mm the radius \
+                     would be {} m",
+                    num(f.ball_radius),
+                    given(f.ball_radius),
+                    num(size),
+                    num(unit.from_si(f.ball_radius) * 1e-3)
+                ),
+            });
+        }
+    }
+    out
 }
 
 /// Validates every field of `m` (see [`Machine::validate`]).
@@ -1115,9 +1472,12 @@ mod tests {
             &good.replace("resistance = 1.0", "resistance = nan"),
             "actuator.resistance",
         );
-        expect_field(
-            &good.replace("[0.1125, 0.1949, -0.228]", "[0.225, 0.0, -0.228]"),
-            "platform.points[1]",
+        // All six platform joints in one point.
+        let mut f = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        f.platform.points = vec![[0.225, 0.0, -0.228]; 6];
+        assert!(
+            matches!(f.to_machine(), Err(HexaError::MachineFile { field, message })
+                if field == "platform.points[1]" && message.contains("all six points coincide")),
         );
         expect_field(
             &good.replace("inertia_normal = 5.0", "inertia_normal = -5.0"),
@@ -1172,6 +1532,236 @@ mod tests {
         f.platform.points = (0..6).map(|i| platform[(i + 1) % 6]).collect();
         let ok = f.to_machine();
         assert!(ok.is_ok(), "{:?}", ok.err());
+    }
+
+    /// The Ingersoll file with the pairs of points `pairs` of `side` ("base" or "platform")
+    /// merged into their mid-points.
+    fn merged(f: &MachineFile, side: &str, pairs: [(usize, usize); 3]) -> MachineFile {
+        let mut f = f.clone();
+        let pts = if side == "base" {
+            &mut f.base.points
+        } else {
+            &mut f.platform.points
+        };
+        for (i, j) in pairs {
+            let mid: [f64; 3] = core::array::from_fn(|k| 0.5 * (pts[i][k] + pts[j][k]));
+            (pts[i], pts[j]) = (mid, mid);
+        }
+        f
+    }
+
+    #[test]
+    fn coincident_joints_6_3_3_6_and_3_3_designs_load_and_work() {
+        // Issue 14, item 13: two struts on one joint were refused ("coincides with").
+        let base = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        let neighbours = [(0, 1), (2, 3), (4, 5)];
+        let crossed = [(1, 2), (3, 4), (5, 0)];
+        let designs = [
+            (
+                "6-3: platform joints in pairs",
+                merged(&base, "platform", crossed),
+            ),
+            (
+                "3-6: base joints in pairs",
+                merged(&base, "base", neighbours),
+            ),
+            (
+                "3-3: both, each base joint to two platform joints",
+                merged(&merged(&base, "base", neighbours), "platform", crossed),
+            ),
+        ];
+        for (what, f) in designs {
+            let m = f.to_machine().unwrap_or_else(|e| panic!("{what}: {e}"));
+            let q = Pose6::new(0.05, 0.32, -0.04, 0.03, -1.5, -0.02);
+            let l = crate::kinematics::ik(&m, &q).unwrap();
+            let r = crate::fk::fk(&m, &l, m.home(), &Default::default()).unwrap();
+            assert!(r.converged && r.branch_ok, "{what}: {r:?}");
+            assert!((r.q - q).amax() < 1e-9, "{what}: {}", r.q - q);
+            let z = crate::types::Vector6::zeros();
+            let force = crate::dynamics::inverse_dynamics(&m, &q, &z, &z).unwrap();
+            let back = crate::dynamics::forward_dynamics(&m, &q, &z, &force).unwrap();
+            assert!(back.amax() < 1e-9, "{what}: FD(ID) = {back}");
+        }
+    }
+
+    #[test]
+    fn one_strut_twice_is_refused_with_the_reason() {
+        // A "3-3" whose pairs coincide at both ends of the same two struts.
+        let base = MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+        let pairs = [(0, 1), (2, 3), (4, 5)];
+        let f = merged(&merged(&base, "base", pairs), "platform", pairs);
+        match f.to_machine() {
+            Err(HexaError::MachineFile { field, message }) => {
+                assert_eq!(field, "platform.points[1]");
+                assert!(
+                    message.contains("struts 0 and 1 join the same base point"),
+                    "{message}"
+                );
+                assert!(message.contains("one strut twice"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_stroke_too_large_for_double_precision_is_refused_at_the_stroke() {
+        // Issue 14, items 1 and 2: length_max = 8.98846567431158e+307 gave home
+        // [nan, nan, inf, 0, 0, 0]; 1e20 loaded with home Z = 5e19 m and cond(J1^-1) = inf.
+        let mut f = kinematics_only();
+        f.home = None;
+        for length_max in [8.98846567431158e307, 1e308, f64::MAX, 1e20] {
+            f.struts.length_max = length_max;
+            match f.to_machine() {
+                Err(HexaError::MachineFile { field, message }) => {
+                    assert_eq!(field, "struts.length_max", "{length_max}: {message}");
+                    assert!(message.contains("units"), "{length_max}: {message}");
+                }
+                Ok(m) => panic!("{length_max}: loaded with home {}", m.home()),
+                Err(e) => panic!("{length_max}: {e}"),
+            }
+        }
+        // Both limits huge: their mid-point is finite, the home there is not.
+        f.struts.length_min = f64::MAX / 1.5;
+        f.struts.length_max = f64::MAX;
+        assert!(matches!(f.to_machine(),
+            Err(HexaError::MachineFile { field, message })
+                if field == "struts.length_max" && message.contains("units")));
+    }
+
+    #[test]
+    fn a_file_in_mm_or_inches_is_the_same_machine_and_is_written_back_as_given() {
+        let m = Machine::ingersoll(JointCode::US);
+        let si = MachineFile::from_machine(&m);
+        for (unit, scale) in [
+            (LengthUnit::Millimetre, 1000.0),
+            (LengthUnit::Inch, 1.0 / 0.0254),
+        ] {
+            let mut f = si.map_lengths(|y| y * scale);
+            f.units = Some(unit);
+            let text = f.to_toml_string().unwrap();
+            assert!(
+                text.contains(&format!("units = \"{}\"", unit.as_str())),
+                "{text}"
+            );
+            // Scaled here by a multiplication, the file may hold 1014.9999999999999 for
+            // 1015; the machine writes the shortest number that reads back the same.
+            let back = Machine::from_toml_str(&text).unwrap();
+            let text = back.to_toml_string().unwrap();
+            assert_eq!(back.units(), Some(unit));
+            // SI inside, to rounding of the conversion.
+            let (lo, hi) = back.stroke();
+            assert!(
+                (lo - 2.5).abs() < 1e-15 && (hi - 4.2).abs() < 1e-15,
+                "{lo} {hi}"
+            );
+            for i in 0..6 {
+                assert!((back.base_points()[i] - m.base_points()[i]).amax() < 1e-15);
+            }
+            assert!((back.home() - m.home()).amax() < 1e-15);
+            let a = back.actuator().unwrap().screw_pitch;
+            assert!((a - 0.01).abs() < 1e-17, "{a}");
+            assert!((back.friction().unwrap().ball_radius - 0.025).abs() < 1e-17);
+            // Everything that is not a length is as given.
+            assert_eq!(back.gravity(), m.gravity());
+            assert_eq!(
+                back.mass_properties().unwrap().platform_inertia,
+                m.mass_properties().unwrap().platform_inertia
+            );
+            // Written back in the file's unit, value for value, and stable.
+            let again = back.to_toml_string().unwrap();
+            assert_eq!(again, text);
+            assert_eq!(Machine::from_toml_str(&again).unwrap(), back);
+        }
+        // The mm file's numbers read as given: 600 mm is 0.6 m.
+        let mut f = kinematics_only();
+        f.units = Some(LengthUnit::Millimetre);
+        f.struts.length_min = 2500.0;
+        f.struts.length_max = 4200.0;
+        f.base.points = f
+            .base
+            .points
+            .iter()
+            .map(|p| p.map(|x| x * 1000.0))
+            .collect();
+        f.platform.points = f
+            .platform
+            .points
+            .iter()
+            .map(|p| p.map(|x| x * 1000.0))
+            .collect();
+        f.home = Some([0.0, 300.0, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0]);
+        let m = f.to_machine().unwrap();
+        assert_eq!(m.stroke(), (2.5, 4.2));
+        assert_eq!(m.home()[1], 0.3);
+        assert!(m.to_toml_string().unwrap().contains("length_max = 4200.0"));
+        // Every unit's conversion reads back what it wrote, for numbers of a drawing.
+        for unit in [LengthUnit::Millimetre, LengthUnit::Inch] {
+            for k in 0..20_000 {
+                let x = (k as f64 - 10_000.0) * 0.137;
+                let x = (x * 1000.0).round() / 1000.0;
+                assert_eq!(unit.from_si(unit.to_si(x)), x, "{unit:?} {x}");
+            }
+        }
+        let bad = ingersoll_toml(JointCode::SS).replacen("name = ", "units = \"cm\"\nname = ", 1);
+        expect_field(&bad, "units");
+    }
+
+    #[test]
+    fn lengths_in_the_wrong_unit_are_warned_about_with_the_unit_meant() {
+        // Issue 14, item 3: a file in mm validated "ok" ("stroke 600 to 900 m").
+        let m = Machine::ingersoll(JointCode::SS);
+        assert!(warnings(&m).is_empty());
+        let si = MachineFile::from_machine(&m);
+        let mut f = si.map_lengths(|y| y * 1000.0);
+        f.units = None; // written in mm, read as m
+        let w = warnings(&f.to_machine().unwrap());
+        assert_eq!(w.len(), 2, "{w:?}"); // the size, the screw lead
+        assert_eq!(w[0].field, "struts.length_max");
+        assert!(w[0].message.contains("4200 m across"), "{}", w[0]);
+        assert!(
+            w[0].message
+                .contains("in mm (units = \"mm\") it would be 4.2 m"),
+            "{}",
+            w[0]
+        );
+        assert_eq!(w[1].field, "actuator.screw_pitch");
+        assert!(
+            w[1].message.contains("in mm it would be 0.01 m"),
+            "{}",
+            w[1]
+        );
+        // A ball radius in mm on a machine in m.
+        let mut g = si.clone();
+        g.friction.as_mut().unwrap().ball_radius = 15.0;
+        let w = warnings(&g.to_machine().unwrap());
+        assert!(
+            w.len() == 1 && w[0].field == "friction.ball_radius",
+            "{w:?}"
+        );
+        assert!(
+            w[0].message.contains("in mm the radius would be 0.015 m"),
+            "{}",
+            w[0]
+        );
+        // Given the unit, nothing to say.
+        f.units = Some(LengthUnit::Millimetre);
+        assert!(warnings(&f.to_machine().unwrap()).is_empty());
+        // Metres declared as mm: the desk machine, 0.3 m across, becomes 0.3 mm.
+        let mut f =
+            MachineFile::from_toml_str(crate::examples::example_file("desk").unwrap()).unwrap();
+        f.units = Some(LengthUnit::Millimetre);
+        let w = warnings(&f.to_machine().unwrap());
+        assert!(
+            w.len() == 1 && w[0].message.contains("smaller than"),
+            "{w:?}"
+        );
+        assert!(w[0].message.contains("remove the key"), "{}", w[0]);
+        // Gravity in mm/s^2.
+        let mut f = si.clone();
+        f.gravity = [0.0, -9810.0, 0.0];
+        let w = warnings(&f.to_machine().unwrap());
+        assert!(w.len() == 1 && w[0].field == "gravity", "{w:?}");
+        assert!(w[0].message.contains("1000 g"), "{}", w[0]);
     }
 
     /// The kinematics-only description: no mass properties, `[actuator]` or `[friction]`.
