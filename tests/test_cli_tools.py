@@ -147,7 +147,7 @@ def test_bad_input_files_name_the_line(tmp_path: Path, capsys: pytest.CaptureFix
     cases = {
         "short.csv": ("0,0.3,0,0,-1.57,0\n0,0.3,0\n", "line 2: expected 6 numbers, got 3"),
         "text.csv": ("0,0.3,0,0,-1.57,0\n0,x,0,0,0,0\n", "line 2: not a number"),
-        "inf.csv": ("0,0.3,0,0,-1.57,inf\n", "row 1, column 6 is not finite"),
+        "inf.csv": ("0,0.3,0,0,-1.57,inf\n", "line 1: column a3 is not finite"),
         "bad.json": ("[1, 2", "not valid JSON"),
         "key.json": ('{"l": [1, 2, 3, 4, 5, 6]}', "with the key 'q'"),
         "empty.csv": ("X,Y,Z,a1,a2,a3\n", "expected rows of 6 numbers"),
@@ -427,7 +427,7 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
     bad = tmp_path / "bad.csv"
     bad.write_text("0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,nan,0\n")
     code, _, err = _run(["ik", "--input", str(bad)], capsys)
-    assert code == 2 and "row 3, column 5" in err
+    assert code == 2 and "line 3: column a2 is not finite" in err
     code, _, err = _run(["simulate", "--trajectory", "circle", "--radius", "1.5"], capsys)
     assert code == 1 and "strut 2 " not in err and "strut 3 length" in err, err
     # A step RK4 cannot take with this motor: the flag and the limit are named.
@@ -468,6 +468,9 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
         assert not png.exists() and not png.with_suffix(".csv").exists()
     code, _, err = _run(["draw", "--machine", str(bare), "--out", str(png)], capsys)
     assert code == 0, err
+    # Its numbers have no force column rather than one of NaN.
+    text = png.with_suffix(".csv").read_text()
+    assert text.startswith("strut,bx,by,bz,ax,ay,az,length,stroke_used\n") and "nan" not in text
     # study reads JSON machines too.
     code, _, err = _run(
         ["study", "circle", "--machine", str(tmp_path / "bare.json"), "--out", str(tmp_path)],
@@ -938,7 +941,7 @@ def test_a_wrong_gravity_sign_is_named(tmp_path: Path, capsys: pytest.CaptureFix
     assert code == 0 and "ok" in out
     assert "home is outside the workspace" in err
     assert "puts the platform on the -Z side of the base" in err
-    assert "gravity's sign is wrong (gravity = [-0, -0, -9.81])" in err, err
+    assert "gravity's sign is wrong (gravity = [0, 0, -9.81])" in err, err
 
 
 def test_simulate_follows_ones_own_poses_from_a_csv(
@@ -957,7 +960,8 @@ def test_simulate_follows_ones_own_poses_from_a_csv(
     argv = ["simulate", "--machine", "desk", "--trajectory", str(poses), "--units", "mm"]
     code, _, err = _run([*argv, "--degrees", "--record-every", "50", "--out", str(out)], capsys)
     assert code == 0, err
-    run = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert out.read_text().startswith("# lengths in mm, angles in degrees\nt,X,")
+    run = np.loadtxt(out, delimiter=",", skiprows=2)
     assert run[-1, 0] == pytest.approx(1.0)
     want, *_ = trajectory.from_samples(t, q).sample(run[:, 0])
     np.testing.assert_allclose(run[:, 1:4] / 1000, want[:, :3], atol=1e-9)

@@ -100,6 +100,9 @@ def test_the_command_line_writes_the_record_and_exits_130(
     assert "status interrupted" in err
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     assert table.shape[1] == 19 and 0 < table[-1, 0] < 12.8
+    # The file itself says it is not the whole run.
+    last = out.read_text().rstrip().splitlines()[-1]
+    assert last.startswith("# status interrupted: interrupted at t = "), last
     assert np.all(np.isfinite(table[:, 1:13]))
     # Any other command: one line, exit 130.
     monkeypatch.setattr(cli_tools.Progress, "__call__", interrupt)

@@ -6,10 +6,12 @@ figures are tested in test_figures.py)."""
 
 from __future__ import annotations
 
+import math
 import re
 import sys
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -283,3 +285,52 @@ def test_a_quick_study_draws_no_bar_and_an_error_starts_its_own_line(
     argv = ["study", "friction", "--ball-radius", "15", "--out", str(tmp_path)]
     code, _, err = _run(argv, capsys)
     assert code == 1 and "\nhexapod: study friction failed" in err
+
+
+def test_the_mu_for_the_papers_03_kn_is_bracketed_from_either_side() -> None:
+    """The review of issue 14: "no mu up to 3 reaches it" was printed where a mu does (a mu
+    above the given one beyond 3, or below it). A model peak change, saturating in mu as
+    mu / sqrt(1 + mu^2) does."""
+
+    def peak_at(scale: float) -> Any:
+        return lambda mu: scale * mu / math.sqrt(1 + mu * mu)
+
+    mu = fstudy._coefficient_for(peak_at(400.0), 0.1, peak_at(400.0)(0.1))
+    assert mu[1] == "" and abs(400 * mu[0] / math.sqrt(1 + mu[0] ** 2) - 300) < 1.0
+    # Given a mu past the answer: bracketed below it.
+    high = fstudy._coefficient_for(peak_at(400.0), 5.0, peak_at(400.0)(5.0))
+    assert high[1] == "" and abs(high[0] - mu[0]) < 2e-3 * mu[0]
+    # Given a small mu, the answer past 3 is found.
+    far = fstudy._coefficient_for(peak_at(310.0), 0.1, peak_at(310.0)(0.1))
+    assert far[0] > 3.0 and abs(310 * far[0] / math.sqrt(1 + far[0] ** 2) - 300) < 1.0
+    # Saturating below 0.3 kN: said so.
+    short = fstudy._coefficient_for(peak_at(250.0), 0.1, peak_at(250.0)(0.1))
+    assert math.isnan(short[0]) and short[1].startswith("falls short")
+
+    def failing(mu: float) -> float:
+        if mu > 0.6:
+            raise hexapod.NotConvergedError("friction: not converged")
+        return 400.0 * mu
+
+    out = fstudy._coefficient_for(failing, 0.1, 40.0)
+    assert math.isnan(out[0]) and "out of its range" in out[1], out
+
+
+def test_the_friction_study_on_a_machine_in_mm_is_the_study_in_m() -> None:
+    """The review of issue 14: the study wrote SI ball radii into the file-unit dict, so on a
+    machine written in mm its balls were 1000 times too small."""
+    m = desk()
+    d = m.to_dict(units="mm")
+    assert d["units"] == "mm" and d["friction"]["ball_radius"] == pytest.approx(5.0)  # 5 mm balls
+    mm = hexapod.Machine.from_dict(d)
+    assert mm.units == "mm" and mm.friction["ball_radius"] == pytest.approx(
+        m.friction["ball_radius"]
+    )
+    si, si_mm = (
+        fstudy.friction_study(x, samples=21, radius=0.02, ball_radius=0.01) for x in (m, mm)
+    )
+    np.testing.assert_allclose(si_mm.difference, si.difference, rtol=1e-9, atol=1e-9)
+    assert np.abs(si.difference).max() > 0.1  # friction does act
+    assert m.to_dict(units="m") == m.to_dict() and "units" not in m.to_dict(units="m")
+    with pytest.raises(hexapod.HexapodError, match='units: expected "m", "mm" or "in"'):
+        m.to_dict(units="cm")

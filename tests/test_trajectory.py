@@ -203,12 +203,12 @@ def test_from_csv_refuses_what_is_not_a_motion(tmp_path: Path) -> None:
     cases = [
         (
             "t,X,Y,Z,a1,a2,a3\n0,0,0,0,0,0,0\n1,1,0,0,0,0,0\n1,2,0,0,0,0,0\n",
-            r"row 3: column t: the times must increase, got 1.0 then 1.0$",
+            r"line 4: column t: the times must increase, got 1.0 then 1.0$",
         ),
         ("t,X,Y,Z,a1,a2,a3\n0,0,0,0,0,0,0\n", "at least 2 rows"),
         ("t,X,Y,Z,a1,a2\n0,0,0,0,0,0\n1,0,0,0,0,0\n", "no column a3"),
         ("t,l1,l2,l3,l4,l5,l6\n0,1,1,1,1,1,1\n", "the columns of strut lengths"),
-        ("t,X,Y,Z,a1,a2,a3\n0,0,0,0,nan,0,0\n1,0,0,0,0,0,0\n", "not finite"),
+        ("t,X,Y,Z,a1,a2,a3\n0,0,0,0,nan,0,0\n1,0,0,0,0,0,0\n", "line 2: column a1 is not finite"),
     ]
     for text, message in cases:
         path.write_text(text)

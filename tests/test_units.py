@@ -89,8 +89,8 @@ def test_a_file_in_mm_without_units_is_warned_about(tmp_path: Path) -> None:
         m = hexapod.Machine.from_dict(d)
     messages = [str(w.message) for w in caught]
     assert messages == m.warnings and len(messages) == 2, messages
-    assert messages[0].startswith("struts.length_max: the machine is 4200 m across")
-    assert 'in mm (units = "mm") it would be 4.2 m' in messages[0]
+    assert messages[0].startswith("struts.length_max: the longest strut is 4200 m, a machine")
+    assert 'in mm (units = "mm") that is 4.2 m' in messages[0]
     assert messages[1].startswith("actuator.screw_pitch:")
     path = tmp_path / "mm.json"
     path.write_text(json.dumps(d))
@@ -113,7 +113,7 @@ def test_the_command_line_prints_the_warnings_and_goes_on(
     assert main(["machine", "validate", str(path)]) == 0
     out, err = capsys.readouterr()
     assert f"{path}: ok" in out
-    assert f"hexapod: warning: {path}: struts.length_max: the machine is 4200 m across" in err
+    assert f"hexapod: warning: {path}: struts.length_max: the longest strut is 4200 m" in err
     assert main(["ik", "--machine", str(path), "--pose", "0", "300", "0", "0", "-1.5708", "0"]) == 0
     _, err = capsys.readouterr()
     assert "warning: --machine" in err and 'units = "mm"' in err
@@ -186,13 +186,18 @@ def test_angles_in_degrees_with_and_without_the_flag(capsys: pytest.CaptureFixtu
     """Item 3: `--pose 0 0 0.508 0 0 6` meant 6 degrees and got 6 rad silently."""
     desk = hexapod.Machine.example("desk")
     home = [repr(float(x)) for x in desk.home[:3]]
-    assert main(["ik", "--machine", "desk", "--pose", *home, "0", "0", "6"]) in (0, 1)
-    _, err = capsys.readouterr()
+    # 6 rad of yaw is still within the desk machine's stroke: it answers, and warns.
+    assert main(["ik", "--machine", "desk", "--json", "--pose", *home, "0", "0", "6"]) == 0
+    out, err = capsys.readouterr()
     assert "a3 = 6 rad is 344 degrees" in err and "--degrees" in err
-    assert main(["ik", "--machine", "desk", "--degrees", "--pose", *home, "0", "0", "6"]) == 0
-    _, err = capsys.readouterr()
+    rad = np.array(list(json.loads(out)[0].values()))
+    np.testing.assert_allclose(rad, desk.ik([*desk.home[:3], 0, 0, 6]), rtol=1e-15)
+    argv = ["ik", "--machine", "desk", "--degrees", "--json", "--pose", *home, "0", "0", "6"]
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
     assert err == ""
-    assert math.isclose(math.radians(6), 0.10471975511965977)
+    deg = np.array(list(json.loads(out)[0].values()))
+    np.testing.assert_allclose(deg, desk.ik([*desk.home[:3], 0, 0, math.radians(6)]), rtol=1e-15)
 
 
 def test_warnings_are_not_errors_of_their_own_kind() -> None:
@@ -200,3 +205,56 @@ def test_warnings_are_not_errors_of_their_own_kind() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         hexapod.Machine.example("desk")  # a plausible machine: no warning
+
+
+def test_defaults_are_si_whatever_the_units(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The review of issue 14: --radius's default (0.40 m) was read in --units, so on a
+    machine file in mm the default circle was 0.4 mm, run with exit 0."""
+    path = tmp_path / "desk_mm.toml"
+    path.write_text(
+        hexapod.Machine.from_dict(hexapod.Machine.example("desk").to_dict(units="mm")).to_toml_str()
+    )
+    for machine in ("desk", str(path)):
+        assert main(["simulate", "--machine", machine, "--trajectory", "circle", "--csv"]) == 1
+        _, err = capsys.readouterr()
+        assert "the circle of radius 0.4 m does not fit" in err, err
+    # --radius itself is in --units: 20 mm.
+    argv = ["simulate", "--machine", str(path), "--trajectory", "circle", "--radius", "20"]
+    assert main([*argv, "--t-end", "0.05", "--csv"]) == 0
+    out, _ = capsys.readouterr()
+    table = np.loadtxt(out.splitlines(), delimiter=",", comments="#", skiprows=2)
+    home = hexapod.Machine.example("desk").home[:3] * 1000
+    assert np.max(np.abs(table[0, 1:4] - home)) == pytest.approx(20.0, rel=1e-9)
+
+
+def test_messages_files_and_show_speak_the_units(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["ik", "--machine", "desk", "--units", "mm", "--pose", "0", "0", "500", "0", "0", "0"]
+    assert main(argv) == 1
+    _, err = capsys.readouterr()
+    assert "strut 1 would be 526.827 mm long, outside the stroke [250, 350] mm" in err, err
+    # Positions in mm read as m: said, with the unit meant.
+    assert main(["ik", "--machine", "desk", "--pose", "0", "0", "250", "0", "0", "0"]) == 1
+    _, err = capsys.readouterr()
+    assert "a position is 250 m from the base of a machine 0.47 m across" in err, err
+    assert "If they are in mm (--units mm), that is 0.25 m" in err
+    # A file written in mm says so, and is not read in other units.
+    out = tmp_path / "l.csv"
+    argv = ["ik", "--machine", "desk", "--units", "mm", "--pose", "0", "0", "250", "0", "0", "0"]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert out.read_text().startswith("# lengths in mm, angles in rad\nl1,")
+    capsys.readouterr()
+    assert main(["fk", "--machine", "desk", "--input", str(out)]) == 2
+    _, err = capsys.readouterr()
+    assert "the file says 'lengths in mm, angles in rad'" in err
+    assert main(["fk", "--machine", "desk", "--units", "mm", "--input", str(out), "--json"]) == 0
+    row = json.loads(capsys.readouterr()[0])[0]
+    assert row["Z"] == pytest.approx(250.0) and row["converged"]
+    # machine show names the file's unit.
+    path = tmp_path / "mm.toml"
+    path.write_text(hexapod.Machine.from_dict(_in_unit(INGERSOLL, 1000.0, "mm")).to_toml_str())
+    assert main(["machine", "show", "--machine", str(path)]) == 0
+    assert "units        mm (the file's lengths; shown here in m)" in capsys.readouterr()[0]

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from . import studies
-from ._core import HexapodError, Machine, MissingTableError, __version__
+from ._core import EXAMPLES, HexapodError, Machine, MissingTableError, __version__
 from .cli_tools import (
     EXIT_INTERRUPTED,
     PLOT_HINT,
@@ -38,6 +38,7 @@ from .cli_tools import (
     error,
     integer_at_least,
     load_machine,
+    machine_warnings,
     non_negative_float,
     one_based,
     out_dir,
@@ -94,7 +95,8 @@ def _parser() -> argparse.ArgumentParser:
             "voltages (V), and the Dirac impulses (V s) of the exact voltage at the "
             "switch times."
         ),
-        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
+        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file, "
+        "130 interrupted (Ctrl-C).",
     )
     _study_options(
         circle,
@@ -125,7 +127,8 @@ def _parser() -> argparse.ArgumentParser:
             "point converges only while r mu/sqrt(1 + mu^2) is below a bound of the machine "
             "(0.082 m on the default one): past it the error gives the bound."
         ),
-        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file.",
+        epilog="Exit status: 0 done, 1 the computation failed, 2 bad usage or machine file, "
+        "130 interrupted (Ctrl-C).",
     )
     _study_options(
         friction,
@@ -168,10 +171,11 @@ def _study_options(
     )
     p.add_argument(
         "--machine",
-        metavar="FILE",
+        metavar="FILE|NAME",
         type=Path,
-        help=f"machine file (TOML or JSON) with mass properties and {table}; default: the "
-        "paper's Ingersoll hexapod",
+        help=f"machine file (TOML or JSON) with mass properties and {table}, or the name of "
+        f"one that ships with hexapod ({', '.join(EXAMPLES)}); default: the paper's "
+        "Ingersoll hexapod",
     )
     p.add_argument(
         "--radius",
@@ -255,7 +259,10 @@ def _study(
 
     try:
         try:
-            result = compute(machine, lambda x: bar(_COMPUTE * x))
+            # The study's own MachineWarnings (the user's --ball-radius 15, say) as the
+            # command line's warnings, not Python's.
+            with machine_warnings(before=close):
+                result = compute(machine, lambda x: bar(_COMPUTE * x))
         except MissingTableError as e:  # the machine file lacks what the study needs
             close()
             raise UsageError(f"--machine: study {name} needs {e.table}: {e}") from None

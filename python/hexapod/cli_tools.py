@@ -15,6 +15,7 @@ input file (the message names the file, row, field or argument).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import math
@@ -22,7 +23,7 @@ import re
 import sys
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -87,6 +88,24 @@ def error(message: str) -> None:
     print(f"hexapod: {message}", file=sys.stderr)
 
 
+@contextlib.contextmanager
+def machine_warnings(prefix: str = "", before: Callable[[], None] | None = None) -> Iterator[None]:
+    """Within it, the `MachineWarning`s raised (a machine file's numbers in the wrong unit,
+    the user's --ball-radius 15, ...) are printed as the command line's warnings, `prefix`
+    first, once the block is done (after `before()`, which closes a progress bar); other
+    warnings are shown as Python shows them."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MachineWarning)
+        yield
+    for w in caught:
+        if before is not None:
+            before()
+        if issubclass(w.category, MachineWarning):
+            error(f"warning: {prefix}{w.message}")
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
 def load_machine(path: Path | None, flag: str = "--machine") -> Machine:
     """The machine `path` names: a file (TOML, or JSON by its suffix), an example that ships
     with hexapod by name (`hexapod.EXAMPLES`: "ingersoll", "desk", ...) when no such file
@@ -96,8 +115,7 @@ def load_machine(path: Path | None, flag: str = "--machine") -> Machine:
         return Machine.ingersoll()
     where = f"{flag} {path}" if flag else str(path)
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", MachineWarning)
+        with machine_warnings(f"{where}: "):
             if not path.exists() and str(path) in EXAMPLES:
                 m = Machine.example(str(path))
             elif path.suffix.lower() == ".json":
@@ -116,11 +134,6 @@ def load_machine(path: Path | None, flag: str = "--machine") -> Machine:
         raise UsageError(f"{where}: no such file, nor an example machine ({names})") from None
     except OSError as e:
         raise UsageError(f"{where}: cannot read it: {e.strerror or e}") from None
-    for w in caught:
-        if issubclass(w.category, MachineWarning):
-            error(f"warning: {where}: {w.message}")
-        else:  # not ours: as Python would show it
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return m
 
 
@@ -158,6 +171,10 @@ class Units:
     def length_out(self, x: Any) -> Any:
         return np.asarray(x, dtype=np.float64) / self.scale
 
+    def radius(self, given: float | None) -> float:
+        """The circle's radius in m: `--radius` in these units, or the paper's 0.40 m."""
+        return 0.40 if given is None else float(given) * self.scale
+
     def note(self) -> str:
         """The units in words, for summaries: "lengths in mm, angles in degrees"."""
         return f"lengths in {self.length}, angles in {'degrees' if self.degrees else 'rad'}"
@@ -190,12 +207,37 @@ def read_poses(
 ) -> Array:
     """Poses from `values` or the file `path` (see `read_rows`), in `units`, as SI rows;
     angles beyond half a turn in radians are warned about."""
-    q = read_rows(values, path, "q", flag, tables.pose_columns(m.orientation))
+    q = read_rows(values, path, "q", flag, tables.pose_columns(m.orientation), units)
+    where = "" if path is None else f"{path}: "
     if not units.degrees:
-        warn = radians_warning(q, "" if path is None else f"{path}: ")
+        warn = radians_warning(q, where)
         if warn:
             error(warn)
-    return units.pose_in(q)
+    si = units.pose_in(q)
+    warn = positions_warning(m, si, units, where)
+    if warn:
+        error(warn)
+    return si
+
+
+def positions_warning(m: Machine, q: Array, units: Units, where: str = "") -> str | None:
+    """A warning when the positions of the poses q (N, 6, SI) lie more than ten times the
+    machine's size from its base: lengths in another unit than `units`, probably."""
+    base = np.asarray(m.base_points)
+    size = max(float(np.ptp(base, axis=0).max()), m.stroke[1])
+    far = float(np.linalg.norm(q[:, :3] - base.mean(axis=0), axis=1).max())
+    if far <= 10.0 * size:
+        return None
+    hints = [
+        f"in {u} (--units {u}), that is {far * tables.LENGTH_UNITS[u] / units.scale:.3g} m"
+        for u in tables.LENGTH_UNITS
+        if u != units.length and far * tables.LENGTH_UNITS[u] / units.scale <= 10.0 * size
+    ]
+    return (
+        f"warning: {where}a position is {far:.4g} m from the base of a machine {size:.3g} m "
+        f"across: are the positions in {units.length}?"
+        + (f" If they are {hints[0]}" if hints else "")
+    )
 
 
 def read_rows(
@@ -204,6 +246,7 @@ def read_rows(
     key: str,
     flag: str,
     columns: tables.Columns,
+    units: Units | None = None,
 ) -> Array:
     """Rows of six numbers from `values` (one row) or from the file `path`, shape (N, 6),
     in the order of `columns`. A file may also be another command's output: a CSV whose
@@ -220,6 +263,14 @@ def read_rows(
         raise UsageError(f"{path}: not a text file (not UTF-8)") from None
     except OSError as e:
         raise UsageError(f"{path}: cannot read it: {e.strerror or e}") from None
+    if units is not None:
+        # A file another command wrote in other units says so (emit): read it in those.
+        said = re.search(r"^# (lengths in \w+, angles in \w+)$", text, re.M)
+        if said and said.group(1) != units.note():
+            raise UsageError(
+                f"{path}: the file says '{said.group(1)}', and this command reads "
+                f"{units.note()}: give the same --units and --degrees"
+            )
     try:
         return tables.read_table(
             text, str(path), columns, json_key=key, as_json=path.suffix.lower() == ".json"
@@ -234,9 +285,14 @@ def emit(
     table: Array,
     formats: Sequence[str] | None = None,
     summary: str | None = None,
+    units: Units | None = None,
+    status: str | None = None,
 ) -> None:
     """Write `table` (rows by columns) as text, CSV or JSON, to stdout or `--out` (whose
-    suffix, .csv or .json, picks the format when neither --csv nor --json is given)."""
+    suffix, .csv or .json, picks the format when neither --csv nor --json is given). A CSV
+    or text table in other `units` than SI says so in a first `#` line, and one that is not
+    a whole result (`status`, e.g. an interrupted run's) in a last `#` line: hexapod's
+    readers and numpy's skip them."""
     out = io.StringIO()
     suffix = args.out.suffix.lower() if args.out is not None else ""
     as_json = getattr(args, "json", False) or (suffix == ".json" and not args.csv)
@@ -251,17 +307,22 @@ def emit(
         ]
         json.dump(rows, out, indent=2)
         out.write("\n")
-    elif as_csv:
-        out.write(",".join(columns) + "\n")
-        for row in table:
-            out.write(",".join(f"{v:.17g}" for v in row) + "\n")
     else:
-        fmts = formats or ["{:>14.9f}"] * len(columns)
-        out.write(" ".join(f"{c:>14}" for c in columns) + "\n")
-        for row in table:
-            out.write(" ".join(f.format(v) for f, v in zip(fmts, row, strict=True)) + "\n")
-        if summary:
-            out.write(summary + "\n")
+        if units is not None and not units.si:
+            out.write(f"# {units.note()}\n")
+        if as_csv:
+            out.write(",".join(columns) + "\n")
+            for row in table:
+                out.write(",".join(f"{v:.17g}" for v in row) + "\n")
+        else:
+            fmts = formats or ["{:>14.9f}"] * len(columns)
+            out.write(" ".join(f"{c:>14}" for c in columns) + "\n")
+            for row in table:
+                out.write(" ".join(f.format(v) for f, v in zip(fmts, row, strict=True)) + "\n")
+            if summary:
+                out.write(summary + "\n")
+        if status:
+            out.write(f"# {status}\n")
     if args.out is not None:
         try:
             args.out.write_text(out.getvalue())
@@ -282,19 +343,26 @@ def _plain(v: float) -> float | int | bool:
     return int(v) if float(v).is_integer() and abs(v) < 2**53 else float(v)
 
 
-def _outside_stroke(strut: int, length: float, lo: float, hi: float) -> str:
-    """The command line's words for strut `strut` (0-based) outside the stroke."""
-    return f"strut {strut + 1} would be {length:.6g} m long, outside the stroke [{lo:g}, {hi:g}] m"
+def _outside_stroke(
+    strut: int, length: float, lo: float, hi: float, units: Units | None = None
+) -> str:
+    """The command line's words for strut `strut` (0-based) outside the stroke, the lengths
+    (m) said in `units` (default m)."""
+    s, u = (1.0, "m") if units is None else (units.scale, units.length)
+    return (
+        f"strut {strut + 1} would be {length / s:.6g} {u} long, outside the stroke "
+        f"[{lo / s:g}, {hi / s:g}] {u}"
+    )
 
 
 FLAGS = {"dt": "--dt", "t_end": "--t-end", "record_every": "--record-every"}
 """The command line's flags of the Python arguments an error may name."""
 
 
-def _failed(e: HexapodError) -> int:
+def _failed(e: HexapodError, units: Units | None = None) -> int:
     """Exit status of a HexapodError: 1 for a computation that did not succeed, 2 for a bad
     argument (the base class) or input. An argument the error names is given as the
-    command line's flag (`--dt`, not `dt`)."""
+    command line's flag (`--dt`, not `dt`); a strut outside the stroke in `units`."""
     argument = getattr(e, "argument", None)
     argument = argument if isinstance(argument, str) else ""
     flag = FLAGS.get(argument)
@@ -302,7 +370,7 @@ def _failed(e: HexapodError) -> int:
         error(f"{flag}{one_based(str(e))[len(argument) :]}")
     elif isinstance(e, StrutOutOfRangeError):
         row = "" if e.row is None else f"row {e.row + 1}: "
-        error(row + _outside_stroke(e.strut, e.length, e.min, e.max))
+        error(row + _outside_stroke(e.strut, e.length, e.min, e.max, units))
     else:
         error(one_based(str(e)))
     if type(e) is HexapodError or isinstance(e, (MachineFileError, MissingTableError)):
@@ -320,14 +388,15 @@ def _ik(args: argparse.Namespace) -> int:
     try:
         l = m.ik(q, check_limits=not args.no_limits)
     except HexapodError as e:
-        return _failed(e)
-    emit(args, list(LENGTHS), units.length_out(l))
+        return _failed(e, units)
+    emit(args, list(LENGTHS), units.length_out(l), units=units)
     # The lengths of a pose the machine cannot take are no answer: say why (every limit of
     # the workspace, not the stroke alone), and with --strict fail.
     outside = np.flatnonzero(~np.atleast_1d(m.in_workspace(q)))
     for k in outside[:10]:
         row = f"row {k + 1}: " if q.shape[0] > 1 else ""
-        error(f"{'' if args.strict else 'warning: '}{row}outside the workspace: {explain(m, q[k])}")
+        why = explain(m, q[k], units)
+        error(f"{'' if args.strict else 'warning: '}{row}outside the workspace: {why}")
     if outside.size > 10:
         error(f"... and {outside.size - 10} more rows outside the workspace")
     if outside.size and args.strict:
@@ -339,24 +408,25 @@ def _fk(args: argparse.Namespace) -> int:
     m = load_machine(args.machine)
     units = Units(args, m)
     l = units.length_in(
-        read_rows(args.lengths, args.input, "l", "--lengths", tables.plain_columns(LENGTHS))
+        read_rows(args.lengths, args.input, "l", "--lengths", tables.plain_columns(LENGTHS), units)
     )
     if args.guess is None:
         guess = np.asarray(m.home, dtype=np.float64)
     else:
         guess = read_poses(args, units, args.guess, None, "--guess", m)[0]
+    tol = 1e-10 if args.tol is None else args.tol * units.scale  # m
     try:
         r = m.fk(
             l,
             guess=np.tile(guess, (l.shape[0], 1)),
-            tol=float(units.length_in(args.tol)),
+            tol=tol,
             max_iter=args.max_iter,
             method=args.method,
             check_limits=not args.no_limits,
             branch="any" if args.any_branch else "home",
         )
     except HexapodError as e:
-        return _failed(e)
+        return _failed(e, units)
     converged = np.asarray(r.converged, bool)
     branch_ok = np.asarray(r.branch_ok, bool)
     table = np.column_stack(
@@ -369,9 +439,10 @@ def _fk(args: argparse.Namespace) -> int:
         ]
     )
     formats = ["{:>14.9f}"] * 6 + ["{:>14.0f}", "{:>14.0f}", "{:>14.2e}", "{:>14.0f}"]
-    emit(args, [*COORDS, "converged", "iterations", "residual", "branch_ok"], table, formats)
+    columns = [*COORDS, "converged", "iterations", "residual", "branch_ok"]
+    emit(args, columns, table, formats, units=units)
     n = l.shape[0]
-    fits = np.asarray(r.residual) < args.tol * units.scale
+    fits = np.asarray(r.residual) < tol
     mirror = np.flatnonzero(~converged & fits & ~branch_ok)
     failed = np.flatnonzero(~converged & ~(fits & ~branch_ok))
 
@@ -399,10 +470,11 @@ def _fk(args: argparse.Namespace) -> int:
 # --- machine show | validate | convert ----------------------------------------------------
 
 
-def explain(m: Machine, q: Array) -> str | None:
-    """Why pose q is outside the workspace, in words, or None if it is inside. At home a
-    singular angle convention is the machine file's choice, and the words say what to
-    choose instead; at another pose they say which angle is singular."""
+def explain(m: Machine, q: Array, units: Units | None = None) -> str | None:
+    """Why pose q is outside the workspace, in words (lengths in `units`, default m), or
+    None if it is inside. At home a singular angle convention is the machine file's choice,
+    and the words say what to choose instead; at another pose they say which angle is
+    singular."""
     r = m.workspace_report(q)
     reason = r["reason"]
     if reason is None:
@@ -411,7 +483,7 @@ def explain(m: Machine, q: Array) -> str | None:
     if reason == "stroke":
         lo, hi = m.stroke
         k = int(np.argmin(np.minimum(r["lengths"] - lo, hi - r["lengths"])))
-        return "stroke: " + _outside_stroke(k, float(r["lengths"][k]), lo, hi)
+        return "stroke: " + _outside_stroke(k, float(r["lengths"][k]), lo, hi, units)
     if reason == "spherical_cone":
         return f"spherical cone: a spherical joint{strut} turns past [limits] spherical_cone"
     if reason == "u_joint":
@@ -463,6 +535,7 @@ def _machine_show(args: argparse.Namespace) -> int:
     lines = [
         f"name         {m.name}",
         f"orientation  {m.orientation}",
+        *([f"units        {m.units} (the file's lengths; shown here in m)"] if m.units else []),
         f"joints       {', '.join(m.joints) if len(joints) > 1 else joints[0]}",
         f"stroke       {lo:g} to {hi:g} m",
         f"gravity      {', '.join(f'{g:g}' for g in m.gravity)} m/s^2",
@@ -486,7 +559,7 @@ def _warn_if_home_is_outside(m: Machine, what: str) -> None:
         up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, 1.0])
         axis = int(np.argmax(np.abs(up)))
         side = ("+" if up[axis] > 0 else "-") + "XYZ"[axis]
-        flipped = ", ".join(f"{-x:g}" for x in g)
+        flipped = ", ".join(f"{-x + 0.0:g}" for x in g)  # + 0.0: no "-0"
         why += (
             f"; this home is derived from gravity ({', '.join(f'{x:g}' for x in g)}) m/s^2, "
             f"which puts the platform on the {side} side of the base, against gravity: if the "
@@ -532,10 +605,12 @@ def _machine_example(args: argparse.Namespace) -> int:
 def _machine_import_linuxcnc(args: argparse.Namespace) -> int:
     from . import linuxcnc
 
+    suffix = "" if args.out is None else args.out.suffix.lower()
+    if args.out is not None and suffix not in (".toml", ".json"):
+        raise UsageError(f"--out {args.out}: the suffix must be .toml or .json")
     try:
         imported = linuxcnc.import_linuxcnc(args.hal, args.ini)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", MachineWarning)
+        with machine_warnings():
             m = Machine.from_dict(imported.machine)
             text = imported.to_toml_str()
     except linuxcnc.LinuxCNCError as e:
@@ -546,16 +621,11 @@ def _machine_import_linuxcnc(args: argparse.Namespace) -> int:
         raise UsageError(f"not a text file (not UTF-8): {e}") from None
     except OSError as e:
         raise UsageError(f"{e.filename or args.hal}: cannot read it: {e.strerror or e}") from None
-    for w in caught:
-        error(f"warning: {w.message}")
     for note in imported.notes:
         error(f"note: {note}")
     if args.out is None:
         sys.stdout.write(text)
         return EXIT_OK
-    suffix = args.out.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise UsageError(f"--out {args.out}: the suffix must be .toml or .json")
     if suffix == ".json":
         text = json.dumps(m.to_dict(), indent=2) + "\n"
     try:
@@ -577,10 +647,11 @@ NAMED_MOTIONS = ("circle", "circle-scurve")
 
 
 def _motion(m: Machine, units: Units, name: str, radius: float) -> Any:
-    """The trajectory `--trajectory` names: the section 9.1 circle (trapezoid or S-curve)
-    placed on the machine, or a CSV of time-stamped poses in the command's units."""
+    """The trajectory `--trajectory` names: the section 9.1 circle of `radius` m (trapezoid
+    or S-curve) placed on the machine, or a CSV of time-stamped poses in the command's
+    units."""
     if name in NAMED_MOTIONS:
-        return _circle(m, name, float(units.length_in(radius)))
+        return _circle(m, name, radius)
     path = Path(name)
     try:
         motion = trajectory.from_csv(path, m, units=units.length, degrees=units.degrees)
@@ -612,25 +683,9 @@ def _simulate(args: argparse.Namespace) -> int:
         raise UsageError("give either --trajectory NAME|FILE or --voltages FILE")
     if args.uncompensated and not (args.friction and args.trajectory is not None):
         raise UsageError("--uncompensated needs --friction and --trajectory")
-    # What the run needs, before reading any input (exit 2 naming the tables).
-    needs = ["mass properties", "[actuator]"] + (["[friction]"] if args.friction else [])
-    missing = [
-        t
-        for t, ok in zip(
-            needs,
-            (m.has_mass_properties, m.actuator is not None, m.friction is not None),
-            strict=False,
-        )
-        if not ok
-    ]
-    if missing:
-        raise UsageError(
-            f"--machine: simulate{' --friction' if args.friction else ''} needs the machine's "
-            f"{' and '.join(missing)}, which machine {m.name!r} does not have"
-        )
     traj = None
     if args.trajectory is not None:
-        traj = _motion(m, units, args.trajectory, args.radius)
+        traj = _motion(m, units, args.trajectory, units.radius(args.radius))
         t_end = args.t_end if args.t_end is not None else float(traj.duration)
         voltage: Any = traj
     else:
@@ -670,7 +725,7 @@ def _simulate(args: argparse.Namespace) -> int:
             raise
         r, interrupted = partial, True
     except HexapodError as e:
-        return _failed(e)
+        return _failed(e, units)
     finally:
         bar.close()
     q, current, volts = (np.asarray(x) for x in (r.q, r.current, r.voltage))
@@ -679,6 +734,8 @@ def _simulate(args: argparse.Namespace) -> int:
     summary = f"status {r.status}; {len(r.t)} rows to t = {r.t[-1]:.6g} s"
     if not units.si:
         summary += f"; {units.note()}"
+    # A record that is not the whole run says so in the file too.
+    status = None if r.status == "ok" else f"status {r.status}: {one_based(str(r.message))}"
     if traj is not None:
         err = float(np.max(np.abs(q[:, :3] - traj.sample(np.asarray(r.t))[0][:, :3])))
         summary += (
@@ -686,18 +743,17 @@ def _simulate(args: argparse.Namespace) -> int:
             f"{units.length}"
         )
     if args.json or args.csv or args.out is not None:
-        emit(args, columns, table)
+        emit(args, columns, table, units=units, status=status)
         print(summary, file=sys.stderr)
     else:
-        emit(args, columns, table, ["{:>14.6f}"] + ["{:>14.6g}"] * 18, summary)
+        formats = ["{:>14.6f}"] + ["{:>14.6g}"] * 18
+        emit(args, columns, table, formats, summary, units=units, status=status)
     if interrupted:
         error(f"interrupted at t = {r.t[-1]:.6g} s: the record up to there is written")
         return EXIT_INTERRUPTED
     if r.status != "ok":
         hint = (
-            _radius_hint(m, float(units.length_in(args.radius)))
-            if args.trajectory in NAMED_MOTIONS
-            else ""
+            _radius_hint(m, units.radius(args.radius)) if args.trajectory in NAMED_MOTIONS else ""
         )
         error(one_based(str(r.message)) + hint)
         return EXIT_FAILED
@@ -765,7 +821,7 @@ def _workspace(args: argparse.Namespace) -> int:
             progress=bar,
         )
     except HexapodError as e:
-        return _failed(e)
+        return _failed(e, units)
     finally:
         bar.close()
     half = float(s["u"][-1] - s["u"][0]) / 2
@@ -837,7 +893,7 @@ def _workspace(args: argparse.Namespace) -> int:
             f"over +-{half / units.scale:g} {units.length}:"
         )
         _print_workspace(s, ranges, where, written)
-    why = explain(m, q)
+    why = explain(m, q, units)
     if why is not None:
         error(f"{where} is outside the workspace: {why}")
         return EXIT_FAILED
@@ -886,13 +942,15 @@ def _draw(args: argparse.Namespace) -> int:
     try:
         g = pictures.machine_geometry(m, q)
     except HexapodError as e:
-        return _failed(e)
+        return _failed(e, units)
     along = None
     if args.trajectory is not None:
         try:
-            along = pictures.path_numbers(m, _motion(m, units, args.trajectory, args.radius))
+            along = pictures.path_numbers(
+                m, _motion(m, units, args.trajectory, units.radius(args.radius))
+            )
         except HexapodError as e:
-            return _failed(e)
+            return _failed(e, units)
     out: Path = args.out
     if out.suffix.lower() != ".png":
         raise UsageError(f"--out {out}: expected a .png file")
@@ -900,6 +958,8 @@ def _draw(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: is a directory")
     numbers = out.with_suffix(".csv")
     path_csv = out.with_name(f"{out.stem}_path.csv")
+    # Forces only where the machine has the mass properties to compute them (no NaN columns).
+    forces = m.has_mass_properties
     rows = np.column_stack(
         [
             np.arange(1, 7),
@@ -907,10 +967,10 @@ def _draw(args: argparse.Namespace) -> int:
             units.length_out(g["platform"]),
             units.length_out(g["lengths"]),
             g["stroke_used"],
-            g["force"],
+            *([g["force"]] if forces else []),
         ]
     )
-    header = "strut,bx,by,bz,ax,ay,az,length,stroke_used,force"
+    header = "strut,bx,by,bz,ax,ay,az,length,stroke_used" + (",force" if forces else "")
     written = [numbers]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -918,14 +978,14 @@ def _draw(args: argparse.Namespace) -> int:
         if along is not None:
             columns = ["t", *COORDS, *LENGTHS]
             columns += [f"stroke_used_{k}" for k in range(1, 7)]
-            columns += [f"force_{k}" for k in range(1, 7)]
+            columns += [f"force_{k}" for k in range(1, 7)] if forces else []
             table = np.column_stack(
                 [
                     along["t"],
                     units.pose_out(along["q"]),
                     units.length_out(along["lengths"]),
                     along["stroke_used"],
-                    along["force"],
+                    *([along["force"]] if forces else []),
                 ]
             )
             np.savetxt(
@@ -1001,7 +1061,7 @@ def _draw(args: argparse.Namespace) -> int:
                 f"the path leaves the stroke: struts {struts_off}, first at t = "
                 f"{along['t'][k]:.4g} s (sample {k + 1})"
                 + (
-                    _radius_hint(m, float(units.length_in(args.radius)))
+                    _radius_hint(m, units.radius(args.radius))
                     if args.trajectory in NAMED_MOTIONS
                     else ""
                 )
@@ -1170,7 +1230,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     fk.add_argument("--input", type=Path, metavar="FILE", help="strut lengths, 6 a row")
     fk.add_argument("--guess", nargs=6, type=finite_float, metavar="N", help="start pose")
     fk.add_argument(
-        "--tol", type=positive_float, default=1e-10, help="residual tolerance (default 1e-10 m)"
+        "--tol", type=positive_float, help="residual tolerance, in --units (default 1e-10 m)"
     )
     fk.add_argument(
         "--any-branch",
@@ -1280,8 +1340,7 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
     sim.add_argument(
         "--radius",
         type=positive_float,
-        default=0.40,
-        help="the circle's radius (default 0.40 m)",
+        help="the circle's radius, in --units (default 0.40 m)",
     )
     sim.add_argument("--voltages", type=Path, metavar="FILE", help="CSV of motor voltages")
     sim.add_argument(
@@ -1356,8 +1415,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         "actuator forces), the path by the worst strut at each point. Writes the PNG and, "
         "beside it, FILE.csv, the numbers behind it (joint centres, lengths, stroke used, "
         "forces at the pose) and with --trajectory FILE_path.csv (t, the pose, the "
-        "lengths, the stroke used and the forces at 400 times). --json prints them. Exit "
-        "1 if a strut is outside the stroke at the pose or along the path.",
+        "lengths, the stroke used and the forces at 400 times); the forces only for a "
+        "machine with mass properties. --json prints them. Exit 1 if a strut is outside "
+        "the stroke at the pose or the path leaves the workspace.",
         epilog=EPILOG,
     )
     _machine_option(draw)
@@ -1376,7 +1436,9 @@ def add_commands(commands: Any, run: Callable[[Callable[[argparse.Namespace], in
         help="draw a path: circle, circle-scurve, or a CSV of time-stamped poses",
     )
     draw.add_argument(
-        "--radius", type=positive_float, default=0.40, help="the circle's radius (default 0.40 m)"
+        "--radius",
+        type=positive_float,
+        help="the circle's radius, in --units (default 0.40 m)",
     )
     draw.add_argument("--out", metavar="FILE.png", type=Path, required=True)
     draw.add_argument("--json", action="store_true", help="print the numbers as JSON")

@@ -44,7 +44,15 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-REASONS = ("inside", "stroke", "spherical cone", "U joint", "conditioning", "formulation", "n/a")
+REASONS = (
+    "inside",
+    "stroke",
+    "spherical cone",
+    "U joint",
+    "conditioning",
+    "formulation",
+    "not evaluable",
+)
 """The names of `Machine.workspace_slice`'s `reason` codes 0..6."""
 
 OUTSIDE_GREYS = {1: 0.62, 2: 0.48, 3: 0.40, 4: 0.32, 5: 0.24, 6: 0.70}

@@ -43,6 +43,7 @@ __all__ = [
     "TableError",
     "plain_columns",
     "pose_columns",
+    "read_located",
     "read_table",
 ]
 
@@ -118,19 +119,37 @@ def read_table(
     in the order of `columns`. `where` names the file in errors; `json_key` is the key an
     object may hold the rows under; `kinds` the other tables to name when a header holds
     one of them instead (default: poses, strut lengths, voltages). Raises `TableError`."""
+    return read_located(text, where, columns, json_key=json_key, as_json=as_json, kinds=kinds)[0]
+
+
+def read_located(
+    text: str,
+    where: str,
+    columns: Columns,
+    *,
+    json_key: str | None = None,
+    as_json: bool = False,
+    kinds: Mapping[str, Columns] | None = None,
+) -> tuple[Array, list[str]]:
+    """`read_table`, with where each row is in the file, for messages: "line 5" of a CSV
+    (comments and the header counted), "row 3" of JSON."""
     kinds = KINDS if kinds is None else kinds
     if as_json:
         rows = _parse_json(text, where, columns, json_key)
+        lines = [f"row {k + 1}" for k in range(rows.shape[0])]
     else:
-        rows = _parse_csv(text, where, columns, kinds)
+        rows, numbers = _parse_csv(text, where, columns, kinds)
+        lines = [f"line {k}" for k in numbers]
     width = len(columns)
     if rows.ndim != 2 or rows.shape[1] != width or rows.shape[0] == 0:
         raise TableError(f"{where}: expected rows of {width} numbers, got shape {rows.shape}")
     bad = np.argwhere(~np.isfinite(rows))
     if bad.size:
-        r, c = bad[0]
-        raise TableError(f"{where}: row {r + 1}, column {c + 1} is not finite ({rows[r, c]})")
-    return rows
+        r, c = (int(x) for x in bad[0])
+        raise TableError(
+            f"{where}: {lines[r]}: column {list(columns)[c]} is not finite ({rows[r, c]})"
+        )
+    return rows, lines
 
 
 def match_header(
@@ -180,9 +199,13 @@ def _missing(lowered: Sequence[str], columns: Columns) -> list[str]:
     return [n for n, a in columns.items() if not any(c == n.lower() or c in a for c in lowered)]
 
 
-def _parse_csv(text: str, where: str, columns: Columns, kinds: Mapping[str, Columns]) -> Array:
+def _parse_csv(
+    text: str, where: str, columns: Columns, kinds: Mapping[str, Columns]
+) -> tuple[Array, list[int]]:
+    """The rows, and the line (from 1) each is on."""
     width = len(columns)
     rows: list[list[float]] = []
+    numbers: list[int] = []
     pick: list[int] | None = None
     header_seen = False
     for k, line in enumerate(csv.reader(io.StringIO(text))):
@@ -221,7 +244,9 @@ def _parse_csv(text: str, where: str, columns: Columns, kinds: Mapping[str, Colu
                 + ("" if header_seen else " (a file without a header is read by position)")
             )
         rows.append(values)
-    return np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
+        numbers.append(k + 1)
+    table = np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
+    return table, numbers
 
 
 def _spaced_numbers(cell: str) -> bool:

@@ -133,15 +133,16 @@ def from_csv(
         raise tables.TableError(f"{where}: not a text file (not UTF-8)") from None
     orientation = "ZXZ" if machine is None else machine.orientation
     columns = {**tables.TIME, **tables.pose_columns(orientation)}
-    rows = tables.read_table(text, where, columns)
+    rows, lines = tables.read_located(text, where, columns)
     t = rows[:, 0]
     if len(t) < 2:
         raise tables.TableError(f"{where}: {len(t)} sample; a trajectory needs at least 2 rows")
+    # Said here, by the file's line, rather than by the core's index into t.
     back = np.flatnonzero(np.diff(t) <= 0.0)
     if back.size:
         k = int(back[0]) + 1
         raise tables.TableError(
-            f"{where}: row {k + 1}: column t: the times must increase, "
+            f"{where}: {lines[k]}: column t: the times must increase, "
             f"got {float(t[k - 1])!r} then {float(t[k])!r}"
         )
     q = rows[:, 1:]

@@ -107,9 +107,12 @@ pub enum HexaError {
     },
 }
 
+/// What a machine without mass properties lacks, as [`HexaError::MissingTable`] names it.
+pub const MASS_TABLES: &str = "mass properties";
+
 /// What a missing table consists of, for the message of [`HexaError::MissingTable`].
 fn table_detail(table: &str) -> &'static str {
-    if table == crate::machine::MASS_TABLES {
+    if table == MASS_TABLES {
         " (platform.mass, platform.com, platform.inertia, [struts.part1] and [struts.part2])"
     } else {
         ""

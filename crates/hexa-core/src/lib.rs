@@ -14,7 +14,7 @@ pub mod types;
 pub use drives::{actuator, feedforward, simulate, stability, trajectory};
 pub use dynamics::friction;
 pub use kinematics::{fk, rotation, singularity, struts, workspace};
-pub use model::{examples, machine, machine_file};
+pub use model::{machine, machine_file};
 
 /// The nalgebra this crate is built on, re-exported so users share its version.
 pub use nalgebra;

@@ -23,11 +23,47 @@ pub struct Factored6 {
     /// Row `k` of `P A` is row `perm[k]` of `A`.
     perm: [usize; 6],
     pivot_ratio: f64,
+    det_sign: f64,
 }
 
-impl Factored6 {
-    /// Factorises `a`; `what` names the matrix in the error when it is singular.
-    pub fn new(a: &Matrix6, what: &'static str) -> Result<Self> {
+/// `P A = L U` of `a`: the factors, the permutation, the smallest and largest `|U_ii|` (the
+/// smallest 0 when a pivot is zero or not finite, where the elimination stops) and the sign
+/// of `P` (±1).
+struct Lu {
+    lu: [[f64; 6]; 6],
+    perm: [usize; 6],
+    lo: f64,
+    hi: f64,
+    parity: f64,
+}
+
+/// `det a` by the same unrolled elimination as [`Factored6`] (about a third of nalgebra's
+/// generic determinant): 0 when a pivot is zero, NaN when an entry is not finite.
+pub fn determinant6(a: &Matrix6) -> f64 {
+    let f = Lu::new(a);
+    if f.lo == 0.0 {
+        return if a.iter().all(|x| x.is_finite()) {
+            0.0
+        } else {
+            f64::NAN
+        };
+    }
+    (0..6).fold(f.parity, |d, k| d * f.lu[k][k])
+}
+
+/// The sign of `x` as ±1, and 0 for 0 and NaN (unlike `f64::signum`, which gives 1 for 0).
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl Lu {
+    fn new(a: &Matrix6) -> Self {
         let mut lu = [[0.0; 6]; 6];
         for (r, row) in lu.iter_mut().enumerate() {
             for (c, x) in row.iter_mut().enumerate() {
@@ -36,12 +72,16 @@ impl Factored6 {
         }
         let mut perm = [0, 1, 2, 3, 4, 5];
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        let mut parity = 1.0;
         for k in 0..6 {
             let mut p = k;
             for r in k + 1..6 {
                 if lu[r][k].abs() > lu[p][k].abs() {
                     p = r;
                 }
+            }
+            if p != k {
+                parity = -parity;
             }
             lu.swap(k, p);
             perm.swap(k, p);
@@ -68,6 +108,26 @@ impl Factored6 {
                 }
             }
         }
+        Lu {
+            lu,
+            perm,
+            lo,
+            hi,
+            parity,
+        }
+    }
+}
+
+impl Factored6 {
+    /// Factorises `a`; `what` names the matrix in the error when it is singular.
+    pub fn new(a: &Matrix6, what: &'static str) -> Result<Self> {
+        let Lu {
+            lu,
+            perm,
+            lo,
+            hi,
+            parity,
+        } = Lu::new(a);
         let pivot_ratio = if hi > 0.0 && hi.is_finite() {
             lo / hi
         } else {
@@ -84,11 +144,18 @@ impl Factored6 {
                 threshold: PIVOT_RATIO_MIN,
             });
         }
+        let det_sign = (0..6).fold(parity, |d, k| d * sign(lu[k][k]));
         Ok(Self {
             lu,
             perm,
             pivot_ratio,
+            det_sign,
         })
+    }
+
+    /// The sign of `det a` (±1; a factorised matrix is regular), from the factors for free.
+    pub fn det_sign(&self) -> f64 {
+        self.det_sign
     }
 
     /// The pivot ratio `min |U_ii| / max |U_ii|` of the factorisation, in (0, 1].
@@ -149,6 +216,7 @@ mod tests {
             let m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == c { 6.0 } else { 0.0 });
             let b = Vector6::from(b);
             let f = Factored6::new(&m, "test").unwrap();
+            prop_assert_eq!(f.det_sign(), sign(m.determinant()));
             let x = f.solve(&b);
             let reference = m.lu().solve(&b).unwrap();
             prop_assert!((x - reference).amax() < 1e-13 * (1.0 + reference.amax()));
@@ -156,6 +224,28 @@ mod tests {
             let xm = f.solve_matrix(&Matrix6::identity());
             prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-13);
         }
+    }
+
+    proptest! {
+        #[test]
+        fn determinant_agrees_with_nalgebra(a in prop::array::uniform32(-1.0..1.0f64), s in 0usize..6) {
+            // Any sign: rows permuted by a cyclic shift of s, one row scaled by -1.
+            let mut m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == (c + s) % 6 { 3.0 } else { 0.0 });
+            m.row_mut(s).neg_mut();
+            let reference = m.determinant();
+            prop_assert!((determinant6(&m) - reference).abs() < 1e-12 * (1.0 + reference.abs()));
+        }
+    }
+
+    #[test]
+    fn determinant_of_singular_and_non_finite_matrices() {
+        let mut m = Matrix6::identity();
+        m.swap_rows(0, 5);
+        assert_eq!(determinant6(&m), -1.0);
+        m[(2, 2)] = 0.0;
+        assert_eq!(determinant6(&m), 0.0);
+        m[(2, 2)] = f64::NAN;
+        assert!(determinant6(&m).is_nan());
     }
 
     #[test]

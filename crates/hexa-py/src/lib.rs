@@ -27,7 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "EXAMPLES",
-        pyo3::types::PyTuple::new(m.py(), hexa_core::examples::EXAMPLES)?,
+        pyo3::types::PyTuple::new(m.py(), hexa_core::model::examples::EXAMPLES)?,
     )?;
     m.add_class::<machine::PyMachine>()?;
     m.add_class::<kinematics::PyFkResult>()?;

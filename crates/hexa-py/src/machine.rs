@@ -74,7 +74,7 @@ impl PyMachine {
     #[staticmethod]
     fn example(py: Python<'_>, name: &str) -> PyResult<Self> {
         Ok(Self {
-            inner: hexa_core::examples::example(name).py_err(py)?,
+            inner: hexa_core::model::examples::example(name).py_err(py)?,
         })
     }
 
@@ -82,12 +82,7 @@ impl PyMachine {
     /// `"ingersoll"`, which is built in, its `to_toml_str()`.
     #[staticmethod]
     fn example_toml(py: Python<'_>, name: &str) -> PyResult<String> {
-        match hexa_core::examples::example_file(name) {
-            Some(text) => Ok(text.to_owned()),
-            None => hexa_core::examples::example(name)
-                .and_then(|m| m.to_toml_string())
-                .py_err(py),
-        }
+        hexa_core::model::examples::example_toml(name).py_err(py)
     }
 
     /// Reads and validates a machine file (TOML; every key in `docs/machine-file.md`).
@@ -157,9 +152,23 @@ impl PyMachine {
     }
 
     /// The machine as a dict with the tree of the TOML schema: plain floats, strings, lists.
-    /// `Machine.from_dict(m.to_dict()) == m` exactly.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        Ok(machine_to_py(py, &self.inner)?.cast_into::<PyDict>()?)
+    /// `Machine.from_dict(m.to_dict()) == m` exactly. Its lengths are in the machine file's
+    /// `units`, or in `units` ("m", "mm" or "in") when given: `to_dict(units="m")` is the
+    /// SI tree to edit with SI numbers (without a `units` key).
+    #[pyo3(signature = (units = None))]
+    fn to_dict<'py>(&self, py: Python<'py>, units: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+        let units = match units {
+            None => self.inner.units(),
+            Some("m") => None,
+            Some(u) => Some(hexa_core::machine::LengthUnit::parse(u).ok_or_else(|| {
+                invalid_argument(
+                    py,
+                    "units",
+                    format!("expected \"m\", \"mm\" or \"in\", got {u:?}"),
+                )
+            })?),
+        };
+        Ok(machine_to_py(py, &self.inner, units)?.cast_into::<PyDict>()?)
     }
 
     /// The machine's name.

@@ -7,6 +7,7 @@
 //! the walk (JSON has no NaN), with the same message the core gives for a TOML file.
 //! `Machine → dict` serializes [`MachineFile`] and walks the value back into Python objects.
 
+use hexa_core::machine::LengthUnit;
 use hexa_core::machine_file::MachineFile;
 use hexa_core::Machine;
 use pyo3::prelude::*;
@@ -192,9 +193,13 @@ fn value_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
     })
 }
 
-/// The schema dict of `m` (plain Python floats, strings and lists).
-pub(crate) fn machine_to_py<'py>(py: Python<'py>, m: &Machine) -> PyResult<Bound<'py, PyAny>> {
-    let value = serde_json::to_value(MachineFile::from_machine(m))
+/// The schema dict of `m` (plain Python floats, strings and lists), its lengths in `units`.
+pub(crate) fn machine_to_py<'py>(
+    py: Python<'py>,
+    m: &Machine,
+    units: Option<LengthUnit>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let value = serde_json::to_value(MachineFile::from_machine_in(m, units))
         .map_err(|e| machine_file_error(py, ROOT, &format!("cannot be serialized: {e}")))?;
     value_to_py(py, &value)
 }

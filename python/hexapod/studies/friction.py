@@ -142,6 +142,8 @@ class FrictionStudy:
     """The largest change (N) found with that radius (a check of the scaling); NaN where
     the friction fixed point does not converge with balls that large."""
     coefficient_for_paper: float
+    coefficient_for_paper_why: str
+    """Why `coefficient_for_paper` is NaN ("" when it is not)."""
     """The mu at this ball radius whose peak change is 0.3 kN (NaN if none up to 3)."""
 
 
@@ -166,7 +168,7 @@ def _with_friction(
     """`machine` with its [friction] table's mu, ball radius (and cap) replaced. `quiet`:
     without the `MachineWarning` of implausible numbers, for the study's own reruns and
     bisections (the user's numbers are warned about once, when they are first applied)."""
-    d = machine.to_dict()
+    d = machine.to_dict(units="m")  # SI, as the study's numbers are, whatever the file's
     table = dict(d.get("friction") or {})
     table.update(coefficient=coefficient, ball_radius=ball_radius)
     if max_iterations is not None:
@@ -519,6 +521,7 @@ def friction_study(
     where = np.argmax(np.abs(diff), axis=0)
     peak = np.abs(diff)[where, np.arange(6)]
     r_paper = check = mu_paper = math.nan
+    mu_why = "not tested: not the paper's setup"
     if setup is None:
         # The paper's 0.3 kN: the change scales with r at fixed reactions; check by a rerun.
         r_paper = r * PAPER_PEAK / float(peak.max()) if peak.max() > 0 else math.inf
@@ -528,7 +531,7 @@ def friction_study(
             # Balls past what the friction fixed point handles: the comparison is NaN, not
             # the study's end.
             check = math.nan
-        mu_paper = _coefficient_for(lambda m: peak_at(m, r), mu, float(peak.max()))
+        mu_paper, mu_why = _coefficient_for(lambda m: peak_at(m, r), mu, float(peak.max()))
     report(1.0)
 
     return FrictionStudy(
@@ -559,6 +562,7 @@ def friction_study(
         ball_radius_for_paper=r_paper,
         peak_at_that_radius=check,
         coefficient_for_paper=mu_paper,
+        coefficient_for_paper_why=mu_why,
     )
 
 
@@ -567,17 +571,32 @@ _RERUNS = 14
 radius, one at mu = 3, then the bisection's (3 / 2^12 < 1e-3). For the progress bar only."""
 
 
-def _coefficient_for(peak_at: Callable[[float], float], mu: float, peak: float) -> float:
-    """The mu whose peak change `peak_at(mu)` is 0.3 kN, by bisection on mu in [mu, 3]
-    (NaN if even mu = 3 falls short or a fixed point fails). The change grows with mu as
-    mu / sqrt(1 + mu^2) does, so it saturates: beyond mu = 3 it hardly grows."""
+def _coefficient_for(
+    peak_at: Callable[[float], float], mu: float, peak: float
+) -> tuple[float, str]:
+    """The mu whose peak change `peak_at(mu)` is 0.3 kN, by bisection, and why not when NaN.
+    `peak` is the change at the study's own `mu`: a larger one brackets the answer in
+    [0, mu] (the change is 0 without friction), a smaller one is bracketed upward, doubling
+    mu up to 10. The change grows with mu as mu / sqrt(1 + mu^2) does, so it saturates and
+    may never reach 0.3 kN ("falls short"); near the fixed point's range it stops
+    converging first ("out of range at mu = ...")."""
     if not peak > 0:
-        return math.nan
-    lo, hi = mu, 3.0
+        return math.nan, "no change of the force to scale"
+    cap = 10.0
     try:
-        if peak_at(hi) < PAPER_PEAK:
-            return math.nan
-        for _ in range(30):
+        if peak >= PAPER_PEAK:
+            lo, hi = 0.0, mu
+        else:
+            lo, hi = mu, mu
+            while True:
+                trial = min(max(2.0 * hi, hi + 0.5), cap)
+                if peak_at(trial) >= PAPER_PEAK:
+                    hi = trial
+                    break
+                lo = hi = trial
+                if trial >= cap:
+                    return math.nan, f"falls short: no mu up to {cap:g} reaches it"
+        for _ in range(40):
             mid = 0.5 * (lo + hi)
             if peak_at(mid) < PAPER_PEAK:
                 lo = mid
@@ -586,8 +605,8 @@ def _coefficient_for(peak_at: Callable[[float], float], mu: float, peak: float) 
             if hi - lo < 1e-3 * hi:
                 break
     except HexapodError:
-        return math.nan
-    return 0.5 * (lo + hi)
+        return math.nan, f"the fixed point is out of its range before 0.3 kN (above mu = {lo:.3g})"
+    return 0.5 * (lo + hi), ""
 
 
 def csv_columns() -> list[str]:
@@ -770,7 +789,8 @@ def format_summary(result: FrictionStudy) -> str:
     mu_text = (
         f"or mu = {result.coefficient_for_paper:.2f} with {result.ball_radius:g} m balls"
         if math.isfinite(result.coefficient_for_paper)
-        else f"and no mu up to 3 reaches it with {result.ball_radius:g} m balls"
+        else f"and with {result.ball_radius:g} m balls no mu does "
+        f"({result.coefficient_for_paper_why})"
     )
     lines.append(
         "the paper's machine and circle (Tables I and II, S-S struts, radius "

@@ -57,19 +57,29 @@ pub struct AssemblyMode {
     /// along its normal on home's side (positive on home's side; 0 when the machine's home
     /// lies in that plane, where no side is judged).
     pub side: f64,
-    /// `det J1⁻¹` (eq. 14), m³.
-    pub det_j1inv: f64,
+    /// The sign of `det J1⁻¹` (eq. 14): ±1, or 0 on a configuration singularity.
+    pub det_sign: f64,
 }
 
 impl AssemblyMode {
     /// The mode of the platform at position `x` (m) and rotation `rot` (`W_R_P`), whose
     /// mechanism Jacobian is `j1inv`.
     pub fn at(m: &Machine, x: &Vector3, rot: &Matrix3, j1inv: &Matrix6) -> Self {
+        Self::with_sign(
+            m,
+            x,
+            rot,
+            crate::linalg::sign(crate::linalg::determinant6(j1inv)),
+        )
+    }
+
+    /// The mode at `(x, rot)` given the sign of `det J1⁻¹` there.
+    fn with_sign(m: &Machine, x: &Vector3, rot: &Matrix3, det_sign: f64) -> Self {
         let h = &m.home_mode;
         let centroid = x + rot * h.platform_centroid;
         AssemblyMode {
             side: h.base_normal.dot(&(centroid - h.base_centroid)),
-            det_j1inv: j1inv.determinant(),
+            det_sign,
         }
     }
 
@@ -78,45 +88,8 @@ impl AssemblyMode {
     pub fn is_home(&self, m: &Machine) -> bool {
         let h = &m.home_mode;
         let side_ok = h.base_normal == Vector3::zeros() || self.side > 0.0;
-        side_ok && self.det_j1inv * h.det_sign > 0.0
+        side_ok && self.det_sign != 0.0 && self.det_sign == h.det_sign
     }
-}
-
-/// Home's assembly mode, for [`Machine`]'s constructors: the base joints' best-fit plane
-/// (the normal is the eigenvector of their scatter's smallest eigenvalue), turned to face
-/// the platform at home, and the sign of `det J1⁻¹` there.
-pub(crate) fn home_mode(m: &Machine) -> Result<crate::machine::HomeMode> {
-    let mean = |p: &[Vector3; 6]| p.iter().sum::<Vector3>() / 6.0;
-    let base_centroid = mean(&m.base_points);
-    let platform_centroid = mean(&m.platform_points);
-    let scatter = m
-        .base_points
-        .iter()
-        .map(|b| (b - base_centroid) * (b - base_centroid).transpose())
-        .sum::<Matrix3>();
-    let eig = scatter.symmetric_eigen();
-    let k = eig.eigenvalues.imin();
-    let mut normal: Vector3 = eig.eigenvectors.column(k).into_owned();
-    let x = Vector3::new(m.home[0], m.home[1], m.home[2]);
-    let rot = m.orientation.rotation(&angles_of(&m.home));
-    let offset = (x + rot * platform_centroid - base_centroid).dot(&normal);
-    let size = m
-        .base_points
-        .iter()
-        .map(|b| (b - base_centroid).norm())
-        .fold(m.length_max, f64::max);
-    if offset.abs() <= 1e-9 * size {
-        normal = Vector3::zeros();
-    } else if offset < 0.0 {
-        normal = -normal;
-    }
-    let (_, j1inv) = lengths_and_j1inv_at(m, &x, &rot)?;
-    Ok(crate::machine::HomeMode {
-        base_normal: normal,
-        base_centroid,
-        platform_centroid,
-        det_sign: j1inv.determinant().signum(),
-    })
 }
 
 /// Options of [`fk`].
@@ -172,17 +145,25 @@ pub struct FkResult {
     pub branch_ok: bool,
 }
 
-/// The result at the last iterate `(x, rot)` with mechanism Jacobian `j1inv`.
+/// The result at the last iterate `(x, rot)` with mechanism Jacobian `j1inv`. `det_sign`
+/// is the sign of `det J1⁻¹` from the last step's factorisation, when one was made: at the
+/// iterate before the last, a step too short to cross a singularity where Newton converges,
+/// so that judging the mode costs no second factorisation.
 fn finish(
     m: &Machine,
     opts: &FkOptions,
     (x, rot, j1inv): (&Vector3, &Matrix3, &Matrix6),
+    det_sign: Option<f64>,
     q: Pose6,
     iterations: usize,
     residual: f64,
     met: bool,
 ) -> FkResult {
-    let branch_ok = AssemblyMode::at(m, x, rot, j1inv).is_home(m);
+    let mode = match det_sign {
+        Some(s) => AssemblyMode::with_sign(m, x, rot, s),
+        None => AssemblyMode::at(m, x, rot, j1inv),
+    };
+    let branch_ok = mode.is_home(m);
     FkResult {
         q,
         rot: *rot,
@@ -274,8 +255,9 @@ pub fn fk_observed(
     }
 }
 
-/// A solved Newton step, refused when the Jacobian is singular or the step overflows.
-fn newton_step(jac: &Matrix6, r: &Vector6, what: &'static str) -> Result<Vector6> {
+/// A solved Newton step and the sign of `det jac`, refused when the Jacobian is singular or
+/// the step overflows.
+fn newton_step(jac: &Matrix6, r: &Vector6, what: &'static str) -> Result<(Vector6, f64)> {
     let lu = Factored6::new(jac, what)?;
     let step: Vector6 = lu.solve(r);
     if !step.iter().all(|x| x.is_finite()) {
@@ -285,7 +267,7 @@ fn newton_step(jac: &Matrix6, r: &Vector6, what: &'static str) -> Result<Vector6
             threshold: crate::linalg::PIVOT_RATIO_MIN,
         });
     }
-    Ok(step)
+    Ok((step, lu.det_sign()))
 }
 
 /// The damped step's length factor: the step capped at `max_step` by its largest component.
@@ -337,8 +319,10 @@ fn fk_pose(
         f(0, guess, res);
     }
     let mut stalled = false;
+    let mut det_sign = None;
     while res >= opts.tol && k < opts.max_iter {
-        let step = newton_step(&j1, &r, WHAT)?;
+        let (step, sign) = newton_step(&j1, &r, WHAT)?;
+        det_sign = Some(sign);
         match opts.method {
             FkMethod::Damped => {
                 let mut t = capped(&step, opts.max_step);
@@ -380,7 +364,16 @@ fn fk_pose(
         });
     }
     let q = pose_of(&x, &seq.angles(&rot, &reference));
-    Ok(finish(m, opts, (&x, &rot, &j1), q, k, res, !stalled))
+    Ok(finish(
+        m,
+        opts,
+        (&x, &rot, &j1),
+        det_sign,
+        q,
+        k,
+        res,
+        !stalled,
+    ))
 }
 
 /// The paper's Newton–Raphson on the Euler angles (eqs. 27–29).
@@ -398,7 +391,7 @@ fn fk_euler(
     let mut k = 0;
     observe(0, &q, res);
     while res >= opts.tol && k < opts.max_iter {
-        q -= newton_step(&jinv, &r, "inverse Jacobian J^-1")?;
+        q -= newton_step(&jinv, &r, "inverse Jacobian J^-1")?.0;
         let (l, j) = lengths_and_jacobian_inv(m, &q)?;
         (jinv, r, res) = (j, l - l_given, (l - l_given).norm());
         k += 1;
@@ -407,7 +400,7 @@ fn fk_euler(
     let x = Vector3::new(q[0], q[1], q[2]);
     let rot = m.orientation.rotation(&angles_of(&q));
     let (_, j1inv) = lengths_and_j1inv_at(m, &x, &rot)?;
-    Ok(finish(m, opts, (&x, &rot, &j1inv), q, k, res, true))
+    Ok(finish(m, opts, (&x, &rot, &j1inv), None, q, k, res, true))
 }
 
 #[cfg(test)]
@@ -608,10 +601,7 @@ mod tests {
                 &rot2,
                 &lengths_and_j1inv_at(&m, &x2, &rot2).unwrap().1,
             );
-            assert!(
-                mode.side < 0.0 && mode.det_j1inv * h.det_sign < 0.0,
-                "{mode:?}"
-            );
+            assert!(mode.side < 0.0 && mode.det_sign == -h.det_sign, "{mode:?}");
             // The vertical coordinate is on the other side of the base.
             assert!(
                 (r.q[vertical] - h.base_centroid[vertical]) * below > 0.0,

@@ -35,6 +35,15 @@ pub fn example_file(name: &str) -> Option<&'static str> {
     FILES.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
+/// The machine file of example `name` as text: the shipped file with its comments, or, for
+/// the built-in `"ingersoll"`, the file it writes.
+pub fn example_toml(name: &str) -> Result<String> {
+    match example_file(name) {
+        Some(text) => Ok(text.to_owned()),
+        None => example(name)?.to_toml_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,6 +56,14 @@ mod tests {
             assert_eq!(example_file(name).is_some(), name != "ingersoll");
         }
         assert_eq!(example("desk").unwrap().name(), "desk");
+        for name in EXAMPLES {
+            let text = example_toml(name).unwrap();
+            assert_eq!(
+                Machine::from_toml_str(&text).unwrap(),
+                example(name).unwrap()
+            );
+        }
+        assert!(example_toml("nope").is_err());
         let err = example("nope").unwrap_err().to_string();
         assert!(err.contains("\"ingersoll\", \"desk\""), "{err}");
     }

@@ -298,8 +298,7 @@ pub struct MassProperties {
     pub part2: StrutPart,
 }
 
-/// What a machine without mass properties lacks, as [`HexaError::MissingTable`] names it.
-pub const MASS_TABLES: &str = "mass properties";
+pub use crate::error::MASS_TABLES;
 
 /// A validated Stewart-platform machine. Construct it with [`Machine::ingersoll`] or from a
 /// machine file ([`crate::machine_file`]); every constructor validates, so every method may
@@ -326,7 +325,7 @@ pub struct Machine {
     pub(crate) units: Option<LengthUnit>,
     /// The assembly mode of home, against which forward kinematics judges its answers:
     /// the unit normal of the base's plane on the side of the platform at home, and the
-    /// sign of `det J1⁻¹` there (see [`crate::fk::AssemblyMode`]). Set by every constructor.
+    /// sign of `det J1⁻¹` there (forward kinematics' `AssemblyMode`). Set by every constructor.
     pub(crate) home_mode: HomeMode,
 }
 
@@ -438,8 +437,11 @@ impl Machine {
             units: None,
             home_mode: HomeMode::default(),
         };
-        // The built-in machine is valid: `finish` only sets its home's assembly mode.
-        crate::machine_file::finish(m).expect("the built-in machine is valid")
+        // Valid by construction (a test checks that `finish` leaves it unchanged): only its
+        // home's assembly mode is left to set, which cannot fail at its regular home.
+        let mut m = m;
+        m.home_mode = crate::machine_file::home_mode(&m).unwrap_or_default();
+        m
     }
 
     /// The machine's name.
@@ -569,9 +571,10 @@ impl Machine {
             .into_inner();
         let mean = |p: &PerStrut3| p.iter().fold(Vector3::zeros(), |acc, v| acc + v) / 6.0;
         let (cb, cp) = (mean(&self.base_points), rot * mean(&self.platform_points));
-        let target = 0.5 * self.length_min + 0.5 * self.length_max; // no overflow
-                                                                    // Above the world origin beyond rounding (a base plane through the origin, as most
-                                                                    // Z-up machine files have it, stands the platform on the base).
+        // Halves first: no overflow for a stroke near f64::MAX.
+        let target = 0.5 * self.length_min + 0.5 * self.length_max;
+        // Above the world origin beyond rounding (a base plane through the origin, as most
+        // Z-up machine files have it, stands the platform on the base).
         let scale = self
             .base_points
             .iter()
@@ -615,6 +618,15 @@ impl Machine {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_built_in_machine_is_what_validation_makes_of_it() {
+        for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+            let m = Machine::ingersoll(j);
+            assert_eq!(crate::machine_file::finish(m.clone()), Ok(m.clone()));
+            assert!(m.home_mode.det_sign != 0.0 && m.home_mode.base_normal.norm() > 0.5);
+        }
+    }
 
     #[test]
     fn derived_home_of_ingersoll_is_near_its_home() {

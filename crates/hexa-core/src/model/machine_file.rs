@@ -588,8 +588,15 @@ impl MachineFile {
 
     /// The file describing `m`, its lengths in `m`'s file unit.
     pub fn from_machine(m: &Machine) -> Self {
-        let si = Self::from_machine_si(m);
-        match m.units {
+        Self::from_machine_in(m, m.units)
+    }
+
+    /// The file describing `m` with its lengths in `units` (`None`: metres, and no `units`
+    /// key).
+    pub fn from_machine_in(m: &Machine, units: Option<LengthUnit>) -> Self {
+        let mut si = Self::from_machine_si(m);
+        si.units = units;
+        match units {
             Some(u) if u != LengthUnit::Metre => si.map_lengths(|y| u.from_si(y)),
             _ => si,
         }
@@ -691,7 +698,7 @@ pub(crate) fn finish(mut m: Machine) -> Result<Machine> {
     check_duplicate_struts(&m)?;
     check_architecture(&m)?;
     check_home_regular(&m)?;
-    m.home_mode = crate::fk::home_mode(&m)?;
+    m.home_mode = home_mode(&m)?;
     Ok(m)
 }
 
@@ -705,53 +712,108 @@ fn derived_field(m: &Machine) -> &'static str {
     }
 }
 
-fn check_derived(m: &Machine) -> Result<()> {
-    let field = derived_field(m);
-    let stroke = format!(
-        "the stroke [{}, {}] m",
-        num(m.length_min),
-        num(m.length_max)
-    );
-    let home = m.home;
-    let (what, given) = if m.home_given {
-        ("home", "")
-    } else {
-        (
-            "the home derived from it",
-            " (mean strut length at mid-stroke)",
-        )
-    };
-    if let Some(k) = home.iter().position(|x| !x.is_finite()) {
-        return Err(field_err(
-            field,
-            format!(
-                "{what}{given} is not finite ([{k}] = {}) with {stroke}: are the lengths in \
-                 metres? (see the key `units`)",
-                home[k]
-            ),
-        ));
+/// Home's assembly mode (forward kinematics' `AssemblyMode`), for [`Machine`]'s
+/// constructors: the base joints' best-fit plane
+/// (the normal is the eigenvector of their scatter's smallest eigenvalue), turned to face
+/// the platform at home, and the sign of `det J1⁻¹` there.
+pub(crate) fn home_mode(m: &Machine) -> Result<HomeMode> {
+    let mean = |p: &[Vector3; 6]| p.iter().sum::<Vector3>() / 6.0;
+    let base_centroid = mean(&m.base_points);
+    let platform_centroid = mean(&m.platform_points);
+    let scatter = m
+        .base_points
+        .iter()
+        .map(|b| (b - base_centroid) * (b - base_centroid).transpose())
+        .sum::<Matrix3>();
+    let eig = scatter.symmetric_eigen();
+    let k = eig.eigenvalues.imin();
+    let mut normal: Vector3 = eig.eigenvectors.column(k).into_owned();
+    let x = Vector3::new(m.home[0], m.home[1], m.home[2]);
+    let rot = m
+        .orientation
+        .rotation(&Vector3::new(m.home[3], m.home[4], m.home[5]));
+    let offset = (x + rot * platform_centroid - base_centroid).dot(&normal);
+    let size = m
+        .base_points
+        .iter()
+        .map(|b| (b - base_centroid).norm())
+        .fold(m.length_max, f64::max);
+    if offset.abs() <= 1e-9 * size {
+        normal = Vector3::zeros();
+    } else if offset < 0.0 {
+        normal = -normal;
     }
-    let l = crate::kinematics::Pose::new(m, &home)
-        .map(|p| p.l)
-        .map_err(|e| {
-            field_err(
-                field,
-                format!(
-                    "at {what} {}{given} with {stroke}: {e}; are the lengths in metres? (see the \
-                 key `units`)",
-                    show(&home)
-                ),
+    let (_, j1inv) = crate::kinematics::lengths_and_j1inv_at(m, &x, &rot)?;
+    Ok(HomeMode {
+        base_normal: normal,
+        base_centroid,
+        platform_centroid,
+        det_sign: crate::linalg::sign(crate::linalg::determinant6(&j1inv)),
+    })
+}
+
+/// How the checks of what is derived name it: the field charged, the stroke, and home as
+/// given or derived, for the messages.
+struct Derived {
+    field: &'static str,
+    stroke: String,
+    what: &'static str,
+    given: &'static str,
+    home: String,
+}
+
+impl Derived {
+    fn of(m: &Machine) -> Self {
+        let (what, given) = if m.home_given {
+            ("home", "")
+        } else {
+            (
+                "the home derived from it",
+                " (mean strut length at mid-stroke)",
             )
-        })?;
-    if let Some(k) = l.iter().position(|x| !x.is_finite()) {
-        return Err(field_err(
-            field,
-            format!(
-                "at {what} {} strut {k}'s length is not finite ({})",
-                show(&home),
-                l[k]
+        };
+        Derived {
+            field: derived_field(m),
+            stroke: format!(
+                "the stroke [{}, {}] m",
+                num(m.length_min),
+                num(m.length_max)
             ),
-        ));
+            what,
+            given,
+            home: show(&m.home),
+        }
+    }
+
+    fn err(&self, problem: &str) -> HexaError {
+        let Derived {
+            stroke,
+            what,
+            given,
+            home,
+            ..
+        } = self;
+        field_err(
+            self.field,
+            format!(
+                "{problem} at {what} {home}{given} with {stroke}: are the lengths in metres? \
+                 (see the key `units`)"
+            ),
+        )
+    }
+}
+
+/// Home and its strut lengths must be finite.
+fn check_derived(m: &Machine) -> Result<()> {
+    let d = Derived::of(m);
+    if let Some(k) = m.home.iter().position(|x| !x.is_finite()) {
+        return Err(d.err(&format!("not finite ([{k}] = {})", m.home[k])));
+    }
+    let l = crate::kinematics::Pose::new(m, &m.home)
+        .map(|p| p.l)
+        .map_err(|e| d.err(&e.to_string()))?;
+    if let Some(k) = l.iter().position(|x| !x.is_finite()) {
+        return Err(d.err(&format!("strut {k}'s length is not finite ({})", l[k])));
     }
     Ok(())
 }
@@ -759,37 +821,18 @@ fn check_derived(m: &Machine) -> Result<()> {
 /// `J1⁻¹` must be regular at home, where forward kinematics starts (after the architecture
 /// check, which says why when it is singular everywhere).
 fn check_home_regular(m: &Machine) -> Result<()> {
-    let field = derived_field(m);
-    let stroke = format!(
-        "the stroke [{}, {}] m",
-        num(m.length_min),
-        num(m.length_max)
-    );
-    let home = m.home;
-    let (what, given) = if m.home_given {
-        ("home", "")
-    } else {
-        (
-            "the home derived from it",
-            " (mean strut length at mid-stroke)",
-        )
-    };
-    let j1inv = crate::kinematics::Pose::new(m, &home)
+    let d = Derived::of(m);
+    let j1inv = crate::kinematics::Pose::new(m, &m.home)
         .map(|p| p.j1inv)
-        .map_err(|e| field_err(field, format!("at {what} {}: {e}", show(&home))))?;
+        .map_err(|e| d.err(&e.to_string()))?;
     let sv = j1inv.singular_values();
     let (lo, hi) = (sv.min(), sv.max());
     if !(lo > 0.0 && hi.is_finite() && (hi / lo).is_finite()) {
-        return Err(field_err(
-            field,
-            format!(
-                "J1^-1 is singular at {what} {}{given} (cond(J1^-1) = {:e}): no pose there \
-                 can be held, and forward kinematics starts from home; with {stroke}, are the \
-                 lengths in metres? (see the key `units`)",
-                show(&home),
-                hi / lo
-            ),
-        ));
+        return Err(d.err(&format!(
+            "J1^-1 is singular (cond(J1^-1) = {:e}), so no pose can be held there and forward \
+             kinematics, which starts from home, cannot start,",
+            hi / lo
+        )));
     }
     Ok(())
 }
@@ -1037,23 +1080,29 @@ pub fn warnings(m: &Machine) -> Vec<Warning> {
         }
     };
     let plausible = |x: f64| (0.01..=SIZE_MAX).contains(&x);
+    // What the largest length measures, in words.
+    let what = match field {
+        "base.points" => "the base is",
+        "platform.points" => "the platform is",
+        _ => "the longest strut is",
+    };
     if size > SIZE_MAX {
         let mut hints = Vec::new();
-        for (u, to_m) in [("mm", 1e-3), ("in", 0.0254)] {
+        for (u, name, to_m) in [("mm", "mm", 1e-3), ("in", "inches", 0.0254)] {
             let s = unit.from_si(size) * to_m;
             if u != unit.as_str() && plausible(s) {
-                hints.push(format!("in {u} (units = \"{u}\") it would be {} m", num(s)));
+                hints.push(format!("in {name} (units = \"{u}\") that is {} m", num(s)));
             }
         }
         let hint = if hints.is_empty() {
             "check the file's lengths and its `units`".to_owned()
         } else {
-            format!("if its lengths are {}", hints.join("; if "))
+            format!("if the file's lengths are {}", hints.join("; if "))
         };
         out.push(Warning {
             field: field.to_owned(),
             message: format!(
-                "the machine is {} m across{} (this field), larger than {SIZE_MAX} m: {hint}",
+                "{what} {} m{}, a machine larger than {SIZE_MAX} m: {hint}",
                 num(size),
                 given(size)
             ),
@@ -1071,8 +1120,7 @@ pub fn warnings(m: &Machine) -> Vec<Warning> {
         out.push(Warning {
             field: field.to_owned(),
             message: format!(
-                "the machine is {} m across{} (this field), smaller than {SIZE_MIN} m: \
-                 {hint}",
+                "{what} {} m{}, a machine smaller than {SIZE_MIN} m: {hint}",
                 num(size),
                 given(size)
             ),
@@ -1717,10 +1765,14 @@ mod tests {
         let w = warnings(&f.to_machine().unwrap());
         assert_eq!(w.len(), 2, "{w:?}"); // the size, the screw lead
         assert_eq!(w[0].field, "struts.length_max");
-        assert!(w[0].message.contains("4200 m across"), "{}", w[0]);
+        assert!(
+            w[0].message.contains("the longest strut is 4200 m"),
+            "{}",
+            w[0]
+        );
         assert!(
             w[0].message
-                .contains("in mm (units = \"mm\") it would be 4.2 m"),
+                .contains("in mm (units = \"mm\") that is 4.2 m"),
             "{}",
             w[0]
         );
@@ -1748,11 +1800,12 @@ mod tests {
         assert!(warnings(&f.to_machine().unwrap()).is_empty());
         // Metres declared as mm: the desk machine, 0.3 m across, becomes 0.3 mm.
         let mut f =
-            MachineFile::from_toml_str(crate::examples::example_file("desk").unwrap()).unwrap();
+            MachineFile::from_toml_str(crate::model::examples::example_file("desk").unwrap())
+                .unwrap();
         f.units = Some(LengthUnit::Millimetre);
         let w = warnings(&f.to_machine().unwrap());
         assert!(
-            w.len() == 1 && w[0].message.contains("smaller than"),
+            w.len() == 1 && w[0].message.contains("a machine smaller than"),
             "{w:?}"
         );
         assert!(w[0].message.contains("remove the key"), "{}", w[0]);
