@@ -315,6 +315,15 @@ def test_the_mu_for_the_papers_03_kn_is_bracketed_from_either_side() -> None:
     out = fstudy._coefficient_for(failing, 0.1, 40.0)
     assert math.isnan(out[0]) and "out of its range" in out[1], out
 
+    # A fixed point that stalls at one odd mu (the bisection's 1.5 here) is stepped around.
+    def stalls_at_one_mu(mu: float) -> float:
+        if abs(mu - 1.5) < 1e-9:
+            raise hexapod.NotConvergedError("friction: not converged")
+        return float(peak_at(360.0)(mu))
+
+    mu, why = fstudy._coefficient_for(stalls_at_one_mu, 0.1, stalls_at_one_mu(0.1))
+    assert why == "" and abs(360 * mu / math.sqrt(1 + mu * mu) - 300) < 1.0, (mu, why)
+
 
 def test_the_friction_study_on_a_machine_in_mm_is_the_study_in_m() -> None:
     """The review of issue 14: the study wrote SI ball radii into the file-unit dict, so on a

@@ -583,6 +583,18 @@ def _coefficient_for(
     if not peak > 0:
         return math.nan, "no change of the force to scale"
     cap = 10.0
+
+    def at(m: float) -> float:
+        # The fixed point can stall at an odd mu (a sample near zero slip) and converge on
+        # either side of it: nudge before giving up.
+        for k, nudge in enumerate((1.0, 1.002, 0.998)):
+            try:
+                return peak_at(m * nudge)
+            except HexapodError:
+                if k == 2:
+                    raise
+        return math.nan  # not reached
+
     try:
         if peak >= PAPER_PEAK:
             lo, hi = 0.0, mu
@@ -590,7 +602,7 @@ def _coefficient_for(
             lo, hi = mu, mu
             while True:
                 trial = min(max(2.0 * hi, hi + 0.5), cap)
-                if peak_at(trial) >= PAPER_PEAK:
+                if at(trial) >= PAPER_PEAK:
                     hi = trial
                     break
                 lo = hi = trial
@@ -598,7 +610,7 @@ def _coefficient_for(
                     return math.nan, f"falls short: no mu up to {cap:g} reaches it"
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            if peak_at(mid) < PAPER_PEAK:
+            if at(mid) < PAPER_PEAK:
                 lo = mid
             else:
                 hi = mid
