@@ -1,6 +1,12 @@
 # hexapod: one entry point for developers and CI (`.ci/run` calls `make lint test`).
 #
-#   make test    build the extension (release) into .venv, then cargo test + pytest
+#   make test    build the extension (release) into .venv, then cargo test + pytest; the
+#                same cases on every run (hypothesis derandomized, without an example
+#                database; proptest from a fixed seed, in .cargo/config.toml)
+#   make fuzz    the property tests with new random cases, once per seed, 10 random seeds
+#                (each printed first): hypothesis's profile `fuzz` (ten times the examples)
+#                and proptest with PROPTEST_CASES=1024; replay a failure with
+#                `make fuzz SEEDS=<seed>`, change the count with FUZZ_RUNS=<n> (a few minutes)
 #   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 and Fig. 10
 #                studies into out/fig8 and out/fig10
 #   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
@@ -20,7 +26,7 @@ VPY := $(VENV)/bin/python
 export PYO3_PYTHON := $(abspath $(VPY))
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "hypothesis>=6.100" "scipy>=1.11"
+TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "pytest-timeout>=2.3" "hypothesis>=6.100" "scipy>=1.11"
 LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
 # The optional extra `plot`, for the demo only: `make test` and `make lint` run without it.
 DEMO_DEPS := "matplotlib>=3.8"
@@ -30,7 +36,7 @@ DEMO_OUT_10 := out/fig10
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: all test demo lint fmt bench soak pictures build clean
+.PHONY: all test fuzz demo lint fmt bench soak pictures build clean
 
 all: test
 
@@ -62,6 +68,23 @@ test: build
 	cargo test -p hexa-core
 	$(VPY) -m pytest
 
+FUZZ_RUNS ?= 10
+SEEDS ?=
+PROPTEST_FUZZ_CASES ?= 1024
+fuzz: build
+	@seeds="$(SEEDS)"; \
+	if [ -z "$$seeds" ]; then \
+		seeds=$$(for i in $$(seq $(FUZZ_RUNS)); do od -An -N4 -tu4 /dev/urandom; done); \
+	fi; \
+	for seed in $$seeds; do \
+		echo "make fuzz: seed $$seed (replay: make fuzz SEEDS=$$seed)"; \
+		HYPOTHESIS_PROFILE=fuzz $(VPY) -m pytest -q -m hypothesis --hypothesis-seed=$$seed \
+			&& PROPTEST_RNG_SEED=$$seed PROPTEST_CASES=$(PROPTEST_FUZZ_CASES) \
+				cargo test -q -p hexa-core --lib \
+			|| { echo "make fuzz: FAILED with seed $$seed"; exit 1; }; \
+	done; \
+	echo "make fuzz: clean with seeds" $$seeds
+
 demo: build $(VENV)/.demo-deps
 	$(VPY) -m hexapod.demo
 	@echo
@@ -88,7 +111,7 @@ pictures: build $(VENV)/.demo-deps
 	$(VPY) -m hexapod study circle --out $(IMG)/tmp > /dev/null
 	$(VPY) -m hexapod study friction --out $(IMG)/tmp > /dev/null
 	mv $(IMG)/tmp/fig8.png $(IMG)/tmp/fig10.png $(IMG)/
-	$(VPY) -m hexapod workspace --machine examples/desk_hexapod.toml --out $(IMG)/tmp > /dev/null
+	$(VPY) -m hexapod workspace --machine desk --out $(IMG)/tmp > /dev/null
 	mv $(IMG)/tmp/workspace.png $(IMG)/workspace.png
 	$(VPY) -m hexapod draw --trajectory circle --color force --out $(IMG)/tmp/machine.png > /dev/null
 	mv $(IMG)/tmp/machine.png $(IMG)/machine.png

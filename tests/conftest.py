@@ -1,4 +1,4 @@
-"""Shared fixtures of the Python tests."""
+"""Shared fixtures of the Python tests, and the hypothesis profile (see profiles.py)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 import hexapod
+import profiles
 from paper import JOINT_CODES
+
+# Before any test module is imported: their @settings decorators take their defaults, and
+# their budgets (profiles.examples), from the loaded profile.
+profiles.load()
 
 
 @pytest.fixture

@@ -7,12 +7,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import hexapod
 from paper import Q0_TABLE3, Q_EQ30, Q_HOME
+from profiles import examples
 
 ERROR_CLASSES = [
     hexapod.MachineFileError,
@@ -231,7 +232,7 @@ def test_huge_poses_overflow_into_an_error_not_nan() -> None:
         m.mass_matrix(x, method="unit_acceleration")
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(300))
 @given(x=arrays_or_junk())
 def test_fuzzed_q_never_crashes(x: Any) -> None:
     m = hexapod.Machine.ingersoll()

@@ -15,11 +15,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hexapod
+from profiles import examples
+
+# Machines whose numbers are implausible but valid (a 1e20 m point, say) load with a
+# MachineWarning; the fuzzing is about errors, and tests/test_units.py about the warnings.
+pytestmark = pytest.mark.filterwarnings("ignore::hexapod.MachineWarning")
 
 BASES = {
     "ingersoll": hexapod.Machine.ingersoll().to_dict(),
     "ingersoll-US": hexapod.Machine.ingersoll("US").to_dict(),
-    "desk": hexapod.Machine.from_toml("examples/desk_hexapod.toml").to_dict(),
+    "desk": hexapod.Machine.from_toml("crates/hexa-core/machines/desk.toml").to_dict(),
 }
 
 
@@ -171,8 +176,6 @@ def test_missing_and_extra_keys_are_named(base: str) -> None:
 @pytest.mark.parametrize(
     ("geometry", "field"),
     [
-        ("coincident platform points", "platform.points[1]"),
-        ("coincident base points", "base.points[4]"),
         ("collinear platform", "platform.points"),
         ("similar aligned hexagons", "platform.points"),
         ("one point for all", "platform.points[1]"),
@@ -182,11 +185,7 @@ def test_degenerate_geometry_is_refused_by_name(geometry: str, field: str) -> No
     d = copy.deepcopy(BASES["desk"])
     p = np.array(d["platform"]["points"])
     b = np.array(d["base"]["points"])
-    if geometry == "coincident platform points":
-        p[1] = p[0] + 1e-9
-    elif geometry == "coincident base points":
-        b[4] = b[3]
-    elif geometry == "collinear platform":
+    if geometry == "collinear platform":
         p = np.column_stack([np.linspace(-0.1, 0.1, 6), np.zeros(6), np.zeros(6)])
     elif geometry == "similar aligned hexagons":
         p = 0.6 * b
@@ -198,6 +197,21 @@ def test_degenerate_geometry_is_refused_by_name(geometry: str, field: str) -> No
     assert e.value.field == field, str(e.value)
     if geometry == "similar aligned hexagons":
         assert "architecturally singular" in str(e.value)
+
+
+@pytest.mark.parametrize(("where", "i", "j"), [("platform", 1, 0), ("base", 4, 3), ("base", 2, 1)])
+def test_two_struts_on_one_joint_load_and_work(where: str, i: int, j: int) -> None:
+    """Issue 14, item 13: coincident joints (as in 6-3 designs) were refused ("coincides
+    with"); they load wherever the architecture check passes, and compute."""
+    d = copy.deepcopy(BASES["desk"])
+    pts = d[where]["points"]
+    pts[i] = list(pts[j])
+    m = hexapod.Machine.from_dict(d)
+    np.testing.assert_array_equal(getattr(m, f"{where}_points")[i], pts[j])
+    _exercise(m)
+    q = np.asarray(m.home) + np.array([0.003, -0.002, 0.001, 0.01, -0.02, 0.015])
+    r = m.fk(m.ik(q))
+    assert r.converged and r.branch_ok and np.max(np.abs(r.q - q)) < 1e-10
 
 
 _numbers = st.one_of(
@@ -216,8 +230,8 @@ _values = st.one_of(
 
 
 @settings(
-    max_examples=300,
-    deadline=None,
+    max_examples=examples(300),
+    # (Replaces the profile's list, which holds too_slow.)
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 @given(
@@ -238,7 +252,7 @@ def test_random_edits_of_valid_machines(base: str, edits: list[tuple[int, Any]])
     _load(d)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(300))
 @given(
     base=st.sampled_from(sorted(BASES)),
     cuts=st.lists(
@@ -303,7 +317,7 @@ def _machines(draw: st.DrawFn) -> dict[str, Any]:
     return d
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(60))
 @given(d=_machines(), seed=st.integers(0, 2**31))
 def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> None:
     """fk∘ik, FD∘ID (with friction too), friction dissipation and power balance hold on
@@ -323,7 +337,12 @@ def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> 
         if r.converged:
             assert np.max(np.abs(m.ik(r.q, check_limits=False) - l)) < 1e-9
         f = m.inverse_dynamics(q, qd, qdd)
-        assert np.max(np.abs(m.forward_dynamics(q, qd, f) - qdd)) < 1e-8 * (1 + np.abs(qdd).max())
+        # FD(ID) is as good as the solves with J1^-1 and M are: near a configuration
+        # singularity (a random machine with a tiny platform on near-vertical struts needs
+        # forces of 1e8 N to accelerate it by 0.5) the rounding grows with cond(J1^-1).
+        cond = float(m.singularity(q)["cond_j1inv"]) * float(np.linalg.cond(m.mass_matrix(q)))
+        atol = (1e-8 + 1e-15 * cond) * (1 + np.abs(qdd).max())
+        assert np.max(np.abs(m.forward_dynamics(q, qd, f) - qdd)) < atol
         # Power balance: F . ldot = d/dt (T + V) along q(t) = q + qd t + qdd t^2 / 2.
         h = 1e-5
 
@@ -343,6 +362,6 @@ def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> 
             np.abs(dfr["F"]) @ np.abs(ldot) + 1e-9
         )
         back = m.forward_dynamics(q, qd, dfr["F"], friction=True)
-        assert np.max(np.abs(back - qdd)) < 1e-8 * (1 + np.abs(qdd).max())
+        assert np.max(np.abs(back - qdd)) < atol
     except hexapod.HexapodError:
         pass  # documented: out of stroke, singular, not converged

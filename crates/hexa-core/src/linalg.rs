@@ -51,6 +51,23 @@ pub fn determinant6(a: &Matrix6) -> f64 {
     (0..6).fold(f.parity, |d, k| d * f.lu[k][k])
 }
 
+/// Cap of the SVD's iterations: a 6×6 converges in a few dozen; nalgebra's plain
+/// `singular_values` has none (`max_niter = 0` means "until it converges").
+pub const SVD_ITERATIONS: usize = 1000;
+
+/// The singular values of `a` (descending), with the iterations capped at
+/// [`SVD_ITERATIONS`]; `what` names the matrix in the error when they do not converge (a
+/// non-finite entry, say).
+pub fn singular_values6(a: &Matrix6, what: &'static str) -> Result<Vector6> {
+    nalgebra::SVD::try_new(*a, false, false, f64::EPSILON, SVD_ITERATIONS)
+        .map(|svd| svd.singular_values)
+        .ok_or(HexaError::NotConverged {
+            what,
+            iterations: SVD_ITERATIONS,
+            residual: f64::NAN,
+        })
+}
+
 /// The sign of `x` as ±1, and 0 for 0 and NaN (unlike `f64::signum`, which gives 1 for 0).
 pub fn sign(x: f64) -> f64 {
     if x > 0.0 {
@@ -235,6 +252,25 @@ mod tests {
             let reference = m.determinant();
             prop_assert!((determinant6(&m) - reference).abs() < 1e-12 * (1.0 + reference.abs()));
         }
+    }
+
+    #[test]
+    fn singular_values_agree_with_nalgebra_and_stop_at_their_cap() {
+        let m =
+            Matrix6::from_fn(|r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + (r == c) as u8 as f64);
+        let sv = singular_values6(&m, "test").unwrap();
+        assert!((sv - m.singular_values()).amax() < 1e-12 * sv.max());
+        // A NaN entry never converges: the cap ends it with an error, not a hang.
+        let mut bad = m;
+        bad[(2, 3)] = f64::NAN;
+        assert!(matches!(
+            singular_values6(&bad, "test"),
+            Err(HexaError::NotConverged {
+                what: "test",
+                iterations: SVD_ITERATIONS,
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -1,22 +1,31 @@
 //! The per-call paths allocate nothing: a counting global allocator around
 //! `state_derivative`, `rk4_step`, `stability::step_limit`, `simulate`, inverse and forward
-//! dynamics and forward kinematics (the machine itself is built, with its name string, before counting starts).
+//! dynamics, forward kinematics, and the sampling of trajectories and the feed-forward along
+//! them, the spline through samples included (the machine and the trajectories are built,
+//! with their strings and knots, before counting starts).
+//!
+//! A program of its own (`harness = false` in Cargo.toml), run on the process's only
+//! thread: the counter is the process's, and under libtest another thread (its main one,
+//! waiting for the result) allocates at moments the scheduler picks, which on a loaded
+//! machine fell inside a count and failed calls that cannot allocate. Here nothing else
+//! runs, so a count of one is a real allocation.
 
 use std::alloc::System;
 
 use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
+use hexa_core::feedforward::feedforward;
 use hexa_core::fk::{fk, FkOptions};
 use hexa_core::friction;
 use hexa_core::kinematics::ik;
-use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, SimOptions};
-use hexa_core::{JointCode, JointModel, Machine, Vector6};
+use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
+use hexa_core::trajectory::{tilted_circle, Trajectory, DOUBLE_S_9_1};
+use hexa_core::{JointCode, JointModel, Machine, Pose6, Vector6};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
-/// Allocations (and reallocations) made while `f` runs. This file holds a single test, so
-/// no other test thread allocates meanwhile.
+/// The allocations (and reallocations) made while `f` runs.
 fn allocations_in(f: impl FnOnce()) -> usize {
     let region = Region::new(GLOBAL);
     f();
@@ -24,8 +33,7 @@ fn allocations_in(f: impl FnOnce()) -> usize {
     change.allocations + change.reallocations
 }
 
-#[test]
-fn per_call_paths_do_not_allocate() {
+fn per_call_paths() -> usize {
     let m = Machine::ingersoll(JointCode::SU);
     let q = *m.home() + Vector6::new(0.02, -0.01, 0.03, 0.05, -0.04, 0.03);
     let qd = Vector6::new(0.1, -0.05, 0.08, 0.05, -0.02, 0.1);
@@ -42,7 +50,7 @@ fn per_call_paths_do_not_allocate() {
     let l = ik(&m, &q).unwrap();
     // Warm up anything lazily initialised (none is known, but the count must be of the calls).
     let _ = state_derivative(&m, &x, &v, JointModel::Frictionless);
-    let n = allocations_in(|| {
+    allocations_in(|| {
         let xd = state_derivative(&m, &x, &v, JointModel::Frictionless).unwrap();
         let mut y = x;
         rk4_step(
@@ -79,8 +87,49 @@ fn per_call_paths_do_not_allocate() {
         let d = friction::inverse_dynamics_details(&m, &q, &qd, &Vector6::zeros()).unwrap();
         let a = friction::forward_dynamics(&m, &q, &qd, &d.f).unwrap();
         std::hint::black_box((xd, y, sum, a, d));
-    });
-    assert_eq!(n, 0, "allocations on the per-call paths");
-    // The counter itself works.
-    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    })
+}
+
+fn sampling_trajectories() -> usize {
+    let m = Machine::ingersoll(JointCode::SS);
+    let home: Pose6 = *m.home();
+    let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
+    let q: Vec<Pose6> = t
+        .iter()
+        .map(|&x| home + Vector6::from_element(0.01 * (1.0 - (3.0 * x).cos())))
+        .collect();
+    let samples = Trajectory::from_samples(&t, &q).unwrap();
+    let chain = Trajectory::dwell(home, 0.5)
+        .unwrap()
+        .then(&samples)
+        .unwrap()
+        .then(&Trajectory::dwell(q[199], 0.5).unwrap())
+        .unwrap();
+    let circle = tilted_circle(DOUBLE_S_9_1);
+    let _ = feedforward(&m, &chain, 1.0, Side::After, JointModel::Frictionless);
+    allocations_in(|| {
+        let mut sum = Vector6::zeros();
+        for k in 0..1000 {
+            let tk = -0.1 + chain.duration() * 1.1 * k as f64 / 1000.0;
+            for side in [Side::Before, Side::After] {
+                for tr in [&chain, &circle] {
+                    let s = tr.sample(tk, side);
+                    sum += s.q + s.qd + s.qdd + s.qddd;
+                }
+            }
+        }
+        let ff = feedforward(&m, &chain, 1.3, Side::After, JointModel::Frictionless).unwrap();
+        std::hint::black_box((sum, ff));
+    })
+}
+
+fn main() {
+    assert_eq!(per_call_paths(), 0, "allocations on the per-call paths");
+    assert_eq!(sampling_trajectories(), 0, "allocations while sampling");
+    // The counter itself works: an allocation in the calls counts.
+    assert_eq!(
+        allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))),
+        1
+    );
+    println!("no_alloc: the per-call paths and the sampling of trajectories allocate nothing");
 }

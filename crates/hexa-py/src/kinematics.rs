@@ -505,7 +505,7 @@ impl PyMachine {
     /// (default) an answer in another mode has `converged` False; `branch="any"` accepts it.
     ///
     /// Returns `FkResult(q, rotation, iterations, residual, converged, branch_ok, history)`.
-    /// Not converging within `max_iter` is not an error: `converged` is False. A singular
+    /// Not converging within `max_iter` (1 to 10 000) is not an error: `converged` is False. A singular
     /// Jacobian at an iterate raises `SingularError`. `history=True` (single calls only)
     /// records the iterates.
     #[pyo3(signature = (

@@ -253,6 +253,58 @@ mod tests {
         }
     }
 
+    /// The impulse is `L (i_after − i_before)` with its sign, strut by strut: against the
+    /// one-sided limits of the current (sampled on each side of the switch) and against the
+    /// current just before and just after it (no `Side` involved), on the three joint codes,
+    /// with friction too.
+    #[test]
+    fn the_dirac_impulse_is_l_times_the_jump_of_the_current_with_its_sign() {
+        let tr = tilted_circle(TRAPEZOID_9_1);
+        let current = |m: &Machine, t: f64, side: Side, j: JointModel| {
+            feedforward(m, &tr, t, side, j).unwrap().current
+        };
+        for code in [JointCode::SS, JointCode::US, JointCode::SU] {
+            let m = Machine::ingersoll(code);
+            let l = Drive::of(&m, "t").unwrap().inductance;
+            for joints in [JointModel::Frictionless, JointModel::Coulomb] {
+                let mut signs = (0, 0);
+                for &t in tr.switch_times() {
+                    let dirac = dirac_impulse(&m, &tr, t, joints).unwrap();
+                    let (before, after) = (
+                        current(&m, t, Side::Before, joints),
+                        current(&m, t, Side::After, joints),
+                    );
+                    let jump = (after - before) * l;
+                    assert!(
+                        (dirac - jump).amax() <= 1e-12 * jump.amax(),
+                        "{code:?} {t}: {dirac} {jump}"
+                    );
+                    // 1e-7 s either side the current has moved by |di/dt| 1e-7 s at most,
+                    // some 1e-5 of the jump here.
+                    let h = 1e-7;
+                    let approach = (current(&m, t + h, Side::After, joints)
+                        - current(&m, t - h, Side::After, joints))
+                        * l;
+                    assert!(
+                        (dirac - approach).amax() <= 1e-3 * dirac.amax(),
+                        "{code:?} {joints:?} {t}: {dirac} {approach}"
+                    );
+                    for k in 0..6 {
+                        if dirac[k].abs() > 0.1 * dirac.amax() {
+                            if dirac[k] > 0.0 {
+                                signs.0 += 1;
+                            } else {
+                                signs.1 += 1;
+                            }
+                        }
+                    }
+                }
+                // Both signs occur: a test of the size alone would pass a flipped sign.
+                assert!(signs.0 > 0 && signs.1 > 0, "{code:?}: {signs:?}");
+            }
+        }
+    }
+
     #[test]
     fn the_trapezoid_has_dirac_voltages_at_its_switches_and_the_double_s_none() {
         let m = Machine::ingersoll(JointCode::SS);

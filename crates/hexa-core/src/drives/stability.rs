@@ -10,7 +10,7 @@
 //! slip band makes the torque steep only within 1e-3 rad/s of zero slip, where it saturates,
 //! and a linearisation there would refuse steps that run well.
 
-use nalgebra::{Complex, SMatrix, Schur};
+use nalgebra::{Complex, SMatrix, SVector, Schur};
 
 use crate::error::{HexaError, Result};
 use crate::friction::JointModel;
@@ -37,6 +37,22 @@ const GROWING: f64 = 1e-2;
 
 /// The cap on the Schur decomposition's sweeps (30 per eigenvalue, LAPACK's choice).
 const SCHUR_MAX_SWEEPS: usize = 30 * 18;
+
+// nalgebra reads a cap of 0 as none.
+const _: () = assert!(SCHUR_MAX_SWEEPS > 0);
+
+/// The eigenvalues of the linearised system `a`. nalgebra's Schur iteration has no
+/// exceptional shifts and, uncapped, can cycle on a matrix such as a permutation; the cap
+/// turns that into [`HexaError::NotConverged`].
+fn eigenvalues(a: SMatrix<f64, 18, 18>) -> Result<SVector<Complex<f64>, 18>> {
+    let schur =
+        Schur::try_new(a, f64::EPSILON, SCHUR_MAX_SWEEPS).ok_or(HexaError::NotConverged {
+            what: "the eigenvalues of the linearised system (Schur decomposition)",
+            iterations: SCHUR_MAX_SWEEPS,
+            residual: f64::NAN,
+        })?;
+    Ok(schur.complex_eigenvalues())
+}
 
 /// RK4's amplification `1 + z + z²/2 + z³/6 + z⁴/24` of a mode `z = λ dt`.
 fn amplification(z: Complex<f64>) -> f64 {
@@ -102,15 +118,7 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
         dt_max: f64::INFINITY,
         eigenvalue: (0.0, 0.0),
     };
-    // nalgebra's Schur iteration has no exceptional shifts and, uncapped, can cycle on a
-    // matrix such as a permutation; a cap turns that into an error.
-    let schur =
-        Schur::try_new(a, f64::EPSILON, SCHUR_MAX_SWEEPS).ok_or(HexaError::NotConverged {
-            what: "the eigenvalues of the linearised system (Schur decomposition)",
-            iterations: SCHUR_MAX_SWEEPS,
-            residual: f64::NAN,
-        })?;
-    for lambda in schur.complex_eigenvalues().iter() {
+    for lambda in eigenvalues(a)?.iter() {
         let size = lambda.norm();
         if !(size > 0.0) || lambda.re > GROWING * size {
             continue; // the platform's zero modes, or a mode growing of itself
@@ -145,6 +153,23 @@ mod tests {
             p[((i + 1) % 18, i)] = 1.0;
         }
         assert!(Schur::try_new(p, f64::EPSILON, SCHUR_MAX_SWEEPS).is_none());
+        // step_limit's eigenvalues: the error with the cap, not a hang.
+        match eigenvalues(p) {
+            Err(HexaError::NotConverged {
+                iterations,
+                residual,
+                ..
+            }) => assert!(iterations == SCHUR_MAX_SWEEPS && residual.is_nan()),
+            other => panic!("{other:?}"),
+        }
+        // A matrix the iteration can take: its eigenvalues, 1 to 18.
+        let d = SMatrix::<f64, 18, 18>::from_fn(|i, j| if i == j { (i + 1) as f64 } else { 0.0 });
+        let mut got: Vec<f64> = eigenvalues(d).unwrap().iter().map(|l| l.re).collect();
+        got.sort_by(f64::total_cmp);
+        assert!(
+            got.iter().enumerate().all(|(i, l)| *l == (i + 1) as f64),
+            "{got:?}"
+        );
     }
 
     #[test]

@@ -52,6 +52,12 @@
 //! holds exactly for them. Forward dynamics runs the same fixed point through `q̈`: the
 //! torques of the reactions give `T_f = −J2⁻ᵀ C_f` (eqs. 107–110), `T_f` gives
 //! `q̈ = A⁻¹ (b − T_f)`, and `q̈` with the torques gives the reactions.
+//!
+//! With a large `μ r` (13 times the default) the equations can have two solutions (two
+//! accelerations that need the same forces, as with Painlevé's paradox) or a solution with a
+//! reaction exactly at the clamp's edge, where no step length converges: forward dynamics
+//! returns the solution it reaches from the frictionless one, and the fixed point that
+//! cannot settle ends in [`HexaError::NotConverged`] at its cap.
 
 use crate::dynamics::{
     factor_j1t, ne_reactions, ne_terms, InverseDynamicsDetails, Reactions, NO_TORQUES,
@@ -315,6 +321,9 @@ fn measure(x: &Flat, g: &Flat) -> (f64, f64) {
 /// Depth of the Anderson acceleration.
 const DEPTH: usize = 3;
 
+/// The smallest mixing (step length) the fixed point falls back to after stagnating.
+const MIXING_MIN: f64 = 1.0 / 16.0;
+
 /// The fixed point `x = Φ(x)` on the joint reactions, from `x0`: `phi(x)` returns `Φ(x)`
 /// (the reactions Newton–Euler gives with the friction torques of `x`) and what the caller
 /// keeps of that evaluation. Stops when `|Φ(x) − x|` is below `tolerance` times the largest
@@ -331,7 +340,9 @@ const DEPTH: usize = 3;
 /// step whose residual exceeds ten times the last is discarded and the history forgotten
 /// (the next step is the plain one from the last iterate); so is the history when the
 /// residual has not improved on its best for four steps (the iterates then hop across a
-/// kink of the clamp or the slip band).
+/// kink of the clamp or the slip band), and the steps are then halved, down to 1/16: the
+/// mixing `β` of `x ← x + β (Φ(x) − x) − (ΔX + β ΔF) γ`. A reaction within a fraction of a
+/// percent of the clamp's edge otherwise makes the full steps cycle between two iterates.
 fn fixed_point<T>(
     fr: &Friction,
     x0: Flat,
@@ -346,10 +357,14 @@ fn fixed_point<T>(
     let mut next_slot = 0usize;
     let mut best = f.norm();
     let mut since_best = 0usize;
-    let max = fr.max_iterations as usize;
-    let mut last;
-    let mut k = 1;
-    loop {
+    let mut mixing = 1.0;
+    let mut stagnated = false;
+    // The loop's own range is the cap (a file's max_iterations is at least 1; one evaluation
+    // is made whatever the table says): `k` evaluations of Φ have been made at the top of
+    // pass `k`, and nothing in the body can stop the count.
+    let max = (fr.max_iterations as usize).max(1);
+    let mut last = f64::INFINITY;
+    for k in 1..=max {
         let (delta, scale) = measure(&x, &g);
         last = relative(delta, scale);
         if delta <= fr.tolerance * scale {
@@ -358,13 +373,14 @@ fn fixed_point<T>(
         if k == max {
             break;
         }
-        let x_next = match anderson(&df, &dg, stored, &f) {
-            Some(correction) => g - correction,
-            None => g,
+        // (Exactly Φ(x) at full mixing.)
+        let plain = g * mixing + x * (1.0 - mixing);
+        let x_next = match anderson(&df, &dg, stored, &f, mixing) {
+            Some(correction) => plain - correction,
+            None => plain,
         };
         let (g_next, out_next) = phi(&x_next)?;
         let f_next = g_next - x_next;
-        k += 1;
         let norm = f_next.norm();
         if norm < best {
             (best, since_best) = (norm, 0);
@@ -373,14 +389,21 @@ fn fixed_point<T>(
         }
         if norm > 10.0 * f.norm() {
             // The extrapolation overshot: forget the history and take the plain step from
-            // the last iterate instead.
+            // the last iterate instead (the evaluation is counted all the same).
             (stored, next_slot, since_best) = (0, 0, 0);
             continue;
         }
         if since_best > DEPTH {
             // Stagnation (the iterates hop across a kink of the clamp or the band): forget
-            // the history, so that the next step is a plain one from here.
+            // the history, so that the next step is a plain one from here, and halve the
+            // steps (a reaction close to the clamp's edge, where the torque grows as the
+            // square root of the distance to it, makes the full step overshoot into a
+            // two-cycle).
             (stored, next_slot, since_best, best) = (0, 0, 0, norm);
+            if stagnated {
+                mixing = (mixing * 0.5).max(MIXING_MIN);
+            }
+            stagnated = true;
         } else {
             df[next_slot] = f_next - f;
             dg[next_slot] = g_next - g;
@@ -396,9 +419,16 @@ fn fixed_point<T>(
     })
 }
 
-/// `ΔG γ` with `γ = argmin |f − ΔF γ|` over the `n` stored differences (normal equations,
-/// lightly regularised); None without history or when the fit is singular.
-fn anderson(df: &[Flat; DEPTH], dg: &[Flat; DEPTH], n: usize, f: &Flat) -> Option<Flat> {
+/// `(ΔX + β ΔF) γ` with `γ = argmin |f − ΔF γ|` over the `n` stored differences (normal
+/// equations, lightly regularised), `ΔX = ΔG − ΔF` and `β` the mixing; None without history
+/// or when the fit is singular.
+fn anderson(
+    df: &[Flat; DEPTH],
+    dg: &[Flat; DEPTH],
+    n: usize,
+    f: &Flat,
+    mixing: f64,
+) -> Option<Flat> {
     if n == 0 {
         return None;
     }
@@ -421,7 +451,7 @@ fn anderson(df: &[Flat; DEPTH], dg: &[Flat; DEPTH], n: usize, f: &Flat) -> Optio
     let gamma = h.cholesky()?.solve(&rhs);
     let mut out = Flat::zeros();
     for i in 0..n {
-        out += dg[i] * gamma[i];
+        out += (dg[i] - df[i] * (1.0 - mixing)) * gamma[i];
     }
     out.iter().all(|v| v.is_finite()).then_some(out)
 }

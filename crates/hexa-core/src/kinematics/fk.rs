@@ -174,6 +174,10 @@ fn finish(
     }
 }
 
+/// The largest [`FkOptions::max_iter`]: Newton converges in a handful of updates or not at
+/// all, and a cap of 10¹⁵ (`tol = 1e-300`) would run for days.
+pub const MAX_ITER_LIMIT: usize = 10_000;
+
 /// Most halvings of a damped step before giving up on the line search (step 2⁻³⁰ of the full).
 const MAX_HALVINGS: usize = 30;
 
@@ -217,10 +221,10 @@ fn check_options(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions
             message: format!("must be a positive finite number, got {}", opts.tol),
         });
     }
-    if opts.max_iter == 0 {
+    if !(1..=MAX_ITER_LIMIT).contains(&opts.max_iter) {
         return Err(HexaError::InvalidArgument {
             argument: "max_iter",
-            message: "must be at least 1".to_owned(),
+            message: format!("must be 1 to {MAX_ITER_LIMIT}, got {}", opts.max_iter),
         });
     }
     if !(opts.max_step > 0.0 && opts.max_step.is_finite()) {
@@ -320,7 +324,11 @@ fn fk_pose(
     }
     let mut stalled = false;
     let mut det_sign = None;
-    while res >= opts.tol && k < opts.max_iter {
+    // Bounded by the loop itself, not by a counter the body keeps.
+    for iteration in 1..=opts.max_iter {
+        if !(res >= opts.tol) {
+            break;
+        }
         let (step, sign) = newton_step(&j1, &r, WHAT)?;
         det_sign = Some(sign);
         match opts.method {
@@ -353,7 +361,7 @@ fn fk_pose(
                 (j1, r, res) = (j, l - l_given, (l - l_given).norm());
             }
         }
-        k += 1;
+        k = iteration;
         if let Some(f) = observe.as_mut() {
             f(k, &pose_of(&x, &seq.angles(&rot, &reference)), res);
         }
@@ -390,11 +398,15 @@ fn fk_euler(
     let mut res = r.norm();
     let mut k = 0;
     observe(0, &q, res);
-    while res >= opts.tol && k < opts.max_iter {
+    // Bounded by the loop itself, not by a counter the body keeps.
+    for iteration in 1..=opts.max_iter {
+        if !(res >= opts.tol) {
+            break;
+        }
         q -= newton_step(&jinv, &r, "inverse Jacobian J^-1")?.0;
         let (l, j) = lengths_and_jacobian_inv(m, &q)?;
         (jinv, r, res) = (j, l - l_given, (l - l_given).norm());
-        k += 1;
+        k = iteration;
         observe(k, &q, res);
     }
     let x = Vector3::new(q[0], q[1], q[2]);
@@ -467,12 +479,46 @@ mod tests {
     fn non_convergence_is_reported_with_the_residual() {
         let m = Machine::ingersoll(JointCode::SS);
         let l = ik(&m, &Vector6::from(EQ30)).unwrap();
+        // Every method stops at its cap, exactly: the iterates seen are the guess and `cap`
+        // updates, with a tolerance none can meet (item 21 of issue 14: a frozen counter
+        // hung the suite).
+        for method in [FkMethod::Newton, FkMethod::Damped, FkMethod::Euler] {
+            for cap in [1, 2, 3] {
+                let opts = FkOptions {
+                    max_iter: cap,
+                    tol: 1e-300,
+                    method,
+                    ..Default::default()
+                };
+                let mut seen = 0;
+                let r = fk_observed(&m, &l, &Vector6::from(Q0), &opts, |_, _, _| seen += 1);
+                let r = r.unwrap();
+                assert!(
+                    !r.converged && r.iterations == cap,
+                    "{method:?} {cap}: {r:?}"
+                );
+                assert_eq!(seen, cap + 1, "{method:?} {cap}");
+                assert!(r.residual.is_finite() && r.residual > 0.0);
+            }
+        }
         let opts = FkOptions {
             max_iter: 1,
             ..Default::default()
         };
         let r = fk(&m, &l, &Vector6::from(Q0), &opts).unwrap();
         assert!(!r.converged && r.iterations == 1 && r.residual > 1e-4);
+        // A cap that would run for days is refused.
+        let opts = FkOptions {
+            max_iter: MAX_ITER_LIMIT + 1,
+            ..Default::default()
+        };
+        assert!(matches!(
+            fk(&m, &l, &Vector6::from(Q0), &opts),
+            Err(HexaError::InvalidArgument {
+                argument: "max_iter",
+                ..
+            })
+        ));
     }
 
     /// Fraction of guesses at distance `d` (random directions, fixed seed) from which `method`

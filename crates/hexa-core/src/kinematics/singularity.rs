@@ -46,7 +46,7 @@ impl SingularityReport {
 pub fn singularity(m: &Machine, q: &Pose6) -> Result<SingularityReport> {
     let pose = Pose::new(m, q)?;
     let det_j1inv = pose.j1inv.determinant();
-    let sv = pose.j1inv.singular_values();
+    let sv = crate::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
     let (smin, smax) = (sv.min(), sv.max());
     let cond_j1inv = if smin > 0.0 {
         smax / smin

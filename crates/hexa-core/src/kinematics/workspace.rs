@@ -183,7 +183,7 @@ fn report_about(m: &Machine, home: &Pose, q: &Pose6) -> Result<WorkspaceReport> 
             }
         }
     }
-    let sv = pose.j1inv.singular_values();
+    let sv = crate::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
     let cond = if sv.min() > 0.0 {
         sv.max() / sv.min()
     } else {
@@ -278,15 +278,22 @@ pub fn rotation_range(
     };
     let (_, d0, t0) = state(0.0);
     let ok = |s: (bool, f64, f64)| s.0 && s.1 == d0 && s.2 == t0;
+    // Both loops are bounded by their ranges: at most `max_angle / step` steps (checked
+    // above), and a bisection of at most 200 halvings that also stops when the interval can
+    // no longer shrink in floating point (a bisection to 1e-9 rad of an angle of 1e15 rad
+    // would never end).
+    let steps = (max_angle / step).ceil() as usize;
     let edge = |sign: f64| -> f64 {
         let mut inside = 0.0;
-        let mut k = 1.0;
-        loop {
-            let a = (k * step).min(max_angle);
+        for k in 1..=steps.max(1) {
+            let a = (k as f64 * step).min(max_angle);
             if !ok(state(sign * a)) {
                 let (mut lo, mut hi) = (inside, a);
-                while hi - lo > 1e-9 {
+                for _ in 0..200 {
                     let mid = 0.5 * (lo + hi);
+                    if hi - lo <= 1e-9 || mid <= lo || mid >= hi {
+                        break;
+                    }
                     if ok(state(sign * mid)) {
                         lo = mid;
                     } else {
@@ -295,12 +302,9 @@ pub fn rotation_range(
                 }
                 return sign * lo;
             }
-            if a >= max_angle {
-                return sign * max_angle;
-            }
             inside = a;
-            k += 1.0;
         }
+        sign * max_angle
     };
     Ok(Some((edge(-1.0), edge(1.0))))
 }
@@ -451,6 +455,15 @@ mod tests {
             .unwrap();
         assert_eq!((lo, hi), (-0.1, 0.1));
         assert!(rotation_range(&m, m.home(), &Vector3::x(), 1e300, 1e-3).is_err());
+        // Huge angles in few steps end (the bisection to 1e-9 rad of 1e10 rad never did:
+        // the interval cannot shrink below the spacing of doubles there).
+        let (lo, hi) = rotation_range(&m, m.home(), &Vector3::z(), 1e15, 1e10)
+            .unwrap()
+            .unwrap();
+        assert!(
+            lo < 0.0 && hi > 0.0 && lo >= -1e15 && hi <= 1e15,
+            "{lo} {hi}"
+        );
     }
 
     #[test]

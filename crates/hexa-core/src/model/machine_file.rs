@@ -681,6 +681,10 @@ impl Machine {
     }
 }
 
+/// Cap of the 3×3 symmetric eigenvalue iterations of the checks (they converge in a few
+/// dozen sweeps; the cap only bounds a pathological input).
+pub const EIGEN_ITERATIONS: usize = 300;
+
 /// Smallest spread, m, of the attachment points of one body: six points within this of
 /// one point or of one line leave the platform free to turn.
 pub const MIN_POINT_SEPARATION: f64 = 1e-6;
@@ -725,7 +729,13 @@ pub(crate) fn home_mode(m: &Machine) -> Result<HomeMode> {
         .iter()
         .map(|b| (b - base_centroid) * (b - base_centroid).transpose())
         .sum::<Matrix3>();
-    let eig = scatter.symmetric_eigen();
+    let eig = nalgebra::SymmetricEigen::try_new(scatter, f64::EPSILON, EIGEN_ITERATIONS)
+        .ok_or_else(|| {
+            field_err(
+                "base.points",
+                format!("the plane of the base joints did not converge in {EIGEN_ITERATIONS} iterations"),
+            )
+        })?;
     let k = eig.eigenvalues.imin();
     let mut normal: Vector3 = eig.eigenvectors.column(k).into_owned();
     let x = Vector3::new(m.home[0], m.home[1], m.home[2]);
@@ -825,7 +835,8 @@ fn check_home_regular(m: &Machine) -> Result<()> {
     let j1inv = crate::kinematics::Pose::new(m, &m.home)
         .map(|p| p.j1inv)
         .map_err(|e| d.err(&e.to_string()))?;
-    let sv = j1inv.singular_values();
+    let sv = crate::linalg::singular_values6(&j1inv, "singular values of J1^-1")
+        .map_err(|e| d.err(&e.to_string()))?;
     let (lo, hi) = (sv.min(), sv.max());
     if !(lo > 0.0 && hi.is_finite() && (hi / lo).is_finite()) {
         return Err(d.err(&format!(
@@ -1005,7 +1016,10 @@ fn check_architecture(m: &Machine) -> Result<()> {
         let Ok(pose) = crate::kinematics::Pose::new(m, &q) else {
             continue; // a zero-length strut at this trial pose: try the next
         };
-        let sv = pose.j1inv.singular_values();
+        let Ok(sv) = crate::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")
+        else {
+            continue;
+        };
         let rcond = sv.min() / sv.max();
         if rcond.is_finite() {
             best = best.max(rcond);
@@ -1336,7 +1350,15 @@ fn check_mass(mp: &MassProperties) -> Result<()> {
             format!("must be symmetric (largest asymmetry {asym:e})"),
         ));
     }
-    let eig = i.symmetric_eigenvalues();
+    // nalgebra's plain `symmetric_eigenvalues` iterates without a cap.
+    let eig = nalgebra::SymmetricEigen::try_new(*i, f64::EPSILON, EIGEN_ITERATIONS)
+        .ok_or_else(|| {
+            field_err(
+                "platform.inertia",
+                format!("its eigenvalues did not converge in {EIGEN_ITERATIONS} iterations"),
+            )
+        })?
+        .eigenvalues;
     let (lo, hi) = (eig.min(), eig.max());
     if !(lo > 0.0) {
         return Err(field_err(

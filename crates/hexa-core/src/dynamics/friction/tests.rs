@@ -4,7 +4,7 @@
 //! Newton–Euler's τ and against virtual work, and FD∘ID.
 
 use super::*;
-use crate::dynamics::tests::{home, machines, traj_strategy};
+use crate::dynamics::tests::{home, machines, odd_machine, traj_strategy, zero_gravity};
 use crate::machine_file::MachineFile;
 use crate::simulate::{coupled, join};
 use crate::struts::{angular_velocity_map, u_frames};
@@ -50,12 +50,18 @@ fn paper(fr: &Friction, reaction: &Vector3, slip: &Vector3, k: &Vector3) -> (Vec
     best.unwrap()
 }
 
+/// `n` cases in `cargo test`, scaled as `PROPTEST_CASES` scales proptest's default of 256
+/// (`make fuzz` sets it to 1024).
+fn cases(n: u32) -> ProptestConfig {
+    ProptestConfig::with_cases((n * ProptestConfig::default().cases / 256).max(1))
+}
+
 fn v3() -> impl Strategy<Value = Vector3> {
     prop::array::uniform3(-1.0..1.0f64).prop_map(Vector3::from)
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(cases(500))]
 
     #[test]
     fn the_torque_is_eqs_102_to_106_for_any_reference_axis_with_its_physical_sign(
@@ -167,7 +173,7 @@ fn slip_maps(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(cases(24))]
 
     /// On every machine (SS, US, SU, mixed; odd mass properties; gravity on and off):
     /// dissipation, the power the actuators supply, eq. 108, virtual work and FD∘ID.
@@ -176,14 +182,24 @@ proptest! {
         traj in traj_strategy(), t in 0.0..2.0f64, big in proptest::bool::ANY,
     ) {
         let (q, qd, qdd) = traj.at(t);
+        let mut at_the_edge = 0;
         for m in machines() {
             // The big friction (13 times the default μ r) with a tighter tolerance: near the
             // clamp's edge q̈ is sensitive to the last digits of the reactions.
             let m = if big { with_friction(&m, 0.4, 0.08, 1e-12) } else { m };
             let d0 = crate::dynamics::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
-            let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
+            let d = match inverse_dynamics_details(&m, &q, &qd, &qdd) {
+                Ok(d) => d,
+                Err(e) if big && at_the_clamps_edge(&e) => {
+                    at_the_edge += 1;
+                    continue;
+                }
+                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            };
             let sol = d.friction.unwrap();
-            let cap = if big { 1000 } else { 8 };
+            // The default table converges within its default cap (4 to 7 iterations on the
+            // default machine; `make fuzz` found 25 on the odd U–S machine).
+            let cap = if big { 1000 } else { Friction::MAX_ITERATIONS as usize };
             prop_assert!(sol.iterations >= 1 && sol.iterations <= cap, "{}", sol.iterations);
             prop_assert!(sol.change <= m.friction().unwrap().tolerance);
             for i in 0..6 {
@@ -214,8 +230,29 @@ proptest! {
             prop_assert!((t_f - dtau).amax() <= tol, "{t_f} {dtau}");
             prop_assert!((vw - dtau).amax() <= tol, "{vw} {dtau}");
             // FD∘ID.
-            let (back, fsol) = forward_dynamics(&m, &q, &qd, &d.f).unwrap();
-            prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()), "{back} {qdd}");
+            let (back, fsol) = match forward_dynamics(&m, &q, &qd, &d.f) {
+                Ok(x) => x,
+                Err(e) if big && at_the_clamps_edge(&e) => {
+                    at_the_edge += 1;
+                    continue;
+                }
+                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            };
+            // ID∘FD: forward dynamics' answer is a solution. FD∘ID only with the default
+            // table: with 13 times its μ r two accelerations can need the same forces (found by
+            // `make fuzz`: q̈ 3e-3 apart, their forces 1e-13 apart), and either is an answer.
+            let again = match inverse_dynamics(&m, &q, &qd, &back) {
+                Ok(f) => f,
+                Err(e) if big && at_the_clamps_edge(&e) => {
+                    at_the_edge += 1;
+                    continue;
+                }
+                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            };
+            prop_assert!((again - d.f).amax() <= 1e-9 * (1.0 + d.f.amax()), "{again} {}", d.f);
+            if !big {
+                prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()), "{back} {qdd}");
+            }
             prop_assert!(fsol.iterations <= cap + 2, "{}", fsol.iterations);
             // Only S–S struts have an axial residual; a U joint carries it.
             for i in 0..6 {
@@ -230,7 +267,24 @@ proptest! {
                 }
             }
         }
+        // (Found by `make fuzz`, at about one machine and state in 3000.)
+        prop_assert!(at_the_edge <= 1, "{at_the_edge} machines with a reaction at the edge");
     }
+}
+
+/// Whether `e` is the fixed point's NotConverged: with a harsh table, a reaction can sit
+/// exactly at the clamp's edge, where the torque grows as the square root of the distance
+/// to it and no step length converges on it (see
+/// `a_reaction_at_the_clamps_edge_is_not_converged_within_1e_4`). The documented error, not
+/// a wrong number.
+fn at_the_clamps_edge(e: &HexaError) -> bool {
+    matches!(
+        e,
+        HexaError::NotConverged {
+            what: FIXED_POINT,
+            ..
+        }
+    )
 }
 
 #[test]
@@ -307,7 +361,7 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
     ));
     assert!(matches!(
         forward_dynamics(&m, &q, &qd, &Vector6::repeat(-3000.0)),
-        Err(HexaError::NotConverged { .. })
+        Err(HexaError::NotConverged { iterations: 50, .. })
     ));
     // No table, no friction.
     let mut f = MachineFile::from_machine(&m0);
@@ -394,5 +448,431 @@ fn the_fixed_point_converges_within_the_default_cap_up_to_mu_3() {
         // (Measured: at most 19 (SS) and 20 (US) iterations; on 1000 other random states
         // at μ = 3, 33 and 23.)
         assert!(worst <= 40, "{j:?}: {worst} iterations");
+    }
+}
+
+/// The states of the reference values below: every ball slips, by 8e-3 rad/s or more
+/// (outside the slip band).
+fn reference_states() -> [[Vector6; 3]; 2] {
+    [
+        [
+            home() + Vector6::new(0.02, -0.01, 0.03, 0.1, 0.05, -0.1),
+            Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
+            Vector6::new(-0.5, 0.3, 0.2, 0.4, 0.7, -0.3),
+        ],
+        [
+            home() + Vector6::new(0.05, 0.02, -0.03, 0.1, -0.05, 0.1),
+            Vector6::new(0.2, -0.1, 0.15, 0.2, -0.3, 0.1),
+            Vector6::new(1.0, -2.0, 0.5, -1.5, 0.8, 2.0),
+        ],
+    ]
+}
+
+/// The actuator forces of the forward-dynamics references, N.
+const REFERENCE_FD_FORCES: [f64; 6] = [-1500.0, 2500.0, -800.0, 1200.0, -2000.0, 900.0];
+
+/// At each reference state of the default machines (μ = 0.1, r = 0.025 m): the actuator
+/// forces `F` with friction, N; the friction power `Σ τ · ω_r`, W; and `q̈` of forward
+/// dynamics with friction under [`REFERENCE_FD_FORCES`].
+struct Reference {
+    f: [f64; 6],
+    power: f64,
+    qdd: [f64; 6],
+}
+
+/// From the independent numpy oracle, tests/oracle.py: printed by
+/// `.venv/bin/python tests/friction_references.py` (which pytest checks against this block),
+/// that is `inverse_dynamics_details(..., friction=True)`, `friction_power` and
+/// `forward_dynamics(..., friction=True)` on `hexapod.Machine.ingersoll(code).to_dict()` with
+/// the friction tolerance 1e-15 (cap 1000), at `reference_states`. The oracle iterates the
+/// fixed point plainly, without Anderson steps, and builds the torques of eqs. 102–106 in eq.
+/// 103's frame; it agrees with this crate to 2e-15 relative here, and the test allows 1e-12.
+const REFERENCES: [(JointCode, [Reference; 2]); 3] = [
+    (
+        JointCode::SS,
+        [
+            Reference {
+                f: [
+                    -473.11797475251933,
+                    -943.7061213992481,
+                    -793.2919907289205,
+                    -825.250990270577,
+                    -494.65155028924397,
+                    -1158.9272952978558,
+                ],
+                power: -3.3688575639782887,
+                qdd: [
+                    0.4213624136583737,
+                    -11.199176114425788,
+                    -0.44759769601213967,
+                    -7.897744402127067,
+                    -22.051652859237535,
+                    45.73154279465472,
+                ],
+            },
+            Reference {
+                f: [
+                    -464.093183318918,
+                    -1098.9425458422904,
+                    -381.75384210117386,
+                    -466.98975275805446,
+                    -1427.4763081073893,
+                    140.3162456105648,
+                ],
+                power: -3.5699925949992855,
+                qdd: [
+                    -0.28395532383286254,
+                    -11.476445995814453,
+                    -0.38436124191122717,
+                    -2.4144160839319637,
+                    -21.675870315395425,
+                    44.72642823474591,
+                ],
+            },
+        ],
+    ),
+    (
+        JointCode::US,
+        [
+            Reference {
+                f: [
+                    -474.50489395052534,
+                    -940.7366249003574,
+                    -794.8221746485785,
+                    -827.8467260993309,
+                    -489.32954887747127,
+                    -1162.7125785461062,
+                ],
+                power: -2.558739199118022,
+                qdd: [
+                    0.4315428479243262,
+                    -11.20434902518508,
+                    -0.44250146260278517,
+                    -7.890702887422839,
+                    -22.061599906017832,
+                    45.75850051650247,
+                ],
+            },
+            Reference {
+                f: [
+                    -467.01326269002595,
+                    -1094.2399054889593,
+                    -383.76975048794054,
+                    -469.5541331807592,
+                    -1422.20133947262,
+                    137.4189875596681,
+                ],
+                power: -2.272550641735188,
+                qdd: [
+                    -0.2728709755079818,
+                    -11.47842385267948,
+                    -0.3747871674247524,
+                    -2.4023029685825286,
+                    -21.68779316793674,
+                    44.724425211709104,
+                ],
+            },
+        ],
+    ),
+    (
+        JointCode::SU,
+        [
+            Reference {
+                f: [
+                    -457.06936410669005,
+                    -959.9836295422831,
+                    -784.4114167673916,
+                    -836.5619857940371,
+                    -518.0331827580594,
+                    -1132.0117612834915,
+                ],
+                power: -1.085196713346717,
+                qdd: [
+                    0.3081561012874539,
+                    -11.206067659049102,
+                    -0.48005327458005,
+                    -7.104301904019203,
+                    -22.284969274694166,
+                    44.88457175078173,
+                ],
+            },
+            Reference {
+                f: [
+                    -438.8748229589452,
+                    -1126.6274575735083,
+                    -394.70593982739797,
+                    -452.42883151405283,
+                    -1436.929852789505,
+                    151.46792895470838,
+                ],
+                power: -1.5437532221101742,
+                qdd: [
+                    -0.3327997873971139,
+                    -11.48404350753022,
+                    -0.4887198158691115,
+                    -2.0707806312427253,
+                    -22.3902911988805,
+                    44.05986663026977,
+                ],
+            },
+        ],
+    ),
+];
+
+fn relative_error(got: &Vector6, expected: &[f64; 6]) -> f64 {
+    let e = Vector6::from(*expected);
+    (got - e).amax() / e.amax()
+}
+
+/// The model's numbers, not only its identities: forces, friction power and forward
+/// dynamics against the oracle's, on the three joint codes. Friction moves `F` by 0.4 to
+/// 2 % here, so a torque lost at one ball, a wrong sign or a wrong factor shows some 1e8
+/// times above the tolerance.
+#[test]
+fn the_friction_is_the_oracles_at_fixed_states() {
+    for (code, refs) in &REFERENCES {
+        // Converged well below the comparison's tolerance.
+        let m = with_friction(&Machine::ingersoll(*code), 0.1, 0.025, 1e-13);
+        for ([q, qd, qdd], r) in reference_states().iter().zip(refs) {
+            let d = inverse_dynamics_details(&m, q, qd, qdd).unwrap();
+            let sol = d.friction.unwrap();
+            let mut slips = sol.slip_platform.iter().chain(&sol.slip_base);
+            assert!(slips.all(|w| w.norm() > 8e-3), "{code:?}");
+            let e = relative_error(&d.f, &r.f);
+            assert!(e < 1e-12, "{code:?} F: {e:e}\n{}", d.f);
+            let p = sol.power();
+            assert!(
+                (p - r.power).abs() < 1e-12 * r.power.abs(),
+                "{code:?} P: {p} {}",
+                r.power
+            );
+            let (qdd_f, _) =
+                forward_dynamics(&m, q, qd, &Vector6::from(REFERENCE_FD_FORCES)).unwrap();
+            let e = relative_error(&qdd_f, &r.qdd);
+            assert!(e < 1e-12, "{code:?} qdd: {e:e}\n{qdd_f}");
+        }
+    }
+}
+
+/// The reactions of the twelve joints as one vector, platform joints first.
+fn flat(platform: &PerStrut3, base: &PerStrut3) -> Flat {
+    Flat::from_fn(|k, _| {
+        let (joint, c) = (k / 3, k % 3);
+        if joint < N_STRUTS {
+            platform[joint][c]
+        } else {
+            base[joint - N_STRUTS][c]
+        }
+    })
+}
+
+/// The largest change of one joint's reaction from `x` to `g`, over the largest reaction of
+/// `g`, over all twelve joints (written here, not taken from the fixed point's `measure`).
+fn largest_joint_change(x: &Flat, g: &Flat) -> f64 {
+    let joint = |v: &Flat, k: usize| Vector3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    let delta = (0..12).map(|k| (joint(g, k) - joint(x, k)).norm());
+    let scale = (0..12).map(|k| joint(g, k).norm());
+    delta.fold(0.0, f64::max) / scale.fold(0.0, f64::max)
+}
+
+/// One more step of the fixed point from the reactions that inverse dynamics returned: their
+/// friction torques, and the reactions Newton–Euler gives with those; the relative change.
+fn one_more_step(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> (f64, usize) {
+    let d = inverse_dynamics_details(m, q, qd, qdd).unwrap();
+    let (mp, fr) = (
+        m.require_mass("t").unwrap(),
+        m.require_friction("t").unwrap(),
+    );
+    let pose = Pose::new(m, q).unwrap();
+    let rates = Rates::new(&pose, qd).unwrap();
+    let accels = Accels::new(&pose, &rates, qdd).unwrap();
+    let terms = ne_terms(m, mp, &pose, &rates, &accels, &m.gravity).unwrap();
+    let j1t = factor_j1t(&pose).unwrap();
+    let x = flat(&d.reaction_platform, &d.reaction_base);
+    let tau = Slips::new(m, fr, &rates, &terms.motion).torques(&x);
+    let r = ne_reactions(m, mp, &pose, &terms, &j1t, &m.gravity, &tau.0, &tau.1).unwrap();
+    let sol = d.friction.unwrap();
+    (
+        largest_joint_change(&x, &flat(&r.platform, &r.base)),
+        sol.iterations,
+    )
+}
+
+/// The returned reactions are a fixed point to the tolerance, at every joint: one more step
+/// from them moves none by more than the tolerance times the largest.
+#[test]
+fn one_more_step_from_the_returned_reactions_moves_them_by_less_than_the_tolerance() {
+    let mut states: Vec<[Vector6; 3]> = reference_states().to_vec();
+    states.push([
+        home() + Vector6::new(-0.04, 0.03, 0.02, -0.1, 0.08, 0.05),
+        Vector6::new(-0.3, 0.25, -0.1, -0.2, 0.4, -0.3),
+        Vector6::new(2.0, 1.0, -1.5, 0.5, -0.8, 1.2),
+    ]);
+    for m in machines() {
+        for (mu, r, tol) in [(0.1, 0.025, 1e-10), (0.4, 0.08, 1e-12), (0.1, 0.025, 1e-4)] {
+            let m = with_friction(&m, mu, r, tol);
+            for [q, qd, qdd] in &states {
+                let (change, iterations) = one_more_step(&m, q, qd, qdd);
+                assert!(
+                    change <= tol,
+                    "μ {mu}: {change:e} after {iterations} iterations"
+                );
+            }
+        }
+    }
+}
+
+/// Found by `make fuzz` (seed 203128026): with 13 times the default μ r, ball 0's reaction
+/// ends 0.06 % outside the clamp's edge, where the torque grows as the square root of the
+/// distance to it, and full steps (plain or accelerated) cycle between two iterates 5e-4
+/// apart; halved steps converge.
+#[test]
+fn a_reaction_at_the_clamps_edge_converges() {
+    let q = Vector6::new(
+        0.009592804441575276,
+        0.2121266644267984,
+        0.06032454387160548,
+        -0.14382800485467284,
+        -1.6500403451731191,
+        -0.21210143728292483,
+    );
+    let qd = Vector6::new(
+        0.08473530167904003,
+        0.007429179188353387,
+        0.06317927280176455,
+        0.002172105273421028,
+        -0.0008519011501708343,
+        0.0025525721474461034,
+    );
+    let qdd = Vector6::new(
+        0.39438767603196745,
+        -0.01868876928040744,
+        -0.17291996389597772,
+        0.001441703638298101,
+        0.08663994646014817,
+        0.0014905294494435039,
+    );
+    let m = with_friction(&Machine::ingersoll(JointCode::SS), 0.4, 0.08, 1e-12);
+    let (change, iterations) = one_more_step(&m, &q, &qd, &qdd);
+    assert!(
+        change <= 1e-12 && iterations <= 200,
+        "{change:e} {iterations}"
+    );
+    let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
+    let (back, _) = forward_dynamics(&m, &q, &qd, &d.f).unwrap();
+    assert!(
+        (back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()),
+        "{back} {qdd}"
+    );
+}
+
+/// Found by `make fuzz` (seed 770584401): on the odd U–S machine without gravity, with 13
+/// times the default μ r, the fixed point has ball 5's reaction (4 N) exactly at the clamp's
+/// edge, where no step length converges: the iterates circle it within 1e-5. That is
+/// reported as NotConverged with the residual, not as an answer.
+#[test]
+fn a_reaction_at_the_clamps_edge_is_not_converged_within_1e_4() {
+    let q = Vector6::new(
+        0.0009005607439837322,
+        0.3216261101318624,
+        0.0394585133465854,
+        0.1026231552703849,
+        -1.5707328999222774,
+        -0.1590342100201041,
+    );
+    let qd = Vector6::new(
+        0.03880552389390466,
+        0.0632589627956011,
+        0.04269604073789812,
+        0.03276139796437237,
+        -0.003979993582737379,
+        0.018377731766133297,
+    );
+    let qdd = Vector6::new(
+        0.03024869703991206,
+        -0.10563043416786946,
+        0.18348162449752783,
+        -0.07512721350755461,
+        0.08089884871668793,
+        -0.013935199857674186,
+    );
+    let m = zero_gravity(&odd_machine(JointCode::US));
+    let harsh = with_friction(&m, 0.4, 0.08, 1e-12);
+    match inverse_dynamics_details(&harsh, &q, &qd, &qdd) {
+        Err(HexaError::NotConverged {
+            what: FIXED_POINT,
+            iterations: 1000,
+            residual,
+        }) => assert!(residual > 1e-12 && residual < 1e-4, "{residual}"),
+        other => panic!("{other:?}"),
+    }
+    // The same state with the default table converges.
+    assert!(inverse_dynamics_details(&with_friction(&m, 0.1, 0.025, 1e-12), &q, &qd, &qdd).is_ok());
+}
+
+/// The fixed point on maps where one joint alone is not yet at its fixed point: a
+/// convergence test that skipped that joint would stop at once.
+#[test]
+fn the_fixed_point_judges_every_joint() {
+    let fr = Friction {
+        tolerance: 1e-10,
+        max_iterations: 50,
+        ..Friction::new(0.1, 0.025)
+    };
+    let x0 = Flat::from_element(1000.0);
+    for slow in 0..2 * N_STRUTS {
+        // Joint `slow` halves its distance to 3000 N per step (a nonlinear map: Anderson
+        // cannot solve it in one step); the others are where they start.
+        let phi = |x: &Flat| -> Result<(Flat, Flat)> {
+            let mut g = *x;
+            for c in 3 * slow..3 * slow + 3 {
+                let d = 3000.0 - x[c];
+                g[c] = 3000.0 - 0.5 * d * (1.0 + 1e-4 * d.abs().sqrt());
+            }
+            Ok((g, g))
+        };
+        let (g, iterations, change) = fixed_point(&fr, x0, phi).unwrap();
+        let next = phi(&g).unwrap().0;
+        let moved = largest_joint_change(&g, &next);
+        assert!(
+            iterations > 1 && change <= fr.tolerance,
+            "joint {slow}: {iterations}"
+        );
+        assert!(
+            moved <= fr.tolerance,
+            "joint {slow}: one more step moves it by {moved:e}"
+        );
+    }
+}
+
+/// Every cap is reached and reported: a map that never converges is evaluated exactly
+/// `max_iterations` times, then NotConverged gives that count and the last relative change.
+#[test]
+fn the_fixed_point_stops_at_its_cap() {
+    for cap in [1, 2, 7, 50] {
+        let fr = Friction {
+            max_iterations: cap,
+            ..Friction::new(0.1, 0.025)
+        };
+        let (mut evaluations, mut last) = (0, 0.0);
+        let phi = |x: &Flat| -> Result<(Flat, ())> {
+            // Every reaction grows by 1 N, for ever: x is the same number at every joint.
+            evaluations += 1;
+            last = x[0];
+            Ok((x.add_scalar(1.0), ()))
+        };
+        match fixed_point(&fr, Flat::zeros(), phi) {
+            Err(HexaError::NotConverged {
+                what: FIXED_POINT,
+                iterations,
+                residual,
+            }) => {
+                assert_eq!(iterations, cap as usize);
+                // The last change, 1 N, over the largest reaction.
+                assert!((residual - 1.0 / (last + 1.0)).abs() < 1e-15, "{residual}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(evaluations, cap);
     }
 }
