@@ -583,18 +583,33 @@ def _machine_validate(args: argparse.Namespace) -> int:
     return status
 
 
+def _machine_suffix(path: Path, flag: str = "") -> str:
+    """The suffix of a machine file to write, ".toml" or ".json", or a `UsageError`."""
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise UsageError(f"{flag}{path}: the suffix must be .toml or .json")
+    return suffix
+
+
+def _write_machine(path: Path, m: Machine, toml_text: str, flag: str = "") -> int:
+    """Write machine `m` to `path`, as `toml_text` or, by the suffix, as JSON."""
+    text = (
+        toml_text
+        if _machine_suffix(path, flag) == ".toml"
+        else json.dumps(m.to_dict(), indent=2) + "\n"
+    )
+    try:
+        path.write_text(text)
+    except OSError as e:
+        raise UsageError(f"{flag}{path}: cannot write it: {e.strerror or e}") from None
+    print(f"wrote {path}")
+    return EXIT_OK
+
+
 def _machine_convert(args: argparse.Namespace) -> int:
     m = load_machine(args.source, "")
-    suffix = args.target.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise UsageError(f"{args.target}: the target's suffix must be .toml or .json")
-    text = json.dumps(m.to_dict(), indent=2) + "\n" if suffix == ".json" else m.to_toml_str()
-    try:
-        args.target.write_text(text)
-    except OSError as e:
-        raise UsageError(f"{args.target}: cannot write it: {e.strerror or e}") from None
-    print(f"wrote {args.target}")
-    return EXIT_OK
+    _machine_suffix(args.target)
+    return _write_machine(args.target, m, m.to_toml_str())
 
 
 def _machine_example(args: argparse.Namespace) -> int:
@@ -605,9 +620,8 @@ def _machine_example(args: argparse.Namespace) -> int:
 def _machine_import_linuxcnc(args: argparse.Namespace) -> int:
     from . import linuxcnc
 
-    suffix = "" if args.out is None else args.out.suffix.lower()
-    if args.out is not None and suffix not in (".toml", ".json"):
-        raise UsageError(f"--out {args.out}: the suffix must be .toml or .json")
+    if args.out is not None:
+        _machine_suffix(args.out, "--out ")  # before the work, not after
     try:
         imported = linuxcnc.import_linuxcnc(args.hal, args.ini)
         with machine_warnings():
@@ -626,14 +640,7 @@ def _machine_import_linuxcnc(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(text)
         return EXIT_OK
-    if suffix == ".json":
-        text = json.dumps(m.to_dict(), indent=2) + "\n"
-    try:
-        args.out.write_text(text)
-    except OSError as e:
-        raise UsageError(f"--out {args.out}: cannot write it: {e.strerror or e}") from None
-    print(f"wrote {args.out}")
-    return EXIT_OK
+    return _write_machine(args.out, m, text, "--out ")
 
 
 # --- simulate -----------------------------------------------------------------------------

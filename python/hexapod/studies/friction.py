@@ -310,12 +310,7 @@ def friction_limit(
         steps += 1
         if progress is not None:
             progress(min(steps / 12, 1.0))
-        m = _with_friction(machine, coefficient, r, max_iterations=1000)
-        try:
-            m.inverse_dynamics(q, qd, qdd, friction=True)
-        except NotConvergedError:
-            return False
-        return True
+        return _converges(machine, coefficient, r, q, qd, qdd)
 
     hi, lo = fails, fails / 2
     while not converges(lo):
