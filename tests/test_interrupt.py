@@ -71,6 +71,9 @@ def test_sigint_during_the_run_interrupts_it_between_chunks() -> None:
         started.wait(30)
         os.kill(os.getpid(), signal.SIGINT)
 
+    # Python turns SIGINT into KeyboardInterrupt only if it was not ignored when it started
+    # (a shell's background job starts with SIGINT ignored): say so for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     sender = threading.Thread(target=send)
     sender.start()
     try:
@@ -80,6 +83,7 @@ def test_sigint_during_the_run_interrupts_it_between_chunks() -> None:
                        progress=lambda f: started.set())  # fmt: skip
     finally:
         sender.join()
+        signal.signal(signal.SIGINT, previous)
     _check_partial(e.value.record, traj.duration)
 
 
