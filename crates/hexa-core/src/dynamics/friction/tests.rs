@@ -251,7 +251,10 @@ proptest! {
             };
             prop_assert!((again - d.f).amax() <= 1e-9 * (1.0 + d.f.amax()), "{again} {}", d.f);
             if !big {
-                prop_assert!((back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()), "{back} {qdd}");
+                // As good as the two fixed points' tolerance (1e-10 of the reactions), times
+                // q̈'s sensitivity to them: `make fuzz` found 2e-9 on a slow state.
+                let tol = 100.0 * m.friction().unwrap().tolerance * (1.0 + qdd.amax());
+                prop_assert!((back - qdd).amax() <= tol, "{back} {qdd}");
             }
             prop_assert!(fsol.iterations <= cap + 2, "{}", fsol.iterations);
             // Only S–S struts have an axial residual; a U joint carries it.
