@@ -9,7 +9,7 @@
 #                `make fuzz SEEDS=<seed>`, change the count with FUZZ_RUNS=<n> (a few minutes)
 #   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 and Fig. 10
 #                studies into out/fig8 and out/fig10
-#   make lint    rustfmt, clippy, ruff, mypy --strict, stubtest
+#   make lint    rustfmt, clippy, rustdoc (no broken links), ruff, mypy --strict, stubtest
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
 #   make soak    10^7 batch evaluations, then 10^7 single Python calls, across 4 threads:
@@ -120,6 +120,7 @@ pictures: build $(VENV)/.demo-deps
 lint: build $(VENV)/.lint-deps
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc -p hexa-core --no-deps --quiet
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy python/hexapod

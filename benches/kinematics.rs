@@ -1,12 +1,12 @@
 //! Real-time timing of the kinematic calls: `cargo bench -p hexa-core --bench kinematics`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hexa_core::fk::{fk, FkMethod, FkOptions};
-use hexa_core::kinematics::{
+use hexa_core::kinematics::fk::{fk, FkMethod, FkOptions};
+use hexa_core::kinematics::inverse::{
     ik, jacobian_inv_dot, lengths_and_jacobian_inv, strut_accelerations, Pose, Rates,
 };
-use hexa_core::rotation::EulerSequence;
-use hexa_core::workspace::Workspace;
+use hexa_core::kinematics::workspace::Workspace;
+use hexa_core::math::rotation::EulerSequence;
 use hexa_core::{JointCode, Machine, Vector3, Vector6};
 use std::hint::black_box;
 
@@ -81,7 +81,7 @@ fn benches(c: &mut Criterion) {
     // singular set) to a pose 1 cm and 0.05 rad away: only the pose iteration can do this.
     let desk =
         Machine::from_toml_str(include_str!("../crates/hexa-core/machines/desk.toml")).unwrap();
-    let mut f = hexa_core::machine_file::MachineFile::from_machine(&desk);
+    let mut f = hexa_core::io::machine_file::MachineFile::from_machine(&desk);
     f.orientation = "ZXZ".to_owned();
     let desk = f.to_machine().unwrap();
     let target = desk.home() + Vector6::new(0.01, -0.005, 0.003, 0.05, 0.03, -0.02);

@@ -1,11 +1,18 @@
 //! Real-time timing of the coupled simulation (section 9), and of the trajectory through
 //! samples it may follow: `cargo bench -p hexa-core --bench simulation`.
 
+use core::ops::ControlFlow;
+
 use criterion::{criterion_group, criterion_main, Criterion};
-use hexa_core::feedforward::feedforward;
-use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
-use hexa_core::stability::step_limit;
-use hexa_core::trajectory::{tilted_circle, Trajectory, DOUBLE_S_9_1};
+use hexa_core::drives::coupled::{join, state_derivative};
+use hexa_core::drives::feedforward::feedforward;
+use hexa_core::motion::circle::{tilted_circle, DOUBLE_S_9_1};
+use hexa_core::motion::side::Side;
+use hexa_core::motion::trajectory::Trajectory;
+use hexa_core::sim::input::{FeedForwardInput, Grid, Hold, Input};
+use hexa_core::sim::run::{run, RunOptions};
+use hexa_core::sim::simulate::{rk4_step, simulate, SimOptions};
+use hexa_core::sim::stability::step_limit;
 use hexa_core::{JointCode, JointModel, Machine, Pose6, Vector6};
 use std::hint::black_box;
 
@@ -70,12 +77,9 @@ fn benches(c: &mut Criterion) {
         g.sample_size(10);
         // One second at 10 kHz, voltages held (as from a controller) and fed forward.
         let opts = SimOptions {
-            t0: 0.0,
-            t_end: 1.0,
-            dt: 1e-4,
             breakpoints: traj.switch_times(),
             record_every: 100,
-            joints: JointModel::Frictionless,
+            ..SimOptions::new(1.0, 1e-4)
         };
         g.bench_function("horizon_1s_10kHz_zoh", |b| {
             b.iter(|| {
@@ -110,6 +114,35 @@ fn benches(c: &mut Criterion) {
                 .map(|_| n)
                 .ok()
             })
+        });
+        // The whole runs `Machine.simulate` makes (`sim::run`), side by side: the trajectory's
+        // feed-forward as the input, and the same voltages sampled on the grid and held.
+        let free = JointModel::Frictionless;
+        let held: Vec<Vector6> = (0..10_000)
+            .map(|k| {
+                feedforward(&m, &traj, k as f64 * 1e-4, Side::After, free)
+                    .unwrap()
+                    .voltage
+            })
+            .collect();
+        let run_opts = RunOptions {
+            t_end: 1.0,
+            dt: 1e-4,
+            record_every: 100,
+            joints: free,
+            x0: Some(x0),
+            breakpoints: None,
+        };
+        let go = |input: &mut dyn Input| {
+            run(&m, &run_opts, input, &mut |_| ControlFlow::Continue(()))
+                .map(|r| r.t.len())
+                .ok()
+        };
+        g.bench_function("run_1s_10kHz_grid", |b| {
+            b.iter(|| go(&mut Grid::new(&held, 1e-4, Hold::Zoh).unwrap()))
+        });
+        g.bench_function("run_1s_10kHz_feedforward", |b| {
+            b.iter(|| go(&mut FeedForwardInput::new(&traj, free)))
         });
         g.finish();
     }

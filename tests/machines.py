@@ -2,9 +2,28 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 import hexapod
+from paper import JOINT_CODES
+
+MIXED = ["US", "SS", "SU", "SU", "US", "SS"]
+"""The joint codes of the mixed machines the oracle comparisons run on."""
+
+
+def oracle_machines(
+    label: str, make: Callable[[str], dict], mixed: tuple[str, dict]
+) -> dict[str, hexapod.Machine]:
+    """The machines of an oracle comparison by name: the built-in machine of each joint code
+    ("SS", "US", "SU"), the machine of `make(code)`'s dict of each ("{label}-SS", ...) and
+    the mixed-joints one `mixed` (its name and its dict)."""
+    machines = {j: hexapod.Machine.ingersoll(joints=j) for j in JOINT_CODES}
+    machines |= {f"{label}-{j}": hexapod.Machine.from_dict(make(j)) for j in JOINT_CODES}
+    name, d = mixed
+    machines[name] = hexapod.Machine.from_dict(d)
+    return machines
 
 
 def odd_dict(joints: str | list[str]) -> dict:

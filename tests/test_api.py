@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import hexapod
-from paper import L_EQ31, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3, near_home
+from paper import L_EQ31, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3, fk_table_iii, near_home
 
 
 def test_public_names_are_exported() -> None:
@@ -36,16 +36,7 @@ def test_eq31_from_eq30(ss: hexapod.Machine) -> None:
 
 def test_table_iii_is_reproduced(ss: hexapod.Machine) -> None:
     # The paper's iteration is Newton-Raphson on the Euler angles (eqs. 27-29).
-    r = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-6, history=True, method="euler")
-    assert r.converged is True
-    assert r.iterations == 3
-    assert isinstance(r.residual, float) and r.residual < 1e-6
-    hist = r.history
-    assert hist is not None and hist.shape == (4, 6)
-    np.testing.assert_array_equal(hist[0], Q0_TABLE3)
-    assert np.max(np.abs(hist[1] - TABLE3[0])) < 2e-6
-    assert np.max(np.abs(hist[2] - TABLE3[1])) < 2e-7
-    np.testing.assert_array_equal(hist[-1], r.q)
+    fk_table_iii(ss)
     # A looser tolerance stops earlier; the history has one row per iterate either way.
     r2 = ss.fk(ss.ik(Q_EQ30), guess=Q0_TABLE3, tol=1e-2, history=True, method="euler")
     assert r2.iterations == 2 and r2.history is not None and r2.history.shape == (3, 6)
@@ -258,27 +249,20 @@ def test_jacobian_and_rates_agree_with_finite_differences(
 
 def test_singularity_report(ss: hexapod.Machine) -> None:
     r = ss.singularity(Q_HOME)
-    assert set(r) == {
-        "det_j1inv",
-        "cond_j1inv",
-        "formulation_margin",
-        "det_jinv",
-        "near_configuration_singularity",
-        "near_formulation_singularity",
-    }
-    assert r["near_configuration_singularity"] is False
-    assert r["near_formulation_singularity"] is False
-    assert 1.0 < r["cond_j1inv"] < 100.0
-    assert r["formulation_margin"] == pytest.approx(1.0)  # |sin theta| for z-x-z
+    assert isinstance(r, hexapod.SingularityReport)
+    assert r.near_configuration_singularity is False
+    assert r.near_formulation_singularity is False
+    assert 1.0 < r.cond_j1inv < 100.0
+    assert r.formulation_margin == pytest.approx(1.0)  # |sin theta| for z-x-z
     # det Jinv = det J1inv det T with det T = -sin(theta) = 1 at home.
-    assert r["det_jinv"] == pytest.approx(np.linalg.det(ss.jacobian_inv(Q_HOME)), rel=1e-12)
+    assert r.det_jinv == pytest.approx(np.linalg.det(ss.jacobian_inv(Q_HOME)), rel=1e-12)
     flat = Q_HOME.copy()
     flat[4] = 0.0
     s = ss.singularity(flat)
-    assert s["near_formulation_singularity"] is True and abs(s["det_jinv"]) < 1e-12
+    assert s.near_formulation_singularity is True and abs(s.det_jinv) < 1e-12
     batch = ss.singularity(np.stack([Q_HOME, flat]))
-    np.testing.assert_array_equal(batch["near_formulation_singularity"], [False, True])
-    assert batch["cond_j1inv"].shape == (2,)
+    np.testing.assert_array_equal(batch.near_formulation_singularity, [False, True])
+    assert batch.cond_j1inv.shape == (2,)
 
 
 # --- the Machine object ---------------------------------------------------------------------

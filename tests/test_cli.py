@@ -3,6 +3,7 @@ exit statuses and messages."""
 
 from __future__ import annotations
 
+import ast
 import re
 import subprocess
 import sys
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 import hexapod
+from cli_helpers import run_cli
 from hexapod import studies
 from hexapod.cli import main
 
@@ -34,18 +36,12 @@ def _dirac_rows(text: str) -> np.ndarray:
     return np.array([[float(x) for x in r.split()] for r in rows])
 
 
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(argv)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_study_circle_writes_the_csv_and_the_summary(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # the PNG is tested below
     out = tmp_path / "a" / "fig8"
-    code, text, _ = _run(["study", "circle", "--out", str(out)], capsys)
+    code, text, _ = run_cli(["study", "circle", "--out", str(out)], capsys)
     assert code == 0
     csv = out / "fig8.csv"
     assert f"wrote {csv}" in text
@@ -63,7 +59,7 @@ def test_study_circle_writes_the_csv_and_the_summary(
     assert np.all(np.diff(t) >= 0)
     # The five components add up to the drive's force tau_m / K_a.
     total = sum(_struts(table, k) for k in studies.COMPONENTS)
-    target = _struts(table, "motor_torque") / m.actuator_model()["K_a"]
+    target = _struts(table, "motor_torque") / m.actuator_model().K_a
     assert np.max(np.abs(total - target)) <= 1e-9 * np.max(np.abs(target))
     # The other columns are the feed-forward's, e.g. eq. 95's current i = tau_m / K_t.
     np.testing.assert_allclose(
@@ -82,12 +78,12 @@ def test_dirac_sizes_of_the_two_profiles(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setitem(sys.modules, "matplotlib", None)
-    code, trapezoid, _ = _run(["study", "circle", "--out", str(tmp_path / "t")], capsys)
+    code, trapezoid, _ = run_cli(["study", "circle", "--out", str(tmp_path / "t")], capsys)
     assert code == 0
     diracs = _dirac_rows(trapezoid)  # mV s at t = 0, 0.2, T - 0.2, T
     assert diracs.shape == (4, 6)
     assert np.all((np.max(np.abs(diracs), axis=1) > 5.0) & (np.max(np.abs(diracs), axis=1) < 20))
-    code, scurve, _ = _run(
+    code, scurve, _ = run_cli(
         ["study", "circle", "--profile", "scurve", "--out", str(tmp_path / "s")], capsys
     )
     assert code == 0 and "scurve profile" in scurve
@@ -123,7 +119,7 @@ def test_without_matplotlib_the_csv_is_still_written(
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
     assert not studies.plotting_available()
-    code, out, err = _run(["study", "circle", "--samples", "50", "--out", str(tmp_path)], capsys)
+    code, out, err = run_cli(["study", "circle", "--samples", "50", "--out", str(tmp_path)], capsys)
     assert code == 0
     assert (tmp_path / "fig8.csv").stat().st_size > 0
     assert not (tmp_path / "fig8.png").exists()
@@ -134,7 +130,7 @@ def test_without_matplotlib_the_csv_is_still_written(
         (["workspace", "--n", "5", "--out", str(tmp_path)], "workspace.png"),
         (["draw", "--out", str(tmp_path / "m.png")], "m.png"),
     ):
-        code, out, err = _run(argv, capsys)
+        code, out, err = run_cli(argv, capsys)
         assert code == 0 and f"so {png} was not drawn" in err and "pip install matplotlib" in err
         assert not (tmp_path / png).exists()
     assert (tmp_path / "workspace.csv").exists() and (tmp_path / "m.csv").exists()
@@ -144,7 +140,9 @@ def test_with_matplotlib_the_png_is_written(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     pytest.importorskip("matplotlib")
-    code, out, err = _run(["study", "circle", "--samples", "200", "--out", str(tmp_path)], capsys)
+    code, out, err = run_cli(
+        ["study", "circle", "--samples", "200", "--out", str(tmp_path)], capsys
+    )
     assert code == 0, err
     png = tmp_path / "fig8.png"
     assert f"wrote {png}" in out
@@ -158,14 +156,14 @@ def test_a_bad_machine_file_exits_2_naming_the_field(
     assert "mass = 300.0" in text
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("mass = 300.0", "mass = -300.0", 1))
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["study", "circle", "--machine", str(bad), "--out", str(tmp_path / "o")], capsys
     )
     assert code == 2 and out == ""
     assert "platform.mass" in err and str(bad) in err
     assert not (tmp_path / "o" / "fig8.csv").exists()
     missing = tmp_path / "missing.toml"
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["study", "circle", "--machine", str(missing), "--out", str(tmp_path)], capsys
     )
     assert code == 2 and str(missing) in err and "--machine" in err
@@ -179,14 +177,16 @@ def test_a_failed_computation_exits_1_with_the_reason(
     del d["actuator"]
     path = tmp_path / "no_actuator.toml"
     hexapod.Machine.from_dict(d).to_toml(path)
-    code, _, err = _run(["study", "circle", "--machine", str(path), "--out", str(tmp_path)], capsys)
+    code, _, err = run_cli(
+        ["study", "circle", "--machine", str(path), "--out", str(tmp_path)], capsys
+    )
     assert code == 2 and "[actuator]" in err  # the file lacks what the study needs
     # The desk machine's stroke is 0.1 m: the paper's 0.4 m circle leaves it, a small one fits.
     desk = str(ROOT / "crates" / "hexa-core" / "machines" / "desk.toml")
-    code, _, err = _run(["study", "circle", "--machine", desk, "--out", str(tmp_path)], capsys)
+    code, _, err = run_cli(["study", "circle", "--machine", desk, "--out", str(tmp_path)], capsys)
     assert code == 1 and "leaves the stroke" in err and "strut" in err
     small = ["--radius", "0.02", "--samples", "50"]
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["study", "circle", "--machine", desk, *small, "--out", str(tmp_path)], capsys
     )
     assert code == 0, err
@@ -209,20 +209,20 @@ def test_a_failed_computation_exits_1_with_the_reason(
 def test_bad_usage_exits_2(
     argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, _, err = _run(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 2 and message in err and "usage: hexapod" in err
 
 
 def test_out_must_be_a_directory(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     file = tmp_path / "file"
     file.write_text("")
-    code, _, err = _run(["study", "circle", "--out", str(file)], capsys)
+    code, _, err = run_cli(["study", "circle", "--out", str(file)], capsys)
     assert code == 2 and "--out" in err
 
 
 @pytest.mark.parametrize("argv", [["--help"], ["study", "--help"], ["study", "circle", "--help"]])
 def test_help_at_every_level(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _run(argv, capsys)
+    code, out, _ = run_cli(argv, capsys)
     assert code == 0 and out.startswith("usage: hexapod")
 
 
@@ -236,6 +236,31 @@ def test_python_dash_m_hexapod() -> None:
     )
     assert r.returncode == 0, r.stderr
     assert "--profile" in r.stdout and "--out DIR" in r.stdout
+
+
+def test_a_module_per_command_on_top_of_the_helpers(capsys: pytest.CaptureFixture[str]) -> None:
+    """hexapod.cli: `main` (the package) over a module per command, over the helpers they
+    share; no module imports one that imports it back."""
+    package = ROOT / "python" / "hexapod" / "cli"
+    imports: dict[str, set[str]] = {}
+    for path in package.glob("*.py"):
+        found: set[str] = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:  # within the package
+                found |= {node.module} if node.module else {a.name for a in node.names}
+        imports[path.stem] = found
+    assert main(["--help"]) == 0
+    commands = set(re.findall(r"^    (\w+)\b", capsys.readouterr().out, re.M))
+    assert {"ik", "machine", "study"} < commands
+    helpers = {"_args", "_io", "_motion"}
+    assert set(imports) == {"__init__"} | commands | helpers
+    assert imports["__init__"] <= commands | helpers
+    for name in commands:
+        assert imports[name] <= helpers, name
+    # The helpers in layers: each imports only those before it.
+    assert imports["_args"] == set()
+    assert imports["_io"] <= {"_args"}
+    assert imports["_motion"] <= {"_args", "_io"}
 
 
 def test_importing_hexapod_does_not_import_matplotlib() -> None:
@@ -259,9 +284,9 @@ def test_a_failed_study_leaves_no_empty_directory(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "a" / "b"
-    code, _, _ = _run(["study", "circle", "--radius", "3", "--out", str(out)], capsys)
+    code, _, _ = run_cli(["study", "circle", "--radius", "3", "--out", str(out)], capsys)
     assert code == 1 and not (tmp_path / "a").exists()
-    code, _, _ = _run(["study", "circle", "--samples", "20", "--out", str(out)], capsys)
+    code, _, _ = run_cli(["study", "circle", "--samples", "20", "--out", str(out)], capsys)
     assert code == 0 and (out / "fig8.csv").exists()
 
 
@@ -271,5 +296,5 @@ def test_an_out_below_a_file_is_refused_before_the_study_runs(
     blocker = tmp_path / "afile"
     blocker.write_text("")
     for study in ("circle", "friction"):
-        code, _, err = _run(["study", study, "--out", str(blocker / "x")], capsys)
+        code, _, err = run_cli(["study", study, "--out", str(blocker / "x")], capsys)
         assert code == 2 and f"{blocker}: a file is in the way" in err

@@ -16,17 +16,11 @@ import numpy as np
 import pytest
 
 import hexapod
+from cli_helpers import EagerProgress, run_cli
 from hexapod import trajectory
-from hexapod.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 DESK = str(ROOT / "crates" / "hexa-core" / "machines" / "desk.toml")
-
-
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(argv)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def _poses(m: hexapod.Machine, n: int) -> np.ndarray:
@@ -39,24 +33,24 @@ def test_ik_from_arguments_and_files_in_every_format(
 ) -> None:
     m = hexapod.Machine.ingersoll()
     q = _poses(m, 4)
-    code, out, _ = _run(["ik", "--pose", *(repr(float(x)) for x in q[0]), "--json"], capsys)
+    code, out, _ = run_cli(["ik", "--pose", *(repr(float(x)) for x in q[0]), "--json"], capsys)
     assert code == 0
     (got,) = json.loads(out)  # JSON output is always a list of rows
     assert [got[f"l{i + 1}"] for i in range(6)] == m.ik(q[0]).tolist()
     path = tmp_path / "q.csv"
     np.savetxt(path, q, delimiter=",", header="X,Y,Z,a1,a2,a3", comments="", fmt="%.17g")
-    code, out, _ = _run(["ik", "--input", str(path), "--csv"], capsys)
+    code, out, _ = run_cli(["ik", "--input", str(path), "--csv"], capsys)
     lines = out.strip().splitlines()
     assert code == 0 and lines[0] == "l1,l2,l3,l4,l5,l6"
     np.testing.assert_array_equal(np.loadtxt(lines[1:], delimiter=","), m.ik(q))
     jpath = tmp_path / "q.json"
     jpath.write_text(json.dumps({"q": q.tolist()}))
     out_file = tmp_path / "l.json"
-    code, out, _ = _run(["ik", "--input", str(jpath), "--out", str(out_file)], capsys)
+    code, out, _ = run_cli(["ik", "--input", str(jpath), "--out", str(out_file)], capsys)
     assert code == 0 and f"wrote {out_file}" in out
     rows = json.loads(out_file.read_text())
     assert [r["l1"] for r in rows] == m.ik(q)[:, 0].tolist()
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "0", "0"], capsys
     )
     assert code == 0 and out.splitlines()[0].split() == [f"l{i + 1}" for i in range(6)]
@@ -67,24 +61,26 @@ def test_fk_round_trip_and_failure(tmp_path: Path, capsys: pytest.CaptureFixture
     q = _poses(m, 5)
     path = tmp_path / "l.csv"
     np.savetxt(path, m.ik(q), delimiter=",", fmt="%.17g")
-    code, out, _ = _run(["fk", "--machine", DESK, "--input", str(path), "--csv"], capsys)
+    code, out, _ = run_cli(["fk", "--machine", DESK, "--input", str(path), "--csv"], capsys)
     assert code == 0
     table = np.loadtxt(out.strip().splitlines()[1:], delimiter=",")
     assert np.max(np.abs(table[:, :6] - q)) < 1e-9
     assert np.all(table[:, 6] == 1) and np.all(table[:, 8] < 1e-10)
     # Not converged within the cap: exit 1, the rows named, the last iterate printed.
     near = m.ik(q[0] + [0.02, 0, 0, 0, 0, 0])
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["fk", "--machine", DESK, "--max-iter", "1", "--lengths", *(repr(float(x)) for x in near)],
         capsys,
     )
     assert code == 1 and "fk did not converge; try --guess" in err, err
     rows = tmp_path / "two.csv"
     np.savetxt(rows, [m.ik(m.home), near], delimiter=",", fmt="%.17g")
-    code, _, err = _run(["fk", "--machine", DESK, "--max-iter", "1", "--input", str(rows)], capsys)
+    code, _, err = run_cli(
+        ["fk", "--machine", DESK, "--max-iter", "1", "--input", str(rows)], capsys
+    )
     assert code == 1 and "fk did not converge for 1 of 2 rows (rows 2)" in err, err
-    # Lengths no pose has: a singular Jacobian on the way, exit 1 with the reason.
-    code, _, err = _run(
+    # Lengths no pose has: a singular Jacobian on the way, exit 1 with the reason and no pose.
+    code, out, err = run_cli(
         [
             "fk",
             "--machine",
@@ -101,7 +97,7 @@ def test_fk_round_trip_and_failure(tmp_path: Path, capsys: pytest.CaptureFixture
         capsys,
     )
     assert code == 1 and "singular" in err
-    assert "converged" in out  # the last iterate is still printed
+    assert out == ""
 
 
 @pytest.mark.parametrize(
@@ -139,7 +135,7 @@ def test_errors_and_exit_statuses(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     monkeypatch.chdir(tmp_path)
-    got, _, err = _run(argv, capsys)
+    got, _, err = run_cli(argv, capsys)
     assert got == code and message in err, err
 
 
@@ -155,36 +151,36 @@ def test_bad_input_files_name_the_line(tmp_path: Path, capsys: pytest.CaptureFix
     for name, (text, message) in cases.items():
         path = tmp_path / name
         path.write_text(text)
-        code, _, err = _run(["ik", "--input", str(path)], capsys)
+        code, _, err = run_cli(["ik", "--input", str(path)], capsys)
         assert code == 2 and str(path) in err and message in err, (name, err)
 
 
 def test_machine_show_validate_convert(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _run(["machine", "show"], capsys)
+    code, out, _ = run_cli(["machine", "show"], capsys)
     assert code == 0 and "ingersoll" in out and "[friction]" in out and "cond(J1^-1)" in out
-    code, out, _ = _run(["machine", "show", "--machine", DESK, "--json"], capsys)
+    code, out, _ = run_cli(["machine", "show", "--machine", DESK, "--json"], capsys)
     assert code == 0
     assert hexapod.Machine.from_dict(json.loads(out)) == hexapod.Machine.from_toml(DESK)
     j = tmp_path / "desk.json"
     t = tmp_path / "desk.toml"
-    assert _run(["machine", "convert", DESK, str(j)], capsys)[0] == 0
-    assert _run(["machine", "convert", str(j), str(t)], capsys)[0] == 0
+    assert run_cli(["machine", "convert", DESK, str(j)], capsys)[0] == 0
+    assert run_cli(["machine", "convert", str(j), str(t)], capsys)[0] == 0
     assert hexapod.Machine.from_toml(t) == hexapod.Machine.from_toml(DESK)
     bad = tmp_path / "bad.toml"
     bad.write_text(Path(DESK).read_text().replace("mass = 2.0", "mass = -2.0", 1))
-    code, out, _ = _run(["machine", "validate", DESK, str(j), str(bad)], capsys)
+    code, out, _ = run_cli(["machine", "validate", DESK, str(j), str(bad)], capsys)
     assert code == 2
     lines = out.splitlines()
     assert lines[0].endswith("ok (desk, joints SS)") and lines[1].endswith("ok (desk, joints SS)")
     assert str(bad) in lines[2] and "platform.mass" in lines[2]
-    assert _run(["machine", "validate", DESK], capsys)[0] == 0
+    assert run_cli(["machine", "validate", DESK], capsys)[0] == 0
 
 
 def test_simulate_a_trajectory_and_a_voltage_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out_file = tmp_path / "sim.csv"
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["simulate", "--trajectory", "circle-scurve", "--t-end", "0.5", "--out", str(out_file)],
         capsys,
     )
@@ -200,7 +196,7 @@ def test_simulate_a_trajectory_and_a_voltage_file(
     volts = m.feedforward(traj, np.arange(100) * 1e-3).voltage
     vfile = tmp_path / "v.csv"
     np.savetxt(vfile, volts, delimiter=",")
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["simulate", "--voltages", str(vfile), "--json", "--record-every", "50"], capsys
     )
     assert code == 0, err
@@ -210,7 +206,7 @@ def test_simulate_a_trajectory_and_a_voltage_file(
     push = np.full((1000, 6), 800.0)
     pfile = tmp_path / "push.csv"
     np.savetxt(pfile, push, delimiter=",")
-    code, out, err = _run(["simulate", "--voltages", str(pfile), "--csv"], capsys)
+    code, out, err = run_cli(["simulate", "--voltages", str(pfile), "--csv"], capsys)
     assert code == 1 and "stopped at t =" in err
     assert len(out.splitlines()) > 2
 
@@ -220,7 +216,9 @@ def test_workspace_writes_the_map_and_the_ranges(
 ) -> None:
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # the PNG is tested below
     out = tmp_path / "ws"
-    code, text, err = _run(["workspace", "--machine", DESK, "--n", "31", "--out", str(out)], capsys)
+    code, text, err = run_cli(
+        ["workspace", "--machine", DESK, "--n", "31", "--out", str(out)], capsys
+    )
     assert code == 0 and "matplotlib is not installed" in err
     table = np.loadtxt(out / "workspace.csv", delimiter=",", skiprows=2)
     head = (out / "workspace.csv").read_text().splitlines()
@@ -243,7 +241,7 @@ def test_workspace_writes_the_map_and_the_ranges(
     d["limits"] = {"cond_j1inv_max": 2.0}
     tight = tmp_path / "tight.toml"
     hexapod.Machine.from_dict(d).to_toml(tight)
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["workspace", "--machine", str(tight), "--n", "5", "--out", str(out)], capsys
     )
     assert code == 1 and "home is outside the workspace: conditioning" in err
@@ -254,23 +252,23 @@ def test_draw_writes_the_numbers_behind_the_picture(
 ) -> None:
     pytest.importorskip("matplotlib")
     png = tmp_path / "m.png"
-    code, out, _ = _run(["draw", "--trajectory", "circle", "--out", str(png)], capsys)
+    code, out, _ = run_cli(["draw", "--trajectory", "circle", "--out", str(png)], capsys)
     assert f"wrote {png}" in out
     assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = np.loadtxt(tmp_path / "m.csv", delimiter=",", skiprows=1)
     m = hexapod.Machine.ingersoll()
     np.testing.assert_allclose(rows[:, 7], m.ik(m.home))
     np.testing.assert_allclose(rows[:, 9], m.inverse_dynamics(m.home, np.zeros(6), np.zeros(6)))
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["draw", "--pose", "0", "-2", "0", "0", "-1.5708", "0", "--out", str(png)], capsys
     )
     assert code == 1 and "outside the stroke" in err
-    assert _run(["draw", "--out", str(tmp_path / "m.jpg")], capsys)[0] == 2
+    assert run_cli(["draw", "--out", str(tmp_path / "m.jpg")], capsys)[0] == 2
 
 
 def test_workspace_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     pytest.importorskip("matplotlib")
-    code, _, _ = _run(["workspace", "--n", "21", "--out", str(tmp_path)], capsys)
+    code, _, _ = run_cli(["workspace", "--n", "21", "--out", str(tmp_path)], capsys)
     png = tmp_path / "workspace.png"
     assert (
         code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
@@ -283,7 +281,7 @@ class _Tty(io.StringIO):
 
 
 def test_progress_bars_only_on_a_terminal_after_a_second(monkeypatch: pytest.MonkeyPatch) -> None:
-    from hexapod.cli_tools import Progress
+    from hexapod.cli._io import Progress
 
     quiet = io.StringIO()
     monkeypatch.setattr(sys, "stderr", quiet)
@@ -366,20 +364,13 @@ def test_a_failing_block_reports_the_row_in_the_whole_run() -> None:
 def test_the_study_commands_draw_a_bar_on_a_terminal(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from hexapod import cli
-    from hexapod.cli_tools import Progress
+    from hexapod.cli import study
 
-    class Eager(Progress):
-        def __init__(self, label: str) -> None:
-            super().__init__(label, after=0.0)
-            self.tty = True
-
-    monkeypatch.setattr(cli, "Progress", Eager)
-    for study, samples in (("circle", "5001"), ("friction", "201")):
-        argv = ["study", study, "--samples", samples, "--out", str(tmp_path)]
-        assert cli.main(argv) == 0
-        err = capsys.readouterr().err
-        assert f"\rstudy {study} [" in err and "100.0 %\n" in err
+    monkeypatch.setattr(study, "Progress", EagerProgress)  # where `hexapod study` finds it
+    for name, samples in (("circle", "5001"), ("friction", "201")):
+        argv = ["study", name, "--samples", samples, "--out", str(tmp_path)]
+        code, _, err = run_cli(argv, capsys)
+        assert code == 0 and f"\rstudy {name} [" in err and "100.0 %\n" in err
 
 
 def test_outputs_read_back_as_inputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -390,11 +381,11 @@ def test_outputs_read_back_as_inputs(tmp_path: Path, capsys: pytest.CaptureFixtu
     np.savetxt(qfile, q, delimiter=",", fmt="%.17g")
     for fmt in ("csv", "json"):
         lfile = tmp_path / f"l.{fmt}"
-        assert _run(["ik", "--input", str(qfile), "--out", str(lfile)], capsys)[0] == 0
+        assert run_cli(["ik", "--input", str(qfile), "--out", str(lfile)], capsys)[0] == 0
         back = tmp_path / f"back.{fmt}"
-        assert _run(["fk", "--input", str(lfile), "--out", str(back)], capsys)[0] == 0
+        assert run_cli(["fk", "--input", str(lfile), "--out", str(back)], capsys)[0] == 0
         again = tmp_path / f"again.{fmt}"
-        assert _run(["ik", "--input", str(back), "--out", str(again)], capsys)[0] == 0
+        assert run_cli(["ik", "--input", str(back), "--out", str(again)], capsys)[0] == 0
         if fmt == "json":
             rows = json.loads(back.read_text())
             assert all(r["converged"] is True for r in rows)
@@ -404,6 +395,21 @@ def test_outputs_read_back_as_inputs(tmp_path: Path, capsys: pytest.CaptureFixtu
         else:
             l2 = np.loadtxt(again, delimiter=",", skiprows=1)
         np.testing.assert_allclose(l2, m.ik(q), atol=1e-9)
+
+
+def test_a_file_that_cannot_be_written_below_out_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """workspace and draw name --out and the reason, exit 2, no traceback."""
+    (tmp_path / "ws" / "workspace.csv").mkdir(parents=True)  # in the way of the file
+    (tmp_path / "d" / "p.csv").mkdir(parents=True)
+    for argv, out in (
+        (["workspace", "--n", "5", "--out", str(tmp_path / "ws")], tmp_path / "ws"),
+        (["draw", "--out", str(tmp_path / "d" / "p.png")], tmp_path / "d" / "p.png"),
+    ):
+        code, stdout, err = run_cli(argv, capsys)
+        assert (code, stdout) == (2, ""), err
+        assert err == f"hexapod: --out {out}: cannot write there: Is a directory\n"
 
 
 def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -417,24 +423,24 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
         ["workspace", "--n", "3000", "--out", str(tmp_path / "w")],
         ["draw", "--out", str(tmp_path)],
     ):
-        code, _, err = _run(argv, capsys)
+        code, _, err = run_cli(argv, capsys)
         assert code == 2, (argv, err)
     cells = tmp_path / "cells.csv"
     cells.write_text("0,,0.3,0,0,-1.5707963,0\n")
-    code, _, err = _run(["ik", "--input", str(cells)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(cells)], capsys)
     assert code == 2 and "line 1: an empty cell" in err, err
     # Messages count rows and struts from 1.
     bad = tmp_path / "bad.csv"
     bad.write_text("0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,nan,0\n")
-    code, _, err = _run(["ik", "--input", str(bad)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(bad)], capsys)
     assert code == 2 and "line 3: column a2 is not finite" in err
-    code, _, err = _run(["simulate", "--trajectory", "circle", "--radius", "1.5"], capsys)
+    code, _, err = run_cli(["simulate", "--trajectory", "circle", "--radius", "1.5"], capsys)
     assert code == 1 and "strut 2 " not in err and "strut 3 length" in err, err
     # A step RK4 cannot take with this motor: the flag and the limit are named.
-    code, _, err = _run(["simulate", "--trajectory", "circle", "--dt", "5"], capsys)
+    code, _, err = run_cli(["simulate", "--trajectory", "circle", "--dt", "5"], capsys)
     assert code == 2 and "--dt: 5e0 s is past RK4's stability limit" in err, err
     # The circle of simulate and draw is the machine's, as in study circle.
-    code, _, err = _run(
+    code, _, err = run_cli(
         [
             "simulate",
             "--machine",
@@ -460,19 +466,19 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
     bare.write_text(json.dumps(d))
     for extra in ([], ["--trajectory", "circle", "--radius", "0.01"]):
         png = tmp_path / "b.png"
-        code, _, err = _run(
+        code, _, err = run_cli(
             ["draw", "--machine", str(bare), "--color", "force", "--out", str(png), *extra],
             capsys,
         )
         assert code == 2 and "--color force needs the machine's mass properties" in err, err
         assert not png.exists() and not png.with_suffix(".csv").exists()
-    code, _, err = _run(["draw", "--machine", str(bare), "--out", str(png)], capsys)
+    code, _, err = run_cli(["draw", "--machine", str(bare), "--out", str(png)], capsys)
     assert code == 0, err
     # Its numbers have no force column rather than one of NaN.
     text = png.with_suffix(".csv").read_text()
     assert text.startswith("strut,bx,by,bz,ax,ay,az,length,stroke_used\n") and "nan" not in text
     # study reads JSON machines too.
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["study", "circle", "--machine", str(tmp_path / "bare.json"), "--out", str(tmp_path)],
         capsys,
     )
@@ -480,7 +486,7 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
 
 
 def test_workspace_summary_as_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         ["workspace", "--machine", DESK, "--n", "21", "--json", "--out", str(tmp_path)], capsys
     )
     assert code == 0
@@ -500,7 +506,7 @@ def test_workspace_at_another_pose(tmp_path: Path, capsys: pytest.CaptureFixture
     q = m.home + np.array([0.01, -0.005, 0.01, 0.05, -0.04, 0.03])
     pose = [f"{x:.17g}" for x in q]
     argv = ["workspace", "--machine", DESK, "--n", "21", "--pose", *pose, "--out", str(tmp_path)]
-    code, out, err = _run([*argv, "--json"], capsys)
+    code, out, err = run_cli([*argv, "--json"], capsys)
     assert code == 0, err
     summary = json.loads(out)
     assert summary["pose"] == pytest.approx(list(q)) and summary["pose_inside"] is True
@@ -513,15 +519,15 @@ def test_workspace_at_another_pose(tmp_path: Path, capsys: pytest.CaptureFixture
         assert summary["rotation_ranges_rad"][key] == pytest.approx(expected)
     assert (
         summary["rotation_ranges_rad"]
-        != json.loads(_run([*argv[:5], "--json", "--out", str(tmp_path)], capsys)[1])[
+        != json.loads(run_cli([*argv[:5], "--json", "--out", str(tmp_path)], capsys)[1])[
             "rotation_ranges_rad"
         ]
     )
-    code, out, _ = _run(argv, capsys)
+    code, out, _ = run_cli(argv, capsys)
     assert code == 0 and "through the pose (" in out and "rotation about Z at the pose" in out
     # A pose out of reach: the map is still written, exit 1 with the limit that stops it.
     far = [f"{x:.17g}" for x in m.home + np.array([0.5, 0, 0, 0, 0, 0])]
-    code, _, err = _run([*argv[:5], "--pose", *far, "--out", str(tmp_path)], capsys)
+    code, _, err = run_cli([*argv[:5], "--pose", *far, "--out", str(tmp_path)], capsys)
     assert code == 1 and "the pose is outside the workspace: stroke" in err
 
 
@@ -529,13 +535,15 @@ def test_negative_numbers_in_exponent_form_are_numbers(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     """argparse alone reads `-4e-1` as an option; the command reads it as the number."""
-    code, out, err = _run(["ik", "--pose", "0.2", "0.3", "-4e-1", "0.1", "-1.4E0", "1e-1"], capsys)
+    code, out, err = run_cli(
+        ["ik", "--pose", "0.2", "0.3", "-4e-1", "0.1", "-1.4E0", "1e-1"], capsys
+    )
     assert code == 0, err
     expected = hexapod.Machine.ingersoll().ik([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
     np.testing.assert_allclose(np.loadtxt(io.StringIO(out), skiprows=1), expected, rtol=1e-9)
-    code, _, err = _run(["ik", "--pose", "0.2", "0.3", "-inf", "0.1", "-1.4", "0.1"], capsys)
+    code, _, err = run_cli(["ik", "--pose", "0.2", "0.3", "-inf", "0.1", "-1.4", "0.1"], capsys)
     assert code == 2 and "--pose: must be finite, got -inf" in err
-    code, _, err = _run(["ik", "--pose", "0.2", "0.3", "-x", "0.1", "-1.4", "0.1"], capsys)
+    code, _, err = run_cli(["ik", "--pose", "0.2", "0.3", "-x", "0.1", "-1.4", "0.1"], capsys)
     assert code == 2  # still an unknown option, not a number
 
 
@@ -544,7 +552,7 @@ def test_draw_along_a_path(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     --json prints them; a path that leaves the stroke exits 1 naming the struts."""
     png = tmp_path / "m.png"
     argv = ["draw", "--trajectory", "circle", "--color", "force", "--json", "--out", str(png)]
-    code, out, err = _run(argv, capsys)
+    code, out, err = run_cli(argv, capsys)
     assert code == 0, err
     summary = json.loads(out)
     m = hexapod.Machine.ingersoll()
@@ -567,7 +575,7 @@ def test_draw_along_a_path(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     np.testing.assert_allclose([s["length"] for s in summary["struts"]], m.ik(m.home))
     assert str(tmp_path / "m_path.csv") in summary["files"]
     # Too wide a circle for the desk machine: the files are written, exit 1.
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["draw", "--machine", DESK, "--trajectory", "circle", "--radius", "0.2", "--out", str(png)],
         capsys,
     )
@@ -587,30 +595,30 @@ def test_a_file_of_the_other_kind_or_not_comma_separated_is_refused(
 ) -> None:
     m = hexapod.Machine.ingersoll()
     lengths = tmp_path / "l.csv"
-    assert _run(["ik", "--pose", *map(str, m.home), "--out", str(lengths)], capsys)[0] == 0
-    code, _, err = _run(["ik", "--no-limits", "--input", str(lengths)], capsys)
+    assert run_cli(["ik", "--pose", *map(str, m.home), "--out", str(lengths)], capsys)[0] == 0
+    code, _, err = run_cli(["ik", "--no-limits", "--input", str(lengths)], capsys)
     assert code == 2 and "the header names the columns of strut lengths" in err, err
     poses = tmp_path / "q.csv"
     row = [repr(float(x)) for x in m.home]
     poses.write_text("X,Y,Z,a1,a2,a3\n" + ",".join(row) + "\n")
-    code, _, err = _run(["fk", "--input", str(poses)], capsys)
+    code, _, err = run_cli(["fk", "--input", str(poses)], capsys)
     assert code == 2 and "the header names the columns of poses" in err, err
     spaced = tmp_path / "s.csv"
     spaced.write_text(" ".join(row) + "\n")
-    code, _, err = _run(["ik", "--input", str(spaced)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(spaced)], capsys)
     assert code == 2 and "line 1: numbers separated by spaces" in err, err
     semi = tmp_path / "semi.csv"
     semi.write_text("X;Y;Z;a1;a2;a3\n" + ";".join(row) + "\n")
-    code, _, err = _run(["ik", "--input", str(semi)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(semi)], capsys)
     assert code == 2 and "line 1: a header separated by spaces, tabs or semicolons" in err
     narrow = tmp_path / "n.csv"
     narrow.write_text("x,y,z\n" + ",".join(row) + "\n")
-    code, _, err = _run(["ik", "--input", str(narrow)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(narrow)], capsys)
     assert code == 2 and "the header has no column a1;" in err, err
     # A header is never read by position: roll-pitch-yaw are not the paper's z-x-z angles.
     own = tmp_path / "o.csv"
     own.write_text("x,y,z,roll,pitch,yaw\n" + ",".join(row) + "\n")
-    code, _, err = _run(["ik", "--input", str(own), "--json"], capsys)
+    code, _, err = run_cli(["ik", "--input", str(own), "--json"], capsys)
     assert code == 2, err
     assert "no column a1 (not recognised: 'roll', 'pitch', 'yaw')" in err, err
     assert "a1 or phi, a2 or theta, a3 or psi" in err, err
@@ -629,7 +637,7 @@ def test_csv_headers_are_matched_by_name_and_alias_in_any_case(
     def lengths_of(header: str, order: list[int]) -> tuple[int, Any, str]:
         f = tmp_path / "q.csv"
         f.write_text(header + "\n" + ",".join(repr(float(q[k])) for k in order) + "\n")
-        code, out, err = _run(["ik", "--machine", DESK, "--input", str(f), "--json"], capsys)
+        code, out, err = run_cli(["ik", "--machine", DESK, "--input", str(f), "--json"], capsys)
         return code, (np.array(list(json.loads(out)[0].values())) if code == 0 else None), err
 
     for header, order in [
@@ -653,7 +661,7 @@ def test_csv_headers_are_matched_by_name_and_alias_in_any_case(
     # Strut lengths by name too, in any case, for fk.
     f = tmp_path / "l.csv"
     f.write_text("L6,L5,L4,L3,L2,L1\n" + ",".join(repr(float(x)) for x in want[::-1]) + "\n")
-    code, out, err = _run(["fk", "--machine", DESK, "--input", str(f), "--json"], capsys)
+    code, out, err = run_cli(["fk", "--machine", DESK, "--input", str(f), "--json"], capsys)
     assert code == 0, err
     got = json.loads(out)[0]
     np.testing.assert_allclose([got[c] for c in ("X", "Y", "Z", "a1", "a2", "a3")], q, atol=1e-9)
@@ -671,21 +679,21 @@ def test_a_level_machine_in_zxz_angles_is_told_to_choose_another_orientation(
     d["limits"] = {"spherical_cone": 0.6}
     path = tmp_path / "zxz.json"
     path.write_text(json.dumps(d))
-    code, out, err = _run(["machine", "validate", str(path)], capsys)
+    code, out, err = run_cli(["machine", "validate", str(path)], capsys)
     assert code == 0 and "ok" in out
     assert "warning:" in err and "singular set of its 'ZXZ' angles" in err
     assert 'orientation = "xyz"' in err
-    code, out, err = _run(["machine", "show", "--machine", str(path)], capsys)
+    code, out, err = run_cli(["machine", "show", "--machine", str(path)], capsys)
     assert code == 0 and "[limits]" in out and 'orientation = "xyz"' in err
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["workspace", "--machine", str(path), "--n", "5", "--out", str(tmp_path)], capsys
     )
     assert code == 1 and "home is outside the workspace: formulation:" in err
     # The desk file itself is fine: no warning.
-    code, _, err = _run(["machine", "validate", DESK], capsys)
+    code, _, err = run_cli(["machine", "validate", DESK], capsys)
     assert code == 0 and err == ""
     # Other reasons in words.
-    from hexapod.cli_tools import explain
+    from hexapod.cli._io import explain
 
     m = hexapod.Machine.from_toml(DESK)
     far = np.asarray(m.home) + np.array([0.2, 0, 0, 0, 0, 0])
@@ -701,24 +709,26 @@ def test_a_circle_too_wide_for_the_machine_is_told_the_radius_that_fits(
     m = hexapod.Machine.from_toml(DESK)
     fits = largest_radius(m, 0.4)
     assert 0.03 < fits < 0.1
-    code, _, err = _run(["study", "circle", "--machine", DESK, "--out", str(tmp_path)], capsys)
+    code, _, err = run_cli(["study", "circle", "--machine", DESK, "--out", str(tmp_path)], capsys)
     assert code == 1 and f"the largest radius that fits is {fits:g} m" in err, err
     assert "strut 0 " not in err  # counted from 1 on the command line
     # The hint is right: the radius it names runs, 1 % more does not.
     argv = ["study", "circle", "--machine", DESK, "--samples", "201", "--out", str(tmp_path)]
-    assert _run([*argv, "--radius", f"{fits:g}"], capsys)[0] == 0
-    assert _run([*argv, "--radius", f"{fits * 1.01:g}"], capsys)[0] == 1
+    assert run_cli([*argv, "--radius", f"{fits:g}"], capsys)[0] == 0
+    assert run_cli([*argv, "--radius", f"{fits * 1.01:g}"], capsys)[0] == 1
     png = str(tmp_path / "d.png")
-    code, _, err = _run(["draw", "--machine", DESK, "--trajectory", "circle", "--out", png], capsys)
+    code, _, err = run_cli(
+        ["draw", "--machine", DESK, "--trajectory", "circle", "--out", png], capsys
+    )
     assert code == 1 and f"the largest that does is {fits:g} m" in err
     sim = ["simulate", "--machine", DESK, "--trajectory", "circle", "--dt", "1e-4"]
-    code, _, err = _run([*sim, "--t-end", "0.01"], capsys)
+    code, _, err = run_cli([*sim, "--t-end", "0.01"], capsys)
     assert code == 1 and f"the largest that does is {fits:g} m" in err
     assert largest_radius(m, 0.01) == 0.01  # a radius that fits is returned as it is
 
 
 def test_angles_given_in_degrees_get_a_reminder(capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "5", "0", "0"], capsys
     )
     assert code == 1 and "outside the stroke" in err
@@ -726,17 +736,17 @@ def test_angles_given_in_degrees_get_a_reminder(capsys: pytest.CaptureFixture[st
         "warning: a1 = 5 rad is 286 degrees, beyond half a turn: angles are radians unless "
         "--degrees is given (5 degrees would be 0.08727 rad)" in err
     )
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.5", "0.1", "0", "0"], capsys
     )
     assert code == 1 and "radians" not in err
     # Issue 14, item 3: `--pose 0 0 0.508 0 0 6` meant 6 degrees and got 6 rad silently, exit
     # 0: now a warning, and --degrees reads them as meant.
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["ik", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "0", "6"], capsys
     )
     assert code == 0 and "warning: a3 = 6 rad is 344 degrees" in err, err
-    code, out, err = _run(
+    code, out, err = run_cli(
         ["ik", "--machine", DESK, "--degrees", "--json", "--pose", "0", "0", "0.25", "0", "0", "6"],
         capsys,
     )
@@ -754,14 +764,14 @@ def test_the_radians_reminder_is_about_the_row_that_failed(
     poses.write_text(
         "0,0.3,0,0,-1.5708,0\n0,0.3,0,0,-1.5708,0\n3,0.3,0,0,1,0\n0,0.3,0,0,-1.5708,4\n"
     )
-    code, _, err = _run(["ik", "--input", str(poses)], capsys)
+    code, _, err = run_cli(["ik", "--input", str(poses)], capsys)
     assert code == 1 and "row 3: strut" in err
     assert "warning: " + str(poses) + ": row 4: a3 = 4 rad is 229 degrees" in err, err
     poses.write_text("0,0,0.25,0,0,0\n0,0,0.25,0,-90,0\n")
-    code, _, err = _run(["ik", "--machine", DESK, "--input", str(poses)], capsys)
+    code, _, err = run_cli(["ik", "--machine", DESK, "--input", str(poses)], capsys)
     assert code == 1 and "row 2: a2 = -90 rad is -5157 degrees" in err, err
     png = str(tmp_path / "d.png")
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["draw", "--machine", DESK, "--pose", "0", "0", "0.25", "0", "-90", "0", "--out", png],
         capsys,
     )
@@ -775,7 +785,7 @@ def test_simulate_replays_its_own_voltages_from_a_start_state(
     (--x0) retraces it; --uncompensated shows friction's tracking error."""
     run = tmp_path / "run.csv"
     argv = ["simulate", "--trajectory", "circle-scurve", "--t-end", "0.2", "--record-every", "1"]
-    assert _run([*argv, "--out", str(run)], capsys)[0] == 0
+    assert run_cli([*argv, "--out", str(run)], capsys)[0] == 0
     table = np.loadtxt(run, delimiter=",", skiprows=1)
     x0 = np.concatenate([table[0, 1:7], np.zeros(6), table[0, 7:13]])
     volts = tmp_path / "v.csv"
@@ -784,7 +794,7 @@ def test_simulate_replays_its_own_voltages_from_a_start_state(
         header + "".join(",".join(f"{x:.17g}" for x in row) + "\n" for row in table[:-1])
     )
     replay = tmp_path / "replay.csv"
-    code, _, err = _run(
+    code, _, err = run_cli(
         [
             "simulate",
             "--voltages",
@@ -807,11 +817,11 @@ def test_simulate_replays_its_own_voltages_from_a_start_state(
     # Friction: compensated or not.
     errs = []
     for extra in ([], ["--uncompensated"]):
-        code, _, err = _run([*argv, "--friction", *extra, "--csv"], capsys)
+        code, _, err = run_cli([*argv, "--friction", *extra, "--csv"], capsys)
         assert code == 0, err
         errs.append(float(err.split("trajectory ")[1].split(" m")[0]))
     assert errs[0] < 1e-8 < errs[1]
-    code, _, err = _run([*argv, "--uncompensated"], capsys)
+    code, _, err = run_cli([*argv, "--uncompensated"], capsys)
     assert code == 2 and "--uncompensated needs --friction" in err
 
 
@@ -869,7 +879,7 @@ def test_every_command_that_needs_a_table_says_which_and_exits_2(
     ]
     for drop, argv, table in cases:
         machine = _without_tables(tmp_path, *drop)
-        code, _, err = _run([*argv, "--machine", machine], capsys)
+        code, _, err = run_cli([*argv, "--machine", machine], capsys)
         assert code == 2 and table in err, (drop, argv, code, err)
         assert "Traceback" not in err
     # The same commands run on the machine with every table; the kinematic ones need none.
@@ -881,9 +891,9 @@ def test_every_command_that_needs_a_table_says_which_and_exits_2(
         ["draw", "--out", png],
         ["machine", "show"],
     ):
-        code, _, err = _run([*argv, "--machine", bare], capsys)
+        code, _, err = run_cli([*argv, "--machine", bare], capsys)
         assert code == 0, (argv, err)
-    code, _, err = _run([*sim, "--friction", "--machine", "desk", "--csv"], capsys)
+    code, _, err = run_cli([*sim, "--friction", "--machine", "desk", "--csv"], capsys)
     assert code == 0, err
 
 
@@ -891,13 +901,13 @@ def test_ik_says_why_a_pose_is_outside_the_workspace(capsys: pytest.CaptureFixtu
     """Item 6: `--pose 0 0 0.3 0 0 0` on the built-in Y-up machine is on the ZXZ singular
     set and got lengths with exit 0 and nothing said."""
     pose = ["--pose", "0", "0.3", "0", "0", "0", "0"]
-    code, out, err = _run(["ik", *pose], capsys)
+    code, out, err = run_cli(["ik", *pose], capsys)
     assert code == 0 and out.splitlines()[0].split() == list(hexapod.tables.LENGTHS)
     assert err.startswith("hexapod: warning: outside the workspace: formulation:"), err
-    code, out, err = _run(["ik", "--strict", *pose], capsys)
+    code, out, err = run_cli(["ik", "--strict", *pose], capsys)
     assert code == 1 and "hexapod: outside the workspace: formulation:" in err
     # A batch names the rows; a pose inside says nothing.
-    code, _, err = _run(["ik", "--pose", *map(str, hexapod.Machine.ingersoll().home)], capsys)
+    code, _, err = run_cli(["ik", "--pose", *map(str, hexapod.Machine.ingersoll().home)], capsys)
     assert code == 0 and err == ""
 
 
@@ -916,18 +926,18 @@ def test_shipped_machines_load_by_name_anywhere(
     )
     with pytest.raises(hexapod.HexapodError, match='the examples are "ingersoll", "desk"'):
         hexapod.Machine.example("nope")
-    code, out, _ = _run(["machine", "example", "desk"], capsys)
+    code, out, _ = run_cli(["machine", "example", "desk"], capsys)
     assert code == 0 and out == text
     (tmp_path / "mine.toml").write_text(out)
-    code, out, _ = _run(["machine", "validate", "mine.toml"], capsys)
+    code, out, _ = run_cli(["machine", "validate", "mine.toml"], capsys)
     assert code == 0 and out.startswith("mine.toml: ok (desk")
-    code, out, _ = _run(["machine", "show", "--machine", "desk"], capsys)
+    code, out, _ = run_cli(["machine", "show", "--machine", "desk"], capsys)
     assert code == 0 and "name         desk" in out
-    code, _, err = _run(["ik", "--machine", "nowhere", "--pose", *["0"] * 6], capsys)
+    code, _, err = run_cli(["ik", "--machine", "nowhere", "--pose", *["0"] * 6], capsys)
     assert code == 2 and "no such file, nor an example machine (ingersoll, desk)" in err
     # A file of that name wins over the example.
     (tmp_path / "desk").write_text(hexapod.Machine.ingersoll().to_toml_str())
-    code, out, _ = _run(["machine", "show", "--machine", "desk"], capsys)
+    code, out, _ = run_cli(["machine", "show", "--machine", "desk"], capsys)
     assert code == 0 and "name         ingersoll" in out
 
 
@@ -937,7 +947,7 @@ def test_a_wrong_gravity_sign_is_named(tmp_path: Path, capsys: pytest.CaptureFix
     d["gravity"] = [0.0, 0.0, 9.81]
     path = tmp_path / "up.json"
     path.write_text(json.dumps(d))
-    code, out, err = _run(["machine", "validate", str(path)], capsys)
+    code, out, err = run_cli(["machine", "validate", str(path)], capsys)
     assert code == 0 and "ok" in out
     assert "home is outside the workspace" in err
     assert "puts the platform on the -Z side of the base" in err
@@ -958,7 +968,7 @@ def test_simulate_follows_ones_own_poses_from_a_csv(
     np.savetxt(poses, table, delimiter=",", header="time,x,y,z,roll,pitch,yaw", comments="")
     out = tmp_path / "run.csv"
     argv = ["simulate", "--machine", "desk", "--trajectory", str(poses), "--units", "mm"]
-    code, _, err = _run([*argv, "--degrees", "--record-every", "50", "--out", str(out)], capsys)
+    code, _, err = run_cli([*argv, "--degrees", "--record-every", "50", "--out", str(out)], capsys)
     assert code == 0, err
     assert out.read_text().startswith("# lengths in mm, angles in degrees\nt,X,")
     run = np.loadtxt(out, delimiter=",", skiprows=2)
@@ -968,18 +978,18 @@ def test_simulate_follows_ones_own_poses_from_a_csv(
     np.testing.assert_allclose(np.radians(run[:, 4:7]), want[:, 3:], atol=1e-9)
     assert "largest position error against the trajectory" in err and " mm" in err
     # Without --degrees the yaw of up to 2.9 degrees is read as 2.9 rad: out of the stroke.
-    code, _, err = _run([*argv, "--csv"], capsys)
+    code, _, err = run_cli([*argv, "--csv"], capsys)
     assert code == 1 and "outside the stroke" in err, err
     table[:, 6] *= 3  # 8.6 "rad": beyond half a turn, said before the run
     np.savetxt(poses, table, delimiter=",", header="time,x,y,z,roll,pitch,yaw", comments="")
-    code, _, err = _run([*argv, "--csv"], capsys)
+    code, _, err = run_cli([*argv, "--csv"], capsys)
     assert "warning: --trajectory" in err and "a3 reaches 8.594 rad (492 degrees)" in err, err
     bad = tmp_path / "bad.csv"
     bad.write_text("t,x,y,z\n0,0,0,0\n")
-    code, _, err = _run(["simulate", "--machine", "desk", "--trajectory", str(bad)], capsys)
+    code, _, err = run_cli(["simulate", "--machine", "desk", "--trajectory", str(bad)], capsys)
     assert code == 2 and "--trajectory" in err and "no column a1" in err, err
     png = tmp_path / "d.png"
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["draw", "--machine", "desk", "--trajectory", str(poses), "--units", "mm", "--degrees",
          "--out", str(png)],
         capsys,
@@ -999,7 +1009,7 @@ def test_import_linuxcnc_writes_a_machine_file(
     hal.write_text(SAMPLE_HAL)
     ini.write_text(SAMPLE_INI)
     out = tmp_path / "mine.toml"
-    code, text, err = _run(
+    code, text, err = run_cli(
         ["machine", "import-linuxcnc", str(hal), "--ini", str(ini), "--out", str(out)], capsys
     )
     assert code == 0 and f"wrote {out}" in text, err
@@ -1007,14 +1017,14 @@ def test_import_linuxcnc_writes_a_machine_file(
     m = hexapod.Machine.from_toml(out)
     assert m.units == "in" and m.orientation == "xyz"
     # LinuxCNC's own numbers: the struts at its HOME are 29.7466 in long.
-    code, lengths, err = _run(["ik", "--machine", str(out), "--pose", "0", "0", "20", "0", "0",
+    code, lengths, err = run_cli(["ik", "--machine", str(out), "--pose", "0", "0", "20", "0", "0",
                                "0", "--json"], capsys)  # fmt: skip
     assert code == 0, err
     np.testing.assert_allclose(list(json.loads(lengths)[0].values()), JOINT_HOME, atol=3e-4)
-    code, text, err = _run(["machine", "import-linuxcnc", str(hal)], capsys)
+    code, text, err = run_cli(["machine", "import-linuxcnc", str(hal)], capsys)
     assert code == 0 and text.startswith("#") and hexapod.Machine.from_toml_str(text)
     (tmp_path / "bad.hal").write_text("setp genhexkins.base.7.x 1.0\n")
-    code, _, err = _run(["machine", "import-linuxcnc", str(tmp_path / "bad.hal")], capsys)
+    code, _, err = run_cli(["machine", "import-linuxcnc", str(tmp_path / "bad.hal")], capsys)
     assert code == 2 and "bad.hal:1" in err and "Traceback" not in err, err
-    code, _, err = _run(["machine", "import-linuxcnc", str(tmp_path / "none.hal")], capsys)
+    code, _, err = run_cli(["machine", "import-linuxcnc", str(tmp_path / "none.hal")], capsys)
     assert code == 2 and "none.hal" in err

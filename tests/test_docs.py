@@ -31,7 +31,7 @@ def test_readme_own_machine_example_runs(monkeypatch: pytest.MonkeyPatch) -> Non
     text = (ROOT / "README.md").read_text()
     section = text.split("## Your own machine", 1)[1].split("\n## ", 1)[0]
     own = re.findall(r"```python\n(.*?)```", section, re.S)
-    assert len(own) == 1 and 'example_toml("desk")' in own[0]
+    assert len(own) == 2 and 'example_toml("desk")' in own[0]
     monkeypatch.chdir(ROOT)  # the example names the file relative to the repository
     import hexapod
 
@@ -41,6 +41,21 @@ def test_readme_own_machine_example_runs(monkeypatch: pytest.MonkeyPatch) -> Non
     assert isinstance(m, hexapod.Machine) and isinstance(r, hexapod.FkResult)
     assert m.orientation == "xyz" and m.home[2] == pytest.approx(0.2499, abs=1e-4)
     assert r.converged and r.iterations == 3
+
+
+def test_readme_replace_example_prints_what_it_says() -> None:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Your own machine", 1)[1].split("\n## ", 1)[0]
+    code, printed = re.findall(
+        r"```python\n(.*?)```\n\nprints\n\n```text\n(.*?)```", section, re.S
+    )[1]
+    assert "replace(" in code
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        import hexapod
+
+        exec(compile(code, "README.md", "exec"), {"hexapod": hexapod})
+    assert out.getvalue() == printed
 
 
 def test_demo_prints_the_papers_numbers() -> None:
@@ -59,6 +74,8 @@ def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> N
     """The friction block runs in the scope of the section 9 block it continues."""
     import numpy as np
 
+    import hexapod
+
     text = (ROOT / "README.md").read_text()
     blocks = []
     for name in ("## Section 9", "## Section 10"):
@@ -75,7 +92,7 @@ def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> N
     assert f.shape == (1001, 6) and 1.0 < np.max(np.abs(f - f0)) < 100.0
     assert np.max(np.abs(qdd2 - qdd)) < 1e-9 * (1 + np.max(np.abs(qdd)))
     d = scope["d"]
-    assert isinstance(d, dict) and "friction_power" in d
+    assert isinstance(d, hexapod.InverseDynamicsDetails) and d.friction_power is not None
     r = scope["r"]
     assert r.status == "ok"  # type: ignore[attr-defined]
 
@@ -83,14 +100,17 @@ def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> N
 def test_the_friction_doc_example_runs() -> None:
     import numpy as np
 
+    import hexapod
+
     text = (ROOT / "docs" / "friction.md").read_text()
     block = re.search(r"```python\n(.*?)```", text, re.S)
     assert block is not None
     scope: dict[str, object] = {}
     exec(compile(block.group(1), "docs/friction.md", "exec"), scope)
     d = scope["d"]
-    assert isinstance(d, dict)
-    assert d["friction_power"] <= 0.0 and 1 <= d["iterations"] <= 8
+    assert isinstance(d, hexapod.InverseDynamicsDetails)
+    assert d.friction_power is not None and d.iterations is not None
+    assert d.friction_power <= 0.0 and 1 <= d.iterations <= 8
     f, f0 = np.asarray(scope["F"]), np.asarray(scope["F0"])
     assert 1.0 < np.max(np.abs(f - f0)) < 100.0
 

@@ -13,6 +13,7 @@ import pytest
 import hexapod
 from hexapod import trajectory
 from hexapod.cli import main
+from hexapod.studies import COMPONENTS
 from hexapod.studies import friction as fstudy
 from paper import JOINT_CODES
 
@@ -45,13 +46,17 @@ def test_dissipation_and_the_power_the_actuators_supply(joints: str) -> None:
     for k in range(len(q)):
         d = m.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
         for tau, w in (("friction_platform", "slip_platform"), ("friction_base", "slip_base")):
-            p = np.sum(d[tau] * d[w], axis=1)
-            bound = 1e-13 * np.linalg.norm(d[tau], axis=1) * np.linalg.norm(d[w], axis=1)
+            p = np.sum(getattr(d, tau) * getattr(d, w), axis=1)
+            bound = (
+                1e-13
+                * np.linalg.norm(getattr(d, tau), axis=1)
+                * np.linalg.norm(getattr(d, w), axis=1)
+            )
             assert np.all(p <= bound), (k, p)
-        supplied = float((d["F"] - f0[k]) @ ldot[k])
-        scale = float(np.abs(d["F"]) @ np.abs(ldot[k])) + 1e-9
-        worst = max(worst, abs(supplied + d["friction_power"]) / scale)
-        assert d["friction_power"] <= 0.0 and supplied >= -1e-9 * scale
+        supplied = float((d.F - f0[k]) @ ldot[k])
+        scale = float(np.abs(d.F) @ np.abs(ldot[k])) + 1e-9
+        worst = max(worst, abs(supplied + d.friction_power) / scale)
+        assert d.friction_power <= 0.0 and supplied >= -1e-9 * scale
     assert worst < 1e-9, worst
 
 
@@ -68,42 +73,39 @@ def test_fd_of_id_batches_and_the_details(joints: str) -> None:
     # A batch is the loop over its rows, to the bit; friction changes the numbers.
     for k in range(0, 300, 37):
         d = m.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
-        assert np.array_equal(d["F"], f[k]) and np.array_equal(d["tau"], tau[k])
+        assert np.array_equal(d.F, f[k]) and np.array_equal(d.tau, tau[k])
         assert np.array_equal(m.inverse_dynamics(q[k], qd[k], qdd[k], friction=True), f[k])
         for key in ("friction_platform", "friction_base", "slip_platform", "slip_base"):
-            assert d[key].shape == (6, 3)
-        assert d["axial_residual"].shape == (6,) and d["T_f"].shape == (6,)
-        assert isinstance(d["iterations"], int) and 1 <= d["iterations"] <= 8
-        assert 0.0 <= d["reaction_change"] <= 1e-10
+            assert getattr(d, key).shape == (6, 3)
+        assert d.axial_residual.shape == (6,) and d.T_f.shape == (6,)
+        assert isinstance(d.iterations, int) and 1 <= d.iterations <= 8
+        assert 0.0 <= d.reaction_change <= 1e-10
         # U joints are frictionless and carry the axial moment: no residual.
         for i, code in enumerate(m.joints):
             if code[0] == "U":
-                assert not np.any(d["friction_base"][i])
+                assert not np.any(d.friction_base[i])
             if code[1] == "U":
-                assert not np.any(d["friction_platform"][i])
+                assert not np.any(d.friction_platform[i])
             if code != "SS":
-                assert d["axial_residual"][i] == 0.0
+                assert d.axial_residual[i] == 0.0
         # T_f = tau - tau0 (eq. 108), and the same by virtual work from the slips alone.
         tau0 = m.cartesian_forces(q[k], qd[k], qdd[k])
-        np.testing.assert_allclose(d["T_f"], tau[k] - tau0, rtol=0, atol=1e-9 * np.abs(tau).max())
+        np.testing.assert_allclose(d.T_f, tau[k] - tau0, rtol=0, atol=1e-9 * np.abs(tau).max())
         g_a = np.stack(
             [
-                m.inverse_dynamics_details(q[k], e, np.zeros(6), True)["slip_platform"]
+                m.inverse_dynamics_details(q[k], e, np.zeros(6), True).slip_platform
                 for e in np.eye(6)
             ],
             axis=-1,
         )
         g_b = np.stack(
-            [
-                m.inverse_dynamics_details(q[k], e, np.zeros(6), True)["slip_base"]
-                for e in np.eye(6)
-            ],
+            [m.inverse_dynamics_details(q[k], e, np.zeros(6), True).slip_base for e in np.eye(6)],
             axis=-1,
         )
-        virtual = -np.einsum("ixj,ix->j", g_a, d["friction_platform"]) - np.einsum(
-            "ixj,ix->j", g_b, d["friction_base"]
+        virtual = -np.einsum("ixj,ix->j", g_a, d.friction_platform) - np.einsum(
+            "ixj,ix->j", g_b, d.friction_base
         )
-        np.testing.assert_allclose(virtual, d["T_f"], rtol=0, atol=1e-9 * np.abs(tau).max())
+        np.testing.assert_allclose(virtual, d.T_f, rtol=0, atol=1e-9 * np.abs(tau).max())
     assert np.max(np.abs(f - m.inverse_dynamics(q, qd, qdd))) > 1.0
 
 
@@ -122,10 +124,13 @@ def test_mu_zero_and_friction_off_give_the_frictionless_numbers_to_the_bit() -> 
     assert np.array_equal(z.state_derivative(x, v, friction=True), m.state_derivative(x, v))
     d0 = m.inverse_dynamics_details(q[0], qd[0], qdd[0])
     d1 = z.inverse_dynamics_details(q[0], qd[0], qdd[0], friction=True)
-    for key in d0:
-        assert np.array_equal(d0[key], d1[key]), key
-    assert not np.any(d1["friction_platform"]) and not np.any(d1["friction_base"])
-    assert "iterations" not in d0  # the frictionless details are as before
+    rigid = ("F", "tau", "f_normal", "f_axial", "u_moment", "u_normal", "reaction_platform")
+    rigid += ("reaction_base", "strut_omega", "strut_alpha", "part1_acceleration")
+    for key in (*rigid, "part2_acceleration"):
+        assert np.array_equal(getattr(d0, key), getattr(d1, key)), key
+    assert not np.any(d1.friction_platform) and not np.any(d1.friction_base)
+    # The frictionless details are as before: no friction attributes.
+    assert d0.friction_platform is None and d0.T_f is None and d0.iterations is None
     tr = trajectory.tilted_circle("scurve")
     t = np.linspace(0, 2, 9)
     assert np.array_equal(z.feedforward(tr, t, friction=True).voltage, m.feedforward(tr, t).voltage)
@@ -209,13 +214,13 @@ def test_the_optional_friction_keys_and_their_defaults(tmp_path: Path) -> None:
     w = np.array([0.3, -0.5, 0.2, 0.6, -0.4, 0.3])
     wide, narrow = m, _with_table(m, slip_band=1e-6)
     fast = [x.inverse_dynamics_details(q, w, np.zeros(6), friction=True) for x in (wide, narrow)]
-    assert np.min(np.linalg.norm(fast[0]["slip_base"], axis=1)) > 0.01
-    assert np.array_equal(fast[0]["F"], fast[1]["F"])
+    assert np.min(np.linalg.norm(fast[0].slip_base, axis=1)) > 0.01
+    assert np.array_equal(fast[0].F, fast[1].F)
     slow = [
         x.inverse_dynamics_details(q, w * 1e-2, np.zeros(6), friction=True) for x in (wide, narrow)
     ]
-    assert np.max(np.linalg.norm(slow[0]["slip_base"], axis=1)) < 0.01
-    small, full = (np.linalg.norm(s["friction_base"], axis=1) for s in slow)
+    assert np.max(np.linalg.norm(slow[0].slip_base, axis=1)) < 0.01
+    small, full = (np.linalg.norm(s.friction_base, axis=1) for s in slow)
     assert np.all(small < 0.5 * full)
 
 
@@ -224,17 +229,10 @@ def test_feedforward_and_simulation_with_friction() -> None:
     tr = trajectory.tilted_circle("scurve")
     t = np.linspace(0.05, tr.duration - 0.05, 40)
     ff = m.feedforward(tr, t, friction=True)
-    assert set(ff.components) == {
-        "rigid_inertial",
-        "actuator_inertial",
-        "coriolis_centrifugal",
-        "actuator_damping",
-        "gravity",
-        "friction",
-    }
+    assert set(ff.components) == {*COMPONENTS, "friction"}
     assert "friction" not in m.feedforward(tr, t).components
     total = sum(ff.components.values())
-    k_a = m.actuator_model()["K_a"]
+    k_a = m.actuator_model().K_a
     np.testing.assert_allclose(
         total, ff.motor_torque / k_a, rtol=0, atol=1e-9 * np.abs(total).max()
     )

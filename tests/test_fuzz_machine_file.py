@@ -340,7 +340,7 @@ def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> 
         # FD(ID) is as good as the solves with J1^-1 and M are: near a configuration
         # singularity (a random machine with a tiny platform on near-vertical struts needs
         # forces of 1e8 N to accelerate it by 0.5) the rounding grows with cond(J1^-1).
-        cond = float(m.singularity(q)["cond_j1inv"]) * float(np.linalg.cond(m.mass_matrix(q)))
+        cond = float(m.singularity(q).cond_j1inv) * float(np.linalg.cond(m.mass_matrix(q)))
         atol = (1e-8 + 1e-15 * cond) * (1 + np.abs(qdd).max())
         assert np.max(np.abs(m.forward_dynamics(q, qd, f) - qdd)) < atol
         # Power balance: F . ldot = d/dt (T + V) along q(t) = q + qd t + qdd t^2 / 2.
@@ -355,13 +355,11 @@ def test_random_machines_keep_their_identities(d: dict[str, Any], seed: int) -> 
         assert abs(f @ ldot - rate) < 1e-5 * (np.abs(f) @ np.abs(ldot) + 1e-3), (f @ ldot, rate)
         dfr = m.inverse_dynamics_details(q, qd, qdd, friction=True)
         # Dissipative, to rounding: +2e-18 W was seen where every slip was near zero.
-        scale = np.abs(dfr["F"]) @ np.abs(ldot) + 1e-9
-        assert dfr["friction_power"] <= 1e-12 * scale, (dfr["friction_power"], scale)
-        supplied = (dfr["F"] - f) @ ldot
-        assert abs(supplied + dfr["friction_power"]) < 1e-9 * (
-            np.abs(dfr["F"]) @ np.abs(ldot) + 1e-9
-        )
-        back = m.forward_dynamics(q, qd, dfr["F"], friction=True)
+        scale = np.abs(dfr.F) @ np.abs(ldot) + 1e-9
+        assert dfr.friction_power <= 1e-12 * scale, (dfr.friction_power, scale)
+        supplied = (dfr.F - f) @ ldot
+        assert abs(supplied + dfr.friction_power) < 1e-9 * (np.abs(dfr.F) @ np.abs(ldot) + 1e-9)
+        back = m.forward_dynamics(q, qd, dfr.F, friction=True)
         assert np.max(np.abs(back - qdd)) < atol
     except hexapod.HexapodError:
         pass  # documented: out of stroke, singular, not converged

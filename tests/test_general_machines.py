@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 import hexapod
 import oracle
-from paper import Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3
+from paper import Q0_TABLE3, Q_EQ30, Q_HOME, fk_table_iii
 
 DESK_TOML = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
 
@@ -137,8 +137,8 @@ def test_desk_example_file() -> None:
     np.testing.assert_array_equal(m.gravity, [0.0, 0.0, -9.81])
     tree = tomllib.loads(DESK_TOML.read_text())
     assert tree["orientation"] == "xyz" and "home" not in tree
-    assert m.singularity(m.home)["near_formulation_singularity"] is False
-    assert desk("ZXZ").singularity(desk("ZXZ").home)["near_formulation_singularity"] is True
+    assert m.singularity(m.home).near_formulation_singularity is False
+    assert desk("ZXZ").singularity(desk("ZXZ").home).near_formulation_singularity is True
     assert hexapod.Machine.from_toml_str(m.to_toml_str()) == m
 
 
@@ -195,7 +195,7 @@ def test_desk_fk_from_home_converges_near_home(seq: str) -> None:
     if seq == "ZXZ":
         # The horizontal solutions lie on the singular set theta = 0 and are still exact.
         q_flat = from_home.q[horizontal]
-        assert np.all(m.singularity(q_flat)["formulation_margin"] < 1e-6)
+        assert np.all(m.singularity(q_flat).formulation_margin < 1e-6)
 
 
 def test_desk_fk_through_the_zxz_singular_set() -> None:
@@ -243,21 +243,12 @@ def test_euler_method_fails_on_the_zxz_singular_set() -> None:
 
 def test_table_iii_with_the_euler_method(ss: hexapod.Machine) -> None:
     l = ss.ik(Q_EQ30)
-    r = ss.fk(l, guess=Q0_TABLE3, tol=1e-6, history=True, method="euler")
-    assert r.converged is True and r.iterations == 3
-    assert isinstance(r.residual, float) and r.residual < 1e-6
-    hist = r.history
-    assert hist is not None and hist.shape == (4, 6)
-    np.testing.assert_array_equal(hist[0], Q0_TABLE3)
-    assert np.max(np.abs(hist[1] - TABLE3[0])) < 2e-6
-    assert np.max(np.abs(hist[2] - TABLE3[1])) < 2e-7
-    assert np.max(np.abs(hist[3] - TABLE3[2])) < 1e-6
-    np.testing.assert_array_equal(hist[-1], r.q)
+    r = fk_table_iii(ss)
     # Iterate by iterate the same as the oracle's eq. 29.
     om = oracle.machine_from_dict(ss.to_dict())
     q, k, res, ohist = oracle.fk(om, l, Q0_TABLE3, tol=1e-6)
     assert k == 3
-    np.testing.assert_allclose(hist, np.array(ohist), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.history, np.array(ohist), rtol=0, atol=1e-12)
     assert abs(r.residual - res) < 1e-12
     np.testing.assert_allclose(r.rotation, oracle.rotation(*q[3:]), rtol=0, atol=1e-12)
     r2 = ss.fk(l, guess=Q0_TABLE3, tol=1e-2, history=True, method="euler")

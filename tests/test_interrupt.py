@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 import hexapod
-from hexapod import cli_tools, trajectory
+from hexapod import trajectory
 from hexapod.cli import main
+from hexapod.cli._io import Progress
 
 M = hexapod.Machine.ingersoll()
 
@@ -90,11 +91,11 @@ def test_sigint_during_the_run_interrupts_it_between_chunks() -> None:
 def test_the_command_line_writes_the_record_and_exits_130(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    def interrupt(self: cli_tools.Progress, fraction: float) -> None:
+    def interrupt(self: Progress, fraction: float) -> None:
         if fraction > 0:
             raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli_tools.Progress, "__call__", interrupt)
+    monkeypatch.setattr(Progress, "__call__", interrupt)
     out = tmp_path / "run.csv"
     argv = ["simulate", "--trajectory", "circle-scurve", "--dt", "1e-4", "--out", str(out)]
     assert main(argv) == 130
@@ -109,7 +110,7 @@ def test_the_command_line_writes_the_record_and_exits_130(
     assert last.startswith("# status interrupted: interrupted at t = "), last
     assert np.all(np.isfinite(table[:, 1:13]))
     # Any other command: one line, exit 130.
-    monkeypatch.setattr(cli_tools.Progress, "__call__", interrupt)
+    monkeypatch.setattr(Progress, "__call__", interrupt)
     assert main(["study", "circle", "--samples", "50000", "--out", str(tmp_path / "s")]) == 130
     _, err = capsys.readouterr()
     assert "Traceback" not in err and err.strip().endswith("hexapod: interrupted")

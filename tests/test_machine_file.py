@@ -333,7 +333,7 @@ def test_u_joint_ranges_are_refused_where_no_strut_has_that_u_joint() -> None:
         d = hexapod.Machine.ingersoll(joints).to_dict()  # type: ignore[arg-type]
         d["limits"] = {key: ranges}
         if accepted:
-            assert hexapod.Machine.from_dict(d).limits[key] == ranges
+            assert getattr(hexapod.Machine.from_dict(d).limits, key) == ranges
         else:
             with pytest.raises(hexapod.MachineFileError, match="no strut has a U joint") as e:
                 hexapod.Machine.from_dict(d)

@@ -9,10 +9,10 @@ import pytest
 
 import hexapod
 import oracle
-from machines import odd_dict
+from machines import MIXED, odd_dict, oracle_machines
 
-# Every actuator number changed from SPEC section 2, with a gear (n != 1) and K_b != K_t
-# (shared with the oracle's own checks).
+# Every actuator number changed from the built-in machine's (docs/machine-file.md), with a gear
+# (n != 1) and K_b != K_t (shared with the oracle's own checks).
 from test_oracle_selfcheck import DRIVE_ACTUATOR
 
 Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
@@ -32,17 +32,9 @@ def drive_dict(joints: str | list[str], odd_masses: bool = False) -> dict:
     return d
 
 
-MACHINES = {
-    "SS": hexapod.Machine.ingersoll(joints="SS"),
-    "US": hexapod.Machine.ingersoll(joints="US"),
-    "SU": hexapod.Machine.ingersoll(joints="SU"),
-    "drive-SS": hexapod.Machine.from_dict(drive_dict("SS")),
-    "drive-US": hexapod.Machine.from_dict(drive_dict("US")),
-    "drive-SU": hexapod.Machine.from_dict(drive_dict("SU")),
-    "drive-odd-mixed": hexapod.Machine.from_dict(
-        drive_dict(["US", "SS", "SU", "SU", "US", "SS"], odd_masses=True)
-    ),
-}
+MACHINES = oracle_machines(
+    "drive", drive_dict, ("drive-odd-mixed", drive_dict(MIXED, odd_masses=True))
+)
 
 Pair = tuple[hexapod.Machine, oracle.OracleMachine]
 
@@ -88,10 +80,10 @@ def test_actuator_model_matches_oracle(pair: Pair) -> None:
     got = m.actuator_model()
     expected = oracle.drive_constants(o)
     for key in ("M_a", "V_a", "K_a"):
-        assert isinstance(got[key], float), key
-        assert abs(got[key] - expected[key]) <= 1e-14 * abs(expected[key]), (
+        assert isinstance(getattr(got, key), float), key
+        assert abs(getattr(got, key) - expected[key]) <= 1e-14 * abs(expected[key]), (
             key,
-            got[key],
+            getattr(got, key),
             expected[key],
         )
 

@@ -9,21 +9,13 @@ import pytest
 
 import hexapod
 import oracle
-from machines import odd_dict
+from machines import MIXED, odd_dict, oracle_machines
 
 Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
 SCALE_Q = np.full(6, 0.2)
 
 
-MACHINES = {
-    "SS": hexapod.Machine.ingersoll(joints="SS"),
-    "US": hexapod.Machine.ingersoll(joints="US"),
-    "SU": hexapod.Machine.ingersoll(joints="SU"),
-    "odd-SS": hexapod.Machine.from_dict(odd_dict("SS")),
-    "odd-US": hexapod.Machine.from_dict(odd_dict("US")),
-    "odd-SU": hexapod.Machine.from_dict(odd_dict("SU")),
-    "odd-mixed": hexapod.Machine.from_dict(odd_dict(["US", "SS", "SU", "SU", "US", "SS"])),
-}
+MACHINES = oracle_machines("odd", odd_dict, ("odd-mixed", odd_dict(MIXED)))
 
 Pair = tuple[hexapod.Machine, oracle.OracleMachine]
 
@@ -64,18 +56,18 @@ def test_details_match_oracle(pair: Pair) -> None:
         d = m.inverse_dynamics_details(q[k], qd[k], qdd[k])
         e = oracle.inverse_dynamics_details(o, q[k], qd[k], qdd[k])
         scale = max(1.0, float(np.max(np.abs(e["F"]))))
-        assert np.max(np.abs(d["F"] - e["F"])) < 1e-10 * scale
-        assert np.max(np.abs(d["f_normal"] - e["Fn"])) < 1e-10 * scale
-        assert np.max(np.abs(d["f_axial"] - e["fa"])) < 1e-10 * scale
-        assert np.max(np.abs(d["u_moment"] - e["m"][:, None] * e["c"])) < 1e-10 * scale
-        assert np.max(np.abs(d["reaction_platform"] - e["R_a"])) < 1e-10 * scale
-        assert np.max(np.abs(d["reaction_base"] - e["R_b"])) < 1e-10 * scale
+        assert np.max(np.abs(d.F - e["F"])) < 1e-10 * scale
+        assert np.max(np.abs(d.f_normal - e["Fn"])) < 1e-10 * scale
+        assert np.max(np.abs(d.f_axial - e["fa"])) < 1e-10 * scale
+        assert np.max(np.abs(d.u_moment - e["m"][:, None] * e["c"])) < 1e-10 * scale
+        assert np.max(np.abs(d.reaction_platform - e["R_a"])) < 1e-10 * scale
+        assert np.max(np.abs(d.reaction_base - e["R_b"])) < 1e-10 * scale
         w, a = oracle.strut_angular(o, q[k], qd[k], qdd[k])
-        assert rel_err(d["strut_omega"], w) < 1e-12
-        assert rel_err(d["strut_alpha"], a) < 1e-11
+        assert rel_err(d.strut_omega, w) < 1e-12
+        assert rel_err(d.strut_alpha, a) < 1e-11
         a1, a2 = oracle.part_accelerations(o, q[k], qd[k], qdd[k])
-        assert rel_err(d["part1_acceleration"], a1) < 1e-11
-        assert rel_err(d["part2_acceleration"], a2) < 1e-11
+        assert rel_err(d.part1_acceleration, a1) < 1e-11
+        assert rel_err(d.part2_acceleration, a2) < 1e-11
 
 
 def test_mass_matrix_bias_gravity_energy_match_oracle(pair: Pair) -> None:
@@ -110,8 +102,9 @@ def test_forward_dynamics_matches_oracle_and_inverts_id(pair: Pair) -> None:
 
 
 def test_us_and_ss_are_told_apart() -> None:
-    """SPEC §2: US and SS differ by ~1e-7 relative in qdd near home, so the oracle agreement
-    must be far tighter than that for the comparison to mean anything."""
+    """The built-in U axes are nearly normal to the struts (docs/machine-file.md, "Universal-joint
+    axes"), so US and SS differ little in qdd near home (1.6e-6 relative over these states): the
+    oracle agreement must be far tighter than that for the comparison to mean anything."""
     ss, us = MACHINES["SS"], MACHINES["US"]
     q, qd, qdd = states(50, 6)
     f = ss.inverse_dynamics(q, qd, qdd)

@@ -1,5 +1,5 @@
 """Rust joint friction (paper section 10, eqs. 97-111, with the project's model) through the
-Python API against the independent numpy oracle (tests/oracle.py, "Joint friction"), plus the
+Python API against the independent numpy oracle (tests/oracle/friction.py), plus the
 checks that trust neither: dissipation, FD(ID) round trips, batch = loop, the errors.
 
 Skips while the library has no `friction` keyword (the probe call raises TypeError)."""
@@ -14,11 +14,10 @@ import pytest
 hexapod = pytest.importorskip("hexapod")
 
 import oracle  # noqa: E402
-from machines import odd_dict  # noqa: E402
+from machines import MIXED, odd_dict  # noqa: E402
 
 Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
 ZERO = np.zeros(6)
-MIXED = ["US", "SS", "SU", "SU", "US", "SS"]
 
 
 def _has_friction_api() -> bool:
@@ -136,33 +135,31 @@ def test_details_match_oracle(name: str) -> None:
         torques = np.concatenate([e["tau_a"], e["tau_b"]])
         t_scale = float(np.max(np.abs(torques)))
         errs = {
-            "F": rel_err(d["F"], e["F"]),
-            "tau": rel_err(d["tau"], e["tau"]),
-            "f_normal": rel_err(d["f_normal"], e["Fn"]),
-            "f_axial": rel_err(d["f_axial"], e["fa"]),
+            "F": rel_err(d.F, e["F"]),
+            "tau": rel_err(d.tau, e["tau"]),
+            "f_normal": rel_err(d.f_normal, e["Fn"]),
+            "f_axial": rel_err(d.f_axial, e["fa"]),
             "reactions": rel_err(
-                np.concatenate([d["reaction_platform"], d["reaction_base"]]),
+                np.concatenate([d.reaction_platform, d.reaction_base]),
                 np.concatenate([e["R_a"], e["R_b"]]),
             ),
-            "friction": rel_err(
-                np.concatenate([d["friction_platform"], d["friction_base"]]), torques
-            ),
+            "friction": rel_err(np.concatenate([d.friction_platform, d.friction_base]), torques),
             "slip": rel_err(
-                np.concatenate([d["slip_platform"], d["slip_base"]]),
+                np.concatenate([d.slip_platform, d.slip_base]),
                 np.concatenate([e["slip_a"], e["slip_b"]]),
             ),
-            "strut_omega": rel_err(d["strut_omega"], e["omega_i"]),
-            "axial_residual": float(np.max(np.abs(d["axial_residual"] - e["axial_residual"])))
+            "strut_omega": rel_err(d.strut_omega, e["omega_i"]),
+            "axial_residual": float(np.max(np.abs(d.axial_residual - e["axial_residual"])))
             / t_scale,
         }
         # T_f of eq. 107 and the friction power, where the library reports them.
-        if "T_f" in d:
+        if d.T_f is not None:
             t_f = e["tau"] - oracle.cartesian_forces(o, q[k], qd[k], qdd[k])
             floor = 1e-6 * float(np.max(np.abs(e["tau"])))
-            errs["T_f"] = float(np.max(np.abs(d["T_f"] - t_f))) / max(
+            errs["T_f"] = float(np.max(np.abs(d.T_f - t_f))) / max(
                 float(np.max(np.abs(t_f))), floor
             )
-        if "friction_power" in d:
+        if d.friction_power is not None:
             power = oracle.friction_power(e)
             # On the scale of the joints' powers: P is a sum with cancellations, and each
             # side's fixed point is converged to 1e-10 of the reactions only.
@@ -170,34 +167,34 @@ def test_details_match_oracle(name: str) -> None:
                 np.sum(np.linalg.norm(e["tau_a"], axis=1) * np.linalg.norm(e["slip_a"], axis=1))
                 + np.sum(np.linalg.norm(e["tau_b"], axis=1) * np.linalg.norm(e["slip_b"], axis=1))
             )
-            errs["friction_power"] = abs(float(d["friction_power"]) - power) / max(p_scale, 1e-300)
+            errs["friction_power"] = abs(float(d.friction_power) - power) / max(p_scale, 1e-300)
         u_moment = e["m"][:, None] * e["c"]
         if np.any(u_moment):
             # On the friction torques' scale too: without friction the U joint's moment can
             # be far smaller than the torques whose axial parts it carries.
             u_scale = max(float(np.max(np.abs(u_moment))), t_scale)
-            errs["u_moment"] = float(np.max(np.abs(d["u_moment"] - u_moment))) / u_scale
+            errs["u_moment"] = float(np.max(np.abs(d.u_moment - u_moment))) / u_scale
         for key, err in errs.items():
             worst[key] = max(worst.get(key, 0.0), err)
         # Zero exactly where the model says so.
         codes = o.joints
         for i, code in enumerate(codes):
             if code[1] == "U":
-                assert np.all(d["friction_platform"][i] == 0.0)
+                assert np.all(d.friction_platform[i] == 0.0)
             if code[0] == "U":
-                assert np.all(d["friction_base"][i] == 0.0)
+                assert np.all(d.friction_base[i] == 0.0)
             if code != "SS":
-                assert d["axial_residual"][i] == 0.0
+                assert d.axial_residual[i] == 0.0
         # The fixed point: its own stopping rule, about the oracle's iteration count.
         r_max = max(
-            float(np.max(np.linalg.norm(d["reaction_platform"], axis=1))),
-            float(np.max(np.linalg.norm(d["reaction_base"], axis=1))),
+            float(np.max(np.linalg.norm(d.reaction_platform, axis=1))),
+            float(np.max(np.linalg.norm(d.reaction_base, axis=1))),
         )
-        assert isinstance(d["iterations"], int)
-        assert 1 <= d["iterations"] <= o.friction["max_iterations"]
+        assert isinstance(d.iterations, int)
+        assert 1 <= d.iterations <= o.friction["max_iterations"]
         # The library accelerates the fixed point (Anderson); the oracle iterates plainly.
-        assert d["iterations"] <= e["iterations"] + 1, (d["iterations"], e["iterations"])
-        assert 0.0 <= float(d["reaction_change"]) <= tol * r_max
+        assert d.iterations <= e["iterations"] + 1, (d.iterations, e["iterations"])
+        assert 0.0 <= float(d.reaction_change) <= tol * r_max
     assert max(worst.values()) < 1e-9, worst
 
 
@@ -211,11 +208,10 @@ def test_dissipation_of_the_library(name: str) -> None:
         f0 = m.inverse_dynamics(q[k], qd[k], qdd[k])
         ldot = m.strut_velocities(q[k], qd[k])
         power = float(
-            np.sum(d["friction_platform"] * d["slip_platform"])
-            + np.sum(d["friction_base"] * d["slip_base"])
+            np.sum(d.friction_platform * d.slip_platform) + np.sum(d.friction_base * d.slip_base)
         )
         assert power <= 0.0
-        assert abs((d["F"] - f0) @ ldot + power) <= 1e-9 * max(abs(power), 1e-300)
+        assert abs((d.F - f0) @ ldot + power) <= 1e-9 * max(abs(power), 1e-300)
 
 
 def test_friction_false_is_the_frictionless_model() -> None:
@@ -240,9 +236,9 @@ def test_zero_mu_gives_the_frictionless_numbers(joints: str) -> None:
     q, qd, qdd = states(20, 5)
     for k in range(len(q)):
         det = m.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
-        assert rel_err(det["F"], m.inverse_dynamics(q[k], qd[k], qdd[k])) < 1e-13
-        assert np.all(det["friction_platform"] == 0.0) and np.all(det["friction_base"] == 0.0)
-        f = det["F"] + 100.0 * np.sin(np.arange(6) + k)
+        assert rel_err(det.F, m.inverse_dynamics(q[k], qd[k], qdd[k])) < 1e-13
+        assert np.all(det.friction_platform == 0.0) and np.all(det.friction_base == 0.0)
+        f = det.F + 100.0 * np.sin(np.arange(6) + k)
         got = m.forward_dynamics(q[k], qd[k], f, friction=True)
         assert rel_err(got, m.forward_dynamics(q[k], qd[k], f)) < 1e-12
 

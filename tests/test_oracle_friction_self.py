@@ -1,5 +1,5 @@
 """Self-checks of the oracle's joint friction (paper section 10, eqs. 97-111, with the project's
-model: tests/oracle.py, "Joint friction"). These do not involve the Rust implementation.
+model: tests/oracle/friction.py). These do not involve the Rust implementation.
 
 Single joint: the geometry of eqs. 98-106 and the sign of eq. 102 against the contact point,
 independence from the reference axis of eq. 103, continuity at the clamp (no root of eq. 106)
@@ -11,19 +11,16 @@ frictionless numbers, the energy balance of the drive-coupled system with fricti
 
 from __future__ import annotations
 
-import importlib
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-o = importlib.import_module("oracle")
-_modified_dict = importlib.import_module("test_oracle_selfcheck")._modified_dict
+import oracle as o
+from oracle.friction import _joint_torques, _spherical_ends
+from test_oracle_selfcheck import _modified_dict
 
-MU, RADIUS = 0.1, 0.025  # the paper's mu, SPEC section 2's ball radius
+MU, RADIUS = 0.1, 0.025  # the paper's mu, the built-in machine's ball radius (docs/machine-file.md)
 MIXED = ("US", "SS", "SU", "SU", "US", "SS")
 
 
@@ -283,7 +280,7 @@ def test_machine_friction_identities(name: str) -> None:
     m = MACHINES[name]
     q, qd, qdd = _states(40, 11)
     qd[:10] *= 1e-3  # slips in the default band (1e-3 rad/s)
-    at_a, at_b = o._spherical_ends(m)
+    at_a, at_b = _spherical_ends(m)
     ss = np.array([j == "SS" for j in m.joints])
     for k in range(len(q)):
         d = o.inverse_dynamics_details(m, q[k], qd[k], qdd[k], friction=True)
@@ -330,7 +327,7 @@ def test_fixed_point(name: str) -> None:
         )
         assert 1 <= d["iterations"] <= fr["max_iterations"]
         assert d["reaction_change"] <= fr["tolerance"] * r_max
-        ta, tb = o._joint_torques(m, fr, d["R_a"], d["R_b"], d["slip_a"], d["slip_b"])
+        ta, tb = _joint_torques(m, fr, d["R_a"], d["R_b"], d["slip_a"], d["slip_b"])
         t_scale = max(np.max(np.abs(d["tau_a"])), np.max(np.abs(d["tau_b"])))
         assert (
             max(np.max(np.abs(ta - d["tau_a"])), np.max(np.abs(tb - d["tau_b"]))) < 1e-8 * t_scale

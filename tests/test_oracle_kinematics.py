@@ -1,4 +1,4 @@
-"""The Rust kinematics against the independent numpy oracle (tests/oracle.py), to 1e-12
+"""The Rust kinematics against the independent numpy oracle (tests/oracle/), to 1e-12
 relative, on 1000 random poses near home for every joint code. Both sides see the same
 machine: the oracle is built from `Machine.to_dict()`."""
 
@@ -106,11 +106,12 @@ def _assert_same_tree(ours: object, theirs: object, path: str = "") -> None:
 
 @pytest.mark.parametrize("joints", ["SS", "US", "SU"])
 def test_default_machine_matches_the_oracles_typed_in_numbers(joints: str) -> None:
-    """The oracle types SPEC §2's numbers in by itself: every oracle comparison above builds
-    the oracle from the Rust machine, so this is what checks `Machine.ingersoll` itself."""
+    """The oracle types the built-in machine's numbers in by itself (docs/machine-file.md, "A
+    complete file, annotated"): every oracle comparison above builds the oracle from the Rust
+    machine, so this is what checks `Machine.ingersoll` itself."""
     ours = hexapod.Machine.ingersoll(joints).to_dict()
     # The two keys that issue 6 added (the oracle, like the paper, knows only z-x-z and has
-    # no home key): checked against SPEC §2 here, the rest against the oracle's tree.
+    # no home key): checked against that annotated file here, the rest against the oracle's tree.
     assert ours.pop("orientation") == "ZXZ"
     np.testing.assert_array_equal(ours.pop("home"), [0.0, 0.3, 0.0, 0.0, -np.pi / 2, 0.0])
     _assert_same_tree(ours, oracle.ingersoll_dict(joints))

@@ -1,19 +1,15 @@
-"""Self-checks of the numpy oracle (tests/oracle.py) against the paper's numbers, finite
+"""Self-checks of the numpy oracle (tests/oracle/) against the paper's numbers, finite
 differences, conservation of energy and Lagrange's equations. These do not involve the Rust
 implementation."""
 
 from __future__ import annotations
 
-import importlib
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-o = importlib.import_module("oracle")
-paper = importlib.import_module("paper")
+import oracle as o
+import paper
+from oracle.kinematics import _state
 
 # The paper's numbers, shared with the other tests (TABLE3 here starts with the guess q0).
 Q30 = paper.Q_EQ30
@@ -203,12 +199,12 @@ def test_rotation_and_omega_map():
 def test_strut_angular(name):
     m = MACHINES[name]
     w_i, a_i = o.strut_angular(m, Q1, QD1, QDD1)
-    # agrees with the paper's eqs. 37-50 (+ SPEC section 5)
+    # agrees with the paper's eqs. 37-50 (+ the corrections of docs/model.md)
     w_p, a_p = o.strut_angular_paper(m, Q1, QD1, QDD1)
     assert np.max(np.abs(w_i - w_p)) < 1e-13
     assert np.max(np.abs(a_i - a_p)) < 1e-12
     # eq. 34: adot_i = omega_i x l_i n_i + ldot_i n_i
-    st = o._state(m, Q1, QD1, QDD1)
+    st = _state(m, Q1, QD1, QDD1)
     adot = np.cross(w_i, st.length[:, None] * st.n) + st.ldot[:, None] * st.n
     assert np.max(np.abs(adot - st.adot)) < 1e-14
     # joint constraints
@@ -235,7 +231,7 @@ def test_strut_angular(name):
     a1, a2 = o.part_accelerations(m, Q1, QD1, QDD1)
 
     def coms(t):
-        s = o._state(m, at(t)[0])
+        s = _state(m, at(t)[0])
         return (
             m.base_points + (s.length - m.l1)[:, None] * s.n,
             m.base_points + m.l2 * s.n,
@@ -250,7 +246,8 @@ def test_strut_angular(name):
 
 
 def test_us_axial_rotation_small_for_default():
-    """SPEC: default U axes are nearly normal to the struts."""
+    """The built-in U axes are nearly normal to the struts (docs/machine-file.md,
+    "Universal-joint axes")."""
     w_ss = o.strut_angular(o.ingersoll("SS"), Q1, QD1, QDD1)[0]
     w_us = o.strut_angular(o.ingersoll("US"), Q1, QD1, QDD1)[0]
     diff = np.max(np.abs(w_us - w_ss)) / np.max(np.abs(w_ss))
@@ -360,7 +357,7 @@ def test_reactions(name):
     """Force balance of the whole machine and moment balance of each strut about b_i."""
     m = MACHINES[name]
     d = o.inverse_dynamics_details(m, Q1, QD1, QDD1)
-    st = o._state(m, Q1, QD1, QDD1)
+    st = _state(m, Q1, QD1, QDD1)
     a1, a2 = o.part_accelerations(m, Q1, QD1, QDD1)
     r = st.R @ m.platform_com
     xg = QDD1[:3] + np.cross(st.alpha, r) + np.cross(st.omega, np.cross(st.omega, r))
@@ -490,7 +487,8 @@ def test_drive_constants_from_power(name):
 
 def test_drive_constants_values():
     c = o.drive_constants(o.ingersoll())
-    # p = 0.01, n = 1, J_s + J_m = b_s + b_m = 1.5e-3 (SPEC section 2)
+    # p = 0.01, n = 1, J_s + J_m = b_s + b_m = 1.5e-3 (the [actuator] table of the annotated
+    # file in docs/machine-file.md)
     assert abs(c["M_a"] - 2 * np.pi / 0.01 * 1.5e-3) < 1e-15
     assert abs(c["V_a"] - 2 * np.pi / 0.01 * 1.5e-3) < 1e-15
     assert abs(c["K_a"] - 0.01 / (2 * np.pi)) < 1e-18

@@ -16,12 +16,12 @@ from scipy.spatial.transform import Rotation
 
 import hexapod
 import oracle
+from paper import Q_HOME
 
 PROPER = ("XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ")
 TAIT_BRYAN = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 SEQUENCES = tuple(s for base in PROPER + TAIT_BRYAN for s in (base, base.lower()))
 AXIS = {"X": 0, "Y": 1, "Z": 2}
-Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -math.pi / 2, 0.0])
 R_HOME = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # Rx(-pi/2)
 
 
@@ -303,8 +303,8 @@ def test_pose_round_trip_on_and_near_the_singular_set(seq: str) -> None:
     assert np.all(np.isfinite(q))
     report = m.singularity(q)
     exact = np.array(offsets) == 0.0
-    assert np.all(report["near_formulation_singularity"][exact])
-    assert np.all(report["formulation_margin"][exact] < 1e-6)
+    assert np.all(report.near_formulation_singularity[exact])
+    assert np.all(report.formulation_margin[exact] < 1e-6)
     for k in range(len(rot)):
         single = m.pose(pos[k], rot[k])
         np.testing.assert_allclose(m.rotation(single), rot[k], rtol=0, atol=1e-13)
@@ -435,25 +435,18 @@ def test_singularity_report_follows_the_convention(seq: str) -> None:
     rng = np.random.default_rng(8)
     q = random_poses(rng, seq, 20)
     report = m.singularity(q)
-    assert set(report) == {
-        "det_j1inv",
-        "cond_j1inv",
-        "formulation_margin",
-        "det_jinv",
-        "near_configuration_singularity",
-        "near_formulation_singularity",
-    }
+    assert isinstance(report, hexapod.SingularityReport)
     expected = np.array([margin(seq, a2) for a2 in q[:, 4]])
-    np.testing.assert_allclose(report["formulation_margin"], expected, rtol=1e-12, atol=1e-15)
-    assert not np.any(report["near_formulation_singularity"])
+    np.testing.assert_allclose(report.formulation_margin, expected, rtol=1e-12, atol=1e-15)
+    assert not np.any(report.near_formulation_singularity)
     for k in range(len(q)):
         rot = m.rotation(q[k])
         _, n, r = strut_geometry(m, q[k, :3], rot)
         j1inv = np.hstack([n, np.cross(r, n)])  # ldot = n.v + (r x n).omega
         det_t = np.linalg.det(rate_map(seq, q[k, 3:]))
-        assert report["det_j1inv"][k] == pytest.approx(np.linalg.det(j1inv), rel=1e-10)
-        assert report["det_jinv"][k] == pytest.approx(np.linalg.det(j1inv) * det_t, rel=1e-10)
-        assert report["cond_j1inv"][k] == pytest.approx(np.linalg.cond(j1inv), rel=1e-8)
+        assert report.det_j1inv[k] == pytest.approx(np.linalg.det(j1inv), rel=1e-10)
+        assert report.det_jinv[k] == pytest.approx(np.linalg.det(j1inv) * det_t, rel=1e-10)
+        assert report.cond_j1inv[k] == pytest.approx(np.linalg.cond(j1inv), rel=1e-8)
     # On the set, and just off it (threshold 1e-6).
     base = q[0].copy()
     for a2 in singular_angles(seq):
@@ -461,11 +454,11 @@ def test_singularity_report_follows_the_convention(seq: str) -> None:
             qs = base.copy()
             qs[4] = a2 + offset
             s = m.singularity(qs)
-            assert s["near_formulation_singularity"] is near, (a2, offset, s)
-            assert s["formulation_margin"] == pytest.approx(margin(seq, qs[4]), rel=1e-9, abs=1e-15)
-            assert isinstance(s["formulation_margin"], float)
+            assert s.near_formulation_singularity is near, (a2, offset, s)
+            assert s.formulation_margin == pytest.approx(margin(seq, qs[4]), rel=1e-9, abs=1e-15)
+            assert isinstance(s.formulation_margin, float)
             if offset == 0.0:
-                assert abs(s["det_jinv"]) < 1e-12
+                assert abs(s.det_jinv) < 1e-12
 
 
 # --- convention invariance: one motion, three descriptions -----------------------------------

@@ -11,16 +11,9 @@ import pytest
 
 import hexapod
 from hexapod import trajectory
+from hexapod.studies import COMPONENTS
 
 DESK = Path(__file__).resolve().parents[1] / "crates/hexa-core/machines/desk.toml"
-
-COMPONENTS = (
-    "rigid_inertial",
-    "actuator_inertial",
-    "coriolis_centrifugal",
-    "actuator_damping",
-    "gravity",
-)
 
 
 @pytest.fixture(scope="module")
@@ -94,12 +87,12 @@ def test_feedforward_components_sum_to_the_motor_torque(
     ff = machine.feedforward(trapezoid, t)
     model = machine.actuator_model()
     total = sum(ff.components[k] for k in COMPONENTS)
-    target = ff.motor_torque / model["K_a"]
+    target = ff.motor_torque / model.K_a
     assert np.max(np.abs(total - target)) <= 1e-12 * np.max(np.abs(target))
-    np.testing.assert_allclose(ff.current, ff.motor_torque / model["K_t"], rtol=1e-15)
+    np.testing.assert_allclose(ff.current, ff.motor_torque / model.K_t, rtol=1e-15)
     # Eq. 95 and the rigid body: v = L di/dt + R i + K_b theta_m, F is the inverse dynamics.
-    v = model["L"] * ff.current_rate + model["R"] * ff.current
-    v += model["K_b"] * model["motor_per_length"] * ff.ldot
+    v = model.L * ff.current_rate + model.R * ff.current
+    v += model.K_b * model.motor_per_length * ff.ldot
     np.testing.assert_allclose(ff.voltage, v, rtol=1e-13, atol=1e-12)
     np.testing.assert_allclose(ff.force, machine.inverse_dynamics(ff.q, ff.qd, ff.qdd), rtol=1e-13)
     assert set(ff.keys()) >= {"t", "q", "voltage", "components"}
@@ -125,12 +118,12 @@ def test_fig8_supports_the_papers_reading(trapezoid: hexapod.Trajectory) -> None
 
 def test_trapezoid_voltages_hold_dirac_impulses(trapezoid: hexapod.Trajectory) -> None:
     m = hexapod.Machine.ingersoll()
-    inductance = m.actuator_model()["L"]
+    inductance = m.actuator_model().L
     for ts in trapezoid.switch_times:
         jump = m.feedforward(trapezoid, ts, side="after").current
         jump = jump - m.feedforward(trapezoid, ts, side="before").current
         impulse = inductance * jump
-        assert 3e-3 < np.max(np.abs(impulse)) < 2e-2  # SPEC: up to ~13 mV s per strut
+        assert 3e-3 < np.max(np.abs(impulse)) < 2e-2  # docs/model.md: 4-13 mV s per strut
 
 
 def _path_error(traj: hexapod.Trajectory, r: Any) -> float:
@@ -352,7 +345,7 @@ def test_the_step_limit_against_numpy_and_simulate_refusing_past_it() -> None:
     for m in machines:
         start = traj.sample(0.0)[0]
         x0 = np.concatenate([start, np.zeros(6), m.feedforward(traj, 0.0).current])
-        limit = m.step_limit(x0)["dt_max"]
+        limit = m.step_limit(x0).dt_max
         a = _jacobian(m, x0, 1e-5)
         assert _rk4_growth(a, 0.999 * limit) <= 1.0 + 1e-9 < _rk4_growth(a, 1.001 * limit)
         with pytest.raises(hexapod.HexapodError, match="past RK4's stability limit") as e:
@@ -360,10 +353,10 @@ def test_the_step_limit_against_numpy_and_simulate_refusing_past_it() -> None:
         assert e.value.argument == "dt"
         r = m.simulate(0.2, 0.99 * limit, traj)
         assert r.status == "ok" and np.all(np.isfinite(r.current))
-        assert m.step_limit()["dt_max"] == pytest.approx(limit, rel=1e-2)  # home at rest
+        assert m.step_limit().dt_max == pytest.approx(limit, rel=1e-2)  # home at rest
     # Not 2.785 L/R: the default drive's pair allows more, the strong motor's much less.
-    assert base.step_limit()["dt_max"] > 1.05 * 2.785 * 5e-3
-    assert machines[1].step_limit()["dt_max"] < 0.35 * 2.785 * 5e-3
+    assert base.step_limit().dt_max > 1.05 * 2.785 * 5e-3
+    assert machines[1].step_limit().dt_max < 0.35 * 2.785 * 5e-3
 
 
 def test_a_trajectory_pickles_bit_for_bit_with_its_nesting() -> None:
@@ -411,8 +404,8 @@ def test_an_undamped_drive_at_moving_states_runs_just_inside_its_limit() -> None
             [home, rng.uniform(-1, 1, 6) * [0.05, 0.05, 0.05, 0.1, 0.1, 0.1], rng.uniform(-5, 5, 6)]
         )
         limit = m.step_limit(x0)
-        assert abs(limit["eigenvalue"].real) < 1e-2 * abs(limit["eigenvalue"])
-        r = m.simulate(1.0, 0.995 * limit["dt_max"], lambda t: np.zeros(6), x0=x0)
+        assert abs(limit.eigenvalue.real) < 1e-2 * abs(limit.eigenvalue)
+        r = m.simulate(1.0, 0.995 * limit.dt_max, lambda t: np.zeros(6), x0=x0)
         assert r.status == "ok", r.message
         assert np.abs(r.current).max() < 100.0
 

@@ -17,7 +17,9 @@ import numpy as np
 import pytest
 
 import hexapod
-from hexapod import cli
+from cli_helpers import EagerProgress, run_cli
+from hexapod import cli, tables
+from hexapod.cli import study as study_command
 from hexapod.studies import circle as cstudy
 from hexapod.studies import friction as fstudy
 
@@ -36,12 +38,6 @@ def desk() -> hexapod.Machine:
         if path.exists():
             return hexapod.Machine.from_toml(path)
     raise FileNotFoundError("the desk example machine")
-
-
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = cli.main(argv)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 # --- the paper's setup ------------------------------------------------------------------
@@ -110,13 +106,13 @@ def test_study_friction_on_another_machine_prints_no_03_kn_verdict(
     path = tmp_path / "desk.toml"
     desk().to_toml(path)
     argv = ["study", "friction", "--machine", str(path), "--radius", "0.02", "--samples", "41"]
-    code, out, err = _run([*argv, "--out", str(tmp_path)], capsys)
+    code, out, err = run_cli([*argv, "--out", str(tmp_path)], capsys)
     assert code == 0, err
     assert "0.3 kN needs" not in out and "rerun:" not in out
     assert "the paper's 0.3 kN is not tested" in out
     assert "the machine's platform joints are not those of the paper's Table I" in out
     argv = ["study", "friction", "--radius", "0.3", "--samples", "41", "--out", str(tmp_path)]
-    code, out, err = _run(argv, capsys)
+    code, out, err = run_cli(argv, capsys)
     assert code == 0 and "the circle's radius is 0.3 m, not the paper's 0.4 m" in out
 
 
@@ -130,26 +126,26 @@ def test_a_ball_radius_given_in_millimetres_is_named_with_what_was_meant(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = str(tmp_path)
-    code, _, err = _run(["study", "friction", "--ball-radius", "15", "--out", out], capsys)
+    code, _, err = run_cli(["study", "friction", "--ball-radius", "15", "--out", out], capsys)
     assert code == 1
     assert "see max_iterations" not in err
     assert "r mu/sqrt(1 + mu^2) = 1.49 m is past the 0.08" in err, err
     assert err.rstrip().endswith("--ball-radius 15 is 15 m; 15 mm is --ball-radius 0.015"), err
     # A percentage for mu.
     argv = ["study", "friction", "--coefficient", "10", "--ball-radius", "0.1", "--out", out]
-    code, _, err = _run(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 1
     assert err.rstrip().endswith("--coefficient 10 is mu = 10; 10 % is --coefficient 0.1"), err
     # Plausible numbers past the range: the bound, and no guess.
     argv = ["study", "friction", "--coefficient", "0.3", "--ball-radius", "0.4", "--out", out]
-    code, _, err = _run(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 1 and "past the 0.08" in err and " is mu = " not in err and " mm is" not in err
     # From the machine file, the file's key is named.
     d = hexapod.Machine.ingersoll().to_dict()
     d["friction"]["ball_radius"] = 25.0
     path = tmp_path / "big.toml"
     hexapod.Machine.from_dict(d).to_toml(path)
-    code, _, err = _run(["study", "friction", "--machine", str(path), "--out", out], capsys)
+    code, _, err = run_cli(["study", "friction", "--machine", str(path), "--out", out], capsys)
     assert code == 1
     assert f"[friction] ball_radius = 25 in {path} is 25 m; 25 mm is " in err, err
     assert f"[friction] ball_radius = 0.025 in {path}" in err
@@ -194,15 +190,15 @@ def test_samples_over_the_cap_exit_2_saying_the_cap_and_why(
     study: str, cap: int, why: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     argv = ["study", study, "--samples", str(cap + 1), "--out", str(tmp_path / "o")]
-    code, _, err = _run(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 2
     assert f"argument --samples: at most {cap}, got {cap + 1}: " in err and why in err, err
     assert not (tmp_path / "o").exists()
-    code, _, err = _run([*argv[:3], "1000000", *argv[4:]], capsys)
+    code, _, err = run_cli([*argv[:3], "1000000", *argv[4:]], capsys)
     assert code == 2 and "got 1000000" in err
     # The cap itself is accepted (not run here: seconds).
     module = cstudy if study == "circle" else fstudy
-    assert cli._samples(module)(str(cap)) == cap
+    assert study_command._samples(module)(str(cap)) == cap
     # The Python API has the same cap.
     run = cstudy.circle_study if study == "circle" else fstudy.friction_study
     with pytest.raises(ValueError, match=f"samples: at most {cap}, got {cap + 1}: "):
@@ -223,17 +219,10 @@ def test_the_help_states_the_caps(capsys: pytest.CaptureFixture[str]) -> None:
 def test_the_bar_runs_through_the_study_the_csv_and_the_figure(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from hexapod.cli_tools import Progress
-
-    class Eager(Progress):
-        def __init__(self, label: str) -> None:
-            super().__init__(label, after=0.0)
-            self.tty = True
-
-    monkeypatch.setattr(cli, "Progress", Eager)
-    monkeypatch.setattr(cstudy, "_ROWS", 100)  # the CSV in blocks of 100 rows
+    monkeypatch.setattr(study_command, "Progress", EagerProgress)
+    monkeypatch.setattr(tables, "_CSV_BLOCK", 100)  # the CSV in blocks of 100 rows
     plotted: list[str] = []
-    monkeypatch.setattr(cli.studies, "plotting_available", lambda: True)
+    monkeypatch.setattr(study_command.studies, "plotting_available", lambda: True)
     for name in ("plot_fig8", "plot_fig10"):
         for module in (cstudy, fstudy):
             if hasattr(module, name):
@@ -242,7 +231,7 @@ def test_the_bar_runs_through_the_study_the_csv_and_the_figure(
                 )
     for study, figure, samples in (("circle", "fig8", "5001"), ("friction", "fig10", "801")):
         argv = ["study", study, "--samples", samples, "--out", str(tmp_path)]
-        code, _, err = _run(argv, capsys)
+        code, _, err = run_cli(argv, capsys)
         assert code == 0, err
         shown = [float(x) for x in re.findall(rf"\rstudy {study} \[[#-]+\] +([\d.]+) %", err)]
         assert shown == sorted(shown) and shown[-1] == 100.0 and err.endswith("100.0 %\n")
@@ -264,26 +253,21 @@ def test_the_bar_runs_through_the_study_the_csv_and_the_figure(
 def test_a_quick_study_draws_no_bar_and_an_error_starts_its_own_line(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from hexapod.cli_tools import Progress
+    from hexapod.cli._io import Progress
 
     class Terminal(Progress):  # a terminal, with the usual 1 s before a bar appears
         def __init__(self, label: str) -> None:
             super().__init__(label)
             self.tty = True
 
-    monkeypatch.setattr(cli, "Progress", Terminal)
+    monkeypatch.setattr(study_command, "Progress", Terminal)
     monkeypatch.setitem(sys.modules, "matplotlib", None)
-    code, _, err = _run(["study", "circle", "--samples", "50", "--out", str(tmp_path)], capsys)
+    code, _, err = run_cli(["study", "circle", "--samples", "50", "--out", str(tmp_path)], capsys)
     assert code == 0 and "\r" not in err and err.startswith("hexapod: matplotlib is not")
 
-    class Eager(Progress):
-        def __init__(self, label: str) -> None:
-            super().__init__(label, after=0.0)
-            self.tty = True
-
-    monkeypatch.setattr(cli, "Progress", Eager)
+    monkeypatch.setattr(study_command, "Progress", EagerProgress)
     argv = ["study", "friction", "--ball-radius", "15", "--out", str(tmp_path)]
-    code, _, err = _run(argv, capsys)
+    code, _, err = run_cli(argv, capsys)
     assert code == 1 and "\nhexapod: study friction failed" in err
 
 

@@ -29,14 +29,24 @@ def _limited(joints: str = "SS", **limits: object) -> hexapod.Machine:
     return hexapod.Machine.from_dict(d)
 
 
+def _around_home(
+    m: hexapod.Machine, seed: int, count: int, turn: float
+) -> tuple[tuple[np.ndarray, np.ndarray], list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+    """Home's strut unit vectors and rotation, and `count` seeded random poses within 0.2 m
+    and `turn` rad of home, each with its own: (n0, r0), [(q, n, rot), ...]."""
+    rng = np.random.default_rng(seed)
+    home = np.asarray(m.home)
+    half = [0.2, 0.2, 0.2, turn, turn, turn]
+    qs = [home + rng.uniform(-1, 1, 6) * half for _ in range(count)]
+    at_home = (m.strut_unit_vectors(home), m.rotation(home))
+    return at_home, [(q, m.strut_unit_vectors(q), m.rotation(q)) for q in qs]
+
+
 def test_the_limits_table_round_trips_and_is_checked(tmp_path) -> None:  # type: ignore[no-untyped-def]
     m = _limited("mixed", cond_j1inv_max=1e4)
-    assert m.limits == {
-        "spherical_cone": 0.5,
-        "u_base": RANGES,
-        "u_platform": RANGES,
-        "cond_j1inv_max": 1e4,
-    }
+    assert m.limits == hexapod.Limits(
+        spherical_cone=0.5, u_base=RANGES, u_platform=RANGES, cond_j1inv_max=1e4
+    )
     path = tmp_path / "m.toml"
     m.to_toml(path)
     assert hexapod.Machine.from_toml(path) == m
@@ -61,40 +71,34 @@ def test_the_report_matches_the_definitions() -> None:
     """Cone angles are the angles of the strut directions from their directions at home
     (in W at the base, in P at the platform); the margins are the limits minus them."""
     m = _limited()
-    rng = np.random.default_rng(4)
-    home = np.asarray(m.home)
-    n0 = m.strut_unit_vectors(home)
-    r0 = m.rotation(home)
-    for _ in range(50):
-        q = home + rng.uniform(-1, 1, 6) * [0.2, 0.2, 0.2, 0.4, 0.4, 0.4]
+    (n0, r0), poses = _around_home(m, seed=4, count=50, turn=0.4)
+    for q, n, rot in poses:
         r = m.workspace_report(q)
-        n = m.strut_unit_vectors(q)
-        rot = m.rotation(q)
         base = np.arccos(np.clip(np.sum(n * n0, axis=1), -1, 1))
         plat = np.arccos(np.clip(np.sum((n @ rot) * (n0 @ r0), axis=1), -1, 1))
-        np.testing.assert_allclose(r["cone_angles"][:, 0], base, atol=1e-7)
-        np.testing.assert_allclose(r["cone_angles"][:, 1], plat, atol=1e-7)
-        assert r["cone_margin"] == pytest.approx(0.5 - max(base.max(), plat.max()), abs=1e-7)
+        np.testing.assert_allclose(r.cone_angles[:, 0], base, atol=1e-7)
+        np.testing.assert_allclose(r.cone_angles[:, 1], plat, atol=1e-7)
+        assert r.cone_margin == pytest.approx(0.5 - max(base.max(), plat.max()), abs=1e-7)
         lo, hi = m.stroke
         l = m.ik(q, check_limits=False)
-        np.testing.assert_array_equal(r["lengths"], l)
-        assert r["stroke_margin"] == pytest.approx(min((l - lo).min(), (hi - l).min()))
-        inside = r["stroke_margin"] >= 0 and r["cone_margin"] >= 0
-        assert r["in_workspace"] == (inside and r["cond_margin"] >= 0), r
-        assert m.in_workspace(q) == r["in_workspace"]
-        if not r["in_workspace"]:
-            assert r["reason"] in ("stroke", "spherical_cone", "conditioning", "formulation")
+        np.testing.assert_array_equal(r.lengths, l)
+        assert r.stroke_margin == pytest.approx(min((l - lo).min(), (hi - l).min()))
+        inside = r.stroke_margin >= 0 and r.cone_margin >= 0
+        assert r.in_workspace == (inside and r.cond_margin >= 0), r
+        assert m.in_workspace(q) == r.in_workspace
+        if not r.in_workspace:
+            assert r.reason in ("stroke", "spherical_cone", "conditioning", "formulation")
 
 
 def test_u_joint_angles_and_the_batch() -> None:
     m = _limited("US", spherical_cone=3.0, u_base=[[-0.02, 0.02], [-0.02, 0.02]])
     q = np.asarray(m.home) + np.array([0, 0, 0, 0, 0, 0.8])
     r = m.workspace_report(q)
-    assert r["reason"] == "u_joint" and r["strut"] == 0 and r["u_margin"] < 0
-    assert np.all(np.isnan(r["cone_angles"][:, 0])) and np.all(np.isfinite(r["u_angles"]))
+    assert r.reason == "u_joint" and r.strut == 0 and r.u_margin < 0
+    assert np.all(np.isnan(r.cone_angles[:, 0])) and np.all(np.isfinite(r.u_angles))
     ss = m.workspace_report(hexapod.Machine.ingersoll().home)
-    assert np.all(np.isnan(hexapod.Machine.ingersoll().workspace_report(m.home)["u_angles"]))
-    assert ss["in_workspace"]
+    assert np.all(np.isnan(hexapod.Machine.ingersoll().workspace_report(m.home).u_angles))
+    assert ss.in_workspace
     qs = np.vstack([m.home, q, np.asarray(m.home) + np.array([0, -1.0, 0, 0, 0, 0])])
     np.testing.assert_array_equal(m.in_workspace(qs), [True, False, False])
     with pytest.raises(hexapod.HexapodError, match="q"):
@@ -114,7 +118,7 @@ def test_slices_and_rotation_ranges() -> None:
         q = np.array(m.home, dtype=float)
         q[0], q[2] = s["u"][j], s["v"][i]
         assert s["inside"][i, j] == m.in_workspace(q)
-        assert s["cond_j1inv"][i, j] == pytest.approx(m.workspace_report(q)["cond_j1inv"])
+        assert s["cond_j1inv"][i, j] == pytest.approx(m.workspace_report(q).cond_j1inv)
     assert 0.2 < s["inside"].mean() < 1.0  # the cone and the stroke cut it
     lo, hi = m.rotation_range(m.home, [0, 1, 0])  # type: ignore[misc]
     assert -1.0 < lo < 0 < hi < 1.0
@@ -131,15 +135,9 @@ def test_u_joint_angles_match_their_definition(joints: str) -> None:
     about the fixed axis u_i (in W for US, in P for SU) of the strut's projection on the
     plane normal to it, and the tilt out of that plane."""
     m = hexapod.Machine.ingersoll(joints)  # type: ignore[arg-type]
-    rng = np.random.default_rng(11)
-    home = np.asarray(m.home)
-    n0 = m.strut_unit_vectors(home)
-    r0 = m.rotation(home)
-    for _ in range(30):
-        q = home + rng.uniform(-1, 1, 6) * [0.2, 0.2, 0.2, 0.3, 0.3, 0.3]
-        n = m.strut_unit_vectors(q)
-        rot = m.rotation(q)
-        got = m.workspace_report(q)["u_angles"]
+    (n0, r0), poses = _around_home(m, seed=11, count=30, turn=0.3)
+    for q, n, rot in poses:
+        got = m.workspace_report(q).u_angles
         for i in range(6):
             u = np.asarray(m.u_axes[i])
             a, b = (n[i], n0[i]) if joints == "US" else (rot.T @ n[i], r0.T @ n0[i])

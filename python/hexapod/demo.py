@@ -2,40 +2,19 @@
 
 Prints the default machine's strut lengths at home, the inverse kinematics example of the
 paper (eq. 30 -> eq. 31) and the forward kinematics example (Table III), side by side with
-the paper's printed values.
+the paper's printed values (`hexapod.paper`).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hexapod import Machine
+from hexapod.paper import L_EQ31, L_EQ31_PRINTED, Q0_TABLE3, Q_EQ30, Q_HOME, TABLE3
 
-Q_HOME = np.array([0.0, 0.3, 0.0, 0.0, -math.pi / 2, 0.0])
-"""Home pose of the default machine (docs/machine-file.md): platform horizontal, its z axis
-up (+Y)."""
-
-Q_EQ30 = np.array([0.2, 0.3, -0.4, 0.1, -1.4, 0.1])
-"""The pose of the paper's eq. 30."""
-
-L_EQ31 = np.array([3.0508, 3.2324, 3.2997, 3.4560, 3.5797, 3.6935])
-"""Strut lengths of eq. 31 as printed (4 decimals)."""
-
-Q0_TABLE3 = np.array([0.25, 0.25, -0.45, 0.07, -1.7, 0.07])
-"""Starting guess of Table III."""
-
-TABLE3 = np.array(
-    [
-        [0.25, 0.25, -0.45, 0.07, -1.7, 0.07],
-        [0.1933094, 0.3077386, -0.4089530, 0.1126940, -1.404225, 0.1023974],
-        [0.2000163, 0.2999979, -0.4000039, 0.0999466, -1.400029, 0.0999672],
-        [0.2000000, 0.3000000, -0.4000000, 0.1000000, -1.400000, 0.1000000],
-    ]
-)
-"""Table III: the Newton-Raphson iterates q_0 (the guess) ... q_3 as printed."""
+TABLE3_ROWS = np.vstack([Q0_TABLE3, TABLE3])
+"""Table III as printed: the guess q_0, then the iterates q_1 ... q_3."""
 
 COORDS = ("X", "Y", "Z", "phi", "theta", "psi")
 
@@ -63,9 +42,9 @@ def main() -> None:
     print("q (eq. 30):", _row(Q_EQ30, "{:.4f}"))
     l30 = m.ik(Q_EQ30)
     print(f"{'strut':>5} {'computed':>10} {'paper':>8} {'diff':>9}")
-    for i, (got, paper) in enumerate(zip(l30, L_EQ31, strict=True)):
+    for i, (got, paper) in enumerate(zip(l30, L_EQ31_PRINTED, strict=True)):
         print(f"{i + 1:>5} {got:>10.6f} {paper:>8.4f} {got - paper:>+9.1e}")
-    print("(the paper prints l2 = 3.2324; the exact value is 3.232344)")
+    print(f"(the paper prints l2 = {L_EQ31_PRINTED[1]:.4f}; the exact value is {L_EQ31[1]:.6f})")
 
     section("Forward kinematics, Table III (Newton-Raphson, eqs. 27-29)")
     print("l given: the exact lengths of eq. 30; guess q0 =", _row(Q0_TABLE3, "{:.2f}"))
@@ -77,9 +56,9 @@ def main() -> None:
     print(f"{'k':>2} {'':>9} " + " ".join(f"{c:>11}" for c in COORDS))
     for k, q in enumerate(hist):
         print(f"{k:>2} {'computed':>9} {_row(q)}")
-        if k < len(TABLE3):
-            print(f"{'':>2} {'Table III':>9} {_row(TABLE3[k])}")
-            print(f"{'':>2} {'max diff':>9} {np.max(np.abs(q - TABLE3[k])):>11.1e}")
+        if k < len(TABLE3_ROWS):
+            print(f"{'':>2} {'Table III':>9} {_row(TABLE3_ROWS[k])}")
+            print(f"{'':>2} {'max diff':>9} {np.max(np.abs(q - TABLE3_ROWS[k])):>11.1e}")
 
     section("Forward kinematics on the pose itself (the default method)")
     guess = Q_EQ30.copy()
@@ -122,12 +101,12 @@ def main() -> None:
     print(f"Coulomb friction in the spherical joints: mu = {fr.get('coefficient')},", end=" ")
     print(f"ball radius {fr.get('ball_radius')} m")
     d = m.inverse_dynamics_details(Q_EQ30, qd, qdd, friction=True)
-    print("F   =", " ".join(f"{x:.2f}" for x in d["F"]), "N")
-    print("F - F(frictionless) =", " ".join(f"{x:+.2f}" for x in d["F"] - f), "N")
-    print(f"friction power {d['friction_power']:.4f} W = -(F - F0) . ldot =", end=" ")
+    print("F   =", " ".join(f"{x:.2f}" for x in d.F), "N")
+    print("F - F(frictionless) =", " ".join(f"{x:+.2f}" for x in d.F - f), "N")
+    print(f"friction power {d.friction_power:.4f} W = -(F - F0) . ldot =", end=" ")
     ldot = m.jacobian_inv(Q_EQ30) @ qd
-    print(f"{-(d['F'] - f) @ ldot:.4f} W; fixed point: {d['iterations']} iterations")
-    back = m.forward_dynamics(Q_EQ30, qd, d["F"], friction=True)
+    print(f"{-(d.F - f) @ ldot:.4f} W; fixed point: {d.iterations} iterations")
+    back = m.forward_dynamics(Q_EQ30, qd, d.F, friction=True)
     print(f"forward_dynamics(F, friction=True) recovers qdd to {np.max(np.abs(back - qdd)):.1e}")
 
 

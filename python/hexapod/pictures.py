@@ -27,6 +27,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _core
 from ._core import HexapodError, Machine
 
 __all__ = [
@@ -44,16 +45,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-REASONS = (
-    "inside",
-    "stroke",
-    "spherical cone",
-    "U joint",
-    "conditioning",
-    "formulation",
-    "not evaluable",
-)
-"""The names of `Machine.workspace_slice`'s `reason` codes 0..6."""
+REASONS: tuple[str, ...] = _core.WORKSPACE_REASONS
+"""The names of `Machine.workspace_slice`'s `reason` codes 0..6 (the core's, spelled there
+once)."""
 
 OUTSIDE_GREYS = {1: 0.62, 2: 0.48, 3: 0.40, 4: 0.32, 5: 0.24, 6: 0.70}
 """The grey level (0 black, 1 white) `plot_workspace` shades the outside with, per reason
@@ -125,9 +119,9 @@ def path_numbers(m: Machine, traj: Any, samples: int = 400) -> dict[str, Any]:
     reason = None
     if not inside.all():
         report = m.workspace_report(q[int(np.argmin(inside))])
-        reason = str(report["reason"])
-        if report["strut"] is not None:
-            reason += f" (strut {int(report['strut']) + 1})"
+        reason = str(report.reason)
+        if report.strut is not None:
+            reason += f" (strut {report.strut + 1})"
     return {
         "t": t,
         "q": q,
@@ -327,16 +321,16 @@ def _edge(m: Machine, q: Array, axis: Array, angle: float, max_angle: float) -> 
     step = math.copysign(1e-6, angle) if angle != 0.0 else 1e-6
     beyond = _turned(m, q, axis, angle + step)
     report = m.workspace_report(beyond)
-    if not report["in_workspace"] and report["reason"] != "formulation":
-        what = str(report["reason"])
-        if report["strut"] is not None:
-            what += f" (strut {int(report['strut']) + 1})"
+    if not report.in_workspace and report.reason != "formulation":
+        what = str(report.reason)
+        if report.strut is not None:
+            what += f" (strut {report.strut + 1})"
         return what
     at = m.singularity(_turned(m, q, axis, angle))
-    if at["formulation_margin"] < 1e-4:
+    if at.formulation_margin < 1e-4:
         return f"the {m.orientation} angles' singular set"
-    before = m.singularity(_turned(m, q, axis, angle - step))["det_j1inv"]
-    if np.sign(before) != np.sign(m.singularity(beyond)["det_j1inv"]):
+    before = m.singularity(_turned(m, q, axis, angle - step)).det_j1inv
+    if np.sign(before) != np.sign(m.singularity(beyond).det_j1inv):
         return "J1^-1 singular"
     return "the workspace's edge"
 

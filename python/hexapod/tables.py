@@ -1,5 +1,6 @@
 """Tables of numbers read by column name: the CSV and JSON files that `hexapod`'s commands
-read and write, and `trajectory.from_csv`.
+read and write, and `trajectory.from_csv`; and `write_csv`, the one CSV writer of the
+commands and the studies.
 
 A CSV file has one row of numbers per line, comma-separated; lines starting with `#` and
 blank lines are skipped. Its first line may be a header naming the columns. With a header,
@@ -26,8 +27,9 @@ from __future__ import annotations
 import csv
 import io
 import json
-from collections.abc import Mapping, Sequence
-from typing import Any
+import os
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, TextIO
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +47,7 @@ __all__ = [
     "pose_columns",
     "read_located",
     "read_table",
+    "write_csv",
 ]
 
 Array = NDArray[np.float64]
@@ -298,3 +301,60 @@ def _has_bools(data: Any) -> bool:
     if isinstance(data, list):
         return any(_has_bools(x) for x in data)
     return False
+
+
+_CSV_BLOCK = 5000
+"""CSV rows `write_csv` writes between two progress reports."""
+
+
+def write_csv(
+    target: str | os.PathLike[str] | TextIO,
+    columns: Sequence[str],
+    rows: Any,
+    *,
+    digits: int | None = 15,
+    comment: str | None = None,
+    progress: Callable[[float], object] | None = None,
+) -> None:
+    """Write `rows` (an N by len(columns) array, or rows of numbers and strings) as CSV to
+    `target`, a path or an open text file: a first line `# comment` if given (the readers
+    here and numpy's skip it), the header `columns`, then a line per row, each number with
+    `digits` significant digits (`%.{digits}g`) or, for None, as Python prints it (the
+    shortest text that reads back to it), each string as it is. `progress` is told the
+    fraction of the rows written after each block of `_CSV_BLOCK` rows."""
+    if isinstance(target, (str, os.PathLike)):
+        with open(target, "w") as f:
+            _write_csv(f, columns, rows, digits, comment, progress)
+    else:
+        _write_csv(target, columns, rows, digits, comment, progress)
+
+
+def _write_csv(
+    f: TextIO,
+    columns: Sequence[str],
+    rows: Any,
+    digits: int | None,
+    comment: str | None,
+    progress: Callable[[float], object] | None,
+) -> None:
+    if comment is not None:
+        f.write(f"# {comment}\n")
+    f.write(",".join(columns) + "\n")
+    # A table of numbers a row at a time (one % per row, as numpy's savetxt), else a cell at
+    # a time.
+    by_row = digits is not None and isinstance(rows, np.ndarray) and rows.dtype.kind in "biuf"
+    line = ",".join([f"%.{digits}g"] * len(columns)) + "\n"
+    for start in range(0, len(rows), _CSV_BLOCK):
+        block = rows[start : start + _CSV_BLOCK]
+        if by_row:
+            f.write("".join(line % tuple(row) for row in block))
+        else:
+            f.write("".join(",".join(_cell(v, digits) for v in row) + "\n" for row in block))
+        if progress is not None:
+            progress(min(start + _CSV_BLOCK, len(rows)) / len(rows))
+
+
+def _cell(value: Any, digits: int | None) -> str:
+    if isinstance(value, str):
+        return value
+    return str(float(value)) if digits is None else f"%.{digits}g" % value

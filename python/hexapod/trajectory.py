@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import tables
+from . import _core, tables
 from ._core import HexapodError, Machine, Trajectory
 
 __all__ = [
@@ -40,16 +40,7 @@ __all__ = [
     "tilted_circle",
 ]
 
-TILTED_CIRCLE = {
-    "center": (0.0, 0.3, 0.0),
-    "radius": 0.40,
-    "e1": (1.0, 0.0, 0.0),
-    "e2": (0.0, math.sin(math.radians(30.0)), math.cos(math.radians(30.0))),
-    "orientation": (0.0, -math.pi / 2, 0.0),
-    "speed": 0.2,
-    "accel": 1.0,
-    "jerk": 20.0,
-}
+TILTED_CIRCLE: dict[str, Any] = dict(_core.tilted_circle_placement())
 """The section 9.1 study's circle: centre the Ingersoll home position, radius 0.40 m, in the
 X-Z plane tilted 30 degrees about X (the tilt is not in the paper), the home orientation in
 z-x-z, 12 m/min, 1.0 m/s^2 and, for the jerk-limited profile, 20 m/s^3."""
@@ -164,24 +155,10 @@ def circle_on(machine: Machine, radius: float = 0.40) -> dict[str, Any]:
     orientation, in its horizontal plane (normal to gravity) tilted 30 degrees about world X
     (about world Y if gravity is along X), radius `radius` m. Returns the `center`,
     `radius`, `e1`, `e2` and `orientation` keys of `TILTED_CIRCLE`; for the Ingersoll
-    machine (Y up, home at (0, 0.3, 0)) they are `TILTED_CIRCLE`'s exactly."""
-    home = np.asarray(machine.home, dtype=np.float64)
-    g = np.asarray(machine.gravity, dtype=np.float64)
-    up = -g / np.linalg.norm(g)
-    e1 = np.array([1.0, 0.0, 0.0])
-    e1 = e1 - (e1 @ up) * up
-    if np.linalg.norm(e1) < 1e-6:  # gravity along X: use world Y instead
-        e1 = np.array([0.0, 1.0, 0.0]) - up[1] * up
-    e1 = e1 / np.linalg.norm(e1)
-    tilt = math.radians(30.0)
-    e2 = math.sin(tilt) * up + math.cos(tilt) * np.cross(e1, up)
-    return {
-        "center": tuple(float(x) for x in home[:3]),
-        "radius": radius,
-        "e1": tuple(float(x) for x in e1),
-        "e2": tuple(float(x) for x in e2),
-        "orientation": tuple(float(x) for x in home[3:]),
-    }
+    machine (Y up, home at (0, 0.3, 0)) they are `TILTED_CIRCLE`'s exactly. (Computed by
+    the core, where the circle is defined once.)"""
+    placed = _core.tilted_circle_placement(machine, radius)
+    return {k: placed[k] for k in ("center", "radius", "e1", "e2", "orientation")}
 
 
 def largest_circle_radius(machine: Machine, upto: float = 0.40, points: int = 3600) -> float:

@@ -11,8 +11,8 @@
 //!
 //! `cargo run --release -p hexa-core --example fk_basin [trials]`
 
-use hexa_core::fk::{fk, FkMethod, FkOptions};
-use hexa_core::kinematics::{ik, rotation_at};
+use hexa_core::kinematics::fk::{fk, FkMethod, FkOptions};
+use hexa_core::kinematics::inverse::{ik, rotation_at};
 use hexa_core::{JointCode, Machine, Vector6};
 
 /// SplitMix64: a few lines of well-known, reproducible pseudo-randomness.
@@ -61,7 +61,7 @@ fn table(m: &Machine, scale: f64, pose_spread: f64, horizontal: f64, trials: usi
                 // Horizontal: only the yaw differs from home's rotation. For a Z-up machine,
                 // whose home rotation is the identity, a pure rotation about Z.
                 let yaw = dq[5];
-                let r = hexa_core::rotation::EulerSequence::parse("xyz")
+                let r = hexa_core::math::rotation::EulerSequence::parse("xyz")
                     .expect("xyz")
                     .rotation(&hexa_core::Vector3::new(0.0, 0.0, yaw));
                 let rot = rotation_at(m, &home).expect("home") * r;
@@ -130,7 +130,7 @@ fn main() {
     let desk =
         Machine::from_toml_str(include_str!("../machines/desk.toml")).expect("machines/desk.toml");
     for seq in ["xyz", "ZXZ"] {
-        let mut f = hexa_core::machine_file::MachineFile::from_machine(&desk);
+        let mut f = hexa_core::io::machine_file::MachineFile::from_machine(&desk);
         f.orientation = seq.to_owned();
         let m = f.to_machine().expect("desk machine");
         println!(

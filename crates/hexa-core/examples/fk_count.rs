@@ -8,8 +8,8 @@
 //!     target/release/examples/fk_count $n 2>&1 | grep Collected; done
 //! ```
 
-use hexa_core::fk::{fk, FkOptions};
-use hexa_core::{kinematics::ik, JointCode, Machine, Vector6};
+use hexa_core::kinematics::fk::{fk, FkOptions};
+use hexa_core::{kinematics::inverse::ik, JointCode, Machine, Vector6};
 
 fn main() {
     let m = Machine::ingersoll(JointCode::SS);

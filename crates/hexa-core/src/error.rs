@@ -97,6 +97,10 @@ pub enum HexaError {
         /// The method that needs it.
         method: &'static str,
     },
+    /// An input or observer of a simulation asked it to stop (as a controller's watchdog or
+    /// Ctrl-C does): the run ends after its last whole step, its record kept.
+    #[error("interrupted")]
+    Interrupted,
     /// A machine description is invalid; `field` is the dotted path in the machine file.
     #[error("{field}: {message}")]
     MachineFile {
@@ -164,4 +168,18 @@ pub(crate) fn check_finite<const N: usize>(
         }
     }
     Ok(())
+}
+
+/// Checks that `x` is a positive finite number (a step, a tolerance, a horizon); names
+/// `argument` otherwise.
+#[inline]
+pub(crate) fn check_positive(argument: &'static str, x: f64) -> Result<()> {
+    if x > 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(HexaError::InvalidArgument {
+            argument,
+            message: format!("must be a positive finite number, got {x}"),
+        })
+    }
 }

@@ -12,13 +12,15 @@
 
 use std::alloc::System;
 
-use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
-use hexa_core::feedforward::feedforward;
-use hexa_core::fk::{fk, FkOptions};
-use hexa_core::friction;
-use hexa_core::kinematics::ik;
-use hexa_core::simulate::{join, rk4_step, simulate, state_derivative, Side, SimOptions};
-use hexa_core::trajectory::{tilted_circle, Trajectory, DOUBLE_S_9_1};
+use hexa_core::drives::coupled::{join, state_derivative};
+use hexa_core::drives::feedforward::feedforward;
+use hexa_core::dynamics::{forward_dynamics_details, inverse_dynamics, inverse_dynamics_details};
+use hexa_core::kinematics::fk::{fk, FkOptions};
+use hexa_core::kinematics::inverse::ik;
+use hexa_core::motion::circle::{tilted_circle, DOUBLE_S_9_1};
+use hexa_core::motion::side::Side;
+use hexa_core::motion::trajectory::Trajectory;
+use hexa_core::sim::simulate::{rk4_step, simulate, SimOptions};
 use hexa_core::{JointCode, JointModel, Machine, Pose6, Vector6};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
@@ -40,12 +42,9 @@ fn per_call_paths() -> usize {
     let x = join(&q, &qd, &Vector6::from_element(2.0));
     let v = Vector6::from_element(3.0);
     let opts = SimOptions {
-        t0: 0.0,
-        t_end: 0.05,
-        dt: 1e-3,
         breakpoints: &[0.0125, 0.03],
         record_every: 5,
-        joints: JointModel::Frictionless,
+        ..SimOptions::new(0.05, 1e-3)
     };
     let l = ik(&m, &q).unwrap();
     // Warm up anything lazily initialised (none is known, but the count must be of the calls).
@@ -63,15 +62,16 @@ fn per_call_paths() -> usize {
         )
         .unwrap();
         // simulate takes it before its first step; called here too, to be sure.
-        let limit = hexa_core::stability::step_limit(&m, &x, &v).unwrap();
+        let limit = hexa_core::sim::stability::step_limit(&m, &x, &v).unwrap();
         assert!(limit.dt_max > opts.dt);
         let mut sum = 0.0;
         simulate(&m, &x, &opts, &mut |t, _| Ok(v * (1.0 + t)), &mut |t, s| {
             sum += t + s[0]
         })
         .unwrap();
-        let f = inverse_dynamics(&m, &q, &qd, &Vector6::zeros()).unwrap();
-        let a = forward_dynamics(&m, &q, &qd, &f).unwrap();
+        let free = JointModel::Frictionless;
+        let f = inverse_dynamics(&m, &q, &qd, &Vector6::zeros(), free).unwrap();
+        let a = forward_dynamics_details(&m, &q, &qd, &f, free).unwrap();
         let r = fk(&m, &l, m.home(), &FkOptions::default()).unwrap();
         std::hint::black_box((xd, y, sum, a, r));
         // With joint friction (section 10).
@@ -84,8 +84,8 @@ fn per_call_paths() -> usize {
             sum += t + s[0]
         })
         .unwrap();
-        let d = friction::inverse_dynamics_details(&m, &q, &qd, &Vector6::zeros()).unwrap();
-        let a = friction::forward_dynamics(&m, &q, &qd, &d.f).unwrap();
+        let d = inverse_dynamics_details(&m, &q, &qd, &Vector6::zeros(), c).unwrap();
+        let a = forward_dynamics_details(&m, &q, &qd, &d.f, c).unwrap();
         std::hint::black_box((xd, y, sum, a, d));
     })
 }

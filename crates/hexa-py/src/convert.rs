@@ -10,17 +10,18 @@
 //! numpy arrays are row-major and nalgebra matrices column-major: every matrix output goes
 //! through [`matrix6_rows`] / [`matrix3_rows`], which lay the matrix out row by row.
 
-use hexa_core::singularity::SingularityReport;
-use hexa_core::{HexaError, Matrix3, Matrix6, Vector3, Vector6};
+use hexa_core::kinematics::singularity::SingularityReport;
+use hexa_core::{HexaError, JointModel, Matrix3, Matrix6, Vector3, Vector6};
 use numpy::ndarray::aview2;
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyTuple};
+use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyTuple};
 
-use crate::errors::{invalid_argument, to_pyerr};
+use crate::errors::{invalid_argument, to_pyerr, IntoPyResult};
+use crate::results::PySingularityReport;
 
 /// One row of `W` numbers, or a batch of rows.
 #[derive(Debug, Clone, PartialEq)]
@@ -412,57 +413,39 @@ pub(crate) fn matrix3_from_rows(r: &[f64; 9]) -> Matrix3 {
     Matrix3::new(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8])
 }
 
-const SINGULARITY_KEYS: [&str; 6] = [
-    "det_j1inv",
-    "cond_j1inv",
-    "formulation_margin",
-    "det_jinv",
-    "near_configuration_singularity",
-    "near_formulation_singularity",
-];
-
 impl Output for SingularityReport {
-    /// A dict of floats and bools; for a batch, the same keys with arrays of shape `(N,)`.
+    /// A `SingularityReport` of floats and bools; for a batch, of arrays of shape `(N,)`.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let d = PyDict::new(py);
-        d.set_item(SINGULARITY_KEYS[0], self.det_j1inv)?;
-        d.set_item(SINGULARITY_KEYS[1], self.cond_j1inv)?;
-        d.set_item(SINGULARITY_KEYS[2], self.formulation_margin)?;
-        d.set_item(SINGULARITY_KEYS[3], self.det_jinv)?;
-        d.set_item(SINGULARITY_KEYS[4], self.near_configuration_singularity())?;
-        d.set_item(SINGULARITY_KEYS[5], self.near_formulation_singularity())?;
-        Ok(d.into_any())
+        let v = |x: f64| PyFloat::new(py, x).into_any().unbind();
+        let b = |x: bool| PyBool::new(py, x).to_owned().into_any().unbind();
+        let r = PySingularityReport {
+            det_j1inv: v(self.det_j1inv),
+            cond_j1inv: v(self.cond_j1inv),
+            formulation_margin: v(self.formulation_margin),
+            det_jinv: v(self.det_jinv),
+            near_configuration_singularity: b(self.near_configuration_singularity()),
+            near_formulation_singularity: b(self.near_formulation_singularity()),
+        };
+        Ok(Bound::new(py, r)?.into_any())
     }
     fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let d = PyDict::new(py);
-        let col = |f: fn(&SingularityReport) -> f64| -> Vec<f64> { items.iter().map(f).collect() };
-        let flag =
-            |f: fn(&SingularityReport) -> bool| -> Vec<bool> { items.iter().map(f).collect() };
-        d.set_item(
-            SINGULARITY_KEYS[0],
-            PyArray1::from_vec(py, col(|r| r.det_j1inv)),
-        )?;
-        d.set_item(
-            SINGULARITY_KEYS[1],
-            PyArray1::from_vec(py, col(|r| r.cond_j1inv)),
-        )?;
-        d.set_item(
-            SINGULARITY_KEYS[2],
-            PyArray1::from_vec(py, col(|r| r.formulation_margin)),
-        )?;
-        d.set_item(
-            SINGULARITY_KEYS[3],
-            PyArray1::from_vec(py, col(|r| r.det_jinv)),
-        )?;
-        d.set_item(
-            SINGULARITY_KEYS[4],
-            PyArray1::from_vec(py, flag(|r| r.near_configuration_singularity())),
-        )?;
-        d.set_item(
-            SINGULARITY_KEYS[5],
-            PyArray1::from_vec(py, flag(|r| r.near_formulation_singularity())),
-        )?;
-        Ok(d.into_any())
+        let col = |f: fn(&SingularityReport) -> f64| {
+            let v: Vec<f64> = items.iter().map(f).collect();
+            PyArray1::from_vec(py, v).into_any().unbind()
+        };
+        let flag = |f: fn(&SingularityReport) -> bool| {
+            let v: Vec<bool> = items.iter().map(f).collect();
+            PyArray1::from_vec(py, v).into_any().unbind()
+        };
+        let r = PySingularityReport {
+            det_j1inv: col(|r| r.det_j1inv),
+            cond_j1inv: col(|r| r.cond_j1inv),
+            formulation_margin: col(|r| r.formulation_margin),
+            det_jinv: col(|r| r.det_jinv),
+            near_configuration_singularity: flag(|r| r.near_configuration_singularity()),
+            near_formulation_singularity: flag(|r| r.near_formulation_singularity()),
+        };
+        Ok(Bound::new(py, r)?.into_any())
     }
 }
 
@@ -499,7 +482,7 @@ where
     F: Fn(&[Vector6; K]) -> hexa_core::Result<O> + Sync,
 {
     match collect(args)? {
-        Args::One(a) => f(&a).map_err(|e| to_pyerr(py, e, None))?.single(py),
+        Args::One(a) => f(&a).py_err(py)?.single(py),
         Args::Many(rows) => {
             let out = run_batch(py, &rows, &f).map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
             O::batch(out, py)
@@ -557,4 +540,82 @@ pub(crate) fn one_row<const N: usize>(
             },
         )),
     }
+}
+
+/// The error of two arguments whose shapes do not pair up: `argument` of shape `got` (e.g.
+/// `"(6,)"`, `"(4, 6)"`) against `other` of shape `theirs`.
+pub(crate) fn shape_mismatch(
+    py: Python<'_>,
+    argument: &str,
+    got: &str,
+    other: &str,
+    theirs: &str,
+) -> PyErr {
+    invalid_argument(
+        py,
+        argument,
+        format!("shape {got} does not match {other} of shape {theirs}"),
+    )
+}
+
+/// The shape of a single row (`(w)`) or of a batch of `n` (`(n, w)`), `w` the row's shape
+/// without its parentheses (`"6,"`, `"3, 3"`).
+pub(crate) fn shape_of(n: Option<usize>, w: &str) -> String {
+    match n {
+        None => format!("({w})"),
+        Some(n) => format!("({n}, {})", w.trim_end_matches(',')),
+    }
+}
+
+/// The joint model of a `friction=` keyword.
+pub(crate) fn joint_model(friction: bool) -> JointModel {
+    if friction {
+        JointModel::Coulomb
+    } else {
+        JointModel::Frictionless
+    }
+}
+
+/// Methods of `hexapod.Machine` over states of shape (6,) or (N, 6) each (batches with the GIL
+/// released, see [`apply`]), each a call of the core: `name(q, qd) => core` calls
+/// `core(machine, q, qd)`; with `; friction` the method takes `friction=False` too and the
+/// core call its joint model. Most of the binding's methods are this one shape.
+macro_rules! state_method {
+    ($(#[doc = $doc:literal])* $name:ident($($arg:ident),+) => $core:path) => {
+        #[pymethods]
+        impl PyMachine {
+            $(#[doc = $doc])*
+            #[allow(non_snake_case)]
+            fn $name<'py>(
+                &self,
+                py: Python<'py>,
+                $($arg: &Bound<'py, PyAny>),+
+            ) -> PyResult<Bound<'py, PyAny>> {
+                let m = &self.inner;
+                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], |[$($arg),+]| {
+                    $core(m, $($arg),+)
+                })
+            }
+        }
+    };
+    ($(#[doc = $doc:literal])* $name:ident($($arg:ident),+; friction) => $core:path) => {
+        #[pymethods]
+        impl PyMachine {
+            $(#[doc = $doc])*
+            #[pyo3(signature = ($($arg),+, friction = false))]
+            #[allow(non_snake_case)]
+            fn $name<'py>(
+                &self,
+                py: Python<'py>,
+                $($arg: &Bound<'py, PyAny>,)+
+                friction: bool,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                let m = &self.inner;
+                let joints = $crate::convert::joint_model(friction);
+                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], |[$($arg),+]| {
+                    $core(m, $($arg,)+ joints)
+                })
+            }
+        }
+    };
 }

@@ -1,11 +1,11 @@
 //! Kinematics methods of `hexapod.Machine` (section 4 and 5 of the paper) and `FkResult`.
 
-use hexa_core::fk::{fk_observed, Branch, FkMethod, FkOptions, FkResult};
-use hexa_core::kinematics::{
+use hexa_core::kinematics::fk::{fk_observed, Branch, FkMethod, FkOptions, FkResult};
+use hexa_core::kinematics::inverse::{
     ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, pose_from_rotation, rotation_at,
     strut_accelerations, strut_velocities,
 };
-use hexa_core::singularity::singularity;
+use hexa_core::kinematics::singularity::singularity;
 use hexa_core::{Machine, Matrix3, Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::PyArray1;
@@ -13,9 +13,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::convert::{
-    apply, matrices3_out, matrix3_from_rows, matrix3_out, rotations, rows, Output, Rows,
+    apply, matrices3_out, matrix3_from_rows, matrix3_out, rotations, rows, shape_mismatch,
+    shape_of, Output, Rows,
 };
-use crate::errors::{invalid_argument, to_pyerr};
+use crate::errors::{invalid_argument, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
 
 /// Outcome of `Machine.fk`. For a single call `q` has shape (6,), `rotation` (3, 3),
@@ -264,6 +265,29 @@ fn batch_fk(
     })
 }
 
+state_method! {
+    /// The time derivative d(J⁻¹)/dt at pose q moving with Euler rates qd (eqs. 24–26).
+    ///
+    /// q, qd: shape (6,) → (6, 6), or both (N, 6) → (N, 6, 6). qd in m/s and rad/s.
+    jacobian_inv_dot(q, qd) => jacobian_inv_dot_at
+}
+
+state_method! {
+    /// Strut extension rates l̇ = J⁻¹ q̇ (eqs. 10–11, 15), m/s.
+    ///
+    /// q, qd: shape (6,) → (6,), or both (N, 6) → (N, 6). qd = (Ẋ, Ẏ, Ż, ȧ1, ȧ2, ȧ3) in m/s
+    /// and rad/s (Euler-angle rates, not the angular velocity).
+    strut_velocities(q, qd) => strut_velocities
+}
+
+state_method! {
+    /// Strut accelerations l̈ (m/s²) from the platform point accelerations (eqs. 17–22);
+    /// equal to J⁻¹ q̈ + d(J⁻¹)/dt q̇ (eq. 23).
+    ///
+    /// q, qd, qdd: shape (6,) → (6,), or all (N, 6) → (N, 6). qdd in m/s² and rad/s².
+    strut_accelerations(q, qd, qdd) => strut_accelerations
+}
+
 #[pymethods]
 impl PyMachine {
     /// Inverse kinematics: strut lengths l (m) at pose q (eqs. 3, 6–8).
@@ -300,54 +324,6 @@ impl PyMachine {
         apply(py, [(q, "q")], |[q]| Ok(lengths_and_jacobian_inv(m, q)?.1))
     }
 
-    /// The time derivative d(J⁻¹)/dt at pose q moving with Euler rates qd (eqs. 24–26).
-    ///
-    /// q, qd: shape (6,) → (6, 6), or both (N, 6) → (N, 6, 6). qd in m/s and rad/s.
-    fn jacobian_inv_dot<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let m = &self.inner;
-        apply(py, [(q, "q"), (qd, "qd")], |[q, qd]| {
-            jacobian_inv_dot_at(m, q, qd)
-        })
-    }
-
-    /// Strut extension rates l̇ = J⁻¹ q̇ (eqs. 10–11, 15), m/s.
-    ///
-    /// q, qd: shape (6,) → (6,), or both (N, 6) → (N, 6). qd = (Ẋ, Ẏ, Ż, ȧ1, ȧ2, ȧ3) in m/s
-    /// and rad/s (Euler-angle rates, not the angular velocity).
-    fn strut_velocities<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let m = &self.inner;
-        apply(py, [(q, "q"), (qd, "qd")], |[q, qd]| {
-            strut_velocities(m, q, qd)
-        })
-    }
-
-    /// Strut accelerations l̈ (m/s²) from the platform point accelerations (eqs. 17–22);
-    /// equal to J⁻¹ q̈ + d(J⁻¹)/dt q̇ (eq. 23).
-    ///
-    /// q, qd, qdd: shape (6,) → (6,), or all (N, 6) → (N, 6). qdd in m/s² and rad/s².
-    fn strut_accelerations<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let m = &self.inner;
-        apply(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")], |[q, qd, qdd]| {
-            strut_accelerations(m, q, qd, qdd)
-        })
-    }
-
     /// The platform rotation W_R_P at pose q, shape (3, 3); a batch (N, 6) gives (N, 3, 3).
     /// Its columns are the platform axes in W. Equal to scipy's
     /// `Rotation.from_euler(m.orientation, q[3:6]).as_matrix()`.
@@ -382,7 +358,6 @@ impl PyMachine {
         let r = rotations(rotation, "rotation")?;
         let reference = reference.map(|g| rows::<6>(g, "reference")).transpose()?;
         let home = *m.home();
-        let err = |e| to_pyerr(py, e, None);
         match (p, r) {
             (Rows::One(p), Rows::One(r)) => {
                 let reference = match reference {
@@ -400,7 +375,7 @@ impl PyMachine {
                     }
                 };
                 pose_from_rotation(m, &Vector3::from(p), &matrix3_from_rows(&r), &reference)
-                    .map_err(err)?
+                    .py_err(py)?
                     .single(py)
             }
             (Rows::Many(p), Rows::Many(r)) if p.len() == r.len() => {
@@ -439,33 +414,25 @@ impl PyMachine {
                     .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
                 Vector6::batch(out, py)
             }
-            (p, r) => {
-                let shape = |n: Option<usize>, w: &str| match n {
-                    None => format!("({w})"),
-                    Some(n) => format!("({n}, {w})"),
-                };
-                Err(invalid_argument(
-                    py,
-                    "rotation",
-                    format!(
-                        "shape {} does not match position of shape {}",
-                        shape(r.batch_len(), "3, 3"),
-                        shape(p.batch_len(), "3,").replace(", 3,)", ", 3)"),
-                    ),
-                ))
-            }
+            (p, r) => Err(shape_mismatch(
+                py,
+                "rotation",
+                &shape_of(r.batch_len(), "3, 3"),
+                "position",
+                &shape_of(p.batch_len(), "3,"),
+            )),
         }
     }
 
     /// How far pose q is from the two kinds of singularity (section 4.2).
     ///
-    /// Returns a dict: `det_j1inv` (det J1⁻¹, m³), `cond_j1inv` (2-norm condition number of
-    /// J1⁻¹, inf when singular), `formulation_margin` (|det T|, the distance from the angle
-    /// convention's singular set: |sin a2| for proper Euler sequences such as z-x-z, |cos a2|
-    /// for Tait–Bryan ones such as x-y-z), `det_jinv` (det J⁻¹ =
+    /// Returns a `SingularityReport`: `det_j1inv` (det J1⁻¹, m³), `cond_j1inv` (2-norm
+    /// condition number of J1⁻¹, inf when singular), `formulation_margin` (|det T|, the
+    /// distance from the angle convention's singular set: |sin a2| for proper Euler sequences
+    /// such as z-x-z, |cos a2| for Tait–Bryan ones such as x-y-z), `det_jinv` (det J⁻¹ =
     /// det J1⁻¹ · det T), `near_configuration_singularity` (cond_j1inv > 1e8) and
     /// `near_formulation_singularity` (formulation_margin < 1e-6). For q of shape (N, 6) every
-    /// value is an array of shape (N,).
+    /// attribute is an array of shape (N,).
     fn singularity<'py>(
         &self,
         py: Python<'py>,
@@ -557,7 +524,7 @@ impl PyMachine {
                         iterates.push(*q);
                     }
                 })
-                .map_err(|e| to_pyerr(py, e, None))?;
+                .py_err(py)?;
                 single_result(py, &r, history.then_some(iterates))
             }
             Rows::Many(ls) => {

@@ -11,12 +11,16 @@
 
 use pyo3::prelude::*;
 
+#[macro_use]
 mod convert;
+mod drives;
 mod dynamics;
 mod errors;
 mod kinematics;
 mod machine;
 mod machine_file;
+mod record;
+mod results;
 mod simulate;
 mod trajectory;
 mod workspace;
@@ -27,12 +31,23 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "EXAMPLES",
-        pyo3::types::PyTuple::new(m.py(), hexa_core::model::examples::EXAMPLES)?,
+        pyo3::types::PyTuple::new(m.py(), hexa_core::io::examples::EXAMPLES)?,
     )?;
     m.add_class::<machine::PyMachine>()?;
     m.add_class::<kinematics::PyFkResult>()?;
     m.add_class::<trajectory::PyTrajectory>()?;
-    m.add_class::<simulate::PyRecord>()?;
+    m.add_class::<record::PyRecord>()?;
+    m.add_class::<results::PyInverseDynamicsDetails>()?;
+    m.add_class::<results::PyWorkspaceReport>()?;
+    m.add_class::<results::PyLimits>()?;
+    m.add_class::<results::PySingularityReport>()?;
+    m.add_class::<results::PyActuatorModel>()?;
+    m.add_class::<results::PyStepLimit>()?;
+    m.add_function(wrap_pyfunction!(trajectory::tilted_circle_placement, m)?)?;
+    m.add(
+        "WORKSPACE_REASONS",
+        pyo3::types::PyTuple::new(m.py(), hexa_core::kinematics::workspace::REASONS)?,
+    )?;
     errors::register(m)?;
     Ok(())
 }

@@ -4,13 +4,14 @@
 
 use std::path::PathBuf;
 
+use hexa_core::io::machine_file::PayloadFile;
 use hexa_core::{JointCode, Machine};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{matrix3_out, points_out, vector3_out};
 use crate::errors::{invalid_argument, machine_file_error, IntoPyResult};
-use crate::machine_file::{machine_from_py, machine_table_to_py, machine_to_py};
+use crate::machine_file::{machine_from_py, machine_table_to_py, machine_to_py, table_from_py};
 
 /// A table of the machine's schema dict, or None when the machine has none.
 fn optional_table<'py>(
@@ -74,7 +75,7 @@ impl PyMachine {
     #[staticmethod]
     fn example(py: Python<'_>, name: &str) -> PyResult<Self> {
         Ok(Self {
-            inner: hexa_core::model::examples::example(name).py_err(py)?,
+            inner: hexa_core::io::examples::example(name).py_err(py)?,
         })
     }
 
@@ -82,7 +83,7 @@ impl PyMachine {
     /// `"ingersoll"`, which is built in, its `to_toml_str()`.
     #[staticmethod]
     fn example_toml(py: Python<'_>, name: &str) -> PyResult<String> {
-        hexa_core::model::examples::example_toml(name).py_err(py)
+        hexa_core::io::examples::example_toml(name).py_err(py)
     }
 
     /// Reads and validates a machine file (TOML; every key in `docs/machine-file.md`).
@@ -124,7 +125,7 @@ impl PyMachine {
     /// with any of them gives a `MachineWarning` for each; empty for a plausible machine.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        hexa_core::machine_file::warnings(&self.inner)
+        hexa_core::model::rules::warnings(&self.inner)
             .iter()
             .map(|w| w.to_string())
             .collect()
@@ -160,15 +161,59 @@ impl PyMachine {
         let units = match units {
             None => self.inner.units(),
             Some("m") => None,
-            Some(u) => Some(hexa_core::machine::LengthUnit::parse(u).ok_or_else(|| {
-                invalid_argument(
-                    py,
-                    "units",
-                    format!("expected \"m\", \"mm\" or \"in\", got {u:?}"),
-                )
-            })?),
+            Some(u) => Some(
+                hexa_core::model::machine::LengthUnit::parse(u).ok_or_else(|| {
+                    invalid_argument(
+                        py,
+                        "units",
+                        format!("expected \"m\", \"mm\" or \"in\", got {u:?}"),
+                    )
+                })?,
+            ),
         };
         Ok(machine_to_py(py, &self.inner, units)?.cast_into::<PyDict>()?)
+    }
+
+    /// A copy of this machine with tables replaced, validated once: `friction`, `actuator`
+    /// and `limits` are dicts of their machine-file table's keys (docs/machine-file.md), in SI
+    /// units whatever the file's `units` (as `Machine.friction` and the other properties are),
+    /// laid over the current table, so that `m.replace(friction={"coefficient": 0.2})`
+    /// changes μ alone; `payload` adds a body to the platform: `{"mass": kg, "com": [x, y,
+    /// z] m in P, "inertia": 3×3 kg·m² about its centre, in P}` (`com` and `inertia` default
+    /// to zero). The geometry is untouched, so nothing derived from it is computed again: a
+    /// cheap edit for studies that vary one table. Raises `MachineFileError` naming the field
+    /// (`friction.coefficient`, `payload.mass`); gives a `MachineWarning` as loading does.
+    #[pyo3(signature = (*, friction = None, actuator = None, limits = None, payload = None))]
+    fn replace(
+        &self,
+        py: Python<'_>,
+        friction: Option<&Bound<'_, PyAny>>,
+        actuator: Option<&Bound<'_, PyAny>>,
+        limits: Option<&Bound<'_, PyAny>>,
+        payload: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyMachine> {
+        // Each table's keys laid over the current one, then the core's edit, which checks it.
+        fn edit<T: serde::de::DeserializeOwned>(
+            m: Machine,
+            name: &str,
+            given: Option<&Bound<'_, PyAny>>,
+            with: impl Fn(&Machine, T) -> hexa_core::Result<Machine>,
+        ) -> PyResult<Machine> {
+            match given {
+                None => Ok(m),
+                Some(d) => with(&m, table_from_py(&m, name, d)?).py_err(d.py()),
+            }
+        }
+        let m = edit(
+            self.inner.clone(),
+            "friction",
+            friction,
+            Machine::with_friction,
+        )?;
+        let m = edit(m, "actuator", actuator, Machine::with_actuator)?;
+        let m = edit(m, "limits", limits, Machine::with_limits)?;
+        let m = edit(m, "payload", payload, |m, p: PayloadFile| p.apply(m))?;
+        warned(py, m)
     }
 
     /// The machine's name.
@@ -325,10 +370,10 @@ impl PyMachine {
     }
 }
 
-/// `m`, after a `MachineWarning` for each of its [`hexa_core::machine_file::warnings`].
+/// `m`, after a `MachineWarning` for each of its [`hexa_core::model::rules::warnings`].
 fn warned(py: Python<'_>, m: Machine) -> PyResult<PyMachine> {
     let category = py.get_type::<crate::errors::MachineWarning>();
-    for w in hexa_core::machine_file::warnings(&m) {
+    for w in hexa_core::model::rules::warnings(&m) {
         let text = std::ffi::CString::new(w.to_string()).unwrap_or_default();
         PyErr::warn(py, &category, &text, 2)?;
     }

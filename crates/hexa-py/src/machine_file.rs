@@ -7,8 +7,8 @@
 //! the walk (JSON has no NaN), with the same message the core gives for a TOML file.
 //! `Machine → dict` serializes [`MachineFile`] and walks the value back into Python objects.
 
-use hexa_core::machine::LengthUnit;
-use hexa_core::machine_file::MachineFile;
+use hexa_core::io::machine_file::MachineFile;
+use hexa_core::model::machine::LengthUnit;
 use hexa_core::Machine;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -130,22 +130,27 @@ fn finite_number(py: Python<'_>, f: f64, path: &str) -> PyResult<Value> {
     }
 }
 
+/// A `MachineFileError` at `field` unless `obj` is a dict ("expected {what}, got {type}").
+fn expect_dict(obj: &Bound<'_, PyAny>, field: &str, what: &str) -> PyResult<()> {
+    if obj.is_instance_of::<PyDict>() {
+        return Ok(());
+    }
+    let got = obj
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    Err(machine_file_error(
+        obj.py(),
+        field,
+        &format!("expected {what}, got {got}"),
+    ))
+}
+
 /// Builds and validates a machine from a schema dict.
 pub(crate) fn machine_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Machine> {
     let py = obj.py();
-    if !obj.is_instance_of::<PyDict>() {
-        return Err(machine_file_error(
-            py,
-            ROOT,
-            &format!(
-                "expected a dict, got {}",
-                obj.get_type()
-                    .name()
-                    .map(|n| n.to_string())
-                    .unwrap_or_default()
-            ),
-        ));
-    }
+    expect_dict(obj, ROOT, "a dict")?;
     let mut path = String::new();
     let value = py_to_value(obj, &mut path, 0)?;
     let file: MachineFile = serde_path_to_error::deserialize(value).map_err(|e| {
@@ -157,7 +162,7 @@ pub(crate) fn machine_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Machine> {
         }
         machine_file_error(
             py,
-            &hexa_core::machine_file::error_field(&path, &message),
+            &hexa_core::io::machine_file::error_field(&path, &message),
             &message,
         )
     })?;
@@ -217,4 +222,39 @@ pub(crate) fn machine_table_to_py<'py>(
         Some(v) => value_to_py(py, v),
         None => Err(machine_file_error(py, pointer, "no such table")),
     }
+}
+
+/// The table `name` of the machine file (`"friction"`, `"actuator"`, `"limits"`) from the
+/// dict `given`, its keys over those of `m`'s own table (SI, as the properties of `Machine`
+/// are): a partial dict changes only its keys. A type error or an unknown key names the
+/// dotted field (`friction.coefficient`).
+pub(crate) fn table_from_py<T: serde::de::DeserializeOwned>(
+    m: &Machine,
+    name: &str,
+    given: &Bound<'_, PyAny>,
+) -> PyResult<T> {
+    let py = given.py();
+    expect_dict(given, name, &format!("a dict of the [{name}] table's keys"))?;
+    let mut path = name.to_owned();
+    let Value::Object(new) = py_to_value(given, &mut path, 1)? else {
+        return Err(machine_file_error(py, name, "expected a dict"));
+    };
+    let current = serde_json::to_value(MachineFile::from_machine_si(m))
+        .map_err(|e| machine_file_error(py, ROOT, &format!("cannot be serialized: {e}")))?;
+    let mut table = match current.get(name) {
+        Some(Value::Object(t)) => t.clone(),
+        _ => Map::new(),
+    };
+    table.extend(new);
+    serde_path_to_error::deserialize(Value::Object(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().to_string();
+        let inner = hexa_core::io::machine_file::error_field(&path, &message);
+        let field = if inner == ROOT {
+            name.to_owned()
+        } else {
+            format!("{name}.{inner}")
+        };
+        machine_file_error(py, &field, &message)
+    })
 }

@@ -1,8 +1,8 @@
 //! `hexapod.Trajectory`: the core's trajectories (circle, line, dwell, the spline through
 //! samples, chains) with their exact `q, q̇, q̈, q⃛`, sampled from numpy.
 
-use hexa_core::simulate::Side;
-use hexa_core::trajectory::{Profile, Trajectory};
+use hexa_core::motion::side::Side;
+use hexa_core::motion::trajectory::{Profile, Trajectory};
 use hexa_core::{Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2};
@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::convert::{one_row, rows, Rows};
-use crate::errors::{invalid_argument, to_pyerr};
+use crate::errors::{invalid_argument, IntoPyResult};
 
 /// A trajectory of the platform: q(t) with its exact rates, accelerations and jerks.
 /// Build one with `hexapod.trajectory.circle`, `line`, `dwell`, `tilted_circle`,
@@ -54,7 +54,7 @@ impl PyTrajectory {
         built: hexa_core::Result<Trajectory>,
         call: Bound<'py, PyTuple>,
     ) -> PyResult<Self> {
-        let inner = built.map_err(|e| to_pyerr(py, e, None))?;
+        let inner = built.py_err(py)?;
         Ok(Self {
             inner,
             recipe: vec![Op::Call(call.unbind())],
@@ -130,6 +130,42 @@ pub(crate) fn stack<'py>(
     Ok(PyArray1::from_vec(py, flat)
         .reshape([rows.len(), 6])?
         .into_any())
+}
+
+/// The section 9.1 circle's placement (`hexa_core::motion::circle::TiltedCircle`): on
+/// `machine` with `radius` (m, default the paper's 0.40), or the paper's on the Ingersoll
+/// machine without one. A dict of
+/// `center`, `radius`, `e1`, `e2`, `orientation` (tuples of floats) and the section 9.1
+/// profile's `speed`, `accel` and `jerk`.
+#[pyfunction]
+#[pyo3(signature = (machine = None, radius = None))]
+pub(crate) fn tilted_circle_placement<'py>(
+    py: Python<'py>,
+    machine: Option<PyRef<'py, crate::machine::PyMachine>>,
+    radius: Option<f64>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use hexa_core::motion::circle::{TiltedCircle, DOUBLE_S_9_1, RADIUS_9_1};
+    let radius = radius.unwrap_or(RADIUS_9_1);
+    let c = match &machine {
+        Some(m) => TiltedCircle::on(&m.inner, radius),
+        None => TiltedCircle {
+            radius,
+            ..TiltedCircle::paper()
+        },
+    };
+    let t3 = |v: Vector3| (v.x, v.y, v.z);
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("center", t3(c.center))?;
+    d.set_item("radius", c.radius)?;
+    d.set_item("e1", t3(c.e1))?;
+    d.set_item("e2", t3(c.e2))?;
+    d.set_item("orientation", t3(c.orientation))?;
+    if let Profile::DoubleS { speed, accel, jerk } = DOUBLE_S_9_1 {
+        d.set_item("speed", speed)?;
+        d.set_item("accel", accel)?;
+        d.set_item("jerk", jerk)?;
+    }
+    Ok(d)
 }
 
 #[pymethods]
@@ -268,7 +304,7 @@ impl PyTrajectory {
                     .chain([Op::Then])
                     .collect(),
             })
-            .map_err(|e| to_pyerr(py, e, None))
+            .py_err(py)
     }
 
     /// Pickling: the constructor calls, replayed by `Trajectory._rebuild`.

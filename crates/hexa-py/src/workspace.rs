@@ -1,7 +1,11 @@
 //! The workspace as methods of `hexapod.Machine`: `in_workspace`, `workspace_report`,
 //! `workspace_slice` and `rotation_range`.
 
-use hexa_core::workspace::{report, rotation_range, Workspace, WorkspaceReport};
+use core::ops::ControlFlow;
+
+use hexa_core::kinematics::workspace::{
+    half_base_radius, report, rotation_range, slice, Workspace, WorkspaceReport,
+};
 use hexa_core::{Vector3, Vector6};
 use numpy::prelude::*;
 use numpy::PyArray1;
@@ -9,16 +13,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{apply, Output};
-use crate::errors::{invalid_argument, to_pyerr};
+use crate::errors::{invalid_argument, IntoPyResult};
 use crate::machine::PyMachine;
-
-/// Half the base's radius (the largest distance of a base joint from their centroid), m:
-/// the default half width of a workspace slice, as of `hexapod workspace`.
-fn half_base_radius(m: &hexa_core::Machine) -> f64 {
-    let b = m.base_points();
-    let centre = b.iter().fold(Vector3::zeros(), |s, p| s + p) / b.len() as f64;
-    0.5 * b.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max)
-}
+use crate::results::{value, PyLimits, PyWorkspaceReport};
 
 /// A pose's membership of the workspace, for `apply`.
 struct Inside(bool);
@@ -38,29 +35,25 @@ fn pairs<'py>(py: Python<'py>, a: &[[f64; 2]; 6]) -> PyResult<Bound<'py, PyAny>>
     Ok(PyArray1::from_vec(py, flat).reshape([6, 2])?.into_any())
 }
 
-fn report_dict<'py>(py: Python<'py>, r: &WorkspaceReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("in_workspace", r.inside())?;
-    match r.violation {
-        None => {
-            d.set_item("reason", py.None())?;
-            d.set_item("strut", py.None())?;
-        }
-        Some((limit, strut)) => {
-            d.set_item("reason", limit.as_str())?;
-            d.set_item("strut", strut)?;
-        }
-    }
-    d.set_item("lengths", PyArray1::from_slice(py, &r.lengths))?;
-    d.set_item("stroke_margin", r.stroke_margin)?;
-    d.set_item("cone_angles", pairs(py, &r.cone_angles)?)?;
-    d.set_item("cone_margin", r.cone_margin)?;
-    d.set_item("u_angles", pairs(py, &r.u_angles)?)?;
-    d.set_item("u_margin", r.u_margin)?;
-    d.set_item("cond_j1inv", r.cond_j1inv)?;
-    d.set_item("cond_margin", r.cond_margin)?;
-    d.set_item("formulation_margin", r.formulation_margin)?;
-    Ok(d)
+fn report_out(py: Python<'_>, r: &WorkspaceReport) -> PyResult<PyWorkspaceReport> {
+    let (reason, strut) = match r.violation {
+        None => (py.None(), py.None()),
+        Some((limit, strut)) => (value(py, limit.as_str())?, value(py, strut)?),
+    };
+    Ok(PyWorkspaceReport {
+        in_workspace: value(py, r.inside())?,
+        reason,
+        strut,
+        lengths: PyArray1::from_slice(py, &r.lengths).into_any().unbind(),
+        stroke_margin: value(py, r.stroke_margin)?,
+        cone_angles: pairs(py, &r.cone_angles)?.unbind(),
+        cone_margin: value(py, r.cone_margin)?,
+        u_angles: pairs(py, &r.u_angles)?.unbind(),
+        u_margin: value(py, r.u_margin)?,
+        cond_j1inv: value(py, r.cond_j1inv)?,
+        cond_margin: value(py, r.cond_margin)?,
+        formulation_margin: value(py, r.formulation_margin)?,
+    })
 }
 
 #[pymethods]
@@ -75,7 +68,7 @@ impl PyMachine {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let ws = Workspace::new(&self.inner).map_err(|e| to_pyerr(py, e, None))?;
+        let ws = Workspace::new(&self.inner).py_err(py)?;
         apply(py, [(q, "q")], |[q]| match ws.report(q) {
             Ok(r) => Ok(Inside(r.inside())),
             // A bad input is an error; a pose that cannot be evaluated is outside.
@@ -84,8 +77,8 @@ impl PyMachine {
         })
     }
 
-    /// The workspace check of one pose q (6,), as a dict: `in_workspace` (bool), `reason`
-    /// (None, or the first limit broken: "stroke", "spherical_cone", "u_joint",
+    /// The workspace check of one pose q (6,), a `WorkspaceReport`: `in_workspace` (bool),
+    /// `reason` (None, or the first limit broken: "stroke", "spherical_cone", "u_joint",
     /// "conditioning", "formulation"), `strut` (its 0-based index, or None), `lengths` (6,)
     /// m, `stroke_margin` (m), `cone_angles` (6, 2) rad (base, platform; NaN at a U joint),
     /// `cone_margin` (rad), `u_angles` (6, 2) rad (turn about u_i, tilt; NaN for S–S
@@ -97,14 +90,14 @@ impl PyMachine {
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyWorkspaceReport> {
         let q = Vector6::from(crate::convert::one_row::<6>(
             q,
             "q",
             "workspace_report takes one pose (in_workspace takes a batch)",
         )?);
-        let r = report(&self.inner, &q).map_err(|e| to_pyerr(py, e, None))?;
-        report_dict(py, &r)
+        let r = report(&self.inner, &q).py_err(py)?;
+        report_out(py, &r)
     }
 
     /// The workspace on a plane through `center` (default: home's position) at a fixed
@@ -139,21 +132,6 @@ impl PyMachine {
                 ))
             }
         };
-        let half_width = half_width.unwrap_or_else(|| half_base_radius(&self.inner));
-        if !(half_width > 0.0 && half_width.is_finite()) {
-            return Err(invalid_argument(
-                py,
-                "half_width",
-                format!("must be a positive finite number, got {half_width}"),
-            ));
-        }
-        if !(2..=2001).contains(&n) {
-            return Err(invalid_argument(
-                py,
-                "n",
-                format!("must be 2 to 2001, got {n}"),
-            ));
-        }
         let m = &self.inner;
         let home = *m.home();
         let c = center
@@ -162,62 +140,48 @@ impl PyMachine {
         let ang = angles
             .map(Vector3::from)
             .unwrap_or_else(|| home.fixed_rows::<3>(3).into_owned());
+        let half_width = half_width.unwrap_or_else(|| half_base_radius(m));
+        // Said as every other argument's non-finite element is (the core checks them too).
         for (name, v) in [("center", &c), ("angles", &ang)] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return Err(crate::errors::non_finite(py, name, None, k, v[k]));
             }
         }
-        let ws = Workspace::new(m).map_err(|e| to_pyerr(py, e, None))?;
-        let grid: Vec<f64> = (0..n)
-            .map(|k| -half_width + 2.0 * half_width * k as f64 / (n - 1) as f64)
-            .collect();
-        let mut inside = Vec::with_capacity(n * n);
-        let mut cond = Vec::with_capacity(n * n);
-        let mut reason = Vec::with_capacity(n * n);
-        let band = (20_000 / n).max(1);
-        for rows in grid.chunks(band) {
-            py.detach(|| {
-                for &v in rows {
-                    for &u in &grid {
-                        let mut q = Vector6::new(c.x, c.y, c.z, ang.x, ang.y, ang.z);
-                        q[a] += u;
-                        q[b] += v;
-                        match ws.report(&q) {
-                            Ok(r) => {
-                                inside.push(r.inside());
-                                cond.push(r.cond_j1inv);
-                                reason.push(match r.violation {
-                                    None => 0i64,
-                                    Some((l, _)) => 1 + l as i64,
-                                });
-                            }
-                            Err(_) => {
-                                inside.push(false);
-                                cond.push(f64::NAN);
-                                reason.push(6);
-                            }
+        let progress = progress.map(|p| p.clone().unbind());
+        let mut raised: Option<PyErr> = None;
+        let out = py.detach(|| {
+            slice(m, (a, b), half_width, n, &c, &ang, &mut |f| {
+                Python::attach(|py| {
+                    let r = py.check_signals().and_then(|()| {
+                        progress
+                            .as_ref()
+                            .map_or(Ok(()), |p| p.bind(py).call1((f,)).map(drop))
+                    });
+                    match r {
+                        Ok(()) => ControlFlow::Continue(()),
+                        Err(e) => {
+                            raised = Some(e);
+                            ControlFlow::Break(())
                         }
                     }
-                }
-            });
-            py.check_signals()?;
-            if let Some(p) = progress {
-                p.call1((inside.len() as f64 / (n * n) as f64,))?;
-            }
+                })
+            })
+        });
+        if let Some(e) = raised {
+            return Err(e);
         }
+        let s = out.py_err(py)?;
         let d = PyDict::new(py);
         let axes = ["X", "Y", "Z"];
         d.set_item("plane", (axes[a], axes[b]))?;
+        d.set_item("u", PyArray1::from_vec(py, s.u))?;
+        d.set_item("v", PyArray1::from_vec(py, s.v))?;
+        d.set_item("inside", PyArray1::from_vec(py, s.inside).reshape([n, n])?)?;
         d.set_item(
-            "u",
-            PyArray1::from_vec(py, grid.iter().map(|g| c[a] + g).collect()),
+            "cond_j1inv",
+            PyArray1::from_vec(py, s.cond_j1inv).reshape([n, n])?,
         )?;
-        d.set_item(
-            "v",
-            PyArray1::from_vec(py, grid.iter().map(|g| c[b] + g).collect()),
-        )?;
-        d.set_item("inside", PyArray1::from_vec(py, inside).reshape([n, n])?)?;
-        d.set_item("cond_j1inv", PyArray1::from_vec(py, cond).reshape([n, n])?)?;
+        let reason: Vec<i64> = s.reason.into_iter().map(i64::from).collect();
         d.set_item("reason", PyArray1::from_vec(py, reason).reshape([n, n])?)?;
         Ok(d)
     }
@@ -258,31 +222,25 @@ impl PyMachine {
         let q = Vector6::from(q);
         let m = &self.inner;
         py.detach(|| rotation_range(m, &q, &ax, max_angle, step))
-            .map_err(|e| to_pyerr(py, e, None))
+            .py_err(py)
     }
 
-    /// The `[limits]` table as a dict (`spherical_cone`, `u_base`, `u_platform`,
-    /// `cond_j1inv_max`, each present only if set), or None without it.
+    /// The `[limits]` table, a `Limits` (`spherical_cone`, `u_base`, `u_platform`,
+    /// `cond_j1inv_max`, each None where the table does not set it), or None without it.
     #[getter]
-    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match self.inner.limits() {
-            None => Ok(None),
-            Some(l) => {
-                let d = PyDict::new(py);
-                if let Some(c) = l.spherical_cone {
-                    d.set_item("spherical_cone", c)?;
-                }
-                if let Some(r) = l.u_base {
-                    d.set_item("u_base", r.map(|x| x.to_vec()).to_vec())?;
-                }
-                if let Some(r) = l.u_platform {
-                    d.set_item("u_platform", r.map(|x| x.to_vec()).to_vec())?;
-                }
-                if let Some(c) = l.cond_j1inv_max {
-                    d.set_item("cond_j1inv_max", c)?;
-                }
-                Ok(Some(d.into_any()))
-            }
-        }
+    fn limits(&self, py: Python<'_>) -> PyResult<Option<PyLimits>> {
+        let Some(l) = self.inner.limits() else {
+            return Ok(None);
+        };
+        let ranges = |r: Option<[[f64; 2]; 2]>| {
+            r.map(|r| value(py, r.map(|x| x.to_vec()).to_vec()))
+                .transpose()
+        };
+        Ok(Some(PyLimits {
+            spherical_cone: l.spherical_cone.map(|c| value(py, c)).transpose()?,
+            u_base: ranges(l.u_base)?,
+            u_platform: ranges(l.u_platform)?,
+            cond_j1inv_max: l.cond_j1inv_max.map(|c| value(py, c)).transpose()?,
+        }))
     }
 }

@@ -20,6 +20,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import tables
 from .._core import HexapodError, Machine, Record, StrutOutOfRangeError
 from ..pictures import force_unit
 from ..trajectory import largest_circle_radius, tilted_circle
@@ -273,7 +274,7 @@ def circle_study(
     at_speed |= (t == cruise[0]) & (side == 2.0)
     at_speed |= (t == cruise[1]) & (side == 0.0)
 
-    inductance = float(machine.actuator_model()["L"])
+    inductance = float(machine.actuator_model().L)
     i_before = np.asarray(records[1].current, dtype=np.float64)
     i_after = np.asarray(records[2].current, dtype=np.float64)
 
@@ -283,7 +284,7 @@ def circle_study(
         radius=radius,
         duration=duration,
         switch_times=switches,
-        K_a=float(machine.actuator_model()["K_a"]),
+        K_a=float(machine.actuator_model().K_a),
         t=t,
         components=components,
         force=series["force"],
@@ -325,27 +326,7 @@ def write_csv(
     blocks = [result.t[:, None]]
     blocks += [result.components[k] for k in COMPONENTS]
     blocks += [getattr(result, k) for k in _PER_STRUT]
-    _save_table(path, np.hstack(blocks), csv_columns(), progress)
-
-
-_ROWS = 5000
-"""CSV rows written between two progress reports."""
-
-
-def _save_table(
-    path: str | os.PathLike[str],
-    table: Array,
-    columns: list[str],
-    progress: Callable[[float], object] | None,
-) -> None:
-    """`table` as CSV under the header `columns`, 15 significant digits, in blocks of
-    `_ROWS` rows with `progress` told the fraction written after each."""
-    with open(path, "w") as f:
-        f.write(",".join(columns) + "\n")
-        for start in range(0, len(table), _ROWS):
-            np.savetxt(f, table[start : start + _ROWS], fmt="%.15g", delimiter=",")
-            if progress is not None:
-                progress(min(start + _ROWS, len(table)) / len(table))
+    tables.write_csv(path, csv_columns(), np.hstack(blocks), progress=progress)
 
 
 def plotting_available() -> bool:

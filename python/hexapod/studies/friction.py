@@ -40,10 +40,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import tables
 from .._core import HexapodError, Machine, MachineWarning, MissingTableError, NotConvergedError
 from ..pictures import force_unit
 from ..trajectory import Trajectory, circle_on, tilted_circle
-from .circle import _check_stroke, _save_table, _table, samples_error
+from .circle import _check_stroke, _table, samples_error
 
 __all__ = [
     "MAX_SAMPLES",
@@ -142,9 +143,9 @@ class FrictionStudy:
     """The largest change (N) found with that radius (a check of the scaling); NaN where
     the friction fixed point does not converge with balls that large."""
     coefficient_for_paper: float
+    """The mu at this ball radius whose peak change is 0.3 kN (NaN if none up to 3)."""
     coefficient_for_paper_why: str
     """Why `coefficient_for_paper` is NaN ("" when it is not)."""
-    """The mu at this ball radius whose peak change is 0.3 kN (NaN if none up to 3)."""
 
 
 def reading(raised_up: float, lowered_down: float) -> str:
@@ -168,17 +169,14 @@ def _with_friction(
     """`machine` with its [friction] table's mu, ball radius (and cap) replaced. `quiet`:
     without the `MachineWarning` of implausible numbers, for the study's own reruns and
     bisections (the user's numbers are warned about once, when they are first applied)."""
-    d = machine.to_dict(units="m")  # SI, as the study's numbers are, whatever the file's
-    table = dict(d.get("friction") or {})
-    table.update(coefficient=coefficient, ball_radius=ball_radius)
+    table: dict[str, Any] = {"coefficient": coefficient, "ball_radius": ball_radius}
     if max_iterations is not None:
         table["max_iterations"] = max_iterations
-    d["friction"] = table
     if not quiet:
-        return Machine.from_dict(d)
+        return machine.replace(friction=table)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MachineWarning)
-        return Machine.from_dict(d)
+        return machine.replace(friction=table)
 
 
 def _samples(
@@ -214,9 +212,11 @@ def _forces(
         if k % every == 0:
             progress(k / n)
         d = machine.inverse_dynamics_details(q[k], qd[k], qdd[k], friction=True)
-        force[k] = d["F"]
-        power[k] = d["friction_power"]
-        iterations[k] = d["iterations"]
+        assert d.friction_power is not None  # set with friction=True
+        assert d.iterations is not None
+        force[k] = d.F
+        power[k] = d.friction_power
+        iterations[k] = d.iterations
         # The slip maps d(omega_r)/d(qd) (the slips are linear in qd).
         maps = [
             kinematic.inverse_dynamics_details(q[k], eye[j], zero, friction=True) for j in range(6)
@@ -226,11 +226,11 @@ def _forces(
             ("friction_platform", "slip_platform"),
             ("friction_base", "slip_base"),
         ):
-            w = np.asarray(d[slip])
+            w = np.asarray(getattr(d, slip))
             norm = np.linalg.norm(w, axis=1, keepdims=True)
             s = np.divide(w, norm, out=np.zeros_like(w), where=norm > 0)
-            along = np.sum(np.asarray(d[torque]) * s, axis=1, keepdims=True) * s
-            g = np.stack([np.asarray(mj[slip]) for mj in maps], axis=-1)  # (6, 3, 6)
+            along = np.sum(np.asarray(getattr(d, torque)) * s, axis=1, keepdims=True) * s
+            g = np.stack([np.asarray(getattr(mj, slip)) for mj in maps], axis=-1)  # (6, 3, 6)
             t_f -= np.einsum("ixj,ix->j", g, along)  # virtual work: T_f = -sum G^T tau
         working[k] = np.linalg.solve(machine.jacobian_inv(q[k]).T, t_f)  # J^T T_f
     return force, working, power, iterations
@@ -648,7 +648,7 @@ def write_csv(
             result.iterations[:, None].astype(np.float64),
         ]
     )
-    _save_table(path, table, csv_columns(), progress)
+    tables.write_csv(path, csv_columns(), table, progress=progress)
 
 
 def plot_fig10(result: FrictionStudy, path: str | os.PathLike[str]) -> Any:
@@ -666,32 +666,20 @@ def plot_fig10(result: FrictionStudy, path: str | os.PathLike[str]) -> Any:
     up = result.vertical_speed > 0
     unit, scale = force_unit(result.force_frictionless, result.force_friction)
     d_unit, d_scale = force_unit(result.difference)
+    # Per curve: on the force's axes (0) or the difference's (1), the series and its scale, the
+    # line's style, colour and width, and its label in the legend.
+    with_friction = f"spherical joints with friction (mu = {result.coefficient:g})"
+    curves = (
+        (0, result.force_frictionless, scale, "-", "black", 1.4, "frictionless joints"),
+        (0, result.force_friction, scale, "--", "tab:red", 1.4, with_friction),
+        (1, result.difference, d_scale, "-", "tab:red", 1.2, "F - F0, the change friction makes"),
+    )
     for k in range(6):
         ax, dax = grid[2 * (k // 2), k % 2], grid[2 * (k // 2) + 1, k % 2]
-        ax.plot(
-            result.t,
-            result.force_frictionless[:, k] / scale,
-            "-",
-            color="black",
-            lw=1.4,
-            label="frictionless joints",
-        )
-        ax.plot(
-            result.t,
-            result.force_friction[:, k] / scale,
-            "--",
-            color="tab:red",
-            lw=1.4,
-            label=f"spherical joints with friction (mu = {result.coefficient:g})",
-        )
-        dax.plot(
-            result.t,
-            result.difference[:, k] / d_scale,
-            "-",
-            color="tab:red",
-            lw=1.2,
-            label="F - F0, the change friction makes",
-        )
+        for row, series, unit_scale, style, color, width, label in curves:
+            (ax, dax)[row].plot(
+                result.t, series[:, k] / unit_scale, style, color=color, lw=width, label=label
+            )
         dax.axhline(0.0, color="0.5", lw=0.8, zorder=1)
         dax.set_label(f"difference strut {k + 1}")
         for a in (ax, dax):

@@ -21,8 +21,8 @@
 //! delivers, `τ_m θ̇_m = d/dt(½ J_m θ̇_m² + ½ J_s θ̇_s²) + b_m θ̇_m² + b_s θ̇_s² + F l̇`,
 //! which does not use the formulas above.
 
-use crate::machine::{Actuator, Machine};
-use crate::types::Vector6;
+use crate::math::types::Vector6;
+use crate::model::machine::{Actuator, Machine};
 use crate::Result;
 
 /// The drive of one strut reduced to the strut axis (identical for all six struts).
@@ -101,7 +101,7 @@ impl Drive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::JointCode;
+    use crate::model::machine::JointCode;
     use proptest::prelude::*;
 
     fn actuator(u: &[f64; 10]) -> Actuator {

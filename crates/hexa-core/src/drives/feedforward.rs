@@ -15,15 +15,17 @@
 //! At a switch time of a trapezoidal profile `q̈` jumps, so `i` jumps and the exact voltage
 //! contains a Dirac impulse `L Δi` per strut; [`dirac_impulse`] gives its size.
 
-use crate::actuator::Drive;
-use crate::dynamics::{joint_space_dynamics, newton_euler_at};
+use crate::drives::actuator::Drive;
+use crate::dynamics::friction::newton_euler_friction_at;
+use crate::dynamics::joints::JointModel;
+use crate::dynamics::rigid::forces_at;
+use crate::dynamics::{inverse_dynamics, joint_space_dynamics};
 use crate::error::Result;
-use crate::friction::{newton_euler_friction_at, JointModel};
-use crate::kinematics::{Accels, Pose, Rates};
-use crate::machine::Machine;
-use crate::simulate::Side;
-use crate::trajectory::{Sample, Trajectory};
-use crate::types::Vector6;
+use crate::kinematics::inverse::{Accels, Pose, Rates};
+use crate::math::types::Vector6;
+use crate::model::machine::Machine;
+use crate::motion::side::Side;
+use crate::motion::trajectory::{Sample, Trajectory};
 
 /// The time step, s, of the difference that gives `τ̇_m` (see the module doc).
 pub const FD_STEP: f64 = 2e-3;
@@ -63,7 +65,7 @@ fn torque(
     let acc = Accels::new(&pose, &rates, qdd)?;
     let mp = m.require_mass("feedforward")?;
     let f = match joints {
-        JointModel::Frictionless => newton_euler_at(m, mp, &pose, &rates, &acc)?.f,
+        JointModel::Frictionless => forces_at(m, mp, &pose, &rates, &acc)?,
         JointModel::Coulomb => {
             let fr = m.require_friction("feedforward")?;
             newton_euler_friction_at(m, mp, fr, &pose, &rates, &acc)?.f
@@ -149,8 +151,8 @@ pub fn force_components(m: &Machine, s: &Sample, joints: JointModel) -> Result<[
     let friction = match joints {
         JointModel::Frictionless => Vector6::zeros(),
         JointModel::Coulomb => {
-            crate::friction::inverse_dynamics(m, &s.q, &s.qd, &s.qdd)?
-                - crate::dynamics::inverse_dynamics(m, &s.q, &s.qd, &s.qdd)?
+            inverse_dynamics(m, &s.q, &s.qd, &s.qdd, JointModel::Coulomb)?
+                - inverse_dynamics(m, &s.q, &s.qd, &s.qdd, JointModel::Frictionless)?
         }
     };
     let js = joint_space_dynamics(m, &s.q, &s.qd)?;
@@ -183,8 +185,8 @@ pub fn dirac_impulse(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::JointCode;
-    use crate::trajectory::{tilted_circle, DOUBLE_S_9_1, TRAPEZOID_9_1};
+    use crate::model::machine::JointCode;
+    use crate::motion::circle::{tilted_circle, DOUBLE_S_9_1, TRAPEZOID_9_1};
 
     #[test]
     fn components_sum_to_the_motor_torque_over_k_a() {

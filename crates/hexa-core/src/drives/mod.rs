@@ -1,9 +1,8 @@
-//! The drives and the simulation (section 9 of the paper): the ballscrew and DC-motor drive
-//! model, the coupled third-order system and its RK4 integration, trajectories, and the
-//! feed-forward with the Fig. 8 components.
+//! Layer 5, the drives (section 9 of the paper): the ballscrew and DC-motor drive model
+//! ([`actuator`]), the rigid body coupled to its drives, a third-order system, and its state
+//! derivative ([`coupled`]), and the exact feed-forward along a trajectory with the Fig. 8
+//! force components ([`feedforward`]).
 
 pub mod actuator;
+pub mod coupled;
 pub mod feedforward;
-pub mod simulate;
-pub mod stability;
-pub mod trajectory;

@@ -59,61 +59,21 @@
 //! returns the solution it reaches from the frictionless one, and the fixed point that
 //! cannot settle ends in [`HexaError::NotConverged`] at its cap.
 
-use crate::dynamics::{
-    factor_j1t, ne_reactions, ne_terms, InverseDynamicsDetails, Reactions, NO_TORQUES,
+use crate::dynamics::joints::FrictionSolution;
+use crate::dynamics::rigid::{
+    bias_at, factor_j1t, factor_mass, mass_matrix_at, ne_reactions, ne_terms,
+    InverseDynamicsDetails, Reactions, NO_TORQUES,
 };
-use crate::error::{check_finite, check_result, HexaError, Result};
-use crate::kinematics::{Accels, Pose, Rates};
-use crate::machine::{Friction, JointCode, Machine, MassProperties};
-use crate::struts::StrutMotion;
-use crate::types::{PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use crate::error::{check_result, HexaError, Result};
+use crate::kinematics::inverse::{Accels, Pose, Rates};
+use crate::kinematics::struts::StrutMotion;
+use crate::math::types::{PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use crate::model::machine::{Friction, JointCode, Machine, MassProperties};
 use nalgebra::{Cholesky, SMatrix, SVector, U6};
 
 /// The name of the friction fixed point in its [`HexaError::NotConverged`].
 pub const FIXED_POINT: &str =
     "joint friction fixed point on the reactions (eqs. 107-111; see [friction] tolerance, max_iterations)";
-
-/// Whether the spherical joints have Coulomb friction (section 10) or none.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum JointModel {
-    /// Frictionless joints (sections 7–9).
-    #[default]
-    Frictionless,
-    /// Coulomb friction in every spherical joint, from the machine's `[friction]` table.
-    Coulomb,
-}
-
-/// The joint friction at one state (section 10).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrictionSolution {
-    /// Friction torque on strut i at its platform ball `a_i`, N·m (zero at a U joint).
-    pub torque_platform: PerStrut3,
-    /// Friction torque on strut i at its base ball `b_i`, N·m (zero at a U joint).
-    pub torque_base: PerStrut3,
-    /// Angular velocity of strut i relative to the platform at `a_i`, `ω_i − ω`, rad/s.
-    pub slip_platform: PerStrut3,
-    /// Angular velocity of strut i relative to the base at `b_i`, `ω_i`, rad/s.
-    pub slip_base: PerStrut3,
-    /// `n_i · (τ_ai + τ_bi)` of an S–S strut, N·m: the axial friction moment eq. 61 cannot
-    /// carry (see the module doc); zero for struts with a U joint, which carries it.
-    pub axial_residual: Vector6,
-    /// Fixed-point iterations done.
-    pub iterations: usize,
-    /// The last relative change of the reactions (below the tolerance).
-    pub change: f64,
-}
-
-impl FrictionSolution {
-    /// Friction power `Σ τ · ω_r` over the twelve joints, W (never positive).
-    pub fn power(&self) -> f64 {
-        (0..N_STRUTS)
-            .map(|i| {
-                self.torque_platform[i].dot(&self.slip_platform[i])
-                    + self.torque_base[i].dot(&self.slip_base[i])
-            })
-            .sum()
-    }
-}
 
 /// The Coulomb friction torque on a ball (eqs. 97–106, see the module doc), N·m, for the
 /// socket's force `reaction` on it, N, and its angular velocity `slip` relative to the
@@ -516,7 +476,8 @@ pub(crate) fn accelerations_with_friction(
     Ok((qdd, solution(m, pose, &slip, tau, k, change)))
 }
 
-fn details(
+/// Inverse dynamics with joint friction (eqs. 107–111): the fixed point on the reactions.
+pub(crate) fn details(
     m: &Machine,
     q: &Pose6,
     qd: &Vector6,
@@ -531,28 +492,9 @@ fn details(
     newton_euler_friction_at(m, mp, fr, &pose, &rates, &accels)
 }
 
-/// [`crate::dynamics::inverse_dynamics_details`] with joint friction; `friction` is `Some`.
-/// Needs mass properties and `[friction]`.
-pub fn inverse_dynamics_details(
-    m: &Machine,
-    q: &Pose6,
-    qd: &Vector6,
-    qdd: &Vector6,
-) -> Result<InverseDynamicsDetails> {
-    details(m, q, qd, qdd, "inverse_dynamics_details")
-}
-
-/// Actuator forces `F`, N, with joint friction (eq. 107 through eq. 74).
-pub fn inverse_dynamics(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
-    Ok(details(m, q, qd, qdd, "inverse_dynamics")?.f)
-}
-
-/// Generalized forces `τ = M q̈ + N + G + T_f` (eq. 107).
-pub fn cartesian_forces(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> Result<Vector6> {
-    Ok(details(m, q, qd, qdd, "cartesian_forces")?.tau)
-}
-
-fn forward(
+/// `q̈` of `M q̈ = rhs(pose) − h − T_f` with joint friction (eqs. 74, 107), and the friction
+/// at the solution.
+pub(crate) fn forward(
     m: &Machine,
     q: &Pose6,
     qd: &Vector6,
@@ -563,42 +505,14 @@ fn forward(
     let fr = m.require_friction(method)?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
-    let h = crate::dynamics::bias_at(m, mp, &pose, qd)?;
-    let mass = crate::dynamics::mass_matrix_at(m, mp, &pose)?;
-    let chol = crate::dynamics::factor_mass(&pose, "mass matrix M(q)", &mass)?;
+    let h = bias_at(m, mp, &pose, qd)?;
+    let mass = mass_matrix_at(m, mp, &pose)?;
+    let chol = factor_mass(&pose, "mass matrix M(q)", &mass)?;
     accelerations_with_friction(m, mp, fr, &pose, &rates, &chol, &(rhs(&pose) - h))
 }
 
-/// `q̈` from actuator forces `F` with joint friction: `M q̈ = J⁻ᵀ F − h − T_f` (eqs. 74,
-/// 107), and the friction at the solution.
-pub fn forward_dynamics(
-    m: &Machine,
-    q: &Pose6,
-    qd: &Vector6,
-    f: &Vector6,
-) -> Result<(Vector6, FrictionSolution)> {
-    check_finite("F", f)?;
-    forward(
-        m,
-        q,
-        qd,
-        |pose| pose.jacobian_inv().tr_mul(f),
-        "forward_dynamics",
-    )
-}
-
-/// `q̈` from generalized forces `τ` with joint friction: `M q̈ = τ − h − T_f` (eq. 107).
-pub fn forward_dynamics_cartesian(
-    m: &Machine,
-    q: &Pose6,
-    qd: &Vector6,
-    tau: &Vector6,
-) -> Result<(Vector6, FrictionSolution)> {
-    check_finite("tau", tau)?;
-    forward(m, q, qd, |_| *tau, "forward_dynamics_cartesian")
-}
-
-/// `T_f` of eq. 108 at the solution `d` of [`inverse_dynamics_details`], for the tests and
+/// `T_f` of eq. 108 at the solution `d` of `dynamics::inverse_dynamics_details` (with
+/// `JointModel::Coulomb`), for the tests and
 /// for callers that want the friction part of `τ`.
 pub fn friction_forces(m: &Machine, q: &Pose6, d: &InverseDynamicsDetails) -> Result<Vector6> {
     let sol = d.friction.as_ref().ok_or(HexaError::InvalidArgument {

@@ -14,11 +14,11 @@
 //! the residual `‖l − l_given‖₂ < tol`, checked at every iterate including the guess, so
 //! `iterations` counts the updates done (Table III: 3).
 
-use crate::error::{check_finite, HexaError, Result};
-use crate::kinematics::{angles_of, lengths_and_j1inv_at, lengths_and_jacobian_inv};
-use crate::linalg::Factored6;
-use crate::machine::Machine;
-use crate::types::{Lengths, Matrix3, Matrix6, Pose6, Vector3, Vector6};
+use crate::error::{check_finite, check_positive, HexaError, Result};
+use crate::kinematics::inverse::{angles_of, lengths_and_j1inv_at, lengths_and_jacobian_inv};
+use crate::math::linalg::Factored6;
+use crate::math::types::{Lengths, Matrix3, Matrix6, Pose6, Vector3, Vector6};
+use crate::model::machine::Machine;
 
 /// Which iteration to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -69,7 +69,7 @@ impl AssemblyMode {
             m,
             x,
             rot,
-            crate::linalg::sign(crate::linalg::determinant6(j1inv)),
+            crate::math::linalg::sign(crate::math::linalg::determinant6(j1inv)),
         )
     }
 
@@ -129,7 +129,7 @@ impl Default for FkOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FkResult {
     /// Last iterate, in the machine's angle convention, the branch nearest the guess's angles
-    /// (see [`crate::rotation::EulerSequence::angles`]). On and near the convention's
+    /// (see [`crate::math::rotation::EulerSequence::angles`]). On and near the convention's
     /// singular set the angles are one valid choice and the split between the first and
     /// third angle follows rounding; [`FkResult::rot`] is exact.
     pub q: Pose6,
@@ -191,7 +191,8 @@ const MAX_HALVINGS: usize = 30;
 ///
 /// # Example
 /// ```
-/// use hexa_core::{fk::{fk, FkMethod, FkOptions}, kinematics::ik, Machine, JointCode, Vector6};
+/// use hexa_core::kinematics::{fk::{fk, FkMethod, FkOptions}, inverse::ik};
+/// use hexa_core::{JointCode, Machine, Vector6};
 /// let m = Machine::ingersoll(JointCode::SS);
 /// let l = ik(&m, &Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).unwrap();
 /// let guess = Vector6::new(0.25, 0.25, -0.45, 0.07, -1.7, 0.07);
@@ -215,27 +216,17 @@ pub fn fk(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Re
 fn check_options(m: &Machine, l_given: &Lengths, guess: &Pose6, opts: &FkOptions) -> Result<()> {
     check_finite("l", l_given)?;
     check_finite("guess", guess)?;
-    if !(opts.tol > 0.0 && opts.tol.is_finite()) {
-        return Err(HexaError::InvalidArgument {
-            argument: "tol",
-            message: format!("must be a positive finite number, got {}", opts.tol),
-        });
-    }
+    check_positive("tol", opts.tol)?;
     if !(1..=MAX_ITER_LIMIT).contains(&opts.max_iter) {
         return Err(HexaError::InvalidArgument {
             argument: "max_iter",
             message: format!("must be 1 to {MAX_ITER_LIMIT}, got {}", opts.max_iter),
         });
     }
-    if !(opts.max_step > 0.0 && opts.max_step.is_finite()) {
-        return Err(HexaError::InvalidArgument {
-            argument: "max_step",
-            message: format!("must be a positive finite number, got {}", opts.max_step),
-        });
-    }
+    check_positive("max_step", opts.max_step)?;
     if opts.method != FkMethod::Euler {
         // The answer's angles are matched to the guess's.
-        crate::kinematics::check_reference_angles("guess", guess)?;
+        crate::kinematics::inverse::check_reference_angles("guess", guess)?;
     }
     if opts.check_stroke {
         m.check_stroke(l_given)?;
@@ -268,7 +259,7 @@ fn newton_step(jac: &Matrix6, r: &Vector6, what: &'static str) -> Result<(Vector
         return Err(HexaError::Singular {
             what,
             measure: lu.pivot_ratio(),
-            threshold: crate::linalg::PIVOT_RATIO_MIN,
+            threshold: crate::math::linalg::PIVOT_RATIO_MIN,
         });
     }
     Ok((step, lu.det_sign()))
@@ -418,9 +409,9 @@ fn fk_euler(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::ik;
-    use crate::machine::JointCode;
-    use crate::types::Matrix3;
+    use crate::kinematics::inverse::ik;
+    use crate::math::types::Matrix3;
+    use crate::model::machine::JointCode;
 
     const EQ30: [f64; 6] = [0.2, 0.3, -0.4, 0.1, -1.4, 0.1];
     const Q0: [f64; 6] = [0.25, 0.25, -0.45, 0.07, -1.7, 0.07];
@@ -611,7 +602,7 @@ mod tests {
         // Standing on a Z-up base, and hanging below a Y-up one (the Ingersoll machine with
         // its base joints levelled, so that the base has a mirror plane).
         let mut hanging =
-            crate::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+            crate::io::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
         hanging.base.points.iter_mut().for_each(|b| b[1] = 2.9);
         let cases = [
             (z_up("xyz"), 2, -1.0),
@@ -674,7 +665,7 @@ mod tests {
     /// horizontal platform is exactly that convention's singular set.
     fn z_up(orientation: &str) -> Machine {
         let mut f =
-            crate::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
+            crate::io::machine_file::MachineFile::from_machine(&Machine::ingersoll(JointCode::SS));
         for b in f.base.points.iter_mut() {
             *b = [b[0], -b[2], 0.0];
         }
@@ -691,7 +682,7 @@ mod tests {
             let home = *m.home();
             // Horizontal poses (theta = 0 in z-x-z), displaced and yawed, from home.
             for (dx, yaw) in [(0.0, 0.0), (0.05, 0.1), (-0.1, -0.3)] {
-                let truth = crate::rotation::EulerSequence::parse("xyz")
+                let truth = crate::math::rotation::EulerSequence::parse("xyz")
                     .unwrap()
                     .rotation(&Vector3::new(0.0, 0.0, yaw));
                 let x = Vector3::new(home[0] + dx, home[1] - dx, home[2] + 0.5 * dx);
@@ -714,7 +705,7 @@ mod tests {
             }
             // Through the set: from a guess tilted one way to a pose tilted the other.
             let tilt = |a: f64| {
-                crate::rotation::EulerSequence::parse("xyz")
+                crate::math::rotation::EulerSequence::parse("xyz")
                     .unwrap()
                     .rotation(&Vector3::new(a, 0.5 * a, 0.0))
             };

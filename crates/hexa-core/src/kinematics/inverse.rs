@@ -6,9 +6,9 @@
 //! (acceleration level). All are plain stack values; nothing here allocates.
 
 use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
-use crate::machine::Machine;
-use crate::rotation::EulerSequence;
-use crate::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use crate::math::rotation::EulerSequence;
+use crate::math::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use crate::model::machine::Machine;
 
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
 pub const MIN_STRUT_LENGTH: f64 = 1e-9;
@@ -162,6 +162,9 @@ impl Pose {
     /// Errors: [`HexaError::NonFinite`] for a NaN/inf in `q`, [`HexaError::DegenerateStrut`]
     /// when a strut has (near) zero length. Stroke limits are *not* checked here (see
     /// [`Machine::check_stroke`] and [`ik`]).
+    // Inlined, so that the caller's frame holds the result: returned by value through a
+    // `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+    #[inline(always)]
     pub fn new(m: &Machine, q: &Pose6) -> Result<Self> {
         let o = Orientation::new(m, q)?;
         let mut r = [Vector3::zeros(); N_STRUTS];
@@ -231,6 +234,9 @@ pub struct Rates {
 
 impl Rates {
     /// Computes the velocity-level quantities at `pose` for Euler-angle rates `qd`.
+    // Inlined, so that the caller's frame holds the result: returned by value through a
+    // `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+    #[inline(always)]
     pub fn new(pose: &Pose, qd: &Vector6) -> Result<Self> {
         check_finite("qd", qd)?;
         let xd = Vector3::new(qd[0], qd[1], qd[2]);
@@ -304,6 +310,9 @@ pub struct Accels {
 
 impl Accels {
     /// Computes the acceleration-level quantities from eqs. 17–18 (point accelerations).
+    // Inlined, so that the caller's frame holds the result: returned by value through a
+    // `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+    #[inline(always)]
     pub fn new(pose: &Pose, rates: &Rates, qdd: &Vector6) -> Result<Self> {
         check_finite("qdd", qdd)?;
         let xdd = Vector3::new(qdd[0], qdd[1], qdd[2]);
@@ -330,7 +339,7 @@ impl Accels {
 ///
 /// # Example
 /// ```
-/// use hexa_core::{kinematics::ik, Machine, JointCode, Vector6};
+/// use hexa_core::{kinematics::inverse::ik, Machine, JointCode, Vector6};
 /// let m = Machine::ingersoll(JointCode::SS);
 /// let l = ik(&m, &Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1)).unwrap();
 /// assert!((l[0] - 3.0508).abs() < 1e-4); // eq. 31
@@ -359,10 +368,10 @@ pub fn rotation_at(m: &Machine, q: &Pose6) -> Result<Matrix3> {
 }
 
 /// Refuses reference angles (a guess, a reference pose) beyond
-/// ±[`crate::rotation::MAX_REFERENCE_ANGLE`], near which no angle can be matched to them
+/// ±[`crate::math::rotation::MAX_REFERENCE_ANGLE`], near which no angle can be matched to them
 /// without losing its digits.
 pub(crate) fn check_reference_angles(argument: &'static str, q: &Pose6) -> Result<()> {
-    let limit = crate::rotation::MAX_REFERENCE_ANGLE;
+    let limit = crate::math::rotation::MAX_REFERENCE_ANGLE;
     for k in 3..6 {
         if !(q[k].abs() <= limit) {
             return Err(HexaError::InvalidArgument {
@@ -477,7 +486,7 @@ pub fn strut_accelerations_jacobian(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::JointCode;
+    use crate::model::machine::JointCode;
     use proptest::prelude::*;
 
     pub(crate) fn home() -> Pose6 {

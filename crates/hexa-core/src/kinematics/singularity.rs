@@ -4,9 +4,9 @@
 //! `cos q4 = 0` for Tait–Bryan ones.
 
 use crate::error::Result;
-use crate::kinematics::Pose;
-use crate::machine::Machine;
-use crate::types::Pose6;
+use crate::kinematics::inverse::Pose;
+use crate::math::types::Pose6;
+use crate::model::machine::Machine;
 
 /// Above this 2-norm condition number of `J1⁻¹` a pose is reported as near a configuration
 /// singularity: solves with `J1⁻¹` (forward kinematics, eq. 68) then lose more than 8 of the
@@ -46,7 +46,7 @@ impl SingularityReport {
 pub fn singularity(m: &Machine, q: &Pose6) -> Result<SingularityReport> {
     let pose = Pose::new(m, q)?;
     let det_j1inv = pose.j1inv.determinant();
-    let sv = crate::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
+    let sv = crate::math::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
     let (smin, smax) = (sv.min(), sv.max());
     let cond_j1inv = if smin > 0.0 {
         smax / smin
@@ -65,7 +65,7 @@ pub fn singularity(m: &Machine, q: &Pose6) -> Result<SingularityReport> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::JointCode;
+    use crate::model::machine::JointCode;
 
     #[test]
     fn home_is_far_from_both_singularities() {
@@ -88,7 +88,7 @@ mod tests {
 
     #[test]
     fn every_convention_reports_its_own_singular_set() {
-        use crate::rotation::{EulerSequence, ALL_SEQUENCES};
+        use crate::math::rotation::{EulerSequence, ALL_SEQUENCES};
         let base = Machine::ingersoll(JointCode::SS);
         for s in ALL_SEQUENCES {
             let mut m = base.clone();

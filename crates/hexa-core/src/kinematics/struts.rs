@@ -6,9 +6,9 @@
 //! is fixed by the joint (eqs. 37–48); with two spherical joints it is taken as zero (eq. 49).
 
 use crate::error::{HexaError, Result};
-use crate::kinematics::{Accels, Pose, Rates};
-use crate::machine::{JointCode, Machine};
-use crate::types::{Matrix3x6, PerStrut3, Vector3, N_STRUTS};
+use crate::kinematics::inverse::{Accels, Pose, Rates};
+use crate::math::types::{Matrix3x6, PerStrut3, Vector3, N_STRUTS};
+use crate::model::machine::{JointCode, Machine};
 
 /// Smallest `|n_i · c_i|` accepted for a strut with a universal joint: the sine of the angle
 /// between the strut axis and the joint's fixed axis `u_i`. Below it (the strut within
@@ -39,6 +39,9 @@ impl UFrame {
 }
 
 /// The U-joint frames of the six struts at `pose` (zero for `SS` struts).
+// Inlined, so that the caller's frame holds the result: returned by value through a
+// `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+#[inline(always)]
 pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
     let mut out = [UFrame::ZERO; N_STRUTS];
     for i in 0..N_STRUTS {
@@ -113,11 +116,11 @@ pub fn angular_velocity_map(
         let n = pose.n[i];
         let l = pose.l[i];
         // ȧ_i = [I, −[r_i]×] (ẋ, ω), so n × ȧ_i / l = [[n]×, −[n]×[r_i]×] / l.
-        let nx = crate::types::skew(&n);
+        let nx = crate::math::types::skew(&n);
         let mut g = Matrix3x6::zeros();
         g.fixed_view_mut::<3, 3>(0, 0).copy_from(&(nx / l));
         g.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-(nx * crate::types::skew(&pose.r[i])) / l));
+            .copy_from(&(-(nx * crate::math::types::skew(&pose.r[i])) / l));
         let f = &frames[i];
         match m.joints[i] {
             JointCode::SS => g,
@@ -153,6 +156,9 @@ pub struct StrutMotion {
 impl StrutMotion {
     /// Strut angular velocities and accelerations, and the accelerations of the parts'
     /// centres of mass at distances `com = (l1, l2)` from `a_i` and `b_i` (eqs. 51–52).
+    // Inlined, so that the caller's frame holds the result: returned by value through a
+    // `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+    #[inline(always)]
     pub fn new(
         m: &Machine,
         pose: &Pose,
@@ -213,7 +219,7 @@ impl StrutMotion {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::types::{Pose6, Vector6};
+    use crate::math::types::{Pose6, Vector6};
     use proptest::prelude::*;
 
     fn state() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {

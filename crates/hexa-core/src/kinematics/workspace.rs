@@ -9,11 +9,11 @@
 //! the plane normal to `u_i`, both from home. Every margin is in the limit's own unit
 //! (m, rad, or the ratio of condition numbers) and negative outside the limit.
 
-use crate::error::Result;
-use crate::kinematics::Pose;
-use crate::machine::{JointCode, Machine};
-use crate::singularity::{COND_J1INV_MAX, FORMULATION_MARGIN_MIN};
-use crate::types::{Pose6, Vector3, N_STRUTS};
+use crate::error::{check_finite, check_positive, HexaError, Result};
+use crate::kinematics::inverse::Pose;
+use crate::kinematics::singularity::{COND_J1INV_MAX, FORMULATION_MARGIN_MIN};
+use crate::math::types::{Pose6, Vector3, N_STRUTS};
+use crate::model::machine::{JointCode, Machine};
 
 /// Which limit a pose breaks first (in this order of checking).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,7 +30,33 @@ pub enum Limit {
     Formulation,
 }
 
+/// The names of a slice's reason codes ([`Slice::reason`]), 0 to 6: inside, each
+/// [`Limit`] in order ([`Limit::label`]), and a pose that cannot be evaluated.
+pub const REASONS: [&str; 7] = [
+    "inside",
+    "stroke",
+    "spherical cone",
+    "U joint",
+    "conditioning",
+    "formulation",
+    "not evaluable",
+];
+
+/// The reason code of a pose that cannot be evaluated.
+pub const NOT_EVALUABLE: u8 = 6;
+
 impl Limit {
+    /// The limit's reason code in a [`Slice`], 1 to 5 (0 is inside).
+    pub fn code(self) -> u8 {
+        1 + self as u8
+    }
+
+    /// The limit's name in words, as figures and messages print it: [`REASONS`] at
+    /// [`Limit::code`].
+    pub fn label(self) -> &'static str {
+        REASONS[self.code() as usize]
+    }
+
     /// The limit's name: `"stroke"`, `"spherical_cone"`, `"u_joint"`, `"conditioning"`,
     /// `"formulation"`.
     pub fn as_str(self) -> &'static str {
@@ -121,6 +147,107 @@ impl<'m> Workspace<'m> {
     }
 }
 
+/// A square grid of poses on a plane through `center` along two world axes (`axes`, e.g.
+/// `(0, 1)` for X–Y), `±half_width` m about it in `n` points each way, at the fixed angles
+/// `angles`: the grid's coordinates and, for every point (row k at `v[k]`), whether it is
+/// inside, `cond(J1⁻¹)` (NaN where the pose cannot be evaluated) and its reason code
+/// ([`REASONS`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slice {
+    /// The grid's coordinates along the first axis, m.
+    pub u: Vec<f64>,
+    /// The grid's coordinates along the second axis, m.
+    pub v: Vec<f64>,
+    /// Row by row, `n × n`.
+    pub inside: Vec<bool>,
+    /// Row by row, `n × n`.
+    pub cond_j1inv: Vec<f64>,
+    /// Row by row, `n × n`: 0 inside, [`Limit::code`] outside, [`NOT_EVALUABLE`].
+    pub reason: Vec<u8>,
+}
+
+/// Most points along each side of a [`slice()`].
+pub const SLICE_POINTS_MAX: usize = 2001;
+
+/// Half the base's radius (the largest distance of a base joint from their centroid), m: the
+/// default half width of a slice.
+pub fn half_base_radius(m: &Machine) -> f64 {
+    let b = m.base_points();
+    let centre = b.iter().fold(Vector3::zeros(), |s, p| s + p) / b.len() as f64;
+    0.5 * b.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max)
+}
+
+/// The workspace on a plane ([`Slice`]); `observe(fraction done)` is called between bands of
+/// rows (about 20 000 points each), and `ControlFlow::Break` stops it there with
+/// [`HexaError::Interrupted`]. Errors: `axes` not two different world axes, `half_width` not
+/// positive and finite, `n` outside 2 to [`SLICE_POINTS_MAX`], non-finite `center` or
+/// `angles`.
+pub fn slice(
+    m: &Machine,
+    axes: (usize, usize),
+    half_width: f64,
+    n: usize,
+    center: &Vector3,
+    angles: &Vector3,
+    observe: &mut dyn FnMut(f64) -> core::ops::ControlFlow<()>,
+) -> Result<Slice> {
+    let bad =
+        |argument: &'static str, message: String| HexaError::InvalidArgument { argument, message };
+    let (a, b) = axes;
+    if !(a < 3 && b < 3 && a != b) {
+        return Err(bad(
+            "plane",
+            format!("needs two different axes of X, Y, Z, got {axes:?}"),
+        ));
+    }
+    check_positive("half_width", half_width)?;
+    if !(2..=SLICE_POINTS_MAX).contains(&n) {
+        return Err(bad(
+            "n",
+            format!("must be 2 to {SLICE_POINTS_MAX}, got {n}"),
+        ));
+    }
+    check_finite("center", center)?;
+    check_finite("angles", angles)?;
+    let ws = Workspace::new(m)?;
+    let grid: Vec<f64> = (0..n)
+        .map(|k| -half_width + 2.0 * half_width * k as f64 / (n - 1) as f64)
+        .collect();
+    let mut out = Slice {
+        u: grid.iter().map(|g| center[a] + g).collect(),
+        v: grid.iter().map(|g| center[b] + g).collect(),
+        inside: Vec::with_capacity(n * n),
+        cond_j1inv: Vec::with_capacity(n * n),
+        reason: Vec::with_capacity(n * n),
+    };
+    let band = (20_000 / n).max(1);
+    for rows in grid.chunks(band) {
+        for &v in rows {
+            for &u in &grid {
+                let mut q = Pose6::new(center.x, center.y, center.z, angles.x, angles.y, angles.z);
+                q[a] += u;
+                q[b] += v;
+                match ws.report(&q) {
+                    Ok(r) => {
+                        out.inside.push(r.inside());
+                        out.cond_j1inv.push(r.cond_j1inv);
+                        out.reason.push(r.violation.map_or(0, |(l, _)| l.code()));
+                    }
+                    Err(_) => {
+                        out.inside.push(false);
+                        out.cond_j1inv.push(f64::NAN);
+                        out.reason.push(NOT_EVALUABLE);
+                    }
+                }
+            }
+        }
+        if observe(out.inside.len() as f64 / (n * n) as f64).is_break() {
+            return Err(HexaError::Interrupted);
+        }
+    }
+    Ok(out)
+}
+
 /// The workspace check of the pose `q` (see the module doc). Errors only where the pose
 /// itself cannot be evaluated (non-finite `q`, a zero-length strut).
 pub fn report(m: &Machine, q: &Pose6) -> Result<WorkspaceReport> {
@@ -183,7 +310,7 @@ fn report_about(m: &Machine, home: &Pose, q: &Pose6) -> Result<WorkspaceReport> 
             }
         }
     }
-    let sv = crate::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
+    let sv = crate::math::linalg::singular_values6(&pose.j1inv, "singular values of J1^-1")?;
     let cond = if sv.min() > 0.0 {
         sv.max() / sv.min()
     } else {
@@ -257,7 +384,7 @@ pub fn rotation_range(
     if !ws.contains(q0) {
         return Ok(None);
     }
-    let rot0 = crate::kinematics::rotation_at(m, q0)?;
+    let rot0 = crate::kinematics::inverse::rotation_at(m, q0)?;
     let axis = axis.normalize();
     let reference = q0.fixed_rows::<3>(3).into_owned();
     // (inside, sign of det J1⁻¹, sign of det T) at an angle.
@@ -312,8 +439,55 @@ pub fn rotation_range(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::Limits;
-    use crate::machine_file::MachineFile;
+    use crate::io::machine_file::MachineFile;
+    use crate::model::machine::Limits;
+
+    #[test]
+    fn a_slice_is_the_report_of_each_point_and_names_its_reasons_once() {
+        let m = limited(JointCode::US);
+        let home = *m.home();
+        let (c, ang) = (
+            home.fixed_rows::<3>(0).into_owned(),
+            home.fixed_rows::<3>(3).into_owned(),
+        );
+        let n = 41;
+        let mut seen = Vec::new();
+        let s = slice(&m, (0, 2), 1.5, n, &c, &ang, &mut |f| {
+            seen.push(f);
+            core::ops::ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(seen.last(), Some(&1.0));
+        let mut codes = std::collections::BTreeSet::new();
+        for (k, &v) in s.v.iter().enumerate() {
+            for (j, &u) in s.u.iter().enumerate() {
+                let q = Pose6::new(u, c.y, v, ang.x, ang.y, ang.z);
+                let r = report(&m, &q).unwrap();
+                let i = k * n + j;
+                assert_eq!(s.inside[i], r.inside());
+                assert_eq!(s.reason[i], r.violation.map_or(0, |(l, _)| l.code()));
+                codes.insert(s.reason[i]);
+            }
+        }
+        // Inside, the stroke and at least one joint limit occur on this plane.
+        assert!(
+            codes.contains(&0) && codes.contains(&1) && codes.len() >= 3,
+            "{codes:?}"
+        );
+        assert_eq!(Limit::Stroke.label(), "stroke");
+        assert_eq!(Limit::Formulation.code(), 5);
+        assert_eq!(REASONS[NOT_EVALUABLE as usize], "not evaluable");
+        let stop = slice(&m, (0, 2), 1.5, n, &c, &ang, &mut |_| {
+            core::ops::ControlFlow::Break(())
+        });
+        assert_eq!(stop, Err(HexaError::Interrupted));
+        for (axes, hw, k) in [((0, 0), 1.0, 11), ((0, 1), 0.0, 11), ((0, 1), 1.0, 1)] {
+            assert!(slice(&m, axes, hw, k, &c, &ang, &mut |_| {
+                core::ops::ControlFlow::Continue(())
+            })
+            .is_err());
+        }
+    }
 
     fn limited(j: JointCode) -> Machine {
         let mut f = MachineFile::from_machine(&Machine::ingersoll(j));
@@ -428,7 +602,7 @@ mod tests {
                     angle,
                 )
                 .into_inner()
-                    * crate::kinematics::rotation_at(&m, m.home()).unwrap();
+                    * crate::kinematics::inverse::rotation_at(&m, m.home()).unwrap();
                 let h = m.home();
                 let a = m.orientation.angles(&r, &h.fixed_rows::<3>(3).into_owned());
                 let q = Pose6::new(h[0], h[1], h[2], a.x, a.y, a.z);
@@ -476,7 +650,7 @@ mod tests {
         for edge in [lo, hi] {
             let just_out = edge * (1.0 + 1e-6) + edge.signum() * 1e-7;
             let r = nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), just_out).into_inner()
-                * crate::kinematics::rotation_at(&m, m.home()).unwrap();
+                * crate::kinematics::inverse::rotation_at(&m, m.home()).unwrap();
             let a = m
                 .orientation
                 .angles(&r, &m.home().fixed_rows::<3>(3).into_owned());

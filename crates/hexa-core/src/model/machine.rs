@@ -1,12 +1,12 @@
 //! The constant description of a machine: geometry, joint types, mass properties, actuator
 //! and friction parameters. Built once (validated), then shared read-only by every call, as
-//! Pinocchio's `Model`. Per-state quantities live in [`crate::kinematics::Pose`] and friends.
+//! Pinocchio's `Model`. Per-state quantities live in `kinematics` (its `Pose`, `Rates`, `Accels`).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
-use crate::rotation::EulerSequence;
-use crate::types::{Matrix3, PerStrut3, Pose6, Vector3, N_STRUTS};
+use crate::math::rotation::EulerSequence;
+use crate::math::types::{Lengths, Matrix3, PerStrut3, Pose6, Vector3, N_STRUTS};
 
 /// Joint pair of one strut, *base end, platform end*.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -157,7 +157,7 @@ pub struct Limits {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub u_platform: Option<[[f64; 2]; 2]>,
     /// Largest condition number of `J1⁻¹` accepted in the workspace (default
-    /// [`crate::singularity::COND_J1INV_MAX`]).
+    /// `kinematics::singularity::COND_J1INV_MAX`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cond_j1inv_max: Option<f64>,
 }
@@ -301,7 +301,7 @@ pub struct MassProperties {
 pub use crate::error::MASS_TABLES;
 
 /// A validated Stewart-platform machine. Construct it with [`Machine::ingersoll`] or from a
-/// machine file ([`crate::machine_file`]); every constructor validates, so every method may
+/// machine file (`io::machine_file`); every constructor validates, so every method may
 /// assume a physically meaningful machine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Machine {
@@ -368,82 +368,7 @@ pub const INGERSOLL_BASE_POINTS: [[f64; 3]; 6] = [
     [0.0, 3.07, 1.85],
 ];
 
-fn v3(a: [f64; 3]) -> Vector3 {
-    Vector3::new(a[0], a[1], a[2])
-}
-
 impl Machine {
-    /// The default machine `ingersoll` (docs/machine-file.md): the paper's geometry (Tables I, II) with
-    /// representative mass, actuator and friction parameters that are *not* in the paper.
-    /// `joints` applies to all six struts; the U-joint axes are the tangents of the base
-    /// circle (`US`, in W) or of the platform circle (`SU`, in P).
-    pub fn ingersoll(joints: JointCode) -> Self {
-        let platform_points = INGERSOLL_PLATFORM_POINTS.map(v3);
-        let base_points = INGERSOLL_BASE_POINTS.map(v3);
-        let u_axes = core::array::from_fn(|i| match joints {
-            JointCode::US => {
-                let b = base_points[i];
-                Vector3::new(b.z, 0.0, -b.x).normalize()
-            }
-            JointCode::SU => {
-                let a = platform_points[i];
-                Vector3::new(-a.y, a.x, 0.0).normalize()
-            }
-            JointCode::SS => Vector3::zeros(),
-        });
-        let m = Machine {
-            name: "ingersoll".to_owned(),
-            orientation: EulerSequence::ZXZ,
-            gravity: Vector3::new(0.0, -9.81, 0.0),
-            home: INGERSOLL_HOME,
-            home_given: true,
-            platform_points,
-            base_points,
-            joints: [joints; N_STRUTS],
-            u_axes,
-            length_min: 2.5,
-            length_max: 4.2,
-            mass: Some(MassProperties {
-                platform_mass: 300.0,
-                platform_com: Vector3::new(0.0, 0.0, -0.10),
-                platform_inertia: Matrix3::from_diagonal(&Vector3::new(20.0, 20.0, 10.0)),
-                part1: StrutPart {
-                    mass: 15.0,
-                    com_distance: 0.8,
-                    inertia_axial: 0.01,
-                    inertia_normal: 1.5,
-                },
-                part2: StrutPart {
-                    mass: 40.0,
-                    com_distance: 0.7,
-                    inertia_axial: 0.05,
-                    inertia_normal: 5.0,
-                },
-            }),
-            actuator: Some(Actuator {
-                screw_pitch: 0.010,
-                gear_ratio: 1.0,
-                screw_inertia: 1.0e-3,
-                motor_inertia: 5.0e-4,
-                screw_damping: 1.0e-3,
-                motor_damping: 5.0e-4,
-                torque_constant: 0.5,
-                back_emf_constant: 0.5,
-                resistance: 1.0,
-                inductance: 5.0e-3,
-            }),
-            friction: Some(Friction::new(0.1, 0.025)),
-            limits: None,
-            units: None,
-            home_mode: HomeMode::default(),
-        };
-        // Valid by construction (a test checks that `finish` leaves it unchanged): only its
-        // home's assembly mode is left to set, which cannot fail at its regular home.
-        let mut m = m;
-        m.home_mode = crate::machine_file::home_mode(&m).unwrap_or_default();
-        m
-    }
-
     /// The machine's name.
     pub fn name(&self) -> &str {
         &self.name
@@ -532,7 +457,7 @@ impl Machine {
     }
 
     /// Checks that `l` lies within the stroke limits.
-    pub fn check_stroke(&self, l: &crate::types::Lengths) -> Result<()> {
+    pub fn check_stroke(&self, l: &Lengths) -> Result<()> {
         for (strut, &length) in l.iter().enumerate() {
             if !(length >= self.length_min && length <= self.length_max) {
                 return Err(HexaError::StrutOutOfRange {
@@ -608,11 +533,6 @@ impl Machine {
         let a = self.orientation.angles(&rot, &Vector3::zeros());
         Pose6::new(x.x, x.y, x.z, a.x, a.y, a.z)
     }
-
-    /// Validates every field; the error names the machine-file field and the bad value.
-    pub fn validate(&self) -> Result<()> {
-        crate::machine_file::validate(self)
-    }
 }
 
 #[cfg(test)]
@@ -623,7 +543,10 @@ mod tests {
     fn the_built_in_machine_is_what_validation_makes_of_it() {
         for j in [JointCode::SS, JointCode::US, JointCode::SU] {
             let m = Machine::ingersoll(j);
-            assert_eq!(crate::machine_file::finish(m.clone()), Ok(m.clone()));
+            assert_eq!(
+                crate::kinematics::assembly::finish(m.clone()),
+                Ok(m.clone())
+            );
             assert!(m.home_mode.det_sign != 0.0 && m.home_mode.base_normal.norm() > 0.5);
         }
     }
@@ -651,7 +574,7 @@ mod tests {
         m.gravity = Vector3::new(0.0, 0.0, 9.81);
         m.orientation = EulerSequence::parse("xyz").unwrap();
         let q = m.derived_home();
-        let rot = crate::kinematics::rotation_at(&m, &q).unwrap();
+        let rot = crate::kinematics::inverse::rotation_at(&m, &q).unwrap();
         assert!(
             (rot.column(2) - Vector3::new(0.0, 0.0, -1.0)).amax() < 1e-15,
             "{rot}"
@@ -659,7 +582,7 @@ mod tests {
         // The smallest turn is a half turn about one horizontal axis: a proper rotation.
         assert!((rot.determinant() - 1.0).abs() < 1e-15);
         assert!(q[2] < -1.0, "{q}");
-        let l = crate::kinematics::lengths(&m, &q).unwrap();
+        let l = crate::kinematics::inverse::lengths(&m, &q).unwrap();
         assert!((l.mean() - 3.35).abs() < 1e-9, "{l}");
     }
 
@@ -675,7 +598,7 @@ mod tests {
         let q = m.derived_home();
         assert!(q.fixed_rows::<3>(3).amax() < 1e-15, "{q}");
         assert!(q[2] > 1.0, "{q}");
-        let l = crate::kinematics::lengths(&m, &q).unwrap();
+        let l = crate::kinematics::inverse::lengths(&m, &q).unwrap();
         assert!((l.mean() - 3.35).abs() < 1e-9, "{l}");
     }
 }

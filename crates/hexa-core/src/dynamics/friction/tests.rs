@@ -4,11 +4,24 @@
 //! Newton–Euler's τ and against virtual work, and FD∘ID.
 
 use super::*;
-use crate::dynamics::tests::{home, machines, odd_machine, traj_strategy, zero_gravity};
-use crate::machine_file::MachineFile;
-use crate::simulate::{coupled, join};
-use crate::struts::{angular_velocity_map, u_frames};
+use crate::drives::coupled::{coupled, join};
+use crate::dynamics::joints::JointModel;
+use crate::dynamics::rigid::tests::{home, machines, odd_machine, traj_strategy, zero_gravity};
+use crate::dynamics::{inverse_dynamics, inverse_dynamics_details};
+use crate::io::machine_file::MachineFile;
+use crate::kinematics::struts::{angular_velocity_map, u_frames};
 use proptest::prelude::*;
+
+// Forward dynamics with joint friction, with its solution.
+fn forward_dynamics(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    f: &Vector6,
+) -> Result<(Vector6, FrictionSolution)> {
+    let (qdd, sol) = crate::dynamics::forward_dynamics_details(m, q, qd, f, JointModel::Coulomb)?;
+    Ok((qdd, sol.expect("friction was asked for")))
+}
 
 fn table(mu: f64, r: f64) -> Friction {
     Friction::new(mu, r)
@@ -159,13 +172,13 @@ fn slip_maps(
 ) -> ([nalgebra::Matrix3x6<f64>; 6], [nalgebra::Matrix3x6<f64>; 6]) {
     let frames = u_frames(m, pose).unwrap();
     let g = angular_velocity_map(m, pose, &frames);
-    let mut j2inv = crate::types::Matrix6::identity();
+    let mut j2inv = crate::math::types::Matrix6::identity();
     j2inv
         .fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&pose.omega_map);
     let mut plat = nalgebra::Matrix3x6::<f64>::zeros();
     plat.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&crate::types::Matrix3::identity());
+        .copy_from(&crate::math::types::Matrix3::identity());
     (
         core::array::from_fn(|i| (g[i] - plat) * j2inv),
         core::array::from_fn(|i| g[i] * j2inv),
@@ -187,14 +200,10 @@ proptest! {
             // The big friction (13 times the default μ r) with a tighter tolerance: near the
             // clamp's edge q̈ is sensitive to the last digits of the reactions.
             let m = if big { with_friction(&m, 0.4, 0.08, 1e-12) } else { m };
-            let d0 = crate::dynamics::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
-            let d = match inverse_dynamics_details(&m, &q, &qd, &qdd) {
-                Ok(d) => d,
-                Err(e) if big && at_the_clamps_edge(&e) => {
-                    at_the_edge += 1;
-                    continue;
-                }
-                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            let d0 = inverse_dynamics_details(&m, &q, &qd, &qdd, JointModel::Frictionless).unwrap();
+            let Some(d) = settled(inverse_dynamics_details(&m, &q, &qd, &qdd, JointModel::Coulomb), big)? else {
+                at_the_edge += 1;
+                continue;
             };
             let sol = d.friction.unwrap();
             // The default table converges within its default cap (4 to 7 iterations on the
@@ -230,24 +239,16 @@ proptest! {
             prop_assert!((t_f - dtau).amax() <= tol, "{t_f} {dtau}");
             prop_assert!((vw - dtau).amax() <= tol, "{vw} {dtau}");
             // FD∘ID.
-            let (back, fsol) = match forward_dynamics(&m, &q, &qd, &d.f) {
-                Ok(x) => x,
-                Err(e) if big && at_the_clamps_edge(&e) => {
-                    at_the_edge += 1;
-                    continue;
-                }
-                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            let Some((back, fsol)) = settled(forward_dynamics(&m, &q, &qd, &d.f), big)? else {
+                at_the_edge += 1;
+                continue;
             };
             // ID∘FD: forward dynamics' answer is a solution. FD∘ID only with the default
             // table: with 13 times its μ r two accelerations can need the same forces (found by
             // `make fuzz`: q̈ 3e-3 apart, their forces 1e-13 apart), and either is an answer.
-            let again = match inverse_dynamics(&m, &q, &qd, &back) {
-                Ok(f) => f,
-                Err(e) if big && at_the_clamps_edge(&e) => {
-                    at_the_edge += 1;
-                    continue;
-                }
-                Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+            let Some(again) = settled(inverse_dynamics(&m, &q, &qd, &back, JointModel::Coulomb), big)? else {
+                at_the_edge += 1;
+                continue;
             };
             prop_assert!((again - d.f).amax() <= 1e-9 * (1.0 + d.f.amax()), "{again} {}", d.f);
             if !big {
@@ -290,6 +291,16 @@ fn at_the_clamps_edge(e: &HexaError) -> bool {
     )
 }
 
+/// `Some` answer, `None` for the documented failure at the clamp's edge (with the big table
+/// only), a failing test case for any other error.
+fn settled<T>(r: Result<T>, big: bool) -> core::result::Result<Option<T>, TestCaseError> {
+    match r {
+        Ok(x) => Ok(Some(x)),
+        Err(e) if big && at_the_clamps_edge(&e) => Ok(None),
+        Err(e) => Err(TestCaseError::fail(format!("{e}"))),
+    }
+}
+
 #[test]
 fn mu_zero_gives_the_frictionless_numbers_to_the_bit() {
     let (q, qd, qdd) = (
@@ -299,15 +310,16 @@ fn mu_zero_gives_the_frictionless_numbers_to_the_bit() {
     );
     for m0 in machines() {
         let m = with_friction(&m0, 0.0, 0.025, 1e-10);
-        let d0 = crate::dynamics::inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
-        let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
+        let d0 = inverse_dynamics_details(&m, &q, &qd, &qdd, JointModel::Frictionless).unwrap();
+        let d = inverse_dynamics_details(&m, &q, &qd, &qdd, JointModel::Coulomb).unwrap();
         assert_eq!((d.f, d.tau), (d0.f, d0.tau));
         assert_eq!(
             (d.reaction_platform, d.reaction_base),
             (d0.reaction_platform, d0.reaction_base)
         );
         let f = d0.f;
-        let fd0 = crate::dynamics::forward_dynamics(&m, &q, &qd, &f).unwrap();
+        let fd0 =
+            crate::dynamics::forward_dynamics(&m, &q, &qd, &f, JointModel::Frictionless).unwrap();
         assert_eq!(forward_dynamics(&m, &q, &qd, &f).unwrap().0, fd0);
         let x = join(&q, &qd, &Vector6::repeat(3.0));
         let v = Vector6::repeat(2.0);
@@ -327,9 +339,9 @@ fn the_coupled_system_with_friction_is_the_drive_against_friction_inverse_dynami
         let v = Vector6::new(10.0, -5.0, 3.0, 8.0, 2.0, -7.0);
         let c = coupled(&m, &x, &v, JointModel::Coulomb, "t").unwrap();
         let qdd = c.xdot.fixed_rows::<6>(6).into_owned();
-        let f = inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
+        let f = inverse_dynamics(&m, &q, &qd, &qdd, JointModel::Coulomb).unwrap();
         assert!((f - c.force).amax() < 1e-9 * f.amax(), "{f} {}", c.force);
-        let f0 = crate::dynamics::inverse_dynamics(&m, &q, &qd, &qdd).unwrap();
+        let f0 = inverse_dynamics(&m, &q, &qd, &qdd, JointModel::Frictionless).unwrap();
         assert!((f - f0).amax() > 1e-3, "friction changes the forces");
         assert!(c.friction.unwrap().iterations >= 2);
     }
@@ -346,7 +358,7 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
         ..Friction::new(0.1, 0.025)
     });
     let m = f.to_machine().unwrap();
-    match inverse_dynamics(&m, &q, &qd, &Vector6::zeros()) {
+    match inverse_dynamics(&m, &q, &qd, &Vector6::zeros(), JointModel::Coulomb) {
         Err(HexaError::NotConverged {
             iterations: 1,
             residual,
@@ -359,7 +371,7 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
     f.friction = Some(Friction::new(5.0, 3.0));
     let m = f.to_machine().unwrap();
     assert!(matches!(
-        inverse_dynamics(&m, &q, &qd, &Vector6::zeros()),
+        inverse_dynamics(&m, &q, &qd, &Vector6::zeros(), JointModel::Coulomb),
         Err(HexaError::NotConverged { iterations: 50, .. })
     ));
     assert!(matches!(
@@ -371,7 +383,7 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
     f.friction = None;
     let bare = f.to_machine().unwrap();
     assert!(matches!(
-        inverse_dynamics(&bare, &q, &qd, &Vector6::zeros()),
+        inverse_dynamics(&bare, &q, &qd, &Vector6::zeros(), JointModel::Coulomb),
         Err(HexaError::MissingTable {
             table: "[friction]",
             method: "inverse_dynamics"
@@ -383,13 +395,13 @@ fn a_fixed_point_that_cannot_converge_is_an_error_with_the_count_and_the_change(
 /// random states, including the two states where an earlier version stagnated.
 #[test]
 fn the_fixed_point_converges_within_the_default_cap_up_to_mu_3() {
-    use crate::trajectory::{tilted_circle, TRAPEZOID_9_1};
+    use crate::motion::circle::{tilted_circle, TRAPEZOID_9_1};
     let circle = tilted_circle(TRAPEZOID_9_1);
     let mut states: Vec<[Vector6; 3]> = (1..=801)
         .map(|k| {
             let s = circle.sample(
                 circle.duration() * k as f64 / 802.0,
-                crate::simulate::Side::After,
+                crate::motion::side::Side::After,
             );
             [s.q, s.qd, s.qdd]
         })
@@ -438,12 +450,13 @@ fn the_fixed_point_converges_within_the_default_cap_up_to_mu_3() {
                     let p = |k: usize| Vector6::new(s[k], s[k + 1], s[k + 2], 0.0, 0.0, 0.0);
                     let q =
                         p(0) + Vector6::new(0.0, 0.0, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, 0.0);
-                    let d = inverse_dynamics_details(&m, &q, &p(3), &p(6)).unwrap();
+                    let d = inverse_dynamics_details(&m, &q, &p(3), &p(6), JointModel::Coulomb)
+                        .unwrap();
                     worst = worst.max(d.friction.unwrap().iterations);
                 }
             }
             for [q, qd, qdd] in &states {
-                let d = inverse_dynamics_details(&m, q, qd, qdd)
+                let d = inverse_dynamics_details(&m, q, qd, qdd, JointModel::Coulomb)
                     .unwrap_or_else(|e| panic!("{j:?} mu {mu}: {e}"));
                 worst = worst.max(d.friction.unwrap().iterations);
             }
@@ -485,7 +498,7 @@ struct Reference {
 
 /// From the independent numpy oracle, tests/oracle.py: printed by
 /// `.venv/bin/python tests/friction_references.py` (which pytest checks against this block),
-/// that is `inverse_dynamics_details(..., friction=True)`, `friction_power` and
+/// that is `inverse_dynamics_details(..., friction=True, JointModel::Coulomb)`, `friction_power` and
 /// `forward_dynamics(..., friction=True)` on `hexapod.Machine.ingersoll(code).to_dict()` with
 /// the friction tolerance 1e-15 (cap 1000), at `reference_states`. The oracle iterates the
 /// fixed point plainly, without Anderson steps, and builds the torques of eqs. 102–106 in eq.
@@ -637,7 +650,7 @@ fn the_friction_is_the_oracles_at_fixed_states() {
         // Converged well below the comparison's tolerance.
         let m = with_friction(&Machine::ingersoll(*code), 0.1, 0.025, 1e-13);
         for ([q, qd, qdd], r) in reference_states().iter().zip(refs) {
-            let d = inverse_dynamics_details(&m, q, qd, qdd).unwrap();
+            let d = inverse_dynamics_details(&m, q, qd, qdd, JointModel::Coulomb).unwrap();
             let sol = d.friction.unwrap();
             let mut slips = sol.slip_platform.iter().chain(&sol.slip_base);
             assert!(slips.all(|w| w.norm() > 8e-3), "{code:?}");
@@ -681,7 +694,7 @@ fn largest_joint_change(x: &Flat, g: &Flat) -> f64 {
 /// One more step of the fixed point from the reactions that inverse dynamics returned: their
 /// friction torques, and the reactions Newton–Euler gives with those; the relative change.
 fn one_more_step(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> (f64, usize) {
-    let d = inverse_dynamics_details(m, q, qd, qdd).unwrap();
+    let d = inverse_dynamics_details(m, q, qd, qdd, JointModel::Coulomb).unwrap();
     let (mp, fr) = (
         m.require_mass("t").unwrap(),
         m.require_friction("t").unwrap(),
@@ -761,7 +774,7 @@ fn a_reaction_at_the_clamps_edge_converges() {
         change <= 1e-12 && iterations <= 200,
         "{change:e} {iterations}"
     );
-    let d = inverse_dynamics_details(&m, &q, &qd, &qdd).unwrap();
+    let d = inverse_dynamics_details(&m, &q, &qd, &qdd, JointModel::Coulomb).unwrap();
     let (back, _) = forward_dynamics(&m, &q, &qd, &d.f).unwrap();
     assert!(
         (back - qdd).amax() <= 1e-9 * (1.0 + qdd.amax()),
@@ -801,7 +814,7 @@ fn a_reaction_at_the_clamps_edge_is_not_converged_within_1e_4() {
     );
     let m = zero_gravity(&odd_machine(JointCode::US));
     let harsh = with_friction(&m, 0.4, 0.08, 1e-12);
-    match inverse_dynamics_details(&harsh, &q, &qd, &qdd) {
+    match inverse_dynamics_details(&harsh, &q, &qd, &qdd, JointModel::Coulomb) {
         Err(HexaError::NotConverged {
             what: FIXED_POINT,
             iterations: 1000,
@@ -810,7 +823,14 @@ fn a_reaction_at_the_clamps_edge_is_not_converged_within_1e_4() {
         other => panic!("{other:?}"),
     }
     // The same state with the default table converges.
-    assert!(inverse_dynamics_details(&with_friction(&m, 0.1, 0.025, 1e-12), &q, &qd, &qdd).is_ok());
+    assert!(inverse_dynamics_details(
+        &with_friction(&m, 0.1, 0.025, 1e-12),
+        &q,
+        &qd,
+        &qdd,
+        JointModel::Coulomb
+    )
+    .is_ok());
 }
 
 /// The fixed point on maps where one joint alone is not yet at its fixed point: a

@@ -1,0 +1,622 @@
+//! Rigid-body dynamics (sections 7–9): Newton–Euler inverse dynamics (eqs. 53–75), the
+//! Cartesian form `τ = M(q) q̈ + N(q, q̇) + G(q)` (eq. 76) by the paper's unit-acceleration
+//! method and by a direct, cheaper assembly, forward dynamics (eq. 77), the joint-space form
+//! (eqs. 78–81), and the mechanical energy used to check them all by power balance.
+//!
+//! Sign conventions: `F_i` is the actuator force on part 1 along `n_i` (positive pushes the
+//! platform away from the base); `τ = J⁻ᵀ F` (eq. 74) is the generalized force conjugate to
+//! `q` (Euler angles, not ω).
+//!
+//! Everything here is frictionless; Coulomb friction in the spherical joints (section 10) is
+//! `dynamics::friction`, built on these pieces, and `dynamics` chooses between them by the
+//! joint model.
+
+use crate::dynamics::joints::FrictionSolution;
+use crate::error::{check_result, HexaError, Result};
+use crate::kinematics::inverse::{jacobian_inv_dot, Accels, Pose, Rates};
+use crate::kinematics::struts::{angular_velocity_map, u_frames, StrutMotion};
+use crate::math::linalg::Factored6;
+use crate::model::machine::{JointCode, Machine, MassProperties};
+use nalgebra::{Cholesky, U6};
+
+use crate::math::types::{skew, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+
+/// Intermediate quantities of the Newton–Euler solution at one state (eqs. 53–72, 111).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InverseDynamicsDetails {
+    /// Actuator forces `F` (eq. 72), N.
+    pub f: Vector6,
+    /// Generalized forces `τ = J⁻ᵀ F` (eqs. 74–75).
+    pub tau: Vector6,
+    /// Normal reaction components `F_iⁿ` of the platform on strut i (eq. 61), N, in W.
+    pub f_normal: PerStrut3,
+    /// Axial reaction magnitudes `f_iᵃ` (eq. 68), N: `F_iᵃ = f_iᵃ n_i`.
+    pub f_axial: Vector6,
+    /// U-joint reaction moments `M_i = m_i c_i` on strut i (eqs. 54, 60), N·m; zero for `SS`.
+    pub u_moment: PerStrut3,
+    /// Reaction force of the platform on strut i at `a_i`, `F_iⁿ + F_iᵃ`, N.
+    pub reaction_platform: PerStrut3,
+    /// Reaction force of the base on strut i at `b_i` (eq. 111), N.
+    pub reaction_base: PerStrut3,
+    /// Strut kinematics the solution was built on.
+    pub motion: StrutMotion,
+    /// The joint friction solution (section 10), when friction was asked for.
+    pub friction: Option<FrictionSolution>,
+}
+
+/// The axisymmetric inertia of a strut about its COM, `I_aa n nᵀ + I_nn (I − n nᵀ)`
+/// (appendix, eq. d), applied to `x` without forming the tensor (eq. e).
+#[inline]
+fn axisym(i_aa: f64, i_nn: f64, n: &Vector3, x: &Vector3) -> Vector3 {
+    let xn = x.dot(n);
+    n * (i_aa * xn) + (x - n * xn) * i_nn
+}
+
+/// The parts of Newton–Euler that do not depend on the joint friction torques: the strut
+/// kinematics, each strut's moment `N_i` of eq. 57 without friction, and the platform's own
+/// terms of `C` (eq. 69 without the strut reactions).
+pub(crate) struct NeTerms {
+    pub(crate) motion: StrutMotion,
+    big_n: PerStrut3,
+    c_top: Vector3,
+    c_bot: Vector3,
+}
+
+/// The reactions and forces of Newton–Euler for given joint friction torques.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Reactions {
+    pub(crate) f: Vector6,
+    pub(crate) f_normal: PerStrut3,
+    pub(crate) f_axial: Vector6,
+    pub(crate) u_moment: PerStrut3,
+    pub(crate) platform: PerStrut3,
+    pub(crate) base: PerStrut3,
+}
+
+// Inlined, so that the caller's frame holds the result: returned by value through a
+// `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+#[inline(always)]
+pub(crate) fn ne_terms(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+    gravity: &Vector3,
+) -> Result<NeTerms> {
+    let motion = StrutMotion::new(
+        m,
+        pose,
+        rates,
+        accels,
+        (mp.part1.com_distance, mp.part2.com_distance),
+    )?;
+    let (p1, p2) = (&mp.part1, &mp.part2);
+    let (i_aa, i_nn) = (
+        p1.inertia_axial + p2.inertia_axial,
+        p1.inertia_normal + p2.inertia_normal,
+    );
+    let big_n = core::array::from_fn(|i| {
+        let (n, l) = (pose.n[i], pose.l[i]);
+        let (wi, ai) = (motion.omega[i], motion.alpha[i]);
+        let d1 = l - p1.com_distance;
+        let d2 = p2.com_distance;
+        // Eq. 57, with the gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric parts).
+        -(n.cross(gravity)) * (p1.mass * d1 + p2.mass * d2)
+            + axisym(i_aa, i_nn, &n, &ai)
+            + wi.cross(&axisym(i_aa, i_nn, &n, &wi))
+            + n.cross(&motion.a1[i]) * (p1.mass * d1)
+            + n.cross(&motion.a2[i]) * (p2.mass * d2)
+    });
+    // Platform (eqs. 63–69).
+    let w = rates.omega;
+    let alpha = accels.alpha;
+    let rbar = pose.rot * mp.platform_com;
+    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
+    let xdd = Vector3::new(accels.qdd[0], accels.qdd[1], accels.qdd[2]);
+    let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
+    let mass = mp.platform_mass;
+    let c_top = gravity * mass - xg_dd * mass;
+    let c_bot =
+        rbar.cross(gravity) * mass - rbar.cross(&xg_dd) * mass - ip * alpha - w.cross(&(ip * w));
+    Ok(NeTerms {
+        motion,
+        big_n,
+        c_top,
+        c_bot,
+    })
+}
+
+/// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
+/// platform and base ball: both are subtracted from `N_i` (eq. 57) and `Σ τ_ai` from the
+/// moment half of `C` (eqs. 64, 69, 109). Zero torques give the frictionless solution to
+/// the bit (`x − 0 = x`).
+// Inlined, so that the caller's frame holds the result: returned by value through a
+// `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
+#[inline(always)]
+pub(crate) fn ne_reactions(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    terms: &NeTerms,
+    j1t: &Factored6,
+    gravity: &Vector3,
+    tau_a: &PerStrut3,
+    tau_b: &PerStrut3,
+) -> Result<Reactions> {
+    let motion = &terms.motion;
+    let p1 = &mp.part1;
+    let mut f_normal = [Vector3::zeros(); N_STRUTS];
+    let mut u_moment = [Vector3::zeros(); N_STRUTS];
+    let mut sum_fn = Vector3::zeros();
+    let mut sum_r_fn = Vector3::zeros();
+    let mut sum_m_platform = Vector3::zeros();
+    let mut sum_tau_a = Vector3::zeros();
+    for i in 0..N_STRUTS {
+        let (n, l) = (pose.n[i], pose.l[i]);
+        let big_n = terms.big_n[i] - tau_a[i] - tau_b[i];
+        let c = motion.frames[i].c;
+        // Eq. 60: the U joint carries the axial part of N_i; S-S struts carry none.
+        let mi = if m.joints[i] == JointCode::SS {
+            0.0
+        } else {
+            big_n.dot(&n) / motion.frames[i].n_dot_c
+        };
+        u_moment[i] = c * mi;
+        // Eq. 61.
+        f_normal[i] = (big_n - c * mi).cross(&n) / l;
+        sum_fn += f_normal[i];
+        sum_r_fn += pose.r[i].cross(&f_normal[i]);
+        // Eqs. 64, 69: only a U joint at the platform end passes M_i to the platform.
+        if m.joints[i] == JointCode::SU {
+            sum_m_platform += u_moment[i];
+        }
+        sum_tau_a += tau_a[i];
+    }
+    let c_top = terms.c_top - sum_fn;
+    let c_bot = terms.c_bot - sum_r_fn - sum_m_platform - sum_tau_a;
+    let c_vec = Vector6::new(c_top.x, c_top.y, c_top.z, c_bot.x, c_bot.y, c_bot.z);
+    // Eq. 68: solve (J1⁻¹)ᵀ fᵃ = C.
+    let f_axial = j1t.solve(&c_vec);
+    let mut f = Vector6::zeros();
+    let mut platform = [Vector3::zeros(); N_STRUTS];
+    let mut base = [Vector3::zeros(); N_STRUTS];
+    let p2 = &mp.part2;
+    for i in 0..N_STRUTS {
+        let n = pose.n[i];
+        // Eqs. 70–72.
+        f[i] = p1.mass * (motion.a1[i] - gravity).dot(&n) - f_axial[i];
+        platform[i] = f_normal[i] + n * f_axial[i];
+        // Eq. 111.
+        base[i] = motion.a1[i] * p1.mass + motion.a2[i] * p2.mass
+            - platform[i]
+            - gravity * (p1.mass + p2.mass);
+    }
+    // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
+    // from overflow in inputs far outside any physical range.
+    let f = check_result("actuator forces F", f)?;
+    Ok(Reactions {
+        f,
+        f_normal,
+        f_axial,
+        u_moment,
+        platform,
+        base,
+    })
+}
+
+pub(crate) const NO_TORQUES: PerStrut3 = [Vector3::new(0.0, 0.0, 0.0); N_STRUTS];
+
+impl InverseDynamicsDetails {
+    pub(crate) fn assemble(
+        pose: &Pose,
+        r: Reactions,
+        motion: StrutMotion,
+        friction: Option<FrictionSolution>,
+    ) -> Result<Self> {
+        let tau = check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&r.f))?;
+        Ok(InverseDynamicsDetails {
+            f: r.f,
+            tau,
+            f_normal: r.f_normal,
+            f_axial: r.f_axial,
+            u_moment: r.u_moment,
+            reaction_platform: r.platform,
+            reaction_base: r.base,
+            motion,
+            friction,
+        })
+    }
+}
+
+/// Newton–Euler with an explicit gravity vector and a factorised `J1⁻ᵀ`, so that the
+/// unit-acceleration mass matrix can reuse both across its six calls.
+fn newton_euler(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+    j1t: &Factored6,
+    gravity: &Vector3,
+) -> Result<InverseDynamicsDetails> {
+    let terms = ne_terms(m, mp, pose, rates, accels, gravity)?;
+    let r = ne_reactions(m, mp, pose, &terms, j1t, gravity, &NO_TORQUES, &NO_TORQUES)?;
+    InverseDynamicsDetails::assemble(pose, r, terms.motion, None)
+}
+
+pub(crate) fn factor_j1t(pose: &Pose) -> Result<Factored6> {
+    Factored6::new(&pose.j1inv.transpose(), "J1^-T (eq. 68)")
+}
+
+/// Newton–Euler inverse dynamics with all intermediate quantities (eqs. 53–72, 111); the
+/// mass properties are `method`'s to name when missing.
+pub(crate) fn details(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+    method: &'static str,
+) -> Result<InverseDynamicsDetails> {
+    id_details(m, m.require_mass(method)?, q, qd, qdd)
+}
+
+fn id_details(
+    m: &Machine,
+    mp: &MassProperties,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<InverseDynamicsDetails> {
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let accels = Accels::new(&pose, &rates, qdd)?;
+    newton_euler_at(m, mp, &pose, &rates, &accels)
+}
+
+/// Newton–Euler at a state whose kinematics the caller already has (the coupled system and
+/// the feed-forward compute them for their own use too).
+pub(crate) fn newton_euler_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<InverseDynamicsDetails> {
+    newton_euler(m, mp, pose, rates, accels, &factor_j1t(pose)?, &m.gravity)
+}
+
+/// The reactions of Newton–Euler alone at a state whose kinematics the caller has, without
+/// assembling [`InverseDynamicsDetails`]: for the callers that want only `F` or `τ` (the
+/// feed-forward's five torques per sample, the coupled system's `h`), whose copies of the
+/// strut motion would otherwise be a fifth of their cost.
+fn reactions_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<Reactions> {
+    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    let j1t = factor_j1t(pose)?;
+    ne_reactions(
+        m,
+        mp,
+        pose,
+        &terms,
+        &j1t,
+        &m.gravity,
+        &NO_TORQUES,
+        &NO_TORQUES,
+    )
+}
+
+/// `F` of [`newton_euler_at`], bit for bit, without its details.
+pub(crate) fn forces_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<Vector6> {
+    Ok(reactions_at(m, mp, pose, rates, accels)?.f)
+}
+
+/// `τ = J⁻ᵀ F` of [`newton_euler_at`], bit for bit, without its details.
+pub(crate) fn generalized_forces_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    accels: &Accels,
+) -> Result<Vector6> {
+    let f = reactions_at(m, mp, pose, rates, accels)?.f;
+    check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&f))
+}
+
+/// Bias forces `h(q, q̇) = N(q, q̇) + G(q) = τ(q, q̇, 0)` (section 8).
+pub fn bias_forces(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Vector6> {
+    Ok(id_details(m, m.require_mass("bias_forces")?, q, qd, &Vector6::zeros())?.tau)
+}
+
+/// Gravity forces `G(q) = τ(q, 0, 0)`.
+pub fn gravity_forces(m: &Machine, q: &Pose6) -> Result<Vector6> {
+    let mp = m.require_mass("gravity_forces")?;
+    Ok(id_details(m, mp, q, &Vector6::zeros(), &Vector6::zeros())?.tau)
+}
+
+/// `M(q)` by the paper's method (section 8): column k is `τ(q, 0, e_k)` with gravity off.
+/// Six Newton–Euler calls (sharing one pose and one factorisation); kept as the reference
+/// for [`mass_matrix`].
+pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
+    let mp = m.require_mass("mass_matrix")?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, &Vector6::zeros())?;
+    let j1t = factor_j1t(&pose)?;
+    let mut out = Matrix6::zeros();
+    for k in 0..6 {
+        let accels = Accels::new(&pose, &rates, &Vector6::ith(k, 1.0))?;
+        let d = newton_euler(m, mp, &pose, &rates, &accels, &j1t, &Vector3::zeros())?;
+        out.set_column(k, &d.tau);
+    }
+    crate::error::check_result_matrix("mass matrix M(q)", out)
+}
+
+/// `M(q)` assembled directly from the bodies' kinetic energy, `T = ½ q̇ᵀ M q̇`:
+/// `M = J2⁻ᵀ M_x J2⁻¹`, where in twist coordinates `(ẋ, ω)`
+/// `M_x = M_platform + Σ_i [ m1 j_i j_iᵀ + G_iᵀ I_i G_i ]`, `j_i` the i-th row of `J1⁻¹`
+/// (so `l̇_i = j_i · (ẋ, ω)`), `G_i` the map to `ω_i`, and `I_i` the strut's inertia about
+/// `b_i` for rotation, `I_e (I − n nᵀ) + I_aa n nᵀ` with
+/// `I_e = I_nn1 + I_nn2 + m1 (l_i − l1)² + m2 l2²`. About a fifth of the cost of
+/// [`mass_matrix_unit_accel`]; the two agree to rounding.
+pub fn mass_matrix(m: &Machine, q: &Pose6) -> Result<Matrix6> {
+    let mp = m.require_mass("mass_matrix")?;
+    let pose = Pose::new(m, q)?;
+    mass_matrix_at(m, mp, &pose)
+}
+
+pub(crate) fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matrix6> {
+    let frames = u_frames(m, pose)?;
+    let maps = angular_velocity_map(m, pose, &frames);
+    let (p1, p2) = (&mp.part1, &mp.part2);
+    let i_aa = p1.inertia_axial + p2.inertia_axial;
+    let mut mx = Matrix6::zeros();
+    for i in 0..N_STRUTS {
+        let n = pose.n[i];
+        let d1 = pose.l[i] - p1.com_distance;
+        let i_e = p1.inertia_normal
+            + p2.inertia_normal
+            + p1.mass * d1 * d1
+            + p2.mass * p2.com_distance * p2.com_distance;
+        let nnt = n * n.transpose();
+        let inertia = (Matrix3::identity() - nnt) * i_e + nnt * i_aa;
+        let g = &maps[i];
+        mx += g.transpose() * (inertia * g);
+        let j = pose.j1inv.row(i);
+        mx += j.transpose() * j * p1.mass;
+    }
+    // Platform: v_g = ẋ − [r̄]× ω, and ½ ωᵀ I_p ω with I_p in W (eq. 67).
+    let rbar = pose.rot * mp.platform_com;
+    let s = skew(&rbar);
+    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose();
+    let mp = mp.platform_mass;
+    let mut plat = Matrix6::zeros();
+    plat.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() * mp));
+    plat.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s * mp));
+    plat.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s * mp));
+    plat.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(ip - s * s * mp));
+    mx += plat;
+    // M = J2⁻ᵀ M_x J2⁻¹ with J2⁻¹ = diag(I, T): only the blocks touching ω change.
+    let t = &pose.omega_map;
+    let mut out = mx;
+    let b01 = mx.fixed_view::<3, 3>(0, 3) * t;
+    let b11 = t.transpose() * mx.fixed_view::<3, 3>(3, 3) * t;
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b01);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b01.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&b11);
+    // Strut lengths beyond ~1e150 m overflow m1 l² (inputs far outside any physical range).
+    crate::error::check_result_matrix("mass matrix M(q)", out)
+}
+
+/// `q̈ = M⁻¹ (rhs − h)` (eq. 77) by Cholesky, for the generalized forces `rhs(pose)` (`τ`,
+/// or `J⁻ᵀ F`, eq. 74).
+///
+/// Errors with [`HexaError::Singular`] when `M` is not numerically positive definite (which
+/// happens only on the angle convention's singular set, e.g. `sin theta = 0` for z-x-z, where
+/// `M` loses rank).
+pub(crate) fn forward(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    rhs: impl FnOnce(&Pose) -> Vector6,
+    method: &'static str,
+) -> Result<Vector6> {
+    let mp = m.require_mass(method)?;
+    let pose = Pose::new(m, q)?;
+    let h = bias_at(m, mp, &pose, qd)?;
+    let tau = rhs(&pose);
+    solve_mass(&pose, &mass_matrix_at(m, mp, &pose)?, &(tau - h))
+}
+
+pub(crate) fn bias_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    qd: &Vector6,
+) -> Result<Vector6> {
+    let rates = Rates::new(pose, qd)?;
+    let accels = Accels::new(pose, &rates, &Vector6::zeros())?;
+    generalized_forces_at(m, mp, pose, &rates, &accels)
+}
+
+/// `|det T|` below which a mass matrix that fails its test is said to be near the angle
+/// convention's singular set. A valid machine's mass matrix in (ẋ, ω) is positive definite
+/// (the platform's mass and inertia are), so in angle rates only T can take its rank.
+const NEAR_FORMULATION: f64 = 1e-3;
+
+/// The name of a mass matrix that failed near the angle convention's singular set.
+fn near_the_set(what: &'static str) -> &'static str {
+    match what {
+        "mass matrix M(q)" => {
+            "mass matrix M(q), ill-conditioned near the angle convention's singular set \
+             (the Euler-rate map T nearly singular)"
+        }
+        "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)" => {
+            "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90), ill-conditioned near the \
+             angle convention's singular set (the Euler-rate map T nearly singular)"
+        }
+        other => other,
+    }
+}
+
+/// Smallest accepted ratio of the smallest to the largest diagonal entry of the Cholesky
+/// factor of `M`, squared (a cheap proxy for its reciprocal condition number).
+pub const MASS_RCOND_MIN: f64 = 1e-14;
+
+fn solve_mass(pose: &Pose, mass: &Matrix6, rhs: &Vector6) -> Result<Vector6> {
+    check_result(
+        "accelerations qdd",
+        factor_mass(pose, "mass matrix M(q)", mass)?.solve(rhs),
+    )
+}
+
+/// The Cholesky factor of a mass matrix in angle rates at `pose` (`what` names it). A
+/// failure on the angle convention's singular set is reported as that: such a matrix loses
+/// rank there because `T` does, and "singular mass matrix" would send the user to the mass
+/// properties.
+pub(crate) fn factor_mass(
+    pose: &Pose,
+    what: &'static str,
+    mass: &Matrix6,
+) -> Result<Cholesky<f64, U6>> {
+    factor_spd(what, mass).map_err(|e| {
+        let margin = pose
+            .seq
+            .formulation_margin(&crate::kinematics::inverse::angles_of(&pose.q));
+        if margin < crate::kinematics::singularity::FORMULATION_MARGIN_MIN {
+            HexaError::Singular {
+                what: "Euler-rate map T (the angle convention's singular set, where the \
+                       mass matrix in angle rates is singular)",
+                measure: margin,
+                threshold: crate::kinematics::singularity::FORMULATION_MARGIN_MIN,
+            }
+        } else if margin < NEAR_FORMULATION {
+            // Just off the set the matrix is still ill-conditioned as |det T|², and its test
+            // can fail before T's: say both.
+            match e {
+                HexaError::Singular {
+                    what,
+                    measure,
+                    threshold,
+                } => HexaError::Singular {
+                    what: near_the_set(what),
+                    measure,
+                    threshold,
+                },
+                other => other,
+            }
+        } else {
+            e
+        }
+    })
+}
+
+/// The Cholesky factor of a symmetric positive-definite `A`, or [`HexaError::Singular`]
+/// naming it (`what`) when it is not numerically positive definite.
+pub(crate) fn factor_spd(what: &'static str, mass: &Matrix6) -> Result<Cholesky<f64, U6>> {
+    let singular = |measure: f64| HexaError::Singular {
+        what,
+        measure,
+        threshold: MASS_RCOND_MIN,
+    };
+    let chol = mass.cholesky().ok_or_else(|| singular(0.0))?;
+    let d = chol.l_dirty().diagonal();
+    let ratio = (d.min() / d.max()).powi(2);
+    if !(ratio >= MASS_RCOND_MIN) {
+        return Err(singular(if ratio.is_nan() { 0.0 } else { ratio }));
+    }
+    Ok(chol)
+}
+
+/// The joint-space form `M_j l̈ + N_j + G_j = F` (eqs. 78–81).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpaceDynamics {
+    /// `M_j = Jᵀ M J` (eq. 79), kg.
+    pub mj: Matrix6,
+    /// `N_j = Jᵀ N − Jᵀ M J (dJ⁻¹/dt) q̇` (eq. 80), N.
+    pub nj: Vector6,
+    /// `G_j = Jᵀ G` (eq. 81), N.
+    pub gj: Vector6,
+}
+
+/// Joint-space dynamics at `(q, q̇)` (eqs. 78–81), with `J = (J⁻¹)⁻¹` applied by solving.
+pub fn joint_space_dynamics(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<JointSpaceDynamics> {
+    let mp = m.require_mass("joint_space_dynamics")?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let mass = mass_matrix_at(m, mp, &pose)?;
+    let h = bias_at(m, mp, &pose, qd)?;
+    let g = bias_at(m, mp, &pose, &Vector6::zeros())?;
+    let jinv_t = Factored6::new(&pose.jacobian_inv().transpose(), "inverse Jacobian J^-1")?;
+    // Jᵀ X = J⁻ᵀ X: solve with (J⁻¹)ᵀ.
+    let jt_m = jinv_t.solve_matrix(&mass);
+    let mj = jinv_t.solve_matrix(&jt_m.transpose()); // (Jᵀ M J)ᵀ = Jᵀ M J
+    let mj = (mj + mj.transpose()) * 0.5;
+    let gj = jinv_t.solve(&g);
+    let nj = jinv_t.solve(&(h - g)) - mj * (jacobian_inv_dot(&pose, &rates) * qd);
+    let mj = crate::error::check_result_matrix("joint-space mass matrix M_j", mj)?;
+    let nj = check_result("joint-space bias N_j", nj)?;
+    let gj = check_result("joint-space gravity G_j", gj)?;
+    Ok(JointSpaceDynamics { mj, nj, gj })
+}
+
+/// Mechanical energy of the platform and both parts of every strut.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy, J.
+    pub kinetic: f64,
+    /// Gravitational potential energy `−Σ m_k g · r_k`, J (zero at the world origin).
+    pub potential: f64,
+}
+
+/// Energy at `(q, q̇)`, computed from each body's COM velocity and angular velocity (not
+/// from `M`), so that `d/dt (T + V) = Σ F_i l̇_i` is an independent check of the dynamics.
+pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
+    let mass = m.require_mass("energy")?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let frames = u_frames(m, &pose)?;
+    let omega = crate::kinematics::struts::angular_velocities(m, &pose, &rates, &frames);
+    let (p1, p2) = (&mass.part1, &mass.part2);
+    let g = &m.gravity;
+    let w = rates.omega;
+    let rbar = pose.rot * mass.platform_com;
+    let x = Vector3::new(q[0], q[1], q[2]);
+    let xd = Vector3::new(qd[0], qd[1], qd[2]);
+    let vg = xd + w.cross(&rbar);
+    let ip = pose.rot * mass.platform_inertia * pose.rot.transpose();
+    let mut kinetic = 0.5 * (mass.platform_mass * vg.norm_squared() + w.dot(&(ip * w)));
+    let mut potential = -mass.platform_mass * g.dot(&(x + rbar));
+    for i in 0..N_STRUTS {
+        let (n, l, b) = (pose.n[i], pose.l[i], m.base_points[i]);
+        let wi = omega[i];
+        let d1 = l - p1.com_distance;
+        let v1 = n * rates.ldot[i] + wi.cross(&n) * d1;
+        let v2 = wi.cross(&n) * p2.com_distance;
+        kinetic += 0.5
+            * (p1.mass * v1.norm_squared()
+                + p2.mass * v2.norm_squared()
+                + wi.dot(&axisym(p1.inertia_axial, p1.inertia_normal, &n, &wi))
+                + wi.dot(&axisym(p2.inertia_axial, p2.inertia_normal, &n, &wi)));
+        potential -= p1.mass * g.dot(&(b + n * d1)) + p2.mass * g.dot(&(b + n * p2.com_distance));
+    }
+    if !(kinetic.is_finite() && potential.is_finite()) {
+        return Err(HexaError::NonFiniteResult { what: "energy" });
+    }
+    Ok(Energy { kinetic, potential })
+}
+
+#[cfg(test)]
+pub(crate) mod tests;

@@ -1,0 +1,320 @@
+//! Small dense solves with a singularity check, so that a singular system is an error value
+//! and never a silent division by ~0.
+//!
+//! The 6×6 LU factorisation is written out here rather than taken from nalgebra's generic
+//! one: with the size fixed at compile time the loops unroll, and a forward-kinematics step
+//! (factorise and solve once) costs about a third of the generic version.
+
+use crate::error::{HexaError, Result};
+use crate::math::types::{Matrix6, Vector6};
+
+/// Smallest accepted ratio `min |U_ii| / max |U_ii|` of the LU pivots (partial pivoting)
+/// before a 6×6 system is called singular. It is a cheap proxy for the reciprocal condition
+/// number (it can only overstate it) and costs nothing beyond the factorisation itself; at
+/// 1e-13 a solve still keeps a few significant digits.
+pub const PIVOT_RATIO_MIN: f64 = 1e-13;
+
+/// An LU-factorised 6×6 matrix, `P A = L U` with partial pivoting, whose pivots passed the
+/// singularity check.
+#[derive(Debug, Clone)]
+pub struct Factored6 {
+    /// Row-major; `U` on and above the diagonal, the multipliers of `L` (unit diagonal) below.
+    lu: [[f64; 6]; 6],
+    /// Row `k` of `P A` is row `perm[k]` of `A`.
+    perm: [usize; 6],
+    pivot_ratio: f64,
+    det_sign: f64,
+}
+
+/// `P A = L U` of `a`: the factors, the permutation, the smallest and largest `|U_ii|` (the
+/// smallest 0 when a pivot is zero or not finite, where the elimination stops) and the sign
+/// of `P` (±1).
+struct Lu {
+    lu: [[f64; 6]; 6],
+    perm: [usize; 6],
+    lo: f64,
+    hi: f64,
+    parity: f64,
+}
+
+/// `det a` by the same unrolled elimination as [`Factored6`] (about a third of nalgebra's
+/// generic determinant): 0 when a pivot is zero, NaN when an entry is not finite.
+pub fn determinant6(a: &Matrix6) -> f64 {
+    let f = Lu::new(a);
+    if f.lo == 0.0 {
+        return if a.iter().all(|x| x.is_finite()) {
+            0.0
+        } else {
+            f64::NAN
+        };
+    }
+    (0..6).fold(f.parity, |d, k| d * f.lu[k][k])
+}
+
+/// Cap of the SVD's iterations: a 6×6 converges in a few dozen; nalgebra's plain
+/// `singular_values` has none (`max_niter = 0` means "until it converges").
+pub const SVD_ITERATIONS: usize = 1000;
+
+/// The singular values of `a` (descending), with the iterations capped at
+/// [`SVD_ITERATIONS`]; `what` names the matrix in the error when they do not converge (a
+/// non-finite entry, say).
+pub fn singular_values6(a: &Matrix6, what: &'static str) -> Result<Vector6> {
+    nalgebra::SVD::try_new(*a, false, false, f64::EPSILON, SVD_ITERATIONS)
+        .map(|svd| svd.singular_values)
+        .ok_or(HexaError::NotConverged {
+            what,
+            iterations: SVD_ITERATIONS,
+            residual: f64::NAN,
+        })
+}
+
+/// The sign of `x` as ±1, and 0 for 0 and NaN (unlike `f64::signum`, which gives 1 for 0).
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl Lu {
+    fn new(a: &Matrix6) -> Self {
+        let mut lu = [[0.0; 6]; 6];
+        for (r, row) in lu.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                *x = a[(r, c)];
+            }
+        }
+        let mut perm = [0, 1, 2, 3, 4, 5];
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        let mut parity = 1.0;
+        for k in 0..6 {
+            let mut p = k;
+            for r in k + 1..6 {
+                if lu[r][k].abs() > lu[p][k].abs() {
+                    p = r;
+                }
+            }
+            if p != k {
+                parity = -parity;
+            }
+            lu.swap(k, p);
+            perm.swap(k, p);
+            let pivot = lu[k][k];
+            lo = lo.min(pivot.abs());
+            hi = hi.max(pivot.abs());
+            if pivot == 0.0 || !pivot.is_finite() {
+                lo = 0.0;
+                break;
+            }
+            let inv = 1.0 / pivot;
+            let pivot_row = lu[k];
+            // Fixed trip counts (with a test inside) let the compiler unroll the loops and drop
+            // the bounds checks; the skipped entries cost nothing measurable.
+            for (r, row) in lu.iter_mut().enumerate() {
+                if r > k {
+                    let f = row[k] * inv;
+                    row[k] = f;
+                    for c in 0..6 {
+                        if c > k {
+                            row[c] -= f * pivot_row[c];
+                        }
+                    }
+                }
+            }
+        }
+        Lu {
+            lu,
+            perm,
+            lo,
+            hi,
+            parity,
+        }
+    }
+}
+
+impl Factored6 {
+    /// Factorises `a`; `what` names the matrix in the error when it is singular.
+    pub fn new(a: &Matrix6, what: &'static str) -> Result<Self> {
+        let Lu {
+            lu,
+            perm,
+            lo,
+            hi,
+            parity,
+        } = Lu::new(a);
+        let pivot_ratio = if hi > 0.0 && hi.is_finite() {
+            lo / hi
+        } else {
+            0.0
+        };
+        if !(pivot_ratio >= PIVOT_RATIO_MIN) {
+            return Err(HexaError::Singular {
+                what,
+                measure: if pivot_ratio.is_nan() {
+                    0.0
+                } else {
+                    pivot_ratio
+                },
+                threshold: PIVOT_RATIO_MIN,
+            });
+        }
+        let det_sign = (0..6).fold(parity, |d, k| d * sign(lu[k][k]));
+        Ok(Self {
+            lu,
+            perm,
+            pivot_ratio,
+            det_sign,
+        })
+    }
+
+    /// The sign of `det a` (±1; a factorised matrix is regular), from the factors for free.
+    pub fn det_sign(&self) -> f64 {
+        self.det_sign
+    }
+
+    /// The pivot ratio `min |U_ii| / max |U_ii|` of the factorisation, in (0, 1].
+    pub fn pivot_ratio(&self) -> f64 {
+        self.pivot_ratio
+    }
+
+    /// `a⁻¹ b`, by forward and back substitution.
+    #[inline]
+    pub fn solve(&self, b: &Vector6) -> Vector6 {
+        let lu = &self.lu;
+        let mut y = [0.0; 6];
+        for r in 0..6 {
+            // `perm` only ever holds a permutation of 0..6; `% 6` proves the index in range
+            // to the compiler without a panicking bounds check.
+            let mut s = b[self.perm[r] % 6];
+            for c in 0..6 {
+                if c < r {
+                    s -= lu[r][c] * y[c];
+                }
+            }
+            y[r] = s;
+        }
+        let mut x = [0.0; 6];
+        for r in (0..6).rev() {
+            let mut s = y[r];
+            for c in 0..6 {
+                if c > r {
+                    s -= lu[r][c] * x[c];
+                }
+            }
+            x[r] = s / lu[r][r];
+        }
+        Vector6::from(x)
+    }
+
+    /// `a⁻¹ B` for a 6×6 right-hand side, column by column.
+    #[inline]
+    pub fn solve_matrix(&self, b: &Matrix6) -> Matrix6 {
+        let mut x = Matrix6::zeros();
+        for c in 0..6 {
+            x.set_column(c, &self.solve(&b.column(c).into_owned()));
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn solves_agree_with_nalgebra(a in prop::array::uniform32(-1.0..1.0f64), b in prop::array::uniform6(-1.0..1.0f64)) {
+            // A random 6×6, strictly diagonally dominant so that it is safely regular (the
+            // last 4 entries repeat the first: enough for a generic matrix).
+            let m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == c { 6.0 } else { 0.0 });
+            let b = Vector6::from(b);
+            let f = Factored6::new(&m, "test").unwrap();
+            prop_assert_eq!(f.det_sign(), sign(m.determinant()));
+            let x = f.solve(&b);
+            let reference = m.lu().solve(&b).unwrap();
+            prop_assert!((x - reference).amax() < 1e-13 * (1.0 + reference.amax()));
+            prop_assert!((m * x - b).amax() < 1e-13);
+            let xm = f.solve_matrix(&Matrix6::identity());
+            prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-13);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn determinant_agrees_with_nalgebra(a in prop::array::uniform32(-1.0..1.0f64), s in 0usize..6) {
+            // Any sign: rows permuted by a cyclic shift of s, one row scaled by -1.
+            let mut m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32] + if r == (c + s) % 6 { 3.0 } else { 0.0 });
+            m.row_mut(s).neg_mut();
+            let reference = m.determinant();
+            prop_assert!((determinant6(&m) - reference).abs() < 1e-12 * (1.0 + reference.abs()));
+        }
+    }
+
+    #[test]
+    fn singular_values_agree_with_nalgebra_and_stop_at_their_cap() {
+        let m =
+            Matrix6::from_fn(|r, c| ((r * 7 + c * 3) % 11) as f64 - 5.0 + (r == c) as u8 as f64);
+        let sv = singular_values6(&m, "test").unwrap();
+        assert!((sv - m.singular_values()).amax() < 1e-12 * sv.max());
+        // A NaN entry never converges: the cap ends it with an error, not a hang.
+        let mut bad = m;
+        bad[(2, 3)] = f64::NAN;
+        assert!(matches!(
+            singular_values6(&bad, "test"),
+            Err(HexaError::NotConverged {
+                what: "test",
+                iterations: SVD_ITERATIONS,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn determinant_of_singular_and_non_finite_matrices() {
+        let mut m = Matrix6::identity();
+        m.swap_rows(0, 5);
+        assert_eq!(determinant6(&m), -1.0);
+        m[(2, 2)] = 0.0;
+        assert_eq!(determinant6(&m), 0.0);
+        m[(2, 2)] = f64::NAN;
+        assert!(determinant6(&m).is_nan());
+    }
+
+    #[test]
+    fn pivoting_applies_a_cyclic_permutation_the_right_way_round() {
+        // Row r of m is e_{(r+1) mod 6}: a cyclic permutation, which is not its own inverse.
+        let m = Matrix6::from_fn(|r, c| if c == (r + 1) % 6 { 1.0 } else { 0.0 });
+        let f = Factored6::new(&m, "test").unwrap();
+        let b = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+        assert!((m * f.solve(&b) - b).amax() < 1e-15);
+    }
+
+    #[test]
+    fn pivoting_handles_a_zero_leading_entry() {
+        let mut m = Matrix6::identity();
+        m.swap_rows(0, 5);
+        let f = Factored6::new(&m, "test").unwrap();
+        let b = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+        assert!((m * f.solve(&b) - b).amax() < 1e-15);
+    }
+
+    #[test]
+    fn singular_matrices_are_errors() {
+        let mut m = Matrix6::identity();
+        m[(3, 3)] = 0.0;
+        assert!(matches!(
+            Factored6::new(&m, "x"),
+            Err(HexaError::Singular { what: "x", .. })
+        ));
+        m[(3, 3)] = 1e-15;
+        assert!(
+            matches!(Factored6::new(&m, "x"), Err(HexaError::Singular { measure, .. }) if measure < PIVOT_RATIO_MIN)
+        );
+        m[(3, 3)] = f64::NAN;
+        assert!(Factored6::new(&m, "x").is_err());
+    }
+}

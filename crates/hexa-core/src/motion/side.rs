@@ -1,0 +1,13 @@
+//! Which side of a time a piecewise-smooth input is read from.
+
+/// Which side of a time an input is evaluated on: the limit from after it or from before it.
+/// A step that starts on a breakpoint takes the input's limit from after; a step that ends
+/// on one, from before, so that an input that jumps there is integrated as the piecewise
+/// smooth function it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The limit from after `t` (right limit), also used at every interior stage.
+    After,
+    /// The limit from before `t` (left limit).
+    Before,
+}

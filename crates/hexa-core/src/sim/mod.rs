@@ -1,0 +1,9 @@
+//! Layer 7, simulation of the coupled system (section 9): the RK4 step and the horizon driver
+//! ([`simulate`]), RK4's stability limit ([`stability`]), the voltage inputs ([`input`]: a
+//! grid with zero-order or linear hold, a trajectory's feed-forward, any Rust callable), and
+//! a whole run with its checks, resting start state and record ([`run`]).
+
+pub mod input;
+pub mod run;
+pub mod simulate;
+pub mod stability;
