@@ -136,6 +136,7 @@ bench: build
 	$(VPY) benches/python_overhead.py
 	$(VPY) benches/oracle_vs_rust.py
 	$(VPY) benches/simulate_vs_python.py
+	$(VPY) benches/sim_inputs.py
 
 clean:
 	cargo clean

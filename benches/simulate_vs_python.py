@@ -1,5 +1,5 @@
 """What a user would write instead of `Machine.simulate`: a classical RK4 loop in Python around
-a state derivative, here the numpy oracle's (tests/oracle.py, eqs. 82-96 written from the
+a state derivative, here the numpy oracle's (tests/oracle/drives.py, eqs. 82-96 written from the
 paper) and, for the binding's share, around `Machine.state_derivative` called step by step.
 Same machine, same held voltage, same 10 kHz step; prints the time per RK4 step and the ratios.
 Run with `make bench` or `python benches/simulate_vs_python.py [--quick]`.

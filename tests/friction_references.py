@@ -1,6 +1,6 @@
 """Prints the reference values of the joint friction that the Rust tests hard-code
 (`REFERENCES` in crates/hexa-core/src/dynamics/friction/tests.rs), computed by the numpy
-oracle (oracle.py). From the repository root, after `make build`:
+oracle (tests/oracle/friction.py). From the repository root, after `make build`:
 
     .venv/bin/python tests/friction_references.py
 

@@ -496,7 +496,7 @@ struct Reference {
     qdd: [f64; 6],
 }
 
-/// From the independent numpy oracle, tests/oracle.py: printed by
+/// From the independent numpy oracle, tests/oracle/friction.py: printed by
 /// `.venv/bin/python tests/friction_references.py` (which pytest checks against this block),
 /// that is `inverse_dynamics_details(..., friction=True, JointModel::Coulomb)`, `friction_power` and
 /// `forward_dynamics(..., friction=True)` on `hexapod.Machine.ingersoll(code).to_dict()` with
