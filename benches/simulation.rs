@@ -4,12 +4,13 @@
 use core::ops::ControlFlow;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use hexa_core::control::Input;
 use hexa_core::drives::coupled::{join, state_derivative};
 use hexa_core::drives::feedforward::feedforward;
 use hexa_core::motion::circle::{tilted_circle, DOUBLE_S_9_1};
 use hexa_core::motion::side::Side;
 use hexa_core::motion::trajectory::Trajectory;
-use hexa_core::sim::input::{FeedForwardInput, Grid, Hold, Input};
+use hexa_core::sim::input::{FeedForwardInput, Grid, Hold};
 use hexa_core::sim::run::{run, RunOptions};
 use hexa_core::sim::simulate::{rk4_step, simulate, SimOptions};
 use hexa_core::sim::stability::step_limit;

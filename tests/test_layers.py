@@ -23,7 +23,35 @@ LAYERS = {
     "sim": 7,
     "io": 8,
 }
-PATH = re.compile(r"\bcrate::([a-z_]+)((?:::[a-z_][a-z0-9_]*)*)")
+PATH = re.compile(r"\bcrate::([A-Za-z_]+)((?:::[a-z_][a-z0-9_]*)*)")
+GROUP = re.compile(r"\bcrate::\{([^}]*)\}")
+
+
+def root_items() -> dict[str, str]:
+    """The items the crate root re-exports (`pub use model::machine::{JointCode, Machine};`),
+    by the module they come from: `crate::Machine` is a use of `model`."""
+    lib = (SRC / "lib.rs").read_text()
+    out = {}
+    for module, names in re.findall(
+        r"^pub use ([a-z_]+)(?:::[a-z_]+)*::\{?([A-Za-z_, ]+)\}?;", lib, re.M
+    ):
+        for name in names.split(","):
+            out[name.strip()] = module
+    return out
+
+
+def uses(text: str) -> list[tuple[str, str]]:
+    """Every `crate::first::rest` a text names, `crate::{a::b, c}` groups expanded and root
+    re-exports resolved to their module."""
+    roots = root_items()
+    text = GROUP.sub(lambda g: " ".join(f"crate::{p.strip()}" for p in g.group(1).split(",")), text)
+    out = []
+    for m in PATH.finditer(text):
+        first, rest = m.group(1), m.group(2)
+        if first in roots:
+            first, rest = roots[first], ""
+        out.append((first, rest))
+    return out
 
 
 def sources() -> dict[Path, str]:
@@ -60,8 +88,7 @@ def test_the_top_level_modules_are_the_layers() -> None:
 @pytest.mark.parametrize("rel", sorted(sources()), ids=str)
 def test_a_module_names_only_lower_layers(rel: Path) -> None:
     me = rel.parts[0].removesuffix(".rs")
-    for m in PATH.finditer(sources()[rel]):
-        other = m.group(1)
+    for other, _ in uses(sources()[rel]):
         if other in (me, "nalgebra"):
             continue
         assert other in LAYERS, f"{rel} names crate::{other}"
@@ -71,8 +98,8 @@ def test_a_module_names_only_lower_layers(rel: Path) -> None:
 def test_no_two_files_name_each_other_in_a_circle() -> None:
     edges: dict[Path, set[Path]] = {}
     for rel, text in sources().items():
-        for m in PATH.finditer(text):
-            t = target(m.group(1), m.group(2))
+        for first, rest in uses(text):
+            t = target(first, rest)
             if t is not None and t != rel:
                 edges.setdefault(rel, set()).add(t)
 

@@ -5,6 +5,7 @@ in `cargo test`."""
 
 from __future__ import annotations
 
+import functools
 import tomllib
 from pathlib import Path
 
@@ -35,9 +36,27 @@ def grid(n: int) -> np.ndarray:
     return (j + 1.0) * 0.5 + k * 0.01
 
 
+def interrupted(m: hexapod.Machine) -> hexapod.Record:
+    """The run a callable interrupts (Ctrl-C) at its first stage at or after 5 ms: the
+    record the `KeyboardInterrupt` carries."""
+
+    def v(t: float) -> np.ndarray:
+        if t >= 0.005:
+            raise KeyboardInterrupt
+        return np.full(6, 2.0 * t)
+
+    with pytest.raises(KeyboardInterrupt) as e:
+        m.simulate(0.01, 1e-4, v)
+    record: hexapod.Record = e.value.record  # type: ignore[attr-defined]
+    return record
+
+
+@functools.cache
 def runs() -> dict[str, hexapod.Record]:
     ss = hexapod.Machine.ingersoll("SS")
     circle = tilted_circle("trapezoid")
+    # The voltages that hold home at rest, R i of the current that does.
+    rest = ss.actuator["resistance"] * ss.simulate(1e-4, 1e-4, grid(1)).current[0]
     return {
         "grid_zoh": ss.simulate(0.02, 1e-4, grid(200)),
         "grid_linear": ss.simulate(0.02, 1e-4, grid(201), hold="linear"),
@@ -48,11 +67,14 @@ def runs() -> dict[str, hexapod.Record]:
         "callable_desk": hexapod.Machine.example("desk").simulate(
             0.01, 1e-4, lambda t: np.full(6, 2.0 * t), record_every=7
         ),
+        "stopped": ss.simulate(0.2, 1e-4, np.full((2000, 6), -2000.0), record_every=20),
+        "interrupted": interrupted(ss),
+        "long_at_rest": ss.simulate(1.2, 1e-4, np.tile(rest, (12000, 1)), record_every=1000),
     }
 
 
 @pytest.mark.parametrize("case", sorted(GOLDEN))
 def test_a_python_run_is_the_core_run_bit_for_bit(case: str) -> None:
     r = runs()[case]
-    assert r.status == "ok", r.message
+    assert r.status == GOLDEN[case]["status"], r.message
     assert digest(r) == GOLDEN[case]["digest"], case

@@ -423,3 +423,27 @@ def test_a_malformed_trajectory_recipe_is_a_clean_error() -> None:
         with pytest.raises(hexapod.HexapodError, match=message) as e:
             rebuild(steps)
         assert e.value.argument == "steps"
+
+
+def test_bad_arguments_are_said_in_the_order_of_the_run_s_needs() -> None:
+    # The tables first, then dt and t_end, then the counts, then the shapes: a bad dt is
+    # named as dt even with a grid whose length the bad dt makes meaningless.
+    m = hexapod.Machine.ingersoll("SS")
+    for dt, t_end in [(0.0, 0.01), (-1e-4, 0.01), (1e-4, float("nan"))]:
+        with pytest.raises(hexapod.HexapodError) as e:
+            m.simulate(t_end, dt, np.zeros((100, 6)))
+        assert e.value.argument == ("dt" if dt <= 0 else "t_end"), e.value
+    d = m.to_dict()
+    del d["actuator"]
+    bare = hexapod.Machine.from_dict(d)
+    for kwargs in [
+        {"voltage": np.zeros((3, 6))},
+        {"voltage": np.zeros((100, 6)), "x0": [np.nan] * 18},
+    ]:
+        with pytest.raises(hexapod.MissingTableError):
+            bare.simulate(0.01, 1e-4, **kwargs)
+    d = m.to_dict()
+    del d["friction"]
+    frictionless = hexapod.Machine.from_dict(d)
+    with pytest.raises(hexapod.MissingTableError):
+        frictionless.simulate(0.01, -1.0, trajectory.tilted_circle(), feedforward_friction=True)

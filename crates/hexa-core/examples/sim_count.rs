@@ -12,10 +12,11 @@
 
 use core::ops::ControlFlow;
 
+use hexa_core::control::Input;
 use hexa_core::drives::feedforward::feedforward;
 use hexa_core::motion::circle::{tilted_circle, DOUBLE_S_9_1};
 use hexa_core::motion::side::Side;
-use hexa_core::sim::input::{FeedForwardInput, Grid, Hold, Input};
+use hexa_core::sim::input::{FeedForwardInput, Grid, Hold};
 use hexa_core::sim::run::{run, RunOptions};
 use hexa_core::{JointCode, JointModel, Machine, Vector6};
 

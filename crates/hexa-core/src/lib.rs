@@ -1,8 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-// The modules are the crate's layers, each using only those above it in this list (the
-// crate README draws them); every module has one path, and only items are re-exported here.
+// The modules are the crate's layers, each using only lower layers (the crate README lists
+// them in order); every module has one path, and only items are re-exported here.
 pub mod control;
 pub mod drives;
 pub mod dynamics;

@@ -212,6 +212,9 @@ impl PyMachine {
         )?;
         let m = edit(m, "actuator", actuator, Machine::with_actuator)?;
         let m = edit(m, "limits", limits, Machine::with_limits)?;
+        if payload.is_some() {
+            m.require_mass("replace").py_err(py)?;
+        }
         let m = edit(m, "payload", payload, |m, p: PayloadFile| p.apply(m))?;
         warned(py, m)
     }

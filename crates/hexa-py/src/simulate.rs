@@ -3,10 +3,11 @@
 
 use core::ops::ControlFlow;
 
+use hexa_core::control::{FnInput, Input};
 use hexa_core::drives::coupled::{split, State};
 use hexa_core::motion::side::Side;
-use hexa_core::sim::input::{FeedForwardInput, FnInput, Grid, Hold, Input};
-use hexa_core::sim::run::{at_rest, run, RunOptions};
+use hexa_core::sim::input::{FeedForwardInput, Grid, Hold};
+use hexa_core::sim::run::{at_rest, check_horizon, check_tables, check_times, run, RunOptions};
 use hexa_core::{HexaError, Vector6};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -150,18 +151,25 @@ impl PyMachine {
         progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyRecord> {
         let m = &self.inner;
-        let hold = Hold::parse(hold).ok_or_else(|| {
-            invalid_argument(
-                py,
-                "hold",
-                format!("expected \"zoh\" or \"linear\", got {hold:?}"),
-            )
-        })?;
+        // Said in this order: the tables the run needs, the times, the counts, then the
+        // arguments' shapes (the core checks them all again, for its Rust callers).
+        let joints = joint_model(friction);
+        let ff_joints = joint_model(feedforward_friction.unwrap_or(friction));
+        check_tables(m, joints, Some(ff_joints)).py_err(py)?;
+        check_times(t_end, dt).py_err(py)?;
         let record_every = usize::try_from(record_every).map_err(|_| {
             invalid_argument(
                 py,
                 "record_every",
                 format!("must be an integer >= 1, got {record_every}"),
+            )
+        })?;
+        check_horizon(t_end, dt, record_every).py_err(py)?;
+        let hold = Hold::parse(hold).ok_or_else(|| {
+            invalid_argument(
+                py,
+                "hold",
+                format!("expected \"zoh\" or \"linear\", got {hold:?}"),
             )
         })?;
         let traj = voltage
@@ -210,7 +218,7 @@ impl PyMachine {
             t_end,
             dt,
             record_every,
-            joints: joint_model(friction),
+            joints,
             x0,
             breakpoints: bps.as_deref(),
         };
@@ -218,8 +226,7 @@ impl PyMachine {
         // the run ends after the last whole step, and a KeyboardInterrupt carries the record.
         let mut raised: Option<PyErr> = None;
         let outcome = if let Some(tr) = &traj {
-            let ff = joint_model(feedforward_friction.unwrap_or(friction));
-            let mut input = FeedForwardInput::new(tr, ff);
+            let mut input = FeedForwardInput::new(tr, ff_joints);
             run_detached(py, m, &opts, &mut input, progress, &mut raised)
         } else if callable {
             let mut input = FnInput(|t: f64, _: Side| {

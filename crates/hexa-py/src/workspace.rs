@@ -4,7 +4,7 @@
 use core::ops::ControlFlow;
 
 use hexa_core::kinematics::workspace::{
-    half_base_radius, report, rotation_range, slice, Workspace, WorkspaceReport,
+    check_slice, half_base_radius, report, rotation_range, slice, Workspace, WorkspaceReport,
 };
 use hexa_core::{Vector3, Vector6};
 use numpy::prelude::*;
@@ -141,7 +141,9 @@ impl PyMachine {
             .map(Vector3::from)
             .unwrap_or_else(|| home.fixed_rows::<3>(3).into_owned());
         let half_width = half_width.unwrap_or_else(|| half_base_radius(m));
-        // Said as every other argument's non-finite element is (the core checks them too).
+        // The grid's shape first, then the pose, said as every other argument's non-finite
+        // element is (the core checks them all again).
+        check_slice((a, b), half_width, n).py_err(py)?;
         for (name, v) in [("center", &c), ("angles", &ang)] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return Err(crate::errors::non_finite(py, name, None, k, v[k]));

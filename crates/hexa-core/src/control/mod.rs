@@ -1,4 +1,50 @@
-//! Layer 6, control in the loop: controllers that read the simulated machine's sensors and
-//! set its drives' voltages. Empty in this version: a controller plugs into the simulator
-//! through `sim::input::Input`, the seam this layer will fill (PID and computed torque are
-//! planned).
+//! Layer 6, control in the loop: what sets the drives' voltages while the machine is
+//! simulated. [`Input`] is the seam: the simulator (`sim`) asks it for the six motor
+//! voltages at every RK4 stage; voltage grids and a trajectory's feed-forward
+//! (`sim::input`), any closure ([`FnInput`]) and the controllers of this layer, which read
+//! the simulated machine's sensors, implement it. The controllers (PID, computed torque) are
+//! planned; this version has the seam.
+
+use crate::drives::coupled::State;
+use crate::error::Result;
+use crate::math::types::Vector6;
+use crate::model::machine::Machine;
+use crate::motion::side::Side;
+
+/// A voltage input of a simulation.
+pub trait Input {
+    /// The six motor voltages, V, at time `t`, its limit from `side` where the input jumps.
+    /// Called at every RK4 stage time in increasing order of steps (within a step: `t`,
+    /// `t + dt/2` twice, `t + dt` from before), and after the run once more at the time of any
+    /// recorded row no stage saw (the start of a run that stops there).
+    /// [`crate::HexaError::Interrupted`] ends the run after its last whole step, keeping its record;
+    /// any other error stops it.
+    fn voltage(&mut self, m: &Machine, t: f64, side: Side) -> Result<Vector6>;
+
+    /// The times at which the input jumps or loses smoothness: a step ends on each.
+    fn breakpoints(&self) -> &[f64] {
+        &[]
+    }
+
+    /// The state a run starts from when it is given none; `None`: home at rest
+    /// (`sim::run::at_rest`).
+    fn start(&mut self, _m: &Machine) -> Result<Option<State>> {
+        Ok(None)
+    }
+
+    /// Checks, before the run, what the input needs of the machine and of the horizon
+    /// `[0, t_end]` on the grid of `dt`.
+    fn prepare(&mut self, _m: &Machine, _t_end: f64, _dt: f64) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Any closure `v(t, side)` as an [`Input`].
+#[derive(Debug, Clone, Copy)]
+pub struct FnInput<F>(pub F);
+
+impl<F: FnMut(f64, Side) -> Result<Vector6>> Input for FnInput<F> {
+    fn voltage(&mut self, _m: &Machine, t: f64, side: Side) -> Result<Vector6> {
+        (self.0)(t, side)
+    }
+}

@@ -177,20 +177,9 @@ pub fn half_base_radius(m: &Machine) -> f64 {
     0.5 * b.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max)
 }
 
-/// The workspace on a plane ([`Slice`]); `observe(fraction done)` is called between bands of
-/// rows (about 20 000 points each), and `ControlFlow::Break` stops it there with
-/// [`HexaError::Interrupted`]. Errors: `axes` not two different world axes, `half_width` not
-/// positive and finite, `n` outside 2 to [`SLICE_POINTS_MAX`], non-finite `center` or
-/// `angles`.
-pub fn slice(
-    m: &Machine,
-    axes: (usize, usize),
-    half_width: f64,
-    n: usize,
-    center: &Vector3,
-    angles: &Vector3,
-    observe: &mut dyn FnMut(f64) -> core::ops::ControlFlow<()>,
-) -> Result<Slice> {
+/// The shape of a [`slice()`]: `axes` two different world axes, `half_width` positive and
+/// finite, `n` from 2 to [`SLICE_POINTS_MAX`].
+pub fn check_slice(axes: (usize, usize), half_width: f64, n: usize) -> Result<()> {
     let bad =
         |argument: &'static str, message: String| HexaError::InvalidArgument { argument, message };
     let (a, b) = axes;
@@ -207,6 +196,25 @@ pub fn slice(
             format!("must be 2 to {SLICE_POINTS_MAX}, got {n}"),
         ));
     }
+    Ok(())
+}
+
+/// The workspace on a plane ([`Slice`]); `observe(fraction done)` is called between bands of
+/// rows (about 20 000 points each), and `ControlFlow::Break` stops it there with
+/// [`HexaError::Interrupted`]. Errors: `axes` not two different world axes, `half_width` not
+/// positive and finite, `n` outside 2 to [`SLICE_POINTS_MAX`], non-finite `center` or
+/// `angles`.
+pub fn slice(
+    m: &Machine,
+    axes: (usize, usize),
+    half_width: f64,
+    n: usize,
+    center: &Vector3,
+    angles: &Vector3,
+    observe: &mut dyn FnMut(f64) -> core::ops::ControlFlow<()>,
+) -> Result<Slice> {
+    check_slice(axes, half_width, n)?;
+    let (a, b) = axes;
     check_finite("center", center)?;
     check_finite("angles", angles)?;
     let ws = Workspace::new(m)?;

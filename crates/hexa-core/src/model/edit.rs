@@ -6,7 +6,7 @@
 use crate::error::{HexaError, Result};
 use crate::math::types::{Matrix3, Vector3};
 use crate::model::machine::{Actuator, Friction, Limits, Machine, MASS_TABLES};
-use crate::model::rules::check_fields;
+use crate::model::rules::{check_fields, check_inertia};
 
 impl Machine {
     fn checked(self) -> Result<Machine> {
@@ -62,6 +62,7 @@ impl Machine {
         if !inertia.iter().all(|x| x.is_finite()) {
             return Err(bad("inertia", "not finite".to_owned()));
         }
+        check_inertia("payload.inertia", inertia, false)?;
         let total = mp.platform_mass + mass;
         let c = (mp.platform_com * mp.platform_mass + com * mass) / total;
         // The inertia about `c` of a body of mass `m` whose centre is `d` from it.
@@ -160,13 +161,23 @@ mod tests {
             .with_payload(-1.0, &Vector3::zeros(), &Matrix3::zeros())
             .unwrap_err();
         assert!(matches!(&e, HexaError::MachineFile { field, .. } if field == "payload.mass"));
-        // An inertia that is no rigid body's.
+        // Inertias that are no rigid body's: asymmetric, negative, against the triangle
+        // inequality; each named as the payload's, before it is combined.
+        for bad in [
+            Matrix3::new(1.0, 5.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+            Matrix3::from_diagonal(&Vector3::new(-0.5, 0.0, 0.0)),
+            Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, 10.0)),
+        ] {
+            let e = m.with_payload(10.0, &Vector3::zeros(), &bad).unwrap_err();
+            assert!(
+                matches!(&e, HexaError::MachineFile { field, .. } if field == "payload.inertia"),
+                "{e}"
+            );
+        }
+        // Two rigid bodies make one; what can still fail is the combination overflowing,
+        // said as the platform's field with the payload named.
         let e = m
-            .with_payload(
-                1.0,
-                &Vector3::zeros(),
-                &Matrix3::from_diagonal(&Vector3::new(-100.0, 0.0, 0.0)),
-            )
+            .with_payload(1e308, &Vector3::new(10.0, 0.0, 0.0), &Matrix3::zeros())
             .unwrap_err();
         assert!(e.to_string().contains("with the payload"), "{e}");
     }

@@ -5,7 +5,7 @@
 //! `kinematics::assembly`'s.
 
 use crate::error::{HexaError, Result};
-use crate::math::types::{Vector3, N_STRUTS};
+use crate::math::types::{Matrix3, Vector3, N_STRUTS};
 use crate::model::machine::{Friction, JointCode, LengthUnit, Machine, MassProperties, StrutPart};
 
 pub(crate) fn field_err(field: impl Into<String>, message: impl Into<String>) -> HexaError {
@@ -182,10 +182,19 @@ fn check_mass(mp: &MassProperties) -> Result<()> {
             finite(&format!("platform.inertia[{r}][{c}]"), i[(r, c)])?;
         }
     }
+    check_inertia("platform.inertia", i, true)?;
+    check_part("struts.part1", &mp.part1, "com_from_platform_joint")?;
+    check_part("struts.part2", &mp.part2, "com_from_base_joint")
+}
+
+/// A rigid body's inertia `i` (finite): symmetric, positive definite (`definite`; else
+/// semi-definite, as a point mass's zero inertia is), its principal moments obeying the
+/// triangle inequality `I1 + I2 >= I3`. `field` is named in the error.
+pub(crate) fn check_inertia(field: &str, i: &Matrix3, definite: bool) -> Result<()> {
     let asym = (i - i.transpose()).abs().max();
     if asym > 1e-12 * i.abs().max() {
         return Err(field_err(
-            "platform.inertia",
+            field,
             format!("must be symmetric (largest asymmetry {asym:e})"),
         ));
     }
@@ -193,30 +202,35 @@ fn check_mass(mp: &MassProperties) -> Result<()> {
     let eig = nalgebra::SymmetricEigen::try_new(*i, f64::EPSILON, EIGEN_ITERATIONS)
         .ok_or_else(|| {
             field_err(
-                "platform.inertia",
+                field,
                 format!("its eigenvalues did not converge in {EIGEN_ITERATIONS} iterations"),
             )
         })?
         .eigenvalues;
     let (lo, hi) = (eig.min(), eig.max());
-    if !(lo > 0.0) {
+    if definite && !(lo > 0.0) {
         return Err(field_err(
-            "platform.inertia",
+            field,
             format!("must be positive definite (smallest eigenvalue {lo:e})"),
+        ));
+    }
+    if !definite && !(lo >= -1e-12 * hi.abs()) {
+        return Err(field_err(
+            field,
+            format!("must be positive semi-definite (smallest eigenvalue {lo:e})"),
         ));
     }
     // A rigid body's principal moments obey the triangle inequality I1 + I2 >= I3.
     if eig.sum() < 2.0 * hi * (1.0 - 1e-12) {
         return Err(field_err(
-            "platform.inertia",
+            field,
             format!(
                 "principal moments {:?} violate the triangle inequality of a rigid body",
                 eig.as_slice()
             ),
         ));
     }
-    check_part("struts.part1", &mp.part1, "com_from_platform_joint")?;
-    check_part("struts.part2", &mp.part2, "com_from_base_joint")
+    Ok(())
 }
 
 /// Two struts joining the same base point to the same platform point are one strut twice:

@@ -1,9 +1,9 @@
-//! The voltage inputs of a simulation: what sets the six motor voltages at every RK4 stage.
-//!
-//! [`Input`] is the seam: a voltage grid held or interpolated ([`Grid`]), a trajectory's
-//! exact feed-forward ([`FeedForwardInput`]), any Rust closure ([`FnInput`]), and the
-//! controllers of the `control` layer implement it.
+//! The voltage inputs of a simulation that are not controllers: a voltage grid held or
+//! interpolated ([`Grid`]) and a trajectory's exact feed-forward ([`FeedForwardInput`]).
+//! Both implement `control::Input`, the seam every input plugs into (a closure through
+//! `control::FnInput`, a controller of the `control` layer directly).
 
+use crate::control::Input;
 use crate::drives::coupled::{join, State};
 use crate::drives::feedforward::feedforward_at;
 use crate::dynamics::joints::JointModel;
@@ -12,32 +12,6 @@ use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
 use crate::motion::trajectory::{Sample, Trajectory};
-
-/// A voltage input of a simulation.
-pub trait Input {
-    /// The six motor voltages, V, at time `t`, its limit from `side` where the input jumps.
-    /// Called at every RK4 stage time in increasing order of steps (within a step: `t`,
-    /// `t + dt/2` twice, `t + dt` from before). [`HexaError::Interrupted`] ends the run after
-    /// its last whole step, keeping its record; any other error stops it.
-    fn voltage(&mut self, m: &Machine, t: f64, side: Side) -> Result<Vector6>;
-
-    /// The times at which the input jumps or loses smoothness: a step ends on each.
-    fn breakpoints(&self) -> &[f64] {
-        &[]
-    }
-
-    /// The state a run starts from when it is given none; `None`: home at rest
-    /// (`sim::run::at_rest`).
-    fn start(&mut self, _m: &Machine) -> Result<Option<State>> {
-        Ok(None)
-    }
-
-    /// Checks, before the run, what the input needs of the machine and of the horizon
-    /// `[0, t_end]` on the grid of `dt`.
-    fn prepare(&mut self, _m: &Machine, _t_end: f64, _dt: f64) -> Result<()> {
-        Ok(())
-    }
-}
 
 /// How a [`Grid`] turns its rows into a voltage between grid times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -189,8 +163,9 @@ pub struct FeedForwardInput<'a> {
     traj: &'a Trajectory,
     joints: JointModel,
     breakpoints: Vec<f64>,
-    /// The last two evaluations: the time, the sample there and its voltage.
-    cache: [Option<(f64, Sample, Vector6)>; 2],
+    /// The last two evaluations: the machine's address, the time, the sample there and its
+    /// voltage.
+    cache: [Option<(usize, f64, Sample, Vector6)>; 2],
     next: usize,
 }
 
@@ -223,16 +198,17 @@ fn same_bits(a: &Sample, b: &Sample) -> bool {
 impl Input for FeedForwardInput<'_> {
     fn voltage(&mut self, m: &Machine, t: f64, side: Side) -> Result<Vector6> {
         let s = self.traj.sample(t, side);
-        if let Some((_, _, v)) = self
+        let at = core::ptr::from_ref(m) as usize;
+        if let Some((.., v)) = self
             .cache
             .iter()
             .flatten()
-            .find(|(tc, sc, _)| *tc == t && same_bits(sc, &s))
+            .find(|(mc, tc, sc, _)| *mc == at && *tc == t && same_bits(sc, &s))
         {
             return Ok(*v);
         }
         let v = feedforward_at(m, &s, self.joints)?.voltage;
-        self.cache[self.next] = Some((t, s, v));
+        self.cache[self.next] = Some((at, t, s, v));
         self.next = 1 - self.next;
         Ok(v)
     }
@@ -248,19 +224,11 @@ impl Input for FeedForwardInput<'_> {
     }
 
     fn prepare(&mut self, m: &Machine, _t_end: f64, _dt: f64) -> Result<()> {
+        // A new run: nothing of an earlier one's (whose machine may be gone) is reused.
+        self.cache = [None, None];
         if self.joints == JointModel::Coulomb {
             m.require_friction("simulate")?;
         }
         Ok(())
-    }
-}
-
-/// Any closure `v(t, side)` as an [`Input`].
-#[derive(Debug, Clone, Copy)]
-pub struct FnInput<F>(pub F);
-
-impl<F: FnMut(f64, Side) -> Result<Vector6>> Input for FnInput<F> {
-    fn voltage(&mut self, _m: &Machine, t: f64, side: Side) -> Result<Vector6> {
-        (self.0)(t, side)
     }
 }

@@ -4,6 +4,7 @@
 
 use core::ops::ControlFlow;
 
+use crate::control::Input;
 use crate::drives::actuator::Drive;
 use crate::drives::coupled::{join, State};
 use crate::dynamics::{inverse_dynamics, JointModel};
@@ -12,7 +13,6 @@ use crate::kinematics::inverse::lengths;
 use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
-use crate::sim::input::Input;
 use crate::sim::simulate::{SimOptions, Stepper, MAX_STEPS};
 
 /// Most rows one record may hold (10⁸, 14 GB of states).
@@ -67,8 +67,8 @@ pub struct Record {
     pub t: Vec<f64>,
     /// States `(q, q̇, i)`.
     pub x: Vec<State>,
-    /// Voltages, V (NaN where none was applied: the last row of a run the input
-    /// interrupted).
+    /// Voltages, V (NaN where none was applied: a row whose time the input interrupted
+    /// before it was asked).
     pub voltage: Vec<Vector6>,
     /// How the run ended.
     pub status: Status,
@@ -122,11 +122,31 @@ fn bad(argument: &'static str, message: String) -> HexaError {
     HexaError::InvalidArgument { argument, message }
 }
 
+/// What a run of `m` needs of its tables: mass properties, `[actuator]`, and `[friction]`
+/// for Coulomb joints in the run (`joints`) or in its feed-forward input (`input_joints`).
+pub fn check_tables(
+    m: &Machine,
+    joints: JointModel,
+    input_joints: Option<JointModel>,
+) -> Result<()> {
+    Drive::of(m, "simulate")?;
+    m.require_mass("simulate")?;
+    if joints == JointModel::Coulomb || input_joints == Some(JointModel::Coulomb) {
+        m.require_friction("simulate")?;
+    }
+    Ok(())
+}
+
+/// `dt` and `t_end` positive and finite.
+pub fn check_times(t_end: f64, dt: f64) -> Result<()> {
+    check_positive("dt", dt)?;
+    check_positive("t_end", t_end)
+}
+
 /// The number of grid steps of a run to `t_end` with steps of `dt`, or the error that names
 /// the bad one (before any computation).
 pub fn check_horizon(t_end: f64, dt: f64, record_every: usize) -> Result<usize> {
-    check_positive("dt", dt)?;
-    check_positive("t_end", t_end)?;
+    check_times(t_end, dt)?;
     if record_every == 0 {
         return Err(bad(
             "record_every",
@@ -184,6 +204,15 @@ impl Voltages {
     }
 }
 
+/// The voltage at the start of a run that stops there, or NaN where the input interrupts
+/// (Ctrl-C in a callable): the record is kept either way.
+fn asked(v: Result<Vector6>) -> Result<Vector6> {
+    match v {
+        Err(HexaError::Interrupted) => Ok(Vector6::from_element(f64::NAN)),
+        v => v,
+    }
+}
+
 /// Whether a step's error is the caller's (a bad argument, a bad voltage, a missing table),
 /// raised, rather than the state's, which ends the record.
 fn refused(e: &HexaError) -> bool {
@@ -213,11 +242,7 @@ pub fn run(
     input: &mut dyn Input,
     observe: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<Record> {
-    Drive::of(m, "simulate")?;
-    m.require_mass("simulate")?;
-    if opts.joints == JointModel::Coulomb {
-        m.require_friction("simulate")?;
-    }
+    check_tables(m, opts.joints, None)?;
     let steps = check_horizon(opts.t_end, opts.dt, opts.record_every)?;
     input.prepare(m, opts.t_end, opts.dt)?;
     let x0 = match opts.x0 {
@@ -248,7 +273,7 @@ pub fn run(
         // A start state the model cannot describe (beyond the stroke, singular) is a run
         // that stops at once: its record is the start, with the voltage there.
         Err(stop) => {
-            let voltage = vec![input.voltage(m, 0.0, Side::After)?];
+            let voltage = vec![asked(input.voltage(m, 0.0, Side::After))?];
             return Ok(Record {
                 t: vec![0.0],
                 x: vec![x0],
@@ -261,7 +286,9 @@ pub fn run(
         }
     };
     debug_assert_eq!(stepper.steps(), steps);
-    let rows = steps / opts.record_every + 2;
+    // Grown as rows come, from at most 2¹⁶ reserved: a long run that stops early (or a
+    // `record_every` just under the row limit) does not hold gigabytes it never fills.
+    let rows = (steps / opts.record_every + 2).min(1 << 16);
     let mut t = Vec::with_capacity(rows);
     let mut x = Vec::with_capacity(rows);
     let mut seen = Voltages {
@@ -341,7 +368,14 @@ pub fn run(
     if !by_input {
         for (k, v) in voltage.iter_mut().enumerate() {
             if v.iter().any(|e| e.is_nan()) {
-                *v = input.voltage(m, t[k], Side::After)?;
+                match input.voltage(m, t[k], Side::After) {
+                    Ok(u) => *v = u,
+                    Err(HexaError::Interrupted) => {
+                        status = Status::Interrupted;
+                        break;
+                    }
+                    Err(e) => return Err(e),
+                }
             }
         }
     }
@@ -359,9 +393,10 @@ mod tests {
     //! bit of the record (times, states, voltages, status) with tests/data/simulations.toml,
     //! so that Python and Rust get the same numbers bit for bit.
     use super::*;
+    use crate::control::FnInput;
     use crate::io::examples::example;
     use crate::motion::circle::{tilted_circle, TRAPEZOID_9_1};
-    use crate::sim::input::{FeedForwardInput, FnInput, Grid, Hold};
+    use crate::sim::input::{FeedForwardInput, Grid, Hold};
     use crate::JointCode;
 
     const GOLDEN: &str = include_str!("../../../../tests/data/simulations.toml");
@@ -385,9 +420,9 @@ mod tests {
         format!("{h:016x}")
     }
 
-    fn golden(case: &str) -> String {
+    fn golden(case: &str, key: &str) -> String {
         let table: toml::Table = toml::from_str(GOLDEN).unwrap();
-        table[case]["digest"].as_str().unwrap().to_owned()
+        table[case][key].as_str().unwrap().to_owned()
     }
 
     /// The grid of the parity cases: `v[k][j] = (j + 1) / 2 + k / 100` V.
@@ -459,17 +494,46 @@ mod tests {
         let mut wave = FnInput(|t: f64, _| Ok(Vector6::from_element(2.0 * t)));
         let r = go(&desk, &opts(0.01, 1e-4, 7, free), &mut wave);
         out.push(("callable_desk", r));
+        // A run that leaves the stroke, one a callable interrupts, one past 10⁴ steps.
+        let down = vec![Vector6::from_element(-2000.0); 2000];
+        let r = go(
+            &ss,
+            &opts(0.2, 1e-4, 20, free),
+            &mut Grid::new(&down, 1e-4, Hold::Zoh).unwrap(),
+        );
+        out.push(("stopped", r));
+        let mut until = FnInput(|t: f64, _| {
+            if t >= 0.005 {
+                Err(HexaError::Interrupted)
+            } else {
+                Ok(Vector6::from_element(2.0 * t))
+            }
+        });
+        out.push((
+            "interrupted",
+            go(&ss, &opts(0.01, 1e-4, 1, free), &mut until),
+        ));
+        let rest = at_rest(&ss).unwrap().fixed_rows::<6>(12).into_owned()
+            * ss.actuator().unwrap().resistance;
+        let held = vec![rest; 12_000];
+        let r = go(
+            &ss,
+            &opts(1.2, 1e-4, 1000, free),
+            &mut Grid::new(&held, 1e-4, Hold::Zoh).unwrap(),
+        );
+        out.push(("long_at_rest", r));
         for (name, r) in &out {
             assert!(r.t.len() > 2, "{name}: {:?}", r.status);
             println!(
-                "[{name}]\ndigest = \"{}\"  # {} rows, {}",
+                "[{name}]\ndigest = \"{}\"  # {} rows\nstatus = \"{}\"",
                 digest(r),
                 r.t.len(),
                 r.status_name()
             );
         }
         for (name, r) in &out {
-            assert_eq!(digest(r), golden(name), "{name}");
+            assert_eq!(digest(r), golden(name, "digest"), "{name}");
+            assert_eq!(r.status_name(), golden(name, "status"), "{name}");
         }
     }
 
