@@ -9,7 +9,7 @@ leading axis.
 
 import os
 from collections.abc import Callable, Iterator, KeysView
-from typing import Any, ClassVar, Literal, TypeAlias, final
+from typing import Any, ClassVar, Literal, Protocol, TypeAlias, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,6 +19,7 @@ __all__ = [
     "EXAMPLES",
     "WORKSPACE_REASONS",
     "ActuatorModel",
+    "ComputedTorque",
     "DegenerateStrutError",
     "FkResult",
     "HexapodError",
@@ -29,8 +30,11 @@ __all__ = [
     "MachineWarning",
     "MissingTableError",
     "NotConvergedError",
+    "Pid",
+    "PidDesign",
     "Record",
     "SingularError",
+    "Sensors",
     "SingularityReport",
     "StepLimit",
     "StrutOutOfRangeError",
@@ -38,6 +42,7 @@ __all__ = [
     "UJointSingularError",
     "WorkspaceReport",
     "__version__",
+    "design_pid",
     "tilted_circle_placement",
 ]
 
@@ -214,7 +219,7 @@ class Machine:
         self,
         t_end: float,
         dt: float,
-        voltage: Trajectory | ArrayLike | Callable[[float], ArrayLike],
+        voltage: Trajectory | ArrayLike | Callable[[float], ArrayLike] | None = None,
         x0: ArrayLike | None = None,
         hold: Literal["zoh", "linear"] = "zoh",
         breakpoints: ArrayLike | None = None,
@@ -222,6 +227,11 @@ class Machine:
         friction: bool = False,
         feedforward_friction: bool | None = None,
         progress: Callable[[float], object] | None = None,
+        *,
+        controller: Pid | ComputedTorque | _PythonController | None = None,
+        reference: Trajectory | None = None,
+        sensors: Sensors | None = None,
+        delay: int = 0,
     ) -> Record: ...
 
 @final
@@ -624,3 +634,139 @@ class UJointSingularError(HexapodError):
     strut: int
     measure: float
     threshold: float
+
+class _PythonController(Protocol):
+    """A controller written in Python (`hexapod.control.Controller`)."""
+
+    @property
+    def period(self) -> float: ...
+    def update(
+        self,
+        t: float,
+        lengths: NDArray[np.float64],
+        length_rates: NDArray[np.float64],
+        currents: NDArray[np.float64],
+    ) -> ArrayLike: ...
+
+@final
+class Sensors:
+    """Strut-length encoders, strut rates, motor currents, seeded noise and a delay."""
+
+    def __new__(
+        cls,
+        resolution: float = 0.0,
+        rates: Literal["ideal", "difference"] = "ideal",
+        length_noise: float = 0.0,
+        rate_noise: float = 0.0,
+        current_noise: float = 0.0,
+        seed: int = 0,
+        delay: int = 0,
+    ) -> Sensors: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def rates(self) -> Literal["ideal", "difference"]: ...
+    @property
+    def length_noise(self) -> float: ...
+    @property
+    def rate_noise(self) -> float: ...
+    @property
+    def current_noise(self) -> float: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def delay(self) -> int: ...
+
+@final
+class PidDesign:
+    """PID gains from the drive linearized at home, the poles they give, the assumptions."""
+
+    @property
+    def kp(self) -> float: ...
+    @property
+    def ki(self) -> float: ...
+    @property
+    def kd(self) -> float: ...
+    @property
+    def bandwidth(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    @property
+    def inertia(self) -> float: ...
+    @property
+    def inertia_range(self) -> tuple[float, float]: ...
+    @property
+    def modes(self) -> NDArray[np.float64]: ...
+    @property
+    def poles(self) -> NDArray[np.complex128]: ...
+    @property
+    def critically_damped(self) -> bool: ...
+    @property
+    def assumptions(self) -> str: ...
+
+def design_pid(model: Machine, bandwidth: float, damping: float = 0.7) -> PidDesign: ...
+
+_FeedForward: TypeAlias = Literal["none", "drive", "model"]
+
+@final
+class Pid:
+    """A PID per strut on the strut-length error, with feed-forward and anti-windup."""
+
+    def __new__(
+        cls,
+        model: Machine,
+        period: float,
+        kp: ArrayLike,
+        ki: ArrayLike,
+        kd: ArrayLike,
+        feedforward: _FeedForward = "none",
+        friction: bool = False,
+    ) -> Pid: ...
+    @staticmethod
+    def designed(
+        model: Machine,
+        period: float,
+        bandwidth: float,
+        damping: float = 0.7,
+        feedforward: _FeedForward = "none",
+        friction: bool = False,
+    ) -> Pid: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def kp(self) -> NDArray[np.float64]: ...
+    @property
+    def ki(self) -> NDArray[np.float64]: ...
+    @property
+    def kd(self) -> NDArray[np.float64]: ...
+    @property
+    def feedforward(self) -> _FeedForward: ...
+    @property
+    def friction(self) -> bool: ...
+    @property
+    def design(self) -> PidDesign | None: ...
+    @property
+    def model(self) -> Machine: ...
+
+@final
+class ComputedTorque:
+    """Computed torque in task space with a deadbeat current loop."""
+
+    def __new__(
+        cls,
+        model: Machine,
+        period: float,
+        bandwidth: ArrayLike,
+        damping: ArrayLike | None = None,
+        friction: bool = False,
+    ) -> ComputedTorque: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def kp(self) -> NDArray[np.float64]: ...
+    @property
+    def kd(self) -> NDArray[np.float64]: ...
+    @property
+    def friction(self) -> bool: ...
+    @property
+    def model(self) -> Machine: ...

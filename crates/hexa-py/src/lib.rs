@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 
 #[macro_use]
 mod convert;
+mod control;
 mod drives;
 mod dynamics;
 mod errors;
@@ -44,6 +45,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PyActuatorModel>()?;
     m.add_class::<results::PyStepLimit>()?;
     m.add_function(wrap_pyfunction!(trajectory::tilted_circle_placement, m)?)?;
+    m.add_class::<control::PySensors>()?;
+    m.add_class::<control::PyPid>()?;
+    m.add_class::<control::PyPidDesign>()?;
+    m.add_class::<control::PyComputedTorque>()?;
+    m.add_function(wrap_pyfunction!(control::py_design_pid, m)?)?;
     m.add(
         "WORKSPACE_REASONS",
         pyo3::types::PyTuple::new(m.py(), hexa_core::kinematics::workspace::REASONS)?,

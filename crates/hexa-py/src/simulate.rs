@@ -13,6 +13,12 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use hexa_core::control::controller::Controller;
+use hexa_core::control::sensors::Sensors;
+use hexa_core::sim::closed_loop::{run_closed_loop, LoopOptions, LoopRecord};
+use numpy::prelude::*;
+
+use crate::control::{PyComputedTorque, PyController, PyPid, PySensors};
 use crate::convert::{joint_model, rows, Rows};
 use crate::errors::{invalid_argument, non_finite, non_finite_said, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
@@ -134,14 +140,30 @@ impl PyMachine {
     ///
     /// `progress`, a callable, is called with the fraction of the run done (0 to 1) between
     /// chunks of about 10⁴ steps, for a progress bar; an exception it raises stops the run.
-    #[pyo3(signature = (t_end, dt, voltage, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None, progress = None))]
+    ///
+    /// **Closed loop.** With `controller` (a `hexapod.control.Pid` or `ComputedTorque`, or
+    /// any object with `period` and `update(t, lengths, length_rates, currents)` → (6,)
+    /// voltages) instead of `voltage`, this machine is the plant: every `controller.period`
+    /// (a whole number of steps) the `sensors` (default ideal) read it, the controller is
+    /// updated once with the `reference` (a Trajectory at least `t_end` long) at that time,
+    /// and its voltages, `delay` samples late, are held until the next sample and cut by the
+    /// amplifier (`[actuator]`'s `voltage_max`, `current_max`). `x0` defaults to the
+    /// reference's start with the plant's feed-forward current. Rows are per sample
+    /// (`record_every` counts samples) and the end, and add `q_ref`, `position_error` (m),
+    /// `orientation_error` (rad), `command` (the controller's voltages in force) and
+    /// `saturated` ((N, 6) uint8: 1 the voltage limit, 2 the current limit, 3 both, during
+    /// the sample period from the row); `voltage` is the applied one. An exception in a
+    /// Python controller stops the run and is raised with the record up to the last good
+    /// sample as its attribute `record`; a Rust controller's failure (forward kinematics
+    /// not converging) ends the record with status "stopped".
+    #[pyo3(signature = (t_end, dt, voltage = None, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None, progress = None, *, controller = None, reference = None, sensors = None, delay = 0))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         t_end: f64,
         dt: f64,
-        voltage: &Bound<'py, PyAny>,
+        voltage: Option<&Bound<'py, PyAny>>,
         x0: Option<&Bound<'py, PyAny>>,
         hold: &str,
         breakpoints: Option<&Bound<'py, PyAny>>,
@@ -149,8 +171,73 @@ impl PyMachine {
         friction: bool,
         feedforward_friction: Option<bool>,
         progress: Option<&Bound<'py, PyAny>>,
+        controller: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
+        sensors: Option<&Bound<'py, PyAny>>,
+        delay: i64,
     ) -> PyResult<PyRecord> {
         let m = &self.inner;
+        let voltage = match (voltage, controller) {
+            (Some(_), Some(_)) => {
+                return Err(invalid_argument(
+                    py,
+                    "controller",
+                    "give a voltage input or a controller, not both".to_owned(),
+                ))
+            }
+            (None, Some(c)) => {
+                if hold != "zoh" || breakpoints.is_some() || feedforward_friction.is_some() {
+                    let name = if hold != "zoh" {
+                        "hold"
+                    } else if breakpoints.is_some() {
+                        "breakpoints"
+                    } else {
+                        "feedforward_friction"
+                    };
+                    return Err(invalid_argument(
+                        py,
+                        name,
+                        "applies to open-loop voltage inputs only, not with a controller"
+                            .to_owned(),
+                    ));
+                }
+                let args = LoopArgs {
+                    t_end,
+                    dt,
+                    x0,
+                    record_every,
+                    friction,
+                    progress,
+                    reference,
+                    sensors,
+                    delay,
+                };
+                return closed_loop(py, m, c, &args);
+            }
+            (Some(v), None) => v,
+            (None, None) => {
+                return Err(invalid_argument(
+                    py,
+                    "voltage",
+                    "give a voltage input (a Trajectory, an array or a callable) or a                      controller"
+                        .to_owned(),
+                ))
+            }
+        };
+        if reference.is_some() || sensors.is_some() || delay != 0 {
+            let name = if reference.is_some() {
+                "reference"
+            } else if sensors.is_some() {
+                "sensors"
+            } else {
+                "delay"
+            };
+            return Err(invalid_argument(
+                py,
+                name,
+                "applies with a controller only".to_owned(),
+            ));
+        }
         // Said in this order: the tables the run needs, the times, the counts, then the
         // arguments' shapes (the core checks them all again, for its Rust callers).
         let joints = joint_model(friction);
@@ -192,24 +279,7 @@ impl PyMachine {
                 "applies to arrays of voltages only, not to a trajectory or a callable".to_owned(),
             ));
         }
-        let x0: Option<State> = match x0 {
-            None => None,
-            Some(x) => match rows::<18>(x, "x0")? {
-                Rows::One(x) => {
-                    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-                        return Err(non_finite(py, "x0", None, k, x[k]));
-                    }
-                    Some(State::from(x))
-                }
-                Rows::Many(_) => {
-                    return Err(invalid_argument(
-                        py,
-                        "x0",
-                        "expected shape (18,)".to_owned(),
-                    ))
-                }
-            },
-        };
+        let x0 = start_state(py, x0)?;
         let bps: Option<Vec<f64>> = match breakpoints {
             Some(b) => Some(crate::trajectory::times(b, "breakpoints")?.0),
             None => None,
@@ -291,6 +361,225 @@ impl PyMachine {
             }
         }
     }
+}
+
+/// `x0`: (18,), every value finite.
+fn start_state(py: Python<'_>, x0: Option<&Bound<'_, PyAny>>) -> PyResult<Option<State>> {
+    Ok(match x0 {
+        None => None,
+        Some(x) => match rows::<18>(x, "x0")? {
+            Rows::One(x) => {
+                if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(non_finite(py, "x0", None, k, x[k]));
+                }
+                Some(State::from(x))
+            }
+            Rows::Many(_) => {
+                return Err(invalid_argument(
+                    py,
+                    "x0",
+                    "expected shape (18,)".to_owned(),
+                ))
+            }
+        },
+    })
+}
+
+/// The closed-loop arguments of `simulate`.
+struct LoopArgs<'a, 'py> {
+    t_end: f64,
+    dt: f64,
+    x0: Option<&'a Bound<'py, PyAny>>,
+    record_every: i64,
+    friction: bool,
+    progress: Option<&'a Bound<'py, PyAny>>,
+    reference: Option<&'a Bound<'py, PyAny>>,
+    sensors: Option<&'a Bound<'py, PyAny>>,
+    delay: i64,
+}
+
+/// `simulate` with a controller: the arguments converted to `sim::closed_loop`'s, its
+/// record back.
+fn closed_loop<'py>(
+    py: Python<'py>,
+    m: &hexa_core::Machine,
+    controller: &Bound<'py, PyAny>,
+    a: &LoopArgs<'_, 'py>,
+) -> PyResult<PyRecord> {
+    let joints = joint_model(a.friction);
+    check_tables(m, joints, None).py_err(py)?;
+    check_times(a.t_end, a.dt).py_err(py)?;
+    let record_every = usize::try_from(a.record_every).map_err(|_| {
+        invalid_argument(
+            py,
+            "record_every",
+            format!("must be an integer >= 1, got {}", a.record_every),
+        )
+    })?;
+    check_horizon(a.t_end, a.dt, record_every).py_err(py)?;
+    let reference = match a.reference {
+        Some(r) => match r.cast::<crate::trajectory::PyTrajectory>() {
+            Ok(t) => t.get().inner.clone(),
+            Err(_) => {
+                return Err(invalid_argument(
+                    py,
+                    "reference",
+                    format!(
+                        "expected a hexapod Trajectory, got {}",
+                        r.get_type().name()?
+                    ),
+                ))
+            }
+        },
+        None => {
+            return Err(invalid_argument(
+                py,
+                "reference",
+                "a controller needs a reference Trajectory".to_owned(),
+            ))
+        }
+    };
+    let sensors = match a.sensors {
+        None => Sensors::IDEAL,
+        Some(s) => match s.cast::<PySensors>() {
+            Ok(s) => s.get().inner,
+            Err(_) => {
+                return Err(invalid_argument(
+                    py,
+                    "sensors",
+                    format!(
+                        "expected a hexapod.control.Sensors, got {}",
+                        s.get_type().name()?
+                    ),
+                ))
+            }
+        },
+    };
+    let delay = usize::try_from(a.delay).map_err(|_| {
+        invalid_argument(
+            py,
+            "delay",
+            format!("must be an integer >= 0, got {}", a.delay),
+        )
+    })?;
+    let opts = LoopOptions {
+        t_end: a.t_end,
+        dt: a.dt,
+        joints,
+        x0: start_state(py, a.x0)?,
+        sensors,
+        delay,
+        record_every,
+    };
+    let mut raised: Option<PyErr> = None;
+    let outcome = if let Ok(c) = controller.cast::<PyPid>() {
+        let mut c = c.get().inner.clone();
+        loop_detached(py, m, &opts, &reference, &mut c, a.progress, &mut raised)
+    } else if let Ok(c) = controller.cast::<PyComputedTorque>() {
+        let mut c = c.get().inner.clone();
+        loop_detached(py, m, &opts, &reference, &mut c, a.progress, &mut raised)
+    } else {
+        let period = match controller.getattr("period").and_then(|p| p.extract::<f64>()) {
+            Ok(p) => p,
+            Err(_) => {
+                return Err(invalid_argument(
+                    py,
+                    "controller",
+                    "expected a hexapod.control controller or an object with a `period`                      (s, a number) and update(t, lengths, length_rates, currents)"
+                        .to_owned(),
+                ))
+            }
+        };
+        if !controller.hasattr("update")? {
+            return Err(invalid_argument(
+                py,
+                "controller",
+                "has no update(t, lengths, length_rates, currents) method".to_owned(),
+            ));
+        }
+        let mut observed: Option<PyErr> = None;
+        let out = {
+            let mut c = PyController {
+                obj: controller.clone(),
+                period,
+                raised: &mut raised,
+            };
+            run_closed_loop(m, &opts, &reference, &mut c, &mut |f| {
+                observe(py, a.progress, f, &mut observed)
+            })
+        };
+        if let Some(e) = observed {
+            raised.get_or_insert(e);
+        }
+        out
+    };
+    let rec = outcome.py_err(py)?;
+    let record = loop_record(py, m, &rec)?;
+    match raised {
+        None => Ok(record),
+        Some(e) => {
+            e.value(py).setattr("record", Py::new(py, record)?)?;
+            Err(e)
+        }
+    }
+}
+
+/// [`run_closed_loop`] of a Rust controller with the GIL released, taken back only to
+/// observe.
+fn loop_detached(
+    py: Python<'_>,
+    m: &hexa_core::Machine,
+    opts: &LoopOptions,
+    reference: &hexa_core::motion::trajectory::Trajectory,
+    controller: &mut (dyn Controller + Send),
+    progress: Option<&Bound<'_, PyAny>>,
+    raised: &mut Option<PyErr>,
+) -> hexa_core::Result<LoopRecord> {
+    let progress = progress.map(|p| p.clone().unbind());
+    let mut observed: Option<PyErr> = None;
+    let out = py.detach(|| {
+        run_closed_loop(m, opts, reference, controller, &mut |f| {
+            Python::attach(|py| {
+                let p = progress.as_ref().map(|p| p.bind(py));
+                observe(py, p, f, &mut observed)
+            })
+        })
+    });
+    if let Some(e) = observed {
+        raised.get_or_insert(e);
+    }
+    out
+}
+
+/// The record of a closed-loop run as a `Record`.
+fn loop_record(py: Python<'_>, m: &hexa_core::Machine, rec: &LoopRecord) -> PyResult<PyRecord> {
+    let run = &rec.run;
+    let lengths = run.lengths(m);
+    let (position, orientation) = rec.tracking_errors(m);
+    let parts: Vec<(Vector6, Vector6, Vector6)> = run.x.iter().map(split).collect();
+    let col = |f: &dyn Fn(&(Vector6, Vector6, Vector6)) -> Vector6| {
+        let v: Vec<Vector6> = parts.iter().map(f).collect();
+        crate::trajectory::stack(py, &v, false)
+    };
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_slice(py, &run.t))?;
+    d.set_item("q", col(&|r| r.0)?)?;
+    d.set_item("qd", col(&|r| r.1)?)?;
+    d.set_item("current", col(&|r| r.2)?)?;
+    d.set_item("l", crate::trajectory::stack(py, &lengths, false)?)?;
+    d.set_item("q_ref", crate::trajectory::stack(py, &rec.q_ref, false)?)?;
+    d.set_item("position_error", PyArray1::from_vec(py, position))?;
+    d.set_item("orientation_error", PyArray1::from_vec(py, orientation))?;
+    d.set_item("voltage", crate::trajectory::stack(py, &run.voltage, false)?)?;
+    d.set_item("command", crate::trajectory::stack(py, &rec.command, false)?)?;
+    let flags: Vec<u8> = rec.saturated.iter().flatten().copied().collect();
+    d.set_item(
+        "saturated",
+        PyArray1::from_vec(py, flags).reshape([rec.saturated.len(), 6])?,
+    )?;
+    d.set_item("status", run.status_name())?;
+    d.set_item("message", run.message())?;
+    Ok(PyRecord::new(d))
 }
 
 /// Whether the run goes on after `fraction` of it: not after Ctrl-C or an exception of

@@ -1,9 +1,16 @@
 //! Layer 6, control in the loop: what sets the drives' voltages while the machine is
-//! simulated. [`Input`] is the seam: the simulator (`sim`) asks it for the six motor
-//! voltages at every RK4 stage; voltage grids and a trajectory's feed-forward
-//! (`sim::input`), any closure ([`FnInput`]) and the controllers of this layer, which read
-//! the simulated machine's sensors, implement it. The controllers (PID, computed torque) are
-//! planned; this version has the seam.
+//! simulated. Two seams: an open-loop [`Input`], asked for the six motor voltages at every
+//! RK4 stage (voltage grids and a trajectory's feed-forward in `sim::input`, any closure as
+//! [`FnInput`]); and a sampled [`controller::Controller`], which reads the
+//! [`sensors`] every period and whose voltages are held between samples (`sim::closed_loop`
+//! runs it): a [`pid::Pid`] per strut (gains from [`design::design_pid`]) and
+//! [`computed_torque::ComputedTorque`] in task space.
+
+pub mod computed_torque;
+pub mod controller;
+pub mod design;
+pub mod pid;
+pub mod sensors;
 
 use crate::drives::coupled::State;
 use crate::error::Result;

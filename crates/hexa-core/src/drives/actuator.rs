@@ -116,6 +116,8 @@ mod tests {
             back_emf_constant: 0.1 + u[7],
             resistance: 0.5 + u[8],
             inductance: 1e-3 + 1e-2 * u[9],
+            voltage_max: None,
+            current_max: None,
         }
     }
 

@@ -14,11 +14,14 @@
 //! ```
 //!
 //! solved by Cholesky; never a general LU, and no `J = (J⁻¹)⁻¹`. The currents follow eq. 95,
-//! `L di/dt = v − R i − K_b θ̇_m` with `θ̇_m = (2π n/p) l̇` (eq. 96). Tests check the result
-//! against eq. 86 (joint space) and eq. 90 as printed.
+//! `L di/dt = v − R i − K_b θ̇_m` with `θ̇_m = (2π n/p) l̇` (eq. 96), `v` the voltage the
+//! amplifier applies for the command (its limits, `[actuator]`'s optional `voltage_max` and
+//! `current_max`: [`crate::drives::amplifier`]). Tests check the result against eq. 86
+//! (joint space) and eq. 90 as printed.
 //!
 
 use crate::drives::actuator::Drive;
+use crate::drives::amplifier::Amplifier;
 use crate::dynamics::friction::accelerations_with_friction;
 use crate::dynamics::joints::{FrictionSolution, JointModel};
 use crate::dynamics::rigid::{factor_mass, generalized_forces_at, mass_matrix_at};
@@ -67,6 +70,10 @@ pub struct CoupledState {
     pub force: Vector6,
     /// The joint friction, with [`JointModel::Coulomb`].
     pub friction: Option<FrictionSolution>,
+    /// The voltages applied, V: the command, cut by the amplifier's limits.
+    pub voltage: Vector6,
+    /// Per strut, which limits cut the command (`drives::amplifier`'s flags; 0: none).
+    pub limited: [u8; 6],
 }
 
 /// The state derivative `ẋ = f(x, v)` of the coupled system (see the module doc).
@@ -97,7 +104,8 @@ pub fn coupled(
         JointModel::Frictionless => None,
         JointModel::Coulomb => Some(m.require_friction(method)?),
     };
-    let drive = Drive::of(m, method)?;
+    let actuator = m.require_actuator(method)?;
+    let drive = Drive::new(actuator);
     check_finite("x", x)?;
     check_finite("v", v)?;
     let (q, qd, i) = split(x);
@@ -126,7 +134,13 @@ pub fn coupled(
         }
     };
     let lddot = jinv * qdd + c;
-    let di = drive.current_rate(&i, &ldot, v);
+    let amplifier = Amplifier::of(actuator);
+    let (v, limited) = if amplifier.is_ideal() {
+        (*v, [0; 6])
+    } else {
+        amplifier.apply(&drive, v, &ldot)
+    };
+    let di = drive.current_rate(&i, &ldot, &v);
     let xdot = join(&qd, &qdd, &di);
     let xdot = crate::error::check_result("state derivative", xdot)?;
     Ok(CoupledState {
@@ -136,6 +150,8 @@ pub fn coupled(
         motor_torque: tau_m,
         force: (tau_m - lddot * drive.m_a - ldot * drive.v_a) / drive.k_a,
         friction,
+        voltage: v,
+        limited,
     })
 }
 

@@ -51,8 +51,10 @@ pub struct FeedForward {
     pub voltage: Vector6,
 }
 
-/// `(τ_m, l, l̇, l̈, F)` at one state of the motion.
-fn torque(
+/// `(τ_m, l, l̇, l̈, F)` at one state of the motion: the strut forces of inverse dynamics
+/// (eq. 72, with the joint friction of section 10 for [`JointModel::Coulomb`]) through the
+/// drive inverse (eq. 82). Also computed torque's law (`control::computed_torque`).
+pub(crate) fn torque(
     m: &Machine,
     d: &Drive,
     joints: JointModel,

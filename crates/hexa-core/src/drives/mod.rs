@@ -1,8 +1,10 @@
 //! Layer 5, the drives (section 9 of the paper): the ballscrew and DC-motor drive model
 //! ([`actuator`]), the rigid body coupled to its drives, a third-order system, and its state
 //! derivative ([`coupled`]), and the exact feed-forward along a trajectory with the Fig. 8
-//! force components ([`feedforward`]).
+//! force components ([`feedforward`]), and the amplifier's voltage and current limits
+//! ([`amplifier`]).
 
 pub mod actuator;
+pub mod amplifier;
 pub mod coupled;
 pub mod feedforward;

@@ -333,6 +333,8 @@ impl Machine {
                 back_emf_constant: 0.5,
                 resistance: 1.0,
                 inductance: 5.0e-3,
+                voltage_max: None,
+                current_max: None,
             }),
             friction: Some(Friction::new(0.1, 0.025)),
             limits: None,

@@ -84,6 +84,14 @@ pub struct Actuator {
     pub resistance: f64,
     /// Armature inductance `L`, H.
     pub inductance: f64,
+    /// The amplifier's voltage limit, V (optional; none: unlimited): the applied voltage is
+    /// clamped to `±voltage_max` (`drives::amplifier`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voltage_max: Option<f64>,
+    /// The amplifier's current limit, A (optional; none: unlimited): the voltage is limited
+    /// so that the current approaches `±current_max` and stays there (`drives::amplifier`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_max: Option<f64>,
 }
 
 /// Coulomb friction in the spherical joints (section 10). Also the `[friction]` table of the

@@ -66,6 +66,12 @@ pub(crate) fn check_fields(m: &Machine) -> Result<()> {
         non_negative("actuator.back_emf_constant", a.back_emf_constant)?;
         positive("actuator.resistance", a.resistance)?;
         positive("actuator.inductance", a.inductance)?;
+        if let Some(v) = a.voltage_max {
+            positive("actuator.voltage_max", v)?;
+        }
+        if let Some(i) = a.current_max {
+            positive("actuator.current_max", i)?;
+        }
     }
     if let Some(lim) = &m.limits {
         if let Some(c) = lim.spherical_cone {

@@ -27,8 +27,21 @@ pub fn rk4_step(
     joints: JointModel,
     input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
 ) -> Result<()> {
+    rk4_step_with(x, t, dt, input, &mut |x, v| state_derivative(m, x, v, joints))
+}
+
+/// [`rk4_step`] of any state derivative `f(x, v)` (the closed loop's sees the amplifier's
+/// limits at every stage).
+#[inline]
+pub(crate) fn rk4_step_with(
+    x: &mut State,
+    t: f64,
+    dt: f64,
+    input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
+    f: &mut impl FnMut(&State, &Vector6) -> Result<State>,
+) -> Result<()> {
     let half = 0.5 * dt;
-    let f = |x: &State, v: Vector6| state_derivative(m, x, &v, joints);
+    let mut f = |x: &State, v: Vector6| f(x, &v);
     let k1 = f(x, input(t, Side::After)?)?;
     let k2 = f(&(*x + k1 * half), input(t + half, Side::After)?)?;
     let k3 = f(&(*x + k2 * half), input(t + half, Side::After)?)?;
@@ -206,6 +219,18 @@ impl<'m, 'b> Stepper<'m, 'b> {
         &mut self,
         input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
     ) -> core::result::Result<bool, SimStop> {
+        let (m, joints) = (self.m, self.opts.joints);
+        self.step_with(input, &mut |x, v| state_derivative(m, x, v, joints))
+    }
+
+    /// [`Stepper::step`] with the state derivative `f(x, v)`.
+    #[allow(clippy::result_large_err)]
+    #[inline]
+    pub(crate) fn step_with(
+        &mut self,
+        input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
+        f: &mut impl FnMut(&State, &Vector6) -> Result<State>,
+    ) -> core::result::Result<bool, SimStop> {
         if self.finished() {
             return Ok(false);
         }
@@ -215,7 +240,7 @@ impl<'m, 'b> Stepper<'m, 'b> {
             dt,
             breakpoints,
             record_every,
-            joints,
+            ..
         } = self.opts;
         let (m, k, steps) = (self.m, self.k, self.steps);
         // Breakpoints closer than this to a grid time are taken as on it: the step then ends
@@ -247,7 +272,7 @@ impl<'m, 'b> Stepper<'m, 'b> {
                 state: before,
                 error,
             };
-            rk4_step(m, &mut self.x, t, next - t, joints, input).map_err(stop)?;
+            rk4_step_with(&mut self.x, t, next - t, input, f).map_err(stop)?;
             if let Err(e) = check_state(m, &self.x) {
                 self.x = before;
                 return Err(stop(e));

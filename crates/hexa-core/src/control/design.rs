@@ -1,0 +1,220 @@
+//! PID gains from the drive linearized at home (a design aid for [`crate::control::pid`]).
+//!
+//! # The model it assumes
+//!
+//! At home at rest, each strut's drive with the platform reflected onto it (eqs. 82, 86,
+//! 94–96) is, linearized,
+//!
+//! ```text
+//! μ l̈ + V_a l̇ = K_t i,   L di/dt = v − R i − K_b n' l̇,   n' = 2π n / p,
+//! ```
+//!
+//! with `μ` an eigenvalue of the reflected inertia `M_a I + K_a Jᵀ M J` (the joint-space
+//! mass matrix of eq. 86 at home). With `v = kp e + ki ∫e − kd l̇` the closed loop of one
+//! mode has the characteristic polynomial
+//!
+//! ```text
+//! L μ s⁴ + (L V_a + R μ) s³ + (R V_a + K_t K_b n' + K_t kd) s² + K_t kp s + K_t ki.
+//! ```
+//!
+//! The gains are chosen for `μ̄`, the mean of the six eigenvalues: the dominant pair at the
+//! bandwidth `ω` with damping `ζ`, `s² + 2ζω s + ω²`; the other two poles then sum to
+//! `−(R/L + V_a/μ̄) + 2ζω` whatever the gains (the s³ coefficient is the drive's), and are
+//! placed as a critically damped pair when that needs `kd ≥ 0`; otherwise `kd = 0` and their
+//! product is what the drive's own damping gives. Gravity's stiffness, the coupling of the
+//! modes through the strut-to-strut terms beyond `μ`, friction, the amplifier's limits,
+//! sampling and the sensors are left out; [`PidDesign::poles`] gives each of the six modes'
+//! poles with the gains chosen, which the test `designed_poles_match_the_linearized_loop`
+//! compares with the eigenvalues of the whole sampled closed loop.
+
+use nalgebra::{Complex, Matrix4, SymmetricEigen};
+
+use crate::control::pid::PidGains;
+use crate::drives::actuator::Drive;
+use crate::dynamics::joint_space_dynamics;
+use crate::error::{check_positive, HexaError, Result};
+use crate::math::types::{Matrix6, Vector6};
+use crate::model::machine::Machine;
+
+/// A PID design and what it assumed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PidDesign {
+    /// Proportional gain, V/m.
+    pub kp: f64,
+    /// Integral gain, V/(m·s).
+    pub ki: f64,
+    /// Derivative gain, V·s/m.
+    pub kd: f64,
+    /// The bandwidth asked for, rad/s.
+    pub bandwidth: f64,
+    /// The damping asked for.
+    pub damping: f64,
+    /// The reflected inertia designed for, `μ̄`, kg·m.
+    pub inertia: f64,
+    /// The six modes' reflected inertias at home, ascending, kg·m.
+    pub modes: [f64; 6],
+    /// Per mode, the four closed-loop poles of the linearized drive with these gains, 1/s.
+    pub poles: [[Complex<f64>; 4]; 6],
+    /// Whether the second pair is critically damped (else `kd = 0`).
+    pub critically_damped: bool,
+}
+
+impl PidDesign {
+    /// The gains, the same for each strut.
+    pub fn gains(&self) -> PidGains {
+        PidGains {
+            kp: Vector6::from_element(self.kp),
+            ki: Vector6::from_element(self.ki),
+            kd: Vector6::from_element(self.kd),
+        }
+    }
+
+    /// What the design assumed, in words.
+    pub fn assumptions(&self) -> String {
+        format!(
+            "each strut's drive linearized at home at rest (eqs. 82, 86, 94-96), the platform \
+             reflected onto it: designed for the mean reflected inertia {:.4} kg m (the six \
+             modes span {:.4} to {:.4} kg m); dominant pair at {} rad/s with damping {}, the \
+             other pair {}; left out: gravity's stiffness, joint friction, the amplifier's \
+             limits, sampling and sensor effects (take the period well below 1/bandwidth)",
+            self.inertia,
+            self.modes[0],
+            self.modes[5],
+            self.bandwidth,
+            self.damping,
+            if self.critically_damped {
+                "critically damped"
+            } else {
+                "where the drive's own damping puts it (kd = 0)"
+            }
+        )
+    }
+}
+
+/// The four roots of `c[0] s⁴ + c[1] s³ + c[2] s² + c[3] s + c[4]`.
+fn quartic_roots(c: [f64; 5]) -> [Complex<f64>; 4] {
+    let a = [c[1] / c[0], c[2] / c[0], c[3] / c[0], c[4] / c[0]];
+    let companion = Matrix4::new(
+        -a[0], -a[1], -a[2], -a[3], //
+        1.0, 0.0, 0.0, 0.0, //
+        0.0, 1.0, 0.0, 0.0, //
+        0.0, 0.0, 1.0, 0.0,
+    );
+    let e = companion.complex_eigenvalues();
+    let mut r = [e[0], e[1], e[2], e[3]];
+    r.sort_by(|x, y| y.re.total_cmp(&x.re).then(x.im.total_cmp(&y.im)));
+    r
+}
+
+/// The six reflected inertias `M_a + K_a eig(Jᵀ M J)` at home, ascending, kg·m.
+pub fn reflected_inertias(m: &Machine) -> Result<[f64; 6]> {
+    let d = Drive::of(m, "design_pid")?;
+    let js = joint_space_dynamics(m, m.home(), &Vector6::zeros())?;
+    let mu: Matrix6 = Matrix6::identity() * d.m_a + js.mj * d.k_a;
+    let e = SymmetricEigen::new(mu).eigenvalues;
+    let mut v = [e[0], e[1], e[2], e[3], e[4], e[5]];
+    v.sort_by(f64::total_cmp);
+    Ok(v)
+}
+
+/// PID gains that put the dominant closed-loop pair at `bandwidth` rad/s with `damping`,
+/// from the drive of `m` linearized at home (see the module doc).
+///
+/// Errors: `bandwidth` or `damping` not positive and finite; a bandwidth the drive cannot
+/// reach with a PID: `2ζω` at or past `R/L + V_a/μ̄`, the sum of the poles the drive fixes.
+pub fn design_pid(m: &Machine, bandwidth: f64, damping: f64) -> Result<PidDesign> {
+    check_positive("bandwidth", bandwidth)?;
+    check_positive("damping", damping)?;
+    let d = Drive::of(m, "design_pid")?;
+    let modes = reflected_inertias(m)?;
+    let mu = modes.iter().sum::<f64>() / 6.0;
+    let (w, z) = (bandwidth, damping);
+    let (l, r) = (d.inductance, d.resistance);
+    let emf = d.k_t * d.k_b * d.motor_per_length;
+    let c4 = l * mu;
+    let a3 = (l * d.v_a + r * mu) / c4;
+    let a2_drive = (r * d.v_a + emf) / c4;
+    let b1 = a3 - 2.0 * z * w;
+    if !(b1 > 0.0) {
+        return Err(HexaError::InvalidArgument {
+            argument: "bandwidth",
+            message: format!(
+                "{w} rad/s with damping {z} is past what a PID can place on this drive: the \
+                 closed-loop poles sum to -(R/L + V_a/mu) = {:.4} 1/s whatever the gains, so \
+                 2 damping bandwidth must stay below {:.4} (bandwidth < {:.4} rad/s)",
+                -a3,
+                a3,
+                a3 / (2.0 * z)
+            ),
+        });
+    }
+    let b0_critical = b1 * b1 / 4.0;
+    let kd_critical = (c4 * (w * w + 2.0 * z * w * b1 + b0_critical) - (r * d.v_a + emf)) / d.k_t;
+    let (b0, kd, critically_damped) = if kd_critical >= 0.0 {
+        (b0_critical, kd_critical, true)
+    } else {
+        (a2_drive - w * w - 2.0 * z * w * b1, 0.0, false)
+    };
+    let kp = c4 * (2.0 * z * w * b0 + w * w * b1) / d.k_t;
+    let ki = c4 * w * w * b0 / d.k_t;
+    let mut poles = [[Complex::new(0.0, 0.0); 4]; 6];
+    for (p, &mu_k) in poles.iter_mut().zip(&modes) {
+        *p = quartic_roots([
+            l * mu_k,
+            l * d.v_a + r * mu_k,
+            r * d.v_a + emf + d.k_t * kd,
+            d.k_t * kp,
+            d.k_t * ki,
+        ]);
+    }
+    Ok(PidDesign {
+        kp,
+        ki,
+        kd,
+        bandwidth,
+        damping,
+        inertia: mu,
+        modes,
+        poles,
+        critically_damped,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::machine::JointCode;
+
+    #[test]
+    fn the_mean_mode_has_the_dominant_pair_asked_for() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let d = design_pid(&m, 60.0, 0.7).unwrap();
+        let c4 = {
+            let dr = Drive::of(&m, "t").unwrap();
+            (dr, dr.inductance * d.inertia)
+        };
+        let (dr, c4) = c4;
+        let emf = dr.k_t * dr.k_b * dr.motor_per_length;
+        let r = quartic_roots([
+            c4,
+            dr.inductance * dr.v_a + dr.resistance * d.inertia,
+            dr.resistance * dr.v_a + emf + dr.k_t * d.kd,
+            dr.k_t * d.kp,
+            dr.k_t * d.ki,
+        ]);
+        // The pair of the design: ω (−ζ ± i √(1 − ζ²)).
+        let want = Complex::new(-0.7 * 60.0, 60.0 * (1.0f64 - 0.49).sqrt());
+        assert!(r.iter().any(|p| (p - want).norm() < 1e-6 * 60.0), "{r:?}");
+        assert!(d.kp > 0.0 && d.ki > 0.0 && d.kd >= 0.0);
+        assert!(d.poles.iter().flatten().all(|p| p.re < 0.0));
+    }
+
+    #[test]
+    fn a_bandwidth_past_the_drive_is_refused() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let e = design_pid(&m, 1e4, 0.7).unwrap_err();
+        assert!(matches!(e, HexaError::InvalidArgument { argument: "bandwidth", .. }));
+        let e = design_pid(&m, 50.0, f64::NAN).unwrap_err();
+        assert!(matches!(e, HexaError::InvalidArgument { argument: "damping", .. }));
+    }
+}

@@ -1,0 +1,76 @@
+//! The amplifier between a controller's voltage command and a drive's armature: a voltage
+//! limit and a current limit, the optional `[actuator]` keys `voltage_max` and `current_max`.
+//!
+//! # The model
+//!
+//! With `e = K_b θ̇_m` the back-emf (eqs. 95–96) and `R` the armature resistance, the
+//! command `v` is first limited to `[e − R i_max, e + R i_max]` and then clamped to
+//! `±v_max`. The first limit is a current limiter with the armature's own time constant:
+//! with `v ≤ e + R i_max`, eq. 95 gives `L di/dt ≤ R (i_max − i)`, so a current below
+//! `i_max` approaches it no faster than `L/R` and never passes it, and a current above it
+//! decays back to it; it adds no faster mode to the coupled system (RK4's step limit is
+//! unchanged). The voltage clamp acts last because the supply cannot give more whatever the
+//! limiter asks. Both are continuous in the state, so RK4 meets no jump.
+
+use crate::drives::actuator::Drive;
+use crate::math::types::Vector6;
+use crate::model::machine::Actuator;
+
+/// Flag of a strut whose command the voltage limit cut.
+pub const VOLTAGE_LIMIT: u8 = 1;
+/// Flag of a strut whose command the current limit cut.
+pub const CURRENT_LIMIT: u8 = 2;
+
+/// The two limits of the amplifier (infinite when absent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Amplifier {
+    /// `v_max`, V.
+    pub voltage_max: f64,
+    /// `i_max`, A.
+    pub current_max: f64,
+}
+
+impl Amplifier {
+    /// The amplifier of the `[actuator]` table `a`.
+    pub fn of(a: &Actuator) -> Self {
+        Amplifier {
+            voltage_max: a.voltage_max.unwrap_or(f64::INFINITY),
+            current_max: a.current_max.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Whether it passes every command unchanged.
+    #[inline]
+    pub fn is_ideal(&self) -> bool {
+        self.voltage_max == f64::INFINITY && self.current_max == f64::INFINITY
+    }
+
+    /// The voltages applied for the command `v` at strut rates `ldot`, and per strut which
+    /// limits cut it ([`VOLTAGE_LIMIT`], [`CURRENT_LIMIT`]). (The current limiter needs only
+    /// the back-emf: see the module doc.)
+    #[inline]
+    pub fn apply(&self, d: &Drive, v: &Vector6, ldot: &Vector6) -> (Vector6, [u8; 6]) {
+        let mut out = *v;
+        let mut flags = [0u8; 6];
+        let emf = d.motor_rate(ldot) * d.k_b;
+        let band = d.resistance * self.current_max;
+        for k in 0..6 {
+            let (lo, hi) = (emf[k] - band, emf[k] + band);
+            if out[k] > hi {
+                out[k] = hi;
+                flags[k] |= CURRENT_LIMIT;
+            } else if out[k] < lo {
+                out[k] = lo;
+                flags[k] |= CURRENT_LIMIT;
+            }
+            if out[k] > self.voltage_max {
+                out[k] = self.voltage_max;
+                flags[k] |= VOLTAGE_LIMIT;
+            } else if out[k] < -self.voltage_max {
+                out[k] = -self.voltage_max;
+                flags[k] |= VOLTAGE_LIMIT;
+            }
+        }
+        (out, flags)
+    }
+}
