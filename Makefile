@@ -137,6 +137,7 @@ bench: build
 	$(VPY) benches/oracle_vs_rust.py
 	$(VPY) benches/simulate_vs_python.py
 	$(VPY) benches/sim_inputs.py
+	$(VPY) benches/closed_loop.py
 
 clean:
 	cargo clean

@@ -21,6 +21,12 @@ def test_public_names_are_exported() -> None:
         if name == "tables":
             assert issubclass(hexapod.tables.TableError, hexapod.HexapodError)
             continue
+        if name == "control":  # its controllers are the native module's, named there only
+            for c in hexapod.control.__all__:
+                if c != "Controller":
+                    assert getattr(hexapod.control, c) is getattr(hexapod._core, c)
+                    assert c not in hexapod.__all__
+            continue
         assert getattr(hexapod, name) is getattr(hexapod._core, name)
     assert isinstance(hexapod.__version__, str) and hexapod.__version__.count(".") == 2
 

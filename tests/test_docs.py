@@ -97,6 +97,20 @@ def test_readme_section_10_example_runs(capsys: pytest.CaptureFixture[str]) -> N
     assert r.status == "ok"  # type: ignore[attr-defined]
 
 
+def test_readme_control_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Control in the loop", 1)[1].split("\n## ", 1)[0]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block is not None
+    scope: dict[str, object] = {}
+    exec(compile(block.group(1), "README.md", "exec"), scope)
+    out = capsys.readouterr().out
+    assert out.startswith("peak error ") and "samples limited" in out
+    r = scope["r"]
+    assert r.status == "ok"  # type: ignore[attr-defined]
+    assert r.position_error.max() < 1e-4  # type: ignore[attr-defined]
+
+
 def test_the_friction_doc_example_runs() -> None:
     import numpy as np
 

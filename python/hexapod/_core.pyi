@@ -33,8 +33,8 @@ __all__ = [
     "Pid",
     "PidDesign",
     "Record",
-    "SingularError",
     "Sensors",
+    "SingularError",
     "SingularityReport",
     "StepLimit",
     "StrutOutOfRangeError",
@@ -700,7 +700,7 @@ class PidDesign:
     @property
     def poles(self) -> NDArray[np.complex128]: ...
     @property
-    def critically_damped(self) -> bool: ...
+    def second_pair_real(self) -> bool: ...
     @property
     def assumptions(self) -> str: ...
 

@@ -129,7 +129,8 @@ pub(crate) fn check_result<const N: usize>(
     what: &'static str,
     v: nalgebra::SVector<f64, N>,
 ) -> Result<nalgebra::SVector<f64, N>> {
-    if v.iter().all(|x| x.is_finite()) {
+    // The slice's iterator: nalgebra's generic one costs ~12 instructions an entry.
+    if v.as_slice().iter().all(|x| x.is_finite()) {
         Ok(v)
     } else {
         Err(HexaError::NonFiniteResult { what })
@@ -142,7 +143,7 @@ pub(crate) fn check_result_matrix<const R: usize, const C: usize>(
     what: &'static str,
     m: nalgebra::SMatrix<f64, R, C>,
 ) -> Result<nalgebra::SMatrix<f64, R, C>> {
-    if m.iter().all(|x| x.is_finite()) {
+    if m.as_slice().iter().all(|x| x.is_finite()) {
         Ok(m)
     } else {
         Err(HexaError::NonFiniteResult { what })
@@ -158,7 +159,7 @@ pub(crate) fn check_finite<const N: usize>(
     argument: &'static str,
     v: &nalgebra::SVector<f64, N>,
 ) -> Result<()> {
-    for (index, &value) in v.iter().enumerate() {
+    for (index, &value) in v.as_slice().iter().enumerate() {
         if !value.is_finite() {
             return Err(HexaError::NonFinite {
                 argument,

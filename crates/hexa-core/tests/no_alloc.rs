@@ -123,8 +123,62 @@ fn sampling_trajectories() -> usize {
     })
 }
 
+/// One sample of each controller, as a servo loop runs it (the controllers and the sensors
+/// built before counting).
+fn controller_updates() -> usize {
+    use hexa_core::control::computed_torque::ComputedTorque;
+    use hexa_core::control::controller::Controller;
+    use hexa_core::control::design::design_pid;
+    use hexa_core::control::pid::{Pid, PidFeedForward};
+    use hexa_core::control::sensors::{RateSensor, SensorReader, Sensors};
+    let m = Machine::ingersoll(JointCode::SS);
+    let circle = tilted_circle(DOUBLE_S_9_1);
+    let s = circle.sample(1.0, Side::After);
+    let l = ik(&m, &s.q).unwrap();
+    let sensors = Sensors {
+        resolution: 1e-6,
+        rates: RateSensor::Difference,
+        length_noise: 1e-7,
+        current_noise: 1e-3,
+        delay: 2,
+        ..Sensors::IDEAL
+    };
+    let mut reader = SensorReader::new(&sensors).unwrap();
+    let w = Vector6::from_element(60.0);
+    let z = Vector6::from_element(1.0);
+    let mut cts = [JointModel::Frictionless, JointModel::Coulomb]
+        .map(|j| ComputedTorque::new(&m, 1e-3, &w, &z, j).unwrap());
+    let gains = design_pid(&m, 60.0, 0.7).unwrap().gains();
+    let mut pids = [
+        PidFeedForward::None,
+        PidFeedForward::Drive,
+        PidFeedForward::Model(JointModel::Coulomb),
+    ]
+    .map(|f| Pid::new(&m, 1e-3, gains, f).unwrap());
+    let meas = reader.read(&l, &Vector6::zeros(), &Vector6::from_element(2.0), 1e-3);
+    for c in &mut cts {
+        c.reset(1.0, &s, &meas).unwrap();
+    }
+    allocations_in(|| {
+        let mut v = Vector6::zeros();
+        let meas = reader.read(&l, &Vector6::zeros(), &Vector6::from_element(2.0), 1e-3);
+        for c in &mut cts {
+            c.update(1.0, &s, &meas, &mut v).unwrap();
+        }
+        for p in &mut pids {
+            p.update(1.0, &s, &meas, &mut v).unwrap();
+        }
+        std::hint::black_box(v);
+    })
+}
+
 fn main() {
     assert_eq!(per_call_paths(), 0, "allocations on the per-call paths");
+    assert_eq!(
+        controller_updates(),
+        0,
+        "allocations in a controller's update"
+    );
     assert_eq!(sampling_trajectories(), 0, "allocations while sampling");
     // The counter itself works: an allocation in the calls counts.
     assert_eq!(

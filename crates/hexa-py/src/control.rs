@@ -177,7 +177,7 @@ impl PyPidDesign {
     fn damping(&self) -> f64 {
         self.inner.damping
     }
-    /// The reflected inertia designed for (the mean of the six modes'), kg m.
+    /// The reflected inertia designed for (the heaviest of the six modes'), kg m.
     #[getter]
     fn inertia(&self) -> f64 {
         self.inner.inertia
@@ -204,10 +204,10 @@ impl PyPidDesign {
             .collect();
         PyArray1::from_vec(py, flat).reshape([6, 4])
     }
-    /// Whether the second pole pair is critically damped (else kd = 0).
+    /// Whether the second pole pair is placed as two real poles (else kd = 0).
     #[getter]
-    fn critically_damped(&self) -> bool {
-        self.inner.critically_damped
+    fn second_pair_real(&self) -> bool {
+        self.inner.second_pair_real
     }
     /// What the design assumed, in words.
     #[getter]
@@ -519,7 +519,12 @@ impl Controller for PyController<'_, '_> {
         self.period
     }
 
-    fn reset(&mut self, _t: f64, _reference: &Sample, _meas: &Measurement) -> hexa_core::Result<()> {
+    fn reset(
+        &mut self,
+        _t: f64,
+        _reference: &Sample,
+        _meas: &Measurement,
+    ) -> hexa_core::Result<()> {
         Ok(())
     }
 

@@ -45,9 +45,12 @@ impl PyMachine {
     ///
     /// q̈ solves eq. 90 in its symmetric positive-definite form
     /// (M + (M_a/K_a) J⁻ᵀJ⁻¹) q̈ = J⁻ᵀ(τ_m/K_a − (M_a/K_a)(dJ⁻¹/dt) q̇ − (V_a/K_a) l̇) − h
-    /// with τ_m = K_t i, by Cholesky; L di/dt = v − R i − K_b θ̇_m (eq. 95). Needs mass
-    /// properties and `[actuator]` (`MissingTableError`); raises `SingularError` on the
-    /// angle convention's singular set or at a configuration singularity.
+    /// with τ_m = K_t i, by Cholesky; L di/dt = v − R i − K_b θ̇_m (eq. 95), v the voltage
+    /// the amplifier applies for the one given (with `[actuator]`'s `voltage_max` or
+    /// `current_max`: docs/control.md). Needs mass properties and `[actuator]`
+    /// (`MissingTableError`); raises `SingularError` on the angle convention's singular set
+    /// (with friction=True also at a configuration singularity, where the joint reactions
+    /// have no solution).
     ///
     /// friction=True adds Coulomb friction in the spherical joints (section 10): T_f joins h
     /// on the right, q̈ and the joint reactions found together by a fixed point (needs

@@ -117,7 +117,8 @@ impl PyMachine {
     /// the end of the step and from after it at the start of the next.
     ///
     /// Returns a record with `t` (N,), `q, qd, current, voltage, l` (N, 6) — `voltage` is
-    /// the one applied at each recorded time (at the end, its limit from before) — recorded
+    /// the one applied at each recorded time (at the end, its limit from before; cut by the
+    /// amplifier when `[actuator]` has `voltage_max` or `current_max`) — recorded
     /// at the start, every `record_every` steps and at the end, and `status` ("ok" or
     /// "stopped") with `message`: a run whose state leaves the model (non-finite, a strut
     /// beyond its stroke, a singular pose or the angle convention's singular set) stops
@@ -219,7 +220,8 @@ impl PyMachine {
                 return Err(invalid_argument(
                     py,
                     "voltage",
-                    "give a voltage input (a Trajectory, an array or a callable) or a                      controller"
+                    "give a voltage input (a Trajectory, an array or a callable) or a \
+                     controller"
                         .to_owned(),
                 ))
             }
@@ -416,7 +418,15 @@ fn closed_loop<'py>(
             format!("must be an integer >= 1, got {}", a.record_every),
         )
     })?;
-    check_horizon(a.t_end, a.dt, record_every).py_err(py)?;
+    // The rows are counted in samples: the core checks them with the period.
+    check_horizon(a.t_end, a.dt, 1).py_err(py)?;
+    if record_every == 0 {
+        return Err(invalid_argument(
+            py,
+            "record_every",
+            "must be an integer >= 1, got 0".to_owned(),
+        ));
+    }
     let reference = match a.reference {
         Some(r) => match r.cast::<crate::trajectory::PyTrajectory>() {
             Ok(t) => t.get().inner.clone(),
@@ -479,13 +489,17 @@ fn closed_loop<'py>(
         let mut c = c.get().inner.clone();
         loop_detached(py, m, &opts, &reference, &mut c, a.progress, &mut raised)
     } else {
-        let period = match controller.getattr("period").and_then(|p| p.extract::<f64>()) {
+        let period = match controller
+            .getattr("period")
+            .and_then(|p| p.extract::<f64>())
+        {
             Ok(p) => p,
             Err(_) => {
                 return Err(invalid_argument(
                     py,
                     "controller",
-                    "expected a hexapod.control controller or an object with a `period`                      (s, a number) and update(t, lengths, length_rates, currents)"
+                    "expected a hexapod.control controller or an object with a `period` \
+                     (s, a number) and update(t, lengths, length_rates, currents)"
                         .to_owned(),
                 ))
             }
@@ -570,8 +584,14 @@ fn loop_record(py: Python<'_>, m: &hexa_core::Machine, rec: &LoopRecord) -> PyRe
     d.set_item("q_ref", crate::trajectory::stack(py, &rec.q_ref, false)?)?;
     d.set_item("position_error", PyArray1::from_vec(py, position))?;
     d.set_item("orientation_error", PyArray1::from_vec(py, orientation))?;
-    d.set_item("voltage", crate::trajectory::stack(py, &run.voltage, false)?)?;
-    d.set_item("command", crate::trajectory::stack(py, &rec.command, false)?)?;
+    d.set_item(
+        "voltage",
+        crate::trajectory::stack(py, &run.voltage, false)?,
+    )?;
+    d.set_item(
+        "command",
+        crate::trajectory::stack(py, &rec.command, false)?,
+    )?;
     let flags: Vec<u8> = rec.saturated.iter().flatten().copied().collect();
     d.set_item(
         "saturated",

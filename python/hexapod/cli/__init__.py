@@ -7,6 +7,7 @@ command, each in a module of its own:
     hexapod workspace                  the reachable set, rotation ranges   (cli.workspace)
     hexapod draw                       a picture of the machine at a pose   (cli.draw)
     hexapod study circle | friction    the paper's Fig. 8 and Fig. 10       (cli.study)
+    hexapod study control              six controllers on the tilted circle (cli.study)
 
 What they share is below them: `cli._args` (the parser, number types, shared options, units),
 `cli._io` (exit statuses, messages, progress bar, reading and writing) and `cli._motion` (the

@@ -1,5 +1,6 @@
-"""`hexapod study circle|friction`: the paper's studies of sections 9.1 (Fig. 8) and 10.1
-(Fig. 10), each written as a CSV and, with matplotlib, its figure."""
+"""`hexapod study circle|friction|control`: the paper's studies of sections 9.1 (Fig. 8) and
+10.1 (Fig. 10), and control in the loop on the same circle, each written as a CSV and, with
+matplotlib, its figure."""
 
 from __future__ import annotations
 
@@ -12,7 +13,9 @@ from typing import Any
 from .. import studies
 from .._core import EXAMPLES, HexapodError, Machine, MissingTableError
 from ..studies import circle as circle_studies
+from ..studies import control as control_studies
 from ..studies import friction as friction_studies
+from ..trajectory import tilted_circle
 from . import _args, _io
 from ._io import Progress  # by name: the tests put a terminal's bar in its place
 
@@ -100,6 +103,56 @@ def add_parser(commands: _args.Commands) -> None:
         metavar="M",
         type=_args.positive_float,
         help="ball radius in m (15 mm is 0.015), overriding the machine's [friction] table",
+    )
+
+    control = _args.add_command(
+        studies_,
+        "control",
+        "control in the loop: six controllers on the tilted circle with joint friction",
+        (
+            "Control in the loop (docs/control.md): the machine, with Coulomb friction in its "
+            "spherical joints (its [friction] table: mu 0.1 and 0.025 m balls on the default "
+            "machine), tracks the S-curve tilted circle (12.8 s) under six controllers "
+            "sampled at 1 kHz with a 1 um encoder (rates by backward difference), the plant "
+            "integrated by RK4 at 0.1 ms: pid (PID, no feed-forward, gains designed for "
+            "5 Hz, damping 0.7), pid_ff (the same with the model's feed-forward), ct "
+            "(computed torque, the same 5 Hz and 0.7 per task axis), ct_fc (with friction "
+            "compensation), ct_mm and ct_fc_mm (the last two on a model with a 20 % heavier "
+            "platform and half the friction). Where the "
+            "machine's [actuator] has no voltage_max or current_max the study adds 80 V and "
+            "10 A (the feed-forward on this circle peaks near 61 V and 6.7 A) and says so. "
+            "Writes DIR/control.csv (a row per controller and sample) and, with matplotlib, "
+            "DIR/control.png; prints per controller the peak and RMS position error (um), "
+            "the peak orientation error (urad), the peak voltage (V) and current (A), the "
+            "samples where the amplifier limited, and what friction compensation buys."
+        ),
+        _control,
+        epilog=EPILOG,
+    )
+    control.add_argument(
+        "--machine",
+        metavar="FILE|NAME",
+        type=Path,
+        help="machine file (TOML or JSON) with mass properties, [actuator] and [friction], "
+        f"or the name of one that ships with hexapod ({', '.join(EXAMPLES)}); default: the "
+        "paper's Ingersoll hexapod",
+    )
+    control.add_argument(
+        "--radius",
+        metavar="M",
+        type=_args.positive_float,
+        default=0.40,
+        help="circle radius in m (default 0.40, the paper's)",
+    )
+    control.add_argument(
+        "--duration",
+        metavar="S",
+        type=_args.positive_float,
+        help="simulate the first S seconds of the motion only (default: all of it; at least "
+        f"one controller period, {control_studies.PERIOD:g} s)",
+    )
+    control.add_argument(
+        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
     )
 
 
@@ -193,6 +246,33 @@ def _friction(args: argparse.Namespace) -> int:
     return _study(args, "friction", "fig10", compute, friction_studies, friction_studies.plot_fig10)
 
 
+def _control(args: argparse.Namespace) -> int:
+    def compute(machine: Machine, bar: Callable[[float], object]) -> Any:
+        if args.duration is not None:
+            motion = float(tilted_circle("scurve", machine, radius=args.radius).duration)
+            problem = control_studies.duration_error(args.duration, motion, control_studies.PERIOD)
+            if problem is not None:
+                raise _io.UsageError(f"--duration {args.duration:g}: {problem}")
+        return control_studies.control_study(
+            machine, duration=args.duration, radius=args.radius, progress=bar
+        )
+
+    def finished(result: control_studies.ControlStudy) -> int:
+        # A run the plant left the model in is in the files and the table; the command
+        # says why, with struts counted from 1, and that the study is not whole.
+        status = _io.EXIT_OK
+        for name, run in result.runs.items():
+            if not run.finished:
+                at = f"{run.status} at t = {run.t[-1]:.6g} s"
+                _io.error(f"study control: run {name} {at}: {_io.one_based(run.message)}")
+                status = _io.EXIT_FAILED
+        return status
+
+    return _study(
+        args, "control", "control", compute, control_studies, control_studies.plot, finished
+    )
+
+
 _COMPUTE, _CSV = 0.85, 0.10
 """The shares of the progress bar: the study, then its CSV, then (the rest) its figure."""
 
@@ -204,10 +284,13 @@ def _study(
     compute: Callable[[Machine, Callable[[float], object]], Any],
     module: Any,
     plot: Callable[[Any, Path], object],
+    finished: Callable[[Any], int] | None = None,
 ) -> int:
     """Run study `name` (`compute(machine, progress)`), then write its CSV (`module`'s
     `write_csv`) and, with matplotlib, its figure (`plot`) as out/figure.csv and .png, and
-    print `module`'s summary of it. One progress bar runs through the three."""
+    print `module`'s summary of it. One progress bar runs through the three. `finished`,
+    if given, is told the result once it is written and printed, and gives the exit
+    status (a study whose parts did not all succeed: 1)."""
     machine = _machine_and_out(args)
     bar = Progress(f"study {name}")
     closed = False
@@ -260,7 +343,7 @@ def _study(
     print()
     for path in written:
         print(f"wrote {path}")
-    return _io.EXIT_OK
+    return _io.EXIT_OK if finished is None else finished(result)
 
 
 def _machine_and_out(args: argparse.Namespace) -> Machine:

@@ -166,7 +166,10 @@ impl Controller for ComputedTorque {
     ) -> Result<()> {
         let q = self.locate(&meas.lengths)?;
         let pose = Pose::new(&self.model, &q)?;
-        let jinv = Factored6::new(pose.jacobian_inv(), "inverse Jacobian J^-1 (computed torque)")?;
+        let jinv = Factored6::new(
+            pose.jacobian_inv(),
+            "inverse Jacobian J^-1 (computed torque)",
+        )?;
         let qd = jinv.solve(&meas.length_rates);
         let qdd = reference.qdd
             + self.kd.component_mul(&(reference.qd - qd))

@@ -17,10 +17,13 @@
 //! L μ s⁴ + (L V_a + R μ) s³ + (R V_a + K_t K_b n' + K_t kd) s² + K_t kp s + K_t ki.
 //! ```
 //!
-//! The gains are chosen for `μ̄`, the mean of the six eigenvalues: the dominant pair at the
-//! bandwidth `ω` with damping `ζ`, `s² + 2ζω s + ω²`; the other two poles then sum to
-//! `−(R/L + V_a/μ̄) + 2ζω` whatever the gains (the s³ coefficient is the drive's), and are
-//! placed as a critically damped pair when that needs `kd ≥ 0`; otherwise `kd = 0` and their
+//! The gains are chosen for `μ̄`, the largest of the six eigenvalues (the heaviest, slowest
+//! mode): its dominant pair at the bandwidth `ω` with damping `ζ`, `s² + 2ζω s + ω²`; its
+//! other two poles then sum to `−(R/L + V_a/μ̄) + 2ζω` whatever the gains (the s³
+//! coefficient is the drive's), and are
+//! placed as two real poles, at a third and two thirds of that sum (distinct: a double pole
+//! would move by the square root of any error in the model), when that needs `kd ≥ 0`;
+//! otherwise `kd = 0` and their
 //! product is what the drive's own damping gives. Gravity's stiffness, the coupling of the
 //! modes through the strut-to-strut terms beyond `μ`, friction, the amplifier's limits,
 //! sampling and the sensors are left out; [`PidDesign::poles`] gives each of the six modes'
@@ -49,14 +52,14 @@ pub struct PidDesign {
     pub bandwidth: f64,
     /// The damping asked for.
     pub damping: f64,
-    /// The reflected inertia designed for, `μ̄`, kg·m.
+    /// The reflected inertia designed for, `μ̄` (the heaviest mode's), kg·m.
     pub inertia: f64,
     /// The six modes' reflected inertias at home, ascending, kg·m.
     pub modes: [f64; 6],
     /// Per mode, the four closed-loop poles of the linearized drive with these gains, 1/s.
     pub poles: [[Complex<f64>; 4]; 6],
-    /// Whether the second pair is critically damped (else `kd = 0`).
-    pub critically_damped: bool,
+    /// Whether the second pair is placed as two real poles (else `kd = 0`).
+    pub second_pair_real: bool,
 }
 
 impl PidDesign {
@@ -73,17 +76,18 @@ impl PidDesign {
     pub fn assumptions(&self) -> String {
         format!(
             "each strut's drive linearized at home at rest (eqs. 82, 86, 94-96), the platform \
-             reflected onto it: designed for the mean reflected inertia {:.4} kg m (the six \
-             modes span {:.4} to {:.4} kg m); dominant pair at {} rad/s with damping {}, the \
-             other pair {}; left out: gravity's stiffness, joint friction, the amplifier's \
-             limits, sampling and sensor effects (take the period well below 1/bandwidth)",
+             reflected onto it: designed for the heaviest mode's reflected inertia {:.4} kg m \
+             (the six modes span {:.4} to {:.4} kg m; see poles for each), its dominant pair \
+             at {:.4} rad/s with damping {:.4}, its other pair {}; the same gains on every strut; \
+             left out: gravity's stiffness, joint friction, the amplifier's limits, sampling \
+             and sensor effects (take the period well below 1/bandwidth)",
             self.inertia,
             self.modes[0],
             self.modes[5],
             self.bandwidth,
             self.damping,
-            if self.critically_damped {
-                "critically damped"
+            if self.second_pair_real {
+                "real, at a third and two thirds of the sum the drive fixes"
             } else {
                 "where the drive's own damping puts it (kd = 0)"
             }
@@ -127,7 +131,11 @@ pub fn design_pid(m: &Machine, bandwidth: f64, damping: f64) -> Result<PidDesign
     check_positive("damping", damping)?;
     let d = Drive::of(m, "design_pid")?;
     let modes = reflected_inertias(m)?;
-    let mu = modes.iter().sum::<f64>() / 6.0;
+    // The heaviest mode is the slowest and, with these gains, the least damped: designed for
+    // it, it gets the pair asked for and the lighter modes come out well damped (designed
+    // for the mean, the heavy modes' pair fell to a damping of 0.2 on the default machine,
+    // and the tracking errors doubled).
+    let mu = modes[5];
     let (w, z) = (bandwidth, damping);
     let (l, r) = (d.inductance, d.resistance);
     let emf = d.k_t * d.k_b * d.motor_per_length;
@@ -148,10 +156,10 @@ pub fn design_pid(m: &Machine, bandwidth: f64, damping: f64) -> Result<PidDesign
             ),
         });
     }
-    let b0_critical = b1 * b1 / 4.0;
-    let kd_critical = (c4 * (w * w + 2.0 * z * w * b1 + b0_critical) - (r * d.v_a + emf)) / d.k_t;
-    let (b0, kd, critically_damped) = if kd_critical >= 0.0 {
-        (b0_critical, kd_critical, true)
+    let b0_real = 2.0 * b1 * b1 / 9.0;
+    let kd_real = (c4 * (w * w + 2.0 * z * w * b1 + b0_real) - (r * d.v_a + emf)) / d.k_t;
+    let (b0, kd, second_pair_real) = if kd_real >= 0.0 {
+        (b0_real, kd_real, true)
     } else {
         (a2_drive - w * w - 2.0 * z * w * b1, 0.0, false)
     };
@@ -176,7 +184,7 @@ pub fn design_pid(m: &Machine, bandwidth: f64, damping: f64) -> Result<PidDesign
         inertia: mu,
         modes,
         poles,
-        critically_damped,
+        second_pair_real,
     })
 }
 
@@ -186,7 +194,7 @@ mod tests {
     use crate::model::machine::JointCode;
 
     #[test]
-    fn the_mean_mode_has_the_dominant_pair_asked_for() {
+    fn the_mode_designed_for_has_the_dominant_pair_asked_for() {
         let m = Machine::ingersoll(JointCode::SS);
         let d = design_pid(&m, 60.0, 0.7).unwrap();
         let c4 = {
@@ -213,8 +221,20 @@ mod tests {
     fn a_bandwidth_past_the_drive_is_refused() {
         let m = Machine::ingersoll(JointCode::SS);
         let e = design_pid(&m, 1e4, 0.7).unwrap_err();
-        assert!(matches!(e, HexaError::InvalidArgument { argument: "bandwidth", .. }));
+        assert!(matches!(
+            e,
+            HexaError::InvalidArgument {
+                argument: "bandwidth",
+                ..
+            }
+        ));
         let e = design_pid(&m, 50.0, f64::NAN).unwrap_err();
-        assert!(matches!(e, HexaError::InvalidArgument { argument: "damping", .. }));
+        assert!(matches!(
+            e,
+            HexaError::InvalidArgument {
+                argument: "damping",
+                ..
+            }
+        ));
     }
 }

@@ -103,8 +103,8 @@ impl Pid {
         &self.integral
     }
 
-    /// Sets the integral (a bumpless start from a known holding voltage: `ki ∫e = v`). A
-    /// run's [`Controller::reset`] clears it.
+    /// Sets the integral (`ki ∫e` is the integral's voltage). [`Controller::reset`] sets it
+    /// for a bumpless start.
     pub fn preload(&mut self, integral: &Vector6) {
         self.integral = *integral;
     }
@@ -123,9 +123,14 @@ impl Pid {
                 let pose = Pose::new(m, &s.q)?;
                 let rates = Rates::new(&pose, &s.qd)?;
                 let acc = Accels::new(&pose, &rates, &s.qdd)?;
-                let torque = acc.lddot * d.m_a + rates.ldot * d.v_a;
-                let v = torque * (d.resistance / d.k_t) + d.motor_rate(&rates.ldot) * d.k_b;
-                Ok((pose.l, rates.ldot, v))
+                // Eq. 82 without the platform's force, eq. 95 at a steady current.
+                let z = Vector6::zeros();
+                let torque = d.motor_torque(&z, &rates.ldot, &acc.lddot);
+                Ok((
+                    pose.l,
+                    rates.ldot,
+                    d.voltage(&(torque / d.k_t), &z, &rates.ldot),
+                ))
             }
             PidFeedForward::Model(j) => {
                 let ff = feedforward_at(m, s, j)?;
@@ -144,9 +149,22 @@ impl Controller for Pid {
         check_same_struts(&self.model, plant)
     }
 
-    fn reset(&mut self, _t: f64, _reference: &Sample, _meas: &Measurement) -> Result<()> {
-        self.integral = Vector6::zeros();
-        Ok(())
+    /// A bumpless start: the integral is preloaded so that, at zero error, the first
+    /// voltage is the one that holds the measured currents at the measured rates (eq. 95 at
+    /// a steady current), less the feed-forward; zero on a strut without integral gain.
+    fn reset(&mut self, _t: f64, reference: &Sample, meas: &Measurement) -> Result<()> {
+        let (_, _, ff) = self.reference(reference)?;
+        let z = Vector6::zeros();
+        let hold = self.drive.voltage(&meas.currents, &z, &meas.length_rates);
+        let ki = self.gains.ki;
+        self.integral = Vector6::from_fn(|k, _| {
+            if ki[k] > 0.0 {
+                (hold[k] - ff[k]) / ki[k]
+            } else {
+                0.0
+            }
+        });
+        crate::error::check_result("PID integral at the start", self.integral).map(drop)
     }
 
     fn update(
@@ -164,10 +182,12 @@ impl Controller for Pid {
         let without = g.kp.component_mul(&e) + g.kd.component_mul(&ed) + ff;
         let u = without + g.ki.component_mul(&tried);
         // Anti-windup: where the model's amplifier would cut the command and the error
-        // pushes further into the limit, the integral holds.
-        let (_, cut) = self.amplifier.apply(&self.drive, &u, &meas.length_rates);
+        // pushes further past the limit (the side it was cut on: above the band or the
+        // voltage limit, or below it; the current limiter's band is centred on the
+        // back-emf, not on zero), the integral holds.
+        let (applied, cut) = self.amplifier.apply(&self.drive, &u, &meas.length_rates);
         for k in 0..6 {
-            if cut[k] == 0 || e[k] * u[k] <= 0.0 {
+            if cut[k] == 0 || e[k] * (u[k] - applied[k]) <= 0.0 {
                 self.integral[k] = tried[k];
             }
         }
@@ -178,5 +198,90 @@ impl Controller for Pid {
             }
         })?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::machine::{Actuator, JointCode};
+
+    fn limited() -> Machine {
+        let m = Machine::ingersoll(JointCode::SS);
+        let a = Actuator {
+            voltage_max: Some(100.0),
+            current_max: Some(10.0),
+            ..*m.actuator().unwrap()
+        };
+        m.with_actuator(a).unwrap()
+    }
+
+    fn at(m: &Machine, dl: f64, ldot: f64) -> (Sample, Measurement) {
+        let s = Sample {
+            q: *m.home(),
+            qd: Vector6::zeros(),
+            qdd: Vector6::zeros(),
+            qddd: Vector6::zeros(),
+        };
+        let l = crate::kinematics::inverse::ik(m, &s.q).unwrap();
+        let meas = Measurement {
+            lengths: l - Vector6::from_element(dl),
+            length_rates: Vector6::from_element(ldot),
+            currents: Vector6::zeros(),
+        };
+        (s, meas)
+    }
+
+    fn pid(m: &Machine) -> Pid {
+        let gains = PidGains {
+            kp: Vector6::from_element(1e3),
+            ki: Vector6::from_element(1e4),
+            kd: Vector6::zeros(),
+        };
+        Pid::new(m, 1e-3, gains, PidFeedForward::None).unwrap()
+    }
+
+    #[test]
+    fn the_integral_holds_only_while_the_error_pushes_past_the_limit() {
+        let m = limited();
+        let mut c = pid(&m);
+        let mut v = Vector6::zeros();
+        // Moving at 0.1 m/s the back-emf is 31.4 V: the current limiter's band is
+        // [21.4, 41.4] V. A positive error of 1 mm asks for ~1 V + the integral: cut from
+        // below, where a positive error pulls the command back into the band, so the
+        // integral must grow.
+        let (s, meas) = at(&m, 1e-3, 0.1);
+        c.preload(&Vector6::zeros());
+        c.update(0.0, &s, &meas, &mut v).unwrap();
+        assert!(
+            c.integral()[0] > 0.0,
+            "a positive error under the band integrates"
+        );
+        // A negative error there pushes further below: the integral holds.
+        let (s, meas) = at(&m, -1e-3, 0.1);
+        let before = *c.integral();
+        c.update(0.0, &s, &meas, &mut v).unwrap();
+        assert_eq!(*c.integral(), before);
+        // Past the voltage limit at rest (band [−10, 10] V, command 1e3·0.2 = 200 V): a
+        // positive error holds, a negative one integrates.
+        let (s, meas) = at(&m, 0.2, 0.0);
+        c.update(0.0, &s, &meas, &mut v).unwrap();
+        assert_eq!(*c.integral(), before);
+    }
+
+    #[test]
+    fn the_start_is_bumpless() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let mut c = pid(&m);
+        let (s, mut meas) = at(&m, 0.0, 0.05);
+        meas.currents = Vector6::from_element(2.5);
+        c.reset(0.0, &s, &meas).unwrap();
+        let mut v = Vector6::zeros();
+        c.update(0.0, &s, &meas, &mut v).unwrap();
+        let d = Drive::of(&m, "t").unwrap();
+        let hold = d.voltage(&meas.currents, &Vector6::zeros(), &meas.length_rates);
+        // At zero error the first voltage is the holding one (plus one period of the rate
+        // error's integral, zero here: no motion error).
+        assert!((v - hold).amax() < 1e-9, "{v} {hold}");
     }
 }

@@ -70,14 +70,19 @@ impl Sensors {
                 return Err(bad(name, v));
             }
         }
-        if self.delay > MAX_DELAY {
-            return Err(HexaError::InvalidArgument {
-                argument: "delay",
-                message: format!("at most {MAX_DELAY} samples, got {}", self.delay),
-            });
-        }
-        Ok(())
+        check_delay(self.delay)
     }
+}
+
+/// A delay of at most [`MAX_DELAY`] samples, or the error naming `delay`.
+pub fn check_delay(delay: usize) -> Result<()> {
+    if delay > MAX_DELAY {
+        return Err(HexaError::InvalidArgument {
+            argument: "delay",
+            message: format!("at most {MAX_DELAY} samples, got {delay}"),
+        });
+    }
+    Ok(())
 }
 
 impl Default for Sensors {
@@ -178,7 +183,12 @@ mod tests {
             .map(|k| {
                 let x = k as f64 * 1e-4;
                 let l = Vector6::from_element(1.0 + x);
-                r.read(&l, &Vector6::from_element(0.1), &Vector6::from_element(2.0), 1e-3)
+                r.read(
+                    &l,
+                    &Vector6::from_element(0.1),
+                    &Vector6::from_element(2.0),
+                    1e-3,
+                )
             })
             .collect()
     }
@@ -239,9 +249,27 @@ mod tests {
     #[test]
     fn bad_sensors_are_named() {
         for (s, name) in [
-            (Sensors { resolution: -1.0, ..Sensors::IDEAL }, "resolution"),
-            (Sensors { rate_noise: f64::NAN, ..Sensors::IDEAL }, "rate_noise"),
-            (Sensors { delay: MAX_DELAY + 1, ..Sensors::IDEAL }, "delay"),
+            (
+                Sensors {
+                    resolution: -1.0,
+                    ..Sensors::IDEAL
+                },
+                "resolution",
+            ),
+            (
+                Sensors {
+                    rate_noise: f64::NAN,
+                    ..Sensors::IDEAL
+                },
+                "rate_noise",
+            ),
+            (
+                Sensors {
+                    delay: MAX_DELAY + 1,
+                    ..Sensors::IDEAL
+                },
+                "delay",
+            ),
         ] {
             let e = SensorReader::new(&s).unwrap_err();
             assert!(matches!(e, HexaError::InvalidArgument { argument, .. } if argument == name));

@@ -74,3 +74,57 @@ impl Amplifier {
         (out, flags)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::machine::{JointCode, Machine};
+    use proptest::prelude::*;
+
+    fn drive() -> Drive {
+        Drive::of(&Machine::ingersoll(JointCode::SS), "test").unwrap()
+    }
+
+    #[test]
+    fn an_ideal_amplifier_passes_the_command() {
+        let a = Amplifier::of(Machine::ingersoll(JointCode::SS).actuator().unwrap());
+        assert!(a.is_ideal());
+        let v = Vector6::new(1e6, -1e6, 0.0, 3.0, -2.0, 1.0);
+        assert_eq!(
+            a.apply(&drive(), &v, &Vector6::from_element(0.3)),
+            (v, [0; 6])
+        );
+    }
+
+    proptest! {
+        /// The applied voltage never passes `±v_max`; with it, eq. 95 never drives a current
+        /// at the limit further out, and a command inside both limits passes unchanged.
+        #[test]
+        fn limits_hold_for_every_command(
+            v in prop::array::uniform6(-500.0..500.0f64),
+            ld in prop::array::uniform6(-0.5..0.5f64),
+            i in prop::array::uniform6(-12.0..12.0f64),
+            vmax in 5.0..100.0f64, imax in 1.0..10.0f64,
+        ) {
+            let d = drive();
+            let amp = Amplifier { voltage_max: vmax, current_max: imax };
+            let (v, ld, i) = (Vector6::from(v), Vector6::from(ld), Vector6::from(i));
+            let (out, flags) = amp.apply(&d, &v, &ld);
+            let di = d.current_rate(&i, &ld, &out);
+            for k in 0..6 {
+                prop_assert!(out[k].abs() <= vmax);
+                // Where the voltage limit did not act, the current limiter did its job:
+                // L di/dt ≤ R (i_max − i) and ≥ −R (i_max + i).
+                if flags[k] & VOLTAGE_LIMIT == 0 {
+                    let r = d.resistance / d.inductance;
+                    // (di/dt reaches 1e5 A/s here: rounding is far below the 1e-6 allowed.)
+                    prop_assert!(di[k] <= r * (imax - i[k]) + 1e-6);
+                    prop_assert!(di[k] >= -r * (imax + i[k]) - 1e-6);
+                }
+                if flags[k] == 0 {
+                    prop_assert_eq!(out[k], v[k]);
+                }
+            }
+        }
+    }
+}

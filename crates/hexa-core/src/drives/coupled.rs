@@ -24,10 +24,10 @@ use crate::drives::actuator::Drive;
 use crate::drives::amplifier::Amplifier;
 use crate::dynamics::friction::accelerations_with_friction;
 use crate::dynamics::joints::{FrictionSolution, JointModel};
-use crate::dynamics::rigid::{factor_mass, generalized_forces_at, mass_matrix_at};
+use crate::dynamics::rigid::{factor_mass, mass_and_bias_at};
 use crate::error::{check_finite, check_result, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
-use crate::math::types::{Matrix6, Vector6};
+use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use nalgebra::SVector;
 
@@ -81,8 +81,9 @@ pub struct CoupledState {
 /// Errors: the machine lacks mass properties or `[actuator]`
 /// ([`crate::HexaError::MissingTable`]); non-finite `x` or `v`; the kinematic errors of
 /// [`Pose::new`]; [`crate::HexaError::Singular`] when the coupled mass matrix is not numerically
-/// positive definite (on the angle convention's singular set, or at a configuration
-/// singularity).
+/// positive definite (on the angle convention's singular set). Without friction nothing is
+/// solved with `J1⁻ᵀ`, so a configuration singularity is no error; with friction the joint
+/// reactions are (eq. 68), and there it is one.
 ///
 /// With [`JointModel::Coulomb`] the spherical joints have friction (section 10): `T_f` joins
 /// `h` on the right, found by the fixed point of [`crate::dynamics::friction`]; the machine then needs
@@ -117,14 +118,14 @@ pub fn coupled(
     let jinv = pose.jacobian_inv();
     let ldot = rates.ldot;
     let ratio = drive.m_a / drive.k_a;
-    let mass = mass_matrix_at(m, mp, &pose)? + jinv.tr_mul(jinv) * ratio;
-    let h = generalized_forces_at(m, mp, &pose, &rates, &at_rest)?;
+    // M + (M_a/K_a) J⁻ᵀ J⁻¹, exactly symmetric, and h.
+    let (mass, h) = mass_and_bias_at(m, mp, &pose, &rates, &at_rest, ratio)?;
     let tau_m = i * drive.k_t;
     let rhs = jinv.tr_mul(&((tau_m - c * drive.m_a - ldot * drive.v_a) / drive.k_a)) - h;
     let chol = factor_mass(
         &pose,
         "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)",
-        &symmetrized(&mass),
+        &mass,
     )?;
     let (qdd, friction) = match friction {
         None => (check_result("accelerations qdd", chol.solve(&rhs))?, None),
@@ -153,10 +154,4 @@ pub fn coupled(
         voltage: v,
         limited,
     })
-}
-
-/// `(A + Aᵀ)/2`: `J⁻ᵀJ⁻¹` is symmetric only to rounding as computed.
-#[inline]
-fn symmetrized(a: &Matrix6) -> Matrix6 {
-    (a + a.transpose()) * 0.5
 }

@@ -14,12 +14,12 @@
 use crate::dynamics::joints::FrictionSolution;
 use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::inverse::{jacobian_inv_dot, Accels, Pose, Rates};
-use crate::kinematics::struts::{angular_velocity_map, u_frames, StrutMotion};
+use crate::kinematics::struts::{u_frames, StrutMotion, UFrame};
 use crate::math::linalg::Factored6;
 use crate::model::machine::{JointCode, Machine, MassProperties};
 use nalgebra::{Cholesky, U6};
 
-use crate::math::types::{skew, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
+use crate::math::types::{Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
 /// Intermediate quantities of the Newton–Euler solution at one state (eqs. 53–72, 111).
 #[derive(Debug, Clone, PartialEq)]
@@ -101,12 +101,19 @@ pub(crate) fn ne_terms(
         let (wi, ai) = (motion.omega[i], motion.alpha[i]);
         let d1 = l - p1.com_distance;
         let d2 = p2.com_distance;
-        // Eq. 57, with the gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric parts).
-        -(n.cross(gravity)) * (p1.mass * d1 + p2.mass * d2)
-            + axisym(i_aa, i_nn, &n, &ai)
-            + wi.cross(&axisym(i_aa, i_nn, &n, &wi))
-            + n.cross(&motion.a1[i]) * (p1.mass * d1)
-            + n.cross(&motion.a2[i]) * (p2.mass * d2)
+        // Eq. 57: the moment about b_i of the parts' weights and inertial forces, with the
+        // gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric
+        // parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α + (I_aa − I_nn)
+        // (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an S-S strut, which
+        // does not spin about its axis (eq. 49).
+        let forces =
+            (motion.a1[i] - gravity) * (p1.mass * d1) + (motion.a2[i] - gravity) * (p2.mass * d2);
+        let mut big_n = n.cross(&forces) + ai * i_nn;
+        if m.joints[i] != JointCode::SS {
+            let axial = i_aa - i_nn;
+            big_n += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
+        }
+        big_n
     });
     // Platform (eqs. 63–69).
     let w = rates.omega;
@@ -287,9 +294,9 @@ pub(crate) fn newton_euler_at(
 }
 
 /// The reactions of Newton–Euler alone at a state whose kinematics the caller has, without
-/// assembling [`InverseDynamicsDetails`]: for the callers that want only `F` or `τ` (the
-/// feed-forward's five torques per sample, the coupled system's `h`), whose copies of the
-/// strut motion would otherwise be a fifth of their cost.
+/// assembling [`InverseDynamicsDetails`]: for the callers that want only `F` (the
+/// feed-forward's five torques per sample), whose copies of the strut motion would
+/// otherwise be a fifth of their cost.
 fn reactions_at(
     m: &Machine,
     mp: &MassProperties,
@@ -322,7 +329,8 @@ pub(crate) fn forces_at(
     Ok(reactions_at(m, mp, pose, rates, accels)?.f)
 }
 
-/// `τ = J⁻ᵀ F` of [`newton_euler_at`], bit for bit, without its details.
+/// `τ = J⁻ᵀ F` (eq. 74) of [`newton_euler_at`], to rounding, without its details and
+/// without solving eq. 68: see [`projected_forces`].
 pub(crate) fn generalized_forces_at(
     m: &Machine,
     mp: &MassProperties,
@@ -330,8 +338,71 @@ pub(crate) fn generalized_forces_at(
     rates: &Rates,
     accels: &Accels,
 ) -> Result<Vector6> {
-    let f = reactions_at(m, mp, pose, rates, accels)?.f;
-    check_result("generalized forces tau", pose.jacobian_inv().tr_mul(&f))
+    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    projected_forces(m, mp, pose, &terms, &m.gravity)
+}
+
+/// `τ = J⁻ᵀ F` from the Newton–Euler terms, without `fᵃ`: eq. 72 is `F = φ − fᵃ` with
+/// `φ_i = m1 (a1_i − g) · n_i`, and eq. 68 `J1⁻ᵀ fᵃ = C`, so `τ = J2⁻ᵀ J1⁻ᵀ F =
+/// J2⁻ᵀ (J1⁻ᵀ φ − C)`: the platform's balance with each strut's force `φ_i n_i + F_iⁿ`
+/// at `a_i` (and, for SU, its U moment), no 6×6 solve. The same numbers as the solve to
+/// rounding, and well conditioned where `J1⁻¹` is not.
+// Inlined, so that the caller's frame holds the result (see `ne_terms`).
+#[inline(always)]
+fn projected_forces(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    terms: &NeTerms,
+    gravity: &Vector3,
+) -> Result<Vector6> {
+    let motion = &terms.motion;
+    let m1 = mp.part1.mass;
+    let mut top = -terms.c_top;
+    let mut bot = -terms.c_bot;
+    for i in 0..N_STRUTS {
+        let (n, l) = (pose.n[i], pose.l[i]);
+        let big_n = terms.big_n[i];
+        let c = motion.frames[i].c;
+        // Eqs. 60–61, as in `ne_reactions`.
+        let mi = if m.joints[i] == JointCode::SS {
+            0.0
+        } else {
+            big_n.dot(&n) / motion.frames[i].n_dot_c
+        };
+        let f_normal = (big_n - c * mi).cross(&n) / l;
+        let fi = f_normal + n * (m1 * (motion.a1[i] - gravity).dot(&n));
+        top += fi;
+        bot += pose.r[i].cross(&fi);
+        // Eqs. 64, 69: a U joint at the platform end passes M_i to the platform.
+        if m.joints[i] == JointCode::SU {
+            bot += c * mi;
+        }
+    }
+    let bot = pose.omega_map.tr_mul(&bot);
+    check_result(
+        "generalized forces tau",
+        Vector6::new(top.x, top.y, top.z, bot.x, bot.y, bot.z),
+    )
+}
+
+/// The coupled system's mass matrix `M + added J⁻ᵀ J⁻¹` (eq. 90, `added = M_a/K_a`) and its
+/// `h = τ(q, q̇, 0)` at a state whose kinematics at `q̈ = 0` the caller has: the U-joint
+/// frames are found once for both.
+// Inlined, so that the caller's frame holds the result (see `ne_terms`).
+#[inline(always)]
+pub(crate) fn mass_and_bias_at(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+    at_rest: &Accels,
+    added: f64,
+) -> Result<(Matrix6, Vector6)> {
+    let terms = ne_terms(m, mp, pose, rates, at_rest, &m.gravity)?;
+    let h = projected_forces(m, mp, pose, &terms, &m.gravity)?;
+    let mass = mass_matrix_with(m, mp, pose, &terms.motion.frames, added)?;
+    Ok((mass, h))
 }
 
 /// Bias forces `h(q, q̇) = N(q, q̇) + G(q) = τ(q, q̇, 0)` (section 8).
@@ -363,12 +434,15 @@ pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
 }
 
 /// `M(q)` assembled directly from the bodies' kinetic energy, `T = ½ q̇ᵀ M q̇`:
-/// `M = J2⁻ᵀ M_x J2⁻¹`, where in twist coordinates `(ẋ, ω)`
-/// `M_x = M_platform + Σ_i [ m1 j_i j_iᵀ + G_iᵀ I_i G_i ]`, `j_i` the i-th row of `J1⁻¹`
-/// (so `l̇_i = j_i · (ẋ, ω)`), `G_i` the map to `ω_i`, and `I_i` the strut's inertia about
-/// `b_i` for rotation, `I_e (I − n nᵀ) + I_aa n nᵀ` with
-/// `I_e = I_nn1 + I_nn2 + m1 (l_i − l1)² + m2 l2²`. About a fifth of the cost of
-/// [`mass_matrix_unit_accel`]; the two agree to rounding.
+/// `M = J2⁻ᵀ M_x J2⁻¹`, where in twist coordinates `t = (ẋ, ω)` each strut's rotation about
+/// `b_i` and part 1's slide along it give `½ a_i |ȧ_i|² + ½ (m1 − a_i) l̇_i² + ½ I_aa s_i²`:
+/// `ȧ_i = [I, −[r_i]×] t` the velocity of `a_i`, `l̇_i = n_i · ȧ_i`, `a_i = I_e / l_i²` with
+/// `I_e = I_nn1 + I_nn2 + m1 (l_i − l1)² + m2 l2²` the strut's inertia about `b_i` normal to
+/// it, and `s_i` its spin about its own axis, which a U joint fixes and an S-S strut does not
+/// have (eq. 49). So `M_x` is, for each strut, a 3×3 weight on `ȧ_i` (a point mass `a_i` at
+/// `r_i`, `m1 − a_i` along `n_i`, the U joint's spin), and the platform's mass at `r̄` with
+/// its inertia `I_p`. About a ninth of the cost of [`mass_matrix_unit_accel`] (instructions);
+/// the two agree to rounding.
 pub fn mass_matrix(m: &Machine, q: &Pose6) -> Result<Matrix6> {
     let mp = m.require_mass("mass_matrix")?;
     let pose = Pose::new(m, q)?;
@@ -376,46 +450,152 @@ pub fn mass_matrix(m: &Machine, q: &Pose6) -> Result<Matrix6> {
 }
 
 pub(crate) fn mass_matrix_at(m: &Machine, mp: &MassProperties, pose: &Pose) -> Result<Matrix6> {
-    let frames = u_frames(m, pose)?;
-    let maps = angular_velocity_map(m, pose, &frames);
+    mass_matrix_with(m, mp, pose, &u_frames(m, pose)?, 0.0)
+}
+
+/// `Σ A_iᵀ S_i A_i` over points `r_i` with symmetric 3×3 weights `S_i`, where
+/// `A_i = [I, −[r_i]×]` maps the twist `(ẋ, ω)` to the point's velocity `ẋ − r_i × ω`: the
+/// blocks `Σ S_i`, `−Σ S_i [r_i]×` and `Σ [r_i]×ᵀ S_i [r_i]×`, without forming any 6×6
+/// `A_iᵀ S_i A_i`. Symmetric blocks as `(xx, xy, xz, yy, yz, zz)`, the other row-major.
+#[derive(Default)]
+struct PointSum {
+    s00: [f64; 6],
+    s01: [f64; 9],
+    s11: [f64; 6],
+}
+
+impl PointSum {
+    #[inline(always)]
+    fn add(&mut self, s: &[f64; 6], r: &Vector3) {
+        let (x, y, z) = (r.x, r.y, r.z);
+        let [sxx, sxy, sxz, syy, syz, szz] = *s;
+        // X = S [r]×: the 01 block is −X, the 11 block −[r]× X.
+        let xm = [
+            sxy * z - sxz * y,
+            sxz * x - sxx * z,
+            sxx * y - sxy * x,
+            syy * z - syz * y,
+            syz * x - sxy * z,
+            sxy * y - syy * x,
+            syz * z - szz * y,
+            szz * x - sxz * z,
+            sxz * y - syz * x,
+        ];
+        let y11 = [
+            z * xm[3] - y * xm[6],
+            z * xm[4] - y * xm[7],
+            z * xm[5] - y * xm[8],
+            x * xm[7] - z * xm[1],
+            x * xm[8] - z * xm[2],
+            y * xm[2] - x * xm[5],
+        ];
+        for k in 0..6 {
+            self.s00[k] += s[k];
+            self.s11[k] += y11[k];
+        }
+        for k in 0..9 {
+            self.s01[k] -= xm[k];
+        }
+    }
+}
+
+/// The entry `(r, c)` of a symmetric 3×3 stored as `(xx, xy, xz, yy, yz, zz)`.
+#[inline(always)]
+fn sym3(s: &[f64; 6], r: usize, c: usize) -> f64 {
+    const AT: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
+    s[AT[r % 3][c % 3]]
+}
+
+/// `M(q) + added J⁻ᵀ J⁻¹` (see [`mass_matrix`]) with the U-joint frames at `pose`: an axial
+/// mass `added` on every strut's part 1 (the drives' `M_a/K_a` of eq. 90) only changes its
+/// `m1` in `S_i` below. Exactly symmetric (the upper triangle is computed and mirrored).
+///
+/// Each strut's `a_i |ȧ_i|² + (m1 − a_i) l̇_i² + I_aa s_i²` (see [`mass_matrix`]) is
+/// `ȧ_iᵀ S_i ȧ_i` with `S_i = a_i I + (m1 − a_i) n_i n_iᵀ + I_aa p_i p_iᵀ` (`l̇_i = n_i · ȧ_i`),
+/// plus, for SU, the terms of the platform's spin in `s_i`. With a U joint
+/// `s_i = p_i · ȧ_i + [SU] e_i · ω`, `p_i = k (n_i × c_i) / l_i`, `e_i = k c_i`,
+/// `k = 1/(n_i · c_i)`: from `ω_i = n_i × ȧ_i / l_i + s_i n_i` and the joint's
+/// `ω_i · c_i = 0` (US) or `(ω_i − ω) · c_i = 0` (SU); an S-S strut does not spin about its
+/// axis (eq. 49).
+// Inlined, so that the caller's frame holds the result (see `ne_terms`).
+#[inline(always)]
+pub(crate) fn mass_matrix_with(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    frames: &[UFrame; N_STRUTS],
+    added: f64,
+) -> Result<Matrix6> {
     let (p1, p2) = (&mp.part1, &mp.part2);
     let i_aa = p1.inertia_axial + p2.inertia_axial;
-    let mut mx = Matrix6::zeros();
-    for i in 0..N_STRUTS {
-        let n = pose.n[i];
-        let d1 = pose.l[i] - p1.com_distance;
-        let i_e = p1.inertia_normal
-            + p2.inertia_normal
-            + p1.mass * d1 * d1
-            + p2.mass * p2.com_distance * p2.com_distance;
-        let nnt = n * n.transpose();
-        let inertia = (Matrix3::identity() - nnt) * i_e + nnt * i_aa;
-        let g = &maps[i];
-        mx += g.transpose() * (inertia * g);
-        let j = pose.j1inv.row(i);
-        mx += j.transpose() * j * p1.mass;
-    }
-    // Platform: v_g = ẋ − [r̄]× ω, and ½ ωᵀ I_p ω with I_p in W (eq. 67).
+    let i_n = p1.inertia_normal + p2.inertia_normal + p2.mass * p2.com_distance * p2.com_distance;
+    let m1 = p1.mass + added;
+    let mut sum = PointSum::default();
+    // The platform's mass at r̄ (its inertia about r̄ joins below).
     let rbar = pose.rot * mp.platform_com;
-    let s = skew(&rbar);
+    let mass = mp.platform_mass;
+    sum.add(&[mass, 0.0, 0.0, mass, 0.0, mass], &rbar);
+    for i in 0..N_STRUTS {
+        let (n, l, r) = (pose.n[i], pose.l[i], pose.r[i]);
+        let d1 = l - p1.com_distance;
+        let a = (i_n + p1.mass * d1 * d1) / (l * l);
+        let bn = n * (m1 - a);
+        let (p, ip) = if m.joints[i] == JointCode::SS {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            let f = &frames[i];
+            let k = 1.0 / f.n_dot_c;
+            let p = n.cross(&f.c) * (k / l);
+            let ip = p * i_aa;
+            if m.joints[i] == JointCode::SU {
+                // The platform's spin in s_i: I_aa p eᵀ in the 01 block and
+                // I_aa (q eᵀ + e qᵀ + e eᵀ) in the 11 block, q = r × p.
+                let e = f.c * k;
+                let q = r.cross(&p);
+                let qe = (q + e) * i_aa;
+                let iq = q * i_aa;
+                for u in 0..3 {
+                    for v in 0..3 {
+                        sum.s01[3 * u + v] += ip[u] * e[v];
+                    }
+                }
+                let upper = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+                for (slot, (u, v)) in upper.into_iter().enumerate() {
+                    sum.s11[slot] += iq[u] * e[v] + e[u] * qe[v];
+                }
+            }
+            (p, ip)
+        };
+        let s = [
+            a + bn.x * n.x + ip.x * p.x,
+            bn.x * n.y + ip.x * p.y,
+            bn.x * n.z + ip.x * p.z,
+            a + bn.y * n.y + ip.y * p.y,
+            bn.y * n.z + ip.y * p.z,
+            a + bn.z * n.z + ip.z * p.z,
+        ];
+        sum.add(&s, &r);
+    }
+    // The platform's own inertia about its COM in W (eq. 67).
     let ip = pose.rot * mp.platform_inertia * pose.rot.transpose();
-    let mp = mp.platform_mass;
-    let mut plat = Matrix6::zeros();
-    plat.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(Matrix3::identity() * mp));
-    plat.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s * mp));
-    plat.fixed_view_mut::<3, 3>(3, 0).copy_from(&(s * mp));
-    plat.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(ip - s * s * mp));
-    mx += plat;
+    let m11 = Matrix3::from_fn(|r, c| {
+        let (r, c) = if r <= c { (r, c) } else { (c, r) };
+        sym3(&sum.s11, r, c) + ip[(r, c)]
+    });
+    let m01 = Matrix3::from_fn(|r, c| sum.s01[3 * (r % 3) + c % 3]);
     // M = J2⁻ᵀ M_x J2⁻¹ with J2⁻¹ = diag(I, T): only the blocks touching ω change.
     let t = &pose.omega_map;
-    let mut out = mx;
-    let b01 = mx.fixed_view::<3, 3>(0, 3) * t;
-    let b11 = t.transpose() * mx.fixed_view::<3, 3>(3, 3) * t;
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b01);
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b01.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&b11);
+    let b01 = m01 * t;
+    let b11 = t.tr_mul(&(m11 * t));
+    let mut out = Matrix6::zeros();
+    for r in 0..3 {
+        for c in 0..3 {
+            out[(r, c)] = sym3(&sum.s00, r, c);
+            out[(r, 3 + c)] = b01[(r, c)];
+            out[(3 + c, r)] = b01[(r, c)];
+            out[(3 + r, 3 + c)] = if r <= c { b11[(r, c)] } else { b11[(c, r)] };
+        }
+    }
     // Strut lengths beyond ~1e150 m overflow m1 l² (inputs far outside any physical range).
     crate::error::check_result_matrix("mass matrix M(q)", out)
 }
@@ -620,3 +800,38 @@ pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
 
 #[cfg(test)]
 pub(crate) mod tests;
+
+#[cfg(test)]
+mod coupled_terms_tests {
+    //! The coupled system's `M + added J⁻ᵀ J⁻¹` and `h` against the paper's methods, which
+    //! share none of their arithmetic: the unit-acceleration mass matrix and Newton–Euler's
+    //! `τ = J⁻ᵀ F` through the solve of eq. 68.
+    use super::tests::{machines, traj_strategy};
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn mass_and_bias_are_the_papers_methods(traj in traj_strategy(), added in 0.0..50.0f64) {
+            for m in machines() {
+                let (q, qd, _) = traj.at(0.2);
+                let mp = m.mass_properties().unwrap();
+                let pose = Pose::new(&m, &q).unwrap();
+                let rates = Rates::new(&pose, &qd).unwrap();
+                let at_rest = Accels::new(&pose, &rates, &Vector6::zeros()).unwrap();
+                let (mass, h) = mass_and_bias_at(&m, mp, &pose, &rates, &at_rest, added).unwrap();
+                prop_assert_eq!(mass, mass.transpose());
+                let jinv = pose.jacobian_inv();
+                let expected = mass_matrix_unit_accel(&m, &q).unwrap() + jinv.tr_mul(jinv) * added;
+                prop_assert!((mass - expected).amax() < 1e-13 * expected.amax(),
+                    "{}: M {}", m.joints()[0].as_str(), (mass - expected).amax() / expected.amax());
+                let tau = bias_forces(&m, &q, &qd).unwrap();
+                prop_assert!((h - tau).amax() < 1e-12 * tau.amax(),
+                    "{}: h {}", m.joints()[0].as_str(), (h - tau).amax() / tau.amax());
+                prop_assert_eq!(h, bias_at(&m, mp, &pose, &qd).unwrap());
+            }
+        }
+    }
+}

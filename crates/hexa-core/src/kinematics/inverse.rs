@@ -167,36 +167,33 @@ impl Pose {
     #[inline(always)]
     pub fn new(m: &Machine, q: &Pose6) -> Result<Self> {
         let o = Orientation::new(m, q)?;
-        let mut r = [Vector3::zeros(); N_STRUTS];
-        let mut a = [Vector3::zeros(); N_STRUTS];
-        let mut n = [Vector3::zeros(); N_STRUTS];
-        let mut l = Lengths::zeros();
-        let mut j1inv = Matrix6::zeros();
-        let mut jinv = Matrix6::zeros();
-        for i in 0..N_STRUTS {
-            let s = o.strut(m, i)?;
-            (r[i], a[i], n[i], l[i]) = (s.r, o.x + s.r, s.n, s.l);
-            let w = s.r.cross(&s.n);
-            let wt = o.t_transpose_times(&w);
-            for k in 0..3 {
-                j1inv[(i, k)] = s.n[k];
-                j1inv[(i, 3 + k)] = w[k];
-                jinv[(i, k)] = s.n[k];
-                jinv[(i, 3 + k)] = wt[k];
-            }
-        }
-        Ok(Pose {
+        // Filled in place: arrays built apart and then moved into the struct are copied
+        // (150 instructions of a coupled state derivative's 11 000).
+        let mut p = Pose {
             q: *q,
             rot: o.rot,
             seq: m.orientation,
             omega_map: o.t,
-            r,
-            a,
-            l,
-            n,
-            j1inv,
-            jinv,
-        })
+            r: [Vector3::zeros(); N_STRUTS],
+            a: [Vector3::zeros(); N_STRUTS],
+            l: Lengths::zeros(),
+            n: [Vector3::zeros(); N_STRUTS],
+            j1inv: Matrix6::zeros(),
+            jinv: Matrix6::zeros(),
+        };
+        for i in 0..N_STRUTS {
+            let s = o.strut(m, i)?;
+            (p.r[i], p.a[i], p.n[i], p.l[i]) = (s.r, o.x + s.r, s.n, s.l);
+            let w = s.r.cross(&s.n);
+            let wt = o.t_transpose_times(&w);
+            for k in 0..3 {
+                p.j1inv[(i, k)] = s.n[k];
+                p.j1inv[(i, 3 + k)] = w[k];
+                p.jinv[(i, k)] = s.n[k];
+                p.jinv[(i, 3 + k)] = wt[k];
+            }
+        }
+        Ok(p)
     }
 
     /// `J2⁻¹ = diag(I₃, T)` (eq. 16).

@@ -105,8 +105,9 @@ pub fn angular_velocities(
 
 /// The linear map from the platform twist `(ẋ, ω)` to `ω_i`, derived independently of
 /// eqs. 39–48: `ω_i = n_i × ȧ_i / l_i + s_i n_i`, where the axial spin `s_i` is fixed by the
-/// joint — `ω_i · c_i = 0` (US), `(ω_i − ω) · c_i = 0` (SU), `s_i = 0` (SS). Used by the
-/// direct mass matrix; agrees with [`angular_velocities`] (checked in the tests).
+/// joint — `ω_i · c_i = 0` (US), `(ω_i − ω) · c_i = 0` (SU), `s_i = 0` (SS). Agrees with
+/// [`angular_velocities`] (checked in the tests); the direct mass matrix uses the same `s_i`
+/// in closed form.
 pub fn angular_velocity_map(
     m: &Machine,
     pose: &Pose,

@@ -7,18 +7,20 @@
 use core::ops::ControlFlow;
 
 use crate::control::controller::{check_period, Controller, Measurement};
-use crate::control::sensors::{SensorReader, Sensors, MAX_DELAY};
+use crate::control::sensors::{check_delay, SensorReader, Sensors, MAX_DELAY};
 use crate::drives::actuator::Drive;
-use crate::drives::coupled::{coupled, join, split, State};
+use crate::drives::coupled::{coupled, join, State};
 use crate::drives::feedforward::feedforward_at;
 use crate::dynamics::joints::JointModel;
 use crate::error::{check_finite, HexaError, Result};
-use crate::kinematics::inverse::{rotation_at, Pose, Rates};
+use crate::kinematics::inverse::rotation_at;
 use crate::math::types::{Pose6, Vector6};
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
-use crate::motion::trajectory::{Sample, Trajectory};
-use crate::sim::run::{check_horizon, check_tables, Record, Status, OBSERVE_EVERY};
+use crate::motion::trajectory::Trajectory;
+use crate::sim::run::{
+    applied_at, check_horizon, check_tables, strut_state, Record, Status, MAX_ROWS, OBSERVE_EVERY,
+};
 use crate::sim::simulate::{SimOptions, Stepper};
 
 /// The options of [`run_closed_loop`].
@@ -124,7 +126,8 @@ pub fn period_steps(period: f64, dt: f64) -> Result<usize> {
     Ok(n as usize)
 }
 
-/// What a closed-loop run of `plant` needs of its arguments, checked before any step.
+/// What a closed-loop run of `plant` needs of its arguments, checked before any step: the
+/// period's steps.
 fn check_arguments(
     plant: &Machine,
     opts: &LoopOptions,
@@ -132,8 +135,24 @@ fn check_arguments(
     controller: &dyn Controller,
 ) -> Result<usize> {
     check_tables(plant, opts.joints, None)?;
-    check_horizon(opts.t_end, opts.dt, opts.record_every)?;
+    let steps = check_horizon(opts.t_end, opts.dt, 1)?;
     let n = period_steps(controller.period(), opts.dt)?;
+    if opts.record_every == 0 {
+        return Err(HexaError::InvalidArgument {
+            argument: "record_every",
+            message: "must be an integer >= 1, got 0".to_owned(),
+        });
+    }
+    // Rows: one per recorded sample and the end.
+    let rows = steps.div_ceil(n.saturating_mul(opts.record_every)) + 1;
+    if rows > MAX_ROWS {
+        return Err(HexaError::InvalidArgument {
+            argument: "record_every",
+            message: format!(
+                "{rows} recorded rows exceed the limit {MAX_ROWS:e}: record less often"
+            ),
+        });
+    }
     if !(reference.duration() >= opts.t_end * (1.0 - 1e-12)) {
         return Err(HexaError::InvalidArgument {
             argument: "reference",
@@ -146,29 +165,18 @@ fn check_arguments(
     }
     controller.check_plant(plant)?;
     opts.sensors.check()?;
-    if opts.delay > MAX_DELAY {
-        return Err(HexaError::InvalidArgument {
-            argument: "delay",
-            message: format!("at most {MAX_DELAY} samples, got {}", opts.delay),
-        });
-    }
+    check_delay(opts.delay)?;
     Ok(n)
-}
-
-/// The true strut lengths and rates of the state `x`.
-fn strut_motion(plant: &Machine, x: &State) -> Result<(Vector6, Vector6, Vector6)> {
-    let (q, qd, i) = split(x);
-    let pose = Pose::new(plant, &q)?;
-    let rates = Rates::new(&pose, &qd)?;
-    Ok((pose.l, rates.ldot, i))
 }
 
 /// Runs `controller` on `plant` along `reference` over `[0, t_end]` (see the module doc).
 ///
 /// Every period: the sensors read the state, the controller is updated once (reset at the
 /// first sample) with the reference at that time, and its voltages, `delay` samples late
-/// (until then the voltages that hold the start state's currents), are held over the
-/// period's RK4 steps; the amplifier cuts them at every stage.
+/// (until then the voltages that hold the start state's currents at its strut rates), are
+/// held over the period's RK4 steps; the amplifier cuts them at every stage. A row's
+/// voltage is the one applied at its state; a row where the controller failed has NaN
+/// voltages and command.
 ///
 /// Errors, before the first step: a missing table, bad `t_end`, `dt`, `record_every`,
 /// `delay` or sensors, a period that is not a whole number of steps, a reference shorter than
@@ -215,13 +223,15 @@ pub fn run_closed_loop(
         command: Vec::new(),
         saturated: Vec::new(),
     };
-    let push = |rec: &mut LoopRecord, t: f64, x: &State, s: &Sample, v: Vector6, cmd| {
+    // A row: its time, state, reference, applied voltage and command; its flags come after.
+    let push = |rec: &mut LoopRecord, t: f64, x: &State, side: Side, v: Vector6, cmd| {
         rec.run.t.push(t);
         rec.run.x.push(*x);
         rec.run.voltage.push(v);
-        rec.q_ref.push(s.q);
+        rec.q_ref.push(reference.sample(t, side).q);
         rec.command.push(cmd);
         rec.saturated.push([0u8; 6]);
+        rec.run.t.len() - 1
     };
     let nan = Vector6::from_element(f64::NAN);
     let mut stepper = match Stepper::new(plant, &x0, &sim) {
@@ -231,40 +241,37 @@ pub fn run_closed_loop(
                 return Err(e)
             }
             error => {
-                push(&mut rec, 0.0, &x0, &reference.sample(0.0, Side::After), nan, nan);
+                push(&mut rec, 0.0, &x0, Side::After, nan, nan);
                 rec.run.status = Status::Stopped { t: 0.0, error };
                 return Ok(rec);
             }
         },
     };
     let steps = stepper.steps();
-    let rows = (steps / (n * opts.record_every) + 2).min(1 << 16);
+    let rows = (steps / n.saturating_mul(opts.record_every) + 2).min(1 << 16);
     rec.run.t.reserve(rows);
     rec.run.x.reserve(rows);
     rec.run.voltage.reserve(rows);
     rec.q_ref.reserve(rows);
     rec.command.reserve(rows);
     rec.saturated.reserve(rows);
-    // The output delay line, filled with the voltages that hold the start currents.
-    let (_, l0dot, i0) = strut_motion(plant, &x0).unwrap_or((nan, Vector6::zeros(), nan));
-    let hold = i0 * drive.resistance + drive.motor_rate(&l0dot) * drive.k_b;
+    // The output delay line, filled with the voltages that hold the start currents at the
+    // start's strut rates (eq. 95 at a steady current).
+    let hold = match strut_state(plant, &x0) {
+        Ok((_, ldot, i)) => drive.voltage(&i, &Vector6::zeros(), &ldot),
+        Err(_) => nan,
+    };
     let mut line = [hold; MAX_DELAY + 1];
     let lag = opts.delay + 1;
     let mut sample = 0usize;
-    let mut last_applied = hold;
-    let mut held = hold;
     let every = OBSERVE_EVERY.max(n);
     let mut status = Status::Finished;
     'run: while !stepper.finished() {
         let t = stepper.t();
         let x = *stepper.state();
         let s = reference.sample(t, Side::After);
-        let stop = |error: HexaError| match error {
-            HexaError::Interrupted => Status::Interrupted,
-            error => Status::Stopped { t, error },
-        };
-        let meas: Result<Measurement> = strut_motion(plant, &x)
-            .map(|(l, ld, i)| sensors.read(&l, &ld, &i, period));
+        let meas: Result<Measurement> =
+            strut_state(plant, &x).map(|(l, ld, i)| sensors.read(&l, &ld, &i, period));
         let mut command = Vector6::zeros();
         let updated = meas.and_then(|meas| {
             if sample == 0 {
@@ -273,37 +280,32 @@ pub fn run_closed_loop(
             controller.update(t, &s, &meas, &mut command)?;
             check_finite("controller voltage", &command)
         });
-        let recorded = sample.is_multiple_of(opts.record_every);
         if let Err(e) = updated {
-            push(&mut rec, t, &x, &s, nan, nan);
-            status = stop(e);
+            push(&mut rec, t, &x, Side::After, nan, nan);
+            status = match e {
+                HexaError::Interrupted => Status::Interrupted,
+                error => Status::Stopped { t, error },
+            };
             break;
         }
         line[sample % lag] = command;
-        held = line[(sample + 1) % lag];
-        if recorded {
-            push(&mut rec, t, &x, &s, nan, held);
-        }
-        let mut first = true;
+        let held = line[(sample + 1) % lag];
+        let row = sample
+            .is_multiple_of(opts.record_every)
+            .then(|| push(&mut rec, t, &x, Side::After, nan, held));
+        let mut first = None;
         let mut flags = [0u8; 6];
+        let mut ended = None;
         for _ in 0..n {
             if stepper.finished() {
                 break;
             }
             let step = stepper.step_with(&mut |_, _| Ok(held), &mut |x, v| {
                 let c = coupled(plant, x, v, joints, "simulate")?;
-                if first {
-                    first = false;
-                    if recorded {
-                        if let Some(r) = rec.run.voltage.last_mut() {
-                            *r = c.voltage;
-                        }
-                    }
-                }
+                first.get_or_insert(c.voltage);
                 for (f, l) in flags.iter_mut().zip(c.limited) {
                     *f |= l;
                 }
-                last_applied = c.voltage;
                 Ok(c.xdot)
             });
             if let Err(fail) = step {
@@ -312,48 +314,45 @@ pub fn run_closed_loop(
                 {
                     return Err(e);
                 }
-                if rec.run.t.last() != Some(&fail.t) {
-                    let s = reference.sample(fail.t, Side::After);
-                    push(&mut rec, fail.t, &fail.state, &s, last_applied, held);
-                }
-                status = Status::Stopped {
+                ended = Some(Status::Stopped {
                     t: fail.t,
                     error: fail.error,
-                };
-                if recorded {
-                    if let Some(r) = rec.saturated.last_mut() {
-                        *r = flags;
-                    }
-                }
-                break 'run;
+                });
+                break;
             }
             let done = stepper.done();
-            if done % every == 0 || stepper.finished() {
-                let fraction = (done as f64 / steps as f64).min(1.0);
-                if observe(fraction).is_break() {
-                    status = Status::Interrupted;
-                    break 'run;
-                }
+            if (done % every == 0 || stepper.finished())
+                && observe(done as f64 / steps as f64).is_break()
+            {
+                ended = Some(Status::Interrupted);
+                break;
             }
         }
-        if recorded {
-            if let Some(r) = rec.saturated.last_mut() {
-                *r = flags;
-            }
+        // The row's voltage is the first stage's (at the row's state), its flags the period's.
+        if let Some(k) = row {
+            rec.run.voltage[k] = first.unwrap_or_else(|| applied_at(plant, &x, &held));
+            rec.saturated[k] = flags;
         }
         sample += 1;
-        if stepper.finished() {
-            let t = stepper.t();
-            let s = reference.sample(t, Side::Before);
-            let x = *stepper.state();
-            push(&mut rec, t, &x, &s, last_applied, held);
+        // The last state reached, where the run ends (at t_end, or at the last good state of
+        // a step that failed, or where it was interrupted), is a row of its own.
+        if ended.is_some() || stepper.finished() {
+            let (t, x) = (stepper.t(), *stepper.state());
+            if rec.run.t.last() != Some(&t) {
+                push(
+                    &mut rec,
+                    t,
+                    &x,
+                    Side::Before,
+                    applied_at(plant, &x, &held),
+                    held,
+                );
+            }
         }
-    }
-    if matches!(status, Status::Interrupted) && rec.run.t.last() != Some(&stepper.t()) {
-        let t = stepper.t();
-        let x = *stepper.state();
-        let s = reference.sample(t, Side::After);
-        push(&mut rec, t, &x, &s, last_applied, held);
+        if let Some(e) = ended {
+            status = e;
+            break 'run;
+        }
     }
     rec.run.status = status;
     Ok(rec)

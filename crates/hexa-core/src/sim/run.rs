@@ -2,14 +2,17 @@
 //! arguments, the start state (given, the input's own, or home at rest), the steps, and the
 //! record of the states with the voltage applied at each.
 
+use core::cell::Cell;
 use core::ops::ControlFlow;
 
 use crate::control::Input;
 use crate::drives::actuator::Drive;
-use crate::drives::coupled::{join, State};
+use crate::drives::amplifier::Amplifier;
+use crate::drives::coupled::{coupled, join, State};
 use crate::dynamics::{inverse_dynamics, JointModel};
 use crate::error::{check_finite, check_positive, HexaError, Result};
 use crate::kinematics::inverse::lengths;
+use crate::kinematics::inverse::{Pose, Rates};
 use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
@@ -183,7 +186,8 @@ struct Voltages {
 }
 
 impl Voltages {
-    fn seen(&mut self, t: f64, side: Side, v: Vector6) {
+    /// Takes the input `v` seen at `(t, side)`; returns the row it gave its voltage to.
+    fn seen(&mut self, t: f64, side: Side, v: Vector6) -> Option<usize> {
         match side {
             Side::After => {
                 self.last_after = (t, v);
@@ -191,11 +195,13 @@ impl Voltages {
                     if tk == t {
                         self.volts[k] = v;
                         self.pending = None;
+                        return Some(k);
                     }
                 }
             }
             Side::Before => self.last_before = v,
         }
+        None
     }
 
     fn row(&mut self, t: f64) {
@@ -211,6 +217,28 @@ fn asked(v: Result<Vector6>) -> Result<Vector6> {
         Err(HexaError::Interrupted) => Ok(Vector6::from_element(f64::NAN)),
         v => v,
     }
+}
+
+/// The voltage the amplifier applies for the input `v` at the state `x` (`v` itself where
+/// the strut rates cannot be had: the state the model could not step from).
+pub(crate) fn applied_at(m: &Machine, x: &State, v: &Vector6) -> Vector6 {
+    let Some(a) = m.actuator() else { return *v };
+    let amp = Amplifier::of(a);
+    if amp.is_ideal() {
+        return *v;
+    }
+    match strut_state(m, x) {
+        Ok((_, ldot, _)) => amp.apply(&Drive::new(a), v, &ldot).0,
+        Err(_) => *v,
+    }
+}
+
+/// The strut lengths, strut rates and motor currents of the state `x`.
+pub(crate) fn strut_state(m: &Machine, x: &State) -> Result<(Vector6, Vector6, Vector6)> {
+    let (q, qd, i) = crate::drives::coupled::split(x);
+    let pose = Pose::new(m, &q)?;
+    let rates = Rates::new(&pose, &qd)?;
+    Ok((pose.l, rates.ldot, i))
 }
 
 /// Whether a step's error is the caller's (a bad argument, a bad voltage, a missing table),
@@ -304,12 +332,31 @@ pub fn run(
     // Whether the input itself interrupted (it is then not asked again).
     let mut by_input = false;
     let mut status = Status::Finished;
+    // What the amplifier applied (`drives::amplifier`) at the stage that follows a row's
+    // input: the row and its voltage. Without limits, the input itself.
+    let row_stage: Cell<Option<usize>> = Cell::new(None);
+    let applied: Cell<Option<(usize, Vector6)>> = Cell::new(None);
+    let joints = opts.joints;
     while !stepper.finished() {
-        let step = stepper.step(&mut |tt, side| {
-            let v = input.voltage(m, tt, side)?;
-            seen.seen(tt, side, v);
-            Ok(v)
-        });
+        let step = stepper.step_with(
+            &mut |tt, side| {
+                let v = input.voltage(m, tt, side)?;
+                if let Some(k) = seen.seen(tt, side, v) {
+                    row_stage.set(Some(k));
+                }
+                Ok(v)
+            },
+            &mut |x, v| {
+                let c = coupled(m, x, v, joints, "simulate")?;
+                if let Some(k) = row_stage.take() {
+                    applied.set(Some((k, c.voltage)));
+                }
+                Ok(c.xdot)
+            },
+        );
+        if let Some((k, v)) = applied.take() {
+            seen.volts[k] = v;
+        }
         match step {
             Ok(true) => {
                 t.push(stepper.t());
@@ -333,7 +380,7 @@ pub fn run(
                         // The failed step's first input is the one applied at the last good
                         // state.
                         if seen.last_after.0 == stop.t {
-                            let v = seen.last_after.1;
+                            let v = applied_at(m, &stop.state, &seen.last_after.1);
                             if let Some(last) = seen.volts.last_mut() {
                                 *last = v;
                             }
@@ -353,9 +400,13 @@ pub fn run(
             }
         }
     }
-    // The last row's voltage, of a run that did not stop: the input from before its time.
+    // The last row's voltage, of a run that did not stop: the input from before its time, as
+    // the amplifier applies it at the last state.
     if !matches!(status, Status::Stopped { .. }) {
-        let before = seen.last_before;
+        let before = match x.last() {
+            Some(last) => applied_at(m, last, &seen.last_before),
+            None => seen.last_before,
+        };
         if let Some(v) = seen.volts.last_mut() {
             if v.iter().any(|e| e.is_nan()) {
                 *v = before;

@@ -27,7 +27,9 @@ pub fn rk4_step(
     joints: JointModel,
     input: &mut impl FnMut(f64, Side) -> Result<Vector6>,
 ) -> Result<()> {
-    rk4_step_with(x, t, dt, input, &mut |x, v| state_derivative(m, x, v, joints))
+    rk4_step_with(x, t, dt, input, &mut |x, v| {
+        state_derivative(m, x, v, joints)
+    })
 }
 
 /// [`rk4_step`] of any state derivative `f(x, v)` (the closed loop's sees the amplifier's

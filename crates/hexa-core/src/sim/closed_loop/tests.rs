@@ -3,8 +3,9 @@ use crate::control::computed_torque::ComputedTorque;
 use crate::control::design::design_pid;
 use crate::control::pid::{Pid, PidFeedForward, PidGains};
 use crate::control::sensors::RateSensor;
+use crate::drives::coupled::split;
 use crate::motion::circle::{tilted_circle, DOUBLE_S_9_1};
-use crate::motion::trajectory::Trajectory;
+use crate::motion::trajectory::{Sample, Trajectory};
 use crate::sim::run::at_rest;
 use crate::sim::simulate::rk4_step;
 use crate::JointCode;
@@ -61,7 +62,9 @@ fn an_offset_start_decays_at_the_designed_rate() {
         qdd: Vector6::zeros(),
         qddd: Vector6::zeros(),
     };
-    let i0 = feedforward_at(&m, &rest, JointModel::Frictionless).unwrap().current;
+    let i0 = feedforward_at(&m, &rest, JointModel::Frictionless)
+        .unwrap()
+        .current;
     let dt = 1e-4;
     let w = 30.0;
     let mut c = ct(&m, dt, w, 1.0, JointModel::Frictionless);
@@ -85,7 +88,10 @@ fn an_offset_start_decays_at_the_designed_rate() {
         }
     }
     let sigma = -(n * sty - st * sy) / (n * stt - st * st);
-    assert!((sigma - w).abs() <= 0.05 * w, "decay rate {sigma} 1/s, designed {w}");
+    assert!(
+        (sigma - w).abs() <= 0.05 * w,
+        "decay rate {sigma} 1/s, designed {w}"
+    );
     assert!((p[0] - 1e-3).abs() < 1e-12);
 }
 
@@ -105,7 +111,7 @@ fn sampled_loop_poles(m: &Machine, pid: &mut Pid, t: f64) -> Vec<Complex<f64>> {
     };
     let mut map = |y: &SMatrix<f64, 24, 1>| -> SMatrix<f64, 24, 1> {
         let mut x: State = y.fixed_rows::<18>(0).into_owned();
-        let (l, ld, i) = strut_motion(m, &x).unwrap();
+        let (l, ld, i) = strut_state(m, &x).unwrap();
         pid.preload(&y.fixed_rows::<6>(18).into_owned());
         let meas = Measurement {
             lengths: l,
@@ -114,7 +120,10 @@ fn sampled_loop_poles(m: &Machine, pid: &mut Pid, t: f64) -> Vec<Complex<f64>> {
         };
         let mut v = Vector6::zeros();
         pid.update(0.0, &reference, &meas, &mut v).unwrap();
-        rk4_step(m, &mut x, 0.0, t, JointModel::Frictionless, &mut |_, _| Ok(v)).unwrap();
+        rk4_step(m, &mut x, 0.0, t, JointModel::Frictionless, &mut |_, _| {
+            Ok(v)
+        })
+        .unwrap();
         let mut out = SMatrix::<f64, 24, 1>::zeros();
         out.fixed_rows_mut::<18>(0).copy_from(&x);
         out.fixed_rows_mut::<6>(18).copy_from(pid.integral());
@@ -141,8 +150,27 @@ fn sampled_loop_poles(m: &Machine, pid: &mut Pid, t: f64) -> Vec<Complex<f64>> {
 #[test]
 fn designed_poles_match_the_linearized_loop() {
     let m = Machine::ingersoll(JointCode::SS);
-    for (w, z) in [(30.0, 0.7), (60.0, 0.7), (40.0, 1.0)] {
+    // Not ζ = 1: a double pole splits by the square root of any difference between the
+    // model and the loop (gravity's stiffness, sampling), so no tolerance in percent fits it.
+    for (w, z) in [(30.0, 0.7), (60.0, 0.7), (40.0, 0.9), (90.0, 0.5)] {
         let design = design_pid(&m, w, z).unwrap();
+        // Designed for the heaviest mode: its dominant pair is the one asked for, its other
+        // two poles real, at a third and two thirds of the sum the drive fixes.
+        assert_eq!(design.inertia, design.modes[5]);
+        let heavy = &design.poles[5];
+        let want = Complex::new(-z * w, w * (1.0 - z * z).sqrt());
+        assert!(
+            heavy.iter().any(|p| (p - want).norm() < 1e-6 * w),
+            "{heavy:?}"
+        );
+        let d = Drive::of(&m, "t").unwrap();
+        let sum = d.resistance / d.inductance + d.v_a / design.inertia - 2.0 * z * w;
+        if design.second_pair_real {
+            for third in [1.0, 2.0] {
+                let p = Complex::new(-sum * third / 3.0, 0.0);
+                assert!(heavy.iter().any(|h| (h - p).norm() < 1e-6 * w), "{heavy:?}");
+            }
+        }
         let t = 1e-4;
         let mut pid = Pid::new(&m, t, design.gains(), PidFeedForward::None).unwrap();
         let mut got = sampled_loop_poles(&m, &mut pid, t);
@@ -154,7 +182,11 @@ fn designed_poles_match_the_linearized_loop() {
                 .map(|(k, g)| (k, (g - p).norm()))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .unwrap();
-            assert!(dist <= 0.05 * p.norm(), "w {w}: pole {p} nearest {} ({dist})", got[k]);
+            assert!(
+                dist <= 0.05 * p.norm(),
+                "w {w}: pole {p} nearest {} ({dist})",
+                got[k]
+            );
             got.swap_remove(k);
         }
     }
@@ -172,14 +204,22 @@ fn friction_compensation_lowers_computed_torques_peak_error() {
         ..LoopOptions::new(0.4, dt)
     };
     let mut peaks = [0.0; 2];
-    for (k, j) in [JointModel::Frictionless, JointModel::Coulomb].into_iter().enumerate() {
+    for (k, j) in [JointModel::Frictionless, JointModel::Coulomb]
+        .into_iter()
+        .enumerate()
+    {
         let mut c = ct(&m, period, 60.0, 1.0, j);
         let r = run_closed_loop(&m, &opts, &traj, &mut c, &mut go).unwrap();
         assert_eq!(r.run.status, Status::Finished);
         peaks[k] = peak(&r.tracking_errors(&m).0);
     }
     // Measured: 1.6e-5 m without, 1.6e-6 m with (1 s of the circle).
-    assert!(peaks[1] < 0.2 * peaks[0], "without {:e}, with {:e}", peaks[0], peaks[1]);
+    assert!(
+        peaks[1] < 0.2 * peaks[0],
+        "without {:e}, with {:e}",
+        peaks[0],
+        peaks[1]
+    );
 }
 
 #[test]
@@ -190,14 +230,32 @@ fn no_applied_voltage_passes_the_limit() {
     let mut pid = Pid::new(&m, 1e-3, design.gains(), PidFeedForward::None).unwrap();
     let r = run_closed_loop(&m, &LoopOptions::new(0.5, 1e-4), &traj, &mut pid, &mut go).unwrap();
     assert_eq!(r.run.status, Status::Finished);
-    let over = r.run.voltage.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    let over = r
+        .run
+        .voltage
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(over <= 20.0, "{over}");
-    let hit: usize = r.saturated.iter().filter(|s| s.iter().any(|&f| f & 1 != 0)).count();
+    let hit: usize = r
+        .saturated
+        .iter()
+        .filter(|s| s.iter().any(|&f| f & 1 != 0))
+        .count();
     assert!(hit > 0, "the test must reach the limit");
     // Where the limit cut, the command asked for more.
-    let cmd = r.command.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    let cmd = r
+        .command
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(cmd > 20.0);
-    let currents = r.run.x.iter().map(|x| split(x).2.amax()).fold(0.0, f64::max);
+    let currents = r
+        .run
+        .x
+        .iter()
+        .map(|x| split(x).2.amax())
+        .fold(0.0, f64::max);
     assert!(currents <= 8.0 + 1e-9, "{currents}");
 }
 
@@ -211,14 +269,26 @@ fn bad_arguments_are_named() {
     };
     let mut c = ct(&m, 2.5e-4, 30.0, 1.0, JointModel::Frictionless);
     let opts = LoopOptions::new(0.1, 1e-4);
-    assert_eq!(arg(run_closed_loop(&m, &opts, &traj, &mut c, &mut go)), "period");
+    assert_eq!(
+        arg(run_closed_loop(&m, &opts, &traj, &mut c, &mut go)),
+        "period"
+    );
     let mut c = ct(&m, 1e-3, 30.0, 1.0, JointModel::Frictionless);
     let long = LoopOptions::new(20.0, 1e-4);
-    assert_eq!(arg(run_closed_loop(&m, &long, &traj, &mut c, &mut go)), "reference");
+    assert_eq!(
+        arg(run_closed_loop(&m, &long, &traj, &mut c, &mut go)),
+        "reference"
+    );
     let us = Machine::ingersoll(JointCode::US);
-    assert_eq!(arg(run_closed_loop(&us, &opts, &traj, &mut c, &mut go)), "controller");
+    assert_eq!(
+        arg(run_closed_loop(&us, &opts, &traj, &mut c, &mut go)),
+        "controller"
+    );
     let late = LoopOptions { delay: 65, ..opts };
-    assert_eq!(arg(run_closed_loop(&m, &late, &traj, &mut c, &mut go)), "delay");
+    assert_eq!(
+        arg(run_closed_loop(&m, &late, &traj, &mut c, &mut go)),
+        "delay"
+    );
     let g = |kp: f64| PidGains {
         kp: Vector6::from_element(kp),
         ki: Vector6::zeros(),
@@ -226,7 +296,10 @@ fn bad_arguments_are_named() {
     };
     for kp in [-1.0, f64::NAN] {
         let e = Pid::new(&m, 1e-3, g(kp), PidFeedForward::None).unwrap_err();
-        assert!(matches!(e, HexaError::InvalidArgument { argument: "kp", .. }));
+        assert!(matches!(
+            e,
+            HexaError::InvalidArgument { argument: "kp", .. }
+        ));
     }
     let e = ComputedTorque::new(
         &m,
@@ -236,7 +309,13 @@ fn bad_arguments_are_named() {
         JointModel::Frictionless,
     )
     .unwrap_err();
-    assert!(matches!(e, HexaError::InvalidArgument { argument: "bandwidth", .. }));
+    assert!(matches!(
+        e,
+        HexaError::InvalidArgument {
+            argument: "bandwidth",
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -295,3 +374,78 @@ fn a_controller_error_keeps_the_record() {
     assert_eq!(r.run.t.len(), 4);
 }
 
+#[test]
+fn the_open_loop_record_has_the_applied_voltage() {
+    use crate::sim::input::{Grid, Hold};
+    use crate::sim::run::{run, RunOptions};
+    let m = with_amplifier(&Machine::ingersoll(JointCode::SS), Some(12.0), None);
+    let dt = 1e-4;
+    // A hold of home's currents, then a step past the limit on struts 1 and 4.
+    let x0 = at_rest(&m).unwrap();
+    let d = Drive::of(&m, "t").unwrap();
+    let hold = split(&x0).2 * d.resistance;
+    let rows: Vec<Vector6> = (0..100)
+        .map(|k| {
+            if k < 50 {
+                hold
+            } else {
+                hold + Vector6::new(30.0, 0.0, 0.0, -30.0, 0.0, 0.0)
+            }
+        })
+        .collect();
+    let mut g = Grid::new(&rows, dt, Hold::Zoh).unwrap();
+    let opts = RunOptions {
+        t_end: 100.0 * dt,
+        dt,
+        record_every: 1,
+        joints: JointModel::Frictionless,
+        x0: None,
+        breakpoints: None,
+    };
+    let r = run(&m, &opts, &mut g, &mut go).unwrap();
+    assert_eq!(r.status, Status::Finished);
+    for (k, v) in r.voltage.iter().enumerate() {
+        assert!(v.amax() <= 12.0, "row {k}: {v}");
+    }
+    assert_eq!(r.voltage[10], hold);
+    assert_eq!(r.voltage[60][0], 12.0);
+    assert_eq!(r.voltage[60][3], -12.0);
+    assert_eq!(r.voltage[60][1], hold[1]);
+}
+
+#[test]
+fn a_failing_step_keeps_its_periods_flags_and_the_rows_voltage() {
+    // Driven into the stroke's end by a voltage past the limit: the stop row comes after the
+    // period's row, which keeps its flags; every row's voltage is one the amplifier applies.
+    struct Push;
+    impl Controller for Push {
+        fn period(&self) -> f64 {
+            1e-3
+        }
+        fn reset(&mut self, _: f64, _: &Sample, _: &Measurement) -> Result<()> {
+            Ok(())
+        }
+        fn update(&mut self, _: f64, _: &Sample, _: &Measurement, v: &mut Vector6) -> Result<()> {
+            *v = Vector6::from_element(200.0);
+            Ok(())
+        }
+    }
+    let m = with_amplifier(&Machine::ingersoll(JointCode::SS), Some(60.0), None);
+    let traj = Trajectory::dwell(*m.home(), 10.0).unwrap();
+    let r = run_closed_loop(&m, &LoopOptions::new(10.0, 1e-4), &traj, &mut Push, &mut go).unwrap();
+    assert!(
+        matches!(r.run.status, Status::Stopped { .. }),
+        "{:?}",
+        r.run.status
+    );
+    let n = r.run.t.len();
+    assert!(n >= 3);
+    assert!(
+        r.saturated[n - 2].iter().all(|&f| f == 1),
+        "{:?}",
+        r.saturated[n - 2]
+    );
+    for v in &r.run.voltage[1..] {
+        assert!(v.iter().all(|&e| e == 60.0), "{v}");
+    }
+}
