@@ -532,10 +532,11 @@ def test_sensors_that_is_not_a_sensors(ss: hexapod.Machine, circle: hexapod.Traj
     )
 
 
-def test_negative_delay(ss: hexapod.Machine, circle: hexapod.Trajectory) -> None:
+@pytest.mark.parametrize("delay", [-1, 65, 1.5, 2**70])
+def test_bad_delay(ss: hexapod.Machine, circle: hexapod.Trajectory, delay: Any) -> None:
     _raises_naming(
         "delay",
-        lambda: ss.simulate(0.01, DT, controller=Fixed(PERIOD), reference=circle, delay=-1),
+        lambda: ss.simulate(0.01, DT, controller=Fixed(PERIOD), reference=circle, delay=delay),
     )
 
 
@@ -577,6 +578,10 @@ def test_controller_that_is_not_one(
         ({"seed": -1}, "seed"),
         ({"delay": 100}, "delay"),
         ({"delay": -1}, "delay"),
+        ({"seed": 2**70}, "seed"),
+        ({"seed": "x"}, "seed"),
+        ({"delay": 1.5}, "delay"),
+        ({"delay": True}, "delay"),
     ],
 )
 def test_bad_sensors(kwargs: dict[str, Any], argument: str) -> None:

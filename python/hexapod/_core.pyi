@@ -231,7 +231,7 @@ class Machine:
         controller: Pid | ComputedTorque | _PythonController | None = None,
         reference: Trajectory | None = None,
         sensors: Sensors | None = None,
-        delay: int = 0,
+        delay: int | None = None,
     ) -> Record: ...
 
 @final
@@ -659,8 +659,8 @@ class Sensors:
         length_noise: float = 0.0,
         rate_noise: float = 0.0,
         current_noise: float = 0.0,
-        seed: int = 0,
-        delay: int = 0,
+        seed: int | None = None,
+        delay: int | None = None,
     ) -> Sensors: ...
     @property
     def resolution(self) -> float: ...

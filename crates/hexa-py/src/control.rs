@@ -17,6 +17,27 @@ use crate::convert::{joint_model, rows, Rows};
 use crate::errors::{invalid_argument, non_finite, IntoPyResult};
 use crate::machine::PyMachine;
 
+/// A whole number from 0 to `most` (said in the message), or the error naming `name`.
+pub(crate) fn whole(obj: &Bound<'_, PyAny>, name: &str, most: &str) -> PyResult<u64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(invalid_argument(
+            obj.py(),
+            name,
+            format!("must be an integer, got {obj}"),
+        ));
+    }
+    obj.extract::<u64>().map_err(|_| {
+        let got = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        invalid_argument(
+            obj.py(),
+            name,
+            format!("must be an integer from 0 to {most}, got {got}"),
+        )
+    })
+}
+
 /// A float for all six, or six numbers.
 fn six(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector6> {
     if let Ok(x) = obj.extract::<f64>() {
@@ -52,7 +73,7 @@ pub(crate) struct PySensors {
 #[pymethods]
 impl PySensors {
     #[new]
-    #[pyo3(signature = (resolution = 0.0, rates = "ideal", length_noise = 0.0, rate_noise = 0.0, current_noise = 0.0, seed = 0, delay = 0))]
+    #[pyo3(signature = (resolution = 0.0, rates = "ideal", length_noise = 0.0, rate_noise = 0.0, current_noise = 0.0, seed = None, delay = None))]
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         py: Python<'_>,
@@ -61,8 +82,8 @@ impl PySensors {
         length_noise: f64,
         rate_noise: f64,
         current_noise: f64,
-        seed: i64,
-        delay: i64,
+        seed: Option<&Bound<'_, PyAny>>,
+        delay: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let rates = match rates {
             "ideal" => RateSensor::Ideal,
@@ -75,12 +96,9 @@ impl PySensors {
                 ))
             }
         };
-        let seed = u64::try_from(seed).map_err(|_| {
-            invalid_argument(py, "seed", format!("must be an integer >= 0, got {seed}"))
-        })?;
-        let delay = usize::try_from(delay).map_err(|_| {
-            invalid_argument(py, "delay", format!("must be an integer >= 0, got {delay}"))
-        })?;
+        let seed = seed.map_or(Ok(0), |s| whole(s, "seed", "2**64 - 1"))?;
+        let delay = delay.map_or(Ok(0), |d| whole(d, "delay", "64"))?;
+        let delay = usize::try_from(delay).unwrap_or(usize::MAX);
         let inner = Sensors {
             resolution,
             rates,

@@ -18,7 +18,7 @@ use hexa_core::control::sensors::Sensors;
 use hexa_core::sim::closed_loop::{run_closed_loop, LoopOptions, LoopRecord};
 use numpy::prelude::*;
 
-use crate::control::{PyComputedTorque, PyController, PyPid, PySensors};
+use crate::control::{whole, PyComputedTorque, PyController, PyPid, PySensors};
 use crate::convert::{joint_model, rows, Rows};
 use crate::errors::{invalid_argument, non_finite, non_finite_said, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
@@ -157,7 +157,7 @@ impl PyMachine {
     /// Python controller stops the run and is raised with the record up to the last good
     /// sample as its attribute `record`; a Rust controller's failure (forward kinematics
     /// not converging) ends the record with status "stopped".
-    #[pyo3(signature = (t_end, dt, voltage = None, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None, progress = None, *, controller = None, reference = None, sensors = None, delay = 0))]
+    #[pyo3(signature = (t_end, dt, voltage = None, x0 = None, hold = "zoh", breakpoints = None, record_every = 1, friction = false, feedforward_friction = None, progress = None, *, controller = None, reference = None, sensors = None, delay = None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
@@ -175,7 +175,7 @@ impl PyMachine {
         controller: Option<&Bound<'py, PyAny>>,
         reference: Option<&Bound<'py, PyAny>>,
         sensors: Option<&Bound<'py, PyAny>>,
-        delay: i64,
+        delay: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyRecord> {
         let m = &self.inner;
         let voltage = match (voltage, controller) {
@@ -226,7 +226,11 @@ impl PyMachine {
                 ))
             }
         };
-        if reference.is_some() || sensors.is_some() || delay != 0 {
+        let delayed = match delay {
+            Some(d) => whole(d, "delay", "64")? != 0,
+            None => false,
+        };
+        if reference.is_some() || sensors.is_some() || delayed {
             let name = if reference.is_some() {
                 "reference"
             } else if sensors.is_some() {
@@ -397,7 +401,7 @@ struct LoopArgs<'a, 'py> {
     progress: Option<&'a Bound<'py, PyAny>>,
     reference: Option<&'a Bound<'py, PyAny>>,
     sensors: Option<&'a Bound<'py, PyAny>>,
-    delay: i64,
+    delay: Option<&'a Bound<'py, PyAny>>,
 }
 
 /// `simulate` with a controller: the arguments converted to `sim::closed_loop`'s, its
@@ -465,13 +469,10 @@ fn closed_loop<'py>(
             }
         },
     };
-    let delay = usize::try_from(a.delay).map_err(|_| {
-        invalid_argument(
-            py,
-            "delay",
-            format!("must be an integer >= 0, got {}", a.delay),
-        )
-    })?;
+    let delay = match a.delay {
+        Some(d) => usize::try_from(whole(d, "delay", "64")?).unwrap_or(usize::MAX),
+        None => 0,
+    };
     let opts = LoopOptions {
         t_end: a.t_end,
         dt: a.dt,

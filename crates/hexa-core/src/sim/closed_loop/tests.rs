@@ -38,16 +38,23 @@ fn computed_torque_tracks_the_s_curve_circle_to_a_micrometre() {
     let m = Machine::ingersoll(JointCode::SS);
     let traj = tilted_circle(DOUBLE_S_9_1);
     let dt = 1e-4;
-    // Sampled every RK4 step, ideal sensors, the exact model: through the S-curve's start
-    // (jerk phases to 0.25 s) and onto the circle at speed.
+    // Sampled every RK4 step, ideal sensors, the exact model: the whole motion, the
+    // S-curve's start, the circle at speed and the stop (12.8 s).
     let mut c = ct(&m, dt, 60.0, 1.0, JointModel::Frictionless);
-    let r = run_closed_loop(&m, &LoopOptions::new(0.6, dt), &traj, &mut c, &mut go).unwrap();
+    let t_end = traj.duration();
+    let opts = LoopOptions {
+        record_every: 10,
+        ..LoopOptions::new(t_end, dt)
+    };
+    let r = run_closed_loop(&m, &opts, &traj, &mut c, &mut go).unwrap();
     assert_eq!(r.run.status, Status::Finished);
     let (p, o) = r.tracking_errors(&m);
     assert!(peak(&p) <= 1e-6, "peak position error {:e}", peak(&p));
     assert!(peak(&o) <= 1e-6, "peak orientation error {:e}", peak(&o));
-    assert_eq!(r.run.t.len(), 6001);
-    assert_eq!(*r.run.t.last().unwrap(), 0.6);
+    assert_eq!(*r.run.t.last().unwrap(), t_end);
+    // One row per 10 samples and the end.
+    let samples = (t_end / dt * (1.0 - 1e-12)).ceil() as usize;
+    assert_eq!(r.run.t.len(), samples.div_ceil(10) + 1);
 }
 
 #[test]
