@@ -9,11 +9,14 @@ leading axis.
 
 import os
 from collections.abc import Callable, Iterator, KeysView
-from typing import Any, ClassVar, Literal, Protocol, TypeAlias, final
+from typing import Any, ClassVar, Literal, TypeAlias, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from typing_extensions import deprecated
+
+# A controller written in Python (the protocol is the package's).
+from hexapod.control import Controller
 
 __all__ = [
     "EXAMPLES",
@@ -228,7 +231,7 @@ class Machine:
         feedforward_friction: bool | None = None,
         progress: Callable[[float], object] | None = None,
         *,
-        controller: Pid | ComputedTorque | _PythonController | None = None,
+        controller: Pid | ComputedTorque | Controller | None = None,
         reference: Trajectory | None = None,
         sensors: Sensors | None = None,
         delay: int | None = None,
@@ -634,19 +637,6 @@ class UJointSingularError(HexapodError):
     strut: int
     measure: float
     threshold: float
-
-class _PythonController(Protocol):
-    """A controller written in Python (`hexapod.control.Controller`)."""
-
-    @property
-    def period(self) -> float: ...
-    def update(
-        self,
-        t: float,
-        lengths: NDArray[np.float64],
-        length_rates: NDArray[np.float64],
-        currents: NDArray[np.float64],
-    ) -> ArrayLike: ...
 
 @final
 class Sensors:

@@ -3,7 +3,7 @@
 
 use core::ops::ControlFlow;
 
-use hexa_core::control::{FnInput, Input};
+use hexa_core::control::FnInput;
 use hexa_core::drives::coupled::{split, State};
 use hexa_core::motion::side::Side;
 use hexa_core::sim::input::{FeedForwardInput, Grid, Hold};
@@ -13,7 +13,6 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use hexa_core::control::controller::Controller;
 use hexa_core::control::sensors::Sensors;
 use hexa_core::sim::closed_loop::{run_closed_loop, LoopOptions, LoopRecord};
 use numpy::prelude::*;
@@ -303,7 +302,9 @@ impl PyMachine {
         let mut raised: Option<PyErr> = None;
         let outcome = if let Some(tr) = &traj {
             let mut input = FeedForwardInput::new(tr, ff_joints);
-            run_detached(py, m, &opts, &mut input, progress, &mut raised)
+            detached(py, progress, &mut raised, |obs| {
+                run(m, &opts, &mut input, obs)
+            })
         } else if callable {
             let mut input = FnInput(|t: f64, _: Side| {
                 call_voltage(py, voltage, t).map_err(|e| {
@@ -331,7 +332,9 @@ impl PyMachine {
             let needed = Grid::rows_needed(t_end, dt, hold).py_err(py)?;
             let rows = grid_rows(py, voltage, needed, hold)?;
             let mut input = Grid::new(&rows, dt, hold).py_err(py)?;
-            run_detached(py, m, &opts, &mut input, progress, &mut raised)
+            detached(py, progress, &mut raised, |obs| {
+                run(m, &opts, &mut input, obs)
+            })
         };
         let interrupted = match raised {
             Some(e) if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => Some(e),
@@ -485,10 +488,14 @@ fn closed_loop<'py>(
     let mut raised: Option<PyErr> = None;
     let outcome = if let Ok(c) = controller.cast::<PyPid>() {
         let mut c = c.get().inner.clone();
-        loop_detached(py, m, &opts, &reference, &mut c, a.progress, &mut raised)
+        detached(py, a.progress, &mut raised, |obs| {
+            run_closed_loop(m, &opts, &reference, &mut c, obs)
+        })
     } else if let Ok(c) = controller.cast::<PyComputedTorque>() {
         let mut c = c.get().inner.clone();
-        loop_detached(py, m, &opts, &reference, &mut c, a.progress, &mut raised)
+        detached(py, a.progress, &mut raised, |obs| {
+            run_closed_loop(m, &opts, &reference, &mut c, obs)
+        })
     } else {
         let period = match controller
             .getattr("period")
@@ -537,33 +544,6 @@ fn closed_loop<'py>(
             Err(e)
         }
     }
-}
-
-/// [`run_closed_loop`] of a Rust controller with the GIL released, taken back only to
-/// observe.
-fn loop_detached(
-    py: Python<'_>,
-    m: &hexa_core::Machine,
-    opts: &LoopOptions,
-    reference: &hexa_core::motion::trajectory::Trajectory,
-    controller: &mut (dyn Controller + Send),
-    progress: Option<&Bound<'_, PyAny>>,
-    raised: &mut Option<PyErr>,
-) -> hexa_core::Result<LoopRecord> {
-    let progress = progress.map(|p| p.clone().unbind());
-    let mut observed: Option<PyErr> = None;
-    let out = py.detach(|| {
-        run_closed_loop(m, opts, reference, controller, &mut |f| {
-            Python::attach(|py| {
-                let p = progress.as_ref().map(|p| p.bind(py));
-                observe(py, p, f, &mut observed)
-            })
-        })
-    });
-    if let Some(e) = observed {
-        raised.get_or_insert(e);
-    }
-    out
 }
 
 /// The record of a closed-loop run as a `Record`.
@@ -623,19 +603,18 @@ fn observe(
     }
 }
 
-/// [`run`] of a Rust input with the GIL released, taken back only to observe.
-fn run_detached(
+/// A run (`sim::run::run` of a Rust input, `run_closed_loop` of a Rust controller) with the
+/// GIL released, taken back only to observe: `go` gets the observer to pass to the run.
+fn detached<R: Send>(
     py: Python<'_>,
-    m: &hexa_core::Machine,
-    opts: &RunOptions<'_>,
-    input: &mut (dyn Input + Send),
     progress: Option<&Bound<'_, PyAny>>,
     raised: &mut Option<PyErr>,
-) -> hexa_core::Result<hexa_core::sim::run::Record> {
+    go: impl FnOnce(&mut dyn FnMut(f64) -> ControlFlow<()>) -> R + Send,
+) -> R {
     let progress = progress.map(|p| p.clone().unbind());
     let mut observed: Option<PyErr> = None;
     let out = py.detach(|| {
-        run(m, opts, input, &mut |f| {
+        go(&mut |f| {
             Python::attach(|py| {
                 let p = progress.as_ref().map(|p| p.bind(py));
                 observe(py, p, f, &mut observed)
