@@ -9,12 +9,20 @@
 #                `make fuzz SEEDS=<seed>`, change the count with FUZZ_RUNS=<n> (a few minutes)
 #   make demo    the paper's examples (python -m hexapod.demo), then the Fig. 8 and Fig. 10
 #                studies into out/fig8 and out/fig10
-#   make lint    rustfmt, clippy, rustdoc (no broken links), ruff, mypy --strict, stubtest
+#   make lint    rustfmt, clippy, rustdoc (no broken links), ruff, mypy --strict, stubtest;
+#                hexa-core without std (lint-core, mk/core.mk)
+#   make compare hexapod against Pinocchio, MuJoCo and genhexkins from the same states
+#                (installs pin and mujoco into .venv; mk/compare.mk)
+#   make linuxcnc, linuxcnc-test  the LinuxCNC kinematics module hexakins, built, installed
+#                and compared with genhexkins (integrations/linuxcnc/linuxcnc.mk)
+#   make ffi-test  the C ABI's tests (also part of make test; mk/ffi.mk)
 #   make fmt     format Rust and Python sources
 #   make bench   criterion benches of hexa-core, the Python call overhead, oracle vs Rust
 #   make soak    10^7 batch evaluations, then 10^7 single Python calls, across 4 threads:
 #                no error, no RSS growth, same checksums (about a minute)
 #   make pictures  redraw the pictures of the README and docs/ into docs/img/
+#   make rt-report the latency of every per-call C function over 10^6 calls on a pinned
+#                thread (p50, p99.9, max), written into BENCHMARKS.md (about a minute)
 #
 # Needs only cargo and Python 3.11 with pip; everything else goes into .venv.
 
@@ -36,7 +44,7 @@ DEMO_OUT_10 := out/fig10
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: all test fuzz demo lint fmt bench soak pictures build clean
+.PHONY: all test fuzz demo lint fmt bench soak pictures build clean rt-report
 
 all: test
 
@@ -66,6 +74,7 @@ build: $(VENV)/.built
 
 test: build
 	cargo test -p hexa-core
+	cargo test -p hexa-ffi
 	$(VPY) -m pytest
 
 FUZZ_RUNS ?= 10
@@ -117,9 +126,10 @@ pictures: build $(VENV)/.demo-deps
 	mv $(IMG)/tmp/machine.png $(IMG)/machine.png
 	rm -r $(IMG)/tmp
 
-lint: build $(VENV)/.lint-deps
+lint: build $(VENV)/.lint-deps lint-core
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
+	cargo clippy -p hexa-ffi --all-targets --features test-panic -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc -p hexa-core --no-deps --quiet
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
@@ -138,7 +148,26 @@ bench: build
 	$(VPY) benches/simulate_vs_python.py
 	$(VPY) benches/sim_inputs.py
 	$(VPY) benches/closed_loop.py
+	$(VPY) benches/batch.py
+
+# The staticlib LinuxCNC links (panic = "abort"), timed from C; the table replaces the one
+# between the rt-report markers of BENCHMARKS.md.
+RT_CALLS ?= 1000000
+rt-report:
+	cargo build -p hexa-ffi --profile rt
+	mkdir -p out
+	cc -O2 -std=c11 -Wall -Wextra -Werror -Icrates/hexa-ffi/include benches/rt/rt_report.c \
+		target/rt/libhexa_ffi.a -lm -lpthread -ldl -o out/rt_report
+	out/rt_report $(RT_CALLS) > out/rt-report.md
+	cat out/rt-report.md
+	python3 benches/rt/splice.py BENCHMARKS.md out/rt-report.md
 
 clean:
 	cargo clean
 	rm -rf $(VENV) python/hexapod/*.so out
+
+# Targets of the C ABI, the no_std core, LinuxCNC and the comparisons, each in its own file.
+include mk/ffi.mk
+include mk/core.mk
+include integrations/linuxcnc/linuxcnc.mk
+include mk/compare.mk

@@ -77,6 +77,13 @@ fn benches(c: &mut Criterion) {
             });
         }
     }
+    // One servo cycle from the answer: the guess is the pose 1 ms earlier on a motion at
+    // 0.1 m/s and 0.3 rad/s (what a controller's FK starts from every cycle).
+    let previous = q - Vector6::new(0.1, -0.05, 0.03, 0.3, -0.1, 0.2) * 1e-3;
+    let opts = FkOptions::default();
+    g.bench_function("newton_servo_cycle", |b| {
+        b.iter(|| fk(black_box(&m), black_box(&l), black_box(&previous), &opts))
+    });
     // The Z-up desk machine described in z-x-z, from its home (exactly on that convention's
     // singular set) to a pose 1 cm and 0.05 rad away: only the pose iteration can do this.
     let desk =

@@ -195,6 +195,76 @@ def test_batch_fk_warm_starts_along_a_trajectory(ss: hexapod.Machine) -> None:
     assert r.iterations.sum() < cold.iterations.sum()
 
 
+# Enough rows to split across threads (each gets at least 1024 rows).
+THREADED_ROWS = 5000
+
+
+@pytest.mark.parametrize("threads", [2, 3, 0])
+def test_threaded_batches_equal_one_thread(
+    machine: hexapod.Machine, rng: np.random.Generator, threads: int
+) -> None:
+    q = near_home(rng, THREADED_ROWS)
+    qd = rng.uniform(-1.0, 1.0, q.shape)
+    qdd = rng.uniform(-1.0, 1.0, q.shape)
+    calls = [
+        ("ik", (q,)),
+        ("jacobian_inv", (q,)),
+        ("strut_accelerations", (q, qd, qdd)),
+        ("rotation", (q,)),
+        ("in_workspace", (q,)),
+    ]
+    if machine.has_mass_properties:
+        calls += [("inverse_dynamics", (q, qd, qdd)), ("mass_matrix", (q,))]
+        calls += [("forward_dynamics", (q, qd, np.full(q.shape, -900.0)))]
+    for name, args in calls:
+        f = getattr(machine, name)
+        np.testing.assert_array_equal(f(*args, threads=threads), f(*args), err_msg=name)
+    one = machine.singularity(q)
+    many = machine.singularity(q, threads=threads)
+    np.testing.assert_array_equal(many.det_jinv, one.det_jinv)
+    # fk with one guess per row: the same rows on any number of threads.
+    l = machine.ik(q)
+    guess = q + 0.01
+    a, b = machine.fk(l, guess=guess), machine.fk(l, guess=guess, threads=threads)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.iterations, b.iterations)
+
+
+def test_threaded_fk_warm_start_restarts_from_home_per_thread(ss: hexapod.Machine) -> None:
+    t = np.linspace(0.0, 1.0, THREADED_ROWS)
+    q = np.tile(Q_HOME, (THREADED_ROWS, 1))
+    q[:, 0] = 0.3 * np.sin(2 * np.pi * t)
+    l = ss.ik(q)
+    r = ss.fk(l, threads=2)
+    assert np.all(r.converged) and np.max(np.abs(r.q - q)) < 1e-9
+    # The second thread's first row (2500) starts from home, not from row 2499's answer.
+    np.testing.assert_array_equal(r.q[2500], ss.fk(l[2500], guess=ss.home).q)
+    np.testing.assert_array_equal(r.q[2501], ss.fk(l[2501], guess=r.q[2500]).q)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_threaded_batch_reports_the_first_failing_row(ss: hexapod.Machine, threads: int) -> None:
+    q = np.tile(Q_HOME, (THREADED_ROWS, 1))
+    q[4000, 1] = np.nan  # a failure in the second thread's rows ...
+    q[3000, 2] = np.inf  # ... and an earlier one, also in the second thread's
+    with pytest.raises(hexapod.HexapodError, match=r"^row 3000: q\[2\] is not finite"):
+        ss.ik(q, threads=threads)
+    q[100, 0] = np.nan  # the first thread's comes first
+    with pytest.raises(hexapod.HexapodError, match=r"^row 100: q\[0\] is not finite"):
+        ss.ik(q, threads=threads)
+
+
+@pytest.mark.parametrize("threads", [-1, 257, 2**70])
+def test_threads_out_of_range_are_refused(ss: hexapod.Machine, threads: int) -> None:
+    with pytest.raises((ValueError, OverflowError), match="threads"):
+        ss.ik(np.tile(Q_HOME, (3, 1)), threads=threads)
+
+
+def test_threads_is_keyword_only(ss: hexapod.Machine) -> None:
+    with pytest.raises(TypeError):
+        ss.jacobian_inv(Q_HOME, 2)  # type: ignore[misc]
+
+
 def test_empty_batches(ss: hexapod.Machine) -> None:
     empty = np.zeros((0, 6))
     assert ss.ik(empty).shape == (0, 6)

@@ -131,18 +131,24 @@ class Machine:
     def __ne__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
     # Kinematics (paper sections 4-5).
-    def ik(self, q: ArrayLike, check_limits: bool = True) -> NDArray[np.float64]: ...
-    def jacobian_inv(self, q: ArrayLike) -> NDArray[np.float64]: ...
-    def jacobian_inv_dot(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
-    def strut_velocities(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
-    def strut_accelerations(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+    def ik(
+        self, q: ArrayLike, check_limits: bool = True, *, threads: int = 1
     ) -> NDArray[np.float64]: ...
-    def rotation(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def jacobian_inv(self, q: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]: ...
+    def jacobian_inv_dot(
+        self, q: ArrayLike, qd: ArrayLike, *, threads: int = 1
+    ) -> NDArray[np.float64]: ...
+    def strut_velocities(
+        self, q: ArrayLike, qd: ArrayLike, *, threads: int = 1
+    ) -> NDArray[np.float64]: ...
+    def strut_accelerations(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, threads: int = 1
+    ) -> NDArray[np.float64]: ...
+    def rotation(self, q: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]: ...
     def pose(
         self, position: ArrayLike, rotation: ArrayLike, reference: ArrayLike | None = None
     ) -> NDArray[np.float64]: ...
-    def singularity(self, q: ArrayLike) -> SingularityReport: ...
+    def singularity(self, q: ArrayLike, *, threads: int = 1) -> SingularityReport: ...
     def fk(
         self,
         l: ArrayLike,
@@ -154,12 +160,14 @@ class Machine:
         history: bool = False,
         check_limits: bool = True,
         branch: Literal["home", "any"] = "home",
+        *,
+        threads: int = 1,
     ) -> FkResult: ...
 
     # The workspace.
     @property
     def limits(self) -> Limits | None: ...
-    def in_workspace(self, q: ArrayLike) -> Any: ...
+    def in_workspace(self, q: ArrayLike, *, threads: int = 1) -> Any: ...
     def workspace_report(self, q: ArrayLike) -> WorkspaceReport: ...
     def workspace_slice(
         self,
@@ -180,24 +188,54 @@ class Machine:
 
     # Dynamics (paper sections 7-10).
     def inverse_dynamics(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        friction: bool = False,
+        *,
+        threads: int = 1,
     ) -> NDArray[np.float64]: ...
     def cartesian_forces(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        friction: bool = False,
+        *,
+        threads: int = 1,
     ) -> NDArray[np.float64]: ...
     def inverse_dynamics_details(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False
     ) -> InverseDynamicsDetails: ...
     def mass_matrix(
-        self, q: ArrayLike, method: Literal["direct", "unit_acceleration"] = "direct"
+        self,
+        q: ArrayLike,
+        method: Literal["direct", "unit_acceleration"] = "direct",
+        *,
+        threads: int = 1,
     ) -> NDArray[np.float64]: ...
-    def bias_forces(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
-    def gravity_forces(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def bias_forces(
+        self, q: ArrayLike, qd: ArrayLike, *, threads: int = 1
+    ) -> NDArray[np.float64]: ...
+    def gravity_forces(self, q: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]: ...
     def forward_dynamics(
-        self, q: ArrayLike, qd: ArrayLike, F: ArrayLike, friction: bool = False
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        F: ArrayLike,
+        friction: bool = False,
+        *,
+        threads: int = 1,
     ) -> NDArray[np.float64]: ...
     def forward_dynamics_cartesian(
-        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, friction: bool = False
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        tau: ArrayLike,
+        friction: bool = False,
+        *,
+        threads: int = 1,
     ) -> NDArray[np.float64]: ...
     def joint_space_dynamics(
         self, q: ArrayLike, qd: ArrayLike
@@ -208,7 +246,7 @@ class Machine:
     # Drives and the coupled system (paper section 9).
     def actuator_model(self) -> ActuatorModel: ...
     def state_derivative(
-        self, x: ArrayLike, v: ArrayLike, friction: bool = False
+        self, x: ArrayLike, v: ArrayLike, friction: bool = False, *, threads: int = 1
     ) -> NDArray[np.float64]: ...
     def feedforward(
         self,

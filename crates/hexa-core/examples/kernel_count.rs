@@ -1,5 +1,5 @@
-//! N calls of one kernel (`ik`, `jinv`, `id`, `idf` with friction, `sd` the state
-//! derivative, `rk4` one step) on the US Ingersoll machine at the pose of eq. 30, for counting
+//! N calls of one kernel (`ik`, `jinv`, `fk` one servo cycle (1 ms) from the answer, `id`,
+//! `idf` with friction, `fd`, `fdf` with friction, `sd` the state derivative, `rk4` one step) on the US Ingersoll machine at the pose of eq. 30, for counting
 //! instructions, which unlike wall-clock time do not depend on the machine's load: the
 //! difference of two N is the cost of the extra calls (BENCHMARKS.md).
 //!
@@ -9,7 +9,8 @@
 //!     target/release/examples/kernel_count rk4 $n 2>&1 | grep Collected; done
 //! ```
 use hexa_core::drives::coupled::{join, state_derivative};
-use hexa_core::dynamics::inverse_dynamics;
+use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
+use hexa_core::kinematics::fk::{fk, FkOptions};
 use hexa_core::kinematics::inverse::{ik, lengths_and_jacobian_inv};
 use hexa_core::sim::simulate::rk4_step;
 use hexa_core::{JointCode, JointModel, Machine, Vector6};
@@ -25,6 +26,10 @@ fn main() {
     let x = join(&q, &qd, &Vector6::from_element(2.0));
     let v = Vector6::from_element(3.0);
     let f = JointModel::Frictionless;
+    let force = Vector6::new(-900.0, -850.0, -950.0, -800.0, -870.0, -910.0);
+    let l = ik(&m, &q).unwrap();
+    let previous = q - qd * 1e-3;
+    let fk_options = FkOptions::default();
     let mut s = 0.0;
     for _ in 0..n {
         s += match k.as_str() {
@@ -33,6 +38,15 @@ fn main() {
                 lengths_and_jacobian_inv(black_box(&m), black_box(&q))
                     .unwrap()
                     .1[0]
+            }
+            "fk" => {
+                fk(black_box(&m), &l, black_box(&previous), &fk_options)
+                    .unwrap()
+                    .q[0]
+            }
+            "fd" => forward_dynamics(black_box(&m), &q, &qd, &force, f).unwrap()[0],
+            "fdf" => {
+                forward_dynamics(black_box(&m), &q, &qd, &force, JointModel::Coulomb).unwrap()[0]
             }
             "id" => inverse_dynamics(black_box(&m), &q, &qd, &qdd, f).unwrap()[0],
             "idf" => {

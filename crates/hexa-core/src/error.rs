@@ -1,5 +1,16 @@
 //! The one error type of the crate. Every fallible call returns `Result<_, HexaError>`.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
+use alloc::{format, string::String};
 use thiserror::Error;
 
 /// Everything that can go wrong in hexa-core, with the numbers that explain it.

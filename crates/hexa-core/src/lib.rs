@@ -1,5 +1,9 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
+// Without `std` the crate is `no_std`; `alloc` remains for error messages and simulation records.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 // The modules are the crate's layers, each using only lower layers (the crate README lists
 // them in order); every module has one path, and only items are re-exported here.
@@ -7,6 +11,7 @@ pub mod control;
 pub mod drives;
 pub mod dynamics;
 pub mod error;
+#[cfg(feature = "std")]
 pub mod io;
 pub mod kinematics;
 pub mod math;

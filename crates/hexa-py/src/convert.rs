@@ -4,8 +4,10 @@
 //! The calling convention of every per-pose method: each array argument is either one row of
 //! shape `(W,)` or a batch of shape `(N, W)`; all array arguments of a call must agree (all
 //! single, or all batches of the same `N`). A single call runs with the GIL held (the work is
-//! sub-microsecond); a batch is copied into Rust vectors first, then computed with the GIL
-//! released ([`Python::detach`]), then copied into fresh numpy arrays.
+//! sub-microsecond); a batch is copied once (one `memcpy` from a C-contiguous float64 array,
+//! a conversion from anything else), computed with the GIL released ([`Python::detach`]) on
+//! `threads=` threads ([`split_rows`]), and, for results that are rows of numbers, written
+//! straight into the numpy array returned ([`Output::WIDTH`]).
 //!
 //! numpy arrays are row-major and nalgebra matrices column-major: every matrix output goes
 //! through [`matrix6_rows`] / [`matrix3_rows`], which lay the matrix out row by row.
@@ -247,13 +249,49 @@ fn exception_text(py: Python<'_>, e: &PyErr) -> String {
     format!("{ty}: {}", e.value(py))
 }
 
+/// One argument of a per-pose call: one row, or a batch of rows one after another.
+///
+/// A batch is copied while the GIL is held, even from a C-contiguous float64 array (one
+/// `memcpy`): computed on afterwards without the GIL, a borrowed array could be written by
+/// another Python thread in the middle of the call.
+enum Arg {
+    One([f64; 6]),
+    Many(Vec<f64>),
+}
+
+impl Arg {
+    fn batch_len(&self) -> Option<usize> {
+        match self {
+            Arg::One(_) => None,
+            Arg::Many(b) => Some(b.len() / 6),
+        }
+    }
+}
+
+/// [`rows`] for six numbers per row, read with one copy from a float64 array in C order.
+fn arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Arg> {
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        if a.shape()[1] == 6 && a.is_c_contiguous() {
+            if let Ok(ro) = a.try_readonly() {
+                if let Ok(s) = ro.as_slice() {
+                    return Ok(Arg::Many(s.to_vec()));
+                }
+            }
+        }
+    }
+    Ok(match rows::<6>(obj, name)? {
+        Rows::One(r) => Arg::One(r),
+        Rows::Many(v) => Arg::Many(v.into_flattened()),
+    })
+}
+
 /// The arguments of one call after [`collect`]: `K` six-vectors, or a batch of them.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub(crate) enum Args<const K: usize> {
     /// A single call.
     One([Vector6; K]),
-    /// A batch call: one set of `K` six-vectors per row.
-    Many(Vec<[Vector6; K]>),
+    /// A batch call: `K` arguments of `N` rows each, the rows one after another.
+    Many(Vec<Vec<f64>>),
 }
 
 fn layout_str(n: Option<usize>) -> String {
@@ -267,10 +305,10 @@ fn layout_str(n: Option<usize>) -> String {
 /// with the same number of rows. A mismatch raises `HexapodError` naming the argument.
 pub(crate) fn collect<const K: usize>(args: [(&Bound<'_, PyAny>, &str); K]) -> PyResult<Args<K>> {
     let mut one = [Vector6::zeros(); K];
-    let mut many: Vec<Vec<[f64; 6]>> = Vec::new();
+    let mut many: Vec<Vec<f64>> = Vec::new();
     let mut layout: Option<Option<usize>> = None;
     for (k, (obj, name)) in args.iter().enumerate() {
-        let r = rows::<6>(obj, name)?;
+        let r = arg(obj, name)?;
         let this = r.batch_len();
         match layout {
             None => layout = Some(this),
@@ -289,23 +327,86 @@ pub(crate) fn collect<const K: usize>(args: [(&Bound<'_, PyAny>, &str); K]) -> P
             Some(_) => {}
         }
         match r {
-            Rows::One(v) => one[k] = Vector6::from(v),
-            Rows::Many(v) => many.push(v),
+            Arg::One(v) => one[k] = Vector6::from(v),
+            Arg::Many(b) => many.push(b),
         }
     }
     if many.is_empty() {
-        return Ok(Args::One(one));
+        Ok(Args::One(one))
+    } else {
+        Ok(Args::Many(many))
     }
-    let n = many[0].len();
-    Ok(Args::Many(
-        (0..n)
-            .map(|i| core::array::from_fn(|k| Vector6::from(many[k][i])))
-            .collect(),
-    ))
+}
+
+/// Most threads a batch call takes (`threads=`); more than the machine's cores only adds
+/// switching.
+pub(crate) const MAX_THREADS: usize = 256;
+
+/// Fewest rows a thread of a batch gets: starting a thread costs about as much as computing
+/// this many of the cheapest rows (ik), so smaller batches use fewer threads.
+pub(crate) const MIN_ROWS_PER_THREAD: usize = 1024;
+
+/// The `threads=` of a batch call: `0` is one per core, else at most [`MAX_THREADS`].
+pub(crate) fn thread_count(py: Python<'_>, threads: i64) -> PyResult<usize> {
+    match usize::try_from(threads) {
+        Ok(0) => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        Ok(t) if t <= MAX_THREADS => Ok(t),
+        _ => Err(invalid_argument(
+            py,
+            "threads",
+            format!("must be 0 (one per core) or 1 to {MAX_THREADS}, got {threads}"),
+        )),
+    }
+}
+
+/// A batch's outcome: success, or the first failing row and its error.
+pub(crate) type RowsResult = Result<(), (usize, HexaError)>;
+
+/// Runs `work(first_row, chunk)` over `out`, `width` items per row, split into contiguous
+/// chunks of rows, one per thread (the calling thread takes the first; at most `threads`,
+/// each of at least [`MIN_ROWS_PER_THREAD`] rows). When `work` computes each row from that
+/// row alone, every row's result is the same on any number of threads, and so is the error:
+/// each chunk stops at its first failing row, and the earliest chunk's wins, the first
+/// failing row of the whole batch.
+pub(crate) fn split_rows<T: Send>(
+    out: &mut [T],
+    width: usize,
+    threads: usize,
+    work: &(dyn Fn(usize, &mut [T]) -> RowsResult + Sync),
+) -> RowsResult {
+    let n = out.len().checked_div(width).unwrap_or(0);
+    let threads = threads.min(n / MIN_ROWS_PER_THREAD).max(1);
+    if threads == 1 {
+        return work(0, out);
+    }
+    let per = n.div_ceil(threads);
+    std::thread::scope(|s| {
+        let mut chunks = out.chunks_mut(per * width);
+        let first = chunks.next();
+        let others: Vec<_> = chunks
+            .enumerate()
+            .map(|(k, c)| s.spawn(move || work((k + 1) * per, c)))
+            .collect();
+        let mut result = first.map_or(Ok(()), |c| work(0, c));
+        for h in others {
+            let r = h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        result
+    })
 }
 
 /// A value a per-pose method returns, convertible to Python alone or as a batch.
 pub(crate) trait Output: Sized + Send {
+    /// Numbers in one result when a batch of them is one float64 array of shape
+    /// `(N, *ROW)`, written in place by [`Output::write`]; 0 when it is not.
+    const WIDTH: usize = 0;
+    /// The shape of one result, when [`Output::WIDTH`] is not 0.
+    const ROW: &'static [usize] = &[];
+    /// Writes the result's [`Output::WIDTH`] numbers, in numpy's order.
+    fn write(&self, _out: &mut [f64]) {}
     /// The Python value of one result.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
     /// The Python value of a batch of results (a leading axis of length `N`).
@@ -313,6 +414,11 @@ pub(crate) trait Output: Sized + Send {
 }
 
 impl Output for Vector6 {
+    const WIDTH: usize = 6;
+    const ROW: &'static [usize] = &[6];
+    fn write(&self, out: &mut [f64]) {
+        out.copy_from_slice(self.as_slice());
+    }
     /// `(6,)`, batch `(N, 6)`.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(PyArray1::from_slice(py, self.as_slice()).into_any())
@@ -325,6 +431,11 @@ impl Output for Vector6 {
 }
 
 impl Output for Matrix6 {
+    const WIDTH: usize = 36;
+    const ROW: &'static [usize] = &[6, 6];
+    fn write(&self, out: &mut [f64]) {
+        out.copy_from_slice(matrix6_rows(self).as_flattened());
+    }
     /// `(6, 6)`, batch `(N, 6, 6)`, row-major.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(matrix6_out(py, &self).into_any())
@@ -340,6 +451,11 @@ impl Output for Matrix6 {
 }
 
 impl Output for Matrix3 {
+    const WIDTH: usize = 9;
+    const ROW: &'static [usize] = &[3, 3];
+    fn write(&self, out: &mut [f64]) {
+        out.copy_from_slice(matrix3_rows(self).as_flattened());
+    }
     /// `(3, 3)`, batch `(N, 3, 3)`, row-major.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(matrix3_out(py, &self).into_any())
@@ -449,44 +565,60 @@ impl Output for SingularityReport {
     }
 }
 
-/// Runs `f` on every row of `rows` with the GIL released; the first error stops the loop and
-/// comes back with its row index.
-pub(crate) fn run_batch<const K: usize, O, F>(
-    py: Python<'_>,
-    rows: &[[Vector6; K]],
-    f: &F,
-) -> Result<Vec<O>, (usize, HexaError)>
-where
-    O: Send,
-    F: Fn(&[Vector6; K]) -> hexa_core::Result<O> + Sync,
-{
-    py.detach(|| {
-        let mut out = Vec::with_capacity(rows.len());
-        for (i, a) in rows.iter().enumerate() {
-            out.push(f(a).map_err(|e| (i, e))?);
-        }
-        Ok(out)
-    })
-}
-
 /// The single-or-batch calling convention for a function of `K` six-vectors: extracts and
-/// checks the arguments ([`collect`]), calls `f` once (GIL held) or per row (GIL released),
-/// and converts the result ([`Output`]). Errors of a batch row say the row.
+/// checks the arguments ([`collect`]), calls `f` once (GIL held) or per row (GIL released,
+/// on up to `threads` threads: [`split_rows`]), and converts the result ([`Output`]).
+/// Errors of a batch row say the row.
 pub(crate) fn apply<'py, const K: usize, O, F>(
     py: Python<'py>,
     args: [(&Bound<'py, PyAny>, &str); K],
+    threads: usize,
     f: F,
 ) -> PyResult<Bound<'py, PyAny>>
 where
     O: Output,
     F: Fn(&[Vector6; K]) -> hexa_core::Result<O> + Sync,
 {
-    match collect(args)? {
-        Args::One(a) => f(&a).py_err(py)?.single(py),
-        Args::Many(rows) => {
-            let out = run_batch(py, &rows, &f).map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
-            O::batch(out, py)
+    let batch = match collect(args)? {
+        Args::One(a) => return f(&a).py_err(py)?.single(py),
+        Args::Many(batch) => batch,
+    };
+    let n = batch.first().map_or(0, |b| b.len() / 6);
+    let inputs = &batch;
+    let row = |i: usize| -> [Vector6; K] {
+        core::array::from_fn(|k| Vector6::from_column_slice(&inputs[k][6 * i..6 * i + 6]))
+    };
+    if O::WIDTH > 0 {
+        let out = PyArray1::<f64>::zeros(py, n * O::WIDTH, false);
+        {
+            let mut rw = out.try_readwrite()?;
+            let flat = rw.as_slice_mut()?;
+            py.detach(|| {
+                split_rows(flat, O::WIDTH, threads, &|first, chunk| {
+                    for (j, slot) in chunk.chunks_exact_mut(O::WIDTH).enumerate() {
+                        let i = first + j;
+                        f(&row(i)).map_err(|e| (i, e))?.write(slot);
+                    }
+                    Ok(())
+                })
+            })
+            .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
         }
+        let shape: Vec<usize> = core::iter::once(n).chain(O::ROW.iter().copied()).collect();
+        Ok(out.reshape(shape)?.into_any())
+    } else {
+        let mut out: Vec<Option<O>> = (0..n).map(|_| None).collect();
+        py.detach(|| {
+            split_rows(&mut out, 1, threads, &|first, chunk| {
+                for (j, slot) in chunk.iter_mut().enumerate() {
+                    let i = first + j;
+                    *slot = Some(f(&row(i)).map_err(|e| (i, e))?);
+                }
+                Ok(())
+            })
+        })
+        .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+        O::batch(out.into_iter().flatten().collect(), py)
     }
 }
 
@@ -585,14 +717,17 @@ macro_rules! state_method {
         #[pymethods]
         impl PyMachine {
             $(#[doc = $doc])*
+            #[pyo3(signature = ($($arg),+, *, threads = 1))]
             #[allow(non_snake_case)]
             fn $name<'py>(
                 &self,
                 py: Python<'py>,
-                $($arg: &Bound<'py, PyAny>),+
+                $($arg: &Bound<'py, PyAny>,)+
+                threads: i64,
             ) -> PyResult<Bound<'py, PyAny>> {
                 let m = &self.inner;
-                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], |[$($arg),+]| {
+                let threads = $crate::convert::thread_count(py, threads)?;
+                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], threads, |[$($arg),+]| {
                     $core(m, $($arg),+)
                 })
             }
@@ -602,17 +737,19 @@ macro_rules! state_method {
         #[pymethods]
         impl PyMachine {
             $(#[doc = $doc])*
-            #[pyo3(signature = ($($arg),+, friction = false))]
+            #[pyo3(signature = ($($arg),+, friction = false, *, threads = 1))]
             #[allow(non_snake_case)]
             fn $name<'py>(
                 &self,
                 py: Python<'py>,
                 $($arg: &Bound<'py, PyAny>,)+
                 friction: bool,
+                threads: i64,
             ) -> PyResult<Bound<'py, PyAny>> {
                 let m = &self.inner;
                 let joints = $crate::convert::joint_model(friction);
-                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], |[$($arg),+]| {
+                let threads = $crate::convert::thread_count(py, threads)?;
+                $crate::convert::apply(py, [$(($arg, stringify!($arg))),+], threads, |[$($arg),+]| {
                     $core(m, $($arg,)+ joints)
                 })
             }

@@ -9,7 +9,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{joint_model, rows, shape_mismatch, shape_of, Rows};
+use crate::convert::{joint_model, rows, shape_mismatch, shape_of, split_rows, thread_count, Rows};
 use crate::errors::{non_finite, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
 use crate::record::PyRecord;
@@ -55,16 +55,18 @@ impl PyMachine {
     /// friction=True adds Coulomb friction in the spherical joints (section 10): T_f joins h
     /// on the right, q̈ and the joint reactions found together by a fixed point (needs
     /// `[friction]`; `NotConvergedError` if it fails).
-    #[pyo3(signature = (x, v, friction = false))]
+    #[pyo3(signature = (x, v, friction = false, *, threads = 1))]
     fn state_derivative<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         friction: bool,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
         let joints = joint_model(friction);
+        let threads = thread_count(py, threads)?;
         match (rows::<18>(x, "x")?, rows::<6>(v, "v")?) {
             (Rows::One(x), Rows::One(v)) => {
                 let xd =
@@ -73,10 +75,11 @@ impl PyMachine {
             }
             (Rows::Many(x), Rows::Many(v)) if x.len() == v.len() => {
                 let n = x.len();
-                let out = py
-                    .detach(|| {
-                        let mut out = Vec::with_capacity(18 * n);
-                        for k in 0..n {
+                let mut out = vec![0.0; 18 * n];
+                py.detach(|| {
+                    split_rows(&mut out, 18, threads, &|first, chunk| {
+                        for (j, slot) in chunk.chunks_exact_mut(18).enumerate() {
+                            let k = first + j;
                             let xd = state_derivative(
                                 m,
                                 &State::from(x[k]),
@@ -84,11 +87,12 @@ impl PyMachine {
                                 joints,
                             )
                             .map_err(|e| (k, e))?;
-                            out.extend_from_slice(xd.as_slice());
+                            slot.copy_from_slice(xd.as_slice());
                         }
-                        Ok(out)
+                        Ok(())
                     })
-                    .map_err(|(k, e)| to_pyerr(py, e, Some(k)))?;
+                })
+                .map_err(|(k, e)| to_pyerr(py, e, Some(k)))?;
                 Ok(PyArray1::from_vec(py, out).reshape([n, 18])?.into_any())
             }
             (x, v) => Err(shape_mismatch(

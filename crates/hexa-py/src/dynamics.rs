@@ -13,7 +13,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::{apply, collect, joint_model, matrix6_out, points_out, Args};
+use crate::convert::{apply, collect, joint_model, matrix6_out, points_out, thread_count, Args};
 use crate::errors::{invalid_argument, IntoPyResult};
 use crate::machine::PyMachine;
 use crate::results::{value, PyInverseDynamicsDetails};
@@ -189,17 +189,21 @@ impl PyMachine {
     /// to rounding; the direct method is several times faster.
     ///
     /// Needs the machine's mass properties: without them raises `MissingTableError`.
-    #[pyo3(signature = (q, method = "direct"))]
+    #[pyo3(signature = (q, method = "direct", *, threads = 1))]
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         method: &str,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
+        let threads = thread_count(py, threads)?;
         match method {
-            "direct" => apply(py, [(q, "q")], |[q]| mass_matrix(m, q)),
-            "unit_acceleration" => apply(py, [(q, "q")], |[q]| mass_matrix_unit_accel(m, q)),
+            "direct" => apply(py, [(q, "q")], threads, |[q]| mass_matrix(m, q)),
+            "unit_acceleration" => {
+                apply(py, [(q, "q")], threads, |[q]| mass_matrix_unit_accel(m, q))
+            }
             other => Err(invalid_argument(
                 py,
                 "method",

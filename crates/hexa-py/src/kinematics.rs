@@ -14,7 +14,7 @@ use pyo3::types::PyTuple;
 
 use crate::convert::{
     apply, matrices3_out, matrix3_from_rows, matrix3_out, rotations, rows, shape_mismatch,
-    shape_of, Output, Rows,
+    shape_of, split_rows, thread_count, Output, Rows,
 };
 use crate::errors::{invalid_argument, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
@@ -218,29 +218,34 @@ fn batch_fk(
     ls: &[Vector6],
     guess: &Guess,
     opts: &FkOptions,
+    threads: usize,
 ) -> PyResult<PyFkResult> {
-    let results = py
-        .detach(|| {
-            let mut out = Vec::with_capacity(ls.len());
+    let mut results: Vec<Option<FkResult>> = ls.iter().map(|_| None).collect();
+    py.detach(|| {
+        // A warm start runs along each thread's rows, from home at its first.
+        split_rows(&mut results, 1, threads, &|first, chunk| {
             let mut warm = match guess {
                 Guess::WarmStart(g) => *g,
                 _ => Vector6::zeros(),
             };
-            for (i, l) in ls.iter().enumerate() {
+            for (j, slot) in chunk.iter_mut().enumerate() {
+                let i = first + j;
                 let g = match guess {
                     Guess::WarmStart(_) => warm,
                     Guess::Same(g) => *g,
                     Guess::Each(v) => v[i],
                 };
-                let r = fk_observed(m, l, &g, opts, |_, _, _| {}).map_err(|e| (i, e))?;
+                let r = fk_observed(m, &ls[i], &g, opts, |_, _, _| {}).map_err(|e| (i, e))?;
                 if r.converged {
                     warm = r.q;
                 }
-                out.push(r);
+                *slot = Some(r);
             }
-            Ok(out)
+            Ok(())
         })
-        .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+    })
+    .map_err(|(i, e)| to_pyerr(py, e, Some(i)))?;
+    let results: Vec<FkResult> = results.into_iter().flatten().collect();
     let n = results.len();
     let q: Vec<f64> = results.iter().flat_map(|r| r.q.iter().copied()).collect();
     let iterations: Vec<i64> = results
@@ -296,18 +301,20 @@ impl PyMachine {
     /// by default, eqs. 1, 3), shape (6,), or a batch of shape (N, 6) giving (N, 6). With `check_limits` (default) a length
     /// outside the stroke raises `StrutOutOfRangeError`; a strut of (near) zero length
     /// raises `DegenerateStrutError`; NaN/inf in q raises `HexapodError` naming the index.
-    #[pyo3(signature = (q, check_limits = true))]
+    #[pyo3(signature = (q, check_limits = true, *, threads = 1))]
     fn ik<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         check_limits: bool,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
+        let threads = thread_count(py, threads)?;
         if check_limits {
-            apply(py, [(q, "q")], |[q]| ik(m, q))
+            apply(py, [(q, "q")], threads, |[q]| ik(m, q))
         } else {
-            apply(py, [(q, "q")], |[q]| lengths(m, q))
+            apply(py, [(q, "q")], threads, |[q]| lengths(m, q))
         }
     }
 
@@ -315,21 +322,33 @@ impl PyMachine {
     ///
     /// q: shape (6,) → (6, 6), row i is strut i; or (N, 6) → (N, 6, 6). Columns are
     /// X, Y, Z (dimensionless) and the three angles (m/rad).
+    #[pyo3(signature = (q, *, threads = 1))]
     fn jacobian_inv<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
-        apply(py, [(q, "q")], |[q]| Ok(lengths_and_jacobian_inv(m, q)?.1))
+        apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
+            Ok(lengths_and_jacobian_inv(m, q)?.1)
+        })
     }
 
     /// The platform rotation W_R_P at pose q, shape (3, 3); a batch (N, 6) gives (N, 3, 3).
     /// Its columns are the platform axes in W. Equal to scipy's
     /// `Rotation.from_euler(m.orientation, q[3:6]).as_matrix()`.
-    fn rotation<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (q, *, threads = 1))]
+    fn rotation<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        threads: i64,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
-        apply(py, [(q, "q")], |[q]| rotation_at(m, q))
+        apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
+            rotation_at(m, q)
+        })
     }
 
     /// The pose q (6,) of a platform at `position` (3,) (m, the tool point in W) with
@@ -433,13 +452,17 @@ impl PyMachine {
     /// det J1⁻¹ · det T), `near_configuration_singularity` (cond_j1inv > 1e8) and
     /// `near_formulation_singularity` (formulation_margin < 1e-6). For q of shape (N, 6) every
     /// attribute is an array of shape (N,).
+    #[pyo3(signature = (q, *, threads = 1))]
     fn singularity<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = &self.inner;
-        apply(py, [(q, "q")], |[q]| singularity(m, q))
+        apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
+            singularity(m, q)
+        })
     }
 
     /// Forward kinematics: the pose q whose strut lengths are l (m), shape (6,) or a batch
@@ -484,7 +507,9 @@ impl PyMachine {
         max_step = 0.5,
         history = false,
         check_limits = true,
-        branch = "home"
+        branch = "home",
+        *,
+        threads = 1
     ))]
     fn fk(
         &self,
@@ -498,8 +523,10 @@ impl PyMachine {
         history: bool,
         check_limits: bool,
         branch: &str,
+        threads: i64,
     ) -> PyResult<PyFkResult> {
         let m = &self.inner;
+        let threads = thread_count(py, threads)?;
         let opts = fk_options(py, tol, max_iter, method, max_step, check_limits, branch)?;
         let guess = match guess {
             None => None,
@@ -554,7 +581,7 @@ impl PyMachine {
                     }
                 };
                 let ls: Vec<Vector6> = ls.into_iter().map(Vector6::from).collect();
-                batch_fk(py, m, &ls, &guess, &opts)
+                batch_fk(py, m, &ls, &guess, &opts, threads)
             }
         }
     }

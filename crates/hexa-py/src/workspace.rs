@@ -12,7 +12,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{apply, Output};
+use crate::convert::{apply, thread_count, Output};
 use crate::errors::{invalid_argument, IntoPyResult};
 use crate::machine::PyMachine;
 use crate::results::{value, PyLimits, PyWorkspaceReport};
@@ -63,17 +63,21 @@ impl PyMachine {
     /// the `[limits]` table (spherical cones, U-joint ranges), J1⁻¹ no worse conditioned than
     /// `limits.cond_j1inv_max` (default 1e8), and off the angle convention's singular set.
     /// `workspace_report` says which limit and by how much.
+    #[pyo3(signature = (q, *, threads = 1))]
     fn in_workspace<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let ws = Workspace::new(&self.inner).py_err(py)?;
-        apply(py, [(q, "q")], |[q]| match ws.report(q) {
-            Ok(r) => Ok(Inside(r.inside())),
-            // A bad input is an error; a pose that cannot be evaluated is outside.
-            Err(e @ hexa_core::HexaError::NonFinite { .. }) => Err(e),
-            Err(_) => Ok(Inside(false)),
+        apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
+            match ws.report(q) {
+                Ok(r) => Ok(Inside(r.inside())),
+                // A bad input is an error; a pose that cannot be evaluated is outside.
+                Err(e @ hexa_core::HexaError::NonFinite { .. }) => Err(e),
+                Err(_) => Ok(Inside(false)),
+            }
         })
     }
 

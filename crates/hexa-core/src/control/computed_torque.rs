@@ -15,7 +15,7 @@
 //! (≈ `L/T` for `T ≪ L/R`) with the resistive and back-emf feed-forward.
 
 use crate::control::controller::{
-    check_gains, check_period, check_same_struts, Controller, Measurement,
+    check_gains, check_inputs, check_period, check_same_struts, Controller, Measurement,
 };
 use crate::drives::actuator::Drive;
 use crate::drives::feedforward::torque;
@@ -27,6 +27,8 @@ use crate::math::linalg::Factored6;
 use crate::math::types::{Pose6, Vector6};
 use crate::model::machine::Machine;
 use crate::motion::trajectory::Sample;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// Computed torque (see the module doc).
 #[derive(Debug, Clone)]
@@ -56,9 +58,9 @@ impl ComputedTorque {
         joints: JointModel,
     ) -> Result<Self> {
         check_period(period)?;
-        for k in 0..6 {
-            check_positive("bandwidth", bandwidth[k])?;
-            check_positive("damping", damping[k])?;
+        for (&b, &d) in bandwidth.iter().zip(damping.iter()) {
+            check_positive("bandwidth", b)?;
+            check_positive("damping", d)?;
         }
         let kp = bandwidth.component_mul(bandwidth);
         let kd = (bandwidth.component_mul(damping)) * 2.0;
@@ -150,6 +152,7 @@ impl Controller for ComputedTorque {
     }
 
     fn reset(&mut self, _t: f64, reference: &Sample, meas: &Measurement) -> Result<()> {
+        check_inputs(reference, meas)?;
         // The first forward kinematics starts from the reference's pose, the best guess there
         // is before a sample has been located.
         self.q = reference.q;
@@ -164,6 +167,7 @@ impl Controller for ComputedTorque {
         meas: &Measurement,
         v: &mut Vector6,
     ) -> Result<()> {
+        check_inputs(reference, meas)?;
         let q = self.locate(&meas.lengths)?;
         let pose = Pose::new(&self.model, &q)?;
         let jinv = Factored6::new(

@@ -2,10 +2,11 @@
 //! the six motor voltages, run by the simulator (`sim::closed_loop`) or by a real machine's
 //! servo loop (through the C ABI) with the same code.
 
-use crate::error::{HexaError, Result};
+use crate::error::{check_finite, HexaError, Result};
 use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::trajectory::Sample;
+use alloc::format;
 
 /// One sample of the sensors: what a controller sees of the machine.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +62,19 @@ pub fn check_same_struts(model: &Machine, plant: &Machine) -> Result<()> {
     Ok(())
 }
 
+/// Every number of the reference sample and the measurement is finite; names the first
+/// that is not (`measurement.lengths[2]`, …). Checked before a controller changes its state,
+/// so that a bad sample is an error of that sample alone, not of every one after it.
+pub fn check_inputs(reference: &Sample, meas: &Measurement) -> Result<()> {
+    check_finite("reference.q", &reference.q)?;
+    check_finite("reference.qd", &reference.qd)?;
+    check_finite("reference.qdd", &reference.qdd)?;
+    check_finite("reference.qddd", &reference.qddd)?;
+    check_finite("measurement.lengths", &meas.lengths)?;
+    check_finite("measurement.length_rates", &meas.length_rates)?;
+    check_finite("measurement.currents", &meas.currents)
+}
+
 /// `period` > 0 and finite.
 pub fn check_period(period: f64) -> Result<()> {
     crate::error::check_positive("period", period)
@@ -68,10 +82,14 @@ pub fn check_period(period: f64) -> Result<()> {
 
 /// Gains finite and ≥ 0, per strut or task axis.
 pub fn check_gains(argument: &'static str, g: &Vector6) -> Result<()> {
-    if let Some(k) = g.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+    if let Some((k, x)) = g
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && **x >= 0.0))
+    {
         return Err(HexaError::InvalidArgument {
             argument,
-            message: format!("must be finite and >= 0, got [{k}] = {}", g[k]),
+            message: format!("must be finite and >= 0, got [{k}] = {x}"),
         });
     }
     Ok(())

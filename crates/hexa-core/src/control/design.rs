@@ -30,6 +30,7 @@
 //! poles with the gains chosen, which the test `designed_poles_match_the_linearized_loop`
 //! compares with the eigenvalues of the whole sampled closed loop.
 
+use alloc::{format, string::String};
 use nalgebra::{Complex, Matrix4, SymmetricEigen};
 
 use crate::control::pid::PidGains;
@@ -105,7 +106,7 @@ fn quartic_roots(c: [f64; 5]) -> [Complex<f64>; 4] {
         0.0, 0.0, 1.0, 0.0,
     );
     let e = companion.complex_eigenvalues();
-    let mut r = [e[0], e[1], e[2], e[3]];
+    let mut r: [Complex<f64>; 4] = e.into();
     r.sort_by(|x, y| y.re.total_cmp(&x.re).then(x.im.total_cmp(&y.im)));
     r
 }
@@ -116,7 +117,7 @@ pub fn reflected_inertias(m: &Machine) -> Result<[f64; 6]> {
     let js = joint_space_dynamics(m, m.home(), &Vector6::zeros())?;
     let mu: Matrix6 = Matrix6::identity() * d.m_a + js.mj * d.k_a;
     let e = SymmetricEigen::new(mu).eigenvalues;
-    let mut v = [e[0], e[1], e[2], e[3], e[4], e[5]];
+    let mut v: [f64; 6] = e.into();
     v.sort_by(f64::total_cmp);
     Ok(v)
 }

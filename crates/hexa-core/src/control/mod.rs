@@ -5,6 +5,16 @@
 //! [`sensors`] every period and whose voltages are held between samples (`sim::closed_loop`
 //! runs it): a [`pid::Pid`] per strut (gains from [`design::design_pid`]) and
 //! [`computed_torque::ComputedTorque`] in task space.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 pub mod computed_torque;
 pub mod controller;

@@ -2,7 +2,7 @@
 //! integrator that holds while the amplifier saturates (anti-windup).
 
 use crate::control::controller::{
-    check_gains, check_period, check_same_struts, Controller, Measurement,
+    check_gains, check_inputs, check_period, check_same_struts, Controller, Measurement,
 };
 use crate::drives::actuator::Drive;
 use crate::drives::amplifier::Amplifier;
@@ -153,17 +153,22 @@ impl Controller for Pid {
     /// voltage is the one that holds the measured currents at the measured rates (eq. 95 at
     /// a steady current), less the feed-forward; zero on a strut without integral gain.
     fn reset(&mut self, _t: f64, reference: &Sample, meas: &Measurement) -> Result<()> {
+        check_inputs(reference, meas)?;
         let (_, _, ff) = self.reference(reference)?;
         let z = Vector6::zeros();
         let hold = self.drive.voltage(&meas.currents, &z, &meas.length_rates);
         let ki = self.gains.ki;
-        self.integral = Vector6::from_fn(|k, _| {
-            if ki[k] > 0.0 {
-                (hold[k] - ff[k]) / ki[k]
-            } else {
-                0.0
-            }
-        });
+        self.integral = ki.zip_zip_map(
+            &hold,
+            &ff,
+            |ki, hold, ff| {
+                if ki > 0.0 {
+                    (hold - ff) / ki
+                } else {
+                    0.0
+                }
+            },
+        );
         crate::error::check_result("PID integral at the start", self.integral).map(drop)
     }
 
@@ -174,6 +179,7 @@ impl Controller for Pid {
         meas: &Measurement,
         v: &mut Vector6,
     ) -> Result<()> {
+        check_inputs(reference, meas)?;
         let (l, ldot, ff) = self.reference(reference)?;
         let g = &self.gains;
         let e = l - meas.lengths;
@@ -186,9 +192,13 @@ impl Controller for Pid {
         // voltage limit, or below it; the current limiter's band is centred on the
         // back-emf, not on zero), the integral holds.
         let (applied, cut) = self.amplifier.apply(&self.drive, &u, &meas.length_rates);
-        for k in 0..6 {
-            if cut[k] == 0 || e[k] * (u[k] - applied[k]) <= 0.0 {
-                self.integral[k] = tried[k];
+        // Slices: nalgebra's own iterators cost several times more per entry.
+        let commands = u.as_slice().iter().zip(applied.as_slice()).zip(&cut);
+        let integrals = self.integral.as_mut_slice().iter_mut();
+        let integrals = integrals.zip(tried.as_slice()).zip(e.as_slice());
+        for (((integral, &tried), &e), ((&u, &applied), &cut)) in integrals.zip(commands) {
+            if cut == 0 || e * (u - applied) <= 0.0 {
+                *integral = tried;
             }
         }
         let out = without + g.ki.component_mul(&self.integral);
@@ -267,6 +277,46 @@ mod tests {
         let (s, meas) = at(&m, 0.2, 0.0);
         c.update(0.0, &s, &meas, &mut v).unwrap();
         assert_eq!(*c.integral(), before);
+    }
+
+    #[test]
+    fn a_non_finite_sample_is_its_own_error_and_leaves_the_state_alone() {
+        let m = Machine::ingersoll(JointCode::SS);
+        let mut c = pid(&m);
+        let (s, meas) = at(&m, 1e-3, 0.0);
+        c.reset(0.0, &s, &meas).unwrap();
+        let mut v = Vector6::zeros();
+        c.update(0.0, &s, &meas, &mut v).unwrap();
+        let (integral, good) = (*c.integral(), v);
+        let mut bad = meas;
+        bad.lengths[2] = f64::NAN;
+        assert!(matches!(
+            c.update(1e-3, &s, &bad, &mut v),
+            Err(HexaError::NonFinite {
+                argument: "measurement.lengths",
+                index: 2,
+                ..
+            })
+        ));
+        assert_eq!(
+            *c.integral(),
+            integral,
+            "the bad sample left the integral alone"
+        );
+        assert_eq!(v, good, "and the output too");
+        let mut far = s;
+        far.qdd[0] = f64::INFINITY;
+        assert!(matches!(
+            c.update(1e-3, &far, &meas, &mut v),
+            Err(HexaError::NonFinite {
+                argument: "reference.qdd",
+                index: 0,
+                ..
+            })
+        ));
+        // The next good sample carries on.
+        c.update(1e-3, &s, &meas, &mut v).unwrap();
+        assert!(v.iter().all(|x| x.is_finite()));
     }
 
     #[test]

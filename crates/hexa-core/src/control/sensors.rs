@@ -2,6 +2,9 @@
 //! rates (ideal or by backward difference of the quantized lengths), the motor currents,
 //! Gaussian noise per channel from a seeded generator, and a delay in whole samples.
 
+use alloc::format;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -160,16 +163,17 @@ impl SensorReader {
             length_rates: rate,
             currents: i,
         };
+        // `new` checked delay ≤ MAX_DELAY, so n ≤ line.len() and every slot below exists.
         let n = s.delay + 1;
         let k = self.read;
         if k == 0 {
-            self.line[..n].fill(now);
-        } else {
-            self.line[k % n] = now;
+            self.line.iter_mut().take(n).for_each(|slot| *slot = now);
+        } else if let Some(slot) = self.line.get_mut(k % n) {
+            *slot = now;
         }
         self.read += 1;
         // The slot written `delay` samples ago is the next one to be overwritten.
-        self.line[(k + 1) % n]
+        self.line.get((k + 1) % n).copied().unwrap_or(now)
     }
 }
 

@@ -54,21 +54,23 @@ impl Amplifier {
         let mut flags = [0u8; 6];
         let emf = d.motor_rate(ldot) * d.k_b;
         let band = d.resistance * self.current_max;
-        for k in 0..6 {
-            let (lo, hi) = (emf[k] - band, emf[k] + band);
-            if out[k] > hi {
-                out[k] = hi;
-                flags[k] |= CURRENT_LIMIT;
-            } else if out[k] < lo {
-                out[k] = lo;
-                flags[k] |= CURRENT_LIMIT;
+        // Slices: nalgebra's own iterators cost several times more per entry.
+        let struts = out.as_mut_slice().iter_mut().zip(flags.iter_mut());
+        for ((out, flags), &emf) in struts.zip(emf.as_slice()) {
+            let (lo, hi) = (emf - band, emf + band);
+            if *out > hi {
+                *out = hi;
+                *flags |= CURRENT_LIMIT;
+            } else if *out < lo {
+                *out = lo;
+                *flags |= CURRENT_LIMIT;
             }
-            if out[k] > self.voltage_max {
-                out[k] = self.voltage_max;
-                flags[k] |= VOLTAGE_LIMIT;
-            } else if out[k] < -self.voltage_max {
-                out[k] = -self.voltage_max;
-                flags[k] |= VOLTAGE_LIMIT;
+            if *out > self.voltage_max {
+                *out = self.voltage_max;
+                *flags |= VOLTAGE_LIMIT;
+            } else if *out < -self.voltage_max {
+                *out = -self.voltage_max;
+                *flags |= VOLTAGE_LIMIT;
             }
         }
         (out, flags)

@@ -3,6 +3,16 @@
 //! derivative ([`coupled`]), and the exact feed-forward along a trajectory with the Fig. 8
 //! force components ([`feedforward`]), and the amplifier's voltage and current limits
 //! ([`amplifier`]).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 pub mod actuator;
 pub mod amplifier;

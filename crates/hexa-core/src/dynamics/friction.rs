@@ -61,15 +61,18 @@
 
 use crate::dynamics::joints::FrictionSolution;
 use crate::dynamics::rigid::{
-    bias_at, factor_j1t, factor_mass, mass_matrix_at, ne_reactions, ne_terms,
-    InverseDynamicsDetails, Reactions, NO_TORQUES,
+    factor_j1t, factor_mass, mass_and_bias, ne_reactions, ne_terms, InverseDynamicsDetails,
+    Reactions, NO_TORQUES,
 };
 use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
 use crate::kinematics::struts::StrutMotion;
 use crate::math::types::{PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::{Friction, JointCode, Machine, MassProperties};
+use alloc::borrow::ToOwned;
 use nalgebra::{Cholesky, SMatrix, SVector, U6};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// The name of the friction fixed point in its [`HexaError::NotConverged`].
 pub const FIXED_POINT: &str =
@@ -145,22 +148,26 @@ impl Coulomb {
 struct Slips {
     platform: PerStrut3,
     base: PerStrut3,
-    balls: [Ball; 2 * N_STRUTS],
+    /// The balls of the platform joints and of the base joints.
+    balls: ([Ball; N_STRUTS], [Ball; N_STRUTS]),
     coulomb: Coulomb,
 }
 
 impl Slips {
     fn new(m: &Machine, fr: &Friction, rates: &Rates, motion: &StrutMotion) -> Slips {
-        let platform: PerStrut3 = core::array::from_fn(|i| motion.omega[i] - rates.omega);
+        let platform: PerStrut3 = motion.omega.map(|w| w - rates.omega);
         let base = motion.omega;
-        let balls = core::array::from_fn(|k| {
-            let i = k % N_STRUTS;
-            match (k < N_STRUTS, m.joints[i]) {
-                (true, JointCode::SU) | (false, JointCode::US) => Ball::NONE,
-                (true, _) => Ball::new(fr, &platform[i]),
-                (false, _) => Ball::new(fr, &base[i]),
+        let mut balls = ([Ball::NONE; N_STRUTS], [Ball::NONE; N_STRUTS]);
+        let ends = balls.0.iter_mut().zip(balls.1.iter_mut());
+        let struts = m.joints.iter().zip(platform.iter().zip(&base));
+        for ((top, bottom), (&code, (slip_top, slip_bottom))) in ends.zip(struts) {
+            if code != JointCode::SU {
+                *top = Ball::new(fr, slip_top);
             }
-        });
+            if code != JointCode::US {
+                *bottom = Ball::new(fr, slip_bottom);
+            }
+        }
         Slips {
             platform,
             base,
@@ -172,15 +179,22 @@ impl Slips {
     /// The friction torques on the struts of the reactions `x` (platform joints, then base).
     fn torques(&self, x: &Flat) -> (PerStrut3, PerStrut3) {
         let mut out = (NO_TORQUES, NO_TORQUES);
-        for (k, ball) in self.balls.iter().enumerate() {
+        let joints = joints_of(x);
+        let platform = joints.fixed_columns::<N_STRUTS>(0);
+        let base = joints.fixed_columns::<N_STRUTS>(N_STRUTS);
+        for ((slot, ball), r) in out
+            .0
+            .iter_mut()
+            .zip(&self.balls.0)
+            .zip(platform.column_iter())
+        {
             if ball.scale != 0.0 {
-                let r: Vector3 = x.fixed_rows::<3>(3 * k).into_owned();
-                let tau = self.coulomb.torque(&r, ball);
-                if k < N_STRUTS {
-                    out.0[k] = tau;
-                } else {
-                    out.1[k - N_STRUTS] = tau;
-                }
+                *slot = self.coulomb.torque(&r.into_owned(), ball);
+            }
+        }
+        for ((slot, ball), r) in out.1.iter_mut().zip(&self.balls.1).zip(base.column_iter()) {
+            if ball.scale != 0.0 {
+                *slot = self.coulomb.torque(&r.into_owned(), ball);
             }
         }
         out
@@ -203,13 +217,15 @@ fn solution(
     iterations: usize,
     change: f64,
 ) -> FrictionSolution {
-    let axial_residual = Vector6::from_fn(|i, _| {
-        if m.joints[i] == JointCode::SS {
-            pose.n[i].dot(&(tau.0[i] + tau.1[i]))
-        } else {
-            0.0
+    let mut axial_residual = [0.0; N_STRUTS];
+    let torques = tau.0.iter().zip(&tau.1);
+    let struts = m.joints.iter().zip(&pose.n).zip(torques);
+    for (residual, ((code, n), (&ta, &tb))) in axial_residual.iter_mut().zip(struts) {
+        if *code == JointCode::SS {
+            *residual = n.dot(&(ta + tb));
         }
-    });
+    }
+    let axial_residual = Vector6::from(axial_residual);
     FrictionSolution {
         torque_platform: tau.0,
         torque_base: tau.1,
@@ -233,19 +249,25 @@ pub(crate) fn generalized_friction(
 ) -> Vector6 {
     let mut top = Vector3::zeros();
     let mut bot = Vector3::zeros();
-    for i in 0..N_STRUTS {
-        let (n, l) = (pose.n[i], pose.l[i]);
-        let n_f = -tau.0[i] - tau.1[i];
-        let frame = &motion.frames[i];
-        let mi = if m.joints[i] == JointCode::SS {
+    let geometry = pose.n.iter().zip(pose.l.as_slice()).zip(&pose.r);
+    let torques = tau.0.iter().zip(&tau.1);
+    let struts = m
+        .joints
+        .iter()
+        .zip(&motion.frames)
+        .zip(geometry)
+        .zip(torques);
+    for (((&code, frame), ((n, &l), r)), (&ta, &tb)) in struts {
+        let n_f = -ta - tb;
+        let mi = if code == JointCode::SS {
             0.0
         } else {
-            n_f.dot(&n) / frame.n_dot_c
+            n_f.dot(n) / frame.n_dot_c
         };
-        let d_fn = (n_f - frame.c * mi).cross(&n) / l;
+        let d_fn = (n_f - frame.c * mi).cross(n) / l;
         top -= d_fn;
-        bot -= pose.r[i].cross(&d_fn) + tau.0[i];
-        if m.joints[i] == JointCode::SU {
+        bot -= r.cross(&d_fn) + ta;
+        if code == JointCode::SU {
             bot -= frame.c * mi;
         }
     }
@@ -258,21 +280,30 @@ type Flat = SVector<f64, 36>;
 
 fn pack(r: &Reactions) -> Flat {
     let mut x = Flat::zeros();
-    for i in 0..N_STRUTS {
-        x.fixed_rows_mut::<3>(3 * i).copy_from(&r.platform[i]);
-        x.fixed_rows_mut::<3>(3 * (N_STRUTS + i))
-            .copy_from(&r.base[i]);
+    let mut joints = nalgebra::SMatrixViewMut::<f64, 3, 12>::from_slice(x.as_mut_slice());
+    let mut platform = joints.fixed_columns_mut::<N_STRUTS>(0);
+    for (mut column, reaction) in platform.column_iter_mut().zip(&r.platform) {
+        column.copy_from(reaction);
+    }
+    let mut base = joints.fixed_columns_mut::<N_STRUTS>(N_STRUTS);
+    for (mut column, reaction) in base.column_iter_mut().zip(&r.base) {
+        column.copy_from(reaction);
     }
     x
+}
+
+/// The twelve joints' 3-vectors of `x` as the columns of a 3×12, in the order of [`pack`].
+#[inline(always)]
+fn joints_of(x: &Flat) -> nalgebra::SMatrixView<'_, f64, 3, 12> {
+    nalgebra::SMatrixView::<f64, 3, 12>::from_slice(x.as_slice())
 }
 
 /// The largest joint's change `|g − x|` and the largest joint's reaction `|g|`.
 fn measure(x: &Flat, g: &Flat) -> (f64, f64) {
     let mut delta: f64 = 0.0;
     let mut scale: f64 = 0.0;
-    for k in 0..2 * N_STRUTS {
-        let gk = g.fixed_rows::<3>(3 * k);
-        delta = delta.max((gk - x.fixed_rows::<3>(3 * k)).norm());
+    for (gk, xk) in joints_of(g).column_iter().zip(joints_of(x).column_iter()) {
+        delta = delta.max((gk - xk).norm());
         scale = scale.max(gk.norm());
     }
     (delta, scale)
@@ -365,8 +396,10 @@ fn fixed_point<T>(
             }
             stagnated = true;
         } else {
-            df[next_slot] = f_next - f;
-            dg[next_slot] = g_next - g;
+            // next_slot < DEPTH: it is only ever set to 0 or by the `% DEPTH` below.
+            if let (Some(dfk), Some(dgk)) = (df.get_mut(next_slot), dg.get_mut(next_slot)) {
+                (*dfk, *dgk) = (f_next - f, g_next - g);
+            }
             next_slot = (next_slot + 1) % DEPTH;
             stored = (stored + 1).min(DEPTH);
         }
@@ -395,23 +428,31 @@ fn anderson(
     let mut h = SMatrix::<f64, DEPTH, DEPTH>::identity();
     let mut rhs = SVector::<f64, DEPTH>::zeros();
     let mut trace = 0.0;
-    for i in 0..n {
-        for j in 0..n {
-            h[(i, j)] = df[i].dot(&df[j]);
+    // n ≤ DEPTH, the size of h and rhs: every get below finds its entry.
+    let stored = df.get(..n)?;
+    for (i, dfi) in stored.iter().enumerate() {
+        for (j, dfj) in stored.iter().enumerate() {
+            if let Some(hij) = h.get_mut((i, j)) {
+                *hij = dfi.dot(dfj);
+            }
         }
-        rhs[i] = df[i].dot(f);
-        trace += h[(i, i)];
+        if let Some(r) = rhs.get_mut(i) {
+            *r = dfi.dot(f);
+        }
+        trace += h.get((i, i)).copied().unwrap_or(f64::NAN);
     }
     if !(trace > 0.0 && trace.is_finite()) {
         return None;
     }
     for i in 0..n {
-        h[(i, i)] += 1e-12 * trace;
+        if let Some(hii) = h.get_mut((i, i)) {
+            *hii += 1e-12 * trace;
+        }
     }
     let gamma = h.cholesky()?.solve(&rhs);
     let mut out = Flat::zeros();
-    for i in 0..n {
-        out += (dg[i] - df[i] * (1.0 - mixing)) * gamma[i];
+    for ((dgi, dfi), &gi) in dg.iter().zip(df).zip(gamma.as_slice()).take(n) {
+        out += (dgi - dfi * (1.0 - mixing)) * gi;
     }
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
@@ -505,8 +546,7 @@ pub(crate) fn forward(
     let fr = m.require_friction(method)?;
     let pose = Pose::new(m, q)?;
     let rates = Rates::new(&pose, qd)?;
-    let h = bias_at(m, mp, &pose, qd)?;
-    let mass = mass_matrix_at(m, mp, &pose)?;
+    let (mass, h) = mass_and_bias(m, mp, &pose, &rates)?;
     let chol = factor_mass(&pose, "mass matrix M(q)", &mass)?;
     accelerations_with_friction(m, mp, fr, &pose, &rates, &chol, &(rhs(&pose) - h))
 }

@@ -1,6 +1,6 @@
 //! The joint model a dynamics call is asked for, and what friction in the joints reports.
 
-use crate::math::types::{PerStrut3, Vector6, N_STRUTS};
+use crate::math::types::{PerStrut3, Vector6};
 
 /// Whether the spherical joints have Coulomb friction (section 10) or none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -35,11 +35,11 @@ pub struct FrictionSolution {
 impl FrictionSolution {
     /// Friction power `Σ τ · ω_r` over the twelve joints, W (never positive).
     pub fn power(&self) -> f64 {
-        (0..N_STRUTS)
-            .map(|i| {
-                self.torque_platform[i].dot(&self.slip_platform[i])
-                    + self.torque_base[i].dot(&self.slip_base[i])
-            })
+        let platform = self.torque_platform.iter().zip(&self.slip_platform);
+        let base = self.torque_base.iter().zip(&self.slip_base);
+        platform
+            .zip(base)
+            .map(|((tp, sp), (tb, sb))| tp.dot(sp) + tb.dot(sb))
             .sum()
     }
 }

@@ -12,6 +12,16 @@
 //! Sign conventions: `F_i` is the actuator force on part 1 along `n_i` (positive pushes the
 //! platform away from the base); `τ = J⁻ᵀ F` (eq. 74) is the generalized force conjugate to
 //! `q` (Euler angles, not ω).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 pub mod friction;
 pub mod joints;
@@ -75,7 +85,11 @@ pub fn inverse_dynamics(
     qdd: &Vector6,
     joints: JointModel,
 ) -> Result<Vector6> {
-    Ok(solve(m, q, qd, qdd, joints, "inverse_dynamics")?.f)
+    match joints {
+        // The servo-loop path: the reactions alone, without copying out their details.
+        JointModel::Frictionless => rigid::forces(m, q, qd, qdd, "inverse_dynamics"),
+        JointModel::Coulomb => Ok(friction::details(m, q, qd, qdd, "inverse_dynamics")?.f),
+    }
 }
 
 /// Generalized (Cartesian) forces `τ = J⁻ᵀ F = M q̈ + N + G (+ T_f)` (eqs. 74–76, 107).

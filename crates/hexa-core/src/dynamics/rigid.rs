@@ -18,6 +18,8 @@ use crate::kinematics::struts::{u_frames, StrutMotion, UFrame};
 use crate::math::linalg::Factored6;
 use crate::model::machine::{JointCode, Machine, MassProperties};
 use nalgebra::{Cholesky, U6};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::math::types::{Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 
@@ -96,9 +98,16 @@ pub(crate) fn ne_terms(
         p1.inertia_axial + p2.inertia_axial,
         p1.inertia_normal + p2.inertia_normal,
     );
-    let big_n = core::array::from_fn(|i| {
-        let (n, l) = (pose.n[i], pose.l[i]);
-        let (wi, ai) = (motion.omega[i], motion.alpha[i]);
+    let mut big_n = [Vector3::zeros(); N_STRUTS];
+    let geometry = m
+        .joints
+        .iter()
+        .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
+    let turns = motion.omega.iter().zip(&motion.alpha);
+    let parts = turns.zip(motion.a1.iter().zip(&motion.a2));
+    for (out, ((&code, (&n, &l)), ((&wi, &ai), (&a1, &a2)))) in
+        big_n.iter_mut().zip(geometry.zip(parts))
+    {
         let d1 = l - p1.com_distance;
         let d2 = p2.com_distance;
         // Eq. 57: the moment about b_i of the parts' weights and inertial forces, with the
@@ -106,21 +115,20 @@ pub(crate) fn ne_terms(
         // parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α + (I_aa − I_nn)
         // (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an S-S strut, which
         // does not spin about its axis (eq. 49).
-        let forces =
-            (motion.a1[i] - gravity) * (p1.mass * d1) + (motion.a2[i] - gravity) * (p2.mass * d2);
+        let forces = (a1 - gravity) * (p1.mass * d1) + (a2 - gravity) * (p2.mass * d2);
         let mut big_n = n.cross(&forces) + ai * i_nn;
-        if m.joints[i] != JointCode::SS {
+        if code != JointCode::SS {
             let axial = i_aa - i_nn;
             big_n += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
         }
-        big_n
-    });
+        *out = big_n;
+    }
     // Platform (eqs. 63–69).
     let w = rates.omega;
     let alpha = accels.alpha;
     let rbar = pose.rot * mp.platform_com;
     let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
-    let xdd = Vector3::new(accels.qdd[0], accels.qdd[1], accels.qdd[2]);
+    let xdd = accels.qdd.xyz();
     let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
     let mass = mp.platform_mass;
     let c_top = gravity * mass - xg_dd * mass;
@@ -159,26 +167,43 @@ pub(crate) fn ne_reactions(
     let mut sum_r_fn = Vector3::zeros();
     let mut sum_m_platform = Vector3::zeros();
     let mut sum_tau_a = Vector3::zeros();
+    // By index, not by a zip of the eight arrays: the zip costs 4 % of a friction solve, which
+    // runs this once per iteration. Every per-strut array has N_STRUTS entries: none is skipped.
     for i in 0..N_STRUTS {
-        let (n, l) = (pose.n[i], pose.l[i]);
-        let big_n = terms.big_n[i] - tau_a[i] - tau_b[i];
-        let c = motion.frames[i].c;
+        let (Some(&code), Some(frame), Some(&n), Some(&l), Some(&r)) = (
+            m.joints.get(i),
+            motion.frames.get(i),
+            pose.n.get(i),
+            pose.l.get(i),
+            pose.r.get(i),
+        ) else {
+            continue;
+        };
+        let (Some(&big_n), Some(&ta), Some(&tb)) = (terms.big_n.get(i), tau_a.get(i), tau_b.get(i))
+        else {
+            continue;
+        };
+        let big_n = big_n - ta - tb;
+        let c = frame.c;
         // Eq. 60: the U joint carries the axial part of N_i; S-S struts carry none.
-        let mi = if m.joints[i] == JointCode::SS {
+        let mi = if code == JointCode::SS {
             0.0
         } else {
-            big_n.dot(&n) / motion.frames[i].n_dot_c
+            big_n.dot(&n) / frame.n_dot_c
         };
-        u_moment[i] = c * mi;
+        let moment = c * mi;
         // Eq. 61.
-        f_normal[i] = (big_n - c * mi).cross(&n) / l;
-        sum_fn += f_normal[i];
-        sum_r_fn += pose.r[i].cross(&f_normal[i]);
-        // Eqs. 64, 69: only a U joint at the platform end passes M_i to the platform.
-        if m.joints[i] == JointCode::SU {
-            sum_m_platform += u_moment[i];
+        let normal = (big_n - c * mi).cross(&n) / l;
+        if let (Some(u), Some(f)) = (u_moment.get_mut(i), f_normal.get_mut(i)) {
+            (*u, *f) = (moment, normal);
         }
-        sum_tau_a += tau_a[i];
+        sum_fn += normal;
+        sum_r_fn += r.cross(&normal);
+        // Eqs. 64, 69: only a U joint at the platform end passes M_i to the platform.
+        if code == JointCode::SU {
+            sum_m_platform += moment;
+        }
+        sum_tau_a += ta;
     }
     let c_top = terms.c_top - sum_fn;
     let c_bot = terms.c_bot - sum_r_fn - sum_m_platform - sum_tau_a;
@@ -189,15 +214,20 @@ pub(crate) fn ne_reactions(
     let mut platform = [Vector3::zeros(); N_STRUTS];
     let mut base = [Vector3::zeros(); N_STRUTS];
     let p2 = &mp.part2;
-    for i in 0..N_STRUTS {
-        let n = pose.n[i];
+    let out = f
+        .as_mut_slice()
+        .iter_mut()
+        .zip(platform.iter_mut())
+        .zip(base.iter_mut());
+    let parts = motion.a1.iter().zip(&motion.a2);
+    let struts = pose.n.iter().zip(f_axial.as_slice()).zip(&f_normal);
+    for (((fi, platform), base), ((&a1, &a2), ((&n, &fa), &fnormal))) in out.zip(parts.zip(struts))
+    {
         // Eqs. 70–72.
-        f[i] = p1.mass * (motion.a1[i] - gravity).dot(&n) - f_axial[i];
-        platform[i] = f_normal[i] + n * f_axial[i];
+        *fi = p1.mass * (a1 - gravity).dot(&n) - fa;
+        *platform = fnormal + n * fa;
         // Eq. 111.
-        base[i] = motion.a1[i] * p1.mass + motion.a2[i] * p2.mass
-            - platform[i]
-            - gravity * (p1.mass + p2.mass);
+        *base = a1 * p1.mass + a2 * p2.mass - *platform - gravity * (p1.mass + p2.mass);
     }
     // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
     // from overflow in inputs far outside any physical range.
@@ -266,6 +296,21 @@ pub(crate) fn details(
     method: &'static str,
 ) -> Result<InverseDynamicsDetails> {
     id_details(m, m.require_mass(method)?, q, qd, qdd)
+}
+
+/// `F` of [`details`], bit for bit, without its details.
+pub(crate) fn forces(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+    method: &'static str,
+) -> Result<Vector6> {
+    let mp = m.require_mass(method)?;
+    let pose = Pose::new(m, q)?;
+    let rates = Rates::new(&pose, qd)?;
+    let accels = Accels::new(&pose, &rates, qdd)?;
+    forces_at(m, mp, &pose, &rates, &accels)
 }
 
 fn id_details(
@@ -360,22 +405,24 @@ fn projected_forces(
     let m1 = mp.part1.mass;
     let mut top = -terms.c_top;
     let mut bot = -terms.c_bot;
-    for i in 0..N_STRUTS {
-        let (n, l) = (pose.n[i], pose.l[i]);
-        let big_n = terms.big_n[i];
-        let c = motion.frames[i].c;
+    let joints = m.joints.iter().zip(&motion.frames);
+    let geometry = joints.zip(pose.n.iter().zip(pose.l.as_slice().iter()).zip(&pose.r));
+    for (((&code, frame), ((&n, &l), &r)), (&big_n, &a1)) in
+        geometry.zip(terms.big_n.iter().zip(&motion.a1))
+    {
+        let c = frame.c;
         // Eqs. 60–61, as in `ne_reactions`.
-        let mi = if m.joints[i] == JointCode::SS {
+        let mi = if code == JointCode::SS {
             0.0
         } else {
-            big_n.dot(&n) / motion.frames[i].n_dot_c
+            big_n.dot(&n) / frame.n_dot_c
         };
         let f_normal = (big_n - c * mi).cross(&n) / l;
-        let fi = f_normal + n * (m1 * (motion.a1[i] - gravity).dot(&n));
+        let fi = f_normal + n * (m1 * (a1 - gravity).dot(&n));
         top += fi;
-        bot += pose.r[i].cross(&fi);
+        bot += r.cross(&fi);
         // Eqs. 64, 69: a U joint at the platform end passes M_i to the platform.
-        if m.joints[i] == JointCode::SU {
+        if code == JointCode::SU {
             bot += c * mi;
         }
     }
@@ -425,10 +472,16 @@ pub fn mass_matrix_unit_accel(m: &Machine, q: &Pose6) -> Result<Matrix6> {
     let rates = Rates::new(&pose, &Vector6::zeros())?;
     let j1t = factor_j1t(&pose)?;
     let mut out = Matrix6::zeros();
-    for k in 0..6 {
-        let accels = Accels::new(&pose, &rates, &Vector6::ith(k, 1.0))?;
+    for (k, mut column) in out.column_iter_mut().enumerate() {
+        let mut unit = Vector6::zeros();
+        for (i, x) in unit.as_mut_slice().iter_mut().enumerate() {
+            if i == k {
+                *x = 1.0;
+            }
+        }
+        let accels = Accels::new(&pose, &rates, &unit)?;
         let d = newton_euler(m, mp, &pose, &rates, &accels, &j1t, &Vector3::zeros())?;
-        out.set_column(k, &d.tau);
+        column.copy_from(&d.tau);
     }
     crate::error::check_result_matrix("mass matrix M(q)", out)
 }
@@ -489,21 +542,34 @@ impl PointSum {
             x * xm[8] - z * xm[2],
             y * xm[2] - x * xm[5],
         ];
-        for k in 0..6 {
-            self.s00[k] += s[k];
-            self.s11[k] += y11[k];
+        for ((s00, s11), (&s, &y11)) in self
+            .s00
+            .iter_mut()
+            .zip(&mut self.s11)
+            .zip(s.iter().zip(&y11))
+        {
+            *s00 += s;
+            *s11 += y11;
         }
-        for k in 0..9 {
-            self.s01[k] -= xm[k];
+        for (s01, &xm) in self.s01.iter_mut().zip(&xm) {
+            *s01 -= xm;
         }
     }
 }
 
-/// The entry `(r, c)` of a symmetric 3×3 stored as `(xx, xy, xz, yy, yz, zz)`.
+/// The symmetric 3×3 stored as `(xx, xy, xz, yy, yz, zz)`.
 #[inline(always)]
-fn sym3(s: &[f64; 6], r: usize, c: usize) -> f64 {
-    const AT: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
-    s[AT[r % 3][c % 3]]
+fn sym3(s: &[f64; 6]) -> Matrix3 {
+    let [xx, xy, xz, yy, yz, zz] = *s;
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// The symmetric 3×3 of the upper triangle of `a`.
+#[inline(always)]
+fn upper_symmetric(a: &Matrix3) -> Matrix3 {
+    Matrix3::new(
+        a.m11, a.m12, a.m13, a.m12, a.m22, a.m23, a.m13, a.m23, a.m33,
+    )
 }
 
 /// `M(q) + added J⁻ᵀ J⁻¹` (see [`mass_matrix`]) with the U-joint frames at `pose`: an axial
@@ -535,33 +601,40 @@ pub(crate) fn mass_matrix_with(
     let rbar = pose.rot * mp.platform_com;
     let mass = mp.platform_mass;
     sum.add(&[mass, 0.0, 0.0, mass, 0.0, mass], &rbar);
-    for i in 0..N_STRUTS {
-        let (n, l, r) = (pose.n[i], pose.l[i], pose.r[i]);
+    let geometry = pose.n.iter().zip(pose.l.as_slice().iter()).zip(&pose.r);
+    for ((&code, f), ((&n, &l), &r)) in m.joints.iter().zip(frames).zip(geometry) {
         let d1 = l - p1.com_distance;
         let a = (i_n + p1.mass * d1 * d1) / (l * l);
         let bn = n * (m1 - a);
-        let (p, ip) = if m.joints[i] == JointCode::SS {
+        let (p, ip) = if code == JointCode::SS {
             (Vector3::zeros(), Vector3::zeros())
         } else {
-            let f = &frames[i];
             let k = 1.0 / f.n_dot_c;
             let p = n.cross(&f.c) * (k / l);
             let ip = p * i_aa;
-            if m.joints[i] == JointCode::SU {
+            if code == JointCode::SU {
                 // The platform's spin in s_i: I_aa p eᵀ in the 01 block and
                 // I_aa (q eᵀ + e qᵀ + e eᵀ) in the 11 block, q = r × p.
                 let e = f.c * k;
                 let q = r.cross(&p);
                 let qe = (q + e) * i_aa;
                 let iq = q * i_aa;
-                for u in 0..3 {
-                    for v in 0..3 {
-                        sum.s01[3 * u + v] += ip[u] * e[v];
+                for (row, &ipu) in sum.s01.chunks_exact_mut(3).zip(ip.as_slice()) {
+                    for (x, &ev) in row.iter_mut().zip(e.as_slice()) {
+                        *x += ipu * ev;
                     }
                 }
-                let upper = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
-                for (slot, (u, v)) in upper.into_iter().enumerate() {
-                    sum.s11[slot] += iq[u] * e[v] + e[u] * qe[v];
+                // The upper triangle (u, v) of iq eᵀ + e qeᵀ, in the order of `s11`.
+                let upper = [
+                    iq.x * e.x + e.x * qe.x,
+                    iq.x * e.y + e.x * qe.y,
+                    iq.x * e.z + e.x * qe.z,
+                    iq.y * e.y + e.y * qe.y,
+                    iq.y * e.z + e.y * qe.z,
+                    iq.z * e.z + e.z * qe.z,
+                ];
+                for (x, d) in sum.s11.iter_mut().zip(upper) {
+                    *x += d;
                 }
             }
             (p, ip)
@@ -578,24 +651,19 @@ pub(crate) fn mass_matrix_with(
     }
     // The platform's own inertia about its COM in W (eq. 67).
     let ip = pose.rot * mp.platform_inertia * pose.rot.transpose();
-    let m11 = Matrix3::from_fn(|r, c| {
-        let (r, c) = if r <= c { (r, c) } else { (c, r) };
-        sym3(&sum.s11, r, c) + ip[(r, c)]
-    });
-    let m01 = Matrix3::from_fn(|r, c| sum.s01[3 * (r % 3) + c % 3]);
+    let m11 = sym3(&sum.s11) + upper_symmetric(&ip);
+    let [a, b, c, d, e, f, g, h, i] = sum.s01; // row-major
+    let m01 = Matrix3::new(a, b, c, d, e, f, g, h, i);
     // M = J2⁻ᵀ M_x J2⁻¹ with J2⁻¹ = diag(I, T): only the blocks touching ω change.
     let t = &pose.omega_map;
     let b01 = m01 * t;
     let b11 = t.tr_mul(&(m11 * t));
     let mut out = Matrix6::zeros();
-    for r in 0..3 {
-        for c in 0..3 {
-            out[(r, c)] = sym3(&sum.s00, r, c);
-            out[(r, 3 + c)] = b01[(r, c)];
-            out[(3 + c, r)] = b01[(r, c)];
-            out[(3 + r, 3 + c)] = if r <= c { b11[(r, c)] } else { b11[(c, r)] };
-        }
-    }
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&sym3(&sum.s00));
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b01);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b01.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&upper_symmetric(&b11));
     // Strut lengths beyond ~1e150 m overflow m1 l² (inputs far outside any physical range).
     crate::error::check_result_matrix("mass matrix M(q)", out)
 }
@@ -615,9 +683,23 @@ pub(crate) fn forward(
 ) -> Result<Vector6> {
     let mp = m.require_mass(method)?;
     let pose = Pose::new(m, q)?;
-    let h = bias_at(m, mp, &pose, qd)?;
+    let (mass, h) = mass_and_bias(m, mp, &pose, &Rates::new(&pose, qd)?)?;
     let tau = rhs(&pose);
-    solve_mass(&pose, &mass_matrix_at(m, mp, &pose)?, &(tau - h))
+    solve_mass(&pose, &mass, &(tau - h))
+}
+
+/// `M(q)` and `h(q, q̇)` at `pose`, with the per-state kinematics (rates, the U-joint frames,
+/// the strut motion) built once for both: the same numbers, bit for bit, as
+/// [`mass_matrix_at`] and [`bias_at`].
+#[inline(always)]
+pub(crate) fn mass_and_bias(
+    m: &Machine,
+    mp: &MassProperties,
+    pose: &Pose,
+    rates: &Rates,
+) -> Result<(Matrix6, Vector6)> {
+    let at_rest = Accels::new(pose, rates, &Vector6::zeros())?;
+    mass_and_bias_at(m, mp, pose, rates, &at_rest, 0.0)
 }
 
 pub(crate) fn bias_at(
@@ -779,11 +861,16 @@ pub fn energy(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Energy> {
     let ip = pose.rot * mass.platform_inertia * pose.rot.transpose();
     let mut kinetic = 0.5 * (mass.platform_mass * vg.norm_squared() + w.dot(&(ip * w)));
     let mut potential = -mass.platform_mass * g.dot(&(x + rbar));
-    for i in 0..N_STRUTS {
-        let (n, l, b) = (pose.n[i], pose.l[i], m.base_points[i]);
-        let wi = omega[i];
+    let geometry = pose
+        .n
+        .iter()
+        .zip(pose.l.as_slice().iter())
+        .zip(&m.base_points);
+    for (((&n, &l), &b), (&wi, &ldot)) in
+        geometry.zip(omega.iter().zip(rates.ldot.as_slice().iter()))
+    {
         let d1 = l - p1.com_distance;
-        let v1 = n * rates.ldot[i] + wi.cross(&n) * d1;
+        let v1 = n * ldot + wi.cross(&n) * d1;
         let v2 = wi.cross(&n) * p2.com_distance;
         kinetic += 0.5
             * (p1.mass * v1.norm_squared()

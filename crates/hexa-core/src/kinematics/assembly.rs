@@ -3,6 +3,9 @@
 //! there) finite and regular, the architecture not singular, and home's assembly mode, which
 //! forward kinematics judges its answers against. The field rules come first
 //! (`model::rules`).
+// Only the machine file (`io`, which needs std) builds a machine from its fields, so without
+// std the checks of a new machine have no caller; `Machine::ingersoll` is built checked.
+#![cfg_attr(not(feature = "std"), allow(dead_code))]
 
 use crate::error::{HexaError, Result};
 use crate::math::rotation::EulerSequence;
@@ -14,6 +17,7 @@ use crate::model::machine::{
 use crate::model::rules::{
     check_duplicate_struts, check_fields, field_err, num, EIGEN_ITERATIONS, MIN_POINT_SEPARATION,
 };
+use alloc::{borrow::ToOwned, format, string::String, string::ToString};
 
 /// Validates every field of `m`, then that a given home is reachable: every strut within the
 /// stroke.

@@ -13,12 +13,23 @@
 //! Every method solves the 6×6 system rather than forming an inverse. The stopping test is on
 //! the residual `‖l − l_given‖₂ < tol`, checked at every iterate including the guess, so
 //! `iterations` counts the updates done (Table III: 3).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::error::{check_finite, check_positive, HexaError, Result};
 use crate::kinematics::inverse::{angles_of, lengths_and_j1inv_at, lengths_and_jacobian_inv};
 use crate::math::linalg::Factored6;
 use crate::math::types::{Lengths, Matrix3, Matrix6, Pose6, Vector3, Vector6};
 use crate::model::machine::Machine;
+use alloc::format;
 
 /// Which iteration to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -400,7 +411,7 @@ fn fk_euler(
         k = iteration;
         observe(k, &q, res);
     }
-    let x = Vector3::new(q[0], q[1], q[2]);
+    let x = q.xyz();
     let rot = m.orientation.rotation(&angles_of(&q));
     let (_, j1inv) = lengths_and_j1inv_at(m, &x, &rot)?;
     Ok(finish(m, opts, (&x, &rot, &j1inv), None, q, k, res, true))

@@ -4,11 +4,22 @@
 //! The per-state quantities are split by derivative order, each computed once and reused by
 //! everything above it: [`Pose`] (position level), [`Rates`] (velocity level) and [`Accels`]
 //! (acceleration level). All are plain stack values; nothing here allocates.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::Machine;
+use alloc::format;
 
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
 pub const MIN_STRUT_LENGTH: f64 = 1e-9;
@@ -47,11 +58,18 @@ struct StrutGeometry {
     l: f64,
 }
 
-/// Eqs. 6–9 for strut `i` of `m` with the platform at `(x, rot)`.
+/// Eqs. 6–9 for strut `i`, from platform point `p` to base point `b`, with the platform at
+/// `(x, rot)`.
 #[inline(always)]
-fn strut_at(m: &Machine, x: &Vector3, rot: &Matrix3, i: usize) -> Result<StrutGeometry> {
-    let r = rot * m.platform_points[i];
-    let big_l = x + r - m.base_points[i];
+fn strut_at(
+    i: usize,
+    x: &Vector3,
+    rot: &Matrix3,
+    p: &Vector3,
+    b: &Vector3,
+) -> Result<StrutGeometry> {
+    let r = rot * *p;
+    let big_l = x + r - *b;
     let l = checked_length(i, &big_l)?;
     Ok(StrutGeometry {
         r,
@@ -73,8 +91,8 @@ impl Orientation {
     }
 
     #[inline(always)]
-    fn strut(&self, m: &Machine, i: usize) -> Result<StrutGeometry> {
-        strut_at(m, &self.x, &self.rot, i)
+    fn strut(&self, i: usize, p: &Vector3, b: &Vector3) -> Result<StrutGeometry> {
+        strut_at(i, &self.x, &self.rot, p, b)
     }
 
     /// `Tᵀ w`: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
@@ -95,20 +113,32 @@ pub(crate) fn angles_of(q: &Pose6) -> Vector3 {
     Vector3::new(q[3], q[4], q[5])
 }
 
+/// The struts of `m` by index: `(i, (ᴾa_i, b_i))`.
+#[inline(always)]
+fn struts_of(m: &Machine) -> impl Iterator<Item = (usize, (&Vector3, &Vector3))> {
+    m.platform_points.iter().zip(&m.base_points).enumerate()
+}
+
+/// Row `i` of `m` ← `(uᵀ, vᵀ)`; `i` is a strut's index, so below 6.
+#[inline(always)]
+fn set_row(m: &mut Matrix6, i: usize, u: &Vector3, v: &Vector3) {
+    for (c, &x) in [u.x, u.y, u.z, v.x, v.y, v.z].iter().enumerate() {
+        if let Some(e) = m.get_mut((i, c)) {
+            *e = x;
+        }
+    }
+}
+
 /// Strut lengths and the mechanism Jacobian `J1⁻¹` (eq. 14) with the platform at position
 /// `x` and rotation `rot`, whatever angles describe it: the step of the pose-space forward
 /// kinematics, which never goes through Euler angles.
 pub fn lengths_and_j1inv_at(m: &Machine, x: &Vector3, rot: &Matrix3) -> Result<(Lengths, Matrix6)> {
     let mut l = Lengths::zeros();
     let mut j1inv = Matrix6::zeros();
-    for i in 0..N_STRUTS {
-        let s = strut_at(m, x, rot, i)?;
-        l[i] = s.l;
-        let w = s.r.cross(&s.n);
-        for k in 0..3 {
-            j1inv[(i, k)] = s.n[k];
-            j1inv[(i, 3 + k)] = w[k];
-        }
+    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
+        let s = strut_at(i, x, rot, p, b)?;
+        *li = s.l;
+        set_row(&mut j1inv, i, &s.n, &s.r.cross(&s.n));
     }
     Ok((l, j1inv))
 }
@@ -119,14 +149,10 @@ pub fn lengths_and_jacobian_inv(m: &Machine, q: &Pose6) -> Result<(Lengths, Matr
     let o = Orientation::new(m, q)?;
     let mut l = Lengths::zeros();
     let mut jinv = Matrix6::zeros();
-    for i in 0..N_STRUTS {
-        let s = o.strut(m, i)?;
-        l[i] = s.l;
-        let wt = o.t_transpose_times(&s.r.cross(&s.n));
-        for k in 0..3 {
-            jinv[(i, k)] = s.n[k];
-            jinv[(i, 3 + k)] = wt[k];
-        }
+    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
+        let s = o.strut(i, p, b)?;
+        *li = s.l;
+        set_row(&mut jinv, i, &s.n, &o.t_transpose_times(&s.r.cross(&s.n)));
     }
     Ok((l, jinv))
 }
@@ -181,17 +207,15 @@ impl Pose {
             j1inv: Matrix6::zeros(),
             jinv: Matrix6::zeros(),
         };
-        for i in 0..N_STRUTS {
-            let s = o.strut(m, i)?;
-            (p.r[i], p.a[i], p.n[i], p.l[i]) = (s.r, o.x + s.r, s.n, s.l);
+        let points = p.r.iter_mut().zip(p.a.iter_mut()).zip(p.n.iter_mut());
+        let out = points.zip(p.l.as_mut_slice());
+        for ((i, (pa, b)), (((r, a), n), l)) in struts_of(m).zip(out) {
+            let s = o.strut(i, pa, b)?;
+            (*r, *a, *n, *l) = (s.r, o.x + s.r, s.n, s.l);
             let w = s.r.cross(&s.n);
             let wt = o.t_transpose_times(&w);
-            for k in 0..3 {
-                p.j1inv[(i, k)] = s.n[k];
-                p.j1inv[(i, 3 + k)] = w[k];
-                p.jinv[(i, k)] = s.n[k];
-                p.jinv[(i, 3 + k)] = wt[k];
-            }
+            set_row(&mut p.j1inv, i, &s.n, &w);
+            set_row(&mut p.jinv, i, &s.n, &wt);
         }
         Ok(p)
     }
@@ -241,10 +265,15 @@ impl Rates {
         let mut adot = [Vector3::zeros(); N_STRUTS];
         let mut ndot = [Vector3::zeros(); N_STRUTS];
         let mut ldot = Vector6::zeros();
-        for i in 0..N_STRUTS {
-            adot[i] = xd + omega.cross(&pose.r[i]);
-            ldot[i] = adot[i].dot(&pose.n[i]);
-            ndot[i] = (adot[i] - pose.n[i] * ldot[i]) / pose.l[i];
+        let out = adot
+            .iter_mut()
+            .zip(ldot.as_mut_slice())
+            .zip(ndot.iter_mut());
+        let geometry = pose.r.iter().zip(&pose.n).zip(pose.l.as_slice());
+        for (((adot, ldot), ndot), ((r, &n), &l)) in out.zip(geometry) {
+            *adot = xd + omega.cross(r);
+            *ldot = adot.dot(&n);
+            *ndot = (*adot - n * *ldot) / l;
         }
         Ok(Rates {
             qd: *qd,
@@ -257,10 +286,7 @@ impl Rates {
 
     /// `dT/dt` at this state (eq. 5's second matrix, eq. 26's lower block).
     pub fn omega_map_dot(&self, pose: &Pose) -> Matrix3 {
-        pose.seq.rate_map_dot(
-            &pose.omega_map,
-            &Vector3::new(self.qd[3], self.qd[4], self.qd[5]),
-        )
+        pose.seq.rate_map_dot(&pose.omega_map, &angles_of(&self.qd))
     }
 }
 
@@ -268,13 +294,11 @@ impl Rates {
 /// so that it holds for every joint code.
 pub fn j1inv_dot(pose: &Pose, rates: &Rates) -> Matrix6 {
     let mut d = Matrix6::zeros();
-    for i in 0..N_STRUTS {
-        let rdot = rates.omega.cross(&pose.r[i]);
-        let w = rdot.cross(&pose.n[i]) + pose.r[i].cross(&rates.ndot[i]);
-        for k in 0..3 {
-            d[(i, k)] = rates.ndot[i][k];
-            d[(i, 3 + k)] = w[k];
-        }
+    let struts = pose.r.iter().zip(&pose.n).zip(&rates.ndot);
+    for (i, ((r, n), ndot)) in struts.enumerate() {
+        let rdot = rates.omega.cross(r);
+        let w = rdot.cross(n) + r.cross(ndot);
+        set_row(&mut d, i, ndot, &w);
     }
     d
 }
@@ -285,9 +309,13 @@ pub fn jacobian_inv_dot(pose: &Pose, rates: &Rates) -> Matrix6 {
     let t = &pose.omega_map;
     let tdot = rates.omega_map_dot(pose);
     let mut d = d1;
-    for i in 0..N_STRUTS {
-        let w = d1.fixed_view::<1, 3>(i, 3) * t + pose.j1inv.fixed_view::<1, 3>(i, 3) * tdot;
-        d.fixed_view_mut::<1, 3>(i, 3).copy_from(&w);
+    for ((mut row, d1row), j1row) in d
+        .row_iter_mut()
+        .zip(d1.row_iter())
+        .zip(pose.j1inv.row_iter())
+    {
+        let w = d1row.fixed_columns::<3>(3) * t + j1row.fixed_columns::<3>(3) * tdot;
+        row.fixed_columns_mut::<3>(3).copy_from(&w);
     }
     d
 }
@@ -314,14 +342,19 @@ impl Accels {
         check_finite("qdd", qdd)?;
         let xdd = Vector3::new(qdd[0], qdd[1], qdd[2]);
         let alpha = pose.omega_map * Vector3::new(qdd[3], qdd[4], qdd[5])
-            + rates.omega_map_dot(pose) * Vector3::new(rates.qd[3], rates.qd[4], rates.qd[5]);
+            + rates.omega_map_dot(pose) * angles_of(&rates.qd);
         let w = rates.omega;
         let mut addot = [Vector3::zeros(); N_STRUTS];
         let mut lddot = Vector6::zeros();
-        for i in 0..N_STRUTS {
-            let r = &pose.r[i];
-            addot[i] = xdd + alpha.cross(r) + w.cross(&w.cross(r));
-            lddot[i] = addot[i].dot(&pose.n[i]) + rates.adot[i].dot(&rates.ndot[i]);
+        let out = addot.iter_mut().zip(lddot.as_mut_slice());
+        let struts = pose
+            .r
+            .iter()
+            .zip(&pose.n)
+            .zip(rates.adot.iter().zip(&rates.ndot));
+        for ((addot, lddot), ((r, n), (adot, ndot))) in out.zip(struts) {
+            *addot = xdd + alpha.cross(r) + w.cross(&w.cross(r));
+            *lddot = addot.dot(n) + adot.dot(ndot);
         }
         Ok(Accels {
             qdd: *qdd,
@@ -352,8 +385,8 @@ pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
 pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
     let o = Orientation::new(m, q)?;
     let mut l = Lengths::zeros();
-    for i in 0..N_STRUTS {
-        l[i] = checked_length(i, &(o.x + o.rot * m.platform_points[i] - m.base_points[i]))?;
+    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
+        *li = checked_length(i, &(o.x + o.rot * *p - *b))?;
     }
     Ok(l)
 }
@@ -369,14 +402,13 @@ pub fn rotation_at(m: &Machine, q: &Pose6) -> Result<Matrix3> {
 /// without losing its digits.
 pub(crate) fn check_reference_angles(argument: &'static str, q: &Pose6) -> Result<()> {
     let limit = crate::math::rotation::MAX_REFERENCE_ANGLE;
-    for k in 3..6 {
-        if !(q[k].abs() <= limit) {
+    for (k, &angle) in q.iter().enumerate().skip(3) {
+        if !(angle.abs() <= limit) {
             return Err(HexaError::InvalidArgument {
                 argument,
                 message: format!(
-                    "angle [{k}] = {} rad is beyond ±{limit:e} rad: give angles near their \
-                     principal range",
-                    q[k]
+                    "angle [{k}] = {angle} rad is beyond ±{limit:e} rad: give angles near their \
+                     principal range"
                 ),
             });
         }

@@ -2,6 +2,16 @@
 //! singular, and the formulation singularity of the machine's angle convention, where `T`
 //! (eq. 4) is: `sin q4 = 0` for proper Euler sequences (the paper's z-x-z: `sin theta = 0`),
 //! `cos q4 = 0` for Tait–Bryan ones.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::error::Result;
 use crate::kinematics::inverse::Pose;

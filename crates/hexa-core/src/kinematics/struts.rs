@@ -4,6 +4,16 @@
 //! Both parts of a strut turn together with the strut angular velocity `ω_i`; part 1 (moving)
 //! also slides along `n_i`. For a strut with a universal joint the axial component of `ω_i`
 //! is fixed by the joint (eqs. 37–48); with two spherical joints it is taken as zero (eq. 49).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::error::{HexaError, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
@@ -44,14 +54,14 @@ impl UFrame {
 #[inline(always)]
 pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
     let mut out = [UFrame::ZERO; N_STRUTS];
-    for i in 0..N_STRUTS {
-        let u = match m.joints[i] {
+    let struts = m.joints.iter().zip(&m.u_axes).zip(&pose.n).enumerate();
+    for ((i, ((code, axis), n)), frame) in struts.zip(out.iter_mut()) {
+        let u = match code {
             JointCode::SS => continue,
-            JointCode::US => m.u_axes[i],
-            JointCode::SU => pose.rot * m.u_axes[i],
+            JointCode::US => *axis,
+            JointCode::SU => pose.rot * axis,
         };
-        let n = pose.n[i];
-        let uxn = u.cross(&n);
+        let uxn = u.cross(n);
         let s = uxn.norm();
         if !(s >= U_JOINT_MIN_SIN) {
             return Err(HexaError::UJointSingular {
@@ -62,7 +72,7 @@ pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
         }
         let v = uxn / s;
         let c = u.cross(&v);
-        out[i] = UFrame {
+        *frame = UFrame {
             u,
             v,
             c,
@@ -79,14 +89,19 @@ pub fn angular_velocities(
     rates: &Rates,
     frames: &[UFrame; N_STRUTS],
 ) -> PerStrut3 {
-    core::array::from_fn(|i| {
-        let n = pose.n[i];
-        let l = pose.l[i];
-        let f = &frames[i];
+    let mut out = [Vector3::zeros(); N_STRUTS];
+    let geometry = m
+        .joints
+        .iter()
+        .zip(frames)
+        .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
+    let motion = rates.adot.iter().zip(rates.ldot.as_slice().iter());
+    for (omega, (((code, f), (&n, &l)), (&adot, &ldot))) in out.iter_mut().zip(geometry.zip(motion))
+    {
         // ȧ_i − l̇_i n_i = l_i ω_i × n_i (eq. 34): the part of ȧ_i normal to the strut.
-        let w = rates.adot[i] - n * rates.ldot[i];
-        match m.joints[i] {
-            JointCode::SS => n.cross(&rates.adot[i]) / l,
+        let w = adot - n * ldot;
+        *omega = match code {
+            JointCode::SS => n.cross(&adot) / l,
             JointCode::US => {
                 let wu = -w.dot(&f.v) / (l * f.n_dot_c);
                 let wv = w.dot(&f.u) / (l * f.n_dot_c);
@@ -99,8 +114,9 @@ pub fn angular_velocities(
                 let wv = w.dot(&f.u) / (l * f.n_dot_c);
                 f.u * wu + f.v * wv + f.c * wc
             }
-        }
-    })
+        };
+    }
+    out
 }
 
 /// The linear map from the platform twist `(ẋ, ω)` to `ω_i`, derived independently of
@@ -113,30 +129,31 @@ pub fn angular_velocity_map(
     pose: &Pose,
     frames: &[UFrame; N_STRUTS],
 ) -> [Matrix3x6; 6] {
-    core::array::from_fn(|i| {
-        let n = pose.n[i];
-        let l = pose.l[i];
+    let mut out = [Matrix3x6::zeros(); N_STRUTS];
+    let geometry = pose.n.iter().zip(pose.l.as_slice().iter()).zip(&pose.r);
+    let struts = m.joints.iter().zip(frames).zip(geometry);
+    for (map, ((&code, f), ((&n, &l), r))) in out.iter_mut().zip(struts) {
         // ȧ_i = [I, −[r_i]×] (ẋ, ω), so n × ȧ_i / l = [[n]×, −[n]×[r_i]×] / l.
         let nx = crate::math::types::skew(&n);
         let mut g = Matrix3x6::zeros();
         g.fixed_view_mut::<3, 3>(0, 0).copy_from(&(nx / l));
         g.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-(nx * crate::math::types::skew(&pose.r[i])) / l));
-        let f = &frames[i];
-        match m.joints[i] {
+            .copy_from(&(-(nx * crate::math::types::skew(r)) / l));
+        *map = match code {
             JointCode::SS => g,
             JointCode::US | JointCode::SU => {
                 // s_i from c · (n × ȧ / l + s n) = c · ω (SU) or 0 (US).
                 let mut srow = -(f.c.transpose() * g) / f.n_dot_c;
-                if m.joints[i] == JointCode::SU {
-                    for k in 0..3 {
-                        srow[3 + k] += f.c[k] / f.n_dot_c;
+                if code == JointCode::SU {
+                    for (s, c) in srow.as_mut_slice().iter_mut().skip(3).zip(f.c.as_slice()) {
+                        *s += c / f.n_dot_c;
                     }
                 }
                 g + n * srow
             }
-        }
-    })
+        };
+    }
+    out
 }
 
 /// Acceleration-level strut kinematics for all six struts.
@@ -174,21 +191,31 @@ impl StrutMotion {
         let mut alpha = [Vector3::zeros(); N_STRUTS];
         let mut a1 = [Vector3::zeros(); N_STRUTS];
         let mut a2 = [Vector3::zeros(); N_STRUTS];
-        for i in 0..N_STRUTS {
-            let (n, l, ld, ldd) = (pose.n[i], pose.l[i], rates.ldot[i], accels.lddot[i]);
-            let wi = omega[i];
-            let add = accels.addot[i];
+        let out = alpha.iter_mut().zip(a1.iter_mut()).zip(a2.iter_mut());
+        let geometry = m
+            .joints
+            .iter()
+            .zip(&frames)
+            .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
+        let lengths = rates
+            .ldot
+            .as_slice()
+            .iter()
+            .zip(accels.lddot.as_slice().iter());
+        let motion = omega.iter().zip(&accels.addot).zip(lengths);
+        for (((alpha, a1), a2), (((&code, f), (&n, &l)), ((&wi, &add), (&ld, &ldd)))) in
+            out.zip(geometry.zip(motion))
+        {
             let wxn = wi.cross(&n);
             let wwn = wi.cross(&wxn);
-            alpha[i] = match m.joints[i] {
+            *alpha = match code {
                 // Eq. 50 (printed `2 l_i ω_i`; it is `2 l̇_i ω_i`).
                 JointCode::SS => (n.cross(&add) - wi * (2.0 * ld)) / l,
                 JointCode::US | JointCode::SU => {
-                    let f = &frames[i];
                     // K: the part of α_i not along u_i, v_i (eq. 43 for US, eq. 48 for SU).
                     let wu = wi.dot(&f.u);
                     let wv = wi.dot(&f.v);
-                    let k = if m.joints[i] == JointCode::US {
+                    let k = if code == JointCode::US {
                         f.c * (wu * wv)
                     } else {
                         let (pu, pv, pc) = (w.dot(&f.u), w.dot(&f.v), w.dot(&f.c));
@@ -202,10 +229,10 @@ impl StrutMotion {
                     f.u * au + f.v * av + k
                 }
             };
-            let axn = alpha[i].cross(&n);
+            let axn = alpha.cross(&n);
             let (l1, l2) = com;
-            a1[i] = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
-            a2[i] = (wwn + axn) * l2;
+            *a1 = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
+            *a2 = (wwn + axn) * l2;
         }
         Ok(StrutMotion {
             frames,

@@ -14,6 +14,9 @@ use crate::kinematics::inverse::Pose;
 use crate::kinematics::singularity::{COND_J1INV_MAX, FORMULATION_MARGIN_MIN};
 use crate::math::types::{Pose6, Vector3, N_STRUTS};
 use crate::model::machine::{JointCode, Machine};
+use alloc::{format, string::String, vec::Vec};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// Which limit a pose breaks first (in this order of checking).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

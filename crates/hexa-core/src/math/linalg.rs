@@ -48,7 +48,28 @@ pub fn determinant6(a: &Matrix6) -> f64 {
             f64::NAN
         };
     }
-    (0..6).fold(f.parity, |d, k| d * f.lu[k][k])
+    diagonal(&f.lu).iter().fold(f.parity, |d, &u| d * u)
+}
+
+/// The diagonal of a row-major 6×6.
+#[inline]
+fn diagonal(a: &[[f64; 6]; 6]) -> [f64; 6] {
+    [a[0][0], a[1][1], a[2][2], a[3][3], a[4][4], a[5][5]]
+}
+
+/// Entry `k` of a row; NaN for an index out of range (which the loops over `0..6` never
+/// make), so that no read can panic and a wrong index would show as a NaN.
+#[inline]
+fn entry(row: &[f64; 6], k: usize) -> f64 {
+    row.get(k).copied().unwrap_or(f64::NAN)
+}
+
+/// Swaps items `k` and `p ≥ k` (nothing when they are equal), without a possible panic.
+#[inline]
+fn swap_down<T>(a: &mut [T; 6], k: usize, p: usize) {
+    if let Some([first, .., last]) = a.get_mut(k..=p) {
+        core::mem::swap(first, last);
+    }
 }
 
 /// Cap of the SVD's iterations: a 6×6 converges in a few dozen; nalgebra's plain
@@ -81,28 +102,28 @@ pub fn sign(x: f64) -> f64 {
 
 impl Lu {
     fn new(a: &Matrix6) -> Self {
-        let mut lu = [[0.0; 6]; 6];
-        for (r, row) in lu.iter_mut().enumerate() {
-            for (c, x) in row.iter_mut().enumerate() {
-                *x = a[(r, c)];
-            }
-        }
+        // Row-major: the columns of aᵀ.
+        let mut lu: [[f64; 6]; 6] = a.transpose().into();
         let mut perm = [0, 1, 2, 3, 4, 5];
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         let mut parity = 1.0;
         for k in 0..6 {
+            // The first row at or below k with the largest |entry| in column k.
             let mut p = k;
-            for r in k + 1..6 {
-                if lu[r][k].abs() > lu[p][k].abs() {
-                    p = r;
+            let mut largest = lu.get(k).map_or(f64::NAN, |row| entry(row, k)).abs();
+            for (r, row) in lu.iter().enumerate().skip(k + 1) {
+                let x = entry(row, k).abs();
+                if x > largest {
+                    (p, largest) = (r, x);
                 }
             }
             if p != k {
                 parity = -parity;
             }
-            lu.swap(k, p);
-            perm.swap(k, p);
-            let pivot = lu[k][k];
+            swap_down(&mut lu, k, p);
+            swap_down(&mut perm, k, p);
+            let pivot_row = lu.get(k).copied().unwrap_or([f64::NAN; 6]);
+            let pivot = entry(&pivot_row, k);
             lo = lo.min(pivot.abs());
             hi = hi.max(pivot.abs());
             if pivot == 0.0 || !pivot.is_finite() {
@@ -110,16 +131,18 @@ impl Lu {
                 break;
             }
             let inv = 1.0 / pivot;
-            let pivot_row = lu[k];
-            // Fixed trip counts (with a test inside) let the compiler unroll the loops and drop
-            // the bounds checks; the skipped entries cost nothing measurable.
+            // Fixed trip counts (with a test inside) let the compiler unroll the loops; the
+            // skipped entries cost nothing measurable. Column k comes first in a row: the
+            // multiplier, then the entries right of it.
             for (r, row) in lu.iter_mut().enumerate() {
                 if r > k {
-                    let f = row[k] * inv;
-                    row[k] = f;
-                    for c in 0..6 {
-                        if c > k {
-                            row[c] -= f * pivot_row[c];
+                    let mut f = 0.0;
+                    for (c, (x, &u)) in row.iter_mut().zip(&pivot_row).enumerate() {
+                        if c == k {
+                            f = *x * inv;
+                            *x = f;
+                        } else if c > k {
+                            *x -= f * u;
                         }
                     }
                 }
@@ -161,7 +184,7 @@ impl Factored6 {
                 threshold: PIVOT_RATIO_MIN,
             });
         }
-        let det_sign = (0..6).fold(parity, |d, k| d * sign(lu[k][k]));
+        let det_sign = diagonal(&lu).iter().fold(parity, |d, &u| d * sign(u));
         Ok(Self {
             lu,
             perm,
@@ -183,28 +206,32 @@ impl Factored6 {
     /// `a⁻¹ b`, by forward and back substitution.
     #[inline]
     pub fn solve(&self, b: &Vector6) -> Vector6 {
-        let lu = &self.lu;
+        let b: [f64; 6] = (*b).into();
+        // `perm` only ever holds a permutation of 0..6 (a NaN would show a wrong index).
         let mut y = [0.0; 6];
-        for r in 0..6 {
-            // `perm` only ever holds a permutation of 0..6; `% 6` proves the index in range
-            // to the compiler without a panicking bounds check.
-            let mut s = b[self.perm[r] % 6];
-            for c in 0..6 {
+        for (r, (row, &p)) in self.lu.iter().zip(&self.perm).enumerate() {
+            let mut s = b.get(p).copied().unwrap_or(f64::NAN);
+            for (c, (&l, yc)) in row.iter().zip(y.iter_mut()).enumerate() {
                 if c < r {
-                    s -= lu[r][c] * y[c];
+                    s -= l * *yc;
+                } else if c == r {
+                    *yc = s;
                 }
             }
-            y[r] = s;
         }
         let mut x = [0.0; 6];
-        for r in (0..6).rev() {
-            let mut s = y[r];
-            for c in 0..6 {
-                if c > r {
-                    s -= lu[r][c] * x[c];
+        for (r, (row, &yr)) in self.lu.iter().zip(&y).enumerate().rev() {
+            let (mut s, mut pivot) = (yr, f64::NAN);
+            for (c, (&u, &xc)) in row.iter().zip(&x).enumerate() {
+                if c == r {
+                    pivot = u;
+                } else if c > r {
+                    s -= u * xc;
                 }
             }
-            x[r] = s / lu[r][r];
+            if let Some(xr) = x.get_mut(r) {
+                *xr = s / pivot;
+            }
         }
         Vector6::from(x)
     }
@@ -213,8 +240,8 @@ impl Factored6 {
     #[inline]
     pub fn solve_matrix(&self, b: &Matrix6) -> Matrix6 {
         let mut x = Matrix6::zeros();
-        for c in 0..6 {
-            x.set_column(c, &self.solve(&b.column(c).into_owned()));
+        for (mut xc, bc) in x.column_iter_mut().zip(b.column_iter()) {
+            xc.copy_from(&self.solve(&bc.into_owned()));
         }
         x
     }

@@ -1,6 +1,16 @@
 //! Layer 1, the mathematics the model is written in: fixed-size vector and matrix types
 //! ([`types`]), the 6×6 factorisations and measures ([`linalg`]), and the orientation
 //! conventions with their rate maps ([`rotation`]).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 pub mod linalg;
 pub mod rotation;

@@ -12,6 +12,8 @@
 //! columns reversed.
 
 use core::f64::consts::PI;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::math::types::{Matrix3, Vector3};
 
@@ -79,6 +81,12 @@ fn kernel<const I: usize, const J: usize, const K: usize>(
     (rot, t1, t2)
 }
 
+/// Entry `(r, c)` of `m`, NaN out of range (no caller makes such an index; a NaN would show it).
+#[inline]
+fn entry(m: &Matrix3, r: usize, c: usize) -> f64 {
+    m.get((r, c)).copied().unwrap_or(f64::NAN)
+}
+
 /// `angle` shifted by a multiple of 2π to lie within π of `reference`.
 #[inline]
 fn near(angle: f64, reference: f64) -> f64 {
@@ -95,28 +103,28 @@ impl EulerSequence {
     /// Parses a three-letter sequence: all uppercase (intrinsic) or all lowercase
     /// (extrinsic), from `x, y, z`, with no two consecutive letters equal. `None` otherwise.
     pub fn parse(s: &str) -> Option<Self> {
-        let b = s.as_bytes();
-        if b.len() != 3 {
+        let &[b0, b1, b2] = s.as_bytes() else {
             return None;
-        }
+        };
+        let b = [b0, b1, b2];
         let upper = b.iter().all(|c| matches!(c, b'X' | b'Y' | b'Z'));
         let lower = b.iter().all(|c| matches!(c, b'x' | b'y' | b'z'));
         if !(upper || lower) {
             return None;
         }
         let ax = |c: u8| usize::from(c.to_ascii_lowercase() - b'x');
-        let given = [ax(b[0]), ax(b[1]), ax(b[2])];
-        if given[0] == given[1] || given[1] == given[2] {
+        let (a0, a1, a2) = (ax(b0), ax(b1), ax(b2));
+        if a0 == a1 || a1 == a2 {
             return None;
         }
         Some(if upper {
             EulerSequence {
-                axes: given,
+                axes: [a0, a1, a2],
                 reversed: false,
             }
         } else {
             EulerSequence {
-                axes: [given[2], given[1], given[0]],
+                axes: [a2, a1, a0],
                 reversed: true,
             }
         })
@@ -131,12 +139,10 @@ impl EulerSequence {
         } else {
             self.axes
         };
+        // Each axis is 0, 1 or 2 (`parse` and the constants make no other), so k < 27.
         let k = 9 * a + 3 * b + c;
-        if self.reversed {
-            L[k]
-        } else {
-            U[k]
-        }
+        let names = if self.reversed { &L } else { &U };
+        names.get(k).copied().unwrap_or("???")
     }
 
     /// Whether the first and last axes are the same (`ZXZ`, `yzy`, …): the middle angle's
@@ -252,7 +258,8 @@ impl EulerSequence {
     pub fn angles(&self, rot: &Matrix3, reference: &Vector3) -> Vector3 {
         let [i, j, k] = self.axes;
         let eref = self.intrinsic(reference);
-        let m = |r: usize, c: usize| rot[(r, c)];
+        // The axes are 0, 1 or 2, so every (r, c) here is in range (NaN would show one not).
+        let m = |r: usize, c: usize| entry(rot, r, c);
         // Middle angle in its principal range: [0, π] (proper Euler) or [−π/2, π/2].
         let (e1, locked) = if i == k {
             let l = 3 - i - j;
@@ -275,7 +282,8 @@ impl EulerSequence {
         let (s1, c1) = e1.sin_cos();
         let rest = (axis_rotation(i, s0, c0) * axis_rotation(j, s1, c1)).tr_mul(rot);
         let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-        let e2 = (rest[(k2, k1)] - rest[(k1, k2)]).atan2(rest[(k1, k1)] + rest[(k2, k2)]);
+        let r = |r: usize, c: usize| entry(&rest, r, c);
+        let e2 = (r(k2, k1) - r(k1, k2)).atan2(r(k1, k1) + r(k2, k2));
         let first = Vector3::new(near(e0, eref.x), near(e1, eref.y), near(e2, eref.z));
         // The twin: (e0 + π, e1', e2 + π) with e1' = −e1 (proper Euler) or π − e1
         // (Tait–Bryan) is the same rotation. Locked, the first angle is the reference's.
@@ -310,8 +318,9 @@ impl EulerSequence {
         let have = rot.column(k).into_owned();
         // Angle about axis i taking `target` to `have`, in the plane normal to axis i.
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
-        let ang_have = have[i2].atan2(have[i1]);
-        let ang_target = target[i2].atan2(target[i1]);
+        let at = |v: &Vector3, r: usize| v.get(r).copied().unwrap_or(f64::NAN);
+        let ang_have = at(&have, i2).atan2(at(&have, i1));
+        let ang_target = at(&target, i2).atan2(at(&target, i1));
         ang_have - ang_target
     }
 }

@@ -7,6 +7,7 @@ use crate::error::{HexaError, Result};
 use crate::math::types::{Matrix3, Vector3};
 use crate::model::machine::{Actuator, Friction, Limits, Machine, MASS_TABLES};
 use crate::model::rules::{check_fields, check_inertia};
+use alloc::{borrow::ToOwned, format, string::String};
 
 impl Machine {
     fn checked(self) -> Result<Machine> {

@@ -1,7 +1,18 @@
 //! The constant description of a machine: geometry, joint types, mass properties, actuator
 //! and friction parameters. Built once (validated), then shared read-only by every call, as
 //! Pinocchio's `Model`. Per-state quantities live in `kinematics` (its `Pose`, `Rates`, `Accels`).
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
+use alloc::string::String;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HexaError, Result};
@@ -523,8 +534,8 @@ impl Machine {
         // The mean strut length grows monotonically with d: bisect on [0, 2 length_max].
         let mean_len = |d: f64| {
             let x = origin(d);
-            (0..6)
-                .map(|i| (x + rot * self.platform_points[i] - self.base_points[i]).norm())
+            (self.platform_points.iter().zip(&self.base_points))
+                .map(|(&p, &b)| (x + rot * p - b).norm())
                 .sum::<f64>()
                 / 6.0
         };

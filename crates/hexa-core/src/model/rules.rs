@@ -7,6 +7,7 @@
 use crate::error::{HexaError, Result};
 use crate::math::types::{Matrix3, Vector3, N_STRUTS};
 use crate::model::machine::{Friction, JointCode, LengthUnit, Machine, MassProperties, StrutPart};
+use alloc::{borrow::ToOwned, format, string::String, vec::Vec};
 
 pub(crate) fn field_err(field: impl Into<String>, message: impl Into<String>) -> HexaError {
     HexaError::MachineFile {
@@ -242,6 +243,7 @@ pub(crate) fn check_inertia(field: &str, i: &Matrix3, definite: bool) -> Result<
 /// Two struts joining the same base point to the same platform point are one strut twice:
 /// `J1⁻¹` has two equal rows at every pose. Said in those words, before the architecture
 /// check would say only "singular".
+#[cfg_attr(not(feature = "std"), allow(dead_code))] // called by `assembly::finish` only
 pub(crate) fn check_duplicate_struts(m: &Machine) -> Result<()> {
     let same = |a: &Vector3, b: &Vector3| (a - b).norm() < MIN_POINT_SEPARATION;
     for i in 0..N_STRUTS {

@@ -7,6 +7,8 @@ use crate::error::Result;
 use crate::math::types::Vector3;
 use crate::model::machine::Machine;
 use crate::motion::trajectory::{Profile, Trajectory};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// The section 9.1 profiles: trapezoid at 0.2 m/s and 1.0 m/s²; the jerk-limited one with
 /// 20 m/s³ as well (ramps of 0.05 s, speed changes of 0.25 s).
@@ -72,18 +74,18 @@ impl TiltedCircle {
         };
         let mut e1 = Vector3::x() - up * Vector3::x().dot(&up);
         if e1.norm() < 1e-6 {
-            e1 = Vector3::y() - up * up[1];
+            e1 = Vector3::y() - up * up.y;
         }
         let e1 = e1 / e1.norm();
         let tilt = TILT_DEGREES.to_radians();
         let e2 = up * tilt.sin() + e1.cross(&up) * tilt.cos();
-        let home = m.home();
+        let [x, y, z, a, b, c]: [f64; 6] = (*m.home()).into();
         TiltedCircle {
-            center: Vector3::new(home[0], home[1], home[2]),
+            center: Vector3::new(x, y, z),
             radius,
             e1,
             e2,
-            orientation: Vector3::new(home[3], home[4], home[5]),
+            orientation: Vector3::new(a, b, c),
         }
     }
 

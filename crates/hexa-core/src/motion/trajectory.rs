@@ -8,8 +8,21 @@
 //! Built once (a chain is a `Vec`), then sampled allocation-free. At a switch time the
 //! profile's acceleration (trapezoid) or jerk (double-S) jumps; [`Side`] picks the limit.
 //! The angles are those of the machine the trajectory is used with.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
-use std::sync::Arc;
+use alloc::sync::Arc;
+use alloc::{format, vec, vec::Vec};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::error::{check_positive, HexaError, Result};
 use crate::math::types::{Pose6, Vector3, Vector6};
@@ -134,17 +147,18 @@ impl Timing {
         // no phase: dropped, so that the switch times are strictly increasing and as many
         // as the profile's real phases. Dropping it moves the end by `v d`, rounding too. A
         // jerk or acceleration phase is kept however short: it changes the speed.
-        let total: f64 = segs[..n].iter().map(|seg| seg.0).sum();
+        let total: f64 = segs.iter().take(n).map(|seg| seg.0).sum();
         let rounding = ROUNDING_PHASE * total;
-        let mut kept = 0;
-        for k in 0..n {
-            let (d, acc, jerk) = segs[k];
-            if !(acc == 0.0 && jerk == 0.0 && d <= rounding) {
-                segs[kept] = segs[k];
-                kept += 1;
-            }
+        let phases = segs
+            .iter()
+            .take(n)
+            .filter(|&&(d, acc, jerk)| !(acc == 0.0 && jerk == 0.0 && d <= rounding));
+        let mut kept = [(0.0, 0.0, 0.0); MAX_SEGMENTS];
+        let mut n = 0;
+        for (slot, &phase) in kept.iter_mut().zip(phases) {
+            *slot = phase;
+            n += 1;
         }
-        let n = kept;
         // Integrate segment by segment: piecewise-constant jerk.
         let mut out = Timing {
             n,
@@ -157,28 +171,46 @@ impl Timing {
         let (mut t, mut s, mut v, mut a) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         // (The last segment ends at rest at `length`, to rounding: see the tests.)
         let trapezoid = matches!(profile, Profile::Trapezoid { .. });
-        for k in 0..n {
-            let (d, acc, jerk) = segs[k];
+        let starts = out.t.iter_mut().zip(out.s.iter_mut());
+        let states = out.v.iter_mut().zip(out.a.iter_mut()).zip(out.j.iter_mut());
+        for (&(d, acc, jerk), ((tk, sk), ((vk, ak), jk))) in
+            kept.iter().take(n).zip(starts.zip(states))
+        {
             if trapezoid {
                 a = acc;
             }
-            out.t[k] = t;
-            out.s[k] = s;
-            out.v[k] = v;
-            out.a[k] = a;
-            out.j[k] = jerk;
+            (*tk, *sk, *vk, *ak, *jk) = (t, s, v, a, jerk);
             s += v * d + a * d * d / 2.0 + jerk * d * d * d / 6.0;
             v += a * d + jerk * d * d / 2.0;
             a += jerk * d;
             t += d;
         }
-        out.t[n] = t;
+        // n ≤ MAX_SEGMENTS, and t has MAX_SEGMENTS + 1 entries.
+        if let Some(end) = out.t.get_mut(n) {
+            *end = t;
+        }
         Ok(out)
+    }
+
+    /// The end time, `t[n]` (n ≤ MAX_SEGMENTS; NaN would show a wrong n).
+    fn end(&self) -> f64 {
+        self.t.get(self.n).copied().unwrap_or(f64::NAN)
+    }
+
+    /// Segment `k`: its start time, and `(s, ṡ, s̈, s⃛)` there.
+    fn segment(&self, k: usize) -> Option<(f64, [f64; 4])> {
+        let state = [
+            *self.s.get(k)?,
+            *self.v.get(k)?,
+            *self.a.get(k)?,
+            *self.j.get(k)?,
+        ];
+        Some((*self.t.get(k)?, state))
     }
 
     /// Duration, s.
     pub fn duration(&self) -> f64 {
-        self.t[self.n] - self.t[0]
+        self.end() - self.t[0]
     }
 
     /// The same timing starting at `start` instead of 0: every segment time is shifted, so
@@ -196,10 +228,9 @@ impl Timing {
     /// (see [`Timing::new`]), and a jerk phase shorter than an ulp of its time adds no
     /// repeat.
     pub fn switch_times(&self) -> impl Iterator<Item = f64> + '_ {
-        let (start, end) = (self.t[0], self.t[self.n]);
+        let (start, end) = (self.t[0], self.end());
         // Ascending, so a zero-length segment shows up as a repeat of the previous time.
-        (1..self.n)
-            .map(move |k| self.t[k])
+        (self.t.iter().copied().take(self.n).skip(1))
             .filter(move |&t| t > start && t < end)
             .scan(f64::NEG_INFINITY, |last, t| {
                 let new = t > *last;
@@ -213,16 +244,19 @@ impl Timing {
     /// `(s, ṡ, s̈, s⃛)` at `t`, clamped to rest at the ends; at a segment boundary `side`
     /// picks the segment before or after it.
     pub fn eval(&self, t: f64, side: Side) -> [f64; 4] {
-        let (start, end) = (self.t[0], self.t[self.n]);
+        let (start, end) = (self.t[0], self.end());
         let moving = end > start;
         if t <= start && !(t == start && side == Side::After && moving) {
             return [0.0; 4];
         }
         if t >= end && !(t == end && side == Side::Before && moving) {
-            // At rest at the end: the path position of the end of the last segment.
-            let k = self.n - 1;
-            let d = end - self.t[k];
-            let (s, v, a, j) = (self.s[k], self.v[k], self.a[k], self.j[k]);
+            // At rest at the end: the path position of the end of the last segment (0
+            // without one: then nothing moved).
+            let Some((tk, [s, v, a, j])) = self.n.checked_sub(1).and_then(|k| self.segment(k))
+            else {
+                return [0.0; 4];
+            };
+            let d = end - tk;
             return [
                 s + v * d + a * d * d / 2.0 + j * d * d * d / 6.0,
                 0.0,
@@ -233,18 +267,22 @@ impl Timing {
         // The segment holding t (from after: the last with start <= t; from before: the last
         // with start < t), skipping zero-length segments.
         let mut k = 0;
-        for i in 0..self.n {
-            let start = self.t[i];
-            let inside = match side {
-                Side::After => start <= t,
-                Side::Before => start < t,
-            };
-            if inside && self.t[i + 1] > start {
-                k = i;
+        for (i, w) in self.t.windows(2).take(self.n).enumerate() {
+            if let &[start, next] = w {
+                let inside = match side {
+                    Side::After => start <= t,
+                    Side::Before => start < t,
+                };
+                if inside && next > start {
+                    k = i;
+                }
             }
         }
-        let d = t - self.t[k];
-        let (s, v, a, j) = (self.s[k], self.v[k], self.a[k], self.j[k]);
+        // Here start < t < end or at an end from inside, so n ≥ 1 and k < n.
+        let Some((tk, [s, v, a, j])) = self.segment(k) else {
+            return [f64::NAN; 4];
+        };
+        let d = t - tk;
         [
             s + v * d + a * d * d / 2.0 + j * d * d * d / 6.0,
             v + a * d + j * d * d / 2.0,
@@ -265,6 +303,20 @@ pub struct Sample {
     pub qdd: Vector6,
     /// `q⃛`.
     pub qddd: Vector6,
+}
+
+impl Sample {
+    /// NaN everywhere: what a lookup that cannot fail gives if it ever did, so that the first
+    /// finiteness check downstream names it instead of a panic.
+    pub(crate) fn undefined() -> Sample {
+        let nan = Vector6::repeat(f64::NAN);
+        Sample {
+            q: nan,
+            qd: nan,
+            qdd: nan,
+            qddd: nan,
+        }
+    }
 }
 
 /// The geometric path of one piece.
@@ -301,7 +353,7 @@ impl Piece {
     /// the end of a dwell.
     fn end(&self) -> f64 {
         match &self.timing {
-            Some(t) => t.t[t.n],
+            Some(t) => t.end(),
             None => self.start + self.duration,
         }
     }
@@ -532,17 +584,21 @@ impl Trajectory {
     /// picks the limit from before or after it.
     pub fn sample(&self, t: f64, side: Side) -> Sample {
         // The piece holding t: the last one starting at or before it (before: strictly).
-        let mut k = 0;
-        for (i, p) in self.pieces.iter().enumerate() {
-            let inside = match side {
-                Side::After => p.start <= t,
-                Side::Before => p.start < t,
-            };
-            if inside {
-                k = i;
-            }
+        let inside = |p: &&Piece| match side {
+            Side::After => p.start <= t,
+            Side::Before => p.start < t,
+        };
+        let piece = self
+            .pieces
+            .iter()
+            .rev()
+            .find(inside)
+            .or(self.pieces.first());
+        match piece {
+            Some(p) => p.sample(t, side),
+            // Every constructor makes at least one piece.
+            None => Sample::undefined(),
         }
-        self.pieces[k].sample(t, side)
     }
 }
 

@@ -4,7 +4,10 @@
 //! whole samples; the record of the states, the reference, the voltages applied and where
 //! the amplifier's limits were hit.
 
+use alloc::{borrow::ToOwned, format, vec::Vec};
 use core::ops::ControlFlow;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::control::controller::{check_period, Controller, Measurement};
 use crate::control::sensors::{check_delay, SensorReader, Sensors, MAX_DELAY};

@@ -12,6 +12,9 @@ use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
 use crate::motion::trajectory::{Sample, Trajectory};
+use alloc::{borrow::ToOwned, format, vec::Vec};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// How a [`Grid`] turns its rows into a voltage between grid times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

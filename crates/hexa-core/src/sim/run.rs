@@ -2,8 +2,11 @@
 //! arguments, the start state (given, the input's own, or home at rest), the steps, and the
 //! record of the states with the voltage applied at each.
 
+use alloc::{borrow::ToOwned, format, string::String, vec, vec::Vec};
 use core::cell::Cell;
 use core::ops::ControlFlow;
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::control::Input;
 use crate::drives::actuator::Drive;

@@ -3,6 +3,16 @@
 //! drives it over a horizon: steps of `dt` on the grid `t_k = k dt`, a step split where it
 //! would cross a breakpoint, and a stop, with the time and the state, when the state leaves
 //! what the model can describe.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::drives::coupled::{state_derivative, State};
 use crate::dynamics::joints::JointModel;
@@ -13,6 +23,9 @@ use crate::math::types::Vector6;
 use crate::model::machine::Machine;
 use crate::motion::side::Side;
 use crate::sim::stability::step_limit;
+use alloc::{borrow::ToOwned, format, string::String};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 /// One classical RK4 step of length `dt` from `(t, x)`, the voltages from `input(t, side)` at
 /// the stage times `t`, `t + dt/2` (twice) and `t + dt` (its limit from before). With a
 /// voltage held over the step (zero-order hold, as a digital controller applies it) pass

@@ -9,8 +9,20 @@
 //! be a third of it), so the modes are computed, not estimated. Friction is left out: its
 //! slip band makes the torque steep only within 1e-3 rad/s of zero slip, where it saturates,
 //! and a linearisation there would refuse steps that run well.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use nalgebra::{Complex, SMatrix, SVector, Schur};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 use crate::drives::coupled::{state_derivative, State};
 use crate::dynamics::joints::JointModel;
@@ -57,13 +69,18 @@ fn eigenvalues(a: SMatrix<f64, 18, 18>) -> Result<SVector<Complex<f64>, 18>> {
 /// RK4's amplification `1 + z + z²/2 + z³/6 + z⁴/24` of a mode `z = λ dt`.
 fn amplification(z: Complex<f64>) -> f64 {
     let one = Complex::new(1.0, 0.0);
-    (one + z * (one + z * (one / 2.0 + z * (one / 6.0 + z / 24.0)))).norm()
+    modulus(one + z * (one + z * (one / 2.0 + z * (one / 6.0 + z / 24.0))))
+}
+
+/// `|z|`, as `Complex::norm` computes it with std (`hypot`); `norm` itself needs std.
+fn modulus(z: Complex<f64>) -> f64 {
+    z.re.hypot(z.im)
 }
 
 /// Where the ray `τ λ` (τ > 0) first leaves RK4's stability region, as `τ`: steps of 1 % of
 /// the region's size, then 60 halvings; `None` if it does not leave it within |z| ≤ 4.
 fn exit_along(lambda: Complex<f64>) -> Option<f64> {
-    let size = lambda.norm();
+    let size = modulus(lambda);
     let step = 0.01 / size;
     let mut inside = 0.0;
     for k in 1..=400 {
@@ -99,15 +116,20 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
     m.require_mass("step_limit")?;
     crate::drives::actuator::Drive::of(m, "step_limit")?;
     let mut a = SMatrix::<f64, 18, 18>::zeros();
-    for j in 0..18 {
-        let h = 1e-6 * x[j].abs().max(1.0);
+    for (j, (mut column, &xj)) in a.column_iter_mut().zip(x.as_slice()).enumerate() {
+        let h = 1e-6 * xj.abs().max(1.0);
         let (mut up, mut down) = (*x, *x);
-        up[j] += h;
-        down[j] -= h;
+        let entries = up.as_mut_slice().iter_mut().zip(down.as_mut_slice());
+        for (i, (u, d)) in entries.enumerate() {
+            if i == j {
+                *u += h;
+                *d -= h;
+            }
+        }
         let d = (state_derivative(m, &up, v, JointModel::Frictionless)?
             - state_derivative(m, &down, v, JointModel::Frictionless)?)
             / (2.0 * h);
-        a.set_column(j, &d);
+        column.copy_from(&d);
     }
     if !a.iter().all(|e| e.is_finite()) {
         return Err(HexaError::NonFiniteResult {
@@ -119,7 +141,7 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
         eigenvalue: (0.0, 0.0),
     };
     for lambda in eigenvalues(a)?.iter() {
-        let size = lambda.norm();
+        let size = modulus(*lambda);
         if !(size > 0.0) || lambda.re > GROWING * size {
             continue; // the platform's zero modes, or a mode growing of itself
         }

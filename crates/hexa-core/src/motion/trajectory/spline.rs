@@ -20,6 +20,7 @@
 //! sides: linear in the number of samples. Sampling is a binary search for the interval
 //! and the quintic Hermite polynomial through its ends' `(q, q̇, q̈)`, allocation-free.
 
+use alloc::{format, string::String, vec::Vec};
 use core::fmt;
 
 use nalgebra::{Matrix2, SMatrix};
@@ -56,6 +57,29 @@ fn bad(argument: &'static str, message: String) -> HexaError {
 }
 
 /// `[[d d-coefficient, d s], [s d, s s]]` of the energy's normal equations between the
+/// The first `k` with `x[k]` not above `x[k − 1]`, and those two values.
+fn first_not_increasing(x: &[f64]) -> Option<(usize, f64, f64)> {
+    x.windows(2).enumerate().find_map(|(i, w)| match *w {
+        [a, b] if !(b > a) => Some((i + 1, a, b)),
+        _ => None,
+    })
+}
+
+/// `f(x[k], x[k + 1])` for each neighbouring pair.
+fn differences<T: Copy, U>(x: &[T], f: impl Fn(T, T) -> U) -> Vec<U> {
+    x.windows(2)
+        .filter_map(|w| match *w {
+            [a, b] => Some(f(a, b)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// A two-item slice as an array.
+fn pair<T: Copy>(s: &[T]) -> Option<&[T; 2]> {
+    s.try_into().ok()
+}
+
 /// unknowns `(q̇, q̈)` of a knot and those of the next, over an interval of length `h`:
 /// the upper-right block of the interval's Hessian of `∫ q⃛²/2` in Hermite form.
 fn coupling(h: f64) -> Matrix2<f64> {
@@ -84,14 +108,12 @@ impl Spline {
                 value,
             });
         }
-        if let Some(k) = (1..n).find(|&k| !(t[k] > t[k - 1])) {
+        if let Some((k, before, tk)) = first_not_increasing(t) {
             return Err(bad(
                 "t",
                 format!(
-                    "must be strictly increasing: t[{k}] = {} is not greater than t[{}] = {}",
-                    t[k],
+                    "must be strictly increasing: t[{k}] = {tk} is not greater than t[{}] = {before}",
                     k - 1,
-                    t[k - 1]
                 ),
             ));
         }
@@ -104,41 +126,42 @@ impl Spline {
                 });
             }
         }
-        let u: Vec<f64> = t.iter().map(|&x| x - t[0]).collect();
-        let duration = u[n - 1];
+        let (Some(&t0), Some(&t_end)) = (t.first(), t.last()) else {
+            return Err(bad("t", format!("needs at least 2 samples, got {n}")));
+        };
+        let u: Vec<f64> = t.iter().map(|&x| x - t0).collect();
+        let duration = t_end - t0; // the last u
         if !duration.is_finite() {
             return Err(bad(
                 "t",
-                format!(
-                    "spans {} s, more than double precision holds",
-                    t[n - 1] - t[0]
-                ),
+                format!("spans {duration} s, more than double precision holds"),
             ));
         }
-        if let Some(k) = (1..n).find(|&k| !(u[k] > u[k - 1])) {
+        if let Some((k, _, _)) = first_not_increasing(&u) {
+            let (tk, before) = (t.get(k).copied(), t.get(k - 1).copied());
+            let (tk, before) = (tk.unwrap_or(f64::NAN), before.unwrap_or(f64::NAN));
             return Err(bad(
                 "t",
                 format!(
-                    "t[{k}] = {} and t[{}] = {} are too close for their distance from t[0] = {}: \
+                    "t[{k}] = {tk} and t[{}] = {before} are too close for their distance from t[0] = {t0}: \
                      their times from t[0] round to the same number",
-                    t[k],
                     k - 1,
-                    t[k - 1],
-                    t[0]
                 ),
             ));
         }
         // In time scaled by the duration (intervals in (0, 1]): q̇ and q̈ come out times T
         // and T², and no power of an interval overflows.
-        let h: Vec<f64> = u.windows(2).map(|w| (w[1] - w[0]) / duration).collect();
-        let dq: Vec<Vector6> = q.windows(2).map(|w| w[1] - w[0]).collect();
+        let h: Vec<f64> = differences(&u, |a, b| (b - a) / duration);
+        let dq: Vec<Vector6> = differences(q, |a, b| b - a);
         let m = n - 2; // interior knots, each with the unknowns (q̇, q̈)
                        // Block elimination, forward: the inverse of each pivot block and the right-hand side
                        // as eliminated, knot by knot.
         let mut pivots: Vec<Matrix2<f64>> = Vec::with_capacity(m);
         let mut rhs: Vec<Rhs> = Vec::with_capacity(m);
-        for k in 1..=m {
-            let (a, b) = (h[k - 1], h[k]);
+        for (hw, dw) in h.windows(2).zip(dq.windows(2)) {
+            let (&[a, b], &[da, db]) = (hw, dw) else {
+                continue; // windows(2) makes no other
+            };
             let (a2, b2) = (a * a, b * b);
             let (a3, b3) = (a2 * a, b2 * b);
             let mix = 36.0 * (1.0 / b2 - 1.0 / a2);
@@ -148,17 +171,16 @@ impl Spline {
                 mix,
                 9.0 * (1.0 / a + 1.0 / b),
             );
-            let (da, db) = (dq[k - 1], dq[k]);
             let mut r = Rhs::zeros();
             r.set_row(0, &((da / (a3 * a) + db / (b3 * b)) * 360.0).transpose());
             r.set_row(1, &((db / b3 - da / a3) * 60.0).transpose());
-            if k > 1 {
-                // Row k couples to knot k − 1 by the transpose of the block that couples
-                // knot k − 1 to knot k (the system is symmetric).
+            if let (Some(pivot), Some(before)) = (pivots.last(), rhs.last()) {
+                // Past the first interior knot k, row k couples to knot k − 1 by the transpose
+                // of the block that couples knot k − 1 to knot k (the system is symmetric).
                 let upper = coupling(a);
-                let l = upper.transpose() * pivots[k - 2];
+                let l = upper.transpose() * pivot;
                 diag -= l * upper;
-                r -= l * rhs[k - 2];
+                r -= l * before;
             }
             let inv = diag.try_inverse().ok_or(HexaError::NonFiniteResult {
                 what: "spline through the samples",
@@ -172,10 +194,12 @@ impl Spline {
             .map(|p| [*p, Vector6::zeros(), Vector6::zeros()])
             .collect();
         let mut next = Rhs::zeros();
-        for k in (1..=m).rev() {
-            let x = pivots[k - 1] * (rhs[k - 1] - coupling(h[k]) * next);
-            knots[k][1] = x.row(0).transpose() / duration;
-            knots[k][2] = x.row(1).transpose() / (duration * duration);
+        let interior = knots.iter_mut().skip(1).take(m);
+        let solved = interior.zip(&pivots).zip(&rhs).zip(h.iter().skip(1));
+        for (((knot, pivot), r), &hk) in solved.rev() {
+            let x = pivot * (r - coupling(hk) * next);
+            knot[1] = x.row(0).transpose() / duration;
+            knot[2] = x.row(1).transpose() / (duration * duration);
             next = x;
         }
         let finite = knots
@@ -191,17 +215,18 @@ impl Spline {
 
     /// Duration, s: from the first sample time to the last.
     pub(super) fn duration(&self) -> f64 {
-        self.u[self.u.len() - 1]
+        // `new` makes at least two knots; NaN would show none.
+        self.u.last().copied().unwrap_or(f64::NAN)
     }
 
     /// The first sample's pose.
     pub(super) fn first(&self) -> Pose6 {
-        self.knots[0][0]
+        self.knots.first().map_or(Sample::undefined().q, |k| k[0])
     }
 
     /// The last sample's pose.
     pub(super) fn last(&self) -> Pose6 {
-        self.knots[self.knots.len() - 1][0]
+        self.knots.last().map_or(Sample::undefined().q, |k| k[0])
     }
 
     /// `q, q̇, q̈, q⃛` at `tau` s after the first sample, in `[0, duration]`; at a knot `side`
@@ -212,11 +237,19 @@ impl Spline {
             Side::After => self.u.partition_point(|&x| x <= tau),
             Side::Before => self.u.partition_point(|&x| x < tau),
         };
-        let i = past.clamp(1, self.u.len() - 1) - 1;
-        let h = self.u[i + 1] - self.u[i];
-        let x = (tau - self.u[i]) / h;
-        let [y0, d0, s0] = self.knots[i];
-        let [y1, d1, s1] = self.knots[i + 1];
+        // The interval [u_i, u_i+1] (the first or the last one outside the samples).
+        let i = past
+            .max(1)
+            .min(self.u.len().saturating_sub(1))
+            .saturating_sub(1);
+        let (Some(&[u0, u1]), Some(&[[y0, d0, s0], [y1, d1, s1]])) = (
+            self.u.get(i..i + 2).and_then(pair),
+            self.knots.get(i..i + 2).and_then(pair),
+        ) else {
+            return Sample::undefined(); // `new` makes at least two knots
+        };
+        let h = u1 - u0;
+        let x = (tau - u0) / h;
         // The quintic Hermite polynomial in x = (t − t_i)/h with the scaled end derivatives.
         let (d0, d1, s0, s1) = (d0 * h, d1 * h, s0 * (h * h), s1 * (h * h));
         let dy = y1 - y0;

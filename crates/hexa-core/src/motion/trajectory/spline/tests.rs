@@ -271,6 +271,13 @@ fn bad_samples_are_named_with_their_index() {
         "t",
         "round to the same number",
     );
+    invalid(
+        // The message names the pair and the first time, with their values.
+        Trajectory::from_samples(&[-1.0, 1e16 + 2.0, 1e16 + 4.0], &q),
+        "t",
+        "t[2] = 10000000000000004 and t[1] = 10000000000000002 are too close for their \
+         distance from t[0] = -1",
+    );
     match Trajectory::from_samples(&[0.0, f64::NAN, 2.0], &q) {
         Err(HexaError::NonFinite {
             argument, index, ..

@@ -1,0 +1,83 @@
+//! Dynamics (the paper's sections 7, 8 and 10): inverse and forward dynamics, frictionless
+//! or with Coulomb friction in the spherical joints.
+
+use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
+
+use crate::machine::{machine, HexaMachine};
+use crate::{guard, joint_model, read, HexaJointModel, HexaStatus, Out};
+
+/// Inverse dynamics (Newton–Euler, eq. 72): the actuator forces `f` (6, N, positive pushing
+/// the platform away from the base) that give the pose accelerations `qdd` at the pose `q`
+/// and rates `qd` (each 6), with `joints` `HEXA_JOINTS_FRICTIONLESS` or
+/// `HEXA_JOINTS_COULOMB` (Python `Machine.inverse_dynamics(q, qd, qdd, friction)`). Needs
+/// the machine's mass properties (and `[friction]` with friction). Allocates nothing on
+/// success.
+///
+/// # Safety
+/// `m` is a live handle; the arrays point to their lengths in doubles.
+#[no_mangle]
+pub unsafe extern "C" fn hexa_inverse_dynamics(
+    m: *const HexaMachine,
+    q: *const f64,
+    q_len: usize,
+    qd: *const f64,
+    qd_len: usize,
+    qdd: *const f64,
+    qdd_len: usize,
+    joints: HexaJointModel,
+    f: *mut f64,
+    f_len: usize,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (this function's # Safety).
+        let m = unsafe { machine(m) }?;
+        // SAFETY: as above.
+        let q = unsafe { read::<6>("q", q, q_len) }?;
+        // SAFETY: as above.
+        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
+        // SAFETY: as above.
+        let qdd = unsafe { read::<6>("qdd", qdd, qdd_len) }?;
+        let out = Out::<6>::new("f", f, f_len)?;
+        let force = inverse_dynamics(m, &q, &qd, &qdd, joint_model(joints)?)?;
+        // SAFETY: as above.
+        unsafe { out.write(&force) };
+        Ok(())
+    })
+}
+
+/// Forward dynamics (eq. 77): the pose accelerations `qdd` (6) under the actuator forces
+/// `f` (6, N) at the pose `q` and rates `qd`, with `joints` as for
+/// [`hexa_inverse_dynamics`] (Python `Machine.forward_dynamics(q, qd, F, friction)`).
+/// Allocates nothing on success.
+///
+/// # Safety
+/// `m` is a live handle; the arrays point to their lengths in doubles.
+#[no_mangle]
+pub unsafe extern "C" fn hexa_forward_dynamics(
+    m: *const HexaMachine,
+    q: *const f64,
+    q_len: usize,
+    qd: *const f64,
+    qd_len: usize,
+    f: *const f64,
+    f_len: usize,
+    joints: HexaJointModel,
+    qdd: *mut f64,
+    qdd_len: usize,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (this function's # Safety).
+        let m = unsafe { machine(m) }?;
+        // SAFETY: as above.
+        let q = unsafe { read::<6>("q", q, q_len) }?;
+        // SAFETY: as above.
+        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
+        // SAFETY: as above.
+        let force = unsafe { read::<6>("f", f, f_len) }?;
+        let out = Out::<6>::new("qdd", qdd, qdd_len)?;
+        let a = forward_dynamics(m, &q, &qd, &force, joint_model(joints)?)?;
+        // SAFETY: as above.
+        unsafe { out.write(&a) };
+        Ok(())
+    })
+}
