@@ -15,9 +15,12 @@ mkdir -p "$work"
 if [ "$(id -u)" = 0 ]; then
     export RTAPI_UID="${RTAPI_UID:-65534}"
     if [ -z "${RTAPI_FIFO_PATH:-}" ]; then
-        mkdir -p "$work/rtapi"
-        chmod 1777 "$work/rtapi"  # the socket is made as RTAPI_UID
-        export RTAPI_FIFO_PATH="$work/rtapi/fifo"
+        # The socket is made as RTAPI_UID, which must reach it: under /tmp itself, not under
+        # WORKDIR, whose parents (a clone in a mktemp -d folder, mode 700) it may not enter.
+        fifo_dir=$(mktemp -d /tmp/hexakins-rtapi.XXXXXX)
+        chmod 1777 "$fifo_dir"
+        trap 'rm -rf "$fifo_dir"' EXIT
+        export RTAPI_FIFO_PATH="$fifo_dir/fifo"
     fi
 fi
 export HEXA_SIM_OUT="$work/$kins.log" HEXA_SIM_NGC="$here/hexapod_moves.ngc"
