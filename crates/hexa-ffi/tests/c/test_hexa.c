@@ -109,7 +109,8 @@ static void ok(HexaStatus s, const char *what) {
 }
 
 /* `s` is `code`, with a message that contains `needle`. */
-static void expect(HexaStatus s, HexaStatus code, const char *needle, const char *what) {
+static void expect_after(HexaStatus s, const char *before, HexaStatus code, const char *needle,
+                         const char *what) {
     checks++;
     char msg[1024];
     size_t n = hexa_last_error_message(msg, sizeof msg);
@@ -120,8 +121,22 @@ static void expect(HexaStatus s, HexaStatus code, const char *needle, const char
     } else if (n == 0 || strstr(msg, needle) == NULL) {
         printf("FAIL %s: message \"%s\" lacks \"%s\"\n", what, msg, needle);
         failures++;
+    } else if (strcmp(msg, before) == 0) {
+        /* A success leaves the last message alone: an unchanged one may be an earlier call's. */
+        printf("FAIL %s: the call left the message \"%s\" as it was\n", what, msg);
+        failures++;
     }
 }
+
+/* `call` fails with `code` and a message of its own containing `needle`: the message is
+ * read before the call too, so that one left over from an earlier call does not pass. */
+#define expect(call, code, needle, what)                                      \
+    do {                                                                      \
+        char before_[1024];                                                   \
+        hexa_last_error_message(before_, sizeof before_);                     \
+        HexaStatus status_ = (call);                                          \
+        expect_after(status_, before_, (code), (needle), (what));             \
+    } while (0)
 
 /* |got - want| <= 1e-9 max(1, |want|), element by element. */
 static void close_to(const double *got, const double *want, int n, const char *what) {
@@ -335,7 +350,9 @@ static void check_errors(void) {
     xv[13] = NAN;
     expect(hexa_rk4_step(m, xv, 18, (double[6]){0}, 6, 1e-3, 0, xv, 18), HEXA_ERR_NON_FINITE,
            "x[13]", "NaN state");
-    expect(hexa_step_limit(m, xv, 18, NULL, 0, &f[0], NULL, NULL), HEXA_ERR_NON_FINITE, "x",
+    xv[13] = 0.0;
+    xv[7] = NAN;
+    expect(hexa_step_limit(m, xv, 18, NULL, 0, &f[0], NULL, NULL), HEXA_ERR_NON_FINITE, "x[7]",
            "NaN state, step limit");
 
     memcpy(big, home, sizeof home);
