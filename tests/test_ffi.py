@@ -181,6 +181,20 @@ def write_expected(out: Path) -> None:
     )
     rec.add("arrays_geometry", [*desk.base_points.ravel(), *desk.platform_points.ravel(), lo, hi])
     kinematics(rec, "arrays", arrays, dq * 0.2)
+    # The desk's tables, for hexa_machine_with_tables on that machine: the desk again.
+    dd = desk.to_dict()
+    pl, p1, p2 = dd["platform"], dd["struts"]["part1"], dd["struts"]["part2"]
+    rec.add(
+        "desk_mass",
+        [pl["mass"], *pl["com"], *np.ravel(pl["inertia"]), *p1.values(), *p2.values()],
+    )
+    act = dd["actuator"]
+    rec.add(
+        "desk_actuator",
+        [v for k, v in act.items() if k not in ("voltage_max", "current_max")]
+        + [act.get("voltage_max", 0.0), act.get("current_max", 0.0)],
+    )
+    rec.add("desk_friction", list(dd["friction"].values()))
     # The error cases that need numbers from Python: a strut of zero length, the angle
     # convention's singular set, a U axis along its strut.
     q0 = np.r_[ing.base_points[0] - ing.platform_points[0], 0.0, 0.0, 0.0]

@@ -170,6 +170,10 @@ pub(crate) fn check_finite<const N: usize>(
     argument: &'static str,
     v: &nalgebra::SVector<f64, N>,
 ) -> Result<()> {
+    // One branch for the common case: every servo-loop call checks its inputs first.
+    if v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        return Ok(());
+    }
     for (index, &value) in v.as_slice().iter().enumerate() {
         if !value.is_finite() {
             return Err(HexaError::NonFinite {

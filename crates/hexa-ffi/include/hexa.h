@@ -8,6 +8,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// The machine file's default `friction.slip_band`, rad/s.
+#define HEXA_FRICTION_SLIP_BAND 1e-3
+
+// The machine file's default `friction.tolerance`.
+#define HEXA_FRICTION_TOLERANCE 1e-10
+
+// The machine file's default `friction.max_iterations`.
+#define HEXA_FRICTION_MAX_ITERATIONS 50
+
 // A controller (opaque): its model (a copy of the machine it was made from), gains and
 // state. One thread at a time.
 typedef struct HexaController HexaController;
@@ -24,6 +33,77 @@ typedef int32_t HexaFeedForward;
 
 // The joint model of a dynamics call (`hexa_core::JointModel`).
 typedef int32_t HexaJointModel;
+
+// Mass properties of a machine (the machine file's `platform.mass|com|inertia`,
+// `[struts.part1]` and `[struts.part2]`, docs/machine-file.md), SI.
+typedef struct {
+    // Platform mass, kg.
+    double platform_mass;
+    // Platform centre of mass in P, m.
+    double platform_com[3];
+    // Platform inertia about its centre of mass in P, kg·m², row by row.
+    double platform_inertia[9];
+    // Moving part of each strut: mass, kg.
+    double part1_mass;
+    // Its centre of mass along the strut from the platform joint, m (`l1`).
+    double part1_com_from_platform_joint;
+    // Its inertia about the strut axis through its centre of mass, kg·m².
+    double part1_inertia_axial;
+    // Its inertia about an axis normal to the strut through its centre of mass, kg·m².
+    double part1_inertia_normal;
+    // Stationary part of each strut: mass, kg.
+    double part2_mass;
+    // Its centre of mass along the strut from the base joint, m (`l2`).
+    double part2_com_from_base_joint;
+    // As `part1_inertia_axial`, kg·m².
+    double part2_inertia_axial;
+    // As `part1_inertia_normal`, kg·m².
+    double part2_inertia_normal;
+} HexaMass;
+
+// The ballscrew and DC-motor drive of every strut (the machine file's `[actuator]`), SI.
+typedef struct {
+    // Ballscrew lead, m/rev.
+    double screw_pitch;
+    // Motor turns per screw turn.
+    double gear_ratio;
+    // Screw inertia, kg·m².
+    double screw_inertia;
+    // Motor inertia, kg·m².
+    double motor_inertia;
+    // Screw viscous damping, N·m·s/rad.
+    double screw_damping;
+    // Motor viscous damping, N·m·s/rad.
+    double motor_damping;
+    // Torque constant, N·m/A.
+    double torque_constant;
+    // Back-emf constant, V·s/rad.
+    double back_emf_constant;
+    // Armature resistance, Ω.
+    double resistance;
+    // Armature inductance, H.
+    double inductance;
+    // The amplifier's voltage limit, V; 0 = unlimited (the file's key absent).
+    double voltage_max;
+    // The amplifier's current limit, A; 0 = unlimited (the file's key absent).
+    double current_max;
+} HexaActuator;
+
+// Coulomb friction in the spherical joints (the machine file's `[friction]`); the file's
+// defaults of the last three are `HEXA_FRICTION_SLIP_BAND`, `HEXA_FRICTION_TOLERANCE` and
+// `HEXA_FRICTION_MAX_ITERATIONS`.
+typedef struct {
+    // Coulomb coefficient (≥ 0).
+    double coefficient;
+    // Ball radius, m.
+    double ball_radius;
+    // Slip speed below which the torque fades to zero at zero slip, rad/s (> 0).
+    double slip_band;
+    // Relative tolerance of the fixed point on the joint reactions.
+    double tolerance;
+    // Iteration cap of that fixed point (1 to 1000).
+    uint32_t max_iterations;
+} HexaFriction;
 
 // Success.
 #define HEXA_OK 0
@@ -351,8 +431,8 @@ HexaStatus hexa_machine_from_arrays(const double *base,
                                     const char *orientation,
                                     HexaMachine **out);
 
-// A kinematics-only machine (no mass, actuator or friction tables) from its geometry, as
-// the machine file gives it (docs/machine-file.md), SI:
+// A kinematics-only machine (no mass, actuator or friction tables: add them with
+// [`hexa_machine_with_tables`]) from its geometry, as the machine file gives it (docs/machine-file.md), SI:
 // `base` the six base joints b_i in W, `platform` the six platform joints a_i in P (18
 // each: x, y, z of joint 1, then joint 2, ...), the stroke `[length_min, length_max]` (m),
 // `joints` `"SS"`, `"US"` or `"SU"` (NUL-terminated; NULL = `"SS"`), `orientation` the Euler
@@ -381,6 +461,20 @@ HexaStatus hexa_machine_from_arrays_ex(const double *base,
                                        const double *home,
                                        size_t home_len,
                                        HexaMachine **out);
+
+// A new machine: `m` (from [`hexa_machine_from_arrays_ex`], say) with the tables that are
+// not NULL replacing its own: `mass` (needed by the dynamics), `actuator` (the drives, the
+// simulator, the controllers) and `friction` (the joint-friction model). `m` itself is
+// unchanged. Every check of a machine file applies, the error naming the field the value
+// has there (`platform.mass: must be > 0, got -1`, `actuator.resistance`, ...).
+//
+// # Safety
+// `m` is a live handle; each table is NULL or readable; `out` is writable.
+HexaStatus hexa_machine_with_tables(const HexaMachine *m,
+                                    const HexaMass *mass,
+                                    const HexaActuator *actuator,
+                                    const HexaFriction *friction,
+                                    HexaMachine **out);
 
 // The default machine, the paper's Ingersoll hexapod with its representative mass,
 // actuator and friction tables (Python `Machine.ingersoll(joints)`): `joints` `"SS"`,

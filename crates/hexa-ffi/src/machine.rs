@@ -4,9 +4,10 @@
 use core::ffi::c_char;
 
 use hexa_core::io::machine_file::{
-    error_field, BaseFile, JointsFile, MachineFile, PlatformFile, StrutsFile,
+    error_field, BaseFile, JointsFile, MachineFile, Part1File, Part2File, PlatformFile, StrutsFile,
 };
 use hexa_core::math::rotation::EulerSequence;
+use hexa_core::model::machine::{Actuator, Friction};
 use hexa_core::{HexaError, JointCode, Machine};
 
 use crate::{
@@ -152,8 +153,8 @@ pub unsafe extern "C" fn hexa_machine_from_arrays(
     }
 }
 
-/// A kinematics-only machine (no mass, actuator or friction tables) from its geometry, as
-/// the machine file gives it (docs/machine-file.md), SI:
+/// A kinematics-only machine (no mass, actuator or friction tables: add them with
+/// [`hexa_machine_with_tables`]) from its geometry, as the machine file gives it (docs/machine-file.md), SI:
 /// `base` the six base joints b_i in W, `platform` the six platform joints a_i in P (18
 /// each: x, y, z of joint 1, then joint 2, ...), the stroke `[length_min, length_max]` (m),
 /// `joints` `"SS"`, `"US"` or `"SU"` (NUL-terminated; NULL = `"SS"`), `orientation` the Euler
@@ -233,6 +234,172 @@ pub unsafe extern "C" fn hexa_machine_from_arrays_ex(
         let m = file.to_machine()?;
         // SAFETY: `out` checked non-null above.
         unsafe { give(out, m) };
+        Ok(())
+    })
+}
+
+/// Mass properties of a machine (the machine file's `platform.mass|com|inertia`,
+/// `[struts.part1]` and `[struts.part2]`, docs/machine-file.md), SI.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct HexaMass {
+    /// Platform mass, kg.
+    pub platform_mass: f64,
+    /// Platform centre of mass in P, m.
+    pub platform_com: [f64; 3],
+    /// Platform inertia about its centre of mass in P, kg·m², row by row.
+    pub platform_inertia: [f64; 9],
+    /// Moving part of each strut: mass, kg.
+    pub part1_mass: f64,
+    /// Its centre of mass along the strut from the platform joint, m (`l1`).
+    pub part1_com_from_platform_joint: f64,
+    /// Its inertia about the strut axis through its centre of mass, kg·m².
+    pub part1_inertia_axial: f64,
+    /// Its inertia about an axis normal to the strut through its centre of mass, kg·m².
+    pub part1_inertia_normal: f64,
+    /// Stationary part of each strut: mass, kg.
+    pub part2_mass: f64,
+    /// Its centre of mass along the strut from the base joint, m (`l2`).
+    pub part2_com_from_base_joint: f64,
+    /// As `part1_inertia_axial`, kg·m².
+    pub part2_inertia_axial: f64,
+    /// As `part1_inertia_normal`, kg·m².
+    pub part2_inertia_normal: f64,
+}
+
+/// The ballscrew and DC-motor drive of every strut (the machine file's `[actuator]`), SI.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct HexaActuator {
+    /// Ballscrew lead, m/rev.
+    pub screw_pitch: f64,
+    /// Motor turns per screw turn.
+    pub gear_ratio: f64,
+    /// Screw inertia, kg·m².
+    pub screw_inertia: f64,
+    /// Motor inertia, kg·m².
+    pub motor_inertia: f64,
+    /// Screw viscous damping, N·m·s/rad.
+    pub screw_damping: f64,
+    /// Motor viscous damping, N·m·s/rad.
+    pub motor_damping: f64,
+    /// Torque constant, N·m/A.
+    pub torque_constant: f64,
+    /// Back-emf constant, V·s/rad.
+    pub back_emf_constant: f64,
+    /// Armature resistance, Ω.
+    pub resistance: f64,
+    /// Armature inductance, H.
+    pub inductance: f64,
+    /// The amplifier's voltage limit, V; 0 = unlimited (the file's key absent).
+    pub voltage_max: f64,
+    /// The amplifier's current limit, A; 0 = unlimited (the file's key absent).
+    pub current_max: f64,
+}
+
+/// Coulomb friction in the spherical joints (the machine file's `[friction]`); the file's
+/// defaults of the last three are `HEXA_FRICTION_SLIP_BAND`, `HEXA_FRICTION_TOLERANCE` and
+/// `HEXA_FRICTION_MAX_ITERATIONS`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct HexaFriction {
+    /// Coulomb coefficient (≥ 0).
+    pub coefficient: f64,
+    /// Ball radius, m.
+    pub ball_radius: f64,
+    /// Slip speed below which the torque fades to zero at zero slip, rad/s (> 0).
+    pub slip_band: f64,
+    /// Relative tolerance of the fixed point on the joint reactions.
+    pub tolerance: f64,
+    /// Iteration cap of that fixed point (1 to 1000).
+    pub max_iterations: u32,
+}
+
+// Literals, which cbindgen can write into the header; the assertion keeps them the core's.
+/// The machine file's default `friction.slip_band`, rad/s.
+pub const HEXA_FRICTION_SLIP_BAND: f64 = 1e-3;
+/// The machine file's default `friction.tolerance`.
+pub const HEXA_FRICTION_TOLERANCE: f64 = 1e-10;
+/// The machine file's default `friction.max_iterations`.
+pub const HEXA_FRICTION_MAX_ITERATIONS: u32 = 50;
+const _: () = assert!(
+    HEXA_FRICTION_SLIP_BAND == Friction::SLIP_BAND
+        && HEXA_FRICTION_TOLERANCE == Friction::TOLERANCE
+        && HEXA_FRICTION_MAX_ITERATIONS == Friction::MAX_ITERATIONS
+);
+
+/// A new machine: `m` (from [`hexa_machine_from_arrays_ex`], say) with the tables that are
+/// not NULL replacing its own: `mass` (needed by the dynamics), `actuator` (the drives, the
+/// simulator, the controllers) and `friction` (the joint-friction model). `m` itself is
+/// unchanged. Every check of a machine file applies, the error naming the field the value
+/// has there (`platform.mass: must be > 0, got -1`, `actuator.resistance`, ...).
+///
+/// # Safety
+/// `m` is a live handle; each table is NULL or readable; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn hexa_machine_with_tables(
+    m: *const HexaMachine,
+    mass: *const HexaMass,
+    actuator: *const HexaActuator,
+    friction: *const HexaFriction,
+    out: *mut *mut HexaMachine,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract.
+        let m = unsafe { machine(m) }?;
+        check_out(out)?;
+        let mut file = MachineFile::from_machine_si(m);
+        // SAFETY: NULL or readable, by the caller's contract.
+        if let Some(t) = unsafe { mass.as_ref() } {
+            let i = &t.platform_inertia;
+            file.platform.mass = Some(t.platform_mass);
+            file.platform.com = Some(t.platform_com);
+            file.platform.inertia =
+                Some([[i[0], i[1], i[2]], [i[3], i[4], i[5]], [i[6], i[7], i[8]]]);
+            file.struts.part1 = Some(Part1File {
+                mass: t.part1_mass,
+                com_from_platform_joint: t.part1_com_from_platform_joint,
+                inertia_axial: t.part1_inertia_axial,
+                inertia_normal: t.part1_inertia_normal,
+            });
+            file.struts.part2 = Some(Part2File {
+                mass: t.part2_mass,
+                com_from_base_joint: t.part2_com_from_base_joint,
+                inertia_axial: t.part2_inertia_axial,
+                inertia_normal: t.part2_inertia_normal,
+            });
+        }
+        // SAFETY: as above.
+        if let Some(a) = unsafe { actuator.as_ref() } {
+            let limit = |x: f64| (x != 0.0).then_some(x);
+            file.actuator = Some(Actuator {
+                screw_pitch: a.screw_pitch,
+                gear_ratio: a.gear_ratio,
+                screw_inertia: a.screw_inertia,
+                motor_inertia: a.motor_inertia,
+                screw_damping: a.screw_damping,
+                motor_damping: a.motor_damping,
+                torque_constant: a.torque_constant,
+                back_emf_constant: a.back_emf_constant,
+                resistance: a.resistance,
+                inductance: a.inductance,
+                voltage_max: limit(a.voltage_max),
+                current_max: limit(a.current_max),
+            });
+        }
+        // SAFETY: as above.
+        if let Some(f) = unsafe { friction.as_ref() } {
+            file.friction = Some(Friction {
+                coefficient: f.coefficient,
+                ball_radius: f.ball_radius,
+                slip_band: f.slip_band,
+                tolerance: f.tolerance,
+                max_iterations: f.max_iterations,
+            });
+        }
+        let made = file.to_machine()?;
+        // SAFETY: `out` checked non-null above.
+        unsafe { give(out, made) };
         Ok(())
     })
 }

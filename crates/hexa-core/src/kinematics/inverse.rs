@@ -20,6 +20,7 @@ use crate::math::rotation::EulerSequence;
 use crate::math::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::Machine;
 use alloc::format;
+use wide::f64x2;
 
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
 pub const MIN_STRUT_LENGTH: f64 = 1e-9;
@@ -375,7 +376,16 @@ impl Accels {
 /// assert!((l[0] - 3.0508).abs() < 1e-4); // eq. 31
 /// ```
 pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let l = lengths(m, q)?;
+    let l = unchecked_lengths(m, q)?;
+    // One test for the common case; the slow path finds the first failure, as reported.
+    let (lo, hi) = (
+        MIN_STRUT_LENGTH.max(m.length_min),
+        m.length_max.min(f64::MAX),
+    );
+    if l.iter().fold(true, |ok, &li| ok & (li >= lo) & (li <= hi)) {
+        return Ok(l);
+    }
+    check_lengths(&l)?;
     m.check_stroke(&l)?;
     Ok(l)
 }
@@ -383,12 +393,58 @@ pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
 /// Strut lengths at `q` (eqs. 6–8) without the stroke check and without the directions and
 /// Jacobian that [`Pose::new`] also computes: the servo-loop path.
 pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let o = Orientation::new(m, q)?;
+    let l = unchecked_lengths(m, q)?;
+    check_lengths(&l)?;
+    Ok(l)
+}
+
+/// `‖x + R ᴾa_i − b_i‖` (eqs. 6–8) for the six struts, two to an SSE2 register (the same
+/// operations in the same order as nalgebra's `‖x + R p − b‖`, so the same bits), unchecked.
+#[inline(always)]
+fn unchecked_lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
+    check_finite("q", q)?;
+    let rot = m.orientation.rotation(&angles_of(q));
+    let (x, y, z) = (f64x2::splat(q[0]), f64x2::splat(q[1]), f64x2::splat(q[2]));
+    let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
+        rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
+    ]
+    .map(f64x2::splat);
     let mut l = Lengths::zeros();
-    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
-        *li = checked_length(i, &(o.x + o.rot * *p - *b))?;
+    let struts = m
+        .platform_points
+        .chunks_exact(2)
+        .zip(m.base_points.chunks_exact(2));
+    for (out, (p, b)) in l.as_mut_slice().chunks_exact_mut(2).zip(struts) {
+        let lanes = |v: &[Vector3], k: usize| {
+            let e = |j: usize| v.get(j).map_or(f64::NAN, |v| v[k]);
+            f64x2::new([e(0), e(1)])
+        };
+        let (px, py, pz) = (lanes(p, 0), lanes(p, 1), lanes(p, 2));
+        let dx = (x + (r00 * px + r01 * py + r02 * pz)) - lanes(b, 0);
+        let dy = (y + (r10 * px + r11 * py + r12 * pz)) - lanes(b, 1);
+        let dz = (z + (r20 * px + r21 * py + r22 * pz)) - lanes(b, 2);
+        out.copy_from_slice(&(dx * dx + dy * dy + dz * dz).sqrt().to_array());
     }
     Ok(l)
+}
+
+/// The checks of [`checked_length`] on each strut in turn.
+fn check_lengths(l: &Lengths) -> Result<()> {
+    for (strut, &li) in l.iter().enumerate() {
+        if !(li >= MIN_STRUT_LENGTH) {
+            return Err(HexaError::DegenerateStrut {
+                strut,
+                length: li,
+                threshold: MIN_STRUT_LENGTH,
+            });
+        }
+        if !li.is_finite() {
+            return Err(HexaError::NonFiniteResult {
+                what: "strut length",
+            });
+        }
+    }
+    Ok(())
 }
 
 /// `W_R_P` at `q`, in the machine's angle convention (eq. 3 for z-x-z).
@@ -529,6 +585,33 @@ mod tests {
         let expected = [3.0508, 3.232344, 3.2997, 3.4560, 3.5797, 3.6935];
         for i in 0..6 {
             assert!((l[i] - expected[i]).abs() < 1e-4, "l{} = {}", i + 1, l[i]);
+        }
+    }
+
+    proptest! {
+        /// The two-struts-a-register lengths are `‖x + R p − b‖` as nalgebra computes it, to
+        /// the bit, and `ik` refuses exactly what the strut-by-strut checks refuse, with the
+        /// same error.
+        #[test]
+        fn simd_lengths_are_nalgebras_bits(
+            x in -1.0..1.0f64, y in -0.5..1.5f64, z in -1.0..1.0f64,
+            a in -4.0..4.0f64, b in -4.0..4.0f64, c in -4.0..4.0f64,
+            j in 0usize..3,
+        ) {
+            let m = Machine::ingersoll([JointCode::SS, JointCode::US, JointCode::SU][j]);
+            let q = Pose6::new(x, y, z, a, b, c);
+            let rot = m.orientation.rotation(&angles_of(&q));
+            let o = Vector3::new(x, y, z);
+            let mut want = Lengths::zeros();
+            for ((p, bp), w) in m.platform_points.iter().zip(&m.base_points).zip(want.iter_mut()) {
+                *w = (o + rot * *p - *bp).norm();
+            }
+            let l = unchecked_lengths(&m, &q).unwrap();
+            for i in 0..N_STRUTS {
+                prop_assert_eq!(l[i].to_bits(), want[i].to_bits(), "strut {}", i);
+            }
+            let slow = check_lengths(&want).and_then(|()| m.check_stroke(&want)).map(|()| want);
+            prop_assert_eq!(format!("{:?}", ik(&m, &q)), format!("{slow:?}"));
         }
     }
 

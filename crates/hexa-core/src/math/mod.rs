@@ -14,4 +14,5 @@
 
 pub mod linalg;
 pub mod rotation;
+pub mod trig;
 pub mod types;

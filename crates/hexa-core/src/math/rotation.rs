@@ -15,6 +15,7 @@ use core::f64::consts::PI;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
+use crate::math::trig::sin_cos;
 use crate::math::types::{Matrix3, Vector3};
 
 /// An Euler-angle convention for `q[3..6]`: three rotation axes and whether they are the
@@ -70,9 +71,9 @@ fn turn_columns(m: &mut Matrix3, axis: usize, s: f64, c: f64) {
 fn kernel<const I: usize, const J: usize, const K: usize>(
     e: &Vector3,
 ) -> (Matrix3, Vector3, Vector3) {
-    let (s0, c0) = e.x.sin_cos();
-    let (s1, c1) = e.y.sin_cos();
-    let (s2, c2) = e.z.sin_cos();
+    let (s0, c0) = sin_cos(e.x);
+    let (s1, c1) = sin_cos(e.y);
+    let (s2, c2) = sin_cos(e.z);
     let mut rot = axis_rotation(I, s0, c0);
     let t1 = rot.column(J).into_owned();
     turn_columns(&mut rot, J, s1, c1);
@@ -178,7 +179,22 @@ impl EulerSequence {
     /// ```
     #[inline]
     pub fn rotation(&self, a: &Vector3) -> Matrix3 {
-        self.rotation_and_rate_map(a).0
+        let e = self.intrinsic(a);
+        // The kernels of `rotation_and_rate_map`, whose `T` columns are dropped unbuilt here.
+        match self.axes {
+            [0, 1, 2] => kernel::<0, 1, 2>(&e).0,
+            [0, 2, 1] => kernel::<0, 2, 1>(&e).0,
+            [1, 0, 2] => kernel::<1, 0, 2>(&e).0,
+            [1, 2, 0] => kernel::<1, 2, 0>(&e).0,
+            [2, 0, 1] => kernel::<2, 0, 1>(&e).0,
+            [2, 1, 0] => kernel::<2, 1, 0>(&e).0,
+            [0, 1, 0] => kernel::<0, 1, 0>(&e).0,
+            [0, 2, 0] => kernel::<0, 2, 0>(&e).0,
+            [1, 0, 1] => kernel::<1, 0, 1>(&e).0,
+            [1, 2, 1] => kernel::<1, 2, 1>(&e).0,
+            [2, 0, 2] => kernel::<2, 0, 2>(&e).0,
+            _ => kernel::<2, 1, 2>(&e).0,
+        }
     }
 
     /// `W_R_P` and `T` together (they share the partial products `R_A`, `R_A R_B`).

@@ -552,6 +552,77 @@ int main(int argc, char **argv) {
     ok(hexa_machine_from_arrays(g, 18, g + 18, 18, g[36], g[37], "SS", "xyz", &a), "arrays");
     if (!a) return 2;
     check_kinematics(a, "arrays");
+    /* The same geometry with the desk's tables is the desk: its dynamics and controllers. */
+    const double *tm = get("desk_mass", 21), *ta = get("desk_actuator", 12);
+    const double *tf = get("desk_friction", 5);
+    HexaMass mass = {tm[0], {tm[1], tm[2], tm[3]}, {0}, tm[13], tm[14], tm[15], tm[16],
+                     tm[17], tm[18], tm[19], tm[20]};
+    memcpy(mass.platform_inertia, tm + 4, sizeof mass.platform_inertia);
+    HexaActuator act = {ta[0], ta[1], ta[2], ta[3], ta[4],  ta[5],
+                        ta[6], ta[7], ta[8], ta[9], ta[10], ta[11]};
+    HexaFriction fr = {tf[0], tf[1], tf[2], tf[3], (uint32_t)tf[4]};
+    HexaMachine *full = NULL;
+    ok(hexa_machine_with_tables(a, &mass, &act, &fr, &full), "with tables");
+    if (!full) return 2;
+    check_kinematics(full, "arrays");
+    check_dynamics(full, "desk");
+    check_controllers(full, "desk");
+    hexa_machine_free(full);
+    /* Tables one at a time: each adds what it is needed for, and nothing else. */
+    HexaMachine *massed = NULL, *none = NULL;
+    ok(hexa_machine_with_tables(a, &mass, NULL, NULL, &massed), "mass only");
+    double h[6], f6[6];
+    ok(hexa_machine_home(massed, h, 6), "home of the massed machine");
+    ok(hexa_inverse_dynamics(massed, h, 6, (double[6]){0}, 6, (double[6]){0}, 6,
+                             HEXA_JOINTS_FRICTIONLESS, f6, 6),
+       "ID with mass only");
+    expect(hexa_inverse_dynamics(massed, h, 6, (double[6]){0}, 6, (double[6]){0}, 6,
+                                 HEXA_JOINTS_COULOMB, f6, 6),
+           HEXA_ERR_MISSING_TABLE, "[friction]", "joint friction without [friction]");
+    HexaController *no_controller = NULL;
+    expect(hexa_pid_designed(massed, 1e-3, 60, 0.7, 0, 0, &no_controller),
+           HEXA_ERR_MISSING_TABLE, "[actuator]", "PID with mass only");
+    hexa_machine_free(massed);
+    /* Each table's values go through the machine file's checks, named by their key. */
+    HexaMass bad_mass = mass;
+    bad_mass.platform_mass = -1.0;
+    expect(hexa_machine_with_tables(a, &bad_mass, NULL, NULL, &none), HEXA_ERR_MACHINE_FILE,
+           "platform.mass", "negative platform mass");
+    bad_mass = mass;
+    bad_mass.part2_inertia_normal = NAN;
+    expect(hexa_machine_with_tables(a, &bad_mass, NULL, NULL, &none), HEXA_ERR_MACHINE_FILE,
+           "struts.part2.inertia_normal", "NaN part inertia");
+    HexaActuator bad_act = act;
+    bad_act.resistance = 0.0;
+    expect(hexa_machine_with_tables(a, NULL, &bad_act, NULL, &none), HEXA_ERR_MACHINE_FILE,
+           "actuator.resistance", "zero resistance");
+    bad_act = act;
+    bad_act.voltage_max = -5.0;
+    expect(hexa_machine_with_tables(a, NULL, &bad_act, NULL, &none), HEXA_ERR_MACHINE_FILE,
+           "actuator.voltage_max", "negative voltage limit");
+    HexaFriction bad_fr = fr;
+    bad_fr.max_iterations = 0;
+    expect(hexa_machine_with_tables(a, NULL, NULL, &bad_fr, &none), HEXA_ERR_MACHINE_FILE,
+           "friction.max_iterations", "no friction iterations");
+    bad_fr = fr;
+    bad_fr.slip_band = 0.0;
+    expect(hexa_machine_with_tables(a, NULL, NULL, &bad_fr, &none), HEXA_ERR_MACHINE_FILE,
+           "friction.slip_band", "zero slip band");
+    checks++;
+    if (HEXA_FRICTION_SLIP_BAND != 1e-3 || HEXA_FRICTION_TOLERANCE != 1e-10 ||
+        HEXA_FRICTION_MAX_ITERATIONS != 50) {
+        printf("FAIL the friction defaults are not the machine file's\n");
+        failures++;
+    }
+    expect(hexa_machine_with_tables(NULL, &mass, NULL, NULL, &none), HEXA_ERR_NULL_POINTER,
+           "m:", "tables on a NULL machine");
+    expect(hexa_machine_with_tables(a, &mass, NULL, NULL, NULL), HEXA_ERR_NULL_POINTER, "out",
+           "tables without out");
+    checks++;
+    if (none != NULL) {
+        printf("FAIL a failed hexa_machine_with_tables wrote its handle\n");
+        failures++;
+    }
     hexa_machine_free(a);
     check_errors();
     if (failures) {

@@ -1,0 +1,203 @@
+//! `sin` and `cos` of one angle together, as the orientation kernels need them on every pose.
+//!
+//! This is musl's `sincos` (the `libm` crate's port of it, whose bits it reproduces for every
+//! input: the tests compare the two), laid out so that the common case inlines into its
+//! caller: an angle below `2^20 π/2` in magnitude is reduced by the Cody–Waite steps of musl's
+//! `__rem_pio2` (two or three parts of π/2, each product exact) and evaluated by musl's
+//! `__sin`/`__cos` kernels, error below 1 ulp; anything larger, and ±∞ and NaN, goes to
+//! `libm::sincos` itself. Against glibc's correctly rounded `sincos`, which `f64::sin_cos`
+//! calls on Linux, it differs in the last bit now and then (at most 1 ulp, and the tests bound
+//! it there) and costs a third as many instructions; and it gives the same bits on every
+//! platform and with or without `std`, which the platform's libm does not promise.
+
+// musl's constants as musl writes them, 21 digits that round to the doubles it means.
+#![allow(clippy::excessive_precision)]
+
+const TOINT: f64 = 1.5 / f64::EPSILON;
+/// 2/π (musl's `invpio2`, the same double).
+const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
+/// The first 33 bits of π/2, so that `n · PIO2_1` is exact for `|n| < 2^20`.
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
+/// π/2 − PIO2_1.
+const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+/// The next 33 bits of π/2.
+const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
+/// π/2 − (PIO2_1 + PIO2_2).
+const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+/// The next 33 bits of π/2.
+const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
+/// π/2 − (PIO2_1 + PIO2_2 + PIO2_3).
+const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
+
+const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+
+const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+/// musl's `__sin(x, y, iy)`: sin of `x + y` for `|x| ≤ π/4`, `y` the tail of a reduced angle.
+#[inline(always)]
+fn k_sin(x: f64, y: f64, has_tail: bool) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    if has_tail {
+        x - ((z * (0.5 * y - v * r) - y) - v * S1)
+    } else {
+        x + v * (S1 + z * r)
+    }
+}
+
+/// musl's `__cos(x, y)`: cos of `x + y` for `|x| ≤ π/4`.
+#[inline(always)]
+fn k_cos(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+/// The high 32 bits of `x` without its sign, as musl compares them.
+#[inline(always)]
+fn high_word(x: f64) -> u32 {
+    ((x.to_bits() >> 32) as u32) & 0x7fff_ffff
+}
+
+/// `(sin x, cos x)`, bit for bit `libm::sincos(x)` (see the module's notes).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    let ix = high_word(x);
+    if ix <= 0x3fe9_21fb {
+        // |x| ≲ π/4. Below 2^-27 the kernels return (x, 1) to rounding, as musl's shortcut does.
+        if ix < 0x3e40_0000 {
+            return (x, 1.0);
+        }
+        return (k_sin(x, 0.0, false), k_cos(x, 0.0));
+    }
+    // musl's medium case, |x| < 2^20 π/2; above it (and for ±∞, NaN) the full reduction.
+    if ix >= 0x4139_21fb {
+        return libm::sincos(x);
+    }
+    let f_n = x * INV_PIO2 + TOINT - TOINT;
+    let n = f_n as i32;
+    let mut r = x - f_n * PIO2_1;
+    let mut w = f_n * PIO2_1T;
+    let mut y0 = r - w;
+    let ex = (ix >> 20) as i32;
+    let ey = ((high_word(y0) >> 20) & 0x7ff) as i32;
+    if ex - ey > 16 {
+        // Cancellation: a second 33 bits of π/2 (118 bits in all).
+        let t = r;
+        w = f_n * PIO2_2;
+        r = t - w;
+        w = f_n * PIO2_2T - ((t - r) - w);
+        y0 = r - w;
+        let ey = ((high_word(y0) >> 20) & 0x7ff) as i32;
+        if ex - ey > 49 {
+            // And a third (151 bits), for the angles nearest a multiple of π/2.
+            let t = r;
+            w = f_n * PIO2_3;
+            r = t - w;
+            w = f_n * PIO2_3T - ((t - r) - w);
+            y0 = r - w;
+        }
+    }
+    let y1 = (r - y0) - w;
+    let (s, c) = (k_sin(y0, y1, true), k_cos(y0, y1));
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_distr::{Distribution, Uniform};
+    use rand_xoshiro::rand_core::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    fn same_bits(x: f64) {
+        let (s, c) = sin_cos(x);
+        let (ls, lc) = libm::sincos(x);
+        assert!(
+            s.to_bits() == ls.to_bits() || (s.is_nan() && ls.is_nan()),
+            "sin({x:e}) = {s:e}, libm {ls:e}"
+        );
+        assert!(
+            c.to_bits() == lc.to_bits() || (c.is_nan() && lc.is_nan()),
+            "cos({x:e}) = {c:e}, libm {lc:e}"
+        );
+    }
+
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64).abs_diff(b.to_bits() as i64)
+    }
+
+    #[test]
+    fn reproduces_libm_on_every_branch() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(17);
+        // Each range exercises one branch: tiny, |x| < π/4, the medium reduction (first,
+        // second and third steps), the full reduction above 2^20 π/2.
+        for (lo, hi) in [
+            (-1e-9, 1e-9),
+            (-0.8, 0.8),
+            (-10.0, 10.0),
+            (-1e3, 1e3),
+            (-1.6e6, 1.6e6),
+            (-1e9, 1e9),
+        ] {
+            let d = Uniform::new(lo, hi).unwrap();
+            for _ in 0..200_000 {
+                same_bits(d.sample(&mut rng));
+            }
+        }
+        // Nearest doubles to multiples of π/2, where the second and third steps are taken.
+        for k in -20_000i32..20_000 {
+            let x = f64::from(k) * core::f64::consts::FRAC_PI_2;
+            for d in -3i64..=3 {
+                same_bits(f64::from_bits((x.to_bits() as i64 + d) as u64));
+            }
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            core::f64::consts::FRAC_PI_4,
+            f64::from_bits(0x4139_21fb_0000_0000),
+            f64::from_bits(0x4139_21fa_ffff_ffff),
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            same_bits(x);
+            same_bits(-x);
+        }
+    }
+
+    #[test]
+    fn within_one_ulp_of_the_platform() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(18);
+        let d = Uniform::new(-10.0, 10.0).unwrap();
+        for _ in 0..200_000 {
+            let x: f64 = d.sample(&mut rng);
+            let ((s, c), (ps, pc)) = (sin_cos(x), x.sin_cos());
+            assert!(ulps(s, ps) <= 1 && ulps(c, pc) <= 1, "x = {x:e}");
+        }
+    }
+}
