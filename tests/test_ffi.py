@@ -167,6 +167,7 @@ def write_expected(out: Path) -> None:
     closed_loop(rec, "desk", desk, trajectory.tilted_circle("scurve", desk, radius=0.02))
     (out / "desk.toml").write_text(hexapod.Machine.example_toml("desk"))
     (out / "desk.json").write_text(json.dumps(desk.to_dict(), indent=1))
+    (out / "desk_mm.json").write_text(json.dumps(desk.to_dict(units="mm"), indent=1))
     # A kinematics-only machine from arrays: the desk's geometry, Z up, roll-pitch-yaw.
     lo, hi = desk.stroke
     arrays = hexapod.Machine.from_dict(

@@ -469,7 +469,7 @@ HexaStatus hexa_machine_from_arrays_ex(const double *base,
 // has there (`platform.mass: must be > 0, got -1`, `actuator.resistance`, ...).
 //
 // # Safety
-// `m` is a live handle; each table is NULL or readable; `out` is writable.
+// `m` is a live handle; each table is NULL or valid for reads and aligned; `out` is writable.
 HexaStatus hexa_machine_with_tables(const HexaMachine *m,
                                     const HexaMass *mass,
                                     const HexaActuator *actuator,

@@ -335,7 +335,7 @@ const _: () = assert!(
 /// has there (`platform.mass: must be > 0, got -1`, `actuator.resistance`, ...).
 ///
 /// # Safety
-/// `m` is a live handle; each table is NULL or readable; `out` is writable.
+/// `m` is a live handle; each table is NULL or valid for reads and aligned; `out` is writable.
 #[no_mangle]
 pub unsafe extern "C" fn hexa_machine_with_tables(
     m: *const HexaMachine,
@@ -397,7 +397,8 @@ pub unsafe extern "C" fn hexa_machine_with_tables(
                 max_iterations: f.max_iterations,
             });
         }
-        let made = file.to_machine()?;
+        // The file is SI whatever `m`'s unit (which the new machine keeps).
+        let made = file.to_machine_si()?;
         // SAFETY: `out` checked non-null above.
         unsafe { give(out, made) };
         Ok(())

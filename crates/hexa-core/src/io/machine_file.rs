@@ -419,6 +419,13 @@ impl MachineFile {
         }
     }
 
+    /// The machine of a file whose lengths are already in metres, as
+    /// [`MachineFile::from_machine_si`] writes them, whatever its `units` (which the machine
+    /// keeps as its file unit): the way to edit a machine's tables without converting twice.
+    pub fn to_machine_si(&self) -> Result<Machine> {
+        self.build()
+    }
+
     /// [`MachineFile::to_machine`] of a file whose lengths are already in metres.
     fn build(&self) -> Result<Machine> {
         let platform_points = six_points("platform.points", &self.platform.points)?;

@@ -1,14 +1,16 @@
 //! `sin` and `cos` of one angle together, as the orientation kernels need them on every pose.
 //!
 //! This is musl's `sincos` (the `libm` crate's port of it, whose bits it reproduces for every
-//! input: the tests compare the two), laid out so that the common case inlines into its
-//! caller: an angle below `2^20 π/2` in magnitude is reduced by the Cody–Waite steps of musl's
-//! `__rem_pio2` (two or three parts of π/2, each product exact) and evaluated by musl's
+//! input: the tests compare the two on each branch and at each threshold), laid out so that
+//! the common case inlines into its caller: an angle below `2^20 π/2` in magnitude is reduced
+//! as musl's `__rem_pio2` reduces it (one step for the first four multiples of π/2, two or
+//! three Cody–Waite steps otherwise, each product exact) and evaluated by musl's
 //! `__sin`/`__cos` kernels, error below 1 ulp; anything larger, and ±∞ and NaN, goes to
-//! `libm::sincos` itself. Against glibc's correctly rounded `sincos`, which `f64::sin_cos`
-//! calls on Linux, it differs in the last bit now and then (at most 1 ulp, and the tests bound
-//! it there) and costs a third as many instructions; and it gives the same bits on every
-//! platform and with or without `std`, which the platform's libm does not promise.
+//! `libm::sincos` itself. Against glibc's `sincos`, which `f64::sin_cos` calls on Linux, it
+//! differs in the last bit now and then (at most 1 ulp, and the tests bound it there) and
+//! costs a third as many instructions; and it gives the same bits on every platform with SSE2
+//! (or any IEEE double arithmetic without excess precision) and with or without `std`, which
+//! the platform's libm does not promise.
 
 // musl's constants as musl writes them, 21 digits that round to the doubles it means.
 #![allow(clippy::excessive_precision)]
@@ -79,8 +81,8 @@ fn high_word(x: f64) -> u32 {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let ix = high_word(x);
     if ix <= 0x3fe9_21fb {
-        // |x| ≲ π/4. Below 2^-27 the kernels return (x, 1) to rounding, as musl's shortcut does.
-        if ix < 0x3e40_0000 {
+        // |x| ≲ π/4; below 2^-27 √2, musl's shortcut.
+        if ix < 0x3e46_a09e {
             return (x, 1.0);
         }
         return (k_sin(x, 0.0, false), k_cos(x, 0.0));
@@ -89,6 +91,60 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if ix >= 0x4139_21fb {
         return libm::sincos(x);
     }
+    let (n, y0, y1) = small_multiple(x, ix).unwrap_or_else(|| medium(x, ix));
+    let (s, c) = (k_sin(y0, y1, true), k_cos(y0, y1));
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// musl's `__rem_pio2` below `9π/4`: `x − kπ/2` for the `k` its high word gives (one round,
+/// 85 bits), except near `π/2`, `π`, `3π/2` and `2π`, where cancellation needs the medium case.
+#[inline(always)]
+fn small_multiple(x: f64, ix: u32) -> Option<(i32, f64, f64)> {
+    let k = if ix <= 0x400f_6a7a {
+        if ix & 0xfffff == 0x921fb {
+            return None;
+        }
+        if ix <= 0x4002_d97c {
+            1
+        } else {
+            2
+        }
+    } else if ix <= 0x401c_463b {
+        if ix <= 0x4015_fdbc {
+            if ix == 0x4012_d97c {
+                return None;
+            }
+            3
+        } else {
+            if ix == 0x4019_21fb {
+                return None;
+            }
+            4
+        }
+    } else {
+        return None;
+    };
+    let kf = f64::from(k);
+    Some(if x.is_sign_positive() {
+        let z = x - kf * PIO2_1;
+        let y0 = z - kf * PIO2_1T;
+        (k, y0, (z - y0) - kf * PIO2_1T)
+    } else {
+        let z = x + kf * PIO2_1;
+        let y0 = z + kf * PIO2_1T;
+        (-k, y0, (z - y0) + kf * PIO2_1T)
+    })
+}
+
+/// musl's `__rem_pio2` medium case (`|x| < 2^20 π/2`): `n = rint(x 2/π)` and `x − n π/2` in two
+/// or three Cody–Waite steps, as `(n, head, tail)`.
+#[inline(always)]
+fn medium(x: f64, ix: u32) -> (i32, f64, f64) {
     let f_n = x * INV_PIO2 + TOINT - TOINT;
     let n = f_n as i32;
     let mut r = x - f_n * PIO2_1;
@@ -114,13 +170,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         }
     }
     let y1 = (r - y0) - w;
-    let (s, c) = (k_sin(y0, y1, true), k_cos(y0, y1));
-    match n & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    (n, y0, y1)
 }
 
 #[cfg(test)]
@@ -172,6 +222,54 @@ mod tests {
                 same_bits(f64::from_bits((x.to_bits() as i64 + d) as u64));
             }
         }
+        // Both sides of every high-word threshold of musl's sincos and __rem_pio2, both signs:
+        // the branches differ in the reduced argument's last bits, so a wrong branch shows.
+        let d = Uniform::new(0u32, u32::MAX).unwrap();
+        for hi in [
+            0x3e46_a09e_u32,
+            0x3fe9_21fb,
+            0x3ff9_21fb,
+            0x4002_d97c,
+            0x4009_21fb,
+            0x400f_6a7a,
+            0x4012_d97c,
+            0x4015_fdbc,
+            0x4019_21fb,
+            0x401c_463b,
+            0x4139_21fb,
+        ] {
+            for h in [hi - 1, hi, hi + 1] {
+                for low in [0, 1, u32::MAX - 1, u32::MAX]
+                    .into_iter()
+                    .chain((0..2000).map(|_| d.sample(&mut rng)))
+                {
+                    let x = f64::from_bits((u64::from(h) << 32) | u64::from(low));
+                    same_bits(x);
+                    same_bits(-x);
+                }
+            }
+        }
+        // Just above kπ/4 for k = 3, 5, 7, 9, where the high word still says k − 1 halves of
+        // π/2 but rint(x 2/π) says k + 1.
+        for k in [3.0, 5.0, 7.0, 9.0] {
+            let x0 = k * core::f64::consts::FRAC_PI_4;
+            for j in 0..20_000i64 {
+                let x = f64::from_bits((x0.to_bits() as i64 + j * 100) as u64);
+                same_bits(x);
+                same_bits(-x);
+            }
+        }
+        // Within 2^-17 |x| of a multiple of π/2, where the second round is taken or not.
+        for k in 1..=8 {
+            let x0 = f64::from(k) * core::f64::consts::FRAC_PI_2;
+            for j in -400..=400 {
+                let x = x0 * (1.0 + f64::from(j) * 2f64.powi(-25));
+                same_bits(x);
+                same_bits(-x);
+            }
+        }
+        same_bits(3.141_591_678_988_775_4);
+        same_bits(2.356_194_619_133_212);
         for x in [
             0.0,
             -0.0,

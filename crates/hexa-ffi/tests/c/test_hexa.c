@@ -568,6 +568,36 @@ int main(int argc, char **argv) {
     check_dynamics(full, "desk");
     check_controllers(full, "desk");
     hexa_machine_free(full);
+    /* A machine whose file is in mm: NULL tables keep its own, SI tables are SI, and
+     * nothing is scaled twice. */
+    HexaMachine *mm = from_file("desk_mm.json"), *kept = NULL, *mm_tables = NULL;
+    check_kinematics(mm, "desk");
+    ok(hexa_machine_with_tables(mm, NULL, NULL, NULL, &kept), "mm machine, no tables");
+    if (!kept) return 2;
+    check_kinematics(kept, "desk");
+    check_dynamics(kept, "desk");
+    ok(hexa_machine_with_tables(mm, &mass, &act, &fr, &mm_tables), "mm machine, SI tables");
+    if (!mm_tables) return 2;
+    check_dynamics(mm_tables, "desk");
+    hexa_machine_free(kept);
+    hexa_machine_free(mm_tables);
+    hexa_machine_free(mm);
+    /* The amplifier's limits reach the machine when they are not 0. */
+    HexaActuator limited = act;
+    limited.voltage_max = 24.0;
+    limited.current_max = 3.5;
+    HexaMachine *lim = NULL;
+    ok(hexa_machine_with_tables(a, &mass, &limited, NULL, &lim), "limited amplifier");
+    if (!lim) return 2;
+    char toml[8192];
+    ok(hexa_machine_to_toml(lim, toml, sizeof toml, NULL), "to_toml of the limited machine");
+    checks++;
+    if (!strstr(toml, "voltage_max = 24.0") || !strstr(toml, "current_max = 3.5") ||
+        strstr(toml, "[friction]")) {
+        printf("FAIL the limited machine's file:\n%s\n", toml);
+        failures++;
+    }
+    hexa_machine_free(lim);
     /* Tables one at a time: each adds what it is needed for, and nothing else. */
     HexaMachine *massed = NULL, *none = NULL;
     ok(hexa_machine_with_tables(a, &mass, NULL, NULL, &massed), "mass only");
