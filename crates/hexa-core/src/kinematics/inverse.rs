@@ -28,7 +28,12 @@ pub const MIN_STRUT_LENGTH: f64 = 1e-9;
 /// `‖L_i‖` (eq. 8), refused when too short for `n_i` to exist or overflowed.
 #[inline]
 fn checked_length(strut: usize, big_l: &Vector3) -> Result<f64> {
-    let li = big_l.norm();
+    check_length(strut, big_l.norm())
+}
+
+/// Refuses a strut length `li` too short for `n_i` to exist, or overflowed.
+#[inline]
+fn check_length(strut: usize, li: f64) -> Result<f64> {
     if !(li >= MIN_STRUT_LENGTH) {
         return Err(HexaError::DegenerateStrut {
             strut,
@@ -428,21 +433,10 @@ fn unchecked_lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
     Ok(l)
 }
 
-/// The checks of [`checked_length`] on each strut in turn.
+/// [`check_length`] on each strut in turn.
 fn check_lengths(l: &Lengths) -> Result<()> {
     for (strut, &li) in l.iter().enumerate() {
-        if !(li >= MIN_STRUT_LENGTH) {
-            return Err(HexaError::DegenerateStrut {
-                strut,
-                length: li,
-                threshold: MIN_STRUT_LENGTH,
-            });
-        }
-        if !li.is_finite() {
-            return Err(HexaError::NonFiniteResult {
-                what: "strut length",
-            });
-        }
+        check_length(strut, li)?;
     }
     Ok(())
 }
