@@ -8,7 +8,8 @@ use crate::kinematics::assembly::finish;
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 use crate::model::machine::{
-    Actuator, Friction, HomeMode, JointCode, LengthUnit, Limits, Machine, MassProperties, StrutPart,
+    Actuator, Friction, HomeMode, JointCode, LengthUnit, Limits, Machine, MassProperties,
+    StrutLanes, StrutPart,
 };
 use crate::model::rules::field_err;
 
@@ -516,6 +517,7 @@ impl MachineFile {
             gravity: Vector3::from(self.gravity),
             home: self.home.map(Pose6::from).unwrap_or_else(Pose6::zeros),
             home_given: self.home.is_some(),
+            lanes: StrutLanes::new(&platform_points, &base_points),
             platform_points,
             base_points,
             joints,

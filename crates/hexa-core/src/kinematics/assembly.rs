@@ -11,7 +11,7 @@ use crate::error::{HexaError, Result};
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{Matrix3, Pose6, Vector3, N_STRUTS};
 use crate::model::machine::{
-    Actuator, Friction, HomeMode, JointCode, Machine, MassProperties, StrutPart,
+    Actuator, Friction, HomeMode, JointCode, Machine, MassProperties, StrutLanes, StrutPart,
     INGERSOLL_BASE_POINTS, INGERSOLL_HOME, INGERSOLL_PLATFORM_POINTS,
 };
 use crate::model::rules::{
@@ -303,6 +303,7 @@ impl Machine {
             gravity: Vector3::new(0.0, -9.81, 0.0),
             home: INGERSOLL_HOME,
             home_given: true,
+            lanes: StrutLanes::new(&platform_points, &base_points),
             platform_points,
             base_points,
             joints: [joints; N_STRUTS],

@@ -16,7 +16,7 @@
 )]
 
 use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
-use crate::math::rotation::EulerSequence;
+use crate::math::rotation::{EulerSequence, RotationKernel, WithRotation};
 use crate::math::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::Machine;
 use alloc::format;
@@ -381,15 +381,17 @@ impl Accels {
 /// assert!((l[0] - 3.0508).abs() < 1e-4); // eq. 31
 /// ```
 pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let l = unchecked_lengths(m, q)?;
-    // One test for the common case; the slow path finds the first failure, as reported.
-    let (lo, hi) = (
+    let l = unchecked_lengths(m, q);
+    // One test for the common case (a non-finite `q` fails it too); the slow path finds the
+    // first failure, as reported.
+    if all_within(
+        &l,
         MIN_STRUT_LENGTH.max(m.length_min),
         m.length_max.min(f64::MAX),
-    );
-    if l.iter().fold(true, |ok, &li| ok & (li >= lo) & (li <= hi)) {
+    ) {
         return Ok(l);
     }
+    check_finite("q", q)?;
     check_lengths(&l)?;
     m.check_stroke(&l)?;
     Ok(l)
@@ -398,39 +400,78 @@ pub fn ik(m: &Machine, q: &Pose6) -> Result<Lengths> {
 /// Strut lengths at `q` (eqs. 6–8) without the stroke check and without the directions and
 /// Jacobian that [`Pose::new`] also computes: the servo-loop path.
 pub fn lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    let l = unchecked_lengths(m, q)?;
+    let l = unchecked_lengths(m, q);
+    if all_within(&l, MIN_STRUT_LENGTH, f64::MAX) {
+        return Ok(l);
+    }
+    check_finite("q", q)?;
     check_lengths(&l)?;
     Ok(l)
 }
 
-/// `‖x + R ᴾa_i − b_i‖` (eqs. 6–8) for the six struts, two to an SSE2 register (the same
-/// operations in the same order as nalgebra's `‖x + R p − b‖`, so the same bits), unchecked.
+/// `‖x + R ᴾa_i − b_i‖` (eqs. 6–8) for the six struts, unchecked: NaN or ∞ where `q` is not
+/// finite (a NaN angle gives a NaN rotation, and every strut has it), which the callers'
+/// length test catches, so that they check `q` only once it has failed.
 #[inline(always)]
-fn unchecked_lengths(m: &Machine, q: &Pose6) -> Result<Lengths> {
-    check_finite("q", q)?;
-    let rot = m.orientation.rotation(&angles_of(q));
-    let (x, y, z) = (f64x2::splat(q[0]), f64x2::splat(q[1]), f64x2::splat(q[2]));
-    let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
-        rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
-    ]
-    .map(f64x2::splat);
-    let mut l = Lengths::zeros();
-    let struts = m
-        .platform_points
-        .chunks_exact(2)
-        .zip(m.base_points.chunks_exact(2));
-    for (out, (p, b)) in l.as_mut_slice().chunks_exact_mut(2).zip(struts) {
-        let lanes = |v: &[Vector3], k: usize| {
-            let e = |j: usize| v.get(j).map_or(f64::NAN, |v| v[k]);
-            f64x2::new([e(0), e(1)])
-        };
-        let (px, py, pz) = (lanes(p, 0), lanes(p, 1), lanes(p, 2));
-        let dx = (x + (r00 * px + r01 * py + r02 * pz)) - lanes(b, 0);
-        let dy = (y + (r10 * px + r11 * py + r12 * pz)) - lanes(b, 1);
-        let dz = (z + (r20 * px + r21 * py + r22 * pz)) - lanes(b, 2);
-        out.copy_from_slice(&(dx * dx + dy * dy + dz * dz).sqrt().to_array());
+fn unchecked_lengths(m: &Machine, q: &Pose6) -> Lengths {
+    m.orientation.dispatch(LengthsAt { m, q })
+}
+
+/// [`unchecked_lengths`] with the machine's rotation kernel inlined.
+struct LengthsAt<'a> {
+    m: &'a Machine,
+    q: &'a Pose6,
+}
+
+impl WithRotation for LengthsAt<'_> {
+    type Output = Lengths;
+
+    /// Two struts to an SSE2 register, with the same operations in the same order as
+    /// nalgebra's `‖x + R p − b‖`, so the same bits.
+    #[inline(always)]
+    fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Lengths {
+        let (m, q) = (self.m, self.q);
+        let rot = R::rotation(seq, &angles_of(q));
+        let (x, y, z) = (f64x2::splat(q[0]), f64x2::splat(q[1]), f64x2::splat(q[2]));
+        let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
+            rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
+        ]
+        .map(f64x2::splat);
+        let mut l = Lengths::zeros();
+        let lanes = &m.lanes;
+        for (out, (p, b)) in l
+            .as_mut_slice()
+            .chunks_exact_mut(2)
+            .zip(lanes.platform.iter().zip(&lanes.base))
+        {
+            let ([px, py, pz], [bx, by, bz]) = (*p, *b);
+            let dx = (x + (r00 * px + r01 * py + r02 * pz)) - bx;
+            let dy = (y + (r10 * px + r11 * py + r12 * pz)) - by;
+            let dz = (z + (r20 * px + r21 * py + r22 * pz)) - bz;
+            out.copy_from_slice(&(dx * dx + dy * dy + dz * dz).sqrt().to_array());
+        }
+        l
     }
-    Ok(l)
+}
+
+/// Whether every length lies in `[lo, hi]` (false for NaN): two struts to a comparison, one
+/// branch.
+#[inline(always)]
+fn all_within(l: &Lengths, lo: f64, hi: f64) -> bool {
+    let (lo, hi) = (f64x2::splat(lo), f64x2::splat(hi));
+    let within = l
+        .as_slice()
+        .chunks_exact(2)
+        .map(|p| {
+            f64x2::new([
+                p.first().copied().unwrap_or(f64::NAN),
+                p.last().copied().unwrap_or(f64::NAN),
+            ])
+        })
+        .fold(f64x2::splat(f64::from_bits(u64::MAX)), |ok, p| {
+            ok & p.simd_ge(lo) & p.simd_le(hi)
+        });
+    within.all()
 }
 
 /// [`check_length`] on each strut in turn.
@@ -590,9 +631,11 @@ mod tests {
         fn simd_lengths_are_nalgebras_bits(
             x in -1.0..1.0f64, y in -0.5..1.5f64, z in -1.0..1.0f64,
             a in -4.0..4.0f64, b in -4.0..4.0f64, c in -4.0..4.0f64,
-            j in 0usize..3,
+            j in 0usize..3, k in 0usize..24,
         ) {
-            let m = Machine::ingersoll([JointCode::SS, JointCode::US, JointCode::SU][j]);
+            // Every sequence: each has its own inlined copy of the struts' code.
+            let mut m = Machine::ingersoll([JointCode::SS, JointCode::US, JointCode::SU][j]);
+            m.orientation = EulerSequence::parse(crate::math::rotation::ALL_SEQUENCES[k]).unwrap();
             let q = Pose6::new(x, y, z, a, b, c);
             let rot = m.orientation.rotation(&angles_of(&q));
             let o = Vector3::new(x, y, z);
@@ -600,12 +643,14 @@ mod tests {
             for ((p, bp), w) in m.platform_points.iter().zip(&m.base_points).zip(want.iter_mut()) {
                 *w = (o + rot * *p - *bp).norm();
             }
-            let l = unchecked_lengths(&m, &q).unwrap();
+            let l = unchecked_lengths(&m, &q);
             for i in 0..N_STRUTS {
                 prop_assert_eq!(l[i].to_bits(), want[i].to_bits(), "strut {}", i);
             }
             let slow = check_lengths(&want).and_then(|()| m.check_stroke(&want)).map(|()| want);
             prop_assert_eq!(format!("{:?}", ik(&m, &q)), format!("{slow:?}"));
+            let slow = check_lengths(&want).map(|()| want);
+            prop_assert_eq!(format!("{:?}", lengths(&m, &q)), format!("{slow:?}"));
         }
     }
 
@@ -636,6 +681,31 @@ mod tests {
             Pose::new(&m, &q0),
             Err(HexaError::DegenerateStrut { strut: 0, .. })
         ));
+    }
+
+    /// `ik` and `lengths` check `q` only once the lengths fail their test: a non-finite entry
+    /// must fail it in every sequence's copy of the code, and be named as before.
+    #[test]
+    fn ik_names_a_non_finite_q_in_every_sequence() {
+        for s in crate::math::rotation::ALL_SEQUENCES {
+            let mut m = Machine::ingersoll(JointCode::US);
+            m.orientation = EulerSequence::parse(s).unwrap();
+            for k in 0..6 {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut q = home();
+                    q[k] = bad;
+                    for r in [ik(&m, &q), lengths(&m, &q)] {
+                        assert!(
+                            matches!(
+                                r,
+                                Err(HexaError::NonFinite { argument: "q", index, .. }) if index == k
+                            ),
+                            "{s} q[{k}] = {bad}: {r:?}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     fn pose_strategy() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {

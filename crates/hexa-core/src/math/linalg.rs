@@ -7,6 +7,7 @@
 
 use crate::error::{HexaError, Result};
 use crate::math::types::{Matrix6, Vector6};
+use wide::f64x2;
 
 /// Smallest accepted ratio `min |U_ii| / max |U_ii|` of the LU pivots (partial pivoting)
 /// before a 6×6 system is called singular. It is a cheap proxy for the reciprocal condition
@@ -49,6 +50,26 @@ pub fn determinant6(a: &Matrix6) -> f64 {
         };
     }
     diagonal(&f.lu).iter().fold(f.parity, |d, &u| d * u)
+}
+
+/// The lanes of a row's three pairs right of column `K` (all ones) and up to it (zero).
+#[inline(always)]
+fn right_of<const K: usize>() -> [f64x2; 3] {
+    let lane = |c: usize| f64::from_bits(if c > K { u64::MAX } else { 0 });
+    core::array::from_fn(|j| f64x2::new([lane(2 * j), lane(2 * j + 1)]))
+}
+
+/// Pair `j` of three (NaN out of range, which no caller makes).
+#[inline(always)]
+fn pick(p: &[f64x2; 3], j: usize) -> f64x2 {
+    p.get(j).copied().unwrap_or(f64x2::splat(f64::NAN))
+}
+
+/// A row as three SSE2 pairs.
+#[inline(always)]
+fn pairs(row: &[f64; 6]) -> [f64x2; 3] {
+    let [a, b, c, d, e, f] = *row;
+    [f64x2::new([a, b]), f64x2::new([c, d]), f64x2::new([e, f])]
 }
 
 /// The diagonal of a row-major 6×6.
@@ -103,58 +124,72 @@ pub fn sign(x: f64) -> f64 {
 impl Lu {
     fn new(a: &Matrix6) -> Self {
         // Row-major: the columns of aᵀ.
-        let mut lu: [[f64; 6]; 6] = a.transpose().into();
-        let mut perm = [0, 1, 2, 3, 4, 5];
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        let mut parity = 1.0;
-        for k in 0..6 {
-            // The first row at or below k with the largest |entry| in column k.
-            let mut p = k;
-            let mut largest = lu.get(k).map_or(f64::NAN, |row| entry(row, k)).abs();
-            for (r, row) in lu.iter().enumerate().skip(k + 1) {
-                let x = entry(row, k).abs();
-                if x > largest {
-                    (p, largest) = (r, x);
-                }
-            }
-            if p != k {
-                parity = -parity;
-            }
-            swap_down(&mut lu, k, p);
-            swap_down(&mut perm, k, p);
-            let pivot_row = lu.get(k).copied().unwrap_or([f64::NAN; 6]);
-            let pivot = entry(&pivot_row, k);
-            lo = lo.min(pivot.abs());
-            hi = hi.max(pivot.abs());
-            if pivot == 0.0 || !pivot.is_finite() {
-                lo = 0.0;
-                break;
-            }
-            let inv = 1.0 / pivot;
-            // Fixed trip counts (with a test inside) let the compiler unroll the loops; the
-            // skipped entries cost nothing measurable. Column k comes first in a row: the
-            // multiplier, then the entries right of it.
-            for (r, row) in lu.iter_mut().enumerate() {
-                if r > k {
-                    let mut f = 0.0;
-                    for (c, (x, &u)) in row.iter_mut().zip(&pivot_row).enumerate() {
-                        if c == k {
-                            f = *x * inv;
-                            *x = f;
-                        } else if c > k {
-                            *x -= f * u;
-                        }
-                    }
-                }
+        let mut f = Lu {
+            lu: a.transpose().into(),
+            perm: [0, 1, 2, 3, 4, 5],
+            lo: f64::INFINITY,
+            hi: 0.0,
+            parity: 1.0,
+        };
+        // One step per column, each with its column as a constant, so that every loop has
+        // fixed bounds and unrolls to the entries it updates (the elimination touches 70
+        // entries; a loop over all 36 with a test inside costs as much again in the tests).
+        let _ = f.step::<0>()
+            && f.step::<1>()
+            && f.step::<2>()
+            && f.step::<3>()
+            && f.step::<4>()
+            && f.step::<5>();
+        f
+    }
+
+    /// Elimination step `K`: the pivot row, then column `K` eliminated below it. False (and
+    /// `lo` = 0) when the pivot is zero or not finite, where the elimination stops.
+    #[inline(always)]
+    fn step<const K: usize>(&mut self) -> bool {
+        let lu = &mut self.lu;
+        // The first row at or below K with the largest |entry| in column K.
+        let mut p = K;
+        let mut largest = lu.get(K).map_or(f64::NAN, |row| entry(row, K)).abs();
+        for (r, row) in lu.iter().enumerate().skip(K + 1) {
+            let x = entry(row, K).abs();
+            if x > largest {
+                (p, largest) = (r, x);
             }
         }
-        Lu {
-            lu,
-            perm,
-            lo,
-            hi,
-            parity,
+        if p != K {
+            self.parity = -self.parity;
         }
+        swap_down(lu, K, p);
+        swap_down(&mut self.perm, K, p);
+        let pivot_row = lu.get(K).copied().unwrap_or([f64::NAN; 6]);
+        let pivot = entry(&pivot_row, K);
+        self.lo = self.lo.min(pivot.abs());
+        self.hi = self.hi.max(pivot.abs());
+        if pivot == 0.0 || !pivot.is_finite() {
+            self.lo = 0.0;
+            return false;
+        }
+        let inv = 1.0 / pivot;
+        // Each row below as three SSE2 pairs: `x − f u` right of column K, the same operations
+        // as entry by entry, and the row as it was up to K (the multipliers stored there),
+        // chosen by a mask that is a constant, so that the pairs wholly on one side cost
+        // nothing more; then column K set to the row's multiplier.
+        let (u, right) = (pairs(&pivot_row), right_of::<K>());
+        for row in lu.iter_mut().skip(K + 1) {
+            let f = entry(row, K) * inv;
+            let fs = f64x2::splat(f);
+            let x = pairs(row);
+            let [a, b, c] = core::array::from_fn(|j| {
+                let (xj, uj, mj) = (pick(&x, j), pick(&u, j), pick(&right, j));
+                mj.bitselect(xj - fs * uj, xj).to_array()
+            });
+            *row = [a[0], a[1], b[0], b[1], c[0], c[1]];
+            if let Some(x) = row.get_mut(K) {
+                *x = f;
+            }
+        }
+        true
     }
 }
 
@@ -267,6 +302,89 @@ mod tests {
             prop_assert!((m * x - b).amax() < 1e-13);
             let xm = f.solve_matrix(&Matrix6::identity());
             prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-13);
+        }
+    }
+
+    /// The elimination entry by entry, as a textbook writes it (and as `Lu::new` was written
+    /// before its steps were unrolled and paired).
+    fn textbook_lu(a: &Matrix6) -> Lu {
+        let mut lu: [[f64; 6]; 6] = a.transpose().into();
+        let (mut perm, mut lo, mut hi, mut parity) =
+            ([0, 1, 2, 3, 4, 5], f64::INFINITY, 0.0f64, 1.0);
+        for k in 0..6 {
+            let mut p = k;
+            for r in k + 1..6 {
+                if lu[r][k].abs() > lu[p][k].abs() {
+                    p = r;
+                }
+            }
+            if p != k {
+                parity = -parity;
+                lu.swap(k, p);
+                perm.swap(k, p);
+            }
+            let pivot = lu[k][k];
+            lo = lo.min(pivot.abs());
+            hi = hi.max(pivot.abs());
+            if pivot == 0.0 || !pivot.is_finite() {
+                lo = 0.0;
+                break;
+            }
+            let inv = 1.0 / pivot;
+            for r in k + 1..6 {
+                let f = lu[r][k] * inv;
+                lu[r][k] = f;
+                for c in k + 1..6 {
+                    lu[r][c] -= f * lu[k][c];
+                }
+            }
+        }
+        Lu {
+            lu,
+            perm,
+            lo,
+            hi,
+            parity,
+        }
+    }
+
+    fn same_factors(a: &Matrix6) -> core::result::Result<(), TestCaseError> {
+        let (f, t) = (Lu::new(a), textbook_lu(a));
+        let bits = |l: &Lu| l.lu.map(|row| row.map(f64::to_bits));
+        prop_assert_eq!(bits(&f), bits(&t), "{}", a);
+        prop_assert_eq!(f.perm, t.perm);
+        prop_assert_eq!(
+            (f.lo.to_bits(), f.hi.to_bits(), f.parity.to_bits()),
+            (t.lo.to_bits(), t.hi.to_bits(), t.parity.to_bits())
+        );
+        Ok(())
+    }
+
+    proptest! {
+        /// The same bits as the textbook elimination, on generic matrices, on matrices with
+        /// exact zeros of both signs (an exactly singular one among them, whose elimination
+        /// stops), and with a NaN or an infinity somewhere.
+        #[test]
+        fn factors_are_the_textbook_eliminations_bits(
+            a in prop::array::uniform32(-1.0..1.0f64),
+            zeros in prop::array::uniform12(0usize..36),
+            special in 0usize..4, at in 0usize..36,
+        ) {
+            let m = Matrix6::from_fn(|r, c| a[(r * 6 + c) % 32]);
+            same_factors(&m)?;
+            let mut z = m;
+            for (k, &i) in zeros.iter().enumerate() {
+                z[(i / 6, i % 6)] = if k % 2 == 0 { 0.0 } else { -0.0 };
+            }
+            same_factors(&z)?;
+            let mut rank_deficient = m;
+            let (r0, r1) = (at / 6, (at / 6 + 1) % 6);
+            let row = rank_deficient.row(r0).into_owned();
+            rank_deficient.set_row(r1, &(row * 2.0));
+            same_factors(&rank_deficient)?;
+            let mut s = m;
+            s[(at / 6, at % 6)] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e308][special];
+            same_factors(&s)?;
         }
     }
 

@@ -15,7 +15,7 @@ use core::f64::consts::PI;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::math::trig::sin_cos;
+use crate::math::trig::{sin_cos, sin_cos_pair};
 use crate::math::types::{Matrix3, Vector3};
 
 /// An Euler-angle convention for `q[3..6]`: three rotation axes and whether they are the
@@ -71,15 +71,51 @@ fn turn_columns(m: &mut Matrix3, axis: usize, s: f64, c: f64) {
 fn kernel<const I: usize, const J: usize, const K: usize>(
     e: &Vector3,
 ) -> (Matrix3, Vector3, Vector3) {
-    let (s0, c0) = sin_cos(e.x);
+    let [(s0, c0), (s2, c2)] = sin_cos_pair(e.x, e.z);
     let (s1, c1) = sin_cos(e.y);
-    let (s2, c2) = sin_cos(e.z);
     let mut rot = axis_rotation(I, s0, c0);
     let t1 = rot.column(J).into_owned();
     turn_columns(&mut rot, J, s1, c1);
     let t2 = rot.column(K).into_owned();
     turn_columns(&mut rot, K, s2, c2);
     (rot, t1, t2)
+}
+
+/// The rotation of one axis triple, as a type, for [`EulerSequence::dispatch`].
+pub trait RotationKernel {
+    /// `W_R_P` for the angles `a = q[3..6]` of `seq`, whose axes are this kernel's.
+    fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3;
+}
+
+/// The kernel of the intrinsic axes `I, J, K`.
+#[derive(Debug, Clone, Copy)]
+pub struct Axes<const I: usize, const J: usize, const K: usize>;
+
+impl<const I: usize, const J: usize, const K: usize> RotationKernel for Axes<I, J, K> {
+    #[inline(always)]
+    fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3 {
+        kernel::<I, J, K>(&seq.intrinsic(a)).0
+    }
+}
+
+/// A computation that uses a rotation, run by [`EulerSequence::dispatch`] with the kernel of
+/// the machine's sequence.
+pub trait WithRotation {
+    /// What the computation returns.
+    type Output;
+    /// Runs the computation with kernel `R` (the kernel of `seq`).
+    fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Self::Output;
+}
+
+/// [`EulerSequence::rotation`] as a [`WithRotation`] task.
+struct RotationOf<'a>(&'a Vector3);
+
+impl WithRotation for RotationOf<'_> {
+    type Output = Matrix3;
+    #[inline(always)]
+    fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Matrix3 {
+        R::rotation(seq, self.0)
+    }
 }
 
 /// Entry `(r, c)` of `m`, NaN out of range (no caller makes such an index; a NaN would show it).
@@ -177,23 +213,32 @@ impl EulerSequence {
     /// // At the paper's home the platform z axis points up, along world +Y.
     /// assert!((r.column(2) - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
     /// ```
-    #[inline]
+    // Out of line: inlined, its twelve kernels cost forward kinematics 1 % more instructions
+    // (spills); the servo-loop `ik` inlines one kernel through `dispatch` instead.
+    #[inline(never)]
     pub fn rotation(&self, a: &Vector3) -> Matrix3 {
-        let e = self.intrinsic(a);
-        // The kernels of `rotation_and_rate_map`, whose `T` columns are dropped unbuilt here.
+        self.dispatch(RotationOf(a))
+    }
+
+    /// Runs `task` with the kernel of this sequence's axes, chosen by one dispatch, so that
+    /// a caller on the servo-loop path gets its own copy of its whole computation per
+    /// sequence, with the rotation inlined into it: `ik`'s struts after an out-of-line
+    /// rotation cost 40 % more time for 10 % fewer instructions (BENCHMARKS.md).
+    #[inline(always)]
+    pub fn dispatch<T: WithRotation>(&self, task: T) -> T::Output {
         match self.axes {
-            [0, 1, 2] => kernel::<0, 1, 2>(&e).0,
-            [0, 2, 1] => kernel::<0, 2, 1>(&e).0,
-            [1, 0, 2] => kernel::<1, 0, 2>(&e).0,
-            [1, 2, 0] => kernel::<1, 2, 0>(&e).0,
-            [2, 0, 1] => kernel::<2, 0, 1>(&e).0,
-            [2, 1, 0] => kernel::<2, 1, 0>(&e).0,
-            [0, 1, 0] => kernel::<0, 1, 0>(&e).0,
-            [0, 2, 0] => kernel::<0, 2, 0>(&e).0,
-            [1, 0, 1] => kernel::<1, 0, 1>(&e).0,
-            [1, 2, 1] => kernel::<1, 2, 1>(&e).0,
-            [2, 0, 2] => kernel::<2, 0, 2>(&e).0,
-            _ => kernel::<2, 1, 2>(&e).0,
+            [0, 1, 2] => task.run::<Axes<0, 1, 2>>(self),
+            [0, 2, 1] => task.run::<Axes<0, 2, 1>>(self),
+            [1, 0, 2] => task.run::<Axes<1, 0, 2>>(self),
+            [1, 2, 0] => task.run::<Axes<1, 2, 0>>(self),
+            [2, 0, 1] => task.run::<Axes<2, 0, 1>>(self),
+            [2, 1, 0] => task.run::<Axes<2, 1, 0>>(self),
+            [0, 1, 0] => task.run::<Axes<0, 1, 0>>(self),
+            [0, 2, 0] => task.run::<Axes<0, 2, 0>>(self),
+            [1, 0, 1] => task.run::<Axes<1, 0, 1>>(self),
+            [1, 2, 1] => task.run::<Axes<1, 2, 1>>(self),
+            [2, 0, 2] => task.run::<Axes<2, 0, 2>>(self),
+            _ => task.run::<Axes<2, 1, 2>>(self),
         }
     }
 

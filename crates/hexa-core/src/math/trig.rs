@@ -15,6 +15,9 @@
 // musl's constants as musl writes them, 21 digits that round to the doubles it means.
 #![allow(clippy::excessive_precision)]
 
+use core::ops::{Add, Mul, Sub};
+use wide::f64x2;
+
 const TOINT: f64 = 1.5 / f64::EPSILON;
 /// 2/π (musl's `invpio2`, the same double).
 const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
@@ -45,29 +48,51 @@ const C4: f64 = -2.755_731_435_139_066_330_35e-7;
 const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
+/// A double or two lanes of doubles, for the kernels: SSE2's packed operations round each
+/// lane as the scalar ones do, so both give the same bits.
+trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    fn splat(x: f64) -> Self;
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+}
+
+impl Lanes for f64x2 {
+    #[inline(always)]
+    fn splat(x: f64) -> f64x2 {
+        f64x2::splat(x)
+    }
+}
+
 /// musl's `__sin(x, y, iy)`: sin of `x + y` for `|x| ≤ π/4`, `y` the tail of a reduced angle.
 #[inline(always)]
-fn k_sin(x: f64, y: f64, has_tail: bool) -> f64 {
+fn k_sin<T: Lanes>(x: T, y: T, has_tail: bool) -> T {
+    let c = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
     let v = z * x;
     if has_tail {
-        x - ((z * (0.5 * y - v * r) - y) - v * S1)
+        x - ((z * (c(0.5) * y - v * r) - y) - v * c(S1))
     } else {
-        x + v * (S1 + z * r)
+        x + v * (c(S1) + z * r)
     }
 }
 
 /// musl's `__cos(x, y)`: cos of `x + y` for `|x| ≤ π/4`.
 #[inline(always)]
-fn k_cos(x: f64, y: f64) -> f64 {
+fn k_cos<T: Lanes>(x: T, y: T) -> T {
+    let c = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    let r = z * (c(C1) + z * (c(C2) + z * c(C3))) + w * w * (c(C4) + z * (c(C5) + z * c(C6)));
+    let hz = c(0.5) * z;
+    let w = c(1.0) - hz;
+    w + (((c(1.0) - w) - hz) + (z * r - x * y))
 }
 
 /// The high 32 bits of `x` without its sign, as musl compares them.
@@ -82,17 +107,57 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let ix = high_word(x);
     if ix <= 0x3fe9_21fb {
         // |x| ≲ π/4; below 2^-27 √2, musl's shortcut.
-        if ix < 0x3e46_a09e {
+        if ix < TINY {
             return (x, 1.0);
         }
         return (k_sin(x, 0.0, false), k_cos(x, 0.0));
     }
     // musl's medium case, |x| < 2^20 π/2; above it (and for ±∞, NaN) the full reduction.
-    if ix >= 0x4139_21fb {
+    if ix >= LARGE {
         return libm::sincos(x);
     }
-    let (n, y0, y1) = small_multiple(x, ix).unwrap_or_else(|| medium(x, ix));
-    let (s, c) = (k_sin(y0, y1, true), k_cos(y0, y1));
+    let (n, y0, y1) = reduced(x, ix);
+    quadrant(n, k_sin(y0, y1, true), k_cos(y0, y1))
+}
+
+/// [`sin_cos`] of `a` and of `b`, the same bits, in the two lanes of one SSE2 register when
+/// both take the same kernel (both below π/4, or both reduced: the orientation kernels'
+/// first and third angles, near 0 in most poses), one at a time otherwise.
+#[inline(always)]
+pub fn sin_cos_pair(a: f64, b: f64) -> [(f64, f64); 2] {
+    let (ia, ib) = (high_word(a), high_word(b));
+    let small = |ix: u32| (TINY..=0x3fe9_21fb).contains(&ix);
+    let reducible = |ix: u32| (0x3fe9_21fc..LARGE).contains(&ix);
+    if small(ia) && small(ib) {
+        let (x, zero) = (f64x2::new([a, b]), f64x2::ZERO);
+        let (s, c) = (k_sin(x, zero, false), k_cos(x, zero));
+        let ([sa, sb], [ca, cb]) = (s.to_array(), c.to_array());
+        return [(sa, ca), (sb, cb)];
+    }
+    if reducible(ia) && reducible(ib) {
+        let ((na, a0, a1), (nb, b0, b1)) = (reduced(a, ia), reduced(b, ib));
+        let (y0, y1) = (f64x2::new([a0, b0]), f64x2::new([a1, b1]));
+        let (s, c) = (k_sin(y0, y1, true), k_cos(y0, y1));
+        let ([sa, sb], [ca, cb]) = (s.to_array(), c.to_array());
+        return [quadrant(na, sa, ca), quadrant(nb, sb, cb)];
+    }
+    [sin_cos(a), sin_cos(b)]
+}
+
+/// Below this high word, musl's `sin x = x`, `cos x = 1`.
+const TINY: u32 = 0x3e46_a09e;
+/// From this high word on (`|x| ≥ 2^20 π/2`, ∞, NaN), `libm::sincos` itself.
+const LARGE: u32 = 0x4139_21fb;
+
+/// `x − n π/2` as `(n, head, tail)`, for `π/4 < |x| < 2^20 π/2` (`ix` its high word).
+#[inline(always)]
+fn reduced(x: f64, ix: u32) -> (i32, f64, f64) {
+    small_multiple(x, ix).unwrap_or_else(|| medium(x, ix))
+}
+
+/// `(sin, cos)` of `y + n π/2` from those of `y`.
+#[inline(always)]
+fn quadrant(n: i32, s: f64, c: f64) -> (f64, f64) {
     match n & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -285,6 +350,71 @@ mod tests {
         ] {
             same_bits(x);
             same_bits(-x);
+        }
+    }
+
+    /// Angles of every branch of [`sin_cos`] and both sides of its kernels' thresholds.
+    fn branch_samples(rng: &mut Xoshiro256PlusPlus) -> Vec<f64> {
+        let mut xs = vec![
+            0.0,
+            1e-10,
+            f64::from_bits(u64::from(TINY) << 32),
+            f64::from_bits((u64::from(TINY) << 32) - 1),
+            0.3,
+            core::f64::consts::FRAC_PI_4,
+            f64::from_bits(0x3fe9_21fb_ffff_ffff),
+            f64::from_bits(0x3fe9_21fc_0000_0000),
+            1.4,
+            core::f64::consts::FRAC_PI_2,
+            2.5,
+            core::f64::consts::PI,
+            4.0,
+            3.0 * core::f64::consts::FRAC_PI_2,
+            7.0,
+            100.0,
+            1e5,
+            f64::from_bits(u64::from(LARGE) << 32),
+            f64::from_bits((u64::from(LARGE) << 32) - 1),
+            1e7,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let d = Uniform::new(-12.0, 12.0).unwrap();
+        xs.extend((0..40).map(|_| d.sample(rng)));
+        let negated: Vec<f64> = xs.iter().map(|x| -x).collect();
+        xs.extend(negated);
+        xs
+    }
+
+    #[test]
+    fn pairs_are_the_bits_of_one_at_a_time() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(19);
+        let xs = branch_samples(&mut rng);
+        let same = |(s, c): (f64, f64), (s1, c1): (f64, f64)| {
+            (s.to_bits() == s1.to_bits() || (s.is_nan() && s1.is_nan()))
+                && (c.to_bits() == c1.to_bits() || (c.is_nan() && c1.is_nan()))
+        };
+        for &a in &xs {
+            for &b in &xs {
+                let [pa, pb] = sin_cos_pair(a, b);
+                assert!(
+                    same(pa, sin_cos(a)) && same(pb, sin_cos(b)),
+                    "({a:e}, {b:e})"
+                );
+            }
+        }
+        // Many pairs within each shared kernel, where a lane's last bit would differ.
+        for (lo, hi) in [(-0.785, 0.785), (-12.0, 12.0), (-1e5, 1e5)] {
+            let d = Uniform::new(lo, hi).unwrap();
+            for _ in 0..50_000 {
+                let (a, b) = (d.sample(&mut rng), d.sample(&mut rng));
+                let [pa, pb] = sin_cos_pair(a, b);
+                assert!(
+                    same(pa, sin_cos(a)) && same(pb, sin_cos(b)),
+                    "({a:e}, {b:e})"
+                );
+            }
         }
     }
 

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{HexaError, Result};
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{Lengths, Matrix3, PerStrut3, Pose6, Vector3, N_STRUTS};
+use wide::f64x2;
 
 /// Joint pair of one strut, *base end, platform end*.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -319,6 +320,32 @@ pub struct MassProperties {
 
 pub use crate::error::MASS_TABLES;
 
+/// The attachment points by coordinate, two struts to an SSE2 register (`[pair][x, y, z]`,
+/// the lanes struts `2·pair` and `2·pair + 1`), so that the servo-loop `ik` loads each
+/// coordinate of two struts at once instead of gathering it from two points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StrutLanes {
+    pub(crate) platform: [[f64x2; 3]; 3],
+    pub(crate) base: [[f64x2; 3]; 3],
+}
+
+impl StrutLanes {
+    pub(crate) fn new(platform: &PerStrut3, base: &PerStrut3) -> Self {
+        let lanes = |v: &PerStrut3| {
+            core::array::from_fn(|pair| {
+                core::array::from_fn(|k| {
+                    let e = |j: usize| v.get(2 * pair + j).map_or(f64::NAN, |p| p[k]);
+                    f64x2::new([e(0), e(1)])
+                })
+            })
+        };
+        StrutLanes {
+            platform: lanes(platform),
+            base: lanes(base),
+        }
+    }
+}
+
 /// A validated Stewart-platform machine. Construct it with [`Machine::ingersoll`] or from a
 /// machine file (`io::machine_file`); every constructor validates, so every method may
 /// assume a physically meaningful machine.
@@ -332,6 +359,9 @@ pub struct Machine {
     pub(crate) home_given: bool,
     pub(crate) platform_points: PerStrut3,
     pub(crate) base_points: PerStrut3,
+    /// The points again, by coordinate, for `ik`: set with them, by [`Machine::set_points`]
+    /// or a constructor.
+    pub(crate) lanes: StrutLanes,
     pub(crate) joints: [JointCode; N_STRUTS],
     pub(crate) u_axes: PerStrut3,
     pub(crate) length_min: f64,
@@ -403,6 +433,13 @@ impl Machine {
     /// Base attachment points `b_i` in W, m.
     pub fn base_points(&self) -> &PerStrut3 {
         &self.base_points
+    }
+    /// Sets the attachment points and what is derived from them alone (not home, nor its
+    /// assembly mode), for tests that move them.
+    #[cfg(test)]
+    pub(crate) fn set_points(&mut self, platform: PerStrut3, base: PerStrut3) {
+        self.lanes = StrutLanes::new(&platform, &base);
+        (self.platform_points, self.base_points) = (platform, base);
     }
     /// The Euler-angle convention of `q[3..6]` (default z-x-z, the paper's).
     pub fn orientation(&self) -> EulerSequence {
@@ -558,6 +595,28 @@ impl Machine {
 mod tests {
     use super::*;
 
+    /// Every constructor sets the points' lanes from the points (`ik` reads only the lanes).
+    #[test]
+    fn every_constructor_sets_the_lanes_of_its_points() {
+        let mut machines: Vec<Machine> = [JointCode::SS, JointCode::US, JointCode::SU]
+            .into_iter()
+            .map(Machine::ingersoll)
+            .collect();
+        for name in crate::io::examples::EXAMPLES {
+            let m = crate::io::examples::example(name).unwrap();
+            machines.push(m.with_friction(Friction::new(0.2, 0.01)).unwrap());
+            machines.push(m);
+        }
+        let desk = crate::io::examples::example("desk").unwrap();
+        let file = crate::io::machine_file::MachineFile::from_machine_si(&desk);
+        machines.push(file.to_machine_si().unwrap());
+        for m in &machines {
+            let want = StrutLanes::new(&m.platform_points, &m.base_points);
+            assert_eq!(m.lanes, want, "{}", m.name);
+            assert_ne!(m.lanes, StrutLanes::new(&m.base_points, &m.platform_points));
+        }
+    }
+
     #[test]
     fn the_built_in_machine_is_what_validation_makes_of_it() {
         for j in [JointCode::SS, JointCode::US, JointCode::SU] {
@@ -586,9 +645,8 @@ mod tests {
     #[test]
     fn derived_home_against_gravity_along_plus_z_is_turned_over() {
         let mut m = Machine::ingersoll(JointCode::SS);
-        for b in m.base_points.iter_mut() {
-            *b = Vector3::new(b.x, -b.z, 0.0);
-        }
+        let base = m.base_points.map(|b| Vector3::new(b.x, -b.z, 0.0));
+        m.set_points(m.platform_points, base);
         // Gravity up (+Z): the platform hangs below the base, its z axis along −Z.
         m.gravity = Vector3::new(0.0, 0.0, 9.81);
         m.orientation = EulerSequence::parse("xyz").unwrap();
@@ -609,9 +667,8 @@ mod tests {
     fn derived_home_of_a_z_up_machine_stands_above_the_base() {
         let mut m = Machine::ingersoll(JointCode::SS);
         // The Ingersoll points turned to Z up, base at z = 0.
-        for b in m.base_points.iter_mut() {
-            *b = Vector3::new(b.x, -b.z, 0.0);
-        }
+        let base = m.base_points.map(|b| Vector3::new(b.x, -b.z, 0.0));
+        m.set_points(m.platform_points, base);
         m.gravity = Vector3::new(0.0, 0.0, -9.81);
         m.orientation = EulerSequence::parse("xyz").unwrap();
         let q = m.derived_home();
