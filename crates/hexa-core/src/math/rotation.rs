@@ -81,26 +81,28 @@ fn kernel<const I: usize, const J: usize, const K: usize>(
     (rot, t1, t2)
 }
 
-/// The rotation of one axis triple, as a type, for [`EulerSequence::dispatch`].
-pub trait RotationKernel {
+/// The rotation of one axis triple, as a type, for [`EulerSequence::dispatch`] (crate-only:
+/// only `dispatch` pairs a kernel with the sequence of its own axes).
+pub(crate) trait RotationKernel {
     /// `W_R_P` for the angles `a = q[3..6]` of `seq`, whose axes are this kernel's.
     fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3;
 }
 
 /// The kernel of the intrinsic axes `I, J, K`.
 #[derive(Debug, Clone, Copy)]
-pub struct Axes<const I: usize, const J: usize, const K: usize>;
+pub(crate) struct Axes<const I: usize, const J: usize, const K: usize>;
 
 impl<const I: usize, const J: usize, const K: usize> RotationKernel for Axes<I, J, K> {
     #[inline(always)]
     fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3 {
+        const { assert!(I < 3 && J < 3 && K < 3 && I != J && J != K) };
         kernel::<I, J, K>(&seq.intrinsic(a)).0
     }
 }
 
 /// A computation that uses a rotation, run by [`EulerSequence::dispatch`] with the kernel of
 /// the machine's sequence.
-pub trait WithRotation {
+pub(crate) trait WithRotation {
     /// What the computation returns.
     type Output;
     /// Runs the computation with kernel `R` (the kernel of `seq`).
@@ -213,7 +215,7 @@ impl EulerSequence {
     /// // At the paper's home the platform z axis points up, along world +Y.
     /// assert!((r.column(2) - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
     /// ```
-    // Out of line: inlined, its twelve kernels cost forward kinematics 1 % more instructions
+    // Out of line: inlined, its twelve kernels cost forward kinematics 1.2 % more instructions
     // (spills); the servo-loop `ik` inlines one kernel through `dispatch` instead.
     #[inline(never)]
     pub fn rotation(&self, a: &Vector3) -> Matrix3 {
@@ -222,10 +224,10 @@ impl EulerSequence {
 
     /// Runs `task` with the kernel of this sequence's axes, chosen by one dispatch, so that
     /// a caller on the servo-loop path gets its own copy of its whole computation per
-    /// sequence, with the rotation inlined into it: `ik`'s struts after an out-of-line
-    /// rotation cost 40 % more time for 10 % fewer instructions (BENCHMARKS.md).
+    /// sequence, with the rotation inlined into it: out of line, the rotation cost `ik` 40 % of
+    /// its time, for 10 % more instructions (BENCHMARKS.md).
     #[inline(always)]
-    pub fn dispatch<T: WithRotation>(&self, task: T) -> T::Output {
+    pub(crate) fn dispatch<T: WithRotation>(&self, task: T) -> T::Output {
         match self.axes {
             [0, 1, 2] => task.run::<Axes<0, 1, 2>>(self),
             [0, 2, 1] => task.run::<Axes<0, 2, 1>>(self),

@@ -405,10 +405,20 @@ mod tests {
             }
         }
         // Many pairs within each shared kernel, where a lane's last bit would differ.
-        for (lo, hi) in [(-0.785, 0.785), (-12.0, 12.0), (-1e5, 1e5)] {
+        // Magnitudes with a random sign: below π/4, and reduced (one step, and Cody–Waite).
+        let sign = Uniform::new(0u8, 2).unwrap();
+        for (lo, hi) in [(1e-8, 0.785), (0.786, 12.0), (12.0, 1e5)] {
             let d = Uniform::new(lo, hi).unwrap();
+            let mut draw = || {
+                let x: f64 = d.sample(&mut rng);
+                if sign.sample(&mut rng) == 0 {
+                    x
+                } else {
+                    -x
+                }
+            };
             for _ in 0..50_000 {
-                let (a, b) = (d.sample(&mut rng), d.sample(&mut rng));
+                let (a, b) = (draw(), draw());
                 let [pa, pb] = sin_cos_pair(a, b);
                 assert!(
                     same(pa, sin_cos(a)) && same(pb, sin_cos(b)),
