@@ -84,8 +84,15 @@ fn kernel<const I: usize, const J: usize, const K: usize>(
 /// The rotation of one axis triple, as a type, for [`EulerSequence::dispatch`] (crate-only:
 /// only `dispatch` pairs a kernel with the sequence of its own axes).
 pub(crate) trait RotationKernel {
-    /// `W_R_P` for the angles `a = q[3..6]` of `seq`, whose axes are this kernel's.
-    fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3;
+    /// `W_R_P` and the two turning columns of `T` (see [`kernel`]) for the angles
+    /// `a = q[3..6]` of `seq`, whose axes are this kernel's.
+    fn kernel(seq: &EulerSequence, a: &Vector3) -> (Matrix3, Vector3, Vector3);
+
+    /// `W_R_P` alone.
+    #[inline(always)]
+    fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3 {
+        Self::kernel(seq, a).0
+    }
 }
 
 /// The kernel of the intrinsic axes `I, J, K`.
@@ -94,9 +101,9 @@ pub(crate) struct Axes<const I: usize, const J: usize, const K: usize>;
 
 impl<const I: usize, const J: usize, const K: usize> RotationKernel for Axes<I, J, K> {
     #[inline(always)]
-    fn rotation(seq: &EulerSequence, a: &Vector3) -> Matrix3 {
+    fn kernel(seq: &EulerSequence, a: &Vector3) -> (Matrix3, Vector3, Vector3) {
         const { assert!(I < 3 && J < 3 && K < 3 && I != J && J != K) };
-        kernel::<I, J, K>(&seq.intrinsic(a)).0
+        kernel::<I, J, K>(&seq.intrinsic(a))
     }
 }
 
@@ -117,6 +124,17 @@ impl WithRotation for RotationOf<'_> {
     #[inline(always)]
     fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Matrix3 {
         R::rotation(seq, self.0)
+    }
+}
+
+/// [`EulerSequence::rotation_and_rate_map`]'s kernel as a [`WithRotation`] task.
+struct KernelOf<'a>(&'a Vector3);
+
+impl WithRotation for KernelOf<'_> {
+    type Output = (Matrix3, Vector3, Vector3);
+    #[inline(always)]
+    fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Self::Output {
+        R::kernel(seq, self.0)
     }
 }
 
@@ -247,23 +265,9 @@ impl EulerSequence {
     /// `W_R_P` and `T` together (they share the partial products `R_A`, `R_A R_B`).
     #[inline]
     pub fn rotation_and_rate_map(&self, a: &Vector3) -> (Matrix3, Matrix3) {
-        let e = self.intrinsic(a);
         // One kernel, instantiated per axis triple so that every axis index is a constant
         // (the servo-loop paths run this once per pose): a dispatch, not twelve formulas.
-        let (rot, t1, t2) = match self.axes {
-            [0, 1, 2] => kernel::<0, 1, 2>(&e),
-            [0, 2, 1] => kernel::<0, 2, 1>(&e),
-            [1, 0, 2] => kernel::<1, 0, 2>(&e),
-            [1, 2, 0] => kernel::<1, 2, 0>(&e),
-            [2, 0, 1] => kernel::<2, 0, 1>(&e),
-            [2, 1, 0] => kernel::<2, 1, 0>(&e),
-            [0, 1, 0] => kernel::<0, 1, 0>(&e),
-            [0, 2, 0] => kernel::<0, 2, 0>(&e),
-            [1, 0, 1] => kernel::<1, 0, 1>(&e),
-            [1, 2, 1] => kernel::<1, 2, 1>(&e),
-            [2, 0, 2] => kernel::<2, 0, 2>(&e),
-            _ => kernel::<2, 1, 2>(&e),
-        };
+        let (rot, t1, t2) = self.dispatch(KernelOf(a));
         let t0 = Vector3::ith(self.axes[0], 1.0);
         let t = if self.reversed {
             Matrix3::from_columns(&[t2, t1, t0])
