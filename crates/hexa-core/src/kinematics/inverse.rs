@@ -25,12 +25,6 @@ use wide::f64x2;
 /// Shortest strut, m, whose direction `n_i = L_i / l_i` is still computed.
 pub const MIN_STRUT_LENGTH: f64 = 1e-9;
 
-/// `‖L_i‖` (eq. 8), refused when too short for `n_i` to exist or overflowed.
-#[inline]
-fn checked_length(strut: usize, big_l: &Vector3) -> Result<f64> {
-    check_length(strut, big_l.norm())
-}
-
 /// Refuses a strut length `li` too short for `n_i` to exist, or overflowed.
 #[inline]
 fn check_length(strut: usize, li: f64) -> Result<f64> {
@@ -57,33 +51,6 @@ struct Orientation {
     t: Matrix3,
 }
 
-/// One strut at a pose: `r_i = W_R_P ᴾa_i`, `n_i`, `l_i`.
-struct StrutGeometry {
-    r: Vector3,
-    n: Vector3,
-    l: f64,
-}
-
-/// Eqs. 6–9 for strut `i`, from platform point `p` to base point `b`, with the platform at
-/// `(x, rot)`.
-#[inline(always)]
-fn strut_at(
-    i: usize,
-    x: &Vector3,
-    rot: &Matrix3,
-    p: &Vector3,
-    b: &Vector3,
-) -> Result<StrutGeometry> {
-    let r = rot * *p;
-    let big_l = x + r - *b;
-    let l = checked_length(i, &big_l)?;
-    Ok(StrutGeometry {
-        r,
-        n: big_l * (1.0 / l),
-        l,
-    })
-}
-
 impl Orientation {
     #[inline(always)]
     fn new(m: &Machine, q: &Pose6) -> Result<Self> {
@@ -95,34 +62,12 @@ impl Orientation {
             t,
         })
     }
-
-    #[inline(always)]
-    fn strut(&self, i: usize, p: &Vector3, b: &Vector3) -> Result<StrutGeometry> {
-        strut_at(i, &self.x, &self.rot, p, b)
-    }
-
-    /// `Tᵀ w`: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
-    #[inline(always)]
-    fn t_transpose_times(&self, w: &Vector3) -> Vector3 {
-        let t = &self.t;
-        Vector3::new(
-            t[(0, 0)] * w.x + t[(1, 0)] * w.y + t[(2, 0)] * w.z,
-            t[(0, 1)] * w.x + t[(1, 1)] * w.y + t[(2, 1)] * w.z,
-            t[(0, 2)] * w.x + t[(1, 2)] * w.y + t[(2, 2)] * w.z,
-        )
-    }
 }
 
 /// The angles `q[3..6]`.
 #[inline(always)]
 pub(crate) fn angles_of(q: &Pose6) -> Vector3 {
     Vector3::new(q[3], q[4], q[5])
-}
-
-/// The struts of `m` by index: `(i, (ᴾa_i, b_i))`.
-#[inline(always)]
-fn struts_of(m: &Machine) -> impl Iterator<Item = (usize, (&Vector3, &Vector3))> {
-    m.platform_points.iter().zip(&m.base_points).enumerate()
 }
 
 /// Row `i` of `m` ← `(uᵀ, vᵀ)`; `i` is a strut's index, so below 6.
@@ -135,32 +80,149 @@ fn set_row(m: &mut Matrix6, i: usize, u: &Vector3, v: &Vector3) {
     }
 }
 
+/// Two struts at a pose in the lanes of SSE2 registers (eqs. 6–9, 14): `r_i = W_R_P ᴾa_i`,
+/// `n_i`, `l_i` and `w_i = r_i × n_i`, each as its `x, y, z` pairs, with the same operations
+/// in the same order as nalgebra's `R p`, `‖x + r − b‖`, `L (1 / l)` and `r × n`, so the same
+/// bits as strut by strut with nalgebra's vectors (tested).
+struct StrutPair {
+    r: [f64x2; 3],
+    n: [f64x2; 3],
+    w: [f64x2; 3],
+    l: f64x2,
+}
+
+/// The struts of `m` two by two (pairs 0–1, 2–3, 4–5) with the platform at `(x, rot)`. The
+/// lengths are not checked: see [`lengths_ok`].
+#[inline(always)]
+fn strut_pairs<'a>(
+    m: &'a Machine,
+    x: &Vector3,
+    rot: &Matrix3,
+) -> impl Iterator<Item = StrutPair> + 'a {
+    let x = [x.x, x.y, x.z].map(f64x2::splat);
+    let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
+        rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
+    ]
+    .map(f64x2::splat);
+    m.lanes
+        .platform
+        .iter()
+        .zip(&m.lanes.base)
+        .map(move |(&[px, py, pz], b)| {
+            let r = [
+                r00 * px + r01 * py + r02 * pz,
+                r10 * px + r11 * py + r12 * pz,
+                r20 * px + r21 * py + r22 * pz,
+            ];
+            let d: [f64x2; 3] =
+                core::array::from_fn(|k| (pick3(&x, k) + pick3(&r, k)) - pick3(b, k));
+            let [dx, dy, dz] = d;
+            let l = (dx * dx + dy * dy + dz * dz).sqrt();
+            let inv = f64x2::splat(1.0) / l;
+            let n = d.map(|dk| dk * inv);
+            let ([rx, ry, rz], [nx, ny, nz]) = (r, n);
+            let w = [ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx];
+            StrutPair { r, n, w, l }
+        })
+}
+
+/// Entry `k` of a lane triple (`k` < 3 at every call; NaN otherwise).
+#[inline(always)]
+fn pick3(v: &[f64x2; 3], k: usize) -> f64x2 {
+    v.get(k).copied().unwrap_or(f64x2::splat(f64::NAN))
+}
+
+/// Whether both lengths of a pair pass [`check_length`] (false for NaN): one comparison.
+#[inline(always)]
+fn lengths_ok(l: f64x2) -> f64x2 {
+    l.simd_ge(f64x2::splat(MIN_STRUT_LENGTH)) & l.simd_le(f64x2::splat(f64::MAX))
+}
+
+/// A 6×6 matrix from its rows by pairs: `rows[c][pair]` holds entries `(2 pair, c)` and
+/// `(2 pair + 1, c)`, which are adjacent in nalgebra's column-major storage.
+#[inline(always)]
+fn from_row_pairs(rows: &[[f64x2; 3]; 6]) -> Matrix6 {
+    let mut out = Matrix6::zeros();
+    for (dst, src) in out
+        .as_mut_slice()
+        .chunks_exact_mut(2)
+        .zip(rows.iter().flatten())
+    {
+        dst.copy_from_slice(&src.to_array());
+    }
+    out
+}
+
+/// Rows `2 pair` and `2 pair + 1` of a [`from_row_pairs`] matrix ← `(uᵀ, vᵀ)` by lanes.
+#[inline(always)]
+fn set_pair(rows: &mut [[f64x2; 3]; 6], pair: usize, u: &[f64x2; 3], v: &[f64x2; 3]) {
+    for (row, e) in rows.iter_mut().zip(u.iter().chain(v)) {
+        if let Some(slot) = row.get_mut(pair) {
+            *slot = *e;
+        }
+    }
+}
+
+/// The two struts of a lane triple as vectors, into `out` (two entries).
+#[inline(always)]
+fn unpack(v: &[f64x2; 3], out: &mut [Vector3]) {
+    let [x, y, z] = v.map(|c| c.to_array());
+    for (lane, o) in out.iter_mut().enumerate() {
+        let at = |c: &[f64; 2]| c.get(lane).copied().unwrap_or(f64::NAN);
+        *o = Vector3::new(at(&x), at(&y), at(&z));
+    }
+}
+
+/// `Tᵀ w` by lanes: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
+#[inline(always)]
+fn t_transpose_times_pair(t: &Matrix3, w: &[f64x2; 3]) -> [f64x2; 3] {
+    let e = |r: usize, c: usize| f64x2::splat(t[(r, c)]);
+    let [wx, wy, wz] = *w;
+    [
+        e(0, 0) * wx + e(1, 0) * wy + e(2, 0) * wz,
+        e(0, 1) * wx + e(1, 1) * wy + e(2, 1) * wz,
+        e(0, 2) * wx + e(1, 2) * wy + e(2, 2) * wz,
+    ]
+}
+
+/// Strut lengths and the rows `(n_iᵀ, v_iᵀ)` of a Jacobian, `v_i = angular(w_i)`, at `(x,
+/// rot)`: the shared part of [`lengths_and_j1inv_at`] and [`lengths_and_jacobian_inv`].
+#[inline(always)]
+fn lengths_and_rows(
+    m: &Machine,
+    x: &Vector3,
+    rot: &Matrix3,
+    angular: impl Fn(&[f64x2; 3]) -> [f64x2; 3],
+) -> Result<(Lengths, Matrix6)> {
+    let mut l = Lengths::zeros();
+    let mut rows = [[f64x2::ZERO; 3]; 6];
+    let mut ok = f64x2::splat(f64::from_bits(u64::MAX));
+    for (pair, (s, out)) in strut_pairs(m, x, rot)
+        .zip(l.as_mut_slice().chunks_exact_mut(2))
+        .enumerate()
+    {
+        ok &= lengths_ok(s.l);
+        out.copy_from_slice(&s.l.to_array());
+        set_pair(&mut rows, pair, &s.n, &angular(&s.w));
+    }
+    if !ok.all() {
+        check_lengths(&l)?;
+    }
+    Ok((l, from_row_pairs(&rows)))
+}
+
 /// Strut lengths and the mechanism Jacobian `J1⁻¹` (eq. 14) with the platform at position
 /// `x` and rotation `rot`, whatever angles describe it: the step of the pose-space forward
 /// kinematics, which never goes through Euler angles.
 pub fn lengths_and_j1inv_at(m: &Machine, x: &Vector3, rot: &Matrix3) -> Result<(Lengths, Matrix6)> {
-    let mut l = Lengths::zeros();
-    let mut j1inv = Matrix6::zeros();
-    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
-        let s = strut_at(i, x, rot, p, b)?;
-        *li = s.l;
-        set_row(&mut j1inv, i, &s.n, &s.r.cross(&s.n));
-    }
-    Ok((l, j1inv))
+    lengths_and_rows(m, x, rot, |w| *w)
 }
 
 /// Strut lengths and `J⁻¹` at `q`, and nothing else: the forward-kinematics step, which
 /// needs neither the directions nor `J1⁻¹` kept.
 pub fn lengths_and_jacobian_inv(m: &Machine, q: &Pose6) -> Result<(Lengths, Matrix6)> {
     let o = Orientation::new(m, q)?;
-    let mut l = Lengths::zeros();
-    let mut jinv = Matrix6::zeros();
-    for ((i, (p, b)), li) in struts_of(m).zip(l.as_mut_slice()) {
-        let s = o.strut(i, p, b)?;
-        *li = s.l;
-        set_row(&mut jinv, i, &s.n, &o.t_transpose_times(&s.r.cross(&s.n)));
-    }
-    Ok((l, jinv))
+    lengths_and_rows(m, &o.x, &o.rot, |w| t_transpose_times_pair(&o.t, w))
 }
 
 /// Position-level state of the machine at one pose `q` (eqs. 3, 6–9, 14, 16).
@@ -213,16 +275,29 @@ impl Pose {
             j1inv: Matrix6::zeros(),
             jinv: Matrix6::zeros(),
         };
-        let points = p.r.iter_mut().zip(p.a.iter_mut()).zip(p.n.iter_mut());
-        let out = points.zip(p.l.as_mut_slice());
-        for ((i, (pa, b)), (((r, a), n), l)) in struts_of(m).zip(out) {
-            let s = o.strut(i, pa, b)?;
-            (*r, *a, *n, *l) = (s.r, o.x + s.r, s.n, s.l);
-            let w = s.r.cross(&s.n);
-            let wt = o.t_transpose_times(&w);
-            set_row(&mut p.j1inv, i, &s.n, &w);
-            set_row(&mut p.jinv, i, &s.n, &wt);
+        let (mut j1, mut j) = ([[f64x2::ZERO; 3]; 6], [[f64x2::ZERO; 3]; 6]);
+        let mut ok = f64x2::splat(f64::from_bits(u64::MAX));
+        let points = p.r.chunks_exact_mut(2).zip(p.a.chunks_exact_mut(2));
+        let struts = points.zip(
+            p.n.chunks_exact_mut(2)
+                .zip(p.l.as_mut_slice().chunks_exact_mut(2)),
+        );
+        for (pair, (s, ((r, a), (n, l)))) in strut_pairs(m, &o.x, &o.rot).zip(struts).enumerate() {
+            ok &= lengths_ok(s.l);
+            l.copy_from_slice(&s.l.to_array());
+            let x = [o.x.x, o.x.y, o.x.z].map(f64x2::splat);
+            let sa: [f64x2; 3] = core::array::from_fn(|k| pick3(&x, k) + pick3(&s.r, k));
+            unpack(&s.r, r);
+            unpack(&sa, a);
+            unpack(&s.n, n);
+            set_pair(&mut j1, pair, &s.n, &s.w);
+            set_pair(&mut j, pair, &s.n, &t_transpose_times_pair(&o.t, &s.w));
         }
+        if !ok.all() {
+            check_lengths(&p.l)?;
+        }
+        p.j1inv = from_row_pairs(&j1);
+        p.jinv = from_row_pairs(&j);
         Ok(p)
     }
 
@@ -651,6 +726,89 @@ mod tests {
             prop_assert_eq!(format!("{:?}", ik(&m, &q)), format!("{slow:?}"));
             let slow = check_lengths(&want).map(|()| want);
             prop_assert_eq!(format!("{:?}", lengths(&m, &q)), format!("{slow:?}"));
+        }
+    }
+
+    /// Eqs. 6–9 and 14–16 strut by strut with nalgebra's vectors: what the pairs of
+    /// [`strut_pairs`] must equal to the bit.
+    fn strut_by_strut(m: &Machine, q: &Pose6) -> Result<(Pose, Matrix6)> {
+        check_finite("q", q)?;
+        let (rot, t) = m.orientation.rotation_and_rate_map(&angles_of(q));
+        let x = Vector3::new(q[0], q[1], q[2]);
+        let mut p = Pose::new(m, &home())?;
+        (p.q, p.rot, p.omega_map) = (*q, rot, t);
+        for i in 0..N_STRUTS {
+            let r = rot * m.platform_points[i];
+            let big_l = x + r - m.base_points[i];
+            let l = check_length(i, big_l.norm())?;
+            let n = big_l * (1.0 / l);
+            let w = r.cross(&n);
+            (p.r[i], p.a[i], p.n[i], p.l[i]) = (r, x + r, n, l);
+            set_row(&mut p.j1inv, i, &n, &w);
+            set_row(&mut p.jinv, i, &n, &(t.transpose() * w));
+        }
+        let j1 = p.j1inv;
+        Ok((p, j1))
+    }
+
+    proptest! {
+        /// `Pose::new`, `lengths_and_j1inv_at` and `lengths_and_jacobian_inv` are the bits of
+        /// the strut-by-strut computation, and refuse what it refuses with the same error,
+        /// on poses that include struts of zero and of overflowing length.
+        #[test]
+        fn strut_pairs_are_the_bits_of_strut_by_strut(
+            x in -1.0..1.0f64, y in -0.5..1.5f64, z in -1.0..1.0f64,
+            a in -4.0..4.0f64, b in -4.0..4.0f64, c in -4.0..4.0f64,
+            j in 0usize..3, k in 0usize..24, special in 0usize..8,
+        ) {
+            let mut m = Machine::ingersoll([JointCode::SS, JointCode::US, JointCode::SU][j]);
+            m.orientation = EulerSequence::parse(crate::math::rotation::ALL_SEQUENCES[k]).unwrap();
+            let mut q = Pose6::new(x, y, z, a, b, c);
+            match special {
+                // Strut 3's platform point on its base point: a zero length.
+                1 => {
+                    let rot = m.orientation.rotation(&angles_of(&q));
+                    let at = m.base_points[3] - rot * m.platform_points[3];
+                    q.fixed_rows_mut::<3>(0).copy_from(&at);
+                }
+                2 => q[1] = 1e300,
+                3 => q[4] = f64::NAN,
+                _ => {}
+            }
+            let want = strut_by_strut(&m, &q);
+            let got = Pose::new(&m, &q);
+            match (&got, &want) {
+                (Ok(p), Ok((w, _))) => {
+                    let bits = |p: &Pose| {
+                        let v: Vec<u64> = p.r.iter().chain(&p.a).chain(&p.n).flat_map(|v| v.iter().copied())
+                            .chain(p.l.iter().copied()).chain(p.j1inv.iter().copied()).chain(p.jinv.iter().copied())
+                            .map(f64::to_bits).collect();
+                        v
+                    };
+                    prop_assert_eq!(bits(p), bits(w));
+                }
+                _ => prop_assert_eq!(format!("{:?}", got.err()), format!("{:?}", want.as_ref().err())),
+            }
+            let want_j = want.as_ref().map(|(p, j1)| (p.l, *j1, p.jinv));
+            let rot = m.orientation.rotation(&angles_of(&q));
+            let at = lengths_and_j1inv_at(&m, &Vector3::new(q[0], q[1], q[2]), &rot);
+            let full = lengths_and_jacobian_inv(&m, &q);
+            match (&at, &full, &want_j) {
+                (Ok((l1, j1)), Ok((l2, j2)), Ok((l, w1, w2))) => {
+                    let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    prop_assert_eq!(b(l1.as_slice()), b(l.as_slice()));
+                    prop_assert_eq!(b(l2.as_slice()), b(l.as_slice()));
+                    prop_assert_eq!(b(j1.as_slice()), b(w1.as_slice()));
+                    prop_assert_eq!(b(j2.as_slice()), b(w2.as_slice()));
+                }
+                _ => {
+                    let e = format!("{:?}", want_j.as_ref().err());
+                    prop_assert_eq!(format!("{:?}", full.as_ref().err()), e.clone());
+                    if special != 3 {
+                        prop_assert_eq!(format!("{:?}", at.as_ref().err()), e);
+                    }
+                }
+            }
         }
     }
 
