@@ -283,7 +283,7 @@ fn newton_euler(
 }
 
 pub(crate) fn factor_j1t(pose: &Pose) -> Result<Factored6> {
-    Factored6::new(&pose.j1inv.transpose(), "J1^-T (eq. 68)")
+    Factored6::of_transpose(&pose.j1inv, "J1^-T (eq. 68)")
 }
 
 /// Newton–Euler inverse dynamics with all intermediate quantities (eqs. 53–72, 111); the
@@ -821,7 +821,7 @@ pub fn joint_space_dynamics(m: &Machine, q: &Pose6, qd: &Vector6) -> Result<Join
     let mass = mass_matrix_at(m, mp, &pose)?;
     let h = bias_at(m, mp, &pose, qd)?;
     let g = bias_at(m, mp, &pose, &Vector6::zeros())?;
-    let jinv_t = Factored6::new(&pose.jacobian_inv().transpose(), "inverse Jacobian J^-1")?;
+    let jinv_t = Factored6::of_transpose(pose.jacobian_inv(), "inverse Jacobian J^-1")?;
     // Jᵀ X = J⁻ᵀ X: solve with (J⁻¹)ᵀ.
     let jt_m = jinv_t.solve_matrix(&mass);
     let mj = jinv_t.solve_matrix(&jt_m.transpose()); // (Jᵀ M J)ᵀ = Jᵀ M J

@@ -124,8 +124,14 @@ pub fn sign(x: f64) -> f64 {
 impl Lu {
     fn new(a: &Matrix6) -> Self {
         // Row-major: the columns of aᵀ.
+        Self::of_rows(a.transpose().into())
+    }
+
+    /// The factors of the matrix whose rows are `rows`.
+    #[inline(always)]
+    fn of_rows(rows: [[f64; 6]; 6]) -> Self {
         let mut f = Lu {
-            lu: a.transpose().into(),
+            lu: rows,
             perm: [0, 1, 2, 3, 4, 5],
             lo: f64::INFINITY,
             hi: 0.0,
@@ -196,13 +202,25 @@ impl Lu {
 impl Factored6 {
     /// Factorises `a`; `what` names the matrix in the error when it is singular.
     pub fn new(a: &Matrix6, what: &'static str) -> Result<Self> {
+        Self::checked(Lu::new(a), what)
+    }
+
+    /// Factorises `aᵀ`, without forming it: the rows of `aᵀ` are the columns of `a`, which
+    /// nalgebra stores contiguously. The same factors as `new(&a.transpose())`, to the bit.
+    pub fn of_transpose(a: &Matrix6, what: &'static str) -> Result<Self> {
+        Self::checked(Lu::of_rows((*a).into()), what)
+    }
+
+    /// The factors when their pivots pass the singularity check.
+    #[inline(always)]
+    fn checked(f: Lu, what: &'static str) -> Result<Self> {
         let Lu {
             lu,
             perm,
             lo,
             hi,
             parity,
-        } = Lu::new(a);
+        } = f;
         let pivot_ratio = if hi > 0.0 && hi.is_finite() {
             lo / hi
         } else {
@@ -302,6 +320,9 @@ mod tests {
             prop_assert!((m * x - b).amax() < 1e-13);
             let xm = f.solve_matrix(&Matrix6::identity());
             prop_assert!((m * xm - Matrix6::identity()).amax() < 1e-13);
+            // The transpose's factors without forming it: the same bits.
+            let t = Factored6::of_transpose(&m.transpose(), "test").unwrap();
+            prop_assert_eq!(format!("{t:?}"), format!("{f:?}"));
         }
     }
 
