@@ -61,7 +61,7 @@
 
 use crate::dynamics::joints::FrictionSolution;
 use crate::dynamics::rigid::{
-    factor_j1t, factor_mass, mass_and_bias, ne_reactions, ne_terms, InverseDynamicsDetails,
+    factor_j1t, factor_mass, mass_and_bias, ne_reactions, InverseDynamicsDetails, NeTerms,
     Reactions, NO_TORQUES,
 };
 use crate::error::{check_result, HexaError, Result};
@@ -467,7 +467,8 @@ pub(crate) fn newton_euler_friction_at(
     rates: &Rates,
     accels: &Accels,
 ) -> Result<InverseDynamicsDetails> {
-    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    let mut terms = NeTerms::ZERO;
+    terms.update(m, mp, pose, rates, accels, &m.gravity)?;
     let j1t = factor_j1t(pose)?;
     let slip = Slips::new(m, fr, rates, &terms.motion);
     let solve = |tau: &(PerStrut3, PerStrut3)| {
@@ -501,7 +502,8 @@ pub(crate) fn accelerations_with_friction(
     let qdd0 = check_result("accelerations qdd", a.solve(b))?;
     let reactions = |qdd: &Vector6, tau: &(PerStrut3, PerStrut3)| -> Result<_> {
         let accels = Accels::new(pose, rates, qdd)?;
-        let terms = ne_terms(m, mp, pose, rates, &accels, &m.gravity)?;
+        let mut terms = NeTerms::ZERO;
+        terms.update(m, mp, pose, rates, &accels, &m.gravity)?;
         let r = ne_reactions(m, mp, pose, &terms, &j1t, &m.gravity, &tau.0, &tau.1)?;
         Ok((r, terms.motion))
     };

@@ -75,71 +75,85 @@ pub(crate) struct Reactions {
     pub(crate) base: PerStrut3,
 }
 
-// Inlined, so that the caller's frame holds the result: returned by value through a
-// `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
-#[inline(always)]
-pub(crate) fn ne_terms(
-    m: &Machine,
-    mp: &MassProperties,
-    pose: &Pose,
-    rates: &Rates,
-    accels: &Accels,
-    gravity: &Vector3,
-) -> Result<NeTerms> {
-    let motion = StrutMotion::new(
-        m,
-        pose,
-        rates,
-        accels,
-        (mp.part1.com_distance, mp.part2.com_distance),
-    )?;
-    let (p1, p2) = (&mp.part1, &mp.part2);
-    let (i_aa, i_nn) = (
-        p1.inertia_axial + p2.inertia_axial,
-        p1.inertia_normal + p2.inertia_normal,
-    );
-    let mut big_n = [Vector3::zeros(); N_STRUTS];
-    let geometry = m
-        .joints
-        .iter()
-        .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
-    let turns = motion.omega.iter().zip(&motion.alpha);
-    let parts = turns.zip(motion.a1.iter().zip(&motion.a2));
-    for (out, ((&code, (&n, &l)), ((&wi, &ai), (&a1, &a2)))) in
-        big_n.iter_mut().zip(geometry.zip(parts))
-    {
-        let d1 = l - p1.com_distance;
-        let d2 = p2.com_distance;
-        // Eq. 57: the moment about b_i of the parts' weights and inertial forces, with the
-        // gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric
-        // parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α + (I_aa − I_nn)
-        // (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an S-S strut, which
-        // does not spin about its axis (eq. 49).
-        let forces = (a1 - gravity) * (p1.mass * d1) + (a2 - gravity) * (p2.mass * d2);
-        let mut big_n = n.cross(&forces) + ai * i_nn;
-        if code != JointCode::SS {
-            let axial = i_aa - i_nn;
-            big_n += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
+impl NeTerms {
+    /// All zero: a workspace for [`NeTerms::update`].
+    pub(crate) const ZERO: NeTerms = NeTerms {
+        motion: StrutMotion::ZERO,
+        big_n: [Vector3::new(0.0, 0.0, 0.0); N_STRUTS],
+        c_top: Vector3::new(0.0, 0.0, 0.0),
+        c_bot: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The terms at the state `(pose, rates, accels)`, in place: a caller keeps them in its
+    /// workspace, since returned by value they are copied (with the strut motion, 1.6 KB).
+    /// On an error the entries are unspecified.
+    #[inline(always)]
+    pub(crate) fn update(
+        &mut self,
+        m: &Machine,
+        mp: &MassProperties,
+        pose: &Pose,
+        rates: &Rates,
+        accels: &Accels,
+        gravity: &Vector3,
+    ) -> Result<()> {
+        self.motion.update(
+            m,
+            pose,
+            rates,
+            accels,
+            (mp.part1.com_distance, mp.part2.com_distance),
+        )?;
+        let NeTerms {
+            motion,
+            big_n,
+            c_top,
+            c_bot,
+        } = self;
+        let (p1, p2) = (&mp.part1, &mp.part2);
+        let (i_aa, i_nn) = (
+            p1.inertia_axial + p2.inertia_axial,
+            p1.inertia_normal + p2.inertia_normal,
+        );
+        let geometry = m
+            .joints
+            .iter()
+            .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
+        let turns = motion.omega.iter().zip(&motion.alpha);
+        let parts = turns.zip(motion.a1.iter().zip(&motion.a2));
+        for (out, ((&code, (&n, &l)), ((&wi, &ai), (&a1, &a2)))) in
+            big_n.iter_mut().zip(geometry.zip(parts))
+        {
+            let d1 = l - p1.com_distance;
+            let d2 = p2.com_distance;
+            // Eq. 57: the moment about b_i of the parts' weights and inertial forces, with the
+            // gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric
+            // parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α + (I_aa − I_nn)
+            // (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an S-S strut, which
+            // does not spin about its axis (eq. 49).
+            let forces = (a1 - gravity) * (p1.mass * d1) + (a2 - gravity) * (p2.mass * d2);
+            let mut big_n = n.cross(&forces) + ai * i_nn;
+            if code != JointCode::SS {
+                let axial = i_aa - i_nn;
+                big_n += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
+            }
+            *out = big_n;
         }
-        *out = big_n;
+        // Platform (eqs. 63–69).
+        let w = rates.omega;
+        let alpha = accels.alpha;
+        let rbar = pose.rot * mp.platform_com;
+        let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
+        let xdd = accels.qdd.xyz();
+        let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
+        let mass = mp.platform_mass;
+        *c_top = gravity * mass - xg_dd * mass;
+        *c_bot = rbar.cross(gravity) * mass
+            - rbar.cross(&xg_dd) * mass
+            - ip * alpha
+            - w.cross(&(ip * w));
+        Ok(())
     }
-    // Platform (eqs. 63–69).
-    let w = rates.omega;
-    let alpha = accels.alpha;
-    let rbar = pose.rot * mp.platform_com;
-    let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
-    let xdd = accels.qdd.xyz();
-    let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
-    let mass = mp.platform_mass;
-    let c_top = gravity * mass - xg_dd * mass;
-    let c_bot =
-        rbar.cross(gravity) * mass - rbar.cross(&xg_dd) * mass - ip * alpha - w.cross(&(ip * w));
-    Ok(NeTerms {
-        motion,
-        big_n,
-        c_top,
-        c_bot,
-    })
 }
 
 /// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
@@ -277,7 +291,8 @@ fn newton_euler(
     j1t: &Factored6,
     gravity: &Vector3,
 ) -> Result<InverseDynamicsDetails> {
-    let terms = ne_terms(m, mp, pose, rates, accels, gravity)?;
+    let mut terms = NeTerms::ZERO;
+    terms.update(m, mp, pose, rates, accels, gravity)?;
     let r = ne_reactions(m, mp, pose, &terms, j1t, gravity, &NO_TORQUES, &NO_TORQUES)?;
     InverseDynamicsDetails::assemble(pose, r, terms.motion, None)
 }
@@ -349,7 +364,8 @@ fn reactions_at(
     rates: &Rates,
     accels: &Accels,
 ) -> Result<Reactions> {
-    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    let mut terms = NeTerms::ZERO;
+    terms.update(m, mp, pose, rates, accels, &m.gravity)?;
     let j1t = factor_j1t(pose)?;
     ne_reactions(
         m,
@@ -383,7 +399,8 @@ pub(crate) fn generalized_forces_at(
     rates: &Rates,
     accels: &Accels,
 ) -> Result<Vector6> {
-    let terms = ne_terms(m, mp, pose, rates, accels, &m.gravity)?;
+    let mut terms = NeTerms::ZERO;
+    terms.update(m, mp, pose, rates, accels, &m.gravity)?;
     projected_forces(m, mp, pose, &terms, &m.gravity)
 }
 
@@ -446,7 +463,8 @@ pub(crate) fn mass_and_bias_at(
     at_rest: &Accels,
     added: f64,
 ) -> Result<(Matrix6, Vector6)> {
-    let terms = ne_terms(m, mp, pose, rates, at_rest, &m.gravity)?;
+    let mut terms = NeTerms::ZERO;
+    terms.update(m, mp, pose, rates, at_rest, &m.gravity)?;
     let h = projected_forces(m, mp, pose, &terms, &m.gravity)?;
     let mass = mass_matrix_with(m, mp, pose, &terms.motion.frames, added)?;
     Ok((mass, h))

@@ -49,15 +49,24 @@ impl UFrame {
 }
 
 /// The U-joint frames of the six struts at `pose` (zero for `SS` struts).
-// Inlined, so that the caller's frame holds the result: returned by value through a
-// `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
-#[inline(always)]
 pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
     let mut out = [UFrame::ZERO; N_STRUTS];
+    set_u_frames(m, pose, &mut out)?;
+    Ok(out)
+}
+
+/// [`u_frames`] into `out`, every entry written: the per-state paths fill their workspace in
+/// place, since returned by value the frames are copied on the way (76 instructions of a
+/// Newton–Euler solve's 7 200 per copy, and there were three).
+#[inline(always)]
+pub(crate) fn set_u_frames(m: &Machine, pose: &Pose, out: &mut [UFrame; N_STRUTS]) -> Result<()> {
     let struts = m.joints.iter().zip(&m.u_axes).zip(&pose.n).enumerate();
     for ((i, ((code, axis), n)), frame) in struts.zip(out.iter_mut()) {
         let u = match code {
-            JointCode::SS => continue,
+            JointCode::SS => {
+                *frame = UFrame::ZERO;
+                continue;
+            }
             JointCode::US => *axis,
             JointCode::SU => pose.rot * axis,
         };
@@ -79,7 +88,7 @@ pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
             n_dot_c: n.dot(&c),
         };
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Strut angular velocities `ω_i` in W (eqs. 38–40 for `US`, eq. 47 for `SU`, eq. 49 for `SS`).
@@ -90,6 +99,19 @@ pub fn angular_velocities(
     frames: &[UFrame; N_STRUTS],
 ) -> PerStrut3 {
     let mut out = [Vector3::zeros(); N_STRUTS];
+    set_angular_velocities(m, pose, rates, frames, &mut out);
+    out
+}
+
+/// [`angular_velocities`] into `out`, every entry written (see [`set_u_frames`]).
+#[inline(always)]
+fn set_angular_velocities(
+    m: &Machine,
+    pose: &Pose,
+    rates: &Rates,
+    frames: &[UFrame; N_STRUTS],
+    out: &mut PerStrut3,
+) {
     let geometry = m
         .joints
         .iter()
@@ -116,7 +138,6 @@ pub fn angular_velocities(
             }
         };
     }
-    out
 }
 
 /// The linear map from the platform twist `(ẋ, ω)` to `ω_i`, derived independently of
@@ -172,11 +193,17 @@ pub struct StrutMotion {
 }
 
 impl StrutMotion {
+    /// All zero: a workspace for [`StrutMotion::update`].
+    pub(crate) const ZERO: StrutMotion = StrutMotion {
+        frames: [UFrame::ZERO; N_STRUTS],
+        omega: [Vector3::new(0.0, 0.0, 0.0); N_STRUTS],
+        alpha: [Vector3::new(0.0, 0.0, 0.0); N_STRUTS],
+        a1: [Vector3::new(0.0, 0.0, 0.0); N_STRUTS],
+        a2: [Vector3::new(0.0, 0.0, 0.0); N_STRUTS],
+    };
+
     /// Strut angular velocities and accelerations, and the accelerations of the parts'
     /// centres of mass at distances `com = (l1, l2)` from `a_i` and `b_i` (eqs. 51–52).
-    // Inlined, so that the caller's frame holds the result: returned by value through a
-    // `Result`, it is otherwise copied (a tenth of a Newton–Euler solve, by instruction count).
-    #[inline(always)]
     pub fn new(
         m: &Machine,
         pose: &Pose,
@@ -184,18 +211,38 @@ impl StrutMotion {
         accels: &Accels,
         com: (f64, f64),
     ) -> Result<Self> {
-        let frames = u_frames(m, pose)?;
-        let omega = angular_velocities(m, pose, rates, &frames);
+        let mut s = Self::ZERO;
+        s.update(m, pose, rates, accels, com)?;
+        Ok(s)
+    }
+
+    /// [`StrutMotion::new`] in place, every entry written: the Newton–Euler paths keep it in
+    /// their workspace (see [`set_u_frames`]). On an error the entries are unspecified.
+    #[inline(always)]
+    pub(crate) fn update(
+        &mut self,
+        m: &Machine,
+        pose: &Pose,
+        rates: &Rates,
+        accels: &Accels,
+        com: (f64, f64),
+    ) -> Result<()> {
+        set_u_frames(m, pose, &mut self.frames)?;
+        set_angular_velocities(m, pose, rates, &self.frames, &mut self.omega);
+        let StrutMotion {
+            frames,
+            omega,
+            alpha,
+            a1,
+            a2,
+        } = self;
         let w = rates.omega;
         let alpha_p = accels.alpha;
-        let mut alpha = [Vector3::zeros(); N_STRUTS];
-        let mut a1 = [Vector3::zeros(); N_STRUTS];
-        let mut a2 = [Vector3::zeros(); N_STRUTS];
         let out = alpha.iter_mut().zip(a1.iter_mut()).zip(a2.iter_mut());
         let geometry = m
             .joints
             .iter()
-            .zip(&frames)
+            .zip(frames.iter())
             .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
         let lengths = rates
             .ldot
@@ -234,13 +281,7 @@ impl StrutMotion {
             *a1 = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
             *a2 = (wwn + axn) * l2;
         }
-        Ok(StrutMotion {
-            frames,
-            omega,
-            alpha,
-            a1,
-            a2,
-        })
+        Ok(())
     }
 }
 
@@ -340,6 +381,55 @@ mod tests {
                 prop_assert!((f1 - s.a1[i]).norm() < 1e-5 * (1.0 + f1.norm()));
                 prop_assert!((f2 - s.a2[i]).norm() < 1e-5 * (1.0 + f2.norm()));
             }
+        }
+    }
+
+    #[test]
+    fn update_writes_every_entry_of_a_used_workspace() {
+        // A workspace full of NaN, and one left by a machine of other joints, give the bits
+        // of a fresh one: nothing of a former state survives an update.
+        let (q, qd, qdd) = (
+            Pose6::new(0.1, 0.35, -0.05, 0.2, -1.3, 0.1),
+            Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
+            Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2),
+        );
+        let nan = Vector3::from_element(f64::NAN);
+        let garbage = StrutMotion {
+            frames: [UFrame {
+                u: nan,
+                v: nan,
+                c: nan,
+                n_dot_c: f64::NAN,
+            }; N_STRUTS],
+            omega: [nan; N_STRUTS],
+            alpha: [nan; N_STRUTS],
+            a1: [nan; N_STRUTS],
+            a2: [nan; N_STRUTS],
+        };
+        let mut mixed = Machine::ingersoll(JointCode::US);
+        mixed.joints = [
+            JointCode::SS,
+            JointCode::US,
+            JointCode::SU,
+            JointCode::SS,
+            JointCode::SU,
+            JointCode::US,
+        ];
+        let machines = [JointCode::SS, JointCode::US, JointCode::SU].map(Machine::ingersoll);
+        for m in machines.iter().chain([&mixed]) {
+            let fresh = motion(m, &q, &qd, &qdd);
+            let (p, mp) = (Pose::new(m, &q).unwrap(), m.mass_properties().unwrap());
+            let r = Rates::new(&p, &qd).unwrap();
+            let a = Accels::new(&p, &r, &qdd).unwrap();
+            let com = (mp.part1.com_distance, mp.part2.com_distance);
+            for other in machines.iter().chain([&mixed]) {
+                let mut used = motion(other, &q, &qd, &qdd);
+                used.update(m, &p, &r, &a, com).unwrap();
+                assert_eq!(format!("{used:?}"), format!("{fresh:?}"));
+            }
+            let mut used = garbage.clone();
+            used.update(m, &p, &r, &a, com).unwrap();
+            assert_eq!(format!("{used:?}"), format!("{fresh:?}"));
         }
     }
 

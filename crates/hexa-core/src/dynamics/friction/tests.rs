@@ -702,7 +702,10 @@ fn one_more_step(m: &Machine, q: &Pose6, qd: &Vector6, qdd: &Vector6) -> (f64, u
     let pose = Pose::new(m, q).unwrap();
     let rates = Rates::new(&pose, qd).unwrap();
     let accels = Accels::new(&pose, &rates, qdd).unwrap();
-    let terms = ne_terms(m, mp, &pose, &rates, &accels, &m.gravity).unwrap();
+    let mut terms = NeTerms::ZERO;
+    terms
+        .update(m, mp, &pose, &rates, &accels, &m.gravity)
+        .unwrap();
     let j1t = factor_j1t(&pose).unwrap();
     let x = flat(&d.reaction_platform, &d.reaction_base);
     let tau = Slips::new(m, fr, &rates, &terms.motion).torques(&x);
