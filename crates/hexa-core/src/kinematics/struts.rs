@@ -17,8 +17,10 @@
 
 use crate::error::{HexaError, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
-use crate::math::types::{Matrix3x6, PerStrut3, Vector3, N_STRUTS};
+use crate::math::lanes::{pair, Lanes, V3};
+use crate::math::types::{Matrix3, Matrix3x6, PerStrut3, Vector3, N_STRUTS};
 use crate::model::machine::{JointCode, Machine};
+use wide::f64x2;
 
 /// Smallest `|n_i · c_i|` accepted for a strut with a universal joint: the sine of the angle
 /// between the strut axis and the joint's fixed axis `u_i`. Below it (the strut within
@@ -61,34 +63,122 @@ pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
 #[inline(always)]
 pub(crate) fn set_u_frames(m: &Machine, pose: &Pose, out: &mut [UFrame; N_STRUTS]) -> Result<()> {
     let struts = m.joints.iter().zip(&m.u_axes).zip(&pose.n).enumerate();
-    for ((i, ((code, axis), n)), frame) in struts.zip(out.iter_mut()) {
-        let u = match code {
-            JointCode::SS => {
-                *frame = UFrame::ZERO;
-                continue;
-            }
-            JointCode::US => *axis,
-            JointCode::SU => pose.rot * axis,
-        };
-        let uxn = u.cross(n);
-        let s = uxn.norm();
-        if !(s >= U_JOINT_MIN_SIN) {
-            return Err(HexaError::UJointSingular {
-                strut: i,
-                measure: s,
-                threshold: U_JOINT_MIN_SIN,
-            });
-        }
-        let v = uxn / s;
-        let c = u.cross(&v);
-        *frame = UFrame {
-            u,
-            v,
-            c,
-            n_dot_c: n.dot(&c),
-        };
+    for ((i, ((&code, axis), n)), frame) in struts.zip(out.iter_mut()) {
+        let f = frame_of(code, &V3::from(axis), &V3::from(n), &pose.rot)
+            .map_err(|(_, measure)| u_joint_singular(i, measure))?;
+        *frame = f.into();
     }
     Ok(())
+}
+
+/// The error of a U joint whose `‖u_i × n_i‖` is below [`U_JOINT_MIN_SIN`].
+fn u_joint_singular(strut: usize, measure: f64) -> HexaError {
+    HexaError::UJointSingular {
+        strut,
+        measure,
+        threshold: U_JOINT_MIN_SIN,
+    }
+}
+
+/// A [`UFrame`] of one strut (`T = f64`) or of two (`f64x2`).
+#[derive(Debug, Clone, Copy)]
+struct Frame<T> {
+    u: V3<T>,
+    v: V3<T>,
+    c: V3<T>,
+    n_dot_c: T,
+}
+
+impl From<Frame<f64>> for UFrame {
+    #[inline(always)]
+    fn from(f: Frame<f64>) -> UFrame {
+        UFrame {
+            u: f.u.into(),
+            v: f.v.into(),
+            c: f.c.into(),
+            n_dot_c: f.n_dot_c,
+        }
+    }
+}
+
+impl From<&UFrame> for Frame<f64> {
+    #[inline(always)]
+    fn from(f: &UFrame) -> Frame<f64> {
+        Frame {
+            u: (&f.u).into(),
+            v: (&f.v).into(),
+            c: (&f.c).into(),
+            n_dot_c: f.n_dot_c,
+        }
+    }
+}
+
+/// Eqs. 37, 41: the U-joint frame of a strut of joint code `code` along `n` with the joint's
+/// fixed axis `axis` (in W for `US`, in P for `SU`, turned by `rot`); zero for `SS`. `Err`
+/// names the first lane whose `‖u × n‖` is below [`U_JOINT_MIN_SIN`], with that measure.
+#[inline(always)]
+fn frame_of<T: Lanes>(
+    code: JointCode,
+    axis: &V3<T>,
+    n: &V3<T>,
+    rot: &Matrix3,
+) -> core::result::Result<Frame<T>, (usize, f64)> {
+    let u = match code {
+        JointCode::SS => {
+            let zero = V3::zero();
+            return Ok(Frame {
+                u: zero,
+                v: zero,
+                c: zero,
+                n_dot_c: T::splat(0.0),
+            });
+        }
+        JointCode::US => *axis,
+        JointCode::SU => axis.rotated(rot),
+    };
+    let uxn = u.cross(n);
+    let s = uxn.norm();
+    if let Some(failed) = s.first_below(U_JOINT_MIN_SIN) {
+        return Err(failed);
+    }
+    let v = uxn / s;
+    let c = u.cross(&v);
+    Ok(Frame {
+        u,
+        v,
+        c,
+        n_dot_c: n.dot(&c),
+    })
+}
+
+/// Eqs. 38–40 (`US`), 47 (`SU`), 49 (`SS`): `ω_i` of a strut with frame `f`, direction `n`,
+/// length `l`, platform-point velocity `adot` and extension rate `ldot`, the platform turning
+/// at `omega`.
+#[inline(always)]
+fn omega_of<T: Lanes>(
+    code: JointCode,
+    f: &Frame<T>,
+    (n, l): (&V3<T>, T),
+    (adot, ldot): (&V3<T>, T),
+    omega: &V3<T>,
+) -> V3<T> {
+    // ȧ_i − l̇_i n_i = l_i ω_i × n_i (eq. 34): the part of ȧ_i normal to the strut.
+    let w = *adot - *n * ldot;
+    match code {
+        JointCode::SS => n.cross(adot) / l,
+        JointCode::US => {
+            let wu = -w.dot(&f.v) / (l * f.n_dot_c);
+            let wv = w.dot(&f.u) / (l * f.n_dot_c);
+            f.u * wu + f.v * wv
+        }
+        JointCode::SU => {
+            // Eq. 39 gains the platform's spin about c_i (docs/model.md, corrections).
+            let wc = omega.dot(&f.c);
+            let wu = (-w.dot(&f.v) / l + n.dot(&f.u) * wc) / f.n_dot_c;
+            let wv = w.dot(&f.u) / (l * f.n_dot_c);
+            f.u * wu + f.v * wv + f.c * wc
+        }
+    }
 }
 
 /// Strut angular velocities `ω_i` in W (eqs. 38–40 for `US`, eq. 47 for `SU`, eq. 49 for `SS`).
@@ -118,25 +208,10 @@ fn set_angular_velocities(
         .zip(frames)
         .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
     let motion = rates.adot.iter().zip(rates.ldot.as_slice().iter());
-    for (omega, (((code, f), (&n, &l)), (&adot, &ldot))) in out.iter_mut().zip(geometry.zip(motion))
-    {
-        // ȧ_i − l̇_i n_i = l_i ω_i × n_i (eq. 34): the part of ȧ_i normal to the strut.
-        let w = adot - n * ldot;
-        *omega = match code {
-            JointCode::SS => n.cross(&adot) / l,
-            JointCode::US => {
-                let wu = -w.dot(&f.v) / (l * f.n_dot_c);
-                let wv = w.dot(&f.u) / (l * f.n_dot_c);
-                f.u * wu + f.v * wv
-            }
-            JointCode::SU => {
-                // Eq. 39 gains the platform's spin about c_i (docs/model.md, corrections).
-                let wc = rates.omega.dot(&f.c);
-                let wu = (-w.dot(&f.v) / l + n.dot(&f.u) * wc) / f.n_dot_c;
-                let wv = w.dot(&f.u) / (l * f.n_dot_c);
-                f.u * wu + f.v * wv + f.c * wc
-            }
-        };
+    let omega = V3::from(&rates.omega);
+    for (out, (((&code, f), (n, &l)), (adot, &ldot))) in out.iter_mut().zip(geometry.zip(motion)) {
+        let f = Frame::from(f);
+        *out = omega_of(code, &f, (&V3::from(n), l), (&V3::from(adot), ldot), &omega).into();
     }
 }
 
@@ -227,62 +302,198 @@ impl StrutMotion {
         accels: &Accels,
         com: (f64, f64),
     ) -> Result<()> {
-        set_u_frames(m, pose, &mut self.frames)?;
-        set_angular_velocities(m, pose, rates, &self.frames, &mut self.omega);
-        let StrutMotion {
-            frames,
-            omega,
-            alpha,
-            a1,
-            a2,
-        } = self;
-        let w = rates.omega;
-        let alpha_p = accels.alpha;
-        let out = alpha.iter_mut().zip(a1.iter_mut()).zip(a2.iter_mut());
-        let geometry = m
-            .joints
-            .iter()
-            .zip(frames.iter())
-            .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
-        let lengths = rates
-            .ldot
-            .as_slice()
-            .iter()
-            .zip(accels.lddot.as_slice().iter());
-        let motion = omega.iter().zip(&accels.addot).zip(lengths);
-        for (((alpha, a1), a2), (((&code, f), (&n, &l)), ((&wi, &add), (&ld, &ldd)))) in
-            out.zip(geometry.zip(motion))
-        {
-            let wxn = wi.cross(&n);
-            let wwn = wi.cross(&wxn);
-            *alpha = match code {
-                // Eq. 50 (printed `2 l_i ω_i`; it is `2 l̇_i ω_i`).
-                JointCode::SS => (n.cross(&add) - wi * (2.0 * ld)) / l,
-                JointCode::US | JointCode::SU => {
-                    // K: the part of α_i not along u_i, v_i (eq. 43 for US, eq. 48 for SU).
-                    let wu = wi.dot(&f.u);
-                    let wv = wi.dot(&f.v);
-                    let k = if code == JointCode::US {
-                        f.c * (wu * wv)
-                    } else {
-                        let (pu, pv, pc) = (w.dot(&f.u), w.dot(&f.v), w.dot(&f.c));
-                        f.c * (alpha_p.dot(&f.c) + wu * wv - 2.0 * wu * pv + pv * pu)
-                            + f.u * (pc * pv - wv * pc)
+        let vector =
+            |a: &PerStrut3, i: usize| a.get(i).copied().unwrap_or(Vector3::repeat(f64::NAN));
+        let scalar =
+            |a: &crate::math::types::Vector6, i: usize| a.get(i).copied().unwrap_or(f64::NAN);
+        let code = |i: usize| m.joints.get(i).copied().unwrap_or(JointCode::SS);
+        let one = Platform {
+            rot: pose.rot,
+            omega: V3::from(&rates.omega),
+            alpha: V3::from(&accels.alpha),
+            com,
+        };
+        let two = Platform {
+            rot: pose.rot,
+            omega: V3::splat(&rates.omega),
+            alpha: V3::splat(&accels.alpha),
+            com,
+        };
+        // Two struts of one joint code at a time, in the lanes of SSE2 registers: the same
+        // bits as one at a time (tested), with fewer instructions.
+        for (i, j) in [(0, 1), (2, 3), (4, 5)] {
+            if code(i) == code(j) {
+                let v = |a: &PerStrut3| V3::pair(&vector(a, i), &vector(a, j));
+                let e = |a: &crate::math::types::Vector6| pair(scalar(a, i), scalar(a, j));
+                let s = StrutIn {
+                    axis: v(&m.u_axes),
+                    n: v(&pose.n),
+                    l: e(&pose.l),
+                    adot: v(&rates.adot),
+                    ldot: e(&rates.ldot),
+                    addot: v(&accels.addot),
+                    lddot: e(&accels.lddot),
+                };
+                let out = motion_of(code(i), &s, &two)
+                    .map_err(|(lane, measure)| u_joint_singular(i + lane, measure))?;
+                self.store_pair(i, j, &out);
+            } else {
+                for k in [i, j] {
+                    let v = |a: &PerStrut3| V3::from(&vector(a, k));
+                    let s = StrutIn {
+                        axis: v(&m.u_axes),
+                        n: v(&pose.n),
+                        l: scalar(&pose.l, k),
+                        adot: v(&rates.adot),
+                        ldot: scalar(&rates.ldot, k),
+                        addot: v(&accels.addot),
+                        lddot: scalar(&accels.lddot, k),
                     };
-                    // Eq. 46, less l_i K × n_i for SU (docs/model.md, corrections).
-                    let ap = add - k.cross(&n) * l - n * ldd - wxn * (2.0 * ld) - wwn * l;
-                    let au = -ap.dot(&f.v) / (l * f.n_dot_c);
-                    let av = ap.dot(&f.u) / (l * f.n_dot_c);
-                    f.u * au + f.v * av + k
+                    let out = motion_of(code(k), &s, &one)
+                        .map_err(|(_, measure)| u_joint_singular(k, measure))?;
+                    self.store(k, &out);
                 }
-            };
-            let axn = alpha.cross(&n);
-            let (l1, l2) = com;
-            *a1 = (wwn + axn) * (l - l1) + wxn * (2.0 * ld) + n * ldd;
-            *a2 = (wwn + axn) * l2;
+            }
         }
         Ok(())
     }
+
+    /// Struts `i` and `j` ← the two lanes of `out`.
+    #[inline(always)]
+    fn store_pair(&mut self, i: usize, j: usize, out: &StrutOut<f64x2>) {
+        let split = |x: &V3<f64x2>| x.split();
+        let f = &out.frame;
+        let (u, v, c, w, a, a1, a2) = (
+            split(&f.u),
+            split(&f.v),
+            split(&f.c),
+            split(&out.omega),
+            split(&out.alpha),
+            split(&out.a1),
+            split(&out.a2),
+        );
+        let [d0, d1] = f.n_dot_c.to_array();
+        self.set(
+            i,
+            UFrame {
+                u: u.0,
+                v: v.0,
+                c: c.0,
+                n_dot_c: d0,
+            },
+            [w.0, a.0, a1.0, a2.0],
+        );
+        self.set(
+            j,
+            UFrame {
+                u: u.1,
+                v: v.1,
+                c: c.1,
+                n_dot_c: d1,
+            },
+            [w.1, a.1, a1.1, a2.1],
+        );
+    }
+
+    /// Strut `i` ← `out`.
+    #[inline(always)]
+    fn store(&mut self, i: usize, out: &StrutOut<f64>) {
+        let motion = [out.omega, out.alpha, out.a1, out.a2].map(Vector3::from);
+        self.set(i, out.frame.into(), motion);
+    }
+
+    /// Strut `i` ← its frame and `[ω_i, α_i, a1_i, a2_i]`.
+    #[inline(always)]
+    fn set(&mut self, i: usize, frame: UFrame, [w, a, p1, p2]: [Vector3; 4]) {
+        if let (Some(f), Some(wi), Some(ai), Some(a1), Some(a2)) = (
+            self.frames.get_mut(i),
+            self.omega.get_mut(i),
+            self.alpha.get_mut(i),
+            self.a1.get_mut(i),
+            self.a2.get_mut(i),
+        ) {
+            (*f, *wi, *ai, *a1, *a2) = (frame, w, a, p1, p2);
+        }
+    }
+}
+
+/// The state of one strut (`T = f64`) or two (`f64x2`) that its motion depends on.
+#[derive(Debug, Clone, Copy)]
+struct StrutIn<T> {
+    /// The U joint's fixed axis (in W for `US`, in P for `SU`).
+    axis: V3<T>,
+    n: V3<T>,
+    l: T,
+    adot: V3<T>,
+    ldot: T,
+    addot: V3<T>,
+    lddot: T,
+}
+
+/// The platform's part of every strut's motion.
+struct Platform<T> {
+    rot: Matrix3,
+    omega: V3<T>,
+    alpha: V3<T>,
+    /// The parts' centres of mass from `a_i` and `b_i`.
+    com: (f64, f64),
+}
+
+/// One strut's (or two struts') entries of [`StrutMotion`].
+struct StrutOut<T> {
+    frame: Frame<T>,
+    omega: V3<T>,
+    alpha: V3<T>,
+    a1: V3<T>,
+    a2: V3<T>,
+}
+
+/// Eqs. 37–52 for one strut (`T = f64`) or two of the same joint code (`f64x2`): its U-joint
+/// frame, `ω_i`, `α_i` and the accelerations of its parts' centres of mass. `Err` as
+/// [`frame_of`].
+#[inline(always)]
+fn motion_of<T: Lanes>(
+    code: JointCode,
+    s: &StrutIn<T>,
+    p: &Platform<T>,
+) -> core::result::Result<StrutOut<T>, (usize, f64)> {
+    let f = frame_of(code, &s.axis, &s.n, &p.rot)?;
+    let (n, l, add, ld, ldd) = (s.n, s.l, s.addot, s.ldot, s.lddot);
+    let wi = omega_of(code, &f, (&n, l), (&s.adot, ld), &p.omega);
+    let (w, alpha_p) = (p.omega, p.alpha);
+    let two = T::splat(2.0);
+    let wxn = wi.cross(&n);
+    let wwn = wi.cross(&wxn);
+    let alpha = match code {
+        // Eq. 50 (printed `2 l_i ω_i`; it is `2 l̇_i ω_i`).
+        JointCode::SS => (n.cross(&add) - wi * (two * ld)) / l,
+        JointCode::US | JointCode::SU => {
+            // K: the part of α_i not along u_i, v_i (eq. 43 for US, eq. 48 for SU).
+            let wu = wi.dot(&f.u);
+            let wv = wi.dot(&f.v);
+            let k = if code == JointCode::US {
+                f.c * (wu * wv)
+            } else {
+                let (pu, pv, pc) = (w.dot(&f.u), w.dot(&f.v), w.dot(&f.c));
+                f.c * (alpha_p.dot(&f.c) + wu * wv - two * wu * pv + pv * pu)
+                    + f.u * (pc * pv - wv * pc)
+            };
+            // Eq. 46, less l_i K × n_i for SU (docs/model.md, corrections).
+            let ap = add - k.cross(&n) * l - n * ldd - wxn * (two * ld) - wwn * l;
+            let au = -ap.dot(&f.v) / (l * f.n_dot_c);
+            let av = ap.dot(&f.u) / (l * f.n_dot_c);
+            f.u * au + f.v * av + k
+        }
+    };
+    let axn = alpha.cross(&n);
+    let (l1, l2) = (T::splat(p.com.0), T::splat(p.com.1));
+    Ok(StrutOut {
+        frame: f,
+        omega: wi,
+        a1: (wwn + axn) * (l - l1) + wxn * (two * ld) + n * ldd,
+        a2: (wwn + axn) * l2,
+        alpha,
+    })
 }
 
 #[cfg(test)]
@@ -380,6 +591,53 @@ mod tests {
                 let f2 = (p2[i] - z2[i] * 2.0 + m2[i]) / (h * h);
                 prop_assert!((f1 - s.a1[i]).norm() < 1e-5 * (1.0 + f1.norm()));
                 prop_assert!((f2 - s.a2[i]).norm() < 1e-5 * (1.0 + f2.norm()));
+            }
+        }
+    }
+
+    proptest! {
+        /// Two struts in the lanes of SSE2 registers give the bits of each strut alone, and a
+        /// U joint at its singular axis is refused with the error of the strut-by-strut
+        /// frames, in every lane.
+        #[test]
+        fn pairs_are_the_bits_of_one_strut_at_a_time((q, qd, qdd) in state(), bad in 0usize..7) {
+            let mut mixed = Machine::ingersoll(JointCode::US);
+            mixed.joints[1] = JointCode::SU;
+            mixed.joints[4] = JointCode::SS;
+            let machines = [JointCode::SS, JointCode::US, JointCode::SU].map(Machine::ingersoll);
+            for m in machines.iter().chain([&mixed]) {
+                let mut m = m.clone();
+                let p = Pose::new(&m, &q).unwrap();
+                if bad < 6 && m.joints[bad] != JointCode::SS {
+                    // Strut `bad`'s U axis along the strut.
+                    m.u_axes[bad] = match m.joints[bad] {
+                        JointCode::SU => p.rot.transpose() * p.n[bad],
+                        _ => p.n[bad],
+                    };
+                }
+                let r = Rates::new(&p, &qd).unwrap();
+                let a = Accels::new(&p, &r, &qdd).unwrap();
+                let com = (0.8, 0.7);
+                let got = StrutMotion::new(&m, &p, &r, &a, com);
+                let frames = u_frames(&m, &p);
+                let Ok(got) = got else {
+                    prop_assert_eq!(format!("{:?}", got.err()), format!("{:?}", frames.err()));
+                    continue;
+                };
+                prop_assert!(frames.is_ok());
+                let platform = Platform { rot: p.rot, omega: V3::from(&r.omega), alpha: V3::from(&a.alpha), com };
+                for i in 0..N_STRUTS {
+                    let v = |x: &Vector3| V3::from(x);
+                    let s = StrutIn {
+                        axis: v(&m.u_axes[i]), n: v(&p.n[i]), l: p.l[i], adot: v(&r.adot[i]),
+                        ldot: r.ldot[i], addot: v(&a.addot[i]), lddot: a.lddot[i],
+                    };
+                    let one = motion_of(m.joints[i], &s, &platform).unwrap();
+                    let mut want = StrutMotion::ZERO;
+                    want.store(i, &one);
+                    let bits = |s: &StrutMotion| format!("{:?}", (s.frames[i], s.omega[i], s.alpha[i], s.a1[i], s.a2[i]));
+                    prop_assert_eq!(bits(&got), bits(&want), "strut {}", i);
+                }
             }
         }
     }

@@ -1,5 +1,5 @@
 //! Layer 1, the mathematics the model is written in: fixed-size vector and matrix types
-//! ([`types`]), the 6×6 factorisations and measures ([`linalg`]), and the orientation
+//! ([`types`]), one formula on one strut or two in SSE2 lanes (`lanes`), the 6×6 factorisations and measures ([`linalg`]), and the orientation
 //! conventions with their rate maps ([`rotation`]).
 // On the per-call paths (what a servo loop calls every cycle) nothing may panic.
 #![cfg_attr(
@@ -12,6 +12,7 @@
     )
 )]
 
+pub(crate) mod lanes;
 pub mod linalg;
 pub mod rotation;
 pub mod trig;

@@ -15,7 +15,7 @@
 // musl's constants as musl writes them, 21 digits that round to the doubles it means.
 #![allow(clippy::excessive_precision)]
 
-use core::ops::{Add, Mul, Sub};
+use crate::math::lanes::Lanes;
 use wide::f64x2;
 
 const TOINT: f64 = 1.5 / f64::EPSILON;
@@ -47,26 +47,6 @@ const C3: f64 = 2.480_158_728_947_672_941_78e-5;
 const C4: f64 = -2.755_731_435_139_066_330_35e-7;
 const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 const C6: f64 = -1.135_964_755_778_819_482_65e-11;
-
-/// A double or two lanes of doubles, for the kernels: SSE2's packed operations round each
-/// lane as the scalar ones do, so both give the same bits.
-trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
-    fn splat(x: f64) -> Self;
-}
-
-impl Lanes for f64 {
-    #[inline(always)]
-    fn splat(x: f64) -> f64 {
-        x
-    }
-}
-
-impl Lanes for f64x2 {
-    #[inline(always)]
-    fn splat(x: f64) -> f64x2 {
-        f64x2::splat(x)
-    }
-}
 
 /// musl's `__sin(x, y, iy)`: sin of `x + y` for `|x| ≤ π/4`, `y` the tail of a reduced angle.
 #[inline(always)]
