@@ -14,7 +14,8 @@
 use crate::dynamics::joints::FrictionSolution;
 use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::inverse::{jacobian_inv_dot, Accels, Pose, Rates};
-use crate::kinematics::struts::{u_frames, StrutMotion, UFrame};
+use crate::kinematics::struts::{u_frames, StrutMotion, StrutOut, StrutTerm, UFrame};
+use crate::math::lanes::{Lanes, V3};
 use crate::math::linalg::Factored6;
 use crate::model::machine::{JointCode, Machine, MassProperties};
 use nalgebra::{Cholesky, U6};
@@ -64,6 +65,37 @@ pub(crate) struct NeTerms {
     c_bot: Vector3,
 }
 
+/// Eq. 57 without friction: each strut's moment `N_i` about `b_i` of its parts' weights and
+/// inertial forces, computed in the strut motion's pass.
+struct Moments<'a> {
+    mp: &'a MassProperties,
+    gravity: Vector3,
+}
+
+impl StrutTerm for Moments<'_> {
+    #[inline(always)]
+    fn term<T: Lanes>(&self, code: JointCode, n: &V3<T>, l: T, o: &StrutOut<T>) -> V3<T> {
+        let (p1, p2, s) = (&self.mp.part1, &self.mp.part2, T::splat);
+        let (i_aa, i_nn) = (
+            p1.inertia_axial + p2.inertia_axial,
+            p1.inertia_normal + p2.inertia_normal,
+        );
+        let g = V3::splat(&self.gravity);
+        let d1 = l - s(p1.com_distance);
+        // With the gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for
+        // axisymmetric parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α +
+        // (I_aa − I_nn) (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an
+        // S-S strut, which does not spin about its axis (eq. 49).
+        let forces = (o.a1 - g) * (s(p1.mass) * d1) + (o.a2 - g) * s(p2.mass * p2.com_distance);
+        let big_n = n.cross(&forces) + o.alpha * s(i_nn);
+        if code == JointCode::SS {
+            return big_n;
+        }
+        let axial = s(i_aa - i_nn);
+        big_n + (*n * (axial * o.alpha.dot(n)) + o.omega.cross(n) * (axial * o.omega.dot(n)))
+    }
+}
+
 /// The reactions and forces of Newton–Euler for given joint friction torques.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Reactions {
@@ -97,48 +129,18 @@ impl NeTerms {
         accels: &Accels,
         gravity: &Vector3,
     ) -> Result<()> {
-        self.motion.update(
-            m,
-            pose,
-            rates,
-            accels,
-            (mp.part1.com_distance, mp.part2.com_distance),
-        )?;
         let NeTerms {
             motion,
             big_n,
             c_top,
             c_bot,
         } = self;
-        let (p1, p2) = (&mp.part1, &mp.part2);
-        let (i_aa, i_nn) = (
-            p1.inertia_axial + p2.inertia_axial,
-            p1.inertia_normal + p2.inertia_normal,
-        );
-        let geometry = m
-            .joints
-            .iter()
-            .zip(pose.n.iter().zip(pose.l.as_slice().iter()));
-        let turns = motion.omega.iter().zip(&motion.alpha);
-        let parts = turns.zip(motion.a1.iter().zip(&motion.a2));
-        for (out, ((&code, (&n, &l)), ((&wi, &ai), (&a1, &a2)))) in
-            big_n.iter_mut().zip(geometry.zip(parts))
-        {
-            let d1 = l - p1.com_distance;
-            let d2 = p2.com_distance;
-            // Eq. 57: the moment about b_i of the parts' weights and inertial forces, with the
-            // gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for axisymmetric
-            // parts). With I = I_nn 1 + (I_aa − I_nn) n nᵀ (eq. d), I α = I_nn α + (I_aa − I_nn)
-            // (α·n) n and ω × I ω = (I_aa − I_nn) (ω·n) ω × n: both vanish on an S-S strut, which
-            // does not spin about its axis (eq. 49).
-            let forces = (a1 - gravity) * (p1.mass * d1) + (a2 - gravity) * (p2.mass * d2);
-            let mut big_n = n.cross(&forces) + ai * i_nn;
-            if code != JointCode::SS {
-                let axial = i_aa - i_nn;
-                big_n += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
-            }
-            *out = big_n;
-        }
+        let moments = Moments {
+            mp,
+            gravity: *gravity,
+        };
+        let com = (mp.part1.com_distance, mp.part2.com_distance);
+        motion.update_with(m, pose, rates, accels, com, &moments, big_n)?;
         // Platform (eqs. 63–69).
         let w = rates.omega;
         let alpha = accels.alpha;

@@ -302,6 +302,23 @@ impl StrutMotion {
         accels: &Accels,
         com: (f64, f64),
     ) -> Result<()> {
+        let mut none = [Vector3::zeros(); N_STRUTS];
+        self.update_with(m, pose, rates, accels, com, &NoTerm, &mut none)
+    }
+
+    /// [`StrutMotion::update`], and `term` of each strut into `terms` in the same pass.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn update_with<S: StrutTerm>(
+        &mut self,
+        m: &Machine,
+        pose: &Pose,
+        rates: &Rates,
+        accels: &Accels,
+        com: (f64, f64),
+        term: &S,
+        terms: &mut PerStrut3,
+    ) -> Result<()> {
         let vector =
             |a: &PerStrut3, i: usize| a.get(i).copied().unwrap_or(Vector3::repeat(f64::NAN));
         let scalar =
@@ -337,6 +354,12 @@ impl StrutMotion {
                 let out = motion_of(code(i), &s, &two)
                     .map_err(|(lane, measure)| u_joint_singular(i + lane, measure))?;
                 self.store_pair(i, j, &out);
+                let (ti, tj) = term.term(code(i), &s.n, s.l, &out).split();
+                for (k, t) in [(i, ti), (j, tj)] {
+                    if let Some(slot) = terms.get_mut(k) {
+                        *slot = t;
+                    }
+                }
             } else {
                 for k in [i, j] {
                     let v = |a: &PerStrut3| V3::from(&vector(a, k));
@@ -352,6 +375,9 @@ impl StrutMotion {
                     let out = motion_of(code(k), &s, &one)
                         .map_err(|(_, measure)| u_joint_singular(k, measure))?;
                     self.store(k, &out);
+                    if let Some(t) = terms.get_mut(k) {
+                        *t = term.term(code(k), &s.n, s.l, &out).into();
+                    }
                 }
             }
         }
@@ -440,12 +466,34 @@ struct Platform<T> {
 }
 
 /// One strut's (or two struts') entries of [`StrutMotion`].
-struct StrutOut<T> {
+pub(crate) struct StrutOut<T> {
     frame: Frame<T>,
-    omega: V3<T>,
-    alpha: V3<T>,
-    a1: V3<T>,
-    a2: V3<T>,
+    /// `ω_i`.
+    pub(crate) omega: V3<T>,
+    /// `α_i`.
+    pub(crate) alpha: V3<T>,
+    /// The acceleration of part 1's centre of mass (eq. 51).
+    pub(crate) a1: V3<T>,
+    /// The acceleration of part 2's centre of mass (eq. 52).
+    pub(crate) a2: V3<T>,
+}
+
+/// A quantity of each strut that a caller computes from the strut's motion in the same pass,
+/// while the motion is still in registers (Newton–Euler's moments `N_i`): for one strut or,
+/// in lanes, two of the same joint code, with the same bits either way.
+pub(crate) trait StrutTerm {
+    /// The term of a strut of joint code `code` along `n`, of length `l`, moving as `motion`.
+    fn term<T: Lanes>(&self, code: JointCode, n: &V3<T>, l: T, motion: &StrutOut<T>) -> V3<T>;
+}
+
+/// No term: [`StrutMotion::update`].
+struct NoTerm;
+
+impl StrutTerm for NoTerm {
+    #[inline(always)]
+    fn term<T: Lanes>(&self, _: JointCode, _: &V3<T>, _: T, _: &StrutOut<T>) -> V3<T> {
+        V3::zero()
+    }
 }
 
 /// Eqs. 37–52 for one strut (`T = f64`) or two of the same joint code (`f64x2`): its U-joint

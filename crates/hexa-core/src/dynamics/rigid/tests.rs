@@ -371,3 +371,39 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    /// The moments `N_i` computed in the strut motion's pass, two struts in SSE2 lanes, have
+    /// the bits of eq. 57 strut by strut with nalgebra's vectors, on every test machine
+    /// (the mixed one pairs struts of different joints).
+    #[test]
+    fn moments_in_the_motion_pass_are_the_bits_of_eq_57(
+        a in prop::array::uniform6(-1.0..1.0f64),
+        b in prop::array::uniform6(-1.0..1.0f64),
+        c in prop::array::uniform6(-1.0..1.0f64),
+    ) {
+        let q = home() + Vector6::from(a).component_mul(&Vector6::new(0.1, 0.1, 0.1, 0.2, 0.2, 0.2));
+        let (qd, qdd) = (Vector6::from(b), Vector6::from(c) * 3.0);
+        for m in machines() {
+            let mp = m.mass_properties().unwrap();
+            let pose = Pose::new(&m, &q).unwrap();
+            let rates = Rates::new(&pose, &qd).unwrap();
+            let accels = Accels::new(&pose, &rates, &qdd).unwrap();
+            let mut terms = NeTerms::ZERO;
+            terms.update(&m, mp, &pose, &rates, &accels, &m.gravity).unwrap();
+            let (p1, p2, g, s) = (&mp.part1, &mp.part2, m.gravity, &terms.motion);
+            let (i_aa, i_nn) = (p1.inertia_axial + p2.inertia_axial, p1.inertia_normal + p2.inertia_normal);
+            for i in 0..6 {
+                let (n, l, wi, ai) = (pose.n[i], pose.l[i], s.omega[i], s.alpha[i]);
+                let forces = (s.a1[i] - g) * (p1.mass * (l - p1.com_distance))
+                    + (s.a2[i] - g) * (p2.mass * p2.com_distance);
+                let mut want = n.cross(&forces) + ai * i_nn;
+                if m.joints()[i] != JointCode::SS {
+                    let axial = i_aa - i_nn;
+                    want += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
+                }
+                prop_assert_eq!(want.map(f64::to_bits), terms.big_n[i].map(f64::to_bits), "strut {}", i);
+            }
+        }
+    }
+}
