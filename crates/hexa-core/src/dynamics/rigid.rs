@@ -70,16 +70,16 @@ pub(crate) struct NeTerms {
 struct Moments<'a> {
     mp: &'a MassProperties,
     gravity: Vector3,
+    /// The two parts' inertias together, axial and normal (eq. d).
+    i_aa: f64,
+    i_nn: f64,
 }
 
 impl StrutTerm for Moments<'_> {
     #[inline(always)]
     fn term<T: Lanes>(&self, code: JointCode, n: &V3<T>, l: T, o: &StrutOut<T>) -> V3<T> {
         let (p1, p2, s) = (&self.mp.part1, &self.mp.part2, T::splat);
-        let (i_aa, i_nn) = (
-            p1.inertia_axial + p2.inertia_axial,
-            p1.inertia_normal + p2.inertia_normal,
-        );
+        let (i_aa, i_nn) = (self.i_aa, self.i_nn);
         let g = V3::splat(&self.gravity);
         let d1 = l - s(p1.com_distance);
         // With the gyroscopic term ω_i × (I ω_i) (docs/model.md, corrections; eq. 59 for
@@ -117,7 +117,7 @@ impl NeTerms {
     };
 
     /// The terms at the state `(pose, rates, accels)`, in place: a caller keeps them in its
-    /// workspace, since returned by value they are copied (with the strut motion, 1.6 KB).
+    /// workspace, since returned by value they are copied (with the strut motion, 1.2 KB).
     /// On an error the entries are unspecified.
     #[inline(always)]
     pub(crate) fn update(
@@ -135,9 +135,12 @@ impl NeTerms {
             c_top,
             c_bot,
         } = self;
+        let (p1, p2) = (&mp.part1, &mp.part2);
         let moments = Moments {
             mp,
             gravity: *gravity,
+            i_aa: p1.inertia_axial + p2.inertia_axial,
+            i_nn: p1.inertia_normal + p2.inertia_normal,
         };
         let com = (mp.part1.com_distance, mp.part2.com_distance);
         motion.update_with(m, pose, rates, accels, com, &moments, big_n)?;

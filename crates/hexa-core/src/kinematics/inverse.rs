@@ -16,6 +16,7 @@
 )]
 
 use crate::error::{check_finite, check_result, check_result_matrix, HexaError, Result};
+use crate::math::lanes::{M3, V3};
 use crate::math::rotation::{EulerSequence, RotationKernel, WithRotation};
 use crate::math::types::{Lengths, Matrix3, Matrix6, PerStrut3, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::Machine;
@@ -81,61 +82,40 @@ fn set_row(m: &mut Matrix6, i: usize, u: &Vector3, v: &Vector3) {
 }
 
 /// Two struts at a pose in the lanes of SSE2 registers (eqs. 6–9, 14): `r_i = W_R_P ᴾa_i`,
-/// `n_i`, `l_i` and `w_i = r_i × n_i`, each as its `x, y, z` pairs, with the same operations
-/// in the same order as nalgebra's `R p`, `‖x + r − b‖`, `L (1 / l)` and `r × n`, so the same
-/// bits as strut by strut with nalgebra's vectors (tested).
+/// `a_i = x + r_i`, `n_i`, `l_i` and `w_i = r_i × n_i`, with nalgebra's operations in its
+/// order (`math::lanes`), so the same bits as strut by strut (tested).
 struct StrutPair {
-    r: [f64x2; 3],
-    n: [f64x2; 3],
-    w: [f64x2; 3],
+    r: V3<f64x2>,
+    a: V3<f64x2>,
+    n: V3<f64x2>,
+    w: V3<f64x2>,
     l: f64x2,
 }
 
 /// The struts of `m` two by two (pairs 0–1, 2–3, 4–5) with the platform at `(x, rot)`. The
-/// lengths are not checked: see [`lengths_ok`].
+/// lengths are not checked: [`all_within`] then [`check_lengths`] do that.
 #[inline(always)]
 fn strut_pairs<'a>(
     m: &'a Machine,
     x: &Vector3,
     rot: &Matrix3,
 ) -> impl Iterator<Item = StrutPair> + 'a {
-    let x = [x.x, x.y, x.z].map(f64x2::splat);
-    let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
-        rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
-    ]
-    .map(f64x2::splat);
-    m.lanes
-        .platform
-        .iter()
-        .zip(&m.lanes.base)
-        .map(move |(&[px, py, pz], b)| {
-            let r = [
-                r00 * px + r01 * py + r02 * pz,
-                r10 * px + r11 * py + r12 * pz,
-                r20 * px + r21 * py + r22 * pz,
-            ];
-            let d: [f64x2; 3] =
-                core::array::from_fn(|k| (pick3(&x, k) + pick3(&r, k)) - pick3(b, k));
-            let [dx, dy, dz] = d;
-            let l = (dx * dx + dy * dy + dz * dz).sqrt();
-            let inv = f64x2::splat(1.0) / l;
-            let n = d.map(|dk| dk * inv);
-            let ([rx, ry, rz], [nx, ny, nz]) = (r, n);
-            let w = [ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx];
-            StrutPair { r, n, w, l }
-        })
-}
-
-/// Entry `k` of a lane triple (`k` < 3 at every call; NaN otherwise).
-#[inline(always)]
-fn pick3(v: &[f64x2; 3], k: usize) -> f64x2 {
-    v.get(k).copied().unwrap_or(f64x2::splat(f64::NAN))
-}
-
-/// Whether both lengths of a pair pass [`check_length`] (false for NaN): one comparison.
-#[inline(always)]
-fn lengths_ok(l: f64x2) -> f64x2 {
-    l.simd_ge(f64x2::splat(MIN_STRUT_LENGTH)) & l.simd_le(f64x2::splat(f64::MAX))
+    let (x, rot) = (V3::splat(x), M3::splat(rot));
+    let points = m.lanes.platform.iter().zip(&m.lanes.base);
+    points.map(move |(p, b)| {
+        let r = rot.apply(&V3::from(p));
+        let a = x + r;
+        let d = a - V3::from(b);
+        let l = d.norm();
+        let n = d * (f64x2::splat(1.0) / l);
+        StrutPair {
+            r,
+            a,
+            n,
+            w: r.cross(&n),
+            l,
+        }
+    })
 }
 
 /// A 6×6 matrix from its rows by pairs: `rows[c][pair]` holds entries `(2 pair, c)` and
@@ -155,34 +135,21 @@ fn from_row_pairs(rows: &[[f64x2; 3]; 6]) -> Matrix6 {
 
 /// Rows `2 pair` and `2 pair + 1` of a [`from_row_pairs`] matrix ← `(uᵀ, vᵀ)` by lanes.
 #[inline(always)]
-fn set_pair(rows: &mut [[f64x2; 3]; 6], pair: usize, u: &[f64x2; 3], v: &[f64x2; 3]) {
-    for (row, e) in rows.iter_mut().zip(u.iter().chain(v)) {
+fn set_pair(rows: &mut [[f64x2; 3]; 6], pair: usize, u: &V3<f64x2>, v: &V3<f64x2>) {
+    for (row, e) in rows.iter_mut().zip([u.x, u.y, u.z, v.x, v.y, v.z]) {
         if let Some(slot) = row.get_mut(pair) {
-            *slot = *e;
+            *slot = e;
         }
     }
 }
 
-/// The two struts of a lane triple as vectors, into `out` (two entries).
+/// The two vectors of the lanes into a chunk of two.
 #[inline(always)]
-fn unpack(v: &[f64x2; 3], out: &mut [Vector3]) {
-    let [x, y, z] = v.map(|c| c.to_array());
-    for (lane, o) in out.iter_mut().enumerate() {
-        let at = |c: &[f64; 2]| c.get(lane).copied().unwrap_or(f64::NAN);
-        *o = Vector3::new(at(&x), at(&y), at(&z));
+fn store_pair(out: &mut [Vector3], v: &V3<f64x2>) {
+    let (a, b) = v.split();
+    for (o, x) in out.iter_mut().zip([a, b]) {
+        *o = x;
     }
-}
-
-/// `Tᵀ w` by lanes: the angular part of a row of `J⁻¹` is `(Tᵀ (r_i × n_i))ᵀ` (eqs. 14–16).
-#[inline(always)]
-fn t_transpose_times_pair(t: &Matrix3, w: &[f64x2; 3]) -> [f64x2; 3] {
-    let e = |r: usize, c: usize| f64x2::splat(t[(r, c)]);
-    let [wx, wy, wz] = *w;
-    [
-        e(0, 0) * wx + e(1, 0) * wy + e(2, 0) * wz,
-        e(0, 1) * wx + e(1, 1) * wy + e(2, 1) * wz,
-        e(0, 2) * wx + e(1, 2) * wy + e(2, 2) * wz,
-    ]
 }
 
 /// Strut lengths and the rows `(n_iᵀ, v_iᵀ)` of a Jacobian, `v_i = angular(w_i)`, at `(x,
@@ -192,20 +159,16 @@ fn lengths_and_rows(
     m: &Machine,
     x: &Vector3,
     rot: &Matrix3,
-    angular: impl Fn(&[f64x2; 3]) -> [f64x2; 3],
+    angular: impl Fn(&V3<f64x2>) -> V3<f64x2>,
 ) -> Result<(Lengths, Matrix6)> {
     let mut l = Lengths::zeros();
     let mut rows = [[f64x2::ZERO; 3]; 6];
-    let mut ok = f64x2::splat(f64::from_bits(u64::MAX));
-    for (pair, (s, out)) in strut_pairs(m, x, rot)
-        .zip(l.as_mut_slice().chunks_exact_mut(2))
-        .enumerate()
-    {
-        ok &= lengths_ok(s.l);
+    let lengths = l.as_mut_slice().chunks_exact_mut(2);
+    for (pair, (s, out)) in strut_pairs(m, x, rot).zip(lengths).enumerate() {
         out.copy_from_slice(&s.l.to_array());
         set_pair(&mut rows, pair, &s.n, &angular(&s.w));
     }
-    if !ok.all() {
+    if !all_within(&l, MIN_STRUT_LENGTH, f64::MAX) {
         check_lengths(&l)?;
     }
     Ok((l, from_row_pairs(&rows)))
@@ -222,7 +185,9 @@ pub fn lengths_and_j1inv_at(m: &Machine, x: &Vector3, rot: &Matrix3) -> Result<(
 /// needs neither the directions nor `J1⁻¹` kept.
 pub fn lengths_and_jacobian_inv(m: &Machine, q: &Pose6) -> Result<(Lengths, Matrix6)> {
     let o = Orientation::new(m, q)?;
-    lengths_and_rows(m, &o.x, &o.rot, |w| t_transpose_times_pair(&o.t, w))
+    // The angular part of a row of J⁻¹ is (Tᵀ (r_i × n_i))ᵀ (eqs. 14–16).
+    let tt = M3::splat(&o.t.transpose());
+    lengths_and_rows(m, &o.x, &o.rot, |w| tt.apply(w))
 }
 
 /// Position-level state of the machine at one pose `q` (eqs. 3, 6–9, 14, 16).
@@ -276,24 +241,22 @@ impl Pose {
             jinv: Matrix6::zeros(),
         };
         let (mut j1, mut j) = ([[f64x2::ZERO; 3]; 6], [[f64x2::ZERO; 3]; 6]);
-        let mut ok = f64x2::splat(f64::from_bits(u64::MAX));
+        let tt = M3::splat(&o.t.transpose());
         let points = p.r.chunks_exact_mut(2).zip(p.a.chunks_exact_mut(2));
         let struts = points.zip(
             p.n.chunks_exact_mut(2)
                 .zip(p.l.as_mut_slice().chunks_exact_mut(2)),
         );
         for (pair, (s, ((r, a), (n, l)))) in strut_pairs(m, &o.x, &o.rot).zip(struts).enumerate() {
-            ok &= lengths_ok(s.l);
             l.copy_from_slice(&s.l.to_array());
-            let x = [o.x.x, o.x.y, o.x.z].map(f64x2::splat);
-            let sa: [f64x2; 3] = core::array::from_fn(|k| pick3(&x, k) + pick3(&s.r, k));
-            unpack(&s.r, r);
-            unpack(&sa, a);
-            unpack(&s.n, n);
+            store_pair(r, &s.r);
+            store_pair(a, &s.a);
+            store_pair(n, &s.n);
             set_pair(&mut j1, pair, &s.n, &s.w);
-            set_pair(&mut j, pair, &s.n, &t_transpose_times_pair(&o.t, &s.w));
+            // Eqs. 14–16: the angular part of a row of J⁻¹ is (Tᵀ (r_i × n_i))ᵀ.
+            set_pair(&mut j, pair, &s.n, &tt.apply(&s.w));
         }
-        if !ok.all() {
+        if !all_within(&p.l, MIN_STRUT_LENGTH, f64::MAX) {
             check_lengths(&p.l)?;
         }
         p.j1inv = from_row_pairs(&j1);
@@ -501,29 +464,19 @@ struct LengthsAt<'a> {
 impl WithRotation for LengthsAt<'_> {
     type Output = Lengths;
 
-    /// Two struts to an SSE2 register, with the same operations in the same order as
-    /// nalgebra's `‖x + R p − b‖`, so the same bits.
+    /// Two struts to an SSE2 register ([`strut_pairs`], of which only the lengths are kept).
     #[inline(always)]
     fn run<R: RotationKernel>(self, seq: &EulerSequence) -> Lengths {
         let (m, q) = (self.m, self.q);
         let rot = R::rotation(seq, &angles_of(q));
-        let (x, y, z) = (f64x2::splat(q[0]), f64x2::splat(q[1]), f64x2::splat(q[2]));
-        let [r00, r01, r02, r10, r11, r12, r20, r21, r22] = [
-            rot.m11, rot.m12, rot.m13, rot.m21, rot.m22, rot.m23, rot.m31, rot.m32, rot.m33,
-        ]
-        .map(f64x2::splat);
         let mut l = Lengths::zeros();
-        let lanes = &m.lanes;
-        for (out, (p, b)) in l
+        let x = Vector3::new(q[0], q[1], q[2]);
+        for (out, s) in l
             .as_mut_slice()
             .chunks_exact_mut(2)
-            .zip(lanes.platform.iter().zip(&lanes.base))
+            .zip(strut_pairs(m, &x, &rot))
         {
-            let ([px, py, pz], [bx, by, bz]) = (*p, *b);
-            let dx = (x + (r00 * px + r01 * py + r02 * pz)) - bx;
-            let dy = (y + (r10 * px + r11 * py + r12 * pz)) - by;
-            let dz = (z + (r20 * px + r21 * py + r22 * pz)) - bz;
-            out.copy_from_slice(&(dx * dx + dy * dy + dz * dz).sqrt().to_array());
+            out.copy_from_slice(&s.l.to_array());
         }
         l
     }

@@ -17,8 +17,8 @@
 
 use crate::error::{HexaError, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
-use crate::math::lanes::{pair, Lanes, V3};
-use crate::math::types::{Matrix3, Matrix3x6, PerStrut3, Vector3, N_STRUTS};
+use crate::math::lanes::{pair, Lanes, M3, V3};
+use crate::math::types::{Matrix3x6, PerStrut3, Vector3, N_STRUTS};
 use crate::model::machine::{JointCode, Machine};
 use wide::f64x2;
 
@@ -51,24 +51,19 @@ impl UFrame {
 }
 
 /// The U-joint frames of the six struts at `pose` (zero for `SS` struts).
+// Inlined, so that the caller's frame holds the result: returned by value through a
+// `Result`, it is otherwise copied (the direct mass matrix takes it so).
+#[inline(always)]
 pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
     let mut out = [UFrame::ZERO; N_STRUTS];
-    set_u_frames(m, pose, &mut out)?;
-    Ok(out)
-}
-
-/// [`u_frames`] into `out`, every entry written: the per-state paths fill their workspace in
-/// place, since returned by value the frames are copied on the way (76 instructions of a
-/// Newton–Euler solve's 7 200 per copy, and there were three).
-#[inline(always)]
-pub(crate) fn set_u_frames(m: &Machine, pose: &Pose, out: &mut [UFrame; N_STRUTS]) -> Result<()> {
     let struts = m.joints.iter().zip(&m.u_axes).zip(&pose.n).enumerate();
+    let rot = M3::splat(&pose.rot);
     for ((i, ((&code, axis), n)), frame) in struts.zip(out.iter_mut()) {
-        let f = frame_of(code, &V3::from(axis), &V3::from(n), &pose.rot)
+        let f = frame_of(code, &V3::from(axis), &V3::from(n), &rot)
             .map_err(|(_, measure)| u_joint_singular(i, measure))?;
         *frame = f.into();
     }
-    Ok(())
+    Ok(out)
 }
 
 /// The error of a U joint whose `‖u_i × n_i‖` is below [`U_JOINT_MIN_SIN`].
@@ -121,7 +116,7 @@ fn frame_of<T: Lanes>(
     code: JointCode,
     axis: &V3<T>,
     n: &V3<T>,
-    rot: &Matrix3,
+    rot: &M3<T>,
 ) -> core::result::Result<Frame<T>, (usize, f64)> {
     let u = match code {
         JointCode::SS => {
@@ -134,7 +129,7 @@ fn frame_of<T: Lanes>(
             });
         }
         JointCode::US => *axis,
-        JointCode::SU => axis.rotated(rot),
+        JointCode::SU => rot.apply(axis),
     };
     let uxn = u.cross(n);
     let s = uxn.norm();
@@ -189,19 +184,6 @@ pub fn angular_velocities(
     frames: &[UFrame; N_STRUTS],
 ) -> PerStrut3 {
     let mut out = [Vector3::zeros(); N_STRUTS];
-    set_angular_velocities(m, pose, rates, frames, &mut out);
-    out
-}
-
-/// [`angular_velocities`] into `out`, every entry written (see [`set_u_frames`]).
-#[inline(always)]
-fn set_angular_velocities(
-    m: &Machine,
-    pose: &Pose,
-    rates: &Rates,
-    frames: &[UFrame; N_STRUTS],
-    out: &mut PerStrut3,
-) {
     let geometry = m
         .joints
         .iter()
@@ -213,6 +195,7 @@ fn set_angular_velocities(
         let f = Frame::from(f);
         *out = omega_of(code, &f, (&V3::from(n), l), (&V3::from(adot), ldot), &omega).into();
     }
+    out
 }
 
 /// The linear map from the platform twist `(ẋ, ω)` to `ω_i`, derived independently of
@@ -291,8 +274,9 @@ impl StrutMotion {
         Ok(s)
     }
 
-    /// [`StrutMotion::new`] in place, every entry written: the Newton–Euler paths keep it in
-    /// their workspace (see [`set_u_frames`]). On an error the entries are unspecified.
+    /// [`StrutMotion::new`] in place, every entry written, so that a workspace can be reused
+    /// (the Newton–Euler terms hold one: [`StrutMotion::update_with`]). On an error the
+    /// entries are unspecified.
     #[inline(always)]
     pub(crate) fn update(
         &mut self,
@@ -307,6 +291,8 @@ impl StrutMotion {
     }
 
     /// [`StrutMotion::update`], and `term` of each strut into `terms` in the same pass.
+    /// Returned by value instead, the frames were copied three times per Newton–Euler solve
+    /// and the motion once more (400 of its 7 200 instructions).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn update_with<S: StrutTerm>(
@@ -325,13 +311,13 @@ impl StrutMotion {
             |a: &crate::math::types::Vector6, i: usize| a.get(i).copied().unwrap_or(f64::NAN);
         let code = |i: usize| m.joints.get(i).copied().unwrap_or(JointCode::SS);
         let one = Platform {
-            rot: pose.rot,
+            rot: M3::splat(&pose.rot),
             omega: V3::from(&rates.omega),
             alpha: V3::from(&accels.alpha),
             com,
         };
         let two = Platform {
-            rot: pose.rot,
+            rot: M3::splat(&pose.rot),
             omega: V3::splat(&rates.omega),
             alpha: V3::splat(&accels.alpha),
             com,
@@ -458,7 +444,7 @@ struct StrutIn<T> {
 
 /// The platform's part of every strut's motion.
 struct Platform<T> {
-    rot: Matrix3,
+    rot: M3<T>,
     omega: V3<T>,
     alpha: V3<T>,
     /// The parts' centres of mass from `a_i` and `b_i`.
@@ -673,7 +659,12 @@ mod tests {
                     continue;
                 };
                 prop_assert!(frames.is_ok());
-                let platform = Platform { rot: p.rot, omega: V3::from(&r.omega), alpha: V3::from(&a.alpha), com };
+                let platform = Platform {
+                    rot: M3::splat(&p.rot),
+                    omega: V3::from(&r.omega),
+                    alpha: V3::from(&a.alpha),
+                    com,
+                };
                 for i in 0..N_STRUTS {
                     let v = |x: &Vector3| V3::from(x);
                     let s = StrutIn {
@@ -683,7 +674,9 @@ mod tests {
                     let one = motion_of(m.joints[i], &s, &platform).unwrap();
                     let mut want = StrutMotion::ZERO;
                     want.store(i, &one);
-                    let bits = |s: &StrutMotion| format!("{:?}", (s.frames[i], s.omega[i], s.alpha[i], s.a1[i], s.a2[i]));
+                    let bits = |s: &StrutMotion| {
+                        format!("{:?}", (s.frames[i], s.omega[i], s.alpha[i], s.a1[i], s.a2[i]))
+                    };
                     prop_assert_eq!(bits(&got), bits(&want), "strut {}", i);
                 }
             }

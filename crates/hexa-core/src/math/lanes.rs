@@ -2,7 +2,9 @@
 //! written once runs strut by strut or two struts at a time. SSE2's packed operations round
 //! each lane as the scalar ones do, so both give the same bits; [`V3`] does its products in
 //! nalgebra's order (`dot` as `(x x' + y y') + z z'`, `cross` as nalgebra writes it), so a
-//! formula on `V3<f64>` has the bits of the same formula on nalgebra's `Vector3`.
+//! formula on `V3<f64>` has the bits of the same formula on nalgebra's `Vector3`. (A NaN's
+//! sign and payload are the exception: Rust does not fix them, and they can differ where an
+//! infinity makes one.)
 // On the per-call paths (what a servo loop calls every cycle) nothing may panic.
 #![cfg_attr(
     not(test),
@@ -124,15 +126,30 @@ impl<T: Lanes> V3<T> {
     pub(crate) fn norm(&self) -> T {
         self.dot(self).sqrt()
     }
+}
 
-    /// nalgebra's `R a` for a rotation shared by every lane.
+/// A 3×3 matrix in every lane, its entries splatted once (a rotation, or `Tᵀ`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct M3<T>([[T; 3]; 3]);
+
+impl<T: Lanes> M3<T> {
+    /// `m` in every lane.
     #[inline(always)]
-    pub(crate) fn rotated(&self, r: &Matrix3) -> Self {
-        let e = |i: usize, j: usize| T::splat(r[(i, j)]);
+    pub(crate) fn splat(m: &Matrix3) -> Self {
+        M3(core::array::from_fn(|i| {
+            core::array::from_fn(|j| T::splat(m.get((i, j)).copied().unwrap_or(f64::NAN)))
+        }))
+    }
+
+    /// nalgebra's `M a`.
+    #[inline(always)]
+    pub(crate) fn apply(&self, a: &V3<T>) -> V3<T> {
+        let [r0, r1, r2] = &self.0;
+        let row = |[m0, m1, m2]: &[T; 3]| *m0 * a.x + *m1 * a.y + *m2 * a.z;
         V3 {
-            x: e(0, 0) * self.x + e(0, 1) * self.y + e(0, 2) * self.z,
-            y: e(1, 0) * self.x + e(1, 1) * self.y + e(1, 2) * self.z,
-            z: e(2, 0) * self.x + e(2, 1) * self.y + e(2, 2) * self.z,
+            x: row(r0),
+            y: row(r1),
+            z: row(r2),
         }
     }
 }
@@ -225,6 +242,13 @@ impl V3<f64x2> {
     }
 }
 
+impl From<&[f64x2; 3]> for V3<f64x2> {
+    #[inline(always)]
+    fn from(&[x, y, z]: &[f64x2; 3]) -> Self {
+        V3 { x, y, z }
+    }
+}
+
 /// Two doubles as lanes.
 #[inline(always)]
 pub(crate) fn pair(a: f64, b: f64) -> f64x2 {
@@ -249,21 +273,28 @@ mod tests {
             r in prop::array::uniform3(-3.0..3.0f64),
         ) {
             let (a, b, c) = (v(a), v(b), v(c));
+            let d = c.yzx() * 0.7 - a;
             let rot = crate::math::rotation::EulerSequence::parse("ZXZ").unwrap().rotation(&v(r));
             let bits = |x: &Vector3| x.map(f64::to_bits);
-            let want = [a + b, a - b, a * s, a / s, a.cross(&b), rot * a];
+            let want = |a: Vector3, b: Vector3| [a + b, a - b, a * s, a / s, a.cross(&b), rot * a];
             let (va, vb) = (V3::from(&a), V3::from(&b));
-            let one = [va + vb, va - vb, va * s, va / s, va.cross(&vb), va.rotated(&rot)];
-            let (pa, pb) = (V3::pair(&a, &c), V3::pair(&b, &c));
-            let two = [pa + pb, pa - pb, pa * f64x2::splat(s), pa / f64x2::splat(s), pa.cross(&pb), pa.rotated(&rot)];
-            for ((w, o), t) in want.iter().zip(one).zip(two) {
-                prop_assert_eq!(bits(w), bits(&Vector3::from(o)));
-                prop_assert_eq!(bits(w), bits(&t.split().0));
+            let m1 = M3::splat(&rot);
+            let one = [va + vb, va - vb, va * s, va / s, va.cross(&vb), m1.apply(&va)];
+            // Lane 0 holds (a, b), lane 1 (c, d).
+            let (pa, pb) = (V3::pair(&a, &c), V3::pair(&b, &d));
+            let (m2, s2) = (M3::splat(&rot), f64x2::splat(s));
+            let two = [pa + pb, pa - pb, pa * s2, pa / s2, pa.cross(&pb), m2.apply(&pa)];
+            for (((w0, w1), o), t) in want(a, b).iter().zip(want(c, d)).zip(one).zip(two) {
+                prop_assert_eq!(bits(w0), bits(&Vector3::from(o)));
+                let (t0, t1) = t.split();
+                prop_assert_eq!((bits(w0), bits(&w1)), (bits(&t0), bits(&t1)));
             }
             prop_assert_eq!(a.dot(&b).to_bits(), va.dot(&vb).to_bits());
             prop_assert_eq!(a.norm().to_bits(), va.norm().to_bits());
-            prop_assert_eq!(a.dot(&b).to_bits(), pa.dot(&pb).to_array()[0].to_bits());
-            prop_assert_eq!(c.norm().to_bits(), pa.norm().to_array()[1].to_bits());
+            let [d0, d1] = pa.dot(&pb).to_array().map(f64::to_bits);
+            prop_assert_eq!((d0, d1), (a.dot(&b).to_bits(), c.dot(&d).to_bits()));
+            let [n0, n1] = pa.norm().to_array().map(f64::to_bits);
+            prop_assert_eq!((n0, n1), (a.norm().to_bits(), c.norm().to_bits()));
         }
     }
 

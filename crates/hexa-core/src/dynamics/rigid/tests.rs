@@ -382,7 +382,8 @@ proptest! {
         b in prop::array::uniform6(-1.0..1.0f64),
         c in prop::array::uniform6(-1.0..1.0f64),
     ) {
-        let q = home() + Vector6::from(a).component_mul(&Vector6::new(0.1, 0.1, 0.1, 0.2, 0.2, 0.2));
+        let spread = Vector6::new(0.1, 0.1, 0.1, 0.2, 0.2, 0.2);
+        let q = home() + Vector6::from(a).component_mul(&spread);
         let (qd, qdd) = (Vector6::from(b), Vector6::from(c) * 3.0);
         for m in machines() {
             let mp = m.mass_properties().unwrap();
@@ -392,7 +393,8 @@ proptest! {
             let mut terms = NeTerms::ZERO;
             terms.update(&m, mp, &pose, &rates, &accels, &m.gravity).unwrap();
             let (p1, p2, g, s) = (&mp.part1, &mp.part2, m.gravity, &terms.motion);
-            let (i_aa, i_nn) = (p1.inertia_axial + p2.inertia_axial, p1.inertia_normal + p2.inertia_normal);
+            let i_aa = p1.inertia_axial + p2.inertia_axial;
+            let i_nn = p1.inertia_normal + p2.inertia_normal;
             for i in 0..6 {
                 let (n, l, wi, ai) = (pose.n[i], pose.l[i], s.omega[i], s.alpha[i]);
                 let forces = (s.a1[i] - g) * (p1.mass * (l - p1.com_distance))
@@ -402,7 +404,8 @@ proptest! {
                     let axial = i_aa - i_nn;
                     want += n * (axial * ai.dot(&n)) + wi.cross(&n) * (axial * wi.dot(&n));
                 }
-                prop_assert_eq!(want.map(f64::to_bits), terms.big_n[i].map(f64::to_bits), "strut {}", i);
+                let got = terms.big_n[i];
+                prop_assert_eq!(want.map(f64::to_bits), got.map(f64::to_bits), "strut {}", i);
             }
         }
     }
