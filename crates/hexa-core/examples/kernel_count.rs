@@ -1,5 +1,6 @@
 //! N calls of one kernel (`ik`, `jinv`, `fk` one servo cycle (1 ms) from the answer, `id`,
-//! `idf` with friction, `fd`, `fdf` with friction, `sd` the state derivative, `rk4` one step) on the US Ingersoll machine at the pose of eq. 30, for counting
+//! `idf` with friction, `fd`, `fdf` with friction, `sd` the state derivative, `rk4` one step) on
+//! the Ingersoll machine (US, or the joint code given third) at the pose of eq. 30, for counting
 //! instructions, which unlike wall-clock time do not depend on the machine's load: the
 //! difference of two N is the cost of the extra calls (BENCHMARKS.md).
 //!
@@ -19,7 +20,8 @@ fn main() {
     let mut a = std::env::args().skip(1);
     let k = a.next().unwrap();
     let n: usize = a.next().unwrap().parse().unwrap();
-    let m = Machine::ingersoll(JointCode::US);
+    let joints = a.next().map_or(Some(JointCode::US), |s| JointCode::parse(&s));
+    let m = Machine::ingersoll(joints.expect("joints: SS, US or SU"));
     let q = Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1);
     let qd = Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2);
     let qdd = Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2);
