@@ -20,7 +20,9 @@ fn main() {
     let mut a = std::env::args().skip(1);
     let k = a.next().unwrap();
     let n: usize = a.next().unwrap().parse().unwrap();
-    let joints = a.next().map_or(Some(JointCode::US), |s| JointCode::parse(&s));
+    let joints = a
+        .next()
+        .map_or(Some(JointCode::US), |s| JointCode::parse(&s));
     let m = Machine::ingersoll(joints.expect("joints: SS, US or SU"));
     let q = Vector6::new(0.2, 0.3, -0.4, 0.1, -1.4, 0.1);
     let qd = Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2);
