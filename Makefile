@@ -34,7 +34,8 @@ VPY := $(VENV)/bin/python
 export PYO3_PYTHON := $(abspath $(VPY))
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "pytest-timeout>=2.3" "hypothesis>=6.100" "scipy>=1.11"
+TEST_DEPS := "maturin>=1.9.4,<2" "numpy>=1.26" "pytest>=8" "pytest-timeout>=2.3" "hypothesis>=6.100" "scipy>=1.11" \
+	"dask[distributed]>=2024.1"
 LINT_DEPS := "ruff>=0.6" "mypy>=1.11"
 # The optional extra `plot`, for the demo only: `make test` and `make lint` run without it.
 DEMO_DEPS := "matplotlib>=3.8"

@@ -21,6 +21,10 @@ def test_public_names_are_exported() -> None:
         if name == "tables":
             assert issubclass(hexapod.tables.TableError, hexapod.HexapodError)
             continue
+        if name == "sweep":
+            assert issubclass(hexapod.sweep.SweepError, hexapod.HexapodError)
+            assert all(hasattr(hexapod.sweep, n) for n in hexapod.sweep.__all__)
+            continue
         if name == "control":  # its controllers are the native module's, named there only
             for c in hexapod.control.__all__:
                 if c != "Controller":

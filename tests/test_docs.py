@@ -141,6 +141,16 @@ def test_readme_workspace_example_runs(
     assert capsys.readouterr().out.splitlines() == ["33% of the square is reachable", "stroke"]
 
 
+def test_readme_sweep_example_prints_what_it_says(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Sweeps: tolerances and designs", 1)[1].split("\n## ", 1)[0]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block is not None
+    said = re.findall(r"# (worst p99 .*)", block.group(1))
+    exec(compile(block.group(1), "README.md", "exec"), {})
+    assert capsys.readouterr().out.splitlines() == said
+
+
 def _slug(heading: str) -> str:
     """GitHub's anchor for a heading: lower case, punctuation dropped, spaces to hyphens."""
     text = re.sub(r"[`*]", "", heading.strip().lower())
