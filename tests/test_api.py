@@ -21,9 +21,11 @@ def test_public_names_are_exported() -> None:
         if name == "tables":
             assert issubclass(hexapod.tables.TableError, hexapod.HexapodError)
             continue
-        if name == "sweep":
-            assert issubclass(hexapod.sweep.SweepError, hexapod.HexapodError)
-            assert all(hasattr(hexapod.sweep, n) for n in hexapod.sweep.__all__)
+        if name in ("sweep", "calibration"):
+            module = getattr(hexapod, name)
+            assert all(hasattr(module, n) for n in module.__all__)
+            error = module.SweepError if name == "sweep" else module.CalibrationError
+            assert issubclass(error, hexapod.HexapodError)
             continue
         if name == "control":  # its controllers are the native module's, named there only
             for c in hexapod.control.__all__:
@@ -467,6 +469,7 @@ def test_every_public_name_has_a_docstring_and_pose_methods_give_shapes() -> Non
 
     import hexapod.pictures
     import hexapod.studies
+    import hexapod.studies.calibration
     import hexapod.studies.circle
     import hexapod.studies.friction
     import hexapod.trajectory
@@ -474,6 +477,9 @@ def test_every_public_name_has_a_docstring_and_pose_methods_give_shapes() -> Non
     modules = [
         hexapod,
         hexapod.trajectory,
+        hexapod.sweep,
+        hexapod.calibration,
+        hexapod.studies.calibration,
         hexapod.pictures,
         hexapod.studies,
         hexapod.studies.circle,

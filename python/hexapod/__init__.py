@@ -12,14 +12,14 @@ Euler angles in the machine's `orientation` (the paper's z-x-z, with Y up, by de
 3.232344
 """
 
-from . import _core, control, sweep, tables, trajectory
+from . import _core, calibration, control, sweep, tables, trajectory
 from ._core import *  # noqa: F403
 
 # The package's interface is the native module's (its `__all__`, which the stub declares and
 # stubtest checks) and the Python modules, less the two names that only the package's own
 # modules use (`hexapod.pictures`, `hexapod.trajectory`). Written in the forms type checkers
 # read for `__all__`, so `from hexapod import Machine` is typed as an export.
-__all__ = ["control", "sweep", "tables", "trajectory"]
+__all__ = ["calibration", "control", "sweep", "tables", "trajectory"]
 __all__ += _core.__all__
 __all__.remove("WORKSPACE_REASONS")
 __all__.remove("tilted_circle_placement")

@@ -12,6 +12,7 @@
 //! numpy arrays are row-major and nalgebra matrices column-major: every matrix output goes
 //! through [`matrix6_rows`] / [`matrix3_rows`], which lay the matrix out row by row.
 
+use hexa_core::kinematics::parameters::{ParameterJacobian, N_PARAMETERS};
 use hexa_core::kinematics::singularity::SingularityReport;
 use hexa_core::{HexaError, JointModel, Matrix3, Matrix6, Vector3, Vector6};
 use numpy::ndarray::aview2;
@@ -447,6 +448,32 @@ impl Output for Matrix6 {
             flat.extend(matrix6_rows(m).iter().flatten());
         }
         Ok(PyArray1::from_vec(py, flat).reshape([n, 6, 6])?.into_any())
+    }
+}
+
+impl Output for ParameterJacobian {
+    const WIDTH: usize = 6 * N_PARAMETERS;
+    const ROW: &'static [usize] = &[6, N_PARAMETERS];
+    fn write(&self, out: &mut [f64]) {
+        for (r, row) in out.chunks_exact_mut(N_PARAMETERS).enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                *x = self[(r, c)];
+            }
+        }
+    }
+    /// `(6, 42)`, batch `(N, 6, 42)`, row-major.
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut flat = vec![0.0; Self::WIDTH];
+        self.write(&mut flat);
+        Ok(PyArray1::from_vec(py, flat).reshape([6, N_PARAMETERS])?.into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = items.len();
+        let mut flat = vec![0.0; Self::WIDTH * n];
+        for (m, out) in items.iter().zip(flat.chunks_exact_mut(Self::WIDTH)) {
+            m.write(out);
+        }
+        Ok(PyArray1::from_vec(py, flat).reshape([n, 6, N_PARAMETERS])?.into_any())
     }
 }
 

@@ -5,6 +5,7 @@ use hexa_core::kinematics::inverse::{
     ik, jacobian_inv_dot_at, lengths, lengths_and_jacobian_inv, pose_from_rotation, rotation_at,
     strut_accelerations, strut_velocities,
 };
+use hexa_core::kinematics::parameters::ik_parameter_jacobian;
 use hexa_core::kinematics::singularity::singularity;
 use hexa_core::{Machine, Matrix3, Vector3, Vector6};
 use numpy::prelude::*;
@@ -332,6 +333,23 @@ impl PyMachine {
         let m = &self.inner;
         apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
             Ok(lengths_and_jacobian_inv(m, q)?.1)
+        })
+    }
+
+    /// The derivatives of the strut lengths in the 42 kinematic parameters, exact: columns
+    /// 0–17 the base joints (b_0 x, y, z, b_1 x, …, in W), 18–35 the platform joints (in P),
+    /// 36–41 the struts' length offsets δ_i (a strut is δ_i longer than it reports, so
+    /// ∂l_i/∂δ_i = −1). q: (6,) → (6, 42); (N, 6) → (N, 6, 42). The stroke is not checked.
+    #[pyo3(signature = (q, *, threads = 1))]
+    fn ik_parameter_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        threads: i64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = &self.inner;
+        apply(py, [(q, "q")], thread_count(py, threads)?, |[q]| {
+            ik_parameter_jacobian(m, q)
         })
     }
 

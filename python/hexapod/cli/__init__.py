@@ -8,6 +8,8 @@ command, each in a module of its own:
     hexapod draw                       a picture of the machine at a pose   (cli.draw)
     hexapod study circle | friction    the paper's Fig. 8 and Fig. 10       (cli.study)
     hexapod study control              six controllers on the tilted circle (cli.study)
+    hexapod study calibration          calibration of a synthetic built machine (cli.study)
+    hexapod calibrate                  fit joints and offsets to measurements (cli.calibrate)
 
 What they share is below them: `cli._args` (the parser, number types, shared options, units),
 `cli._io` (exit statuses, messages, progress bar, reading and writing) and `cli._motion` (the
@@ -26,7 +28,7 @@ import sys
 from collections.abc import Sequence
 
 from .._core import __version__
-from . import _args, _io, draw, fk, ik, machine, simulate, study, workspace
+from . import _args, _io, calibrate, draw, fk, ik, machine, simulate, study, workspace
 
 __all__ = ["main"]
 
@@ -68,6 +70,15 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"hexapod {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for command in (study, ik, fk, machine, simulate, workspace, draw):  # the order of --help
+    for command in (
+        study,
+        ik,
+        fk,
+        machine,
+        simulate,
+        workspace,
+        draw,
+        calibrate,
+    ):  # the order of --help
         command.add_parser(commands)
     return parser

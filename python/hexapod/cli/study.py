@@ -1,5 +1,6 @@
-"""`hexapod study circle|friction|control`: the paper's studies of sections 9.1 (Fig. 8) and
-10.1 (Fig. 10), and control in the loop on the same circle, each written as a CSV and, with
+"""`hexapod study circle|friction|control|calibration`: the paper's studies of sections 9.1
+(Fig. 8) and 10.1 (Fig. 10), control in the loop on the same circle, and kinematic
+calibration, each written as a CSV and, with
 matplotlib, its figure."""
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from typing import Any
 
 from .. import studies
 from .._core import EXAMPLES, HexapodError, Machine, MissingTableError
+from ..studies import calibration as calibration_studies
 from ..studies import circle as circle_studies
 from ..studies import control as control_studies
 from ..studies import friction as friction_studies
@@ -155,6 +157,42 @@ def add_parser(commands: _args.Commands) -> None:
         "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
     )
 
+    calib = _args.add_command(
+        studies_,
+        "calibration",
+        "kinematic calibration of a synthetic built machine from tracker measurements",
+        (
+            "Kinematic calibration (docs/calibration.md): a built machine made from --machine "
+            "with 1 mm joint errors and 0.5 mm strut offsets (uniform, seeded by --seed), "
+            "--poses measured poses spread over the workspace with a laser tracker's noise "
+            "(10 um and 20 urad, 1 sigma per axis) and the lengths the machine reported, "
+            "calibrated (42 parameters). Writes DIR/calibration.csv (each parameter's "
+            "nominal, true and fitted value, sigma, and the error in sigma) and, with "
+            "matplotlib, DIR/calibration.png; prints the pose error over 500 workspace "
+            "poses with the nominal and the calibrated model (max, RMS)."
+        ),
+        _calibration,
+        epilog=EPILOG,
+    )
+    _args.machine_option(calib)
+    calib.add_argument(
+        "--seed",
+        metavar="N",
+        type=_args.integer_at_least(0),
+        default=1,
+        help="seed of the machine's errors, the poses and the noise (default 1)",
+    )
+    calib.add_argument(
+        "--poses",
+        metavar="N",
+        type=_args.integer_at_least(7),
+        default=60,
+        help="measured poses (default 60, at least 7)",
+    )
+    calib.add_argument(
+        "--out", metavar="DIR", type=Path, required=True, help="directory for the files"
+    )
+
 
 def _study_options(
     p: argparse.ArgumentParser,
@@ -203,6 +241,17 @@ def _samples(module: Any) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+def _calibration(args: argparse.Namespace) -> int:
+    def compute(machine: Machine, bar: Callable[[float], object]) -> Any:
+        return calibration_studies.calibration_study(
+            machine, seed=args.seed, poses=args.poses, progress=bar
+        )
+
+    return _study(
+        args, "calibration", "calibration", compute, calibration_studies, calibration_studies.plot
+    )
 
 
 def _circle(args: argparse.Namespace) -> int:
