@@ -465,7 +465,9 @@ impl Output for ParameterJacobian {
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let mut flat = vec![0.0; Self::WIDTH];
         self.write(&mut flat);
-        Ok(PyArray1::from_vec(py, flat).reshape([6, N_PARAMETERS])?.into_any())
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape([6, N_PARAMETERS])?
+            .into_any())
     }
     fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let n = items.len();
@@ -473,7 +475,9 @@ impl Output for ParameterJacobian {
         for (m, out) in items.iter().zip(flat.chunks_exact_mut(Self::WIDTH)) {
             m.write(out);
         }
-        Ok(PyArray1::from_vec(py, flat).reshape([n, 6, N_PARAMETERS])?.into_any())
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape([n, 6, N_PARAMETERS])?
+            .into_any())
     }
 }
 
