@@ -224,3 +224,16 @@ def test_the_calibration_study() -> None:
     assert before["position_rms"] > 1e-3 and after["position_rms"] < 2e-5
     assert after["angle_rms"] < 0.01 * before["angle_rms"]
     assert "pose error over 200 workspace poses" in study.format_summary(s)
+
+
+def test_the_calibration_study_writes_its_csv_and_figure(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from hexapod.studies import calibration as study
+
+    s = study.calibration_study(seed=2, poses=20, checks=50)
+    study.write_csv(s, tmp_path / "c.csv")
+    rows = (tmp_path / "c.csv").read_text().splitlines()
+    assert rows[0].split(",") == study.csv_columns() and len(rows) == 43
+    assert rows[1].startswith("base[0].x,")
+    pytest.importorskip("matplotlib")
+    study.plot(s, tmp_path / "c.png")
+    assert (tmp_path / "c.png").stat().st_size > 10_000
