@@ -209,7 +209,7 @@ def test_bad_measurement_files_are_refused_with_row_and_column(
         ["calibrate", "--measurements", str(tmp_path / "m.csv"), "--out", str(tmp_path / "c.toml")],
         capsys,
     )
-    assert code in (1, 2) and match in err, err
+    assert code == 2 and match in err, err
     assert not (tmp_path / "c.toml").exists()
 
 
@@ -237,3 +237,54 @@ def test_the_calibration_study_writes_its_csv_and_figure(tmp_path) -> None:  # t
     pytest.importorskip("matplotlib")
     study.plot(s, tmp_path / "c.png")
     assert (tmp_path / "c.png").stat().st_size > 10_000
+
+
+def test_a_machine_that_homes_at_a_stroke_end(ss: hexapod.Machine) -> None:
+    """Trial geometries leave the stroke there; the fit runs on the geometry alone, and the
+    calibrated machine derives its home when the nominal one no longer fits, and says so."""
+    home = np.asarray(ss.ik(ss.home))
+    d = ss.to_dict()
+    d["struts"] = {**d["struts"], "length_min": float(home.min())}
+    tight = hexapod.Machine.from_dict(d)
+    truth = perturbed_truth(ss, 2)
+    q = spread_poses(ss, 30, seed=4)
+    lengths = cal.reported_lengths(cal.machine_with(ss, truth, geometry_only=True), truth[36:], q)
+    c = cal.calibrate(tight, q, lengths)
+    assert np.max(np.abs(c.all_parameters() - truth)) < 1e-9
+    assert c.machine.stroke == tight.stroke
+    assert c.notes and "derives its home" in c.report()
+
+
+def test_no_redundancy_gives_no_sigma(ss: hexapod.Machine) -> None:
+    q = spread_poses(ss, 7, seed=5)
+    c = cal.calibrate(ss, q, np.asarray(ss.ik(q)))
+    assert np.all(np.isnan(c.std)) and "no redundancy" in c.report()
+
+
+def test_nearly_one_orientation(ss: hexapod.Machine) -> None:
+    """Orientations within 1e-7 rad and 1 um length noise: the 18 combinations are still
+    named, and the offsets keep a finite sigma."""
+    rng = np.random.default_rng(3)
+    truth = perturbed_truth(ss, 2)
+    q = spread_poses(ss, 30, seed=8)
+    q[:, 3:] = ss.home[3:] + rng.uniform(-1e-7, 1e-7, (30, 3))
+    lengths = cal.reported_lengths(cal.machine_with(ss, truth), truth[36:], q)
+    c = cal.calibrate(ss, q, lengths + rng.normal(0.0, 1e-6, lengths.shape))
+    assert len(c.unidentifiable) == 18
+    assert np.all(np.isinf(c.std[:36])) and np.all(np.isfinite(c.std[36:]))
+    assert np.all(np.abs(c.offsets - truth[36:]) < 4 * c.std[36:])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"max_evaluations": 0}, "max_evaluations: expected an integer >= 1"),
+        ({"max_evaluations": True}, "max_evaluations: expected an integer >= 1"),
+        ({"parameters": ["joints"]}, "parameters: expected one of"),
+        ({"offsets": [np.nan] * 6}, "offsets: expected finite values"),
+    ],
+)
+def test_bad_fit_options(ss: hexapod.Machine, kwargs: dict, match: str) -> None:
+    q = spread_poses(ss, 10, seed=1)
+    with pytest.raises(ValueError, match=match):
+        cal.calibrate(ss, q, np.asarray(ss.ik(q)), **kwargs)

@@ -169,7 +169,8 @@ def test_design_sweep_ranks_and_reproduces(ss: hexapod.Machine) -> None:
     for row in a.rows:
         assert 0.15 <= row["platform_radius"] <= 0.35 and 3.6 <= row["length_max"] <= 4.4
         again = sweep.DesignScore(ss)({k: row[k] for k in ranges})
-        assert again == {k: row[k] for k in again} or math.isnan(row["peak_force"])
+        for k, v in again.items():  # NaN (a circle outside the stroke) equals NaN here
+            assert v == row[k] or (math.isnan(v) and math.isnan(row[k])), k
     assert set(a.best()) == set(ranges)
 
 
@@ -286,3 +287,104 @@ def test_a_chunk_failing_on_the_cluster_is_reported(client) -> None:  # type: ig
         sweep.designs(
             {"x": (0.0, 1.0)}, always_fails, samples=6, seed=4, chunk_size=2, client=client
         )
+
+
+def test_samples_whose_home_leaves_the_stroke_still_count(ss: hexapod.Machine) -> None:
+    """A stroke 0.5 mm wider than home needs, and 1 mm joint errors: many perturbed machines
+    would not load as machine files; as geometry they are evaluated all the same."""
+    home = np.asarray(ss.ik(ss.home))
+    d = ss.to_dict()
+    d["struts"] = {**d["struts"], "length_min": float(home.min()) - 5e-4}
+    tight = hexapod.Machine.from_dict(d)
+    r = sweep.tolerance(tight, TOL, poses(ss), samples=10, seed=1, threads=1)
+    assert r.failures.sum() == 0 and np.all(np.isfinite(r.errors))
+
+
+def test_huge_tolerances_count_failures_instead_of_raising(ss: hexapod.Machine) -> None:
+    r = sweep.tolerance(ss, {"base": 1.0}, poses(ss), samples=6, seed=1, threads=1)
+    assert r.failures.sum() > 0
+    assert np.isnan(r.errors).sum() == 2 * r.failures.sum()
+    assert "non-converged" in r.summary()
+
+
+def test_one_sample_has_no_sigma(ss: hexapod.Machine) -> None:
+    r = sweep.tolerance(ss, TOL, poses(ss), samples=1, seed=1, threads=1)
+    assert np.all(np.isnan(r.position["std"])) and np.all(np.isfinite(r.position["max"]))
+
+
+def test_seeds_do_not_share_streams() -> None:
+    a = sweep._tolerance_arrays(TOL)
+    first = sweep._perturbation(a, 2**32, 0)[0]
+    assert not np.array_equal(first, sweep._perturbation(a, 0, 1)[0])
+    assert not np.array_equal(first, sweep._perturbation(a, 0, 0)[0])
+
+
+def test_infeasible_designs_are_rows_not_errors() -> None:
+    got = sweep.designs(
+        {"length_min": (2.5, 3.5), "length_max": (3.0, 4.0)}, samples=6, seed=3, threads=1
+    )
+    assert len(got.rows) == 6
+    feasible = [r["feasible"] for r in got.rows]
+    assert 0.0 in feasible and feasible == sorted(feasible, reverse=True)
+    for r in got.rows:
+        if r["feasible"] == 0.0:
+            assert r["workspace"] == 0.0 and r["circle_fits"] == 0.0
+
+
+def test_the_parameter_order_does_not_change_the_designs() -> None:
+    a = sweep.designs(
+        {"platform_radius": (0.15, 0.35), "length_max": (3.6, 4.4)}, samples=3, seed=2, threads=1
+    )
+    b = sweep.designs(
+        {"length_max": (3.6, 4.4), "platform_radius": (0.15, 0.35)}, samples=3, seed=2, threads=1
+    )
+    assert [{k: r[k] for k in sorted(r)} for r in a.rows] == [
+        {k: r[k] for k in sorted(r)} for r in b.rows
+    ]
+
+
+def test_a_progress_that_raises_stops_the_sweep_at_once() -> None:
+    calls = []
+    lock = threading.Lock()
+
+    def count(params: Mapping[str, float]) -> dict[str, float]:
+        with lock:
+            calls.append(params["x"])
+        return {"score": params["x"]}
+
+    def stop(fraction: float) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep.designs(
+            {"x": (0.0, 1.0)}, count, samples=10_000, seed=1, chunk_size=1, threads=2, progress=stop
+        )
+    assert len(calls) <= 8  # the chunks queued when it raised, not the sweep's 10 000
+
+
+def test_progress_true_shows_a_line_on_stderr(
+    ss: hexapod.Machine, capsys: pytest.CaptureFixture[str]
+) -> None:
+    sweep.tolerance(ss, TOL, poses(ss), samples=4, seed=1, chunk_size=2, threads=1, progress=True)
+    err = capsys.readouterr().err
+    assert "tolerance sweep: 100.0%" in err and err.endswith("\n")
+
+
+@pytest.mark.parametrize(
+    ("params", "match"),
+    [
+        ({"base_radius": -1.0}, "base_radius: expected a length > 0"),
+        ({"platform_spacing": 3.0}, r"platform_spacing: expected an angle in \[0, 2 pi/3\)"),
+        ({"length_max": True}, "length_max: expected a finite number"),
+    ],
+)
+def test_bad_design_parameters(ss: hexapod.Machine, params: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        sweep.symmetric_design(ss, **params)
+
+
+def test_bad_design_scores() -> None:
+    with pytest.raises(ValueError, match="grid: expected an integer >= 2"):
+        sweep.DesignScore(hexapod.Machine.ingersoll(), grid=1)
+    with pytest.raises(ValueError, match="evaluate: expected a callable"):
+        sweep.designs({"x": (0.0, 1.0)}, "score", samples=2)  # type: ignore[arg-type]

@@ -16,6 +16,7 @@ See docs/calibration.md for the parameters, the report and the measurement file.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -54,8 +55,16 @@ PARAMETER_SETS: dict[str, tuple[int, ...]] = {
 }
 
 #: A direction of the parameters whose singular value is below this fraction of the largest
-#: is one the measurements cannot see.
-RCOND = 1e-9
+#: is one the measurements cannot see (poses whose orientations differ by less than about
+#: this many radians cannot separate a strut's base joint from its platform joint).
+RCOND = 1e-6
+
+#: A parameter whose unit vector has more than this norm in the unseen directions is not
+#: determined by the measurements alone (sigma = inf); a basis-independent test.
+NULL_SHARE = 1e-3
+
+#: Seen directions whose standard deviation exceeds this (m) are named as weakly seen.
+WEAK_SIGMA = 1e-3
 
 
 class CalibrationError(HexapodError):
@@ -68,21 +77,41 @@ def parameters_of(machine: Machine, offsets: ArrayLike | None = None) -> Array:
     off = np.zeros(6) if offsets is None else np.asarray(offsets, dtype=np.float64)
     if off.shape != (6,):
         raise ValueError(f"offsets: expected shape (6,), got {off.shape}")
+    if not np.all(np.isfinite(off)):
+        raise ValueError("offsets: expected finite values")
     return np.concatenate(
         [np.asarray(machine.base_points).ravel(), np.asarray(machine.platform_points).ravel(), off]
     )
 
 
-def machine_with(nominal: Machine, parameters: ArrayLike) -> Machine:
+def machine_with(
+    nominal: Machine, parameters: ArrayLike, *, geometry_only: bool = False
+) -> Machine:
     """`nominal` with the base and platform points of the 42 `parameters` (the offsets,
-    the last 6, are not part of a machine: see `reported_lengths`)."""
+    the last 6, are not part of a machine: see `reported_lengths`).
+
+    With `geometry_only`, the machine is a model of the geometry alone, for computing lengths
+    and Jacobians anywhere: its stroke is opened wide and its joint limits dropped, so that
+    a trial geometry whose home leaves the real stroke is still a machine, and the checks'
+    warnings about its size are not shown. Without it the machine file's checks apply (a
+    home out of the stroke raises `MachineFileError`)."""
     p = np.asarray(parameters, dtype=np.float64)
     if p.shape != (42,):
         raise ValueError(f"parameters: expected shape (42,), got {p.shape}")
     d = nominal.to_dict()
     d["base"] = {**d["base"], "points": p[:18].reshape(6, 3).tolist()}
     d["platform"] = {**d["platform"], "points": p[18:36].reshape(6, 3).tolist()}
-    return Machine.from_dict(d)
+    if not geometry_only:
+        return Machine.from_dict(d)
+    d["struts"] = {**d["struts"], "length_min": _OPEN_STROKE[0], "length_max": _OPEN_STROKE[1]}
+    d.pop("limits", None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return Machine.from_dict(d)
+
+
+_OPEN_STROKE = (1e-6, 1e6)
+"""The stroke of a geometry-only model (m): any length a real machine has."""
 
 
 def reported_lengths(machine: Machine, offsets: ArrayLike, poses: ArrayLike) -> Array:
@@ -107,7 +136,9 @@ class Calibration:
       (N, 6) themselves; `initial_rms` before it;
     - `singular_values`: of the Jacobian of the residuals in the fitted parameters (m/m),
       descending; `unidentifiable`: the combinations of parameters the measurements cannot
-      see, one string each (held at their nominal values);
+      see, one string each (held at their nominal values); `weakly_seen`: the seen
+      directions whose sigma exceeds `WEAK_SIGMA`, with it; `notes`: anything else the
+      report says (a home the calibrated geometry had to derive);
     - `iterations`: the fit's function evaluations; `status`: scipy's message.
     """
 
@@ -122,6 +153,8 @@ class Calibration:
     residuals: Array
     singular_values: Array
     unidentifiable: tuple[str, ...]
+    weakly_seen: tuple[str, ...]
+    notes: tuple[str, ...]
     iterations: int
     status: str
 
@@ -149,6 +182,12 @@ class Calibration:
         ):
             sigma = "unidentif." if not math.isfinite(s) else f"{s * 1e6:.3g}"
             lines.append(f"{name:<16}{a:>14.6f}{b:>14.6f}{(b - a) * 1e6:>13.2f}{sigma:>12}")
+        lines += [f"note: {n}" for n in self.notes]
+        if np.all(np.isnan(self.std)):
+            lines += ["", "sigma n/a: as many parameters as lengths, no redundancy to estimate it"]
+        if self.weakly_seen:
+            lines += ["", f"{len(self.weakly_seen)} direction(s) seen only weakly:"]
+            lines += [f"  {c}" for c in self.weakly_seen]
         if self.unidentifiable:
             lines += [
                 "",
@@ -171,25 +210,20 @@ def _combination(v: Array, names: Sequence[str]) -> str:
     text = ""
     for k in (k for k in order if abs(v[k]) > 1e-6):
         sign = "-" if v[k] < 0 else "+"
-        size = "" if abs(abs(v[k]) - 1.0) < 1e-9 else f"{abs(v[k]):.3g} "
+        size = "" if abs(abs(v[k]) - 1.0) < 1e-6 else f"{abs(v[k]):.3g} "
         text += (
             f" {sign} {size}{names[k]}" if text else f"{'-' if sign == '-' else ''}{size}{names[k]}"
         )
     return text
 
 
-def _null_basis(jac: Array) -> tuple[Array, Array, Array]:
-    """The singular values of `jac`, a basis of its column space's complement in the
-    parameters (the unidentifiable directions, in reduced row echelon form so that each
-    involves few parameters) and one of the identifiable directions."""
-    _, s, vt = np.linalg.svd(jac, full_matrices=True)
-    s_full = np.zeros(vt.shape[0])
-    s_full[: s.size] = s
-    seen = s_full > RCOND * s_full[0]
-    null = vt[~seen].T  # (k, n_null)
-    if null.shape[1]:
-        null = _rref_columns(null)
-    return s, null, vt[seen].T
+def _directions(jac: Array) -> tuple[Array, Array, Array]:
+    """The singular values of `jac` (6N x k, 6N >= k), and orthonormal bases of the parameter
+    directions it sees (singular value above `RCOND` of the largest) and of those it does
+    not."""
+    _, s, vt = np.linalg.svd(jac, full_matrices=False)
+    seen = s > RCOND * s[0] if s.size and s[0] > 0 else np.zeros(s.size, dtype=bool)
+    return s, vt[seen].T, vt[~seen].T
 
 
 def _rref_columns(basis: Array) -> Array:
@@ -214,6 +248,15 @@ def _rref_columns(basis: Array) -> Array:
     return a.T
 
 
+def _named(unseen: Array, names: Sequence[str]) -> tuple[str, ...]:
+    """The unseen directions as combinations of few parameters each (reduced row echelon
+    form), by name."""
+    if not unseen.shape[1]:
+        return ()
+    basis = _rref_columns(unseen)
+    return tuple(_combination(basis[:, k], names) for k in range(basis.shape[1]))
+
+
 def calibrate(
     nominal: Machine,
     poses: ArrayLike,
@@ -236,12 +279,21 @@ def calibrate(
     fails, `ValueError` for bad shapes or values."""
     if not isinstance(nominal, Machine):
         raise ValueError(f"nominal: expected a hexapod.Machine, got {type(nominal).__name__}")
-    if parameters not in PARAMETER_SETS:
+    if not isinstance(parameters, str) or parameters not in PARAMETER_SETS:
         raise ValueError(
             f"parameters: expected one of {sorted(PARAMETER_SETS)}, got {parameters!r}"
         )
-    q = np.asarray(poses, dtype=np.float64)
-    measured = np.asarray(lengths, dtype=np.float64)
+    if (
+        isinstance(max_evaluations, bool)
+        or not isinstance(max_evaluations, (int, np.integer))
+        or max_evaluations < 1
+    ):
+        raise ValueError(f"max_evaluations: expected an integer >= 1, got {max_evaluations!r}")
+    try:
+        q = np.asarray(poses, dtype=np.float64)
+        measured = np.asarray(lengths, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("poses, lengths: expected arrays of numbers") from None
     if q.ndim != 2 or q.shape[1] != 6:
         raise ValueError(f"poses: expected shape (N, 6), got {q.shape}")
     if measured.shape != q.shape:
@@ -260,7 +312,13 @@ def calibrate(
             f"{len(columns)} parameters of {parameters!r}: measure at least "
             f"{math.ceil(len(columns) / 6)} poses (a few times more for a useful fit)"
         )
-    from scipy.optimize import least_squares  # type: ignore[import-untyped,unused-ignore]
+    try:
+        from scipy.optimize import least_squares  # type: ignore[import-untyped,unused-ignore]
+    except ImportError as e:
+        raise ImportError(
+            "calibrate needs scipy: pip install scipy, or the extra: "
+            'pip install "hexapod[calibration]"'
+        ) from e
 
     start = parameters_of(nominal, offsets)
 
@@ -270,16 +328,18 @@ def calibrate(
         return p
 
     def residual_of(p: Array) -> Array:
-        m = machine_with(nominal, p)
+        m = machine_with(nominal, p, geometry_only=True)
         r: Array = (reported_lengths(m, p[36:], q) - measured).ravel()
         return r
 
     def jacobian_of(p: Array) -> Array:
-        m = machine_with(nominal, p)
+        m = machine_with(nominal, p, geometry_only=True)
         jac: Array = np.asarray(m.ik_parameter_jacobian(q)).reshape(-1, 42)[:, columns]
         return jac
 
-    _, null, seen = _null_basis(jacobian_of(start))
+    # The directions the measurements see, at the nominal parameters: the fit moves in those
+    # alone, so that the unseen ones keep their nominal values instead of drifting.
+    _, seen, unseen = _directions(jacobian_of(start))
     r0 = residual_of(start)
     try:
         fit = least_squares(
@@ -292,25 +352,61 @@ def calibrate(
             gtol=1e-15,
             max_nfev=max_evaluations,
         )
-    except (HexapodError, ValueError) as e:
-        raise CalibrationError(f"the fit left the machine's valid geometry: {e}") from e
+    except HexapodError as e:
+        raise CalibrationError(f"the fit left any valid geometry: {e}") from e
     if fit.status <= 0:
         raise CalibrationError(f"the fit failed after {fit.nfev} evaluations: {fit.message}")
     p = full(fit.x)
     r_fit = residual_of(p)
     jac = jacobian_of(p)
-    s, _, _ = _null_basis(jac)
-    dof = max(r_fit.size - seen.shape[1], 1)
-    s2 = float(r_fit @ r_fit) / dof
-    # The covariance in the identifiable directions, mapped back to the parameters.
-    js = jac @ seen
-    cov = seen @ np.linalg.pinv(js.T @ js) @ seen.T * s2
-    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    if null.shape[1]:
-        std[np.any(np.abs(null) > 1e-9, axis=1)] = math.inf
+    s: Array = np.asarray(np.linalg.svd(jac, compute_uv=False), dtype=np.float64)
+    dof = r_fit.size - seen.shape[1]
+    # The covariance s^2 (J^T J)^-1 in the seen directions, from the SVD of J restricted to
+    # them (not from J^T J, which squares its condition).
+    _, sv, vt = np.linalg.svd(jac @ seen, full_matrices=False)
+    if dof > 0:
+        s2 = float(r_fit @ r_fit) / dof
+        directions = seen @ vt.T  # (k, r): the seen directions, each with its singular value
+        with np.errstate(divide="ignore"):
+            sigma_dir = np.sqrt(s2) / sv
+        std = np.sqrt(np.sum((directions * sigma_dir) ** 2, axis=1))
+    else:  # as many parameters as lengths: a fit with no redundancy has no error estimate
+        directions, sigma_dir = seen @ vt.T, np.full(sv.size, math.nan)
+        std = np.full(len(columns), math.nan)
+    # Basis-independent: a parameter with any share in the unseen directions is not
+    # determined by the measurements alone.
+    if unseen.shape[1]:
+        std[np.linalg.norm(unseen, axis=1) > NULL_SHARE] = math.inf
     names = tuple(PARAMETER_NAMES[k] for k in columns)
+    notes: list[str] = []
+    try:
+        calibrated = machine_with(nominal, p)
+    except HexapodError as e:
+        # The nominal home may leave the stroke of the calibrated geometry (a machine that
+        # homes at a stroke end): the calibrated machine then derives its own home.
+        d = machine_with(nominal, p, geometry_only=True).to_dict()
+        d["struts"] = {
+            **d["struts"],
+            **{k: nominal.to_dict()["struts"][k] for k in ("length_min", "length_max")},
+        }
+        limits = nominal.to_dict().get("limits")
+        if limits is not None:
+            d["limits"] = limits
+        d.pop("home", None)
+        try:
+            calibrated = Machine.from_dict(d)
+        except HexapodError:
+            raise CalibrationError(
+                f"the calibrated geometry is not a valid machine with the nominal stroke "
+                f"and limits ({e}): check the measurements, or widen the stroke"
+            ) from e
+        notes.append(
+            f"the nominal home is not valid for the calibrated geometry ({e}); "
+            "the calibrated machine derives its home"
+        )
     return Calibration(
-        machine=machine_with(nominal, p),
+        notes=tuple(notes),
+        machine=calibrated,
         offsets=p[36:].copy(),
         parameters=names,
         nominal=start[columns],
@@ -320,7 +416,12 @@ def calibrate(
         initial_rms=float(np.sqrt(np.mean(r0**2))),
         residuals=r_fit.reshape(-1, 6),
         singular_values=s,
-        unidentifiable=tuple(_combination(null[:, k], names) for k in range(null.shape[1])),
+        unidentifiable=_named(unseen, names),
+        weakly_seen=tuple(
+            f"{_combination(directions[:, k], names)} (sigma {sigma_dir[k]:.3g} m)"
+            for k in range(sv.size)
+            if sigma_dir[k] > WEAK_SIGMA
+        ),
         iterations=int(fit.nfev),
         status=str(fit.message),
     )

@@ -6,7 +6,7 @@ calls inside release the GIL, so the threads run in parallel) or, given a
 `dask.distributed.Client`, as tasks on that cluster, unchanged (`pip install
 "hexapod[cluster]"` installs dask's distributed scheduler; the core import of `hexapod` does
 not need it). Every sample draws its random numbers from its own stream,
-`numpy.random.default_rng([seed, index])`, so the result depends on the seed alone: not on
+`SeedSequence(seed, spawn_key=(index,))`, so the result depends on the seed alone: not on
 the chunk size, the number of threads or the cluster, bit for bit (tested). A chunk that
 raises is run once more; if it fails again the sweep stops with `SweepError`, which names
 the chunk and its samples: a result never silently lacks a chunk.
@@ -17,8 +17,10 @@ See docs/sweeps.md for the model of each sweep and the meaning of every figure.
 from __future__ import annotations
 
 import importlib
+import itertools
 import math
 import os
+import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
@@ -29,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._core import HexapodError, Machine
+from .calibration import machine_with, parameters_of
 from .trajectory import tilted_circle
 
 __all__ = [
@@ -47,6 +50,9 @@ T = TypeVar("T")
 
 #: The tolerance keys of `tolerance`, with the shape each value broadcasts to.
 TOLERANCE_SHAPES = {"base": (6, 3), "platform": (6, 3), "offset": (6,)}
+
+#: The most pose evaluations (samples x poses) one `tolerance` call keeps (16 B each).
+MAX_EVALUATIONS = 200_000_000
 
 #: The geometry parameters `symmetric_design` (and so `designs`) varies, with their units.
 DESIGN_PARAMETERS = {
@@ -72,6 +78,26 @@ def _bad(argument: str, message: str) -> ValueError:
 # Chunks on threads or on a cluster.
 
 
+Progress = Callable[[float], object] | bool | None
+"""A progress report: a callable given the fraction of chunks done, True for a line on
+stderr, or None."""
+
+
+def _progress_of(progress: Progress, what: str) -> Callable[[float], object] | None:
+    if progress is True:
+
+        def show(fraction: float) -> None:
+            end = "\n" if fraction >= 1.0 else ""
+            print(f"\r{what}: {fraction:6.1%}", end=end, file=sys.stderr, flush=True)
+
+        return show
+    if progress is False or progress is None:
+        return None
+    if not callable(progress):
+        raise _bad("progress", f"expected a callable, True or None, got {progress!r}")
+    return progress
+
+
 def _progress_call(progress: Callable[[float], object] | None, done: int, total: int) -> None:
     if progress is not None:
         progress(done / total)
@@ -85,13 +111,19 @@ def _run_chunks(
     progress: Callable[[float], object] | None,
     describe: Callable[[int], str],
 ) -> list[T]:
-    """`work(*chunk)` for every chunk, in chunk order; one retry per chunk."""
+    """`work(*chunk)` for every chunk, in chunk order; one retry per chunk. Locally at most
+    two chunks per thread are queued, so that stopping (an error, Ctrl-C, a `progress` that
+    raises) does not wait for the rest of the sweep."""
     if client is not None:
         return _run_on_cluster(work, chunks, client, progress, describe)
     results: dict[int, T] = {}
     tries = dict.fromkeys(range(len(chunks)), 0)
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        pending: dict[Future[T], int] = {pool.submit(work, *c): k for k, c in enumerate(chunks)}
+    queue = iter(range(len(chunks)))
+    pool = ThreadPoolExecutor(max_workers=threads)
+    try:
+        pending: dict[Future[T], int] = {}
+        for k in itertools.islice(queue, 2 * threads):
+            pending[pool.submit(work, *chunks[k])] = k
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
@@ -101,14 +133,16 @@ def _run_chunks(
                 if error is None:
                     results[k] = fut.result()
                     _progress_call(progress, len(results), len(chunks))
+                    for nxt in itertools.islice(queue, 1):
+                        pending[pool.submit(work, *chunks[nxt])] = nxt
                 elif tries[k] < 2:
                     pending[pool.submit(work, *chunks[k])] = k
                 else:
-                    for other in pending:
-                        other.cancel()
                     raise SweepError(
                         f"chunk {k} ({describe(k)}) failed twice: {type(error).__name__}: {error}"
                     ) from error
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     return [results[k] for k in range(len(chunks))]
 
 
@@ -133,11 +167,11 @@ def _run_on_cluster(
     try:
         for fut in as_completed(futures):  # type: ignore[no-untyped-call,unused-ignore]
             k = index[fut.key]
-            if fut.status == "error":
-                error = fut.exception()
+            if fut.status != "finished":  # "error", or "cancelled" (a lost worker, say)
+                error = fut.exception() if fut.status == "error" else None
+                cause = f"{type(error).__name__}: {error}" if error is not None else fut.status
                 raise SweepError(
-                    f"chunk {k} ({describe(k)}) failed twice on the cluster: "
-                    f"{type(error).__name__}: {error}"
+                    f"chunk {k} ({describe(k)}) failed twice on the cluster: {cause}"
                 ) from error
             results[k] = fut.result()
             _progress_call(progress, len(results), len(chunks))
@@ -186,7 +220,9 @@ class ToleranceResult:
             ("position", self.position, 1e6, "um"),
             ("orientation", self.orientation, 1e6, "urad"),
         ):
-            row = [np.nanmax(stats[k]) * scale for k in ("mean", "std", "p99", "max")]
+            with warnings.catch_warnings():  # poses no sample reached are NaN throughout
+                warnings.simplefilter("ignore", RuntimeWarning)
+                row = [np.nanmax(stats[k]) * scale for k in ("mean", "std", "p99", "max")]
             lines.append(f"{name:<12} " + " ".join(f"{v:<11.4g}" for v in row) + f" {unit}")
         lines.append(
             f"samples {self.errors.shape[0]}, poses {self.errors.shape[1]}, "
@@ -225,23 +261,31 @@ def _tolerance_arrays(tolerances: Mapping[str, ArrayLike]) -> dict[str, Array]:
 def _perturbation(tol: dict[str, Array], seed: int, index: int) -> tuple[Array, Array, Array]:
     """Sample `index`'s joint and offset errors: uniform in ± the tolerance, from its own
     random stream."""
-    rng = np.random.default_rng([seed, index])
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
     return tuple(  # type: ignore[return-value]
         rng.uniform(-1.0, 1.0, TOLERANCE_SHAPES[k]) * tol[k] for k in ("base", "platform", "offset")
     )
 
 
-def _perturbed(nominal: dict[str, Any], d_base: Array, d_platform: Array) -> Machine:
-    d = dict(nominal)
-    d["base"] = {
-        **nominal["base"],
-        "points": (np.asarray(nominal["base"]["points"]) + d_base).tolist(),
-    }
-    d["platform"] = {
-        **nominal["platform"],
-        "points": (np.asarray(nominal["platform"]["points"]) + d_platform).tolist(),
-    }
-    return Machine.from_dict(d)
+def _reached(real: Machine, lengths: Array, guess: Array) -> tuple[Array, Array, NDArray[np.bool_]]:
+    """The poses, rotations and convergence of `real`'s forward kinematics from `guess` to
+    `lengths`; where the batch raises (a singular pose in it), pose by pose, a pose that
+    raises counted as not converged."""
+    try:
+        fk = real.fk(lengths, guess=guess, check_limits=False)
+        return np.asarray(fk.q), np.asarray(fk.rotation), np.asarray(fk.converged, dtype=bool)
+    except HexapodError:
+        pass
+    q = np.full(guess.shape, np.nan)
+    rot = np.full((len(guess), 3, 3), np.nan)
+    ok = np.zeros(len(guess), dtype=bool)
+    for p in range(len(guess)):
+        try:
+            one = real.fk(lengths[p], guess=guess[p], check_limits=False)
+        except HexapodError:
+            continue
+        q[p], rot[p], ok[p] = np.asarray(one.q), np.asarray(one.rotation), bool(one.converged)
+    return q, rot, ok
 
 
 def _rotation_angle(a: Array, b: Array) -> Array:
@@ -262,20 +306,23 @@ def _tolerance_chunk(
 ) -> tuple[Array, NDArray[np.bool_]]:
     """Samples `start..stop`: each perturbed machine driven to the nominal machine's lengths
     (plus its strut offsets), its forward kinematics from the nominal pose, the error."""
-    nominal = machine.to_dict()
+    geometry = parameters_of(machine)
     lengths = machine.ik(poses, check_limits=False)
     rot_nominal = machine.rotation(poses)
     errors = np.full((stop - start, len(poses), 2), np.nan)
     converged = np.zeros((stop - start, len(poses)), dtype=bool)
     for s, index in enumerate(range(start, stop)):
         d_base, d_platform, d_offset = _perturbation(tol, seed, index)
-        real = _perturbed(nominal, d_base, d_platform)
+        perturbed = geometry + np.concatenate([d_base.ravel(), d_platform.ravel(), d_offset])
+        try:
+            # The geometry alone: a perturbed machine whose home leaves the stroke still is one.
+            real = machine_with(machine, perturbed, geometry_only=True)
+        except HexapodError:  # not a machine at all (architecturally singular): no pose reached
+            continue
         # The strut that reports l is l + offset long.
-        fk = real.fk(lengths + d_offset, guess=poses, check_limits=False)
-        ok = np.asarray(fk.converged, dtype=bool)
-        q = np.asarray(fk.q)
+        q, rot, ok = _reached(real, lengths + d_offset, poses)
         position = np.linalg.norm(q[:, :3] - poses[:, :3], axis=1)
-        angle = _rotation_angle(np.asarray(fk.rotation), rot_nominal)
+        angle = _rotation_angle(rot, rot_nominal)
         errors[s, ok, 0] = position[ok]
         errors[s, ok, 1] = angle[ok]
         converged[s] = ok
@@ -289,7 +336,7 @@ def _statistics(x: Array) -> dict[str, Array]:
         warnings.simplefilter("ignore", RuntimeWarning)
         return {
             "mean": np.nanmean(x, axis=0),
-            "std": np.nanstd(x, axis=0, ddof=1) if x.shape[0] > 1 else np.zeros(x.shape[1]),
+            "std": np.nanstd(x, axis=0, ddof=1),  # NaN from a single sample: no spread known
             "p99": np.nanpercentile(x, 99.0, axis=0),
             "max": np.nanmax(x, axis=0),
         }
@@ -305,7 +352,7 @@ def tolerance(
     *,
     chunk_size: int = 50,
     threads: int | None = None,
-    progress: Callable[[float], object] | None = None,
+    progress: Progress = None,
 ) -> ToleranceResult:
     """Monte Carlo of the pose error that joint-position and strut-offset tolerances cause.
 
@@ -320,7 +367,10 @@ def tolerance(
 
     `samples` in chunks of `chunk_size` run on `threads` local threads (default: all cores)
     or, given a `dask.distributed.Client` as `client`, on its cluster; the result is the same
-    bit for bit either way. `progress` is called with the fraction of chunks done.
+    bit for bit either way. `progress` is called with the fraction of chunks done (True: a
+    line on stderr shows it). A perturbed machine that cannot reach a pose (its forward
+    kinematics does not converge or meets a singularity there) is NaN at that pose and
+    counted in `failures`.
     """
     if not isinstance(machine, Machine):
         raise _bad("machine", f"expected a hexapod.Machine, got {type(machine).__name__}")
@@ -331,8 +381,16 @@ def tolerance(
     if not np.all(np.isfinite(q)):
         raise _bad("poses", "expected finite values")
     samples = _check_count("samples", samples)
+    if samples * len(q) > MAX_EVALUATIONS:
+        raise _bad(
+            "samples",
+            f"{samples} samples x {len(q)} poses keep {16 * samples * len(q) / 1e9:.3g} GB of "
+            f"errors; at most {MAX_EVALUATIONS:.0e} evaluations per call (split the sweep by "
+            "seed ranges: the first n samples of a run are those of a run of n)",
+        )
     seed = _check_count("seed", seed, low=0)
     chunk_size = _check_count("chunk_size", chunk_size)
+    report = _progress_of(progress, "tolerance sweep")
     ranges = _chunk_ranges(samples, chunk_size)
     chunks = [(machine, tol, q, seed, a, b) for a, b in ranges]
     parts = _run_chunks(
@@ -340,7 +398,7 @@ def tolerance(
         chunks,
         client,
         _threads(threads),
-        progress,
+        report,
         lambda k: f"samples {ranges[k][0]}..{ranges[k][1] - 1}",
     )
     errors = np.concatenate([e for e, _ in parts])
@@ -416,8 +474,20 @@ def symmetric_design(template: Machine, **parameters: float) -> Machine:
             sorted(unknown)[0], f"unknown design parameter; known: {sorted(DESIGN_PARAMETERS)}"
         )
     for name, value in parameters.items():
-        if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.integer, np.floating))
+            or not math.isfinite(value)
+        ):
             raise _bad(name, f"expected a finite number, got {value!r}")
+        if name.endswith("_radius") or name.startswith("length_"):
+            if value <= 0:
+                raise _bad(name, f"expected a length > 0 m, got {value!r}")
+        elif not 0 <= value < 2 * math.pi / 3:
+            raise _bad(
+                name,
+                f"expected an angle in [0, 2 pi/3) rad (pairs 120 degrees apart), got {value!r}",
+            )
     up = _up(template)
     rot_home = np.asarray(template.rotation(template.home), dtype=np.float64)
     d = template.to_dict()
@@ -458,7 +528,9 @@ class DesignScore:
     - `worst_cond`: the largest cond(J1⁻¹) over those positions (inf if none is inside);
     - `peak_force`: the largest |F| (N) of frictionless inverse dynamics along the section 9.1
       tilted circle of `radius` m at `circle_samples` times (NaN if the circle leaves the
-      stroke; `circle_fits` says which).
+      stroke; `circle_fits` says which);
+    - `feasible`: 0 for a design that is not a valid machine (its home outside its stroke,
+      say), which then has no workspace, and 1 otherwise.
     """
 
     template: Machine
@@ -467,8 +539,33 @@ class DesignScore:
     radius: float = 0.40
     circle_samples: int = 201
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.template, Machine):
+            raise _bad("template", f"expected a hexapod.Machine, got {self.template!r}")
+        if not self.template.has_mass_properties:
+            raise _bad("template", "needs mass properties for the peak force on the circle")
+        for name in ("half_width", "radius"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise _bad(name, f"expected a finite number > 0, got {value!r}")
+        _check_count("grid", self.grid, low=2)
+        _check_count("circle_samples", self.circle_samples, low=2)
+
     def __call__(self, parameters: Mapping[str, float]) -> dict[str, float]:
-        m = symmetric_design(self.template, **parameters)
+        """The scores of the design `parameters`; a design that is not a valid machine (its
+        home outside its stroke, say) scores as infeasible: `feasible` 0, no workspace."""
+        try:
+            return {"feasible": 1.0, **self._scores(symmetric_design(self.template, **parameters))}
+        except HexapodError:  # not a machine, or one the circle meets a singularity of
+            return {
+                "feasible": 0.0,
+                "workspace": 0.0,
+                "worst_cond": math.inf,
+                "peak_force": math.nan,
+                "circle_fits": 0.0,
+            }
+
+    def _scores(self, m: Machine) -> dict[str, float]:
         home = np.asarray(m.home, dtype=np.float64)
         ticks = np.linspace(-self.half_width, self.half_width, self.grid)
         xyz = np.stack(np.meshgrid(ticks, ticks, ticks, indexing="ij"), axis=-1).reshape(-1, 3)
@@ -496,9 +593,9 @@ class DesignScore:
 @dataclass(frozen=True)
 class DesignSweep:
     """The designs of a sweep, best first: `rows[k]` holds design `k`'s `index` (its sample
-    number), its parameters and its scores. Ranked by `key` (default: circle fits first,
-    then the larger workspace, then the smaller worst cond(J1⁻¹), then the smaller peak
-    force)."""
+    number), its parameters and its scores. Ranked by `key` (default: feasible designs
+    first, then those the circle fits, then the larger workspace, then the smaller worst
+    cond(J1⁻¹), then the smaller peak force)."""
 
     parameters: tuple[str, ...]
     rows: list[dict[str, float]]
@@ -521,6 +618,7 @@ def _default_rank(row: Mapping[str, float]) -> tuple[float, ...]:
         return math.inf if math.isnan(x) else x
 
     return (
+        -row.get("feasible", 1.0),
         -row.get("circle_fits", 0.0),
         -row.get("workspace", 0.0),
         low(row.get("worst_cond", math.inf)),
@@ -532,8 +630,9 @@ def _default_rank(row: Mapping[str, float]) -> tuple[float, ...]:
 def _design_parameters(
     ranges: Mapping[str, Sequence[float]], seed: int, index: int
 ) -> dict[str, float]:
-    rng = np.random.default_rng([seed, index])
-    return {name: float(rng.uniform(lo, hi)) for name, (lo, hi) in ranges.items()}
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
+    # In sorted order of the names, so that the order a mapping lists them in does not matter.
+    return {name: float(rng.uniform(ranges[name][0], ranges[name][1])) for name in sorted(ranges)}
 
 
 def _design_chunk(
@@ -560,7 +659,7 @@ def designs(
     *,
     chunk_size: int = 4,
     threads: int | None = None,
-    progress: Callable[[float], object] | None = None,
+    progress: Progress = None,
     key: Callable[[Mapping[str, float]], Any] | None = None,
 ) -> DesignSweep:
     """A design sweep: `samples` designs, each parameter of `parameter_ranges` (name →
@@ -592,9 +691,12 @@ def designs(
                 f"not a parameter of the default score; known: {sorted(DESIGN_PARAMETERS)}",
             )
         evaluate = DesignScore(Machine.ingersoll())
+    if not callable(evaluate):
+        raise _bad("evaluate", f"expected a callable (parameters -> scores), got {evaluate!r}")
     samples = _check_count("samples", samples)
     seed = _check_count("seed", seed, low=0)
     chunk_size = _check_count("chunk_size", chunk_size)
+    report = _progress_of(progress, "design sweep")
     spans = _chunk_ranges(samples, chunk_size)
     chunks = [(ranges, evaluate, seed, a, b) for a, b in spans]
     parts = _run_chunks(
@@ -602,7 +704,7 @@ def designs(
         chunks,
         client,
         _threads(threads),
-        progress,
+        report,
         lambda k: f"designs {spans[k][0]}..{spans[k][1] - 1}",
     )
     rows = [row for part in parts for row in part]

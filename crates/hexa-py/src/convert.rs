@@ -455,11 +455,8 @@ impl Output for ParameterJacobian {
     const WIDTH: usize = 6 * N_PARAMETERS;
     const ROW: &'static [usize] = &[6, N_PARAMETERS];
     fn write(&self, out: &mut [f64]) {
-        for (r, row) in out.chunks_exact_mut(N_PARAMETERS).enumerate() {
-            for (c, x) in row.iter_mut().enumerate() {
-                *x = self[(r, c)];
-            }
-        }
+        // Row-major: nalgebra stores columns, so the transpose's storage is the rows.
+        out.copy_from_slice(self.transpose().as_slice());
     }
     /// `(6, 42)`, batch `(N, 6, 42)`, row-major.
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

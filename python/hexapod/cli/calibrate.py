@@ -73,8 +73,17 @@ def read_measurements(
 def _run(args: argparse.Namespace) -> int:
     m, units = _io.machine_and_units(args)
     poses, lengths = read_measurements(args.measurements, units, m.orientation)
+    needed = len(calibration.PARAMETER_SETS[args.parameters])
+    if 6 * len(poses) < needed:
+        raise _io.UsageError(
+            f"{args.measurements}: {len(poses)} poses give {6 * len(poses)} lengths, fewer "
+            f"than the {needed} parameters of --parameters {args.parameters}: measure at "
+            f"least {-(-needed // 6)} poses"
+        )
     try:
         result = calibration.calibrate(m, poses, lengths, args.parameters)
+    except ImportError as e:
+        raise _io.UsageError(str(e)) from None
     except calibration.CalibrationError as e:
         _io.error(f"{args.measurements}: {e}")
         return _io.EXIT_FAILED

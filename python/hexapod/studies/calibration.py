@@ -76,12 +76,19 @@ def _workspace_poses(machine: Machine, built: Machine, n: int, rng: np.random.Ge
     """`n` poses uniform in home ± `SPREAD` inside both machines' workspaces."""
     home = np.asarray(machine.home, dtype=np.float64)
     found: list[Array] = []
-    while sum(len(f) for f in found) < n:
+    for _ in range(100):
+        if sum(len(f) for f in found) >= n:
+            break
         q = home + rng.uniform(-1.0, 1.0, (4 * n, 6)) * np.asarray(SPREAD)
         ok = np.asarray(machine.in_workspace(q), dtype=bool) & np.asarray(
             built.in_workspace(q), dtype=bool
         )
         found.append(q[ok])
+    if sum(len(f) for f in found) < n:
+        raise calibration.CalibrationError(
+            f"fewer than {n} of {400 * n} poses within home ± {SPREAD} are inside the "
+            "workspace: the machine's workspace is too small for the study"
+        )
     return np.concatenate(found)[:n]
 
 

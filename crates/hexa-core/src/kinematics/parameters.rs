@@ -11,6 +11,16 @@
 //! ```
 //!
 //! and every other entry of row `i` is zero: exact, not a difference quotient.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
 
 use crate::error::Result;
 use crate::kinematics::inverse::Pose;
