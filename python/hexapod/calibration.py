@@ -30,6 +30,7 @@ __all__ = [
     "PARAMETER_SETS",
     "Calibration",
     "CalibrationError",
+    "Geometry",
     "calibrate",
     "machine_with",
     "parameters_of",
@@ -90,28 +91,53 @@ def machine_with(
     """`nominal` with the base and platform points of the 42 `parameters` (the offsets,
     the last 6, are not part of a machine: see `reported_lengths`).
 
-    With `geometry_only`, the machine is a model of the geometry alone, for computing lengths
-    and Jacobians anywhere: its stroke is opened wide and its joint limits dropped, so that
-    a trial geometry whose home leaves the real stroke is still a machine, and the checks'
-    warnings about its size are not shown. Without it the machine file's checks apply (a
+    With `geometry_only`, the machine is a model of the geometry alone (`Geometry`), for
+    computing lengths and Jacobians anywhere. Without it the machine file's checks apply (a
     home out of the stroke raises `MachineFileError`)."""
+    if geometry_only:
+        return Geometry(nominal).machine(parameters)
+    d = nominal.to_dict()
+    base, platform = _points(parameters)
+    d["base"] = {**d["base"], "points": base}
+    d["platform"] = {**d["platform"], "points": platform}
+    return Machine.from_dict(d)
+
+
+def _points(parameters: ArrayLike) -> tuple[list[list[float]], list[list[float]]]:
     p = np.asarray(parameters, dtype=np.float64)
     if p.shape != (42,):
         raise ValueError(f"parameters: expected shape (42,), got {p.shape}")
-    d = nominal.to_dict()
-    d["base"] = {**d["base"], "points": p[:18].reshape(6, 3).tolist()}
-    d["platform"] = {**d["platform"], "points": p[18:36].reshape(6, 3).tolist()}
-    if not geometry_only:
-        return Machine.from_dict(d)
-    d["struts"] = {**d["struts"], "length_min": _OPEN_STROKE[0], "length_max": _OPEN_STROKE[1]}
-    d.pop("limits", None)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return Machine.from_dict(d)
+    return p[:18].reshape(6, 3).tolist(), p[18:36].reshape(6, 3).tolist()
 
 
 _OPEN_STROKE = (1e-6, 1e6)
 """The stroke of a geometry-only model (m): any length a real machine has."""
+
+
+class Geometry:
+    """The geometry of `nominal` as a model for other joint positions: `machine(parameters)`
+    is `nominal` with those points, its stroke opened wide and its joint limits dropped, so
+    that a trial geometry whose home leaves the real stroke is still a machine (and the
+    checks' warnings about its size are not shown). The nominal machine file is read once,
+    not per call."""
+
+    def __init__(self, nominal: Machine) -> None:
+        d = nominal.to_dict()
+        d["struts"] = {**d["struts"], "length_min": _OPEN_STROKE[0], "length_max": _OPEN_STROKE[1]}
+        d.pop("limits", None)
+        self._dict = d
+
+    def machine(self, parameters: ArrayLike) -> Machine:
+        """The model with the 42 `parameters`' joint positions."""
+        base, platform = _points(parameters)
+        d = {
+            **self._dict,
+            "base": {**self._dict["base"], "points": base},
+            "platform": {**self._dict["platform"], "points": platform},
+        }
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return Machine.from_dict(d)
 
 
 def reported_lengths(machine: Machine, offsets: ArrayLike, poses: ArrayLike) -> Array:
@@ -327,13 +353,15 @@ def calibrate(
         p[columns] += seen @ z
         return p
 
+    model = Geometry(nominal)
+
     def residual_of(p: Array) -> Array:
-        m = machine_with(nominal, p, geometry_only=True)
+        m = model.machine(p)
         r: Array = (reported_lengths(m, p[36:], q) - measured).ravel()
         return r
 
     def jacobian_of(p: Array) -> Array:
-        m = machine_with(nominal, p, geometry_only=True)
+        m = model.machine(p)
         jac: Array = np.asarray(m.ik_parameter_jacobian(q)).reshape(-1, 42)[:, columns]
         return jac
 
@@ -384,7 +412,7 @@ def calibrate(
     except HexapodError as e:
         # The nominal home may leave the stroke of the calibrated geometry (a machine that
         # homes at a stroke end): the calibrated machine then derives its own home.
-        d = machine_with(nominal, p, geometry_only=True).to_dict()
+        d = model.machine(p).to_dict()
         d["struts"] = {
             **d["struts"],
             **{k: nominal.to_dict()["struts"][k] for k in ("length_min", "length_max")},

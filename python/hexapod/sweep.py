@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._core import HexapodError, Machine
-from .calibration import machine_with, parameters_of
+from .calibration import Geometry, parameters_of
 from .trajectory import tilted_circle
 
 __all__ = [
@@ -306,7 +306,7 @@ def _tolerance_chunk(
 ) -> tuple[Array, NDArray[np.bool_]]:
     """Samples `start..stop`: each perturbed machine driven to the nominal machine's lengths
     (plus its strut offsets), its forward kinematics from the nominal pose, the error."""
-    geometry = parameters_of(machine)
+    geometry, model = parameters_of(machine), Geometry(machine)
     lengths = machine.ik(poses, check_limits=False)
     rot_nominal = machine.rotation(poses)
     errors = np.full((stop - start, len(poses), 2), np.nan)
@@ -316,7 +316,7 @@ def _tolerance_chunk(
         perturbed = geometry + np.concatenate([d_base.ravel(), d_platform.ravel(), d_offset])
         try:
             # The geometry alone: a perturbed machine whose home leaves the stroke still is one.
-            real = machine_with(machine, perturbed, geometry_only=True)
+            real = model.machine(perturbed)
         except HexapodError:  # not a machine at all (architecturally singular): no pose reached
             continue
         # The strut that reports l is l + offset long.
