@@ -5,6 +5,7 @@ use hexa_core::kinematics::fk::{fk, FkMethod, FkOptions};
 use hexa_core::kinematics::inverse::{
     ik, jacobian_inv_dot, lengths_and_jacobian_inv, strut_accelerations, Pose, Rates,
 };
+use hexa_core::kinematics::parameters::ik_parameter_jacobian;
 use hexa_core::kinematics::workspace::Workspace;
 use hexa_core::math::rotation::EulerSequence;
 use hexa_core::{JointCode, Machine, Vector3, Vector6};
@@ -36,6 +37,10 @@ fn benches(c: &mut Criterion) {
     g.bench_function("ik", |b| b.iter(|| ik(black_box(&m), black_box(&q))));
     g.bench_function("jacobian_inv", |b| {
         b.iter(|| lengths_and_jacobian_inv(black_box(&m), black_box(&q)))
+    });
+    // One row block of a calibration's Jacobian (hexapod.calibration): 6 x 42 per pose.
+    g.bench_function("ik_parameter_jacobian", |b| {
+        b.iter(|| ik_parameter_jacobian(black_box(&m), black_box(&q)))
     });
     g.bench_function("pose_full", |b| {
         b.iter(|| Pose::new(black_box(&m), black_box(&q)))

@@ -412,12 +412,12 @@ def calibrate(
     except HexapodError as e:
         # The nominal home may leave the stroke of the calibrated geometry (a machine that
         # homes at a stroke end): the calibrated machine then derives its own home.
-        d = model.machine(p).to_dict()
+        d, given = model.machine(p).to_dict(), nominal.to_dict()
         d["struts"] = {
             **d["struts"],
-            **{k: nominal.to_dict()["struts"][k] for k in ("length_min", "length_max")},
+            **{k: given["struts"][k] for k in ("length_min", "length_max")},
         }
-        limits = nominal.to_dict().get("limits")
+        limits = given.get("limits")
         if limits is not None:
             d["limits"] = limits
         d.pop("home", None)

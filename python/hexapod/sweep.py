@@ -41,6 +41,7 @@ __all__ = [
     "SweepError",
     "ToleranceResult",
     "designs",
+    "pose_error",
     "symmetric_design",
     "tolerance",
 ]
@@ -296,6 +297,22 @@ def _rotation_angle(a: Array, b: Array) -> Array:
     return angle
 
 
+def pose_error(
+    real: Machine, lengths: ArrayLike, poses: ArrayLike, rotations: ArrayLike | None = None
+) -> tuple[Array, NDArray[np.bool_]]:
+    """The error (P, 2: position m, orientation rad) of the poses `real` reaches with
+    `lengths` (P, 6) against the intended `poses` (P, 6), its forward kinematics started at
+    them, and whether each converged (NaN errors where not). `rotations` (P, 3, 3), the
+    poses' rotations, when the caller has them."""
+    q0 = np.asarray(poses, dtype=np.float64)
+    rot0 = np.asarray(real.rotation(q0) if rotations is None else rotations)
+    q, rot, ok = _reached(real, np.asarray(lengths, dtype=np.float64), q0)
+    errors = np.full((len(q0), 2), np.nan)
+    errors[ok, 0] = np.linalg.norm(q[ok, :3] - q0[ok, :3], axis=1)
+    errors[ok, 1] = _rotation_angle(rot[ok], rot0[ok])
+    return errors, ok
+
+
 def _tolerance_chunk(
     machine: Machine,
     tol: dict[str, Array],
@@ -320,12 +337,7 @@ def _tolerance_chunk(
         except HexapodError:  # not a machine at all (architecturally singular): no pose reached
             continue
         # The strut that reports l is l + offset long.
-        q, rot, ok = _reached(real, lengths + d_offset, poses)
-        position = np.linalg.norm(q[:, :3] - poses[:, :3], axis=1)
-        angle = _rotation_angle(rot, rot_nominal)
-        errors[s, ok, 0] = position[ok]
-        errors[s, ok, 1] = angle[ok]
-        converged[s] = ok
+        errors[s], converged[s] = pose_error(real, lengths + d_offset, poses, rot_nominal)
     return errors, converged
 
 

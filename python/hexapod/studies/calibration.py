@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from .. import calibration
 from .._core import Machine
-from ..sweep import _rotation_angle
+from ..sweep import pose_error
 
 __all__ = [
     "CalibrationStudy",
@@ -99,13 +99,10 @@ def pose_errors(
     offsets) commands the `built` machine: the lengths the model says the machine reports
     at `q`, then the pose the built machine reaches with them."""
     commanded = calibration.reported_lengths(model, model_offsets, q)
-    fk = built.fk(commanded + built_offsets, guess=q, check_limits=False)
-    reached = np.asarray(fk.q)
-    if not np.all(np.asarray(fk.converged)):
+    errors, ok = pose_error(built, commanded + built_offsets, q)
+    if not np.all(ok):
         raise calibration.CalibrationError("the built machine's forward kinematics failed")
-    position = np.linalg.norm(reached[:, :3] - q[:, :3], axis=1)
-    angle = _rotation_angle(np.asarray(fk.rotation), np.asarray(built.rotation(q)))
-    return np.column_stack([position, angle])
+    return errors
 
 
 def calibration_study(
