@@ -2,8 +2,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::dynamics::{
-    bias_forces, forward_dynamics, forward_dynamics_details, inverse_dynamics,
-    inverse_dynamics_details, joint_space_dynamics, mass_matrix, mass_matrix_unit_accel,
+    bias_forces, forward_dynamics, forward_dynamics_derivatives, forward_dynamics_details,
+    inverse_dynamics, inverse_dynamics_derivatives, inverse_dynamics_details, joint_space_dynamics, mass_matrix, mass_matrix_unit_accel,
 };
 use hexa_core::{JointCode, JointModel, Machine, Vector6};
 use std::hint::black_box;
@@ -57,6 +57,22 @@ fn benches(c: &mut Criterion) {
                 })
             });
         }
+        // Exact derivatives (the dual pass): the goal is ∂F within 10 inverse dynamics.
+        g.bench_function("inverse_dynamics_derivatives", |b| {
+            b.iter(|| {
+                inverse_dynamics_derivatives(
+                    black_box(&m),
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                )
+            })
+        });
+        g.bench_function("forward_dynamics_derivatives", |b| {
+            b.iter(|| {
+                forward_dynamics_derivatives(black_box(&m), black_box(&q), black_box(&qd), &f)
+            })
+        });
         g.bench_function("mass_matrix_direct", |b| {
             b.iter(|| mass_matrix(black_box(&m), black_box(&q)))
         });

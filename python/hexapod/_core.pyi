@@ -229,6 +229,12 @@ class Machine:
         *,
         threads: int = 1,
     ) -> NDArray[np.float64]: ...
+    def inverse_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, threads: int = 1
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
+    def forward_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, F: ArrayLike, *, threads: int = 1
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
     def forward_dynamics_cartesian(
         self,
         q: ArrayLike,
@@ -256,6 +262,9 @@ class Machine:
         side: Literal["after", "before"] = "after",
         friction: bool = False,
     ) -> Record: ...
+    def linearize(
+        self, x: ArrayLike, v: ArrayLike, friction: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
     def step_limit(self, x0: ArrayLike | None = None) -> StepLimit: ...
     def simulate(
         self,

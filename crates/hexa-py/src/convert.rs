@@ -451,6 +451,37 @@ impl Output for Matrix6 {
     }
 }
 
+/// Three 6×6 derivatives of one state as a tuple of three `(6, 6)` arrays; of a batch, a
+/// tuple of three `(N, 6, 6)` arrays.
+fn three_matrices<'py>(py: Python<'py>, items: Vec<[Matrix6; 3]>) -> PyResult<Bound<'py, PyAny>> {
+    let column = |k: usize| -> PyResult<Bound<'py, PyAny>> {
+        Matrix6::batch(items.iter().map(|m| m[k]).collect(), py)
+    };
+    Ok(PyTuple::new(py, [column(0)?, column(1)?, column(2)?])?.into_any())
+}
+
+/// `(dF_dq, dF_dqd, dF_dqdd)`.
+impl Output for hexa_core::dynamics::InverseDynamicsDerivatives {
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let [a, b, c] = [self.d_q, self.d_qd, self.d_qdd].map(|m| matrix6_out(py, &m));
+        Ok(PyTuple::new(py, [a, b, c])?.into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        three_matrices(py, items.into_iter().map(|d| [d.d_q, d.d_qd, d.d_qdd]).collect())
+    }
+}
+
+/// `(dqdd_dq, dqdd_dqd, dqdd_dF)`.
+impl Output for hexa_core::dynamics::ForwardDynamicsDerivatives {
+    fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let [a, b, c] = [self.d_q, self.d_qd, self.d_f].map(|m| matrix6_out(py, &m));
+        Ok(PyTuple::new(py, [a, b, c])?.into_any())
+    }
+    fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        three_matrices(py, items.into_iter().map(|d| [d.d_q, d.d_qd, d.d_f]).collect())
+    }
+}
+
 impl Output for ParameterJacobian {
     const WIDTH: usize = 6 * N_PARAMETERS;
     const ROW: &'static [usize] = &[6, N_PARAMETERS];

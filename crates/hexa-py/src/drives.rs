@@ -201,6 +201,36 @@ impl PyMachine {
         Ok(PyRecord::new(d))
     }
 
+    /// The coupled system of `state_derivative` linearised at (x, v): the tuple (A, B),
+    /// A = ∂ẋ/∂x of shape (18, 18), B = ∂ẋ/∂v of shape (18, 6), exact to rounding
+    /// (docs/derivatives.md), so that δẋ = A δx + B δv. x (18,) and v (6,) as
+    /// `state_derivative`. Where the amplifier's limits act, the side it took is linearised (a
+    /// voltage-limited strut's column of B is zero). friction=True linearises the Coulomb
+    /// friction model too, exactly, where every ball slips faster than the friction table's
+    /// slip_band; inside the band (at rest, say) it raises ValueError naming the strut, since
+    /// the torque there is the band's regularisation, not the joint's.
+    #[pyo3(signature = (x, v, friction = false))]
+    fn linearize<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        friction: bool,
+    ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let m = &self.inner;
+        let x = State::from(crate::convert::one_row::<18>(x, "x", "linearize takes one state")?);
+        let v = Vector6::from(crate::convert::one_row::<6>(v, "v", "linearize takes one state")?);
+        let joints = joint_model(friction);
+        let lin = py
+            .detach(|| hexa_core::drives::linearize::linearize(m, &x, &v, joints))
+            .py_err(py)?;
+        // Row-major: nalgebra stores columns, so the transpose's storage is the rows.
+        let a = PyArray1::from_slice(py, lin.a.transpose().as_slice()).reshape([18, 18])?;
+        let b = PyArray1::from_slice(py, lin.b.transpose().as_slice()).reshape([18, 6])?;
+        let (a, b) = (a.into_any(), b.into_any());
+        pyo3::types::PyTuple::new(py, [a, b])
+    }
+
     /// The longest RK4 step `simulate` can take from state `x0` (18,), default home at rest
     /// with the current that holds it: the frictionless coupled system linearised at x0, its
     /// eigenvalues, and the smallest step at which a mode leaves RK4's region of absolute

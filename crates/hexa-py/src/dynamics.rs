@@ -110,6 +110,25 @@ state_method! {
 }
 
 state_method! {
+    /// Exact derivatives of frictionless inverse dynamics at (q, qd, qdd): the tuple
+    /// (dF_dq, dF_dqd, dF_dqdd), each (6, 6) with entry [i, j] = ∂F_i/∂x_j; all (N, 6) give
+    /// three (N, 6, 6) with the GIL released. Forward-mode automatic differentiation through
+    /// the model's own Newton–Euler (docs/derivatives.md): exact to rounding, no step.
+    /// dF_dqdd = J⁻ᵀ⁻¹ M (F is affine in qdd). Needs mass properties; raises as
+    /// `inverse_dynamics`.
+    inverse_dynamics_derivatives(q, qd, qdd) => hexa_core::dynamics::inverse_dynamics_derivatives
+}
+
+state_method! {
+    /// Exact derivatives of frictionless forward dynamics at (q, qd, F): the tuple
+    /// (dqdd_dq, dqdd_dqd, dqdd_dF), each (6, 6); all (N, 6) give three (N, 6, 6) with the
+    /// GIL released. Through inverse dynamics at the answer: dqdd_dF = M⁻¹ J⁻ᵀ and
+    /// dqdd_dx = −M⁻¹ J⁻ᵀ dF_dx (docs/derivatives.md). Raises as `forward_dynamics`, and
+    /// `SingularError` where J1⁻ᵀ is (eq. 68).
+    forward_dynamics_derivatives(q, qd, F) => hexa_core::dynamics::forward_dynamics_derivatives
+}
+
+state_method! {
     /// Forward dynamics from generalized forces: q̈ = M⁻¹ (tau − h) (eq. 77). Shapes as
     /// `forward_dynamics`, and `friction` too (then M q̈ = tau − h − T_f, eq. 107).
     ///

@@ -131,15 +131,36 @@ pub fn design_pid(m: &Machine, bandwidth: f64, damping: f64) -> Result<PidDesign
     check_positive("bandwidth", bandwidth)?;
     check_positive("damping", damping)?;
     let d = Drive::of(m, "design_pid")?;
-    let modes = reflected_inertias(m)?;
+    let plant = StrutPlant {
+        inductance: d.inductance,
+        resistance: d.resistance,
+        v_a: d.v_a,
+        k_t: d.k_t,
+        emf: d.k_t * d.k_b * d.motor_per_length,
+    };
+    design_for(&plant, reflected_inertias(m)?, bandwidth, damping)
+}
+
+/// The numbers of one strut's linearised drive that the design uses (see the module doc).
+#[derive(Debug, Clone, Copy)]
+struct StrutPlant {
+    inductance: f64,
+    resistance: f64,
+    v_a: f64,
+    k_t: f64,
+    /// `K_t K_b n'`.
+    emf: f64,
+}
+
+/// [`design_pid`] for the plant `d` with the reflected inertias `modes`, ascending.
+fn design_for(d: &StrutPlant, modes: [f64; 6], bandwidth: f64, damping: f64) -> Result<PidDesign> {
     // The heaviest mode is the slowest and, with these gains, the least damped: designed for
     // it, it gets the pair asked for and the lighter modes come out well damped (designed
     // for the mean, the heavy modes' pair fell to a damping of 0.2 on the default machine,
     // and the tracking errors doubled).
     let mu = modes[5];
     let (w, z) = (bandwidth, damping);
-    let (l, r) = (d.inductance, d.resistance);
-    let emf = d.k_t * d.k_b * d.motor_per_length;
+    let (l, r, emf) = (d.inductance, d.resistance, d.emf);
     let c4 = l * mu;
     let a3 = (l * d.v_a + r * mu) / c4;
     let a2_drive = (r * d.v_a + emf) / c4;
@@ -216,6 +237,49 @@ mod tests {
         assert!(r.iter().any(|p| (p - want).norm() < 1e-6 * 60.0), "{r:?}");
         assert!(d.kp > 0.0 && d.ki > 0.0 && d.kd >= 0.0);
         assert!(d.poles.iter().flatten().all(|p| p.re < 0.0));
+    }
+
+    /// The design recomputed from the exact linearisation at home at rest
+    /// (`drives::linearize`): in strut coordinates `J⁻¹ ∂q̈/∂i = K_t μ⁻¹` with `μ` the reflected
+    /// inertia matrix, `J⁻¹ (∂q̈/∂q̇) J = −V_a μ⁻¹`, and the current rows give `L`, `R`, `K_b n'`.
+    #[test]
+    fn the_design_recomputed_from_linearize_is_the_same_to_1e_6() {
+        use crate::drives::coupled::join;
+        use crate::drives::linearize::linearize;
+        use crate::dynamics::JointModel;
+        use crate::kinematics::inverse::Pose;
+        for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+            let m = Machine::ingersoll(j);
+            let z = Vector6::zeros();
+            let lin = linearize(&m, &join(m.home(), &z, &z), &z, JointModel::Frictionless).unwrap();
+            let jinv = *Pose::new(&m, m.home()).unwrap().jacobian_inv();
+            let jac = jinv.try_inverse().unwrap();
+            let block = |r: usize, c: usize| lin.a.fixed_view::<6, 6>(r, c).into_owned();
+            let k_t = Drive::of(&m, "t").unwrap().k_t;
+            // μ = K_t (J⁻¹ ∂q̈/∂i)⁻¹, symmetrised against rounding.
+            let p = jinv * block(6, 12);
+            let mu = p.try_inverse().unwrap() * k_t;
+            let mu = (mu + mu.transpose()) * 0.5;
+            let mut modes: [f64; 6] = SymmetricEigen::new(mu).eigenvalues.into();
+            modes.sort_by(f64::total_cmp);
+            let v_a_mu = -(jinv * block(6, 6) * jac); // V_a μ⁻¹
+            let l = 1.0 / lin.b[(12, 0)];
+            let plant = StrutPlant {
+                inductance: l,
+                resistance: -lin.a[(12, 12)] * l,
+                v_a: (v_a_mu * mu).trace() / 6.0,
+                k_t,
+                emf: -(block(12, 6) * jac)[(0, 0)] * l * k_t,
+            };
+            let got = design_for(&plant, modes, 60.0, 0.7).unwrap();
+            let want = design_pid(&m, 60.0, 0.7).unwrap();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
+            assert!(close(got.kp, want.kp) && close(got.ki, want.ki), "{got:?} {want:?}");
+            assert!(close(got.kd, want.kd) && close(got.inertia, want.inertia));
+            assert!(got.modes.iter().zip(&want.modes).all(|(a, b)| close(*a, *b)));
+            let poles = got.poles.iter().flatten().zip(want.poles.iter().flatten());
+            assert!(poles.into_iter().all(|(a, b)| (a - b).norm() <= 1e-6 * b.norm()));
+        }
     }
 
     #[test]

@@ -23,10 +23,15 @@
     )
 )]
 
+pub mod derivatives;
 pub mod friction;
 pub mod joints;
 pub(crate) mod rigid;
 
+pub use derivatives::{
+    forward_dynamics_derivatives, inverse_dynamics_derivatives, ForwardDynamicsDerivatives,
+    InverseDynamicsDerivatives,
+};
 pub use joints::{FrictionSolution, JointModel};
 pub use rigid::{
     bias_forces, energy, gravity_forces, joint_space_dynamics, mass_matrix, mass_matrix_unit_accel,

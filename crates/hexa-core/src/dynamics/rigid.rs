@@ -67,12 +67,26 @@ pub(crate) struct NeTerms {
 
 /// Eq. 57 without friction: each strut's moment `N_i` about `b_i` of its parts' weights and
 /// inertial forces, computed in the strut motion's pass.
-struct Moments<'a> {
+pub(crate) struct Moments<'a> {
     mp: &'a MassProperties,
     gravity: Vector3,
     /// The two parts' inertias together, axial and normal (eq. d).
     i_aa: f64,
     i_nn: f64,
+}
+
+impl<'a> Moments<'a> {
+    /// The moments of struts with the mass properties `mp` under `gravity`.
+    #[inline(always)]
+    pub(crate) fn new(mp: &'a MassProperties, gravity: &Vector3) -> Self {
+        let (p1, p2) = (&mp.part1, &mp.part2);
+        Moments {
+            mp,
+            gravity: *gravity,
+            i_aa: p1.inertia_axial + p2.inertia_axial,
+            i_nn: p1.inertia_normal + p2.inertia_normal,
+        }
+    }
 }
 
 impl StrutTerm for Moments<'_> {
@@ -135,13 +149,7 @@ impl NeTerms {
             c_top,
             c_bot,
         } = self;
-        let (p1, p2) = (&mp.part1, &mp.part2);
-        let moments = Moments {
-            mp,
-            gravity: *gravity,
-            i_aa: p1.inertia_axial + p2.inertia_axial,
-            i_nn: p1.inertia_normal + p2.inertia_normal,
-        };
+        let moments = Moments::new(mp, gravity);
         let com = (mp.part1.com_distance, mp.part2.com_distance);
         motion.update_with(m, pose, rates, accels, com, &moments, big_n)?;
         // Platform (eqs. 63–69).

@@ -67,7 +67,7 @@ pub fn u_frames(m: &Machine, pose: &Pose) -> Result<[UFrame; N_STRUTS]> {
 }
 
 /// The error of a U joint whose `‖u_i × n_i‖` is below [`U_JOINT_MIN_SIN`].
-fn u_joint_singular(strut: usize, measure: f64) -> HexaError {
+pub(crate) fn u_joint_singular(strut: usize, measure: f64) -> HexaError {
     HexaError::UJointSingular {
         strut,
         measure,
@@ -77,11 +77,11 @@ fn u_joint_singular(strut: usize, measure: f64) -> HexaError {
 
 /// A [`UFrame`] of one strut (`T = f64`) or of two (`f64x2`).
 #[derive(Debug, Clone, Copy)]
-struct Frame<T> {
-    u: V3<T>,
-    v: V3<T>,
-    c: V3<T>,
-    n_dot_c: T,
+pub(crate) struct Frame<T> {
+    pub(crate) u: V3<T>,
+    pub(crate) v: V3<T>,
+    pub(crate) c: V3<T>,
+    pub(crate) n_dot_c: T,
 }
 
 impl From<Frame<f64>> for UFrame {
@@ -431,29 +431,29 @@ impl StrutMotion {
 
 /// The state of one strut (`T = f64`) or two (`f64x2`) that its motion depends on.
 #[derive(Debug, Clone, Copy)]
-struct StrutIn<T> {
+pub(crate) struct StrutIn<T> {
     /// The U joint's fixed axis (in W for `US`, in P for `SU`).
-    axis: V3<T>,
-    n: V3<T>,
-    l: T,
-    adot: V3<T>,
-    ldot: T,
-    addot: V3<T>,
-    lddot: T,
+    pub(crate) axis: V3<T>,
+    pub(crate) n: V3<T>,
+    pub(crate) l: T,
+    pub(crate) adot: V3<T>,
+    pub(crate) ldot: T,
+    pub(crate) addot: V3<T>,
+    pub(crate) lddot: T,
 }
 
 /// The platform's part of every strut's motion.
-struct Platform<T> {
-    rot: M3<T>,
-    omega: V3<T>,
-    alpha: V3<T>,
+pub(crate) struct Platform<T> {
+    pub(crate) rot: M3<T>,
+    pub(crate) omega: V3<T>,
+    pub(crate) alpha: V3<T>,
     /// The parts' centres of mass from `a_i` and `b_i`.
-    com: (f64, f64),
+    pub(crate) com: (f64, f64),
 }
 
 /// One strut's (or two struts') entries of [`StrutMotion`].
 pub(crate) struct StrutOut<T> {
-    frame: Frame<T>,
+    pub(crate) frame: Frame<T>,
     /// `ω_i`.
     pub(crate) omega: V3<T>,
     /// `α_i`.
@@ -486,7 +486,7 @@ impl StrutTerm for NoTerm {
 /// frame, `ω_i`, `α_i` and the accelerations of its parts' centres of mass. `Err` as
 /// [`frame_of`].
 #[inline(always)]
-fn motion_of<T: Lanes>(
+pub(crate) fn motion_of<T: Lanes>(
     code: JointCode,
     s: &StrutIn<T>,
     p: &Platform<T>,

@@ -141,6 +141,44 @@ impl<T: Lanes> M3<T> {
         }))
     }
 
+    /// The matrix of rows `rows`.
+    #[inline(always)]
+    pub(crate) fn from_rows(rows: [[T; 3]; 3]) -> Self {
+        M3(rows)
+    }
+
+    /// The rows.
+    #[inline(always)]
+    pub(crate) fn rows(&self) -> &[[T; 3]; 3] {
+        &self.0
+    }
+
+    /// `self b`.
+    #[inline(always)]
+    pub(crate) fn mul(&self, b: &Self) -> Self {
+        M3(core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let column = |k: usize| {
+                    let b = b.0.get(k).and_then(|r| r.get(j)).copied();
+                    b.unwrap_or(T::splat(f64::NAN))
+                };
+                let row = self.0.get(i).copied().unwrap_or([T::splat(f64::NAN); 3]);
+                row[0] * column(0) + row[1] * column(1) + row[2] * column(2)
+            })
+        }))
+    }
+
+    /// `selfᵀ a`.
+    #[inline(always)]
+    pub(crate) fn tr_apply(&self, a: &V3<T>) -> V3<T> {
+        let [r0, r1, r2] = &self.0;
+        V3 {
+            x: r0[0] * a.x + r1[0] * a.y + r2[0] * a.z,
+            y: r0[1] * a.x + r1[1] * a.y + r2[1] * a.z,
+            z: r0[2] * a.x + r1[2] * a.y + r2[2] * a.z,
+        }
+    }
+
     /// nalgebra's `M a`.
     #[inline(always)]
     pub(crate) fn apply(&self, a: &V3<T>) -> V3<T> {

@@ -13,6 +13,7 @@
     )
 )]
 
+pub(crate) mod dual;
 pub(crate) mod lanes;
 pub mod linalg;
 pub mod rotation;

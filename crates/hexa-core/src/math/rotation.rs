@@ -208,6 +208,12 @@ impl EulerSequence {
         self.axes[0] == self.axes[2]
     }
 
+    /// The axes `(I, J, K)` of the intrinsic product `R = R_I(e0) R_J(e1) R_K(e2)`, and
+    /// whether `(e0, e1, e2) = (q5, q4, q3)` (extrinsic sequences).
+    pub(crate) fn intrinsic_axes(&self) -> ([usize; 3], bool) {
+        (self.axes, self.reversed)
+    }
+
     /// Whether the angles are about the fixed axes (lowercase spelling).
     pub fn is_extrinsic(&self) -> bool {
         self.reversed

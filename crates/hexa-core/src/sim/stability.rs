@@ -24,7 +24,8 @@ use nalgebra::{Complex, SMatrix, SVector, Schur};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::drives::coupled::{state_derivative, State};
+use crate::drives::coupled::State;
+use crate::drives::linearize::linearize;
 use crate::dynamics::joints::JointModel;
 use crate::error::{HexaError, Result};
 use crate::math::types::Vector6;
@@ -103,39 +104,21 @@ fn exit_along(lambda: Complex<f64>) -> Option<f64> {
 }
 
 /// The longest RK4 step at state `x` under voltages `v`: the frictionless coupled system
-/// linearised at `(x, v)` by central differences, its eigenvalues, and the smallest step at
+/// linearised at `(x, v)` (exactly, [`crate::drives::linearize`]), its eigenvalues, and the smallest step at
 /// which a mode's `λ dt` leaves RK4's stability region. A mode on the imaginary axis (from
 /// −1e-6 |λ| to 1e-2 |λ|: an undamped oscillation, tilted slightly either way at a moving
 /// state) leaves it at `|λ dt| = 2√2`; a mode growing faster (`Re λ > 1e-2 |λ|`) is the
 /// system's own, not the step's, and is passed over, as are the platform's modes at zero
 /// (it has no springs). `dt_max` is infinite if no mode limits it.
-/// Needs mass properties and `[actuator]`. 36 state derivatives and an 18 × 18 eigenvalue
+/// Needs mass properties and `[actuator]`. One linearisation and an 18 × 18 eigenvalue
 /// problem (a Schur decomposition capped at 30 sweeps per eigenvalue, or
 /// [`HexaError::NotConverged`]), on the stack.
 pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
-    m.require_mass("step_limit")?;
-    crate::drives::actuator::Drive::of(m, "step_limit")?;
-    let mut a = SMatrix::<f64, 18, 18>::zeros();
-    for (j, (mut column, &xj)) in a.column_iter_mut().zip(x.as_slice()).enumerate() {
-        let h = 1e-6 * xj.abs().max(1.0);
-        let (mut up, mut down) = (*x, *x);
-        let entries = up.as_mut_slice().iter_mut().zip(down.as_mut_slice());
-        for (i, (u, d)) in entries.enumerate() {
-            if i == j {
-                *u += h;
-                *d -= h;
-            }
-        }
-        let d = (state_derivative(m, &up, v, JointModel::Frictionless)?
-            - state_derivative(m, &down, v, JointModel::Frictionless)?)
-            / (2.0 * h);
-        column.copy_from(&d);
-    }
-    if !a.iter().all(|e| e.is_finite()) {
-        return Err(HexaError::NonFiniteResult {
-            what: "the linearised system",
-        });
-    }
+    step_limit_of(linearize(m, x, v, JointModel::Frictionless)?.a)
+}
+
+/// [`step_limit`] of the linearised system `a`.
+fn step_limit_of(a: SMatrix<f64, 18, 18>) -> Result<StepLimit> {
     let mut best = StepLimit {
         dt_max: f64::INFINITY,
         eigenvalue: (0.0, 0.0),
@@ -165,6 +148,43 @@ pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::drives::coupled::{join, state_derivative};
+
+    /// The step limit as it was computed before the exact linearisation: `A` by central
+    /// differences of the state derivative (36 of them).
+    fn step_limit_by_differences(m: &Machine, x: &State, v: &Vector6) -> StepLimit {
+        let mut a = SMatrix::<f64, 18, 18>::zeros();
+        for j in 0..18 {
+            let h = 1e-6 * x[j].abs().max(1.0);
+            let (mut up, mut down) = (*x, *x);
+            up[j] += h;
+            down[j] -= h;
+            let d = (state_derivative(m, &up, v, JointModel::Frictionless).unwrap()
+                - state_derivative(m, &down, v, JointModel::Frictionless).unwrap())
+                / (2.0 * h);
+            a.set_column(j, &d);
+        }
+        step_limit_of(a).unwrap()
+    }
+
+    #[test]
+    fn the_exact_step_limit_is_the_differenced_one_to_1e_6() {
+        for j in [
+            crate::JointCode::SS,
+            crate::JointCode::US,
+            crate::JointCode::SU,
+        ] {
+            let m = Machine::ingersoll(j);
+            let q = *m.home() + Vector6::new(0.02, -0.03, 0.01, 0.1, 0.05, -0.1);
+            let x = join(&q, &Vector6::new(0.1, -0.05, 0.2, 0.3, -0.1, 0.2), &Vector6::repeat(1.5));
+            let v = Vector6::repeat(4.0);
+            let (exact, old) = (step_limit(&m, &x, &v).unwrap(), step_limit_by_differences(&m, &x, &v));
+            let e = (exact.dt_max - old.dt_max).abs() / old.dt_max;
+            assert!(e < 1e-6, "{}: {} against {} ({e:e})", j.as_str(), exact.dt_max, old.dt_max);
+            let (l, k) = (exact.eigenvalue, old.eigenvalue);
+            assert!((l.0 - k.0).abs() + (l.1 - k.1).abs() < 1e-6 * k.0.hypot(k.1));
+        }
+    }
 
     #[test]
     fn a_cycling_schur_iteration_is_capped() {

@@ -1,0 +1,647 @@
+//! Exact derivatives of the rigid-body dynamics (sections 7–8): `∂F/∂q`, `∂F/∂q̇`, `∂F/∂q̈` of
+//! Newton–Euler inverse dynamics and `∂q̈/∂q`, `∂q̈/∂q̇`, `∂q̈/∂F` of forward dynamics,
+//! frictionless.
+//!
+//! # How: forward-mode automatic differentiation through the servo loop's own formulas
+//!
+//! Inverse dynamics runs once on [`Dual`] numbers seeded with the 12 inputs `(q, q̇)`: every
+//! quantity carries its 12 partial derivatives through the chain rule, so the result is exact
+//! to rounding, with no step to choose. `F` is affine in `q̈` (eq. 76 through eq. 74), so
+//! `∂F/∂q̈ = J⁻ᵀ⁻¹ M(q)` comes from the mass matrix instead, a third of the pass's cost
+//! saved. The strut kinematics and Newton–Euler moments (eqs.
+//! 37–59, the bulk of the work) are the very functions the `f64` path runs (written once over
+//! `math::lanes`, of which a dual is one more kind); only the pose's kinematics, the
+//! platform's terms and the reactions (eqs. 3–18, 60–72) are written out again here on duals,
+//! and a test holds their value to the `f64` path's to 1e-13. The `f64` path is untouched, so
+//! it is not slower.
+//!
+//! Analytic formulas (as Pinocchio's RNEA derivatives) would be cheaper, but every U-joint
+//! frame, strut spin and correction of the paper would need its own hand-derived derivative,
+//! each a new place for a sign error; AD differentiates what the code computes.
+//!
+//! Two steps are not on duals: the solve of eq. 68 (`J1⁻ᵀ fᵃ = C`) is factorised once in
+//! `f64` and its derivative is `J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ`, 12 back-substitutions; and
+//! forward dynamics is differentiated through inverse dynamics at its answer: from
+//! `ID(q, q̇, FD(q, q̇, F)) = F`, `∂q̈/∂F = (∂F/∂q̈)⁻¹ = M⁻¹ J⁻ᵀ` (eq. 77) and
+//! `∂q̈/∂(q, q̇) = −M⁻¹ J⁻ᵀ ∂F/∂(q, q̇)`, by the Cholesky factor of `M`.
+// On the per-call paths (what a servo loop calls every cycle) nothing may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+use crate::dynamics::rigid::{factor_mass, mass_matrix_at, Moments};
+use crate::error::{check_finite, check_result_matrix, HexaError, Result};
+use crate::kinematics::inverse::{Pose, MIN_STRUT_LENGTH};
+use crate::kinematics::struts::{motion_of, u_joint_singular, Platform, StrutIn, StrutTerm};
+use crate::math::dual::Dual;
+use crate::math::lanes::{Lanes, M3, V3};
+use crate::math::linalg::Factored6;
+use crate::math::rotation::EulerSequence;
+use crate::math::types::{Matrix6, Pose6, Vector6, N_STRUTS};
+use crate::model::machine::{Friction, JointCode, Machine, MassProperties};
+
+/// The number of inputs seeded in one pass: `q` and `q̇` (`F` is affine in `q̈`, whose
+/// derivative `J⁻ᵀ⁻¹ M` is cheaper from the mass matrix than 6 more dual directions).
+const INPUTS: usize = 12;
+
+type D = Dual<INPUTS>;
+
+/// `∂F/∂(q, q̇, q̈)` of inverse dynamics at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InverseDynamicsDerivatives {
+    /// `F` (eq. 72), N: the value the derivatives are of.
+    pub f: Vector6,
+    /// `∂F/∂q`: entry `(i, j)` is `∂F_i/∂q_j`.
+    pub d_q: Matrix6,
+    /// `∂F/∂q̇`.
+    pub d_qd: Matrix6,
+    /// `∂F/∂q̈` (`J⁻ᵀ⁻¹ M`: `F` is affine in `q̈`).
+    pub d_qdd: Matrix6,
+}
+
+/// `∂q̈/∂(q, q̇, F)` of forward dynamics at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForwardDynamicsDerivatives {
+    /// `q̈` (eq. 77): the value the derivatives are of.
+    pub qdd: Vector6,
+    /// `∂q̈/∂q`.
+    pub d_q: Matrix6,
+    /// `∂q̈/∂q̇`.
+    pub d_qd: Matrix6,
+    /// `∂q̈/∂F = M⁻¹ J⁻ᵀ`.
+    pub d_f: Matrix6,
+}
+
+/// What one dual pass of inverse dynamics gives: `F`, and the strut rates and accelerations
+/// (`l̇ = J⁻¹ q̇`, `l̈`) that the drives' equations need, each with its derivatives along
+/// `(q, q̇)`.
+pub(crate) struct Tangent {
+    pub(crate) f: [D; N_STRUTS],
+    pub(crate) ldot: [D; N_STRUTS],
+    pub(crate) lddot: [D; N_STRUTS],
+}
+
+/// The `6 × 6` block of columns `from..from + 6` of the derivatives of `x`.
+pub(crate) fn block<const N: usize>(x: &[Dual<N>; N_STRUTS], from: usize) -> Matrix6 {
+    Matrix6::from_fn(|i, j| {
+        let row = x.get(i).map(|d| d.eps);
+        row.and_then(|e| e.get(from + j).copied())
+            .unwrap_or(f64::NAN)
+    })
+}
+
+/// The values of `x`.
+pub(crate) fn values(x: &[D; N_STRUTS]) -> Vector6 {
+    Vector6::from_fn(|i, _| x.get(i).map_or(f64::NAN, |d| d.re))
+}
+
+/// `x` as inputs `from..from + 6` of the pass.
+fn seeded<const N: usize>(x: &Vector6, from: usize) -> [Dual<N>; 6] {
+    core::array::from_fn(|k| Dual::variable(x.get(k).copied().unwrap_or(f64::NAN), from + k))
+}
+
+/// The elementary rotation by `angle` about axis `axis` (0, 1, 2), as `math::rotation`'s.
+fn elementary<const N: usize>(axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
+    let (s, c) = angle.sin_cos();
+    let (o, z) = (Dual::constant(1.0), Dual::constant(0.0));
+    M3::from_rows(match axis {
+        0 => [[o, z, z], [z, c, -s], [z, s, c]],
+        1 => [[c, z, s], [z, o, z], [-s, z, c]],
+        _ => [[c, -s, z], [s, c, z], [z, z, o]],
+    })
+}
+
+/// Column `j` of `m`.
+fn column<const N: usize>(m: &M3<Dual<N>>, j: usize) -> V3<Dual<N>> {
+    let [r0, r1, r2] = m.rows();
+    let at = |r: &[Dual<N>; 3]| r.get(j).copied().unwrap_or(Dual::constant(f64::NAN));
+    V3 {
+        x: at(r0),
+        y: at(r1),
+        z: at(r2),
+    }
+}
+
+/// The unit vector of axis `i`.
+fn unit<const N: usize>(i: usize) -> V3<Dual<N>> {
+    let e = |k: usize| Dual::constant(if k == i { 1.0 } else { 0.0 });
+    V3 {
+        x: e(0),
+        y: e(1),
+        z: e(2),
+    }
+}
+
+/// The platform's rotation and its angular velocity and acceleration, on duals, from the
+/// angles, rates and accelerations `q[3..6]` (eqs. 3–5 in any convention):
+/// `R = R_I(e0) R_J(e1) R_K(e2)`, `ω = t0 ė0 + t1 ė1 + t2 ė2` with the turning columns
+/// `t0 = e_I`, `t1 = R_I e_J`, `t2 = R_I R_J e_K`, and `α = Σ t_k ë_k + ṫ1 ė1 + ṫ2 ė2`,
+/// `ṫ1 = t0 ė0 × t1`, `ṫ2 = (t0 ė0 + t1 ė1) × t2`.
+struct Turning<const N: usize> {
+    rot: M3<Dual<N>>,
+    omega: V3<Dual<N>>,
+    alpha: V3<Dual<N>>,
+}
+
+impl<const N: usize> Turning<N> {
+    fn new(seq: &EulerSequence, q: &[Dual<N>; 6], qd: &[Dual<N>; 6], qdd: &[Dual<N>; 6]) -> Self {
+        let ([i, j, k], reversed) = seq.intrinsic_axes();
+        let pick = |v: &[Dual<N>; 6]| {
+            let [_, _, _, a, b, c] = *v;
+            if reversed {
+                [c, b, a]
+            } else {
+                [a, b, c]
+            }
+        };
+        let ([e0, e1, e2], [d0, d1, d2], [a0, a1, a2]) = (pick(q), pick(qd), pick(qdd));
+        let r0 = elementary(i, e0);
+        let r01 = r0.mul(&elementary(j, e1));
+        let rot = r01.mul(&elementary(k, e2));
+        let (t0, t1, t2) = (unit(i), column(&r0, j), column(&r01, k));
+        let omega = t0 * d0 + t1 * d1 + t2 * d2;
+        let alpha = t0 * a0
+            + t1 * a1
+            + t2 * a2
+            + t0.cross(&t1) * (d0 * d1)
+            + (t0 * d0 + t1 * d1).cross(&t2) * d2;
+        Turning { rot, omega, alpha }
+    }
+}
+
+/// The parts of a dual Newton–Euler solve that do not depend on the joint friction torques
+/// (as `rigid::NeTerms` for `f64`): per strut and for the platform, on duals.
+pub(crate) struct Kinematics<const N: usize> {
+    /// `n_i`, `l_i`, `r_i`, the U-joint frame's `c_i` and `n_i · c_i`.
+    n: [V3<Dual<N>>; N_STRUTS],
+    l: [Dual<N>; N_STRUTS],
+    r: [V3<Dual<N>>; N_STRUTS],
+    c: [V3<Dual<N>>; N_STRUTS],
+    n_dot_c: [Dual<N>; N_STRUTS],
+    /// `N_i` without friction (eq. 57), and the parts' COM accelerations (eqs. 51–52).
+    big_n: [V3<Dual<N>>; N_STRUTS],
+    a1: [V3<Dual<N>>; N_STRUTS],
+    a2: [V3<Dual<N>>; N_STRUTS],
+    /// `ω_i`, and the platform's `ω`.
+    omega_i: [V3<Dual<N>>; N_STRUTS],
+    omega: V3<Dual<N>>,
+    /// The platform's own terms of `C` (eq. 69 without the struts).
+    c_top: V3<Dual<N>>,
+    c_bot: V3<Dual<N>>,
+    /// `J1⁻ᵀ` factorised at the values (eq. 68), and its rows `(n_i, r_i × n_i)` on duals.
+    j1t: Factored6,
+    rows: [[Dual<N>; 6]; N_STRUTS],
+    /// `l̇`, `l̈`.
+    pub(crate) ldot: [Dual<N>; N_STRUTS],
+    pub(crate) lddot: [Dual<N>; N_STRUTS],
+}
+
+/// The reactions of a dual Newton–Euler solve for given friction torques (eqs. 60–72, 111).
+pub(crate) struct DualReactions<const N: usize> {
+    pub(crate) f: [Dual<N>; N_STRUTS],
+    platform: [V3<Dual<N>>; N_STRUTS],
+    base: [V3<Dual<N>>; N_STRUTS],
+}
+
+impl<const N: usize> Kinematics<N> {
+    /// Eqs. 3–18 and 37–59 and the platform's terms of eqs. 63–69 on duals, the inputs seeded
+    /// as the caller chose. The errors are those of the `f64` path.
+    pub(crate) fn new(
+        m: &Machine,
+        mp: &MassProperties,
+        q: &[Dual<N>; 6],
+        qd: &[Dual<N>; 6],
+        qdd: &[Dual<N>; 6],
+    ) -> Result<Self> {
+        let turning = Turning::new(&m.orientation, q, qd, qdd);
+        let (rot, w, alpha) = (&turning.rot, turning.omega, turning.alpha);
+        let v3 = |v: &[Dual<N>; 6]| V3 {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        };
+        let (x, xd, xdd) = (v3(q), v3(qd), v3(qdd));
+        let moments = Moments::new(mp, &m.gravity);
+        let platform = Platform {
+            rot: *rot,
+            omega: w,
+            alpha,
+            com: (mp.part1.com_distance, mp.part2.com_distance),
+        };
+        let zero = Dual::constant(0.0);
+        let z3 = V3::zero();
+        let mut k = Kinematics {
+            n: [z3; N_STRUTS],
+            l: [zero; N_STRUTS],
+            r: [z3; N_STRUTS],
+            c: [z3; N_STRUTS],
+            n_dot_c: [zero; N_STRUTS],
+            big_n: [z3; N_STRUTS],
+            a1: [z3; N_STRUTS],
+            a2: [z3; N_STRUTS],
+            omega_i: [z3; N_STRUTS],
+            omega: w,
+            c_top: z3,
+            c_bot: z3,
+            j1t: Factored6::new(&Matrix6::identity(), "identity")?,
+            rows: [[zero; 6]; N_STRUTS],
+            ldot: [zero; N_STRUTS],
+            lddot: [zero; N_STRUTS],
+        };
+        let struts = m.platform_points.iter().zip(&m.base_points).zip(&m.u_axes);
+        for (i, ((p, b), axis)) in struts.enumerate() {
+            let code = m.joints.get(i).copied().unwrap_or(JointCode::SS);
+            // Eqs. 6–12, 17–18.
+            let r = rot.apply(&V3::splat(p));
+            let d = x + r - V3::splat(b);
+            let l = d.norm();
+            if !(l.re >= MIN_STRUT_LENGTH && l.re.is_finite()) {
+                return Err(HexaError::DegenerateStrut {
+                    strut: i,
+                    length: l.re,
+                    threshold: MIN_STRUT_LENGTH,
+                });
+            }
+            let n = d / l;
+            let adot = xd + w.cross(&r);
+            let ldot = adot.dot(&n);
+            let ndot = (adot - n * ldot) / l;
+            let addot = xdd + alpha.cross(&r) + w.cross(&w.cross(&r));
+            let lddot = addot.dot(&n) + adot.dot(&ndot);
+            // Eqs. 37–59: the servo loop's own strut motion and moment N_i.
+            let s = StrutIn {
+                axis: V3::splat(axis),
+                n,
+                l,
+                adot,
+                ldot,
+                addot,
+                lddot,
+            };
+            let motion = motion_of(code, &s, &platform)
+                .map_err(|(_, measure)| u_joint_singular(i, measure))?;
+            let big_n = moments.term(code, &n, l, &motion);
+            let wn = r.cross(&n);
+            let row = [n.x, n.y, n.z, wn.x, wn.y, wn.z];
+            let slots = (
+                k.n.get_mut(i),
+                k.l.get_mut(i),
+                k.r.get_mut(i),
+                k.c.get_mut(i),
+                k.n_dot_c.get_mut(i),
+            );
+            if let (Some(ni), Some(li), Some(ri), Some(ci), Some(dci)) = slots {
+                (*ni, *li, *ri, *ci, *dci) = (n, l, r, motion.frame.c, motion.frame.n_dot_c);
+            }
+            let slots = (
+                k.big_n.get_mut(i),
+                k.a1.get_mut(i),
+                k.a2.get_mut(i),
+                k.omega_i.get_mut(i),
+                k.rows.get_mut(i),
+            );
+            if let (Some(bn), Some(a1), Some(a2), Some(wi), Some(rw)) = slots {
+                (*bn, *a1, *a2, *wi, *rw) = (big_n, motion.a1, motion.a2, motion.omega, row);
+            }
+            if let (Some(lo), Some(llo)) = (k.ldot.get_mut(i), k.lddot.get_mut(i)) {
+                (*lo, *llo) = (ldot, lddot);
+            }
+        }
+        // The platform (eqs. 63–69).
+        let gravity = V3::<Dual<N>>::splat(&m.gravity);
+        let rbar = rot.apply(&V3::splat(&mp.platform_com));
+        let inertia = M3::<Dual<N>>::splat(&mp.platform_inertia);
+        let ip = |v: &V3<Dual<N>>| rot.apply(&inertia.apply(&rot.tr_apply(v))); // eq. 67
+        let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
+        let mass = Dual::constant(mp.platform_mass);
+        k.c_top = gravity * mass - xg_dd * mass;
+        k.c_bot = rbar.cross(&gravity) * mass - rbar.cross(&xg_dd) * mass - ip(&alpha) - w.cross(&ip(&w));
+        let j1inv = Matrix6::from_fn(|i, j| {
+            let e = k.rows.get(i).and_then(|r| r.get(j));
+            e.map_or(f64::NAN, |d| d.re)
+        });
+        k.j1t = Factored6::of_transpose(&j1inv, "J1^-T (eq. 68)")?;
+        Ok(k)
+    }
+
+    /// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
+    /// platform and base ball, as `rigid::ne_reactions` (zero torques: frictionless).
+    pub(crate) fn reactions(
+        &self,
+        mp: &MassProperties,
+        m: &Machine,
+        tau_a: &[V3<Dual<N>>; N_STRUTS],
+        tau_b: &[V3<Dual<N>>; N_STRUTS],
+    ) -> Result<DualReactions<N>> {
+        let zero = Dual::constant(0.0);
+        let z3 = V3::zero();
+        let gravity = V3::<Dual<N>>::splat(&m.gravity);
+        let (mut sum_fn, mut sum_r_fn, mut sum_m, mut sum_ta) = (z3, z3, z3, z3);
+        let mut normal = [z3; N_STRUTS];
+        let geometry = self.n.iter().zip(&self.l).zip(self.r.iter().zip(&self.c));
+        let torques = self.big_n.iter().zip(&self.n_dot_c).zip(tau_a.iter().zip(tau_b));
+        for (i, (((&n, &l), (&r, &c)), ((&big_n, &ndc), (&ta, &tb)))) in
+            geometry.zip(torques).enumerate()
+        {
+            let code = m.joints.get(i).copied().unwrap_or(JointCode::SS);
+            let big_n = big_n - ta - tb;
+            // Eqs. 60–61: the U joint carries the axial part of N_i; S-S struts carry none.
+            let mi = if code == JointCode::SS {
+                zero
+            } else {
+                big_n.dot(&n) / ndc
+            };
+            let fn_i = (big_n - c * mi).cross(&n) / l;
+            sum_fn = sum_fn + fn_i;
+            sum_r_fn = sum_r_fn + r.cross(&fn_i);
+            // Eqs. 64, 69: only a U joint at the platform end passes M_i to the platform.
+            if code == JointCode::SU {
+                sum_m = sum_m + c * mi;
+            }
+            sum_ta = sum_ta + ta;
+            if let Some(slot) = normal.get_mut(i) {
+                *slot = fn_i;
+            }
+        }
+        let top = self.c_top - sum_fn;
+        let bot = self.c_bot - sum_r_fn - sum_m - sum_ta;
+        let c = [top.x, top.y, top.z, bot.x, bot.y, bot.z];
+        // Eq. 68, J1⁻ᵀ fᵃ = C, in f64, and its derivative J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ.
+        let fa = self.j1t.solve(&Vector6::from_fn(|i, _| c.get(i).map_or(f64::NAN, |d| d.re)));
+        let mut fa_eps = [[0.0; N_STRUTS]; N];
+        for (k, column) in fa_eps.iter_mut().enumerate() {
+            let rhs = Vector6::from_fn(|j, _| {
+                let dc = c.get(j).and_then(|d| d.eps.get(k)).copied();
+                let dj: f64 = self
+                    .rows
+                    .iter()
+                    .zip(fa.iter())
+                    .map(|(row, &fai)| {
+                        let e = row.get(j).and_then(|d| d.eps.get(k)).copied();
+                        e.unwrap_or(f64::NAN) * fai
+                    })
+                    .sum();
+                dc.unwrap_or(f64::NAN) - dj
+            });
+            *column = self.j1t.solve(&rhs).into();
+        }
+        let (m1, m2) = (Dual::constant(mp.part1.mass), Dual::constant(mp.part2.mass));
+        let mut out = DualReactions {
+            f: [zero; N_STRUTS],
+            platform: [z3; N_STRUTS],
+            base: [z3; N_STRUTS],
+        };
+        let slots = out.f.iter_mut().zip(out.platform.iter_mut().zip(out.base.iter_mut()));
+        let struts = self.n.iter().zip(&normal).zip(self.a1.iter().zip(&self.a2));
+        for (i, ((fi, (pi, bi)), ((&n, &fn_i), (&a1, &a2)))) in slots.zip(struts).enumerate() {
+            let fa_i = Dual {
+                re: fa.get(i).copied().unwrap_or(f64::NAN),
+                eps: core::array::from_fn(|k| {
+                    let e = fa_eps.get(k).and_then(|col| col.get(i)).copied();
+                    e.unwrap_or(f64::NAN)
+                }),
+            };
+            // Eqs. 70–72 and 111.
+            *fi = m1 * (a1 - gravity).dot(&n) - fa_i;
+            *pi = fn_i + n * fa_i;
+            *bi = a1 * m1 + a2 * m2 - *pi - gravity * (m1 + m2);
+        }
+        if !out.f.iter().all(|d| d.re.is_finite()) {
+            return Err(HexaError::NonFiniteResult {
+                what: "actuator forces F",
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// The Coulomb torque of `dynamics::friction` on duals, for a ball outside its slip band
+/// (`fade = 1`; the caller refuses a slip inside it): `mu = μ/√(1 + μ²)`.
+fn ball_torque<const N: usize>(
+    mu: f64,
+    radius: f64,
+    reaction: &V3<Dual<N>>,
+    slip: &V3<Dual<N>>,
+) -> V3<Dual<N>> {
+    let zero = Dual::<N>::constant(0.0);
+    let root = |x: Dual<N>| if x.re > 0.0 { x.sqrt() } else { zero };
+    let s = *slip / slip.norm();
+    let r_abs = reaction.norm();
+    let r_perp = *reaction - s * reaction.dot(&s);
+    let rho = r_perp.norm();
+    let mu_r = r_abs * Dual::constant(mu);
+    let f = if mu_r.re <= rho.re { mu_r } else { rho }; // eq. 100, and the clamp
+    let normal = root((r_abs - f) * (r_abs + f));
+    if !(rho.re > 0.0 && normal.re > 0.0) {
+        return V3::zero();
+    }
+    let w = root((rho - f) * (rho + f));
+    let force = (r_perp * f + s.cross(&r_perp) * w) * (f / (rho * rho));
+    force.cross(reaction) * (Dual::constant(radius) / normal) // eq. 102: −R × F
+}
+
+/// Derivatives of inverse dynamics with joint friction (section 10), and of `l̇`, `l̈`, for the
+/// linearisation: `(q, q̇, q̈)` all seeded (18 directions).
+pub(crate) struct FrictionTangent {
+    pub(crate) d_q: Matrix6,
+    pub(crate) d_qd: Matrix6,
+    pub(crate) d_qdd: Matrix6,
+    pub(crate) ldot_q: Matrix6,
+    pub(crate) ldot_qd: Matrix6,
+    pub(crate) lddot_q: Matrix6,
+    pub(crate) lddot_qd: Matrix6,
+}
+
+/// The most dual sweeps of the friction fixed point; each contracts the derivatives' error
+/// as the `f64` iteration does its own (100- to 1000-fold on the default machine).
+const FRICTION_SWEEPS: usize = 200;
+
+/// [`FrictionTangent`] at `(q, q̇, q̈)`: the fixed point `τ = torques(reactions(τ))` iterated on
+/// duals from the `f64` solution until no derivative changes by more than 1e-14 of the
+/// largest. Refuses a ball whose slip is inside its slip band (see `drives::linearize`).
+pub(crate) fn friction_tangent(
+    m: &Machine,
+    mp: &MassProperties,
+    fr: &Friction,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<FrictionTangent> {
+    check_finite("q", q)?;
+    check_finite("qd", qd)?;
+    check_finite("qdd", qdd)?;
+    let k = Kinematics::<18>::new(m, mp, &seeded(q, 0), &seeded(qd, 6), &seeded(qdd, 12))?;
+    let mu = fr.coefficient / fr.coefficient.hypot(1.0);
+    // The balls: platform ends (not at SU) and base ends (not at US), and their slips.
+    let mut balls = [(false, false); N_STRUTS];
+    for (i, ball) in balls.iter_mut().enumerate() {
+        let code = m.joints.get(i).copied().unwrap_or(JointCode::SS);
+        let (Some(&wi), true) = (k.omega_i.get(i), fr.coefficient != 0.0) else {
+            continue;
+        };
+        *ball = (code != JointCode::SU, code != JointCode::US);
+        for (has, slip, end) in [(ball.0, wi - k.omega, "platform"), (ball.1, wi, "base")] {
+            let speed = slip.norm().re;
+            if has && !(speed >= fr.slip_band) {
+                return Err(HexaError::InvalidArgument {
+                    argument: "x",
+                    message: alloc::format!(
+                        "strut {i}'s {end} ball slips at {speed:e} rad/s, inside the friction \
+                         slip band {:e} rad/s, where the Coulomb torque is regularised and not \
+                         differentiable as the joint's: linearise without friction, or at a \
+                         state where every ball slips faster",
+                        fr.slip_band
+                    ),
+                });
+            }
+        }
+    }
+    let torques = |r: &DualReactions<18>| {
+        let z3 = V3::zero();
+        let (mut ta, mut tb) = ([z3; N_STRUTS], [z3; N_STRUTS]);
+        let ends = ta.iter_mut().zip(tb.iter_mut()).zip(&balls);
+        let slips = k.omega_i.iter().zip(r.platform.iter().zip(&r.base));
+        for (((ta, tb), &(top, bottom)), (&wi, (rp, rb))) in ends.zip(slips) {
+            if top {
+                *ta = ball_torque(mu, fr.ball_radius, rp, &(wi - k.omega));
+            }
+            if bottom {
+                *tb = ball_torque(mu, fr.ball_radius, rb, &wi);
+            }
+        }
+        (ta, tb)
+    };
+    let z3 = V3::zero();
+    let mut r = k.reactions(mp, m, &[z3; N_STRUTS], &[z3; N_STRUTS])?;
+    let mut last = [[0.0; 18]; N_STRUTS];
+    let mut change = f64::INFINITY;
+    for _ in 0..FRICTION_SWEEPS {
+        let (ta, tb) = torques(&r);
+        r = k.reactions(mp, m, &ta, &tb)?;
+        let now: [[f64; 18]; N_STRUTS] = r.f.map(|d| d.eps);
+        let (mut delta, mut scale) = (0.0f64, 0.0f64);
+        for (a, b) in now.iter().flatten().zip(last.iter().flatten()) {
+            delta = delta.max((a - b).abs());
+            scale = scale.max(a.abs());
+        }
+        last = now;
+        change = delta / scale.max(f64::MIN_POSITIVE);
+        if change <= 1e-14 {
+            return Ok(FrictionTangent {
+                d_q: block(&r.f, 0),
+                d_qd: block(&r.f, 6),
+                d_qdd: block(&r.f, 12),
+                ldot_q: block(&k.ldot, 0),
+                ldot_qd: block(&k.ldot, 6),
+                lddot_q: block(&k.lddot, 0),
+                lddot_qd: block(&k.lddot, 6),
+            });
+        }
+    }
+    Err(HexaError::NotConverged {
+        what: "derivatives of the joint friction fixed point",
+        iterations: FRICTION_SWEEPS,
+        residual: change,
+    })
+}
+
+/// The frictionless pass at `(q, q̇, q̈)` on duals seeded as the caller chose.
+pub(crate) fn tangent(
+    m: &Machine,
+    mp: &MassProperties,
+    q: &[D; 6],
+    qd: &[D; 6],
+    qdd: &[D; 6],
+) -> Result<Tangent> {
+    let k = Kinematics::new(m, mp, q, qd, qdd)?;
+    let z3 = V3::zero();
+    let r = k.reactions(mp, m, &[z3; N_STRUTS], &[z3; N_STRUTS])?;
+    Ok(Tangent {
+        f: r.f,
+        ldot: k.ldot,
+        lddot: k.lddot,
+    })
+}
+
+/// One dual pass at `(q, q̇, q̈)` seeded with `q` (directions 0–5) and `q̇` (6–11).
+pub(crate) fn tangent_at(
+    m: &Machine,
+    mp: &MassProperties,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<Tangent> {
+    check_finite("q", q)?;
+    check_finite("qd", qd)?;
+    check_finite("qdd", qdd)?;
+    let qdd = qdd.map(D::constant);
+    tangent(m, mp, &seeded(q, 0), &seeded(qd, 6), &qdd.into())
+}
+
+/// `M(q)` and the pose: `∂F/∂q̈ = J⁻ᵀ⁻¹ M` (eqs. 74, 76), `∂q̈/∂F = M⁻¹ J⁻ᵀ`.
+fn mass_at(m: &Machine, mp: &MassProperties, q: &Pose6) -> Result<(Matrix6, Pose)> {
+    let pose = Pose::new(m, q)?;
+    Ok((mass_matrix_at(m, mp, &pose)?, pose))
+}
+
+/// `F` and `∂F/∂q`, `∂F/∂q̇`, `∂F/∂q̈` of frictionless inverse dynamics at `(q, q̇, q̈)`, exact to
+/// rounding (see the module doc). Needs mass properties; the errors are those of
+/// [`crate::dynamics::inverse_dynamics`].
+pub fn inverse_dynamics_derivatives(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<InverseDynamicsDerivatives> {
+    let mp = m.require_mass("inverse_dynamics_derivatives")?;
+    let t = tangent_at(m, mp, q, qd, qdd)?;
+    let (mass, pose) = mass_at(m, mp, q)?;
+    // J⁻ᵀ = J2⁻ᵀ J1⁻ᵀ: singular where J1⁻¹ is (checked by the pass) or T is.
+    let jinv_t = Factored6::of_transpose(pose.jacobian_inv(), "J^-T (eq. 74)")?;
+    let d_qdd = jinv_t.solve_matrix(&mass);
+    Ok(InverseDynamicsDerivatives {
+        f: values(&t.f),
+        d_q: check_result_matrix("dF/dq", block(&t.f, 0))?,
+        d_qd: check_result_matrix("dF/dqd", block(&t.f, 6))?,
+        d_qdd: check_result_matrix("dF/dqdd", d_qdd)?,
+    })
+}
+
+/// `q̈` and `∂q̈/∂q`, `∂q̈/∂q̇`, `∂q̈/∂F` of frictionless forward dynamics at `(q, q̇, F)`, exact to
+/// rounding: through inverse dynamics at the answer (see the module doc). Errors as
+/// [`crate::dynamics::forward_dynamics`], and [`HexaError::Singular`] where `J1⁻ᵀ` is (eq. 68).
+pub fn forward_dynamics_derivatives(
+    m: &Machine,
+    q: &Pose6,
+    qd: &Vector6,
+    f: &Vector6,
+) -> Result<ForwardDynamicsDerivatives> {
+    let qdd = crate::dynamics::forward_dynamics(
+        m,
+        q,
+        qd,
+        f,
+        crate::dynamics::JointModel::Frictionless,
+    )?;
+    let mp = m.require_mass("forward_dynamics_derivatives")?;
+    let t = tangent_at(m, mp, q, qd, &qdd)?;
+    let (mass, pose) = mass_at(m, mp, q)?;
+    // ∂q̈/∂F = M⁻¹ J⁻ᵀ, and ∂q̈/∂x = −M⁻¹ J⁻ᵀ ∂F/∂x: never J⁻ᵀ's inverse.
+    let chol = factor_mass(&pose, "mass matrix M(q)", &mass)?;
+    let d_f = chol.solve(&pose.jacobian_inv().transpose());
+    Ok(ForwardDynamicsDerivatives {
+        qdd,
+        d_q: check_result_matrix("dqdd/dq", -(d_f * block(&t.f, 0)))?,
+        d_qd: check_result_matrix("dqdd/dqd", -(d_f * block(&t.f, 6)))?,
+        d_f: check_result_matrix("dqdd/dF", d_f)?,
+    })
+}
+
+#[cfg(test)]
+mod tests;
