@@ -3,7 +3,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::dynamics::{
     bias_forces, forward_dynamics, forward_dynamics_derivatives, forward_dynamics_details,
-    inverse_dynamics, inverse_dynamics_derivatives, inverse_dynamics_details, joint_space_dynamics, mass_matrix, mass_matrix_unit_accel,
+    inverse_dynamics, inverse_dynamics_derivatives, inverse_dynamics_details, joint_space_dynamics,
+    mass_matrix, mass_matrix_unit_accel,
 };
 use hexa_core::{JointCode, JointModel, Machine, Vector6};
 use std::hint::black_box;

@@ -7,6 +7,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hexa_core::control::Input;
 use hexa_core::drives::coupled::{join, state_derivative};
 use hexa_core::drives::feedforward::feedforward;
+use hexa_core::drives::linearize::linearize;
 use hexa_core::motion::circle::{tilted_circle, DOUBLE_S_9_1};
 use hexa_core::motion::side::Side;
 use hexa_core::motion::trajectory::Trajectory;
@@ -48,6 +49,28 @@ fn benches(c: &mut Criterion) {
                     &mut |_, _| Ok(v),
                 )
                 .map(|_| y)
+            })
+        });
+        // The exact A and B; the goal is the cost of a forward-difference Jacobian, 25 state
+        // derivatives (24 columns and the base point).
+        g.bench_function("linearize", |b| {
+            b.iter(|| {
+                linearize(
+                    black_box(&m),
+                    black_box(&x),
+                    black_box(&v),
+                    JointModel::Frictionless,
+                )
+            })
+        });
+        g.bench_function("linearize_friction", |b| {
+            b.iter(|| {
+                linearize(
+                    black_box(&m),
+                    black_box(&x),
+                    black_box(&v),
+                    JointModel::Coulomb,
+                )
             })
         });
         // Once per simulate call, before the first step.

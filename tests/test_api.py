@@ -29,6 +29,10 @@ def test_public_names_are_exported() -> None:
             continue
         if name == "control":  # its controllers are the native module's, named there only
             for c in hexapod.control.__all__:
+                assert c not in hexapod.__all__
+                if c in ("Lqr", "holding_state"):  # Python's own, on Machine.linearize
+                    assert getattr(hexapod.control, c).__module__ == "hexapod.control"
+                    continue
                 if c != "Controller":
                     assert getattr(hexapod.control, c) is getattr(hexapod._core, c)
                     assert c not in hexapod.__all__

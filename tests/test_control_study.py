@@ -1,4 +1,4 @@
-"""The control study (issue 16): six controllers in the loop on the tilted circle, its CSV,
+"""The control study (issues 16, 18): seven controllers in the loop on the tilted circle, its CSV,
 table, figure and command, on a short stretch of the motion so that it takes seconds."""
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ def study() -> cstudy.ControlStudy:
     return cstudy.control_study(duration=DURATION)
 
 
-def test_the_six_controllers_run_in_order_to_the_end(study: cstudy.ControlStudy) -> None:
-    names = ["pid", "pid_ff", "ct", "ct_fc", "ct_mm", "ct_fc_mm"]
+def test_the_seven_controllers_run_in_order_to_the_end(study: cstudy.ControlStudy) -> None:
+    names = ["pid", "pid_ff", "ct", "ct_fc", "ct_mm", "ct_fc_mm", "lqr"]
     assert list(cstudy.CONTROLLERS) == names and list(study.runs) == names
     for name, run in study.runs.items():
         assert run.name == name and run.label == cstudy.LABELS[name]
@@ -80,13 +80,14 @@ def test_feed_forward_and_friction_compensation_lower_the_error(
     assert runs["ct_fc"].rms_position_error < 0.5 * runs["ct"].rms_position_error
 
 
-def test_progress_runs_from_0_to_1_through_the_six_runs() -> None:
+def test_progress_runs_from_0_to_1_through_every_run() -> None:
     seen: list[float] = []
     cstudy.control_study(duration=0.01, progress=seen.append)
     assert seen == sorted(seen) and seen[-1] == 1.0 and 0.0 <= seen[0] < 0.1
-    # Each run reports its own part: values inside every sixth of the bar.
-    for k in range(6):
-        lo, hi = 0.02 + 0.98 * k / 6, 0.02 + 0.98 * (k + 1) / 6
+    # Each run reports its own part: values inside every run's share of the bar.
+    n = len(cstudy.CONTROLLERS)
+    for k in range(n):
+        lo, hi = 0.02 + 0.98 * k / n, 0.02 + 0.98 * (k + 1) / n
         assert any(lo <= x <= hi for x in seen), (k, seen)
 
 
@@ -157,7 +158,8 @@ def test_the_csv_is_every_record_row_by_row(study: cstudy.ControlStudy, tmp_path
         f"{k}_{j}" for k in ("voltage", "current", "saturated") for j in range(1, 7)
     ]
     rows = [line.split(",") for line in lines[2:]]
-    assert len(rows) == sum(r.t.size for r in study.runs.values()) == 6 * study.runs["pid"].t.size
+    per_run = study.runs["pid"].t.size
+    assert len(rows) == sum(r.t.size for r in study.runs.values()) == len(study.runs) * per_run
     names = [row[0] for row in rows]
     assert names == [n for n, r in study.runs.items() for _ in range(r.t.size)]
     numbers = np.array([[float(x) for x in row[1:]] for row in rows])
@@ -176,9 +178,10 @@ def test_the_figure_is_drawn(study: cstudy.ControlStudy, tmp_path: Path) -> None
     fig = cstudy.plot(study, tmp_path / "control.png")
     assert (tmp_path / "control.png").stat().st_size > 10_000
     axes = fig.get_axes()
-    assert len(axes) == 2 + 6
+    n = len(cstudy.CONTROLLERS)
+    assert len(axes) == 2 + n
     assert axes[0].get_yscale() == "log" and axes[1].get_yscale() == "log"
-    assert len(axes[0].get_lines()) == 6  # one error curve per controller
+    assert len(axes[0].get_lines()) == n  # one error curve per controller
 
 
 def test_a_bad_duration_is_refused_naming_it() -> None:
@@ -227,7 +230,8 @@ def test_study_control_writes_its_csv_and_prints_the_table(
     assert code == 0, err
     assert "control.png was not drawn" in err
     lines = (out / "control.csv").read_text().splitlines()
-    assert lines[1] == ",".join(cstudy.csv_columns()) and len(lines) == 2 + 6 * 51
+    assert lines[1] == ",".join(cstudy.csv_columns())
+    assert len(lines) == 2 + len(cstudy.CONTROLLERS) * 51
     for name in cstudy.CONTROLLERS:
         assert re.search(rf"^{name}\s+\d", stdout, re.M), stdout
     assert f"wrote {out / 'control.csv'}" in stdout

@@ -131,21 +131,26 @@ def test_linearize_is_richardsons(name: str, rng: np.random.Generator) -> None:
         steps = np.repeat([1e-3, 1e-2, 1e-1], 6)
         cols = []
         for k in range(18):
-            col = richardson(
-                lambda s, k=k: m.state_derivative(x + s[0] * np.eye(18)[k], v),
-                np.zeros(1),
-                steps[k],
-            )
-            cols.append(col[:, 0])
+
+            def along(
+                s: np.ndarray, k: int = k, x: np.ndarray = x, v: np.ndarray = v
+            ) -> np.ndarray:
+                return np.asarray(m.state_derivative(x + s[0] * np.eye(18)[k], v))
+
+            cols.append(richardson(along, np.zeros(1), steps[k])[:, 0])
         _blocks_close(a, np.stack(cols, axis=1), 1e-8)
-        _blocks_close(b, richardson(lambda u: m.state_derivative(x, u), v, 0.1), 1e-8)
+
+        def of_v(u: np.ndarray, x: np.ndarray = x) -> np.ndarray:
+            return np.asarray(m.state_derivative(x, u))
+
+        _blocks_close(b, richardson(of_v, v, 0.1), 1e-8)
 
 
 def test_linearize_with_friction_at_a_moving_state() -> None:
     m = hexapod.Machine.ingersoll("US")
     q = np.asarray(m.home) + np.array([0.01, 0.02, -0.01, 0.05, 0.1, -0.05])
     x = np.concatenate([q, [0.3, -0.2, 0.25, 0.4, 0.3, -0.35], np.ones(6)])
-    a, b = m.linearize(x, np.full(6, 3.0), friction=True)
+    a, _ = m.linearize(x, np.full(6, 3.0), friction=True)
     free, _ = m.linearize(x, np.full(6, 3.0))
     # Friction changes how q'' responds; the current rows are the drives' alone.
     assert relative(a[6:12], free[6:12]) > 1e-4
@@ -166,7 +171,9 @@ def test_batches_are_the_single_states(rng: np.random.Generator) -> None:
     batch = m.inverse_dynamics_derivatives(q, qd, qdd, threads=2)
     assert [b.shape for b in batch] == [(4, 6, 6)] * 3
     for k in range(4):
-        for got, want in zip(batch, m.inverse_dynamics_derivatives(q[k], qd[k], qdd[k]), strict=True):
+        for got, want in zip(
+            batch, m.inverse_dynamics_derivatives(q[k], qd[k], qdd[k]), strict=True
+        ):
             np.testing.assert_array_equal(got[k], want)
     f = m.inverse_dynamics(q, qd, qdd)
     fd = m.forward_dynamics_derivatives(q, qd, f)

@@ -1,6 +1,7 @@
 """Control in the loop (docs/control.md): the sensors a controller reads, a PID per strut with
-its gain design, computed torque in task space, and the protocol of a controller written in
-Python. `Machine.simulate(t_end, dt, controller=c, reference=traj, sensors=s)` runs one on the
+its gain design, computed torque in task space, a discrete LQR on the exact linearisation
+(`Lqr`, needs scipy), and the protocol of a controller written in Python.
+`Machine.simulate(t_end, dt, controller=c, reference=traj, sensors=s)` runs one on the
 machine as the plant.
 
 >>> import hexapod
@@ -15,14 +16,28 @@ True
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._core import ComputedTorque, Pid, PidDesign, Sensors, design_pid
 
-__all__ = ["ComputedTorque", "Controller", "Pid", "PidDesign", "Sensors", "design_pid"]
+if TYPE_CHECKING:
+    from ._core import Machine, Trajectory
+
+__all__ = [
+    "ComputedTorque",
+    "Controller",
+    "Lqr",
+    "Pid",
+    "PidDesign",
+    "Sensors",
+    "design_pid",
+    "holding_state",
+]
+
+Array = NDArray[np.float64]
 
 
 @runtime_checkable
@@ -43,3 +58,161 @@ class Controller(Protocol):
         length_rates: NDArray[np.float64],
         currents: NDArray[np.float64],
     ) -> ArrayLike: ...
+
+
+def holding_state(machine: Machine, q: ArrayLike | None = None) -> tuple[Array, Array]:
+    """The state `x = (q, 0, i)` (18,) at rest at pose `q` (default the machine's home) with
+    the motor currents that hold it against gravity, and the voltages `v` (6,) that keep those
+    currents: eq. 82 at rest, `K_a F = K_t i` with `F` the static strut forces, and eq. 95,
+    `v = R i`. An equilibrium of the coupled model: `machine.state_derivative(x, v)` is 0."""
+    pose = np.asarray(machine.home if q is None else q, dtype=np.float64)
+    d = machine.actuator_model()
+    zero = np.zeros(6)
+    current = machine.inverse_dynamics(pose, zero, zero) * (d.K_a / d.K_t)
+    return np.concatenate([pose, zero, current]), current * d.R
+
+
+def _matrix(name: str, a: ArrayLike, n: int, definite: bool) -> Array:
+    """`a` as a symmetric (n, n) matrix, positive semi-definite (definite: positive
+    definite), or a ValueError naming `name`."""
+    m = np.asarray(a, dtype=np.float64)
+    if m.ndim == 1 and m.shape == (n,):
+        m = np.diag(m)
+    if m.shape != (n, n):
+        raise ValueError(f"{name}: expected shape ({n}, {n}) or ({n},), got {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise ValueError(f"{name}: must be finite")
+    if not np.allclose(m, m.T, rtol=1e-12, atol=0.0):
+        raise ValueError(f"{name}: must be symmetric")
+    lowest = float(np.linalg.eigvalsh(m).min())
+    scale = float(np.abs(m).max())
+    if (definite and not lowest > 0.0) or lowest < -1e-12 * scale:
+        need = "positive definite" if definite else "positive semi-definite"
+        raise ValueError(f"{name}: must be {need}; its smallest eigenvalue is {lowest:g}")
+    return m
+
+
+class Lqr:
+    """Discrete-time LQR on the coupled model (section 9) linearised exactly at an operating
+    point: `A, B = machine.linearize(x_op, v_op)`, held over each `period` (zero-order hold:
+    `A_d = e^(A T)`, `B_d = int_0^T e^(A s) ds B`), and the gain `K` of the infinite-horizon
+    cost `sum x_k' Q x_k + u_k' R u_k` from scipy's `solve_discrete_are`. A `Controller`:
+    `machine.simulate(t_end, dt, controller=lqr, sensors=...)` runs it.
+
+    `x_op` (18,): the state `(q, qd, i)` linearised about, e.g. `holding_state(machine)`;
+    `v_op` (6,) its voltages (default: those that keep its currents, `R i + K_b n' ldot`).
+    `Q` (18, 18) symmetric positive semi-definite, `R` (6, 6) positive definite (or their
+    diagonals). `period` (s) the sample period.
+
+    Each `update` estimates the state from the sensors, `q` by forward kinematics from the
+    last estimate (the first from `x_op`), `qd = J ldot`, `i` as measured, and returns
+    `v = v_ref - K (x - x_ref)`. Without `reference` it regulates to `(x_op, v_op)`; with a
+    `reference` trajectory it tracks it, `x_ref = (q, qd, i)` and `v_ref` the model's exact
+    feed-forward at `t` (`machine.feedforward`, with joint friction if
+    `feedforward_friction`, default `friction`), the gain staying the one of `x_op` (good
+    while the motion stays near it: the study's circle about home). `friction` linearises the
+    friction model too, which needs every ball slipping faster than its slip band (so not
+    at rest: there `linearize` raises ValueError). Needs scipy
+    (`pip install "hexapod[control]"`)."""
+
+    def __init__(
+        self,
+        machine: Machine,
+        x_op: ArrayLike,
+        Q: ArrayLike,
+        R: ArrayLike,
+        period: float,
+        *,
+        v_op: ArrayLike | None = None,
+        reference: Trajectory | None = None,
+        friction: bool = False,
+        feedforward_friction: bool | None = None,
+    ) -> None:
+        try:
+            from scipy.linalg import (  # type: ignore[import-untyped,unused-ignore]
+                expm,
+                solve_discrete_are,
+            )
+        except ImportError as missing:  # pragma: no cover - scipy is in the test extras
+            raise ImportError('Lqr needs scipy: pip install "hexapod[control]"') from missing
+        period = float(period)
+        if not (np.isfinite(period) and period > 0.0):
+            raise ValueError(f"period: must be finite and > 0, got {period}")
+        x = np.asarray(x_op, dtype=np.float64)
+        if x.shape != (18,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"x_op: expected 18 finite numbers (q, qd, i), got shape {x.shape}")
+        q_cost, r_cost = _matrix("Q", Q, 18, False), _matrix("R", R, 6, True)
+        drive = machine.actuator_model()
+        if v_op is None:
+            ldot = machine.jacobian_inv(x[:6]) @ x[6:12]
+            v = drive.R * x[12:] + drive.K_b * drive.motor_per_length * ldot
+        else:
+            v = np.asarray(v_op, dtype=np.float64)
+            if v.shape != (6,) or not np.all(np.isfinite(v)):
+                raise ValueError(f"v_op: expected 6 finite voltages, got shape {v.shape}")
+        a, b = machine.linearize(x, v, friction=friction)
+        # Zero-order hold: the exponential of [[A, B], [0, 0]] T.
+        aug = np.zeros((24, 24))
+        aug[:18, :18], aug[:18, 18:] = a * period, b * period
+        e = expm(aug)
+        ad, bd = e[:18, :18], e[:18, 18:]
+        p = solve_discrete_are(ad, bd, q_cost, r_cost)
+        self._gain = np.linalg.solve(r_cost + bd.T @ p @ bd, bd.T @ p @ ad)
+        self._poles = np.linalg.eigvals(ad - bd @ self._gain)
+        self._machine, self._period = machine, period
+        self._x_op, self._v_op = x, v
+        self._reference = reference
+        self._ff_friction = friction if feedforward_friction is None else feedforward_friction
+        self._a, self._b, self._ad, self._bd = a, b, ad, bd
+        self._guess = x[:6].copy()
+
+    @property
+    def period(self) -> float:
+        """The sample period (s)."""
+        return self._period
+
+    @property
+    def gain(self) -> Array:
+        """`K`, shape (6, 18): V per unit of `(q, qd, i)`."""
+        return self._gain.copy()
+
+    @property
+    def poles(self) -> NDArray[np.complex128]:
+        """The eigenvalues of the closed loop `A_d - B_d K` of the linearised model: all
+        inside the unit circle."""
+        return self._poles.copy()
+
+    @property
+    def linearization(self) -> tuple[Array, Array, Array, Array]:
+        """`(A, B, A_d, B_d)`: the continuous linearisation at `x_op` and its zero-order
+        hold over `period`."""
+        return self._a.copy(), self._b.copy(), self._ad.copy(), self._bd.copy()
+
+    def reset(self) -> None:
+        """Forget the last state estimate (the next starts from `x_op`)."""
+        self._guess = self._x_op[:6].copy()
+
+    def state(self, lengths: ArrayLike, length_rates: ArrayLike, currents: ArrayLike) -> Array:
+        """The state estimate `(q, qd, i)` (18,) from the sensors' readings."""
+        fk = self._machine.fk(np.asarray(lengths, dtype=np.float64), guess=self._guess)
+        q = np.asarray(fk.q, dtype=np.float64)
+        self._guess = q
+        qd = np.linalg.solve(self._machine.jacobian_inv(q), np.asarray(length_rates, dtype=float))
+        return np.concatenate([q, qd, np.asarray(currents, dtype=np.float64)])
+
+    def update(
+        self,
+        t: float,
+        lengths: NDArray[np.float64],
+        length_rates: NDArray[np.float64],
+        currents: NDArray[np.float64],
+    ) -> Array:
+        """The voltages (6,) for the readings at time `t` (s): `v_ref - K (x - x_ref)`."""
+        x = self.state(lengths, length_rates, currents)
+        if self._reference is None:
+            x_ref, v_ref = self._x_op, self._v_op
+        else:
+            ff = self._machine.feedforward(self._reference, float(t), friction=self._ff_friction)
+            x_ref = np.concatenate([ff.q, ff.qd, ff.current])
+            v_ref = np.asarray(ff.voltage, dtype=np.float64)
+        return v_ref - self._gain @ (x - x_ref)

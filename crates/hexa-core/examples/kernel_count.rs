@@ -1,5 +1,5 @@
 //! N calls of one kernel (`ik`, `jinv`, `fk` one servo cycle (1 ms) from the answer, `id`,
-//! `idf` with friction, `idd` its exact derivatives, `fd`, `fdf` with friction, `sd` the state derivative, `rk4` one step) on
+//! `idf` with friction, `idd` its exact derivatives, `fd`, `lin` the exact linearisation, `fdf` with friction, `sd` the state derivative, `rk4` one step) on
 //! the Ingersoll machine (US, or the joint code given third) at the pose of eq. 30, for counting
 //! instructions, which unlike wall-clock time do not depend on the machine's load: the
 //! difference of two N is the cost of the extra calls (BENCHMARKS.md).
@@ -60,6 +60,11 @@ fn main() {
                 hexa_core::dynamics::inverse_dynamics_derivatives(black_box(&m), &q, &qd, &qdd)
                     .unwrap()
                     .f[0]
+            }
+            "lin" => {
+                hexa_core::drives::linearize::linearize(black_box(&m), &x, &v, f)
+                    .unwrap()
+                    .a[0]
             }
             "sd" => state_derivative(black_box(&m), &x, &v, f).unwrap()[0],
             _ => {

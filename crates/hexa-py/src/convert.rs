@@ -467,7 +467,13 @@ impl Output for hexa_core::dynamics::InverseDynamicsDerivatives {
         Ok(PyTuple::new(py, [a, b, c])?.into_any())
     }
     fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        three_matrices(py, items.into_iter().map(|d| [d.d_q, d.d_qd, d.d_qdd]).collect())
+        three_matrices(
+            py,
+            items
+                .into_iter()
+                .map(|d| [d.d_q, d.d_qd, d.d_qdd])
+                .collect(),
+        )
     }
 }
 
@@ -478,7 +484,10 @@ impl Output for hexa_core::dynamics::ForwardDynamicsDerivatives {
         Ok(PyTuple::new(py, [a, b, c])?.into_any())
     }
     fn batch<'py>(items: Vec<Self>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        three_matrices(py, items.into_iter().map(|d| [d.d_q, d.d_qd, d.d_f]).collect())
+        three_matrices(
+            py,
+            items.into_iter().map(|d| [d.d_q, d.d_qd, d.d_f]).collect(),
+        )
     }
 }
 

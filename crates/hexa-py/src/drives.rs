@@ -218,8 +218,16 @@ impl PyMachine {
         friction: bool,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let m = &self.inner;
-        let x = State::from(crate::convert::one_row::<18>(x, "x", "linearize takes one state")?);
-        let v = Vector6::from(crate::convert::one_row::<6>(v, "v", "linearize takes one state")?);
+        let x = State::from(crate::convert::one_row::<18>(
+            x,
+            "x",
+            "linearize takes one state",
+        )?);
+        let v = Vector6::from(crate::convert::one_row::<6>(
+            v,
+            "v",
+            "linearize takes one state",
+        )?);
         let joints = joint_model(friction);
         let lin = py
             .detach(|| hexa_core::drives::linearize::linearize(m, &x, &v, joints))

@@ -7,7 +7,7 @@ command, each in a module of its own:
     hexapod workspace                  the reachable set, rotation ranges   (cli.workspace)
     hexapod draw                       a picture of the machine at a pose   (cli.draw)
     hexapod study circle | friction    the paper's Fig. 8 and Fig. 10       (cli.study)
-    hexapod study control              six controllers on the tilted circle (cli.study)
+    hexapod study control              seven controllers on the tilted circle (cli.study)
     hexapod study calibration          calibration of a synthetic built machine (cli.study)
     hexapod calibrate                  fit joints and offsets to measurements (cli.calibrate)
 

@@ -110,17 +110,18 @@ def add_parser(commands: _args.Commands) -> None:
     control = _args.add_command(
         studies_,
         "control",
-        "control in the loop: six controllers on the tilted circle with joint friction",
+        "control in the loop: seven controllers on the tilted circle with joint friction",
         (
             "Control in the loop (docs/control.md): the machine, with Coulomb friction in its "
             "spherical joints (its [friction] table: mu 0.1 and 0.025 m balls on the default "
-            "machine), tracks the S-curve tilted circle (12.8 s) under six controllers "
+            "machine), tracks the S-curve tilted circle (12.8 s) under seven controllers "
             "sampled at 1 kHz with a 1 um encoder (rates by backward difference), the plant "
             "integrated by RK4 at 0.1 ms: pid (PID, no feed-forward, gains designed for "
             "5 Hz, damping 0.7), pid_ff (the same with the model's feed-forward), ct "
             "(computed torque, the same 5 Hz and 0.7 per task axis), ct_fc (with friction "
             "compensation), ct_mm and ct_fc_mm (the last two on a model with a 20 % heavier "
-            "platform and half the friction). Where the "
+            "platform and half the friction), lqr (discrete LQR on the exact linearisation "
+            "at home, with the model's feed-forward with friction). Where the "
             "machine's [actuator] has no voltage_max or current_max the study adds 80 V and "
             "10 A (the feed-forward on this circle peaks near 61 V and 6.7 A) and says so. "
             "Writes DIR/control.csv (a row per controller and sample) and, with matplotlib, "

@@ -1,4 +1,5 @@
-"""The control study (issue 16): six controllers in the loop on the section 9.1 tilted circle.
+"""The control study (issues 16, 18): seven controllers in the loop on the section 9.1 tilted
+circle.
 
 `control_study(machine)` simulates the plant, the machine with Coulomb friction in its
 spherical joints (its `[friction]` table: mu 0.1, 0.025 m balls on the default machine) and
@@ -11,7 +12,9 @@ sampled at 1 kHz by a 1 um encoder whose rates are backward differences, under e
 - `ct`: computed torque in task space on the frictionless model;
 - `ct_fc`: computed torque with the model's joint friction (friction compensation);
 - `ct_mm`, `ct_fc_mm`: the last two on a mismatched model (payload +20 %, half the
-  plant's mu: 0.05 on the default machine).
+  plant's mu: 0.05 on the default machine);
+- `lqr`: discrete LQR (`control.Lqr`) on the exact linearisation at home holding the
+  platform, with the model's feed-forward with its friction (weights `LQR_SCALES`).
 
 It answers what the paper's closing sentence asks: whether "friction compensation should be
 an explicit objective of control", by the peak tracking error of computed torque without and
@@ -34,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import control, tables
-from .._core import Machine, MissingTableError
+from .._core import Machine, MissingTableError, Trajectory
 from ..trajectory import tilted_circle
 from .circle import _check_stroke
 
@@ -45,6 +48,7 @@ __all__ = [
     "CURRENT_MAX",
     "DT",
     "LABELS",
+    "LQR_SCALES",
     "MISMATCH_FRICTION",
     "MISMATCH_PAYLOAD",
     "PERIOD",
@@ -64,7 +68,7 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-CONTROLLERS = ("pid", "pid_ff", "ct", "ct_fc", "ct_mm", "ct_fc_mm")
+CONTROLLERS = ("pid", "pid_ff", "ct", "ct_fc", "ct_mm", "ct_fc_mm", "lqr")
 """The study's controllers, in its order; these short names are the CSV's `controller`."""
 
 LABELS = {
@@ -74,6 +78,7 @@ LABELS = {
     "ct_fc": "computed torque + friction comp.",
     "ct_mm": "computed torque, mismatched model",
     "ct_fc_mm": "computed torque + friction comp., mismatched",
+    "lqr": "LQR + model feed-forward with friction",
 }
 """What each controller is, in words."""
 
@@ -115,6 +120,11 @@ sample, past the current limiter's +-R current_max band most of the time."""
 
 CT_DAMPING = 0.7
 """Computed torque's damping ratio: the PID's."""
+
+LQR_SCALES = (1e-4, 1e-2, 10.0, 20.0)
+"""The LQR's weights by Bryson's rule, `Q = diag(1/s^2)`, `R = diag(1/u^2)`: the deviations
+each weight counts as one, 0.1 mm (and 0.1 mrad) in the pose, 10 mm/s (and 10 mrad/s) in
+its rates, 10 A in the currents, and 20 V in the voltage."""
 
 MISMATCH_PAYLOAD = 0.2
 """The mismatched model's extra payload, as a share of the platform's mass and inertia,
@@ -284,11 +294,29 @@ def _mismatched(plant: Machine) -> Machine:
 
 
 def _controllers(
-    plant: Machine, wrong: Machine, period: float, pid: tuple[float, float], ct: tuple[float, float]
+    plant: Machine,
+    wrong: Machine,
+    period: float,
+    pid: tuple[float, float],
+    ct: tuple[float, float],
+    reference: Trajectory,
 ) -> dict[str, Any]:
     def computed_torque(model: Machine, friction: bool) -> control.ComputedTorque:
         return control.ComputedTorque(model, period, ct[0], ct[1], friction=friction)
 
+    pose, rate, current, voltage = LQR_SCALES
+    x_op, v_op = control.holding_state(plant)
+    weights = np.repeat([pose, rate, current], 6) ** -2.0
+    lqr = control.Lqr(
+        plant,
+        x_op,
+        np.diag(weights),
+        np.diag(np.full(6, voltage**-2.0)),
+        period,
+        v_op=v_op,
+        reference=reference,
+        feedforward_friction=True,
+    )
     return {
         "pid": control.Pid.designed(plant, period, *pid),
         "pid_ff": control.Pid.designed(plant, period, *pid, feedforward="model"),
@@ -296,6 +324,7 @@ def _controllers(
         "ct_fc": computed_torque(plant, True),
         "ct_mm": computed_torque(wrong, False),
         "ct_fc_mm": computed_torque(wrong, True),
+        "lqr": lqr,
     }
 
 
@@ -353,7 +382,7 @@ def control_study(
     ct_damping: float = CT_DAMPING,
     progress: Callable[[float], object] | None = None,
 ) -> ControlStudy:
-    """Run the control study: the six `CONTROLLERS` in the loop along the section 9.1
+    """Run the control study: the seven `CONTROLLERS` in the loop along the section 9.1
     tilted circle (radius `radius` m, default the paper's 0.40) with the S-curve profile on
     `machine` (default: the paper's, `Machine.ingersoll()`), as the plant with joint
     friction. Each run is
@@ -386,7 +415,7 @@ def control_study(
     t_end = min(t_end, motion)
     wrong = _mismatched(plant)
     controllers = _controllers(
-        plant, wrong, period, (pid_bandwidth, pid_damping), (ct_bandwidth, ct_damping)
+        plant, wrong, period, (pid_bandwidth, pid_damping), (ct_bandwidth, ct_damping), traj
     )
     sensors = control.Sensors(resolution=resolution, rates="difference")
     report: Callable[[float], object] = progress if progress is not None else (lambda x: None)
@@ -525,8 +554,9 @@ def plot(study: ControlStudy, path: str | os.PathLike[str]) -> Any:
     matplotlib (ImportError otherwise)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12.0, 13.0), layout="constrained")
-    grid = fig.add_gridspec(4, 2, height_ratios=[1.6, 1.0, 1.0, 1.0])
+    panels = (len(study.runs) + 1) // 2
+    fig = Figure(figsize=(12.0, 4.0 + 3.0 * panels), layout="constrained")
+    grid = fig.add_gridspec(1 + panels, 2, height_ratios=[1.6] + [1.0] * panels)
     err_ax, ori_ax = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
     colors = {name: f"C{k}" for k, name in enumerate(CONTROLLERS)}
     for name, run in study.runs.items():
@@ -557,7 +587,7 @@ def plot(study: ControlStudy, path: str | os.PathLike[str]) -> Any:
         )
         ax.set_ylabel("voltage (V)")
         ax.grid(True, alpha=0.3)
-        if k >= 4:
+        if k >= len(study.runs) - 2:
             ax.set_xlabel("t (s)")
         if k == 0:
             ax.legend(fontsize=7, ncols=3, loc="lower left")
@@ -576,7 +606,7 @@ def _ratio(x: float) -> str:
 
 def format_summary(study: ControlStudy) -> str:
     """The study's numbers as text: the setup (with the amplifier the study added and the
-    PID design's assumptions), a table of the six controllers (peak and RMS position error
+    PID design's assumptions), a table of the seven controllers (peak and RMS position error
     in um, peak orientation error in urad, peak |v| in V and |i| in A, the samples where
     the amplifier limited, whether the run finished), and what friction compensation buys."""
     whole = abs(study.duration - study.motion_duration) <= 1e-9 * study.motion_duration

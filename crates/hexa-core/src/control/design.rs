@@ -274,11 +274,20 @@ mod tests {
             let got = design_for(&plant, modes, 60.0, 0.7).unwrap();
             let want = design_pid(&m, 60.0, 0.7).unwrap();
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
-            assert!(close(got.kp, want.kp) && close(got.ki, want.ki), "{got:?} {want:?}");
+            assert!(
+                close(got.kp, want.kp) && close(got.ki, want.ki),
+                "{got:?} {want:?}"
+            );
             assert!(close(got.kd, want.kd) && close(got.inertia, want.inertia));
-            assert!(got.modes.iter().zip(&want.modes).all(|(a, b)| close(*a, *b)));
+            assert!(got
+                .modes
+                .iter()
+                .zip(&want.modes)
+                .all(|(a, b)| close(*a, *b)));
             let poles = got.poles.iter().flatten().zip(want.poles.iter().flatten());
-            assert!(poles.into_iter().all(|(a, b)| (a - b).norm() <= 1e-6 * b.norm()));
+            assert!(poles
+                .into_iter()
+                .all(|(a, b)| (a - b).norm() <= 1e-6 * b.norm()));
         }
     }
 

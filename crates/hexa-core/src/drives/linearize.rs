@@ -21,7 +21,7 @@
 //! differentiable, so outside every ball's slip band: inside it the torque is the band's
 //! regularisation (faded to zero at zero slip, where the screw axis is undefined), whose slope
 //! `∝ 1/slip_band` describes the regularisation, not the joint, and the call refuses the state
-//! with [`HexaError::InvalidInput`] naming the strut and the slip.
+//! with [`crate::HexaError::InvalidArgument`] naming the strut and the slip.
 // On the per-call paths (what a servo loop calls every cycle) nothing may panic.
 #![cfg_attr(
     not(test),
@@ -123,12 +123,15 @@ pub fn linearize(m: &Machine, x: &State, v: &Vector6, joints: JointModel) -> Res
         out
     };
     let mut a = SMatrix::<f64, 18, 18>::zeros();
-    a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Matrix6::identity());
+    a.fixed_view_mut::<6, 6>(0, 6)
+        .copy_from(&Matrix6::identity());
     a.fixed_view_mut::<6, 6>(6, 0).copy_from(&rows_q);
     a.fixed_view_mut::<6, 6>(6, 6).copy_from(&rows_qd);
     a.fixed_view_mut::<6, 6>(6, 12).copy_from(&rows_i);
-    a.fixed_view_mut::<6, 6>(12, 0).copy_from(&scale_rows(&ldot_q));
-    a.fixed_view_mut::<6, 6>(12, 6).copy_from(&scale_rows(&jinv));
+    a.fixed_view_mut::<6, 6>(12, 0)
+        .copy_from(&scale_rows(&ldot_q));
+    a.fixed_view_mut::<6, 6>(12, 6)
+        .copy_from(&scale_rows(&jinv));
     a.fixed_view_mut::<6, 6>(12, 12)
         .copy_from(&(Matrix6::identity() * (-drive.resistance / l)));
     let mut b = SMatrix::<f64, 18, 6>::zeros();

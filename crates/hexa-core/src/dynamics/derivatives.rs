@@ -4,7 +4,7 @@
 //!
 //! # How: forward-mode automatic differentiation through the servo loop's own formulas
 //!
-//! Inverse dynamics runs once on [`Dual`] numbers seeded with the 12 inputs `(q, q̇)`: every
+//! Inverse dynamics runs once on dual numbers (`math::dual`) seeded with the 12 inputs `(q, q̇)`: every
 //! quantity carries its 12 partial derivatives through the chain rule, so the result is exact
 //! to rounding, with no step to choose. `F` is affine in `q̈` (eq. 76 through eq. 74), so
 //! `∂F/∂q̈ = J⁻ᵀ⁻¹ M(q)` comes from the mass matrix instead, a third of the pass's cost
@@ -45,6 +45,8 @@ use crate::math::linalg::Factored6;
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{Matrix6, Pose6, Vector6, N_STRUTS};
 use crate::model::machine::{Friction, JointCode, Machine, MassProperties};
+#[cfg(not(feature = "std"))]
+use num_traits::Float as _;
 
 /// The number of inputs seeded in one pass: `q` and `q̇` (`F` is affine in `q̈`, whose
 /// derivative `J⁻ᵀ⁻¹ M` is cheaper from the mass matrix than 6 more dual directions).
@@ -194,8 +196,7 @@ pub(crate) struct Kinematics<const N: usize> {
     /// The platform's own terms of `C` (eq. 69 without the struts).
     c_top: V3<Dual<N>>,
     c_bot: V3<Dual<N>>,
-    /// `J1⁻ᵀ` factorised at the values (eq. 68), and its rows `(n_i, r_i × n_i)` on duals.
-    j1t: Factored6,
+    /// The rows `(n_i, r_i × n_i)` of `J1⁻¹` on duals (eq. 14).
     rows: [[Dual<N>; 6]; N_STRUTS],
     /// `l̇`, `l̈`.
     pub(crate) ldot: [Dual<N>; N_STRUTS],
@@ -209,16 +210,53 @@ pub(crate) struct DualReactions<const N: usize> {
     base: [V3<Dual<N>>; N_STRUTS],
 }
 
+impl<const N: usize> DualReactions<N> {
+    /// All zero: a workspace for [`Kinematics::reactions`].
+    pub(crate) fn zero() -> Self {
+        DualReactions {
+            f: [Dual::constant(0.0); N_STRUTS],
+            platform: [V3::zero(); N_STRUTS],
+            base: [V3::zero(); N_STRUTS],
+        }
+    }
+}
+
 impl<const N: usize> Kinematics<N> {
+    /// All zero: a workspace for [`Kinematics::update`] (filled in place: at 20 KB, moved
+    /// out of a constructor it is copied, which cost more than the arithmetic).
+    pub(crate) fn zero() -> Self {
+        let zero = Dual::constant(0.0);
+        let z3 = V3::zero();
+        Kinematics {
+            n: [z3; N_STRUTS],
+            l: [zero; N_STRUTS],
+            r: [z3; N_STRUTS],
+            c: [z3; N_STRUTS],
+            n_dot_c: [zero; N_STRUTS],
+            big_n: [z3; N_STRUTS],
+            a1: [z3; N_STRUTS],
+            a2: [z3; N_STRUTS],
+            omega_i: [z3; N_STRUTS],
+            omega: z3,
+            c_top: z3,
+            c_bot: z3,
+            rows: [[zero; 6]; N_STRUTS],
+            ldot: [zero; N_STRUTS],
+            lddot: [zero; N_STRUTS],
+        }
+    }
+
     /// Eqs. 3–18 and 37–59 and the platform's terms of eqs. 63–69 on duals, the inputs seeded
-    /// as the caller chose. The errors are those of the `f64` path.
-    pub(crate) fn new(
+    /// as the caller chose, in place; returns `J1⁻ᵀ` factorised at the values (eq. 68). The
+    /// errors are those of the `f64` path; on an error the entries are unspecified.
+    pub(crate) fn update(
+        &mut self,
         m: &Machine,
         mp: &MassProperties,
         q: &[Dual<N>; 6],
         qd: &[Dual<N>; 6],
         qdd: &[Dual<N>; 6],
-    ) -> Result<Self> {
+    ) -> Result<Factored6> {
         let turning = Turning::new(&m.orientation, q, qd, qdd);
         let (rot, w, alpha) = (&turning.rot, turning.omega, turning.alpha);
         let v3 = |v: &[Dual<N>; 6]| V3 {
@@ -234,26 +272,8 @@ impl<const N: usize> Kinematics<N> {
             alpha,
             com: (mp.part1.com_distance, mp.part2.com_distance),
         };
-        let zero = Dual::constant(0.0);
-        let z3 = V3::zero();
-        let mut k = Kinematics {
-            n: [z3; N_STRUTS],
-            l: [zero; N_STRUTS],
-            r: [z3; N_STRUTS],
-            c: [z3; N_STRUTS],
-            n_dot_c: [zero; N_STRUTS],
-            big_n: [z3; N_STRUTS],
-            a1: [z3; N_STRUTS],
-            a2: [z3; N_STRUTS],
-            omega_i: [z3; N_STRUTS],
-            omega: w,
-            c_top: z3,
-            c_bot: z3,
-            j1t: Factored6::new(&Matrix6::identity(), "identity")?,
-            rows: [[zero; 6]; N_STRUTS],
-            ldot: [zero; N_STRUTS],
-            lddot: [zero; N_STRUTS],
-        };
+        let k = self;
+        k.omega = w;
         let struts = m.platform_points.iter().zip(&m.base_points).zip(&m.u_axes);
         for (i, ((p, b), axis)) in struts.enumerate() {
             let code = m.joints.get(i).copied().unwrap_or(JointCode::SS);
@@ -321,31 +341,40 @@ impl<const N: usize> Kinematics<N> {
         let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
         let mass = Dual::constant(mp.platform_mass);
         k.c_top = gravity * mass - xg_dd * mass;
-        k.c_bot = rbar.cross(&gravity) * mass - rbar.cross(&xg_dd) * mass - ip(&alpha) - w.cross(&ip(&w));
+        k.c_bot =
+            rbar.cross(&gravity) * mass - rbar.cross(&xg_dd) * mass - ip(&alpha) - w.cross(&ip(&w));
         let j1inv = Matrix6::from_fn(|i, j| {
             let e = k.rows.get(i).and_then(|r| r.get(j));
             e.map_or(f64::NAN, |d| d.re)
         });
-        k.j1t = Factored6::of_transpose(&j1inv, "J1^-T (eq. 68)")?;
-        Ok(k)
+        Factored6::of_transpose(&j1inv, "J1^-T (eq. 68)")
     }
 
     /// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
-    /// platform and base ball, as `rigid::ne_reactions` (zero torques: frictionless).
+    /// platform and base ball, as `rigid::ne_reactions` (zero torques: frictionless), into
+    /// `out`; the joints' reactions (eq. 111) only when `joints` (friction needs them).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn reactions(
         &self,
         mp: &MassProperties,
         m: &Machine,
+        j1t: &Factored6,
         tau_a: &[V3<Dual<N>>; N_STRUTS],
         tau_b: &[V3<Dual<N>>; N_STRUTS],
-    ) -> Result<DualReactions<N>> {
+        joints: bool,
+        out: &mut DualReactions<N>,
+    ) -> Result<()> {
         let zero = Dual::constant(0.0);
         let z3 = V3::zero();
         let gravity = V3::<Dual<N>>::splat(&m.gravity);
         let (mut sum_fn, mut sum_r_fn, mut sum_m, mut sum_ta) = (z3, z3, z3, z3);
         let mut normal = [z3; N_STRUTS];
         let geometry = self.n.iter().zip(&self.l).zip(self.r.iter().zip(&self.c));
-        let torques = self.big_n.iter().zip(&self.n_dot_c).zip(tau_a.iter().zip(tau_b));
+        let torques = self
+            .big_n
+            .iter()
+            .zip(&self.n_dot_c)
+            .zip(tau_a.iter().zip(tau_b));
         for (i, (((&n, &l), (&r, &c)), ((&big_n, &ndc), (&ta, &tb)))) in
             geometry.zip(torques).enumerate()
         {
@@ -373,7 +402,9 @@ impl<const N: usize> Kinematics<N> {
         let bot = self.c_bot - sum_r_fn - sum_m - sum_ta;
         let c = [top.x, top.y, top.z, bot.x, bot.y, bot.z];
         // Eq. 68, J1⁻ᵀ fᵃ = C, in f64, and its derivative J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ.
-        let fa = self.j1t.solve(&Vector6::from_fn(|i, _| c.get(i).map_or(f64::NAN, |d| d.re)));
+        let fa = j1t.solve(&Vector6::from_fn(|i, _| {
+            c.get(i).map_or(f64::NAN, |d| d.re)
+        }));
         let mut fa_eps = [[0.0; N_STRUTS]; N];
         for (k, column) in fa_eps.iter_mut().enumerate() {
             let rhs = Vector6::from_fn(|j, _| {
@@ -389,15 +420,13 @@ impl<const N: usize> Kinematics<N> {
                     .sum();
                 dc.unwrap_or(f64::NAN) - dj
             });
-            *column = self.j1t.solve(&rhs).into();
+            *column = j1t.solve(&rhs).into();
         }
         let (m1, m2) = (Dual::constant(mp.part1.mass), Dual::constant(mp.part2.mass));
-        let mut out = DualReactions {
-            f: [zero; N_STRUTS],
-            platform: [z3; N_STRUTS],
-            base: [z3; N_STRUTS],
-        };
-        let slots = out.f.iter_mut().zip(out.platform.iter_mut().zip(out.base.iter_mut()));
+        let slots = out
+            .f
+            .iter_mut()
+            .zip(out.platform.iter_mut().zip(out.base.iter_mut()));
         let struts = self.n.iter().zip(&normal).zip(self.a1.iter().zip(&self.a2));
         for (i, ((fi, (pi, bi)), ((&n, &fn_i), (&a1, &a2)))) in slots.zip(struts).enumerate() {
             let fa_i = Dual {
@@ -409,15 +438,17 @@ impl<const N: usize> Kinematics<N> {
             };
             // Eqs. 70–72 and 111.
             *fi = m1 * (a1 - gravity).dot(&n) - fa_i;
-            *pi = fn_i + n * fa_i;
-            *bi = a1 * m1 + a2 * m2 - *pi - gravity * (m1 + m2);
+            if joints {
+                *pi = fn_i + n * fa_i;
+                *bi = a1 * m1 + a2 * m2 - *pi - gravity * (m1 + m2);
+            }
         }
         if !out.f.iter().all(|d| d.re.is_finite()) {
             return Err(HexaError::NonFiniteResult {
                 what: "actuator forces F",
             });
         }
-        Ok(out)
+        Ok(())
     }
 }
 
@@ -476,7 +507,8 @@ pub(crate) fn friction_tangent(
     check_finite("q", q)?;
     check_finite("qd", qd)?;
     check_finite("qdd", qdd)?;
-    let k = Kinematics::<18>::new(m, mp, &seeded(q, 0), &seeded(qd, 6), &seeded(qdd, 12))?;
+    let mut k = Kinematics::<18>::zero();
+    let j1t = k.update(m, mp, &seeded(q, 0), &seeded(qd, 6), &seeded(qdd, 12))?;
     let mu = fr.coefficient / fr.coefficient.hypot(1.0);
     // The balls: platform ends (not at SU) and base ends (not at US), and their slips.
     let mut balls = [(false, false); N_STRUTS];
@@ -518,12 +550,13 @@ pub(crate) fn friction_tangent(
         (ta, tb)
     };
     let z3 = V3::zero();
-    let mut r = k.reactions(mp, m, &[z3; N_STRUTS], &[z3; N_STRUTS])?;
+    let mut r = DualReactions::zero();
+    k.reactions(mp, m, &j1t, &[z3; N_STRUTS], &[z3; N_STRUTS], true, &mut r)?;
     let mut last = [[0.0; 18]; N_STRUTS];
     let mut change = f64::INFINITY;
     for _ in 0..FRICTION_SWEEPS {
         let (ta, tb) = torques(&r);
-        r = k.reactions(mp, m, &ta, &tb)?;
+        k.reactions(mp, m, &j1t, &ta, &tb, true, &mut r)?;
         let now: [[f64; 18]; N_STRUTS] = r.f.map(|d| d.eps);
         let (mut delta, mut scale) = (0.0f64, 0.0f64);
         for (a, b) in now.iter().flatten().zip(last.iter().flatten()) {
@@ -559,9 +592,11 @@ pub(crate) fn tangent(
     qd: &[D; 6],
     qdd: &[D; 6],
 ) -> Result<Tangent> {
-    let k = Kinematics::new(m, mp, q, qd, qdd)?;
+    let mut k = Kinematics::zero();
+    let j1t = k.update(m, mp, q, qd, qdd)?;
     let z3 = V3::zero();
-    let r = k.reactions(mp, m, &[z3; N_STRUTS], &[z3; N_STRUTS])?;
+    let mut r = DualReactions::zero();
+    k.reactions(mp, m, &j1t, &[z3; N_STRUTS], &[z3; N_STRUTS], false, &mut r)?;
     Ok(Tangent {
         f: r.f,
         ldot: k.ldot,
@@ -622,13 +657,8 @@ pub fn forward_dynamics_derivatives(
     qd: &Vector6,
     f: &Vector6,
 ) -> Result<ForwardDynamicsDerivatives> {
-    let qdd = crate::dynamics::forward_dynamics(
-        m,
-        q,
-        qd,
-        f,
-        crate::dynamics::JointModel::Frictionless,
-    )?;
+    let qdd =
+        crate::dynamics::forward_dynamics(m, q, qd, f, crate::dynamics::JointModel::Frictionless)?;
     let mp = m.require_mass("forward_dynamics_derivatives")?;
     let t = tangent_at(m, mp, q, qd, &qdd)?;
     let (mass, pose) = mass_at(m, mp, q)?;

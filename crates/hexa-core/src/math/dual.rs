@@ -102,6 +102,8 @@ impl<const N: usize> Sub for Dual<N> {
 
 impl<const N: usize> Mul for Dual<N> {
     type Output = Self;
+    // The product rule: (a + ε a') (b + ε b') = ab + ε (a' b + a b').
+    #[allow(clippy::suspicious_arithmetic_impl)]
     #[inline(always)]
     fn mul(self, b: Self) -> Self {
         let (a0, b0) = (self.re, b.re);
@@ -114,6 +116,8 @@ impl<const N: usize> Mul for Dual<N> {
 
 impl<const N: usize> Div for Dual<N> {
     type Output = Self;
+    // The quotient rule: (a/b)' = (a' − (a/b) b') / b.
+    #[allow(clippy::suspicious_arithmetic_impl)]
     #[inline(always)]
     fn div(self, b: Self) -> Self {
         let inv = 1.0 / b.re;
@@ -143,7 +147,7 @@ impl<const N: usize> Lanes for Dual<N> {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        let s = self.re.sqrt();
+        let s = Lanes::sqrt(self.re);
         self.chain(s, 0.5 / s)
     }
     #[inline(always)]
@@ -158,6 +162,8 @@ mod tests {
     use proptest::prelude::*;
 
     type D = Dual<2>;
+    /// A dual result and the `f64` function it should be the derivative of.
+    type Case = (D, fn(f64, f64) -> f64);
 
     /// Central difference of `f` along direction `k` of `(x, y)`.
     fn central(f: impl Fn(f64, f64) -> f64, x: f64, y: f64, k: usize) -> f64 {
@@ -172,7 +178,7 @@ mod tests {
         #[test]
         fn operations_differentiate_by_the_chain_rule(x in 0.1..3.0f64, y in 0.1..3.0f64) {
             let (a, b) = (D::variable(x, 0), D::variable(y, 1));
-            let cases: [(D, fn(f64, f64) -> f64); 7] = [
+            let cases: [Case; 7] = [
                 (a + b, |x, y| x + y),
                 (a - b, |x, y| x - y),
                 (a * b, |x, y| x * y),

@@ -176,11 +176,24 @@ mod tests {
         ] {
             let m = Machine::ingersoll(j);
             let q = *m.home() + Vector6::new(0.02, -0.03, 0.01, 0.1, 0.05, -0.1);
-            let x = join(&q, &Vector6::new(0.1, -0.05, 0.2, 0.3, -0.1, 0.2), &Vector6::repeat(1.5));
+            let x = join(
+                &q,
+                &Vector6::new(0.1, -0.05, 0.2, 0.3, -0.1, 0.2),
+                &Vector6::repeat(1.5),
+            );
             let v = Vector6::repeat(4.0);
-            let (exact, old) = (step_limit(&m, &x, &v).unwrap(), step_limit_by_differences(&m, &x, &v));
+            let (exact, old) = (
+                step_limit(&m, &x, &v).unwrap(),
+                step_limit_by_differences(&m, &x, &v),
+            );
             let e = (exact.dt_max - old.dt_max).abs() / old.dt_max;
-            assert!(e < 1e-6, "{}: {} against {} ({e:e})", j.as_str(), exact.dt_max, old.dt_max);
+            assert!(
+                e < 1e-6,
+                "{}: {} against {} ({e:e})",
+                j.as_str(),
+                exact.dt_max,
+                old.dt_max
+            );
             let (l, k) = (exact.eigenvalue, old.eigenvalue);
             assert!((l.0 - k.0).abs() + (l.1 - k.1).abs() < 1e-6 * k.0.hypot(k.1));
         }

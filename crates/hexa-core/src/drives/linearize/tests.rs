@@ -83,7 +83,7 @@ proptest! {
             // The fixed point solved to 1e-14 (default 1e-10), so that the differences of the
             // state derivative are not its tolerance over the step.
             let base = Machine::ingersoll(j);
-            let mut fr = base.friction().unwrap().clone();
+            let mut fr = *base.friction().unwrap();
             fr.tolerance = 1e-14;
             let m = base.with_friction(fr).unwrap();
             let qd = qd + Vector6::new(0.3, -0.2, 0.25, 0.4, 0.3, -0.35);
@@ -115,13 +115,20 @@ use crate::error::HexaError;
 #[test]
 fn amplifier_limits_are_linearised_on_the_side_taken() {
     let base = Machine::ingersoll(JointCode::US);
-    let x = join(&home(), &Vector6::new(0.05, -0.1, 0.02, 0.1, 0.05, -0.1), &Vector6::repeat(2.0));
+    let x = join(
+        &home(),
+        &Vector6::new(0.05, -0.1, 0.02, 0.1, 0.05, -0.1),
+        &Vector6::repeat(2.0),
+    );
     let v = Vector6::new(10.0, 150.0, -400.0, 20.0, -5.0, 0.0);
     let l = base.actuator().unwrap().inductance;
     // A current limit: struts 1 and 2 at it (their applied voltage follows the back-emf).
     // A voltage limit: struts 1 and 2 at it (constant). Strut 0 passes in both.
-    for (limits, flag) in [((None, Some(8.0)), CURRENT_LIMIT), ((Some(60.0), None), VOLTAGE_LIMIT)] {
-        let mut a = base.actuator().unwrap().clone();
+    for (limits, flag) in [
+        ((None, Some(8.0)), CURRENT_LIMIT),
+        ((Some(60.0), None), VOLTAGE_LIMIT),
+    ] {
+        let mut a = *base.actuator().unwrap();
         (a.voltage_max, a.current_max) = limits;
         let m = base.with_actuator(a).unwrap();
         let c = coupled(&m, &x, &v, JointModel::Frictionless, "test").unwrap();
@@ -129,7 +136,10 @@ fn amplifier_limits_are_linearised_on_the_side_taken() {
         let (ea, eb) = check(&m, &x, &v, JointModel::Frictionless);
         assert!(ea < 1e-8 && eb < 1e-8, "A {ea:e}, B {eb:e}");
         let lin = linearize(&m, &x, &v, JointModel::Frictionless).unwrap();
-        assert_eq!((lin.b[(12, 0)], lin.b[(13, 1)], lin.b[(14, 2)]), (1.0 / l, 0.0, 0.0));
+        assert_eq!(
+            (lin.b[(12, 0)], lin.b[(13, 1)], lin.b[(14, 2)]),
+            (1.0 / l, 0.0, 0.0)
+        );
     }
 }
 
@@ -140,7 +150,10 @@ fn friction_inside_the_slip_band_is_refused() {
     match linearize(&m, &x, &Vector6::zeros(), JointModel::Coulomb) {
         Err(HexaError::InvalidArgument { argument, message }) => {
             assert_eq!(argument, "x");
-            assert!(message.contains("strut 0") && message.contains("slip band"), "{message}");
+            assert!(
+                message.contains("strut 0") && message.contains("slip band"),
+                "{message}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -148,18 +161,16 @@ fn friction_inside_the_slip_band_is_refused() {
     assert!(linearize(&m, &x, &Vector6::zeros(), JointModel::Frictionless).is_ok());
 }
 
-
-
 /// One moving state of each joint type, fixed, so that the friction check above never
 /// passes by skipping every case.
 #[test]
 fn friction_at_a_fixed_moving_state() {
     for j in [JointCode::SS, JointCode::US, JointCode::SU] {
         let base = Machine::ingersoll(j);
-        let mut fr = base.friction().unwrap().clone();
+        let mut fr = *base.friction().unwrap();
         fr.tolerance = 1e-14;
         let m = base.with_friction(fr).unwrap();
-        let q = Vector6::new(0.0, 0.3, 0.0, 0.0, -1.5707963267948966, -0.1829893290319081);
+        let q = home() + Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, -0.1829893290319081);
         let qd = Vector6::new(0.3, -0.2, 0.25, 0.4, -0.0051807864182554, -0.35);
         let x = join(&q, &qd, &Vector6::new(0.0, 0.0, 2.62, 0.0, 0.0, 4.52));
         let (ea, eb) = check(&m, &x, &Vector6::repeat(5.0), JointModel::Coulomb);

@@ -3,8 +3,8 @@
 //! types, perturbed machines and other angle conventions; `∂q̈/∂F` against `M⁻¹ J⁻ᵀ`.
 
 use super::*;
-use crate::dynamics::rigid::tests::{home, machines, odd_machine};
 use crate::dynamics::rigid::mass_matrix;
+use crate::dynamics::rigid::tests::{home, machines, odd_machine};
 use crate::dynamics::{forward_dynamics, inverse_dynamics, JointModel::Frictionless};
 use crate::io::machine_file::MachineFile;
 use crate::kinematics::inverse::Pose;
