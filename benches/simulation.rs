@@ -63,6 +63,8 @@ fn benches(c: &mut Criterion) {
                 )
             })
         });
+        // Outside every ball's slip band (else this would time the refusal).
+        assert!(linearize(&m, &x, &v, JointModel::Coulomb).is_ok());
         g.bench_function("linearize_friction", |b| {
             b.iter(|| {
                 linearize(

@@ -29,6 +29,7 @@ def study() -> cstudy.ControlStudy:
 def test_the_seven_controllers_run_in_order_to_the_end(study: cstudy.ControlStudy) -> None:
     names = ["pid", "pid_ff", "ct", "ct_fc", "ct_mm", "ct_fc_mm", "lqr"]
     assert list(cstudy.CONTROLLERS) == names and list(study.runs) == names
+    assert study.skipped == ()
     for name, run in study.runs.items():
         assert run.name == name and run.label == cstudy.LABELS[name]
         assert run.finished and run.status == "ok", (name, run.message)
@@ -89,6 +90,15 @@ def test_progress_runs_from_0_to_1_through_every_run() -> None:
     for k in range(n):
         lo, hi = 0.02 + 0.98 * k / n, 0.02 + 0.98 * (k + 1) / n
         assert any(lo <= x <= hi for x in seen), (k, seen)
+
+
+def test_without_scipy_the_lqr_is_skipped_and_said(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "scipy", None)
+    monkeypatch.setitem(sys.modules, "scipy.linalg", None)
+    short = cstudy.control_study(duration=0.01)
+    assert list(short.runs) == [n for n in cstudy.CONTROLLERS if n != "lqr"]
+    assert short.skipped == ("lqr",)
+    assert re.search(r"^lqr\s+not run: its design needs scipy", cstudy.format_summary(short), re.M)
 
 
 def test_the_amplifier_is_added_and_never_exceeded(study: cstudy.ControlStudy) -> None:
@@ -323,14 +333,21 @@ def test_study_control_needs_the_friction_table(
 
 
 def test_the_control_doc_examples_run() -> None:
-    """The first example, then the Python controller's in its scope."""
+    """The first example, the LQR's, then the Python controller's in the first's scope."""
     text = (ROOT / "docs" / "control.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert len(blocks) == 2 and "class FeedForwardAndP" in blocks[1]
+    assert len(blocks) == 3 and "control.Lqr" in blocks[1]
+    assert "class FeedForwardAndP" in blocks[2]
     scope: dict[str, object] = {}
-    for block in blocks:
+    for block in (blocks[0], blocks[2]):
         exec(compile(block, "docs/control.md", "exec"), scope)
     for name in ("r", "r2"):
         r = scope[name]
         assert r.status == "ok"  # type: ignore[attr-defined]
         assert float(np.max(r.position_error)) < 1e-4  # type: ignore[attr-defined]
+    lqr: dict[str, object] = {}
+    exec(compile(blocks[1], "docs/control.md", "exec"), lqr)
+    r = lqr["r"]
+    assert r.status == "ok"  # type: ignore[attr-defined]
+    # The 1 mm offset regulated away within the 0.3 s shown.
+    assert float(np.asarray(r.position_error)[-1]) < 1e-8  # type: ignore[attr-defined]

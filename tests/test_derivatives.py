@@ -64,7 +64,11 @@ def richardson(f, x: np.ndarray, h: float) -> np.ndarray:  # type: ignore[no-unt
 
 
 def relative(exact: np.ndarray, numeric: np.ndarray, floor: float = 1e-9) -> float:
-    return float(np.max(np.abs(exact - numeric)) / max(np.max(np.abs(numeric)), floor))
+    """Column by column (each input's derivative on its own scale: N/m beside N/rad),
+    max_i |exact - numeric|_ij / max(max_i |numeric_ij|, floor), the worst column."""
+    error = np.max(np.abs(exact - numeric), axis=0)
+    scale = np.maximum(np.max(np.abs(numeric), axis=0), floor)
+    return float(np.max(error / scale))
 
 
 unit6 = st.lists(st.floats(-1, 1), min_size=6, max_size=6).map(np.array)
@@ -183,13 +187,13 @@ def test_batches_are_the_single_states(rng: np.random.Generator) -> None:
 def test_bad_input_is_refused_by_name() -> None:
     m = hexapod.Machine.ingersoll()
     z = np.zeros(6)
-    with pytest.raises(ValueError, match="qd"):
+    with pytest.raises(ValueError, match=r"^qd\[2\] is not finite"):
         m.inverse_dynamics_derivatives(m.home, [0, 0, np.nan, 0, 0, 0], z)
-    with pytest.raises(ValueError, match="q"):
+    with pytest.raises(ValueError, match=r"^q: "):
         m.inverse_dynamics_derivatives(np.zeros(5), z, z)
-    with pytest.raises(ValueError, match="x"):
+    with pytest.raises(ValueError, match=r"^x: "):
         m.linearize(np.zeros(17), z)
-    with pytest.raises(ValueError, match="v"):
+    with pytest.raises(ValueError, match=r"^v\[5\] is not finite"):
         m.linearize(np.concatenate([m.home, np.zeros(12)]), [0, 0, 0, 0, 0, np.inf])
     bare = m.to_dict()
     for key in ("mass", "com", "inertia"):

@@ -111,6 +111,18 @@ def test_readme_control_example_runs(capsys: pytest.CaptureFixture[str]) -> None
     assert r.position_error.max() < 1e-4  # type: ignore[attr-defined]
 
 
+def test_readme_derivatives_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Exact derivatives and LQR", 1)[1].split("\n## ", 1)[0]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block is not None
+    scope: dict[str, object] = {}
+    exec(compile(block.group(1), "README.md", "exec"), scope)
+    assert capsys.readouterr().out == "True\n"
+    a, b = scope["A"], scope["B"]
+    assert a.shape == (18, 18) and b.shape == (18, 6)  # type: ignore[attr-defined]
+
+
 def test_the_friction_doc_example_runs() -> None:
     import numpy as np
 

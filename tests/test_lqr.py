@@ -60,9 +60,10 @@ def test_the_gain_solves_the_riccati_equation(lqr: control.Lqr) -> None:
         p = nxt
     k = np.linalg.solve(R + bd.T @ p @ bd, bd.T @ p @ ad)
     np.testing.assert_allclose(lqr.gain, k, rtol=0, atol=1e-6 * np.abs(k).max())
+    # The closed loop of the value-iteration gain: stable, and the poles reported.
     assert np.abs(lqr.poles).max() < 1.0
     np.testing.assert_allclose(
-        np.sort(np.abs(lqr.poles)), np.sort(np.abs(np.linalg.eigvals(ad - bd @ lqr.gain)))
+        np.sort(np.abs(lqr.poles)), np.sort(np.abs(np.linalg.eigvals(ad - bd @ k))), atol=1e-6
     )
 
 
@@ -73,8 +74,10 @@ def test_an_offset_decays_in_the_simulator_at_the_slowest_poles_rate(
     x0 = x_op.copy()
     x0[0] += 1e-3  # 1 mm off in X
     hold = hexapod.Trajectory.dwell(x_op[:6], 1.0)
-    lqr.reset()
     r = machine.simulate(0.3, 1e-4, controller=lqr, x0=x0, reference=hold)
+    # simulate resets the controller: a second run starts afresh and is the same.
+    again = machine.simulate(0.3, 1e-4, controller=lqr, x0=x0, reference=hold)
+    np.testing.assert_array_equal(np.asarray(again.q), np.asarray(r.q))
     assert r.status == "ok"
     e = np.asarray(r.position_error)
     assert e[0] == pytest.approx(1e-3) and e[-1] < 1e-8
@@ -102,20 +105,50 @@ def test_it_tracks_the_circle_through_the_sensors(machine: hexapod.Machine) -> N
     assert np.asarray(r.position_error).max() < 2e-5
 
 
+def test_a_failed_state_estimate_stops_the_run(machine: hexapod.Machine) -> None:
+    x_op, v_op = control.holding_state(machine)
+    lqr = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op)
+    lengths = np.asarray(machine.ik(machine.home))
+
+    class Stalled:
+        """The machine, but forward kinematics stops short (as at its iteration cap or in
+        another assembly mode, where `fk` returns converged=False instead of raising)."""
+
+        def fk(self, l: np.ndarray, guess: np.ndarray) -> object:
+            r = machine.fk(l, guess=guess, max_iter=1, tol=1e-300)
+            assert not r.converged
+            return r
+
+        def __getattr__(self, name: str) -> object:
+            return getattr(machine, name)
+
+    lqr._machine = Stalled()  # type: ignore[assignment]
+    guess = lqr._guess.copy()
+    with pytest.raises(RuntimeError, match=r"forward kinematics .* did not converge"):
+        lqr.update(0.0, lengths + 1e-3, np.zeros(6), np.zeros(6))
+    np.testing.assert_array_equal(lqr._guess, guess)  # the failed estimate is not kept
+
+
 def test_bad_arguments_are_refused_by_name(machine: hexapod.Machine) -> None:
     x_op, _ = control.holding_state(machine)
-    with pytest.raises(ValueError, match="period"):
+    with pytest.raises(ValueError, match=r"^period: "):
         control.Lqr(machine, x_op, Q, R, 0.0)
-    with pytest.raises(ValueError, match="x_op"):
+    with pytest.raises(ValueError, match=r"^x_op: expected shape \(18,\)"):
         control.Lqr(machine, x_op[:12], Q, R, PERIOD)
-    with pytest.raises(ValueError, match="Q"):
+    bad = x_op.copy()
+    bad[13] = np.nan
+    with pytest.raises(ValueError, match=r"^x_op: entry 13 is not finite"):
+        control.Lqr(machine, bad, Q, R, PERIOD)
+    with pytest.raises(ValueError, match=r"^Q: must be positive semi-definite"):
         control.Lqr(machine, x_op, -Q, R, PERIOD)
-    with pytest.raises(ValueError, match="R"):
+    with pytest.raises(ValueError, match=r"^R: must be positive definite"):
         control.Lqr(machine, x_op, Q, np.zeros((6, 6)), PERIOD)
-    with pytest.raises(ValueError, match="R"):
+    with pytest.raises(ValueError, match=r"^R: expected shape \(6, 6\)"):
         control.Lqr(machine, x_op, Q, np.ones((6, 5)), PERIOD)
-    with pytest.raises(ValueError, match="v_op"):
+    with pytest.raises(ValueError, match=r"^v_op: "):
         control.Lqr(machine, x_op, Q, R, PERIOD, v_op=[np.nan] * 6)
+    with pytest.raises(ValueError, match=r"^q: expected one pose"):
+        control.holding_state(machine, np.zeros((2, 6)))
     # Friction linearised at rest: every ball is inside its slip band.
     with pytest.raises(ValueError, match="slip band"):
         control.Lqr(machine, x_op, Q, R, PERIOD, friction=True)

@@ -45,8 +45,10 @@ class Controller(Protocol):
     """A controller written in Python: `simulate` reads `period` (s, a whole number of its
     steps) once and calls `update` exactly once per period with the time (s) and what the
     sensors measure, each shape (6,): strut lengths (m), strut rates (m/s) and motor currents
-    (A). It returns the six motor voltages (V), held until the next call. An exception stops
-    the run and is raised with the record so far as its attribute `record`."""
+    (A). It returns the six motor voltages (V), held until the next call. If the object also
+    has a `reset()` method, `simulate` calls it once before the first `update`, so that a
+    controller used for several runs starts each afresh. An exception stops the run and is
+    raised with the record so far as its attribute `record`."""
 
     @property
     def period(self) -> float: ...
@@ -66,6 +68,8 @@ def holding_state(machine: Machine, q: ArrayLike | None = None) -> tuple[Array, 
     currents: eq. 82 at rest, `K_a F = K_t i` with `F` the static strut forces, and eq. 95,
     `v = R i`. An equilibrium of the coupled model: `machine.state_derivative(x, v)` is 0."""
     pose = np.asarray(machine.home if q is None else q, dtype=np.float64)
+    if pose.shape != (6,) or not np.all(np.isfinite(pose)):
+        raise ValueError(f"q: expected one pose of 6 finite numbers, got shape {pose.shape}")
     d = machine.actuator_model()
     zero = np.zeros(6)
     current = machine.inverse_dynamics(pose, zero, zero) * (d.K_a / d.K_t)
@@ -112,8 +116,11 @@ class Lqr:
     `feedforward_friction`, default `friction`), the gain staying the one of `x_op` (good
     while the motion stays near it: the study's circle about home). `friction` linearises the
     friction model too, which needs every ball slipping faster than its slip band (so not
-    at rest: there `linearize` raises ValueError). Needs scipy
-    (`pip install "hexapod[control]"`)."""
+    at rest: there `linearize` raises ValueError). The design is continuous-state with a
+    zero-order hold: the sensors' delay and the half-sample lag of differenced rates are not
+    in it (a delayed loop is less damped than `poles` say). The reference it tracks is its
+    own: `simulate(reference=...)` measures the error against the one given there, so pass
+    the same trajectory to both. Needs scipy (`pip install "hexapod[control]"`)."""
 
     def __init__(
         self,
@@ -139,8 +146,11 @@ class Lqr:
         if not (np.isfinite(period) and period > 0.0):
             raise ValueError(f"period: must be finite and > 0, got {period}")
         x = np.asarray(x_op, dtype=np.float64)
-        if x.shape != (18,) or not np.all(np.isfinite(x)):
-            raise ValueError(f"x_op: expected 18 finite numbers (q, qd, i), got shape {x.shape}")
+        if x.shape != (18,):
+            raise ValueError(f"x_op: expected shape (18,): (q, qd, i), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            k = int(np.flatnonzero(~np.isfinite(x))[0])
+            raise ValueError(f"x_op: entry {k} is not finite ({x[k]})")
         q_cost, r_cost = _matrix("Q", Q, 18, False), _matrix("R", R, 6, True)
         drive = machine.actuator_model()
         if v_op is None:
@@ -156,7 +166,14 @@ class Lqr:
         aug[:18, :18], aug[:18, 18:] = a * period, b * period
         e = expm(aug)
         ad, bd = e[:18, :18], e[:18, 18:]
-        p = solve_discrete_are(ad, bd, q_cost, r_cost)
+        try:
+            p = solve_discrete_are(ad, bd, q_cost, r_cost)
+        except (ValueError, np.linalg.LinAlgError) as fail:
+            raise ValueError(
+                "Q, R: the discrete Riccati equation has no stabilising solution for this "
+                "linearisation (every mode must be controllable through B, as it is not "
+                "at a limit of the amplifier, and seen by Q): " + str(fail)
+            ) from fail
         self._gain = np.linalg.solve(r_cost + bd.T @ p @ bd, bd.T @ p @ ad)
         self._poles = np.linalg.eigvals(ad - bd @ self._gain)
         self._machine, self._period = machine, period
@@ -164,7 +181,13 @@ class Lqr:
         self._reference = reference
         self._ff_friction = friction if feedforward_friction is None else feedforward_friction
         self._a, self._b, self._ad, self._bd = a, b, ad, bd
-        self._guess = x[:6].copy()
+        self._guess = self._start()
+
+    def _start(self) -> Array:
+        """The first guess of forward kinematics: the reference's start, else `x_op`'s pose."""
+        if self._reference is None:
+            return self._x_op[:6].copy()
+        return np.asarray(self._reference.sample(0.0)[0], dtype=np.float64)
 
     @property
     def period(self) -> float:
@@ -189,12 +212,18 @@ class Lqr:
         return self._a.copy(), self._b.copy(), self._ad.copy(), self._bd.copy()
 
     def reset(self) -> None:
-        """Forget the last state estimate (the next starts from `x_op`)."""
-        self._guess = self._x_op[:6].copy()
+        """Forget the last state estimate: the next starts from the reference's start, or
+        `x_op` without a reference. `simulate` calls it before each run."""
+        self._guess = self._start()
 
     def state(self, lengths: ArrayLike, length_rates: ArrayLike, currents: ArrayLike) -> Array:
         """The state estimate `(q, qd, i)` (18,) from the sensors' readings."""
         fk = self._machine.fk(np.asarray(lengths, dtype=np.float64), guess=self._guess)
+        if not fk.converged:
+            raise RuntimeError(
+                f"Lqr: forward kinematics of the measured lengths did not converge from the "
+                f"last estimate ({fk.iterations} iterations, residual {fk.residual:.3g} m)"
+            )
         q = np.asarray(fk.q, dtype=np.float64)
         self._guess = q
         qd = np.linalg.solve(self._machine.jacobian_inv(q), np.asarray(length_rates, dtype=float))

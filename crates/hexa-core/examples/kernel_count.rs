@@ -1,6 +1,7 @@
 //! N calls of one kernel (`ik`, `jinv`, `fk` one servo cycle (1 ms) from the answer, `id`,
-//! `idf` with friction, `idd` its exact derivatives, `fd`, `lin` the exact linearisation, `fdf` with friction, `sd` the state derivative, `rk4` one step) on
-//! the Ingersoll machine (US, or the joint code given third) at the pose of eq. 30, for counting
+//! `idf` with friction, `idd` the exact derivatives of `id`, `fd`, `fdf` with friction, `sd`
+//! the state derivative, `lin` its exact linearisation, `rk4` one step) on the Ingersoll
+//! machine (US, or the joint code given third) at the pose of eq. 30, for counting
 //! instructions, which unlike wall-clock time do not depend on the machine's load: the
 //! difference of two N is the cost of the extra calls (BENCHMARKS.md).
 //!

@@ -493,7 +493,7 @@ impl PyController<'_, '_> {
         } else {
             HexaError::InvalidArgument {
                 argument: "controller",
-                message: "its update raised".to_owned(),
+                message: "its update or reset raised".to_owned(),
             }
         }
     }
@@ -537,13 +537,22 @@ impl Controller for PyController<'_, '_> {
         self.period
     }
 
+    /// Calls the object's `reset()` when it has one (a controller that keeps state between
+    /// runs, as `control.Lqr`'s estimate), once before the first update.
     fn reset(
         &mut self,
         _t: f64,
         _reference: &Sample,
         _meas: &Measurement,
     ) -> hexa_core::Result<()> {
-        Ok(())
+        match self.obj.hasattr("reset") {
+            Ok(false) => Ok(()),
+            Ok(true) => match self.obj.call_method0("reset") {
+                Ok(_) => Ok(()),
+                Err(e) => Err(self.fail(e)),
+            },
+            Err(e) => Err(self.fail(e)),
+        }
     }
 
     fn update(

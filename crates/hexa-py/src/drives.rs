@@ -205,7 +205,7 @@ impl PyMachine {
     /// A = ∂ẋ/∂x of shape (18, 18), B = ∂ẋ/∂v of shape (18, 6), exact to rounding
     /// (docs/derivatives.md), so that δẋ = A δx + B δv. x (18,) and v (6,) as
     /// `state_derivative`. Where the amplifier's limits act, the side it took is linearised (a
-    /// voltage-limited strut's column of B is zero). friction=True linearises the Coulomb
+    /// strut at either limit has a zero column in B: the command no longer moves its voltage). friction=True linearises the Coulomb
     /// friction model too, exactly, where every ball slips faster than the friction table's
     /// slip_band; inside the band (at rest, say) it raises ValueError naming the strut, since
     /// the torque there is the band's regularisation, not the joint's.

@@ -115,7 +115,8 @@ state_method! {
     /// three (N, 6, 6) with the GIL released. Forward-mode automatic differentiation through
     /// the model's own Newton–Euler (docs/derivatives.md): exact to rounding, no step.
     /// dF_dqdd = J⁻ᵀ⁻¹ M (F is affine in qdd). Needs mass properties; raises as
-    /// `inverse_dynamics`.
+    /// `inverse_dynamics`, and `SingularError` at a configuration singularity and on the angle
+    /// convention's singular set (where J⁻ᵀ, with T, is singular).
     inverse_dynamics_derivatives(q, qd, qdd) => hexa_core::dynamics::inverse_dynamics_derivatives
 }
 

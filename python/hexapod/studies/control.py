@@ -227,7 +227,10 @@ class ControlStudy:
     model_coefficient: float
     """The mismatched model's mu."""
     runs: dict[str, ControlRun]
-    """Per controller (`CONTROLLERS`), its run."""
+    """Per controller (`CONTROLLERS`), its run; without scipy the `lqr` run is left out
+    (its design needs scipy) and named in `skipped`."""
+    skipped: tuple[str, ...]
+    """The controllers of `CONTROLLERS` not run: `("lqr",)` when scipy is not installed."""
     friction_gain: float
     """Peak position error of `ct` over `ct_fc`'s: what friction compensation buys with
     the exact model (> 1: it lowers the error). NaN if either run did not finish."""
@@ -304,28 +307,37 @@ def _controllers(
     def computed_torque(model: Machine, friction: bool) -> control.ComputedTorque:
         return control.ComputedTorque(model, period, ct[0], ct[1], friction=friction)
 
-    pose, rate, current, voltage = LQR_SCALES
-    x_op, v_op = control.holding_state(plant)
-    weights = np.repeat([pose, rate, current], 6) ** -2.0
-    lqr = control.Lqr(
-        plant,
-        x_op,
-        np.diag(weights),
-        np.diag(np.full(6, voltage**-2.0)),
-        period,
-        v_op=v_op,
-        reference=reference,
-        feedforward_friction=True,
-    )
-    return {
+    runs: dict[str, Any] = {
         "pid": control.Pid.designed(plant, period, *pid),
         "pid_ff": control.Pid.designed(plant, period, *pid, feedforward="model"),
         "ct": computed_torque(plant, False),
         "ct_fc": computed_torque(plant, True),
         "ct_mm": computed_torque(wrong, False),
         "ct_fc_mm": computed_torque(wrong, True),
-        "lqr": lqr,
     }
+    if _has_scipy():
+        pose, rate, current, voltage = LQR_SCALES
+        x_op, v_op = control.holding_state(plant)
+        runs["lqr"] = control.Lqr(
+            plant,
+            x_op,
+            np.diag(np.repeat([pose, rate, current], 6) ** -2.0),
+            np.diag(np.full(6, voltage**-2.0)),
+            period,
+            v_op=v_op,
+            reference=reference,
+            feedforward_friction=True,
+        )
+    return runs
+
+
+def _has_scipy() -> bool:
+    """Whether scipy imports (the LQR's design needs it; the other controllers do not)."""
+    try:
+        import scipy.linalg  # type: ignore[import-untyped,unused-ignore]  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def _run(name: str, record: Any) -> ControlRun:
@@ -428,10 +440,11 @@ def control_study(
     report(0.02)
 
     runs: dict[str, ControlRun] = {}
-    for k, name in enumerate(CONTROLLERS):
+    names = [name for name in CONTROLLERS if name in controllers]
+    for k, name in enumerate(names):
 
         def share(x: float, k: int = k) -> None:
-            report(0.02 + 0.98 * (k + x) / len(CONTROLLERS))
+            report(0.02 + 0.98 * (k + x) / len(names))
 
         record = plant.simulate(
             t_end,
@@ -477,6 +490,7 @@ def control_study(
         model_payload=float(wrong.platform_mass or 0.0) - float(plant.platform_mass or 0.0),
         model_coefficient=float(wrong_friction["coefficient"]),
         runs=runs,
+        skipped=tuple(name for name in CONTROLLERS if name not in runs),
         friction_gain=_gain(runs["ct"], runs["ct_fc"]),
         mismatched_friction_gain=_gain(runs["ct_mm"], runs["ct_fc_mm"]),
     )
@@ -655,6 +669,8 @@ def format_summary(study: ControlStudy) -> str:
             f"{r.peak_current:>10.3f}{r.samples_saturated:>11d}  "
             + ("yes" if r.finished else f"no ({r.status} at t = {r.t[-1]:.4f} s)")
         )
+    for name in study.skipped:
+        lines.append(f"{name:<10}not run: its design needs scipy (pip install scipy)")
     lines += ["", "controllers:"]
     lines += [f"  {name:<10}{label}" for name, label in LABELS.items()]
     lines += [

@@ -12,8 +12,8 @@
 //!
 //! `v_a` the voltage the amplifier applies: the command where no limit cuts it; at the current
 //! limit `e ± R i_max`, which moves with the back-emf `e` and not with the command; at the
-//! voltage limit a constant. At a state exactly on a limit's edge the side the amplifier took
-//! is the one linearised.
+//! voltage limit a constant. At either limit the strut's column of `B` is zero. At a state
+//! exactly on a limit's edge the side the amplifier took is the one linearised.
 //!
 //! With joint friction the same formulas hold with `F` the friction model's: its fixed point
 //! is differentiated by iterating it on duals from its `f64` solution (the derivatives
@@ -62,7 +62,17 @@ pub struct Linearization {
 /// with [`JointModel::Coulomb`]); the errors are those of `state_derivative`, and
 /// [`crate::HexaError::Singular`] where `J1⁻ᵀ` is (eq. 68, which the derivatives solve).
 pub fn linearize(m: &Machine, x: &State, v: &Vector6, joints: JointModel) -> Result<Linearization> {
-    let method = "linearize";
+    linearize_for(m, x, v, joints, "linearize")
+}
+
+/// [`linearize`] for the call `method`, which the errors name (a missing table).
+pub(crate) fn linearize_for(
+    m: &Machine,
+    x: &State,
+    v: &Vector6,
+    joints: JointModel,
+    method: &'static str,
+) -> Result<Linearization> {
     let mp = m.require_mass(method)?;
     let drive = Drive::new(m.require_actuator(method)?);
     let c = coupled(m, x, v, joints, method)?;

@@ -12,7 +12,7 @@
 //! 37–59, the bulk of the work) are the very functions the `f64` path runs (written once over
 //! `math::lanes`, of which a dual is one more kind); only the pose's kinematics, the
 //! platform's terms and the reactions (eqs. 3–18, 60–72) are written out again here on duals,
-//! and a test holds their value to the `f64` path's to 1e-13. The `f64` path is untouched, so
+//! and a test holds their value to the `f64` path's to 1e-12. The `f64` path is untouched, so
 //! it is not slower.
 //!
 //! Analytic formulas (as Pinocchio's RNEA derivatives) would be cheaper, but every U-joint
@@ -494,8 +494,12 @@ pub(crate) struct FrictionTangent {
 const FRICTION_SWEEPS: usize = 200;
 
 /// [`FrictionTangent`] at `(q, q̇, q̈)`: the fixed point `τ = torques(reactions(τ))` iterated on
-/// duals from the `f64` solution until no derivative changes by more than 1e-14 of the
-/// largest. Refuses a ball whose slip is inside its slip band (see `drives::linearize`).
+/// duals, plainly (no acceleration), from the frictionless reactions, until no derivative of
+/// `F` changes by more than 1e-14 of the largest; [`HexaError::NotConverged`] after
+/// [`FRICTION_SWEEPS`], or at once if a derivative is not finite. Plain iteration contracts
+/// 100- to 1000-fold per sweep on the default machine, but where a reaction sits at the
+/// clamp's edge (large `μ r`) it may not settle, where the `f64` fixed point, accelerated,
+/// does. Refuses a ball whose slip is inside its slip band (see `drives::linearize`).
 pub(crate) fn friction_tangent(
     m: &Machine,
     mp: &MassProperties,
@@ -558,6 +562,13 @@ pub(crate) fn friction_tangent(
         let (ta, tb) = torques(&r);
         k.reactions(mp, m, &j1t, &ta, &tb, true, &mut r)?;
         let now: [[f64; 18]; N_STRUTS] = r.f.map(|d| d.eps);
+        if !now.iter().flatten().all(|e| e.is_finite()) {
+            return Err(HexaError::NotConverged {
+                what: "derivatives of the joint friction fixed point (a derivative is not finite)",
+                iterations: FRICTION_SWEEPS,
+                residual: f64::NAN,
+            });
+        }
         let (mut delta, mut scale) = (0.0f64, 0.0f64);
         for (a, b) in now.iter().flatten().zip(last.iter().flatten()) {
             delta = delta.max((a - b).abs());
@@ -627,7 +638,9 @@ fn mass_at(m: &Machine, mp: &MassProperties, q: &Pose6) -> Result<(Matrix6, Pose
 
 /// `F` and `∂F/∂q`, `∂F/∂q̇`, `∂F/∂q̈` of frictionless inverse dynamics at `(q, q̇, q̈)`, exact to
 /// rounding (see the module doc). Needs mass properties; the errors are those of
-/// [`crate::dynamics::inverse_dynamics`].
+/// [`crate::dynamics::inverse_dynamics`], and [`HexaError::Singular`] on the angle
+/// convention's singular set (`∂F/∂q̈ = J⁻ᵀ⁻¹ M` solves with `J⁻ᵀ = J2⁻ᵀ J1⁻ᵀ`, whose `T` is
+/// singular there) and where `J1⁻ᵀ` is (eq. 68).
 pub fn inverse_dynamics_derivatives(
     m: &Machine,
     q: &Pose6,

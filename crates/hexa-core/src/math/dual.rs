@@ -145,6 +145,9 @@ impl<const N: usize> Lanes for Dual<N> {
     fn splat(x: f64) -> Self {
         Dual::constant(x)
     }
+    /// At 0 the derivative `1/(2√x)` is infinite and the result's is not finite: every
+    /// caller keeps its argument away from 0 (a strut length above `MIN_STRUT_LENGTH`,
+    /// `|u × n|` above `U_JOINT_MIN_SIN`, a slip outside the band, a reaction checked > 0).
     #[inline(always)]
     fn sqrt(self) -> Self {
         let s = Lanes::sqrt(self.re);

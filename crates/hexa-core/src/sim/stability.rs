@@ -24,8 +24,8 @@ use nalgebra::{Complex, SMatrix, SVector, Schur};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 
-use crate::drives::coupled::State;
-use crate::drives::linearize::linearize;
+use crate::drives::coupled::{state_derivative, State};
+use crate::drives::linearize::linearize_for;
 use crate::dynamics::joints::JointModel;
 use crate::error::{HexaError, Result};
 use crate::math::types::Vector6;
@@ -104,7 +104,9 @@ fn exit_along(lambda: Complex<f64>) -> Option<f64> {
 }
 
 /// The longest RK4 step at state `x` under voltages `v`: the frictionless coupled system
-/// linearised at `(x, v)` (exactly, [`crate::drives::linearize`]), its eigenvalues, and the smallest step at
+/// linearised at `(x, v)` (exactly, [`crate::drives::linearize`]; by central differences at
+/// a configuration singularity, where the exact derivatives' eq. 68 is singular), its
+/// eigenvalues, and the smallest step at
 /// which a mode's `λ dt` leaves RK4's stability region. A mode on the imaginary axis (from
 /// −1e-6 |λ| to 1e-2 |λ|: an undamped oscillation, tilted slightly either way at a moving
 /// state) leaves it at `|λ dt| = 2√2`; a mode growing faster (`Re λ > 1e-2 |λ|`) is the
@@ -114,7 +116,36 @@ fn exit_along(lambda: Complex<f64>) -> Option<f64> {
 /// problem (a Schur decomposition capped at 30 sweeps per eigenvalue, or
 /// [`HexaError::NotConverged`]), on the stack.
 pub fn step_limit(m: &Machine, x: &State, v: &Vector6) -> Result<StepLimit> {
-    step_limit_of(linearize(m, x, v, JointModel::Frictionless)?.a)
+    let a = match linearize_for(m, x, v, JointModel::Frictionless, "step_limit") {
+        Ok(lin) => lin.a,
+        // The exact derivatives solve eq. 68 with J1⁻ᵀ, which the frictionless coupled
+        // system itself never needs: at a configuration singularity, central differences.
+        Err(HexaError::Singular { what, .. }) if what.starts_with("J1") => by_differences(m, x, v)?,
+        Err(e) => return Err(e),
+    };
+    step_limit_of(a)
+}
+
+/// `A` of the frictionless coupled system at `(x, v)` by central differences of the state
+/// derivative (36 of them), steps `1e-6 max(|x_j|, 1)`.
+fn by_differences(m: &Machine, x: &State, v: &Vector6) -> Result<SMatrix<f64, 18, 18>> {
+    let mut a = SMatrix::<f64, 18, 18>::zeros();
+    for (j, (mut column, &xj)) in a.column_iter_mut().zip(x.as_slice()).enumerate() {
+        let h = 1e-6 * xj.abs().max(1.0);
+        let (mut up, mut down) = (*x, *x);
+        let entries = up.as_mut_slice().iter_mut().zip(down.as_mut_slice());
+        for (i, (u, d)) in entries.enumerate() {
+            if i == j {
+                *u += h;
+                *d -= h;
+            }
+        }
+        let d = (state_derivative(m, &up, v, JointModel::Frictionless)?
+            - state_derivative(m, &down, v, JointModel::Frictionless)?)
+            / (2.0 * h);
+        column.copy_from(&d);
+    }
+    Ok(a)
 }
 
 /// [`step_limit`] of the linearised system `a`.
@@ -148,23 +179,51 @@ fn step_limit_of(a: SMatrix<f64, 18, 18>) -> Result<StepLimit> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drives::coupled::{join, state_derivative};
+    use crate::drives::coupled::join;
+    use crate::math::types::Pose6;
 
     /// The step limit as it was computed before the exact linearisation: `A` by central
-    /// differences of the state derivative (36 of them).
+    /// differences of the state derivative.
     fn step_limit_by_differences(m: &Machine, x: &State, v: &Vector6) -> StepLimit {
-        let mut a = SMatrix::<f64, 18, 18>::zeros();
-        for j in 0..18 {
-            let h = 1e-6 * x[j].abs().max(1.0);
-            let (mut up, mut down) = (*x, *x);
-            up[j] += h;
-            down[j] -= h;
-            let d = (state_derivative(m, &up, v, JointModel::Frictionless).unwrap()
-                - state_derivative(m, &down, v, JointModel::Frictionless).unwrap())
-                / (2.0 * h);
-            a.set_column(j, &d);
+        step_limit_of(by_differences(m, x, v).unwrap()).unwrap()
+    }
+
+    /// At a configuration singularity (`det J1⁻¹ = 0`, found by bisection on the platform's
+    /// turn about its normal) the exact derivatives' eq. 68 is singular; the step limit
+    /// falls back to differences, since the frictionless coupled system does not need it.
+    #[test]
+    fn at_a_configuration_singularity_the_step_limit_still_answers() {
+        use crate::kinematics::inverse::Pose;
+        use crate::math::linalg::determinant6;
+        let m = Machine::ingersoll(crate::JointCode::SS);
+        let at = |psi: f64| Pose6::new(0.0, 0.3, 0.0, 0.0, -core::f64::consts::FRAC_PI_2, psi);
+        let det = |psi: f64| determinant6(&Pose::new(&m, &at(psi)).unwrap().j1inv);
+        let (mut lo, mut hi) = (0.0, 0.0);
+        for k in 0..3600 {
+            let (a, b) = (k as f64 * 1e-3, (k + 1) as f64 * 1e-3);
+            if det(a).signum() != det(b).signum() {
+                (lo, hi) = (a, b);
+                break;
+            }
         }
-        step_limit_of(a).unwrap()
+        assert!(hi > 0.0, "no sign change of det J1^-1");
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if det(mid).signum() == det(lo).signum() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let x = join(&at(lo), &Vector6::zeros(), &Vector6::repeat(1.0));
+        let v = Vector6::zeros();
+        assert!(matches!(
+            linearize_for(&m, &x, &v, JointModel::Frictionless, "t"),
+            Err(HexaError::Singular { .. })
+        ));
+        let limit = step_limit(&m, &x, &v).unwrap();
+        assert_eq!(limit, step_limit_by_differences(&m, &x, &v));
+        assert!(limit.dt_max.is_finite() && limit.dt_max > 0.0);
     }
 
     #[test]

@@ -88,8 +88,10 @@ proptest! {
             let m = base.with_friction(fr).unwrap();
             let qd = qd + Vector6::new(0.3, -0.2, 0.25, 0.4, 0.3, -0.35);
             let x = join(&q, &qd, &i);
+            // A ball inside the band is refused (tested below): such a case is rejected, and
+            // proptest fails if too many are, so the check cannot pass by skipping them all.
             match linearize(&m, &x, &v, JointModel::Coulomb) {
-                Err(HexaError::InvalidArgument { .. }) => continue, // a ball inside the band
+                Err(HexaError::InvalidArgument { .. }) => prop_assume!(false),
                 Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
                 Ok(_) => {}
             }
@@ -101,9 +103,7 @@ proptest! {
                 w.iter().zip(m.joints()).filter(|(_, &c)| c != skip).map(|(w, _)| w.norm())
                     .fold(f64::INFINITY, f64::min)
             };
-            if slip(&fr.slip_platform, JointCode::SU).min(slip(&fr.slip_base, JointCode::US)) < 0.05 {
-                continue;
-            }
+            prop_assume!(slip(&fr.slip_platform, JointCode::SU).min(slip(&fr.slip_base, JointCode::US)) >= 0.05);
             let (ea, eb) = check(&m, &x, &v, JointModel::Coulomb);
             prop_assert!(ea < 1e-8 && eb < 1e-8, "{}: A {ea:e}, B {eb:e}", j.as_str());
         }

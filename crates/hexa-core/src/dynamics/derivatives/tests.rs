@@ -22,9 +22,13 @@ pub(crate) fn richardson(f: impl Fn(&Vector6) -> Vector6, x: &Vector6, h: f64) -
     (central(h / 2.0) * 4.0 - central(h)) / 3.0
 }
 
-/// `‖a − b‖_max / max(‖b‖_max, floor)`.
+/// Column by column, `max_i |a − b|_ij / max(max_i |b_ij|, floor)`, the worst column: each
+/// input's derivative on its own scale (N/m beside N/rad).
 pub(crate) fn relative(a: &Matrix6, b: &Matrix6, floor: f64) -> f64 {
-    (a - b).amax() / b.amax().max(floor)
+    let columns = a.column_iter().zip(b.column_iter());
+    columns
+        .map(|(x, y)| (x - y).amax() / y.amax().max(floor))
+        .fold(0.0, f64::max)
 }
 
 fn state() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {
@@ -35,10 +39,24 @@ fn state() -> impl Strategy<Value = (Pose6, Vector6, Vector6)> {
     })
 }
 
-/// The default machines of the dynamics tests and the odd US machine in two other angle
-/// conventions (an intrinsic Tait–Bryan and an extrinsic one), at home in each.
+/// `m` with every base and platform joint moved by up to 1 mm (a built machine's errors).
+fn perturbed(m: &Machine) -> Machine {
+    let mut m = m.clone();
+    let shift = |k: usize| Vector3::new(0.7, -0.4, 0.9) * (1e-3 * ((k as f64) * 0.37).sin());
+    let platform = core::array::from_fn(|i| m.platform_points()[i] + shift(i));
+    let base = core::array::from_fn(|i| m.base_points()[i] + shift(i + 6));
+    m.set_points(platform, base);
+    m
+}
+
+/// The default machines of the dynamics tests, the three joint types with perturbed joint
+/// positions, and the odd SU machine in two other angle conventions (an intrinsic
+/// Tait–Bryan and an extrinsic one), at home in each.
 fn all_machines() -> Vec<(Machine, Pose6)> {
     let mut v: Vec<_> = machines().into_iter().map(|m| (m, home())).collect();
+    for j in [JointCode::SS, JointCode::US, JointCode::SU] {
+        v.push((perturbed(&odd_machine(j)), home()));
+    }
     for seq in ["YXZ", "xzy"] {
         let base = odd_machine(JointCode::SU);
         let rot = base.orientation.rotation(&Vector3::new(0.3, -1.2, 0.4));
@@ -126,10 +144,26 @@ fn bad_states_are_errors_not_nan() {
         inverse_dynamics_derivatives(&m, &home(), &qd, &z),
         Err(HexaError::NonFinite { .. })
     ));
-    // The platform folded onto the base: a strut of zero length.
-    let mut q = home();
-    q[1] = -100.0;
-    assert!(inverse_dynamics_derivatives(&m, &q, &z, &z).is_ok());
+    // The platform placed so that strut 2's joints meet: a strut of zero length.
+    let (p, b) = (m.platform_points()[2], m.base_points()[2]);
+    let rot = m
+        .orientation
+        .rotation(&Vector3::new(home()[3], home()[4], home()[5]));
+    let x = b - rot * p;
+    let q = Pose6::new(x.x, x.y, x.z, home()[3], home()[4], home()[5]);
+    assert!(matches!(
+        inverse_dynamics_derivatives(&m, &q, &z, &z),
+        Err(HexaError::DegenerateStrut { strut: 2, .. })
+    ));
+    // A U joint's fixed axis along its strut.
+    let mut f = MachineFile::from_machine(&m);
+    let n = Pose::new(&m, &home()).unwrap().n[4];
+    f.struts.u_axes.as_mut().unwrap()[4] = [n.x, n.y, n.z];
+    let along = f.to_machine().unwrap();
+    assert!(matches!(
+        inverse_dynamics_derivatives(&along, &home(), &z, &z),
+        Err(HexaError::UJointSingular { strut: 4, .. })
+    ));
     let mut f = MachineFile::from_machine(&m);
     (f.platform.mass, f.platform.com, f.platform.inertia) = (None, None, None);
     (f.struts.part1, f.struts.part2) = (None, None);
