@@ -28,6 +28,15 @@ rm -f "$HEXA_SIM_OUT"
 cd "$work/$kins"
 status=0
 timeout 150 linuxcnc hexapod.ini > "$work/$kins.out" 2>&1 || status=$?
+# Once in a CI run (of some twenty) linuxcnc exited 255 at once having printed nothing at all,
+# not even its first line, and the same run passed when repeated: a start that never began is
+# retried once, and said; a run that started and failed is not.
+if [ ! -s "$HEXA_SIM_OUT" ] && [ ! -s "$work/$kins.out" ]; then
+    echo "run_sim.sh: $kins: linuxcnc exited $status without any output; retrying once" >&2
+    sleep 2
+    status=0
+    timeout 150 linuxcnc hexapod.ini > "$work/$kins.out" 2>&1 || status=$?
+fi
 if [ ! -s "$HEXA_SIM_OUT" ]; then
     echo "run_sim.sh: $kins: no log (linuxcnc exit status $status); its output:" >&2
     tail -40 "$work/$kins.out" >&2
