@@ -161,6 +161,35 @@ def test_linearize_with_friction_at_a_moving_state() -> None:
     np.testing.assert_allclose(a[12:], free[12:], rtol=0, atol=1e-9 * np.abs(free[12:]).max())
 
 
+def test_linearize_with_friction_where_the_iteration_meets_its_rounding_floor() -> None:
+    """A state of the SS machine where the dual fixed point's change stalls at 1.2e-14,
+    above the 1e-14 asked: stopped at the floor, not refused, and still exact."""
+    m = hexapod.Machine.ingersoll("SS")
+    xv = np.array(
+        [-0.011647960666972712, 0.30098869655687766, 0.03292926338282426,
+         0.024674346061778263, -1.6143843969539535, -0.028746981777227,
+         0.36770481670818134, -0.006920057097155818, 0.1577278338278879,
+         0.2775224400074109, 0.13659755894587122, 0.23389494445264714,
+         0.2738533200327451, -1.6240343879486536, -1.8774341901011407,
+         2.9612318240338276, -2.9369567101220424, 1.1454729475309335,
+         15.226169015818776, -10.743671739986741, -18.058392565740974,
+         -4.030127220508412, -6.801651612446037, -1.536426759775825]
+    )  # fmt: skip
+    x, v = xv[:18], xv[18:]
+    a, b = m.linearize(x, v, friction=True)
+
+    def of_v(u: np.ndarray) -> np.ndarray:
+        return np.asarray(m.state_derivative(x, u, friction=True))
+
+    _blocks_close(b, richardson(of_v, v, 0.1), 1e-8)
+
+    def of_q(s: np.ndarray) -> np.ndarray:
+        return np.asarray(m.state_derivative(x + np.r_[s, np.zeros(12)], v, friction=True))
+
+    numeric = richardson(of_q, np.zeros(6), 1e-4)
+    assert relative(a[6:12, :6], numeric[6:12]) < 1e-8
+
+
 def test_friction_inside_the_slip_band_is_refused() -> None:
     m = hexapod.Machine.ingersoll("SS")
     x = np.concatenate([m.home, np.zeros(12)])
@@ -182,6 +211,28 @@ def test_batches_are_the_single_states(rng: np.random.Generator) -> None:
     f = m.inverse_dynamics(q, qd, qdd)
     fd = m.forward_dynamics_derivatives(q, qd, f)
     np.testing.assert_array_equal(fd[2][1], m.forward_dynamics_derivatives(q[1], qd[1], f[1])[2])
+
+
+def test_linearize_batches_are_the_single_states() -> None:
+    m = hexapod.Machine.ingersoll("US")
+    rng = np.random.default_rng(7)
+    q = np.asarray(m.home) + rng.uniform(-0.05, 0.05, (3, 6))
+    qd = rng.uniform(0.2, 0.4, (3, 6)) * rng.choice([-1, 1], (3, 6))
+    x = np.concatenate([q, qd, rng.uniform(0.5, 2.0, (3, 6))], axis=1)
+    v = rng.uniform(-5, 5, (3, 6))
+    for friction in (False, True):
+        a, b = m.linearize(x, v, friction=friction, threads=2)
+        assert (a.shape, b.shape) == ((3, 18, 18), (3, 18, 6))
+        for k in range(3):
+            a1, b1 = m.linearize(x[k], v[k], friction=friction)
+            np.testing.assert_array_equal(a[k], a1)
+            np.testing.assert_array_equal(b[k], b1)
+    # The failing row is named; shapes that do not pair are refused.
+    x[1, 6:12] = 0.0
+    with pytest.raises(ValueError, match=r"^row 1: x: strut 0's .* slip band"):
+        m.linearize(x, v, friction=True)
+    with pytest.raises(ValueError, match=r"^v: shape \(2, 6\) does not match x of shape"):
+        m.linearize(x, v[:2])
 
 
 def test_bad_input_is_refused_by_name() -> None:

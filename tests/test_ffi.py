@@ -114,7 +114,15 @@ def dynamics(rec: Records, tag: str, m: hexapod.Machine) -> None:
         run = m.simulate(dt, dt, voltage=held, x0=x, friction=friction)
         assert run.status == "ok" and math.isclose(run.t[-1], dt)
         rec.add(f"{tag}_rk4{k}", np.concatenate([run.q[-1], run.qd[-1], run.current[-1]]))
+    # The exact derivatives (frictionless), and the linearisation at a moving state, where
+    # every ball slips outside the friction band.
+    rec.add(f"{tag}_idd", m.inverse_dynamics_derivatives(q, qd, qdd))
+    f = m.inverse_dynamics(q, qd, qdd)
+    rec.add(f"{tag}_fdd", m.forward_dynamics_derivatives(q, qd, f))
     x = np.concatenate([q, qd, np.full(6, 2.0)])
+    for friction in (False, True):
+        a, b = m.linearize(x, np.full(6, 3.0), friction=friction)
+        rec.add(f"{tag}_lin{int(friction)}", np.concatenate([a.ravel(), b.ravel()]))
     s = m.step_limit(x)
     rec.add(f"{tag}_steplimit", [*x, s.dt_max, s.eigenvalue.real, s.eigenvalue.imag])
 
@@ -182,6 +190,21 @@ def write_expected(out: Path) -> None:
     )
     rec.add("arrays_geometry", [*desk.base_points.ravel(), *desk.platform_points.ravel(), lo, hi])
     kinematics(rec, "arrays", arrays, dq * 0.2)
+    # The U-joint machine from arrays with every optional argument: its axes, Y-up gravity
+    # and its home, checked by its strut lengths at ingersollUS_q.
+    us = hexapod.Machine.ingersoll("US")
+    du = us.to_dict()
+    rec.add(
+        "arrays_us",
+        [
+            *us.base_points.ravel(),
+            *us.platform_points.ravel(),
+            *np.ravel(du["struts"]["u_axes"]),
+            *du["gravity"],
+            *us.home,
+            *us.stroke,
+        ],
+    )
     # The desk's tables, for hexa_machine_with_tables on that machine: the desk again.
     dd = desk.to_dict()
     pl, p1, p2 = dd["platform"], dd["struts"]["part1"], dd["struts"]["part2"]
@@ -217,6 +240,16 @@ def write_expected(out: Path) -> None:
         mu.inverse_dynamics(ing.home, np.zeros(6), np.zeros(6))
     (out / "ujoint.toml").write_text(mu.to_toml_str())
     rec.write(out / "expected.txt")
+
+
+def test_the_c_program_calls_every_function_of_the_header() -> None:
+    """A function added to hexa.h without a call in test_hexa.c fails here."""
+    header = (HEADER_DIR / "hexa.h").read_text()
+    declared = set(re.findall(r"^[A-Za-z][\w *]*?\b(hexa_\w+)\(", header, flags=re.M))
+    assert len(declared) >= 35, declared
+    program = (FFI / "tests" / "c" / "test_hexa.c").read_text()
+    missing = sorted(f for f in declared if not re.search(rf"\b{f}\(", program))
+    assert missing == []
 
 
 def compile_and_run(args: list[str], run: list[str]) -> subprocess.CompletedProcess[str]:

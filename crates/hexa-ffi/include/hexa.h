@@ -347,6 +347,50 @@ HexaStatus hexa_forward_dynamics(const HexaMachine *m,
                                  double *qdd,
                                  size_t qdd_len);
 
+// The exact derivatives of frictionless inverse dynamics at `(q, qd, qdd)` (each 6):
+// `d_q = ∂F/∂q`, `d_qd = ∂F/∂q̇`, `d_qdd = ∂F/∂q̈` (each 36, row-major: entry `6 i + j` is
+// `∂F_i/∂x_j`), exact to rounding (dual numbers through the model's own formulas; Python
+// `Machine.inverse_dynamics_derivatives(q, qd, qdd)`, docs/derivatives.md). Needs mass
+// properties; `HEXA_ERR_SINGULAR` where `J⁻ᵀ` is singular (a configuration singularity, or
+// the angle convention's singular set). Allocates nothing on success.
+//
+// # Safety
+// `m` is a live handle; the arrays point to their lengths in doubles.
+HexaStatus hexa_inverse_dynamics_derivatives(const HexaMachine *m,
+                                             const double *q,
+                                             size_t q_len,
+                                             const double *qd,
+                                             size_t qd_len,
+                                             const double *qdd,
+                                             size_t qdd_len,
+                                             double *d_q,
+                                             size_t d_q_len,
+                                             double *d_qd,
+                                             size_t d_qd_len,
+                                             double *d_qdd,
+                                             size_t d_qdd_len);
+
+// The exact derivatives of frictionless forward dynamics at `(q, qd, f)` (each 6):
+// `d_q = ∂q̈/∂q`, `d_qd = ∂q̈/∂q̇`, `d_f = ∂q̈/∂F = M⁻¹ J⁻ᵀ` (each 36, row-major), as
+// [`hexa_inverse_dynamics_derivatives`] (Python `Machine.forward_dynamics_derivatives`).
+// Allocates nothing on success.
+//
+// # Safety
+// `m` is a live handle; the arrays point to their lengths in doubles.
+HexaStatus hexa_forward_dynamics_derivatives(const HexaMachine *m,
+                                             const double *q,
+                                             size_t q_len,
+                                             const double *qd,
+                                             size_t qd_len,
+                                             const double *f,
+                                             size_t f_len,
+                                             double *d_q,
+                                             size_t d_q_len,
+                                             double *d_qd,
+                                             size_t d_qd_len,
+                                             double *d_f,
+                                             size_t d_f_len);
+
 // Strut lengths `l` (6, m) at the pose `q` (6: x, y, z in m, three angles in rad in the
 // machine's convention), eqs. 6–8, checked against the stroke
 // (`HEXA_ERR_STRUT_OUT_OF_RANGE`). Allocates nothing on success.
@@ -540,6 +584,29 @@ HexaStatus hexa_state_derivative(const HexaMachine *m,
                                  HexaJointModel joints,
                                  double *xdot,
                                  size_t xdot_len);
+
+// The coupled system linearised at the state `x` (18) under the voltages `v` (6, V), exact
+// to rounding: `a = ∂ẋ/∂x` (324, 18 × 18) and `b = ∂ẋ/∂v` (108, 18 × 6), both row-major
+// (entry `C i + j` is row `i`, column `j`), with `joints` as for `hexa_inverse_dynamics`
+// (Python `Machine.linearize(x, v, friction)`; docs/derivatives.md). At an amplifier limit
+// the side the amplifier took is linearised (that strut's column of `b` is zero). With
+// `HEXA_JOINTS_COULOMB`, a ball slipping inside the friction table's slip band (at rest, for
+// one) is `HEXA_ERR_INVALID_ARGUMENT` naming the strut: the torque there is the band's
+// regularisation, not the joint's. Needs mass properties and `[actuator]`. Allocates
+// nothing on success.
+//
+// # Safety
+// `m` is a live handle; the arrays point to their lengths in doubles.
+HexaStatus hexa_linearize(const HexaMachine *m,
+                          const double *x,
+                          size_t x_len,
+                          const double *v,
+                          size_t v_len,
+                          HexaJointModel joints,
+                          double *a,
+                          size_t a_len,
+                          double *b,
+                          size_t b_len);
 
 // One classical RK4 step of length `dt` (s) of the coupled system from the state `x` (18)
 // under the voltages `v` (6, V) held over the step, into `x_next` (18; may be `x` itself),

@@ -1,7 +1,9 @@
 //! Dynamics (the paper's sections 7, 8 and 10): inverse and forward dynamics, frictionless
-//! or with Coulomb friction in the spherical joints.
+//! or with Coulomb friction in the spherical joints, and their exact derivatives.
 
-use hexa_core::dynamics::{forward_dynamics, inverse_dynamics};
+use hexa_core::dynamics::{
+    forward_dynamics, forward_dynamics_derivatives, inverse_dynamics, inverse_dynamics_derivatives,
+};
 
 use crate::machine::{machine, HexaMachine};
 use crate::{guard, joint_model, read, HexaJointModel, HexaStatus, Out};
@@ -78,6 +80,102 @@ pub unsafe extern "C" fn hexa_forward_dynamics(
         let a = forward_dynamics(m, &q, &qd, &force, joint_model(joints)?)?;
         // SAFETY: as above.
         unsafe { out.write(&a) };
+        Ok(())
+    })
+}
+
+/// The exact derivatives of frictionless inverse dynamics at `(q, qd, qdd)` (each 6):
+/// `d_q = ∂F/∂q`, `d_qd = ∂F/∂q̇`, `d_qdd = ∂F/∂q̈` (each 36, row-major: entry `6 i + j` is
+/// `∂F_i/∂x_j`), exact to rounding (dual numbers through the model's own formulas; Python
+/// `Machine.inverse_dynamics_derivatives(q, qd, qdd)`, docs/derivatives.md). Needs mass
+/// properties; `HEXA_ERR_SINGULAR` where `J⁻ᵀ` is singular (a configuration singularity, or
+/// the angle convention's singular set). Allocates nothing on success.
+///
+/// # Safety
+/// `m` is a live handle; the arrays point to their lengths in doubles.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hexa_inverse_dynamics_derivatives(
+    m: *const HexaMachine,
+    q: *const f64,
+    q_len: usize,
+    qd: *const f64,
+    qd_len: usize,
+    qdd: *const f64,
+    qdd_len: usize,
+    d_q: *mut f64,
+    d_q_len: usize,
+    d_qd: *mut f64,
+    d_qd_len: usize,
+    d_qdd: *mut f64,
+    d_qdd_len: usize,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (this function's # Safety).
+        let m = unsafe { machine(m) }?;
+        // SAFETY: as above.
+        let q = unsafe { read::<6>("q", q, q_len) }?;
+        // SAFETY: as above.
+        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
+        // SAFETY: as above.
+        let qdd = unsafe { read::<6>("qdd", qdd, qdd_len) }?;
+        let out_q = Out::<36>::new("d_q", d_q, d_q_len)?;
+        let out_qd = Out::<36>::new("d_qd", d_qd, d_qd_len)?;
+        let out_qdd = Out::<36>::new("d_qdd", d_qdd, d_qdd_len)?;
+        let d = inverse_dynamics_derivatives(m, &q, &qd, &qdd)?;
+        // SAFETY: as above.
+        unsafe {
+            out_q.write_rows(&d.d_q);
+            out_qd.write_rows(&d.d_qd);
+            out_qdd.write_rows(&d.d_qdd);
+        }
+        Ok(())
+    })
+}
+
+/// The exact derivatives of frictionless forward dynamics at `(q, qd, f)` (each 6):
+/// `d_q = ∂q̈/∂q`, `d_qd = ∂q̈/∂q̇`, `d_f = ∂q̈/∂F = M⁻¹ J⁻ᵀ` (each 36, row-major), as
+/// [`hexa_inverse_dynamics_derivatives`] (Python `Machine.forward_dynamics_derivatives`).
+/// Allocates nothing on success.
+///
+/// # Safety
+/// `m` is a live handle; the arrays point to their lengths in doubles.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hexa_forward_dynamics_derivatives(
+    m: *const HexaMachine,
+    q: *const f64,
+    q_len: usize,
+    qd: *const f64,
+    qd_len: usize,
+    f: *const f64,
+    f_len: usize,
+    d_q: *mut f64,
+    d_q_len: usize,
+    d_qd: *mut f64,
+    d_qd_len: usize,
+    d_f: *mut f64,
+    d_f_len: usize,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (this function's # Safety).
+        let m = unsafe { machine(m) }?;
+        // SAFETY: as above.
+        let q = unsafe { read::<6>("q", q, q_len) }?;
+        // SAFETY: as above.
+        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
+        // SAFETY: as above.
+        let force = unsafe { read::<6>("f", f, f_len) }?;
+        let out_q = Out::<36>::new("d_q", d_q, d_q_len)?;
+        let out_qd = Out::<36>::new("d_qd", d_qd, d_qd_len)?;
+        let out_f = Out::<36>::new("d_f", d_f, d_f_len)?;
+        let d = forward_dynamics_derivatives(m, &q, &qd, &force)?;
+        // SAFETY: as above.
+        unsafe {
+            out_q.write_rows(&d.d_q);
+            out_qd.write_rows(&d.d_qd);
+            out_f.write_rows(&d.d_f);
+        }
         Ok(())
     })
 }

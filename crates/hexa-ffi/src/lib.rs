@@ -365,6 +365,24 @@ impl<const N: usize> Out<N> {
     }
 }
 
+impl<const N: usize> Out<N> {
+    /// Writes the `R × C` matrix `m` row by row (C's order, as numpy's), `R C = N`.
+    ///
+    /// # Safety
+    /// As [`Out::write`].
+    pub(crate) unsafe fn write_rows<const R: usize, const C: usize>(
+        self,
+        m: &hexa_core::nalgebra::SMatrix<f64, R, C>,
+    ) {
+        const { assert!(R * C == N, "an output's length is its matrix's") };
+        // nalgebra stores columns: the transpose's storage is the rows.
+        for (k, &x) in m.transpose().iter().enumerate() {
+            // SAFETY: `k < R C = N` and the pointer, non-null, points to N writable doubles.
+            unsafe { self.0.add(k).write(x) };
+        }
+    }
+}
+
 /// Writes `x` to an output the caller may pass as NULL (not wanted).
 ///
 /// # Safety

@@ -2,6 +2,7 @@
 //! one RK4 step, RK4's step limit, and the state at rest.
 
 use hexa_core::drives::coupled::state_derivative;
+use hexa_core::drives::linearize::linearize;
 use hexa_core::sim::run::at_rest;
 use hexa_core::sim::simulate::rk4_step;
 use hexa_core::sim::stability::step_limit;
@@ -42,6 +43,51 @@ pub unsafe extern "C" fn hexa_state_derivative(
         let d = state_derivative(m, &x, &v, joint_model(joints)?)?;
         // SAFETY: as above.
         unsafe { out.write(&d) };
+        Ok(())
+    })
+}
+
+/// The coupled system linearised at the state `x` (18) under the voltages `v` (6, V), exact
+/// to rounding: `a = ∂ẋ/∂x` (324, 18 × 18) and `b = ∂ẋ/∂v` (108, 18 × 6), both row-major
+/// (entry `C i + j` is row `i`, column `j`), with `joints` as for `hexa_inverse_dynamics`
+/// (Python `Machine.linearize(x, v, friction)`; docs/derivatives.md). At an amplifier limit
+/// the side the amplifier took is linearised (that strut's column of `b` is zero). With
+/// `HEXA_JOINTS_COULOMB`, a ball slipping inside the friction table's slip band (at rest, for
+/// one) is `HEXA_ERR_INVALID_ARGUMENT` naming the strut: the torque there is the band's
+/// regularisation, not the joint's. Needs mass properties and `[actuator]`. Allocates
+/// nothing on success.
+///
+/// # Safety
+/// `m` is a live handle; the arrays point to their lengths in doubles.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hexa_linearize(
+    m: *const HexaMachine,
+    x: *const f64,
+    x_len: usize,
+    v: *const f64,
+    v_len: usize,
+    joints: HexaJointModel,
+    a: *mut f64,
+    a_len: usize,
+    b: *mut f64,
+    b_len: usize,
+) -> HexaStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (this function's # Safety).
+        let m = unsafe { machine(m) }?;
+        // SAFETY: as above.
+        let x = unsafe { read::<18>("x", x, x_len) }?;
+        // SAFETY: as above.
+        let v = unsafe { read::<6>("v", v, v_len) }?;
+        let out_a = Out::<324>::new("a", a, a_len)?;
+        let out_b = Out::<108>::new("b", b, b_len)?;
+        let lin = linearize(m, &x, &v, joint_model(joints)?)?;
+        // SAFETY: as above.
+        unsafe {
+            out_a.write_rows(&lin.a);
+            out_b.write_rows(&lin.b);
+        }
         Ok(())
     })
 }

@@ -1,8 +1,9 @@
 //! The per-call functions of the C ABI allocate nothing on success: a counting global
 //! allocator around `hexa_ik`, `hexa_jacobian_inv`, `hexa_strut_velocities`, `hexa_fk`,
-//! inverse and forward dynamics, the state derivative, `hexa_rk4_step`, `hexa_step_limit`
-//! and the controllers' reset and update (each joint model and feed-forward), called through
-//! their `extern "C"` entry points with C's pointer-and-length arguments. The machines and
+//! inverse and forward dynamics and their derivatives, the state derivative and its
+//! linearisation, `hexa_rk4_step`, `hexa_step_limit` and the controllers' reset and update
+//! (each joint model and feed-forward), called through their `extern "C"` entry points with
+//! C's pointer-and-length arguments. The machines and
 //! controllers are made before counting starts. Failing calls whose error is the core's (a
 //! NaN input, forward kinematics that does not converge) allocate nothing either: the
 //! message is formatted into the thread's own buffer. A call refused for a NULL pointer
@@ -173,6 +174,68 @@ fn per_call(m: *const HexaMachine, controllers: &[*mut HexaController]) -> f64 {
             hexa_step_limit(m, x.as_ptr(), 18, ptr::null(), 0, &mut dt, &mut re, &mut im),
             "step_limit",
         );
+        // The exact derivatives, frictionless and, at a moving state, with friction.
+        let (mut d1, mut d2, mut d3) = ([0.0; 36], [0.0; 36], [0.0; 36]);
+        ok(
+            hexa_inverse_dynamics_derivatives(
+                m,
+                q.as_ptr(),
+                6,
+                qd.as_ptr(),
+                6,
+                qdd.as_ptr(),
+                6,
+                d1.as_mut_ptr(),
+                36,
+                d2.as_mut_ptr(),
+                36,
+                d3.as_mut_ptr(),
+                36,
+            ),
+            "inverse_dynamics_derivatives",
+        );
+        let force = [-900.0, -850.0, -950.0, -800.0, -870.0, -910.0];
+        ok(
+            hexa_forward_dynamics_derivatives(
+                m,
+                q.as_ptr(),
+                6,
+                qd.as_ptr(),
+                6,
+                force.as_ptr(),
+                6,
+                d1.as_mut_ptr(),
+                36,
+                d2.as_mut_ptr(),
+                36,
+                d3.as_mut_ptr(),
+                36,
+            ),
+            "forward_dynamics_derivatives",
+        );
+        sum += d1.iter().chain(&d2).chain(&d3).sum::<f64>();
+        let mut moving = [2.0; 18];
+        moving[..6].copy_from_slice(&q);
+        moving[6..12].copy_from_slice(&qd);
+        for joints in [HEXA_JOINTS_FRICTIONLESS, HEXA_JOINTS_COULOMB] {
+            let (mut a, mut b) = ([0.0; 324], [0.0; 108]);
+            ok(
+                hexa_linearize(
+                    m,
+                    moving.as_ptr(),
+                    18,
+                    [3.0; 6].as_ptr(),
+                    6,
+                    joints,
+                    a.as_mut_ptr(),
+                    324,
+                    b.as_mut_ptr(),
+                    108,
+                ),
+                "linearize",
+            );
+            sum += a.iter().chain(&b).sum::<f64>();
+        }
         let mut reference = [0.0; 24];
         reference[..6].copy_from_slice(&q);
         reference[6..12].copy_from_slice(&qd);

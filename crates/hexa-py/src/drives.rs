@@ -106,6 +106,9 @@ impl PyMachine {
     }
 }
 
+/// The numbers of one linearisation in a batch: `A` (18 × 18), then `B` (18 × 6).
+const LINEAR_WIDTH: usize = 18 * 18 + 18 * 6;
+
 /// One time of `Machine.feedforward`: the motion, its feed-forward, the Fig. 8 components.
 type FfRow = (
     hexa_core::motion::trajectory::Sample,
@@ -204,38 +207,78 @@ impl PyMachine {
     /// The coupled system of `state_derivative` linearised at (x, v): the tuple (A, B),
     /// A = ∂ẋ/∂x of shape (18, 18), B = ∂ẋ/∂v of shape (18, 6), exact to rounding
     /// (docs/derivatives.md), so that δẋ = A δx + B δv. x (18,) and v (6,) as
-    /// `state_derivative`. Where the amplifier's limits act, the side it took is linearised (a
-    /// strut at either limit has a zero column in B: the command no longer moves its voltage). friction=True linearises the Coulomb
-    /// friction model too, exactly, where every ball slips faster than the friction table's
-    /// slip_band; inside the band (at rest, say) it raises ValueError naming the strut, since
-    /// the torque there is the band's regularisation, not the joint's.
-    #[pyo3(signature = (x, v, friction = false))]
+    /// `state_derivative`; x (N, 18) and v (N, 6) give A (N, 18, 18) and B (N, 18, 6), with
+    /// the GIL released and `threads` as the batch calls' (a gain schedule, an MPC's
+    /// horizon). Where the amplifier's limits act, the side it took is linearised (a strut
+    /// at either limit has a zero column in B: the command no longer moves its voltage).
+    /// friction=True linearises the Coulomb friction model too, exactly, where every ball
+    /// slips faster than the friction table's slip_band; inside the band (at rest, say) it
+    /// raises ValueError naming the strut, since the torque there is the band's
+    /// regularisation, not the joint's.
+    #[pyo3(signature = (x, v, friction = false, *, threads = 1))]
     fn linearize<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         friction: bool,
+        threads: i64,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let m = &self.inner;
-        let x = State::from(crate::convert::one_row::<18>(
-            x,
-            "x",
-            "linearize takes one state",
-        )?);
-        let v = Vector6::from(crate::convert::one_row::<6>(
-            v,
-            "v",
-            "linearize takes one state",
-        )?);
         let joints = joint_model(friction);
-        let lin = py
-            .detach(|| hexa_core::drives::linearize::linearize(m, &x, &v, joints))
-            .py_err(py)?;
+        let threads = thread_count(py, threads)?;
+        let one = |x: &[f64; 18], v: &[f64; 6]| {
+            hexa_core::drives::linearize::linearize(m, &State::from(*x), &Vector6::from(*v), joints)
+        };
         // Row-major: nalgebra stores columns, so the transpose's storage is the rows.
-        let a = PyArray1::from_slice(py, lin.a.transpose().as_slice()).reshape([18, 18])?;
-        let b = PyArray1::from_slice(py, lin.b.transpose().as_slice()).reshape([18, 6])?;
-        let (a, b) = (a.into_any(), b.into_any());
+        let (a, b, shape) = match (rows::<18>(x, "x")?, rows::<6>(v, "v")?) {
+            (Rows::One(x), Rows::One(v)) => {
+                let lin = py.detach(|| one(&x, &v)).py_err(py)?;
+                let (a, b) = (lin.a.transpose(), lin.b.transpose());
+                (a.as_slice().to_vec(), b.as_slice().to_vec(), None)
+            }
+            (Rows::Many(x), Rows::Many(v)) if x.len() == v.len() => {
+                let n = x.len();
+                // One row of A's 324 numbers and then B's 108 per state, split after.
+                let mut out = vec![0.0; LINEAR_WIDTH * n];
+                py.detach(|| {
+                    split_rows(&mut out, LINEAR_WIDTH, threads, &|first, chunk| {
+                        for (j, slot) in chunk.chunks_exact_mut(LINEAR_WIDTH).enumerate() {
+                            let k = first + j;
+                            let lin = one(&x[k], &v[k]).map_err(|e| (k, e))?;
+                            let (a, b) = slot.split_at_mut(324);
+                            a.copy_from_slice(lin.a.transpose().as_slice());
+                            b.copy_from_slice(lin.b.transpose().as_slice());
+                        }
+                        Ok(())
+                    })
+                })
+                .map_err(|(k, e)| to_pyerr(py, e, Some(k)))?;
+                let rows = out.chunks_exact(LINEAR_WIDTH);
+                let a = rows.clone().flat_map(|r| &r[..324]).copied().collect();
+                let b = rows.flat_map(|r| &r[324..]).copied().collect();
+                (a, b, Some(n))
+            }
+            (x, v) => {
+                return Err(shape_mismatch(
+                    py,
+                    "v",
+                    &shape_of(v.batch_len(), "6,"),
+                    "x",
+                    &shape_of(x.batch_len(), "18,"),
+                ))
+            }
+        };
+        let (a, b) = match shape {
+            None => (
+                PyArray1::from_vec(py, a).reshape([18, 18])?.into_any(),
+                PyArray1::from_vec(py, b).reshape([18, 6])?.into_any(),
+            ),
+            Some(n) => (
+                PyArray1::from_vec(py, a).reshape([n, 18, 18])?.into_any(),
+                PyArray1::from_vec(py, b).reshape([n, 18, 6])?.into_any(),
+            ),
+        };
         pyo3::types::PyTuple::new(py, [a, b])
     }
 

@@ -350,17 +350,16 @@ impl<const N: usize> Kinematics<N> {
         Factored6::of_transpose(&j1inv, "J1^-T (eq. 68)")
     }
 
-    /// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
-    /// platform and base ball, as `rigid::ne_reactions` (zero torques: frictionless), into
-    /// `out`; the joints' reactions (eq. 111) only when `joints` (friction needs them).
-    #[allow(clippy::too_many_arguments)]
+    /// Eqs. 60–72 and 111 with the friction torques `(tau_a, tau_b)` on each strut at its
+    /// platform and base ball, as `rigid::ne_reactions` (`None`: frictionless), into `out`;
+    /// the joints' reactions (eq. 111) only when `joints` (friction needs them).
+    #[allow(clippy::type_complexity)]
     pub(crate) fn reactions(
         &self,
         mp: &MassProperties,
         m: &Machine,
         j1t: &Factored6,
-        tau_a: &[V3<Dual<N>>; N_STRUTS],
-        tau_b: &[V3<Dual<N>>; N_STRUTS],
+        torques: Option<(&[V3<Dual<N>>; N_STRUTS], &[V3<Dual<N>>; N_STRUTS])>,
         joints: bool,
         out: &mut DualReactions<N>,
     ) -> Result<()> {
@@ -370,16 +369,18 @@ impl<const N: usize> Kinematics<N> {
         let (mut sum_fn, mut sum_r_fn, mut sum_m, mut sum_ta) = (z3, z3, z3, z3);
         let mut normal = [z3; N_STRUTS];
         let geometry = self.n.iter().zip(&self.l).zip(self.r.iter().zip(&self.c));
-        let torques = self
-            .big_n
-            .iter()
-            .zip(&self.n_dot_c)
-            .zip(tau_a.iter().zip(tau_b));
-        for (i, (((&n, &l), (&r, &c)), ((&big_n, &ndc), (&ta, &tb)))) in
-            geometry.zip(torques).enumerate()
-        {
+        let moments = self.big_n.iter().zip(&self.n_dot_c);
+        for (i, (((&n, &l), (&r, &c)), (&big_n, &ndc))) in geometry.zip(moments).enumerate() {
             let code = m.joints.get(i).copied().unwrap_or(JointCode::SS);
-            let big_n = big_n - ta - tb;
+            let big_n = match torques {
+                Some((tau_a, tau_b)) => {
+                    let (ta, tb) = (tau_a.get(i).copied(), tau_b.get(i).copied());
+                    let (ta, tb) = (ta.unwrap_or(z3), tb.unwrap_or(z3));
+                    sum_ta = sum_ta + ta;
+                    big_n - ta - tb
+                }
+                None => big_n,
+            };
             // Eqs. 60–61: the U joint carries the axial part of N_i; S-S struts carry none.
             let mi = if code == JointCode::SS {
                 zero
@@ -393,7 +394,6 @@ impl<const N: usize> Kinematics<N> {
             if code == JointCode::SU {
                 sum_m = sum_m + c * mi;
             }
-            sum_ta = sum_ta + ta;
             if let Some(slot) = normal.get_mut(i) {
                 *slot = fn_i;
             }
@@ -401,41 +401,31 @@ impl<const N: usize> Kinematics<N> {
         let top = self.c_top - sum_fn;
         let bot = self.c_bot - sum_r_fn - sum_m - sum_ta;
         let c = [top.x, top.y, top.z, bot.x, bot.y, bot.z];
-        // Eq. 68, J1⁻ᵀ fᵃ = C, in f64, and its derivative J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ.
+        // Eq. 68, J1⁻ᵀ fᵃ = C: the value in f64, then its derivatives from
+        // J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ, every direction in one dual solve with the f64 factor.
         let fa = j1t.solve(&Vector6::from_fn(|i, _| {
             c.get(i).map_or(f64::NAN, |d| d.re)
         }));
-        let mut fa_eps = [[0.0; N_STRUTS]; N];
-        for (k, column) in fa_eps.iter_mut().enumerate() {
-            let rhs = Vector6::from_fn(|j, _| {
-                let dc = c.get(j).and_then(|d| d.eps.get(k)).copied();
-                let dj: f64 = self
-                    .rows
-                    .iter()
-                    .zip(fa.iter())
-                    .map(|(row, &fai)| {
-                        let e = row.get(j).and_then(|d| d.eps.get(k)).copied();
-                        e.unwrap_or(f64::NAN) * fai
-                    })
-                    .sum();
-                dc.unwrap_or(f64::NAN) - dj
-            });
-            *column = j1t.solve(&rhs).into();
+        let mut rhs = c;
+        for (row, &fai) in self.rows.iter().zip(fa.iter()) {
+            for (r, e) in rhs.iter_mut().zip(row) {
+                *r = r.mul_sub(fai, Dual { re: 0.0, eps: e.eps });
+            }
         }
+        let fa = j1t.solve_by(
+            rhs,
+            Dual::constant(f64::NAN),
+            |s, l, y| s.mul_sub(l, y),
+            |s, u| s.div_const(u),
+        );
         let (m1, m2) = (Dual::constant(mp.part1.mass), Dual::constant(mp.part2.mass));
         let slots = out
             .f
             .iter_mut()
             .zip(out.platform.iter_mut().zip(out.base.iter_mut()));
         let struts = self.n.iter().zip(&normal).zip(self.a1.iter().zip(&self.a2));
-        for (i, ((fi, (pi, bi)), ((&n, &fn_i), (&a1, &a2)))) in slots.zip(struts).enumerate() {
-            let fa_i = Dual {
-                re: fa.get(i).copied().unwrap_or(f64::NAN),
-                eps: core::array::from_fn(|k| {
-                    let e = fa_eps.get(k).and_then(|col| col.get(i)).copied();
-                    e.unwrap_or(f64::NAN)
-                }),
-            };
+        let struts = struts.zip(&fa);
+        for ((fi, (pi, bi)), (((&n, &fn_i), (&a1, &a2)), &fa_i)) in slots.zip(struts) {
             // Eqs. 70–72 and 111.
             *fi = m1 * (a1 - gravity).dot(&n) - fa_i;
             if joints {
@@ -493,9 +483,15 @@ pub(crate) struct FrictionTangent {
 /// as the `f64` iteration does its own (100- to 1000-fold on the default machine).
 const FRICTION_SWEEPS: usize = 200;
 
+/// The relative change of the derivatives below which a sweep that no longer halves it has
+/// reached the rounding floor of the iteration (1e-14 is not always reachable: a state of the
+/// SS machine stalls at 1.2e-14), and stops there.
+const FRICTION_FLOOR: f64 = 1e-12;
+
 /// [`FrictionTangent`] at `(q, q̇, q̈)`: the fixed point `τ = torques(reactions(τ))` iterated on
 /// duals, plainly (no acceleration), from the frictionless reactions, until no derivative of
-/// `F` changes by more than 1e-14 of the largest; [`HexaError::NotConverged`] after
+/// `F` changes by more than 1e-14 of the largest, or the changes stop halving below
+/// [`FRICTION_FLOOR`] (rounding); [`HexaError::NotConverged`] after
 /// [`FRICTION_SWEEPS`], or at once if a derivative is not finite. Plain iteration contracts
 /// 100- to 1000-fold per sweep on the default machine, but where a reaction sits at the
 /// clamp's edge (large `μ r`) it may not settle, where the `f64` fixed point, accelerated,
@@ -553,14 +549,13 @@ pub(crate) fn friction_tangent(
         }
         (ta, tb)
     };
-    let z3 = V3::zero();
     let mut r = DualReactions::zero();
-    k.reactions(mp, m, &j1t, &[z3; N_STRUTS], &[z3; N_STRUTS], true, &mut r)?;
+    k.reactions(mp, m, &j1t, None, true, &mut r)?;
     let mut last = [[0.0; 18]; N_STRUTS];
-    let mut change = f64::INFINITY;
+    let (mut change, mut previous) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..FRICTION_SWEEPS {
         let (ta, tb) = torques(&r);
-        k.reactions(mp, m, &j1t, &ta, &tb, true, &mut r)?;
+        k.reactions(mp, m, &j1t, Some((&ta, &tb)), true, &mut r)?;
         let now: [[f64; 18]; N_STRUTS] = r.f.map(|d| d.eps);
         if !now.iter().flatten().all(|e| e.is_finite()) {
             return Err(HexaError::NotConverged {
@@ -576,7 +571,11 @@ pub(crate) fn friction_tangent(
         }
         last = now;
         change = delta / scale.max(f64::MIN_POSITIVE);
-        if change <= 1e-14 {
+        // Converged, or at the rounding floor: below it the changes are the sweep's own
+        // rounding and stop shrinking.
+        let stalled = change <= FRICTION_FLOOR && change > 0.5 * previous;
+        previous = change;
+        if change <= 1e-14 || stalled {
             return Ok(FrictionTangent {
                 d_q: block(&r.f, 0),
                 d_qd: block(&r.f, 6),
@@ -605,9 +604,8 @@ pub(crate) fn tangent(
 ) -> Result<Tangent> {
     let mut k = Kinematics::zero();
     let j1t = k.update(m, mp, q, qd, qdd)?;
-    let z3 = V3::zero();
     let mut r = DualReactions::zero();
-    k.reactions(mp, m, &j1t, &[z3; N_STRUTS], &[z3; N_STRUTS], false, &mut r)?;
+    k.reactions(mp, m, &j1t, None, false, &mut r)?;
     Ok(Tangent {
         f: r.f,
         ldot: k.ldot,

@@ -60,6 +60,24 @@ impl<const N: usize> Dual<N> {
         }
     }
 
+    /// `self − c y` for a constant `c`: the product rule's work for one factor only.
+    #[inline(always)]
+    pub(crate) fn mul_sub(self, c: f64, y: Self) -> Self {
+        Dual {
+            re: self.re - c * y.re,
+            eps: zip(&self.eps, &y.eps, |a, b| a - c * b),
+        }
+    }
+
+    /// `self / c` for a constant `c`.
+    #[inline(always)]
+    pub(crate) fn div_const(self, c: f64) -> Self {
+        Dual {
+            re: self.re / c,
+            eps: self.eps.map(|e| e / c),
+        }
+    }
+
     /// `(sin x, cos x)`.
     #[inline(always)]
     pub(crate) fn sin_cos(self) -> (Self, Self) {
@@ -199,6 +217,14 @@ mod tests {
                 }
             }
             prop_assert_eq!((a / b).re.to_bits(), (x / y).to_bits());
+            // With a constant, as the product and the quotient with a constant dual.
+            let (ms, dc) = (a.mul_sub(y, b), a.div_const(y));
+            let (want_ms, want_dc) = (a - D::constant(y) * b, a / D::constant(y));
+            prop_assert_eq!(ms.re.to_bits(), want_ms.re.to_bits());
+            for k in 0..2 {
+                prop_assert!((ms.eps[k] - want_ms.eps[k]).abs() <= 1e-15 * (1.0 + y));
+                prop_assert!((dc.eps[k] - want_dc.eps[k]).abs() <= 1e-15 * want_dc.eps[k].abs());
+            }
             prop_assert_eq!((a * b).sqrt().re.to_bits(), (x * y).sqrt().to_bits());
         }
     }

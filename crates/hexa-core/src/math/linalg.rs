@@ -259,34 +259,48 @@ impl Factored6 {
     /// `a⁻¹ b`, by forward and back substitution.
     #[inline]
     pub fn solve(&self, b: &Vector6) -> Vector6 {
-        let b: [f64; 6] = (*b).into();
+        let x = self.solve_by((*b).into(), f64::NAN, |s, l, y| s - l * y, |s, u| s / u);
+        Vector6::from(x)
+    }
+
+    /// `a⁻¹ b` for entries of any kind that subtract and divide by a number as a number does:
+    /// `mul_sub(s, l, y)` is `s − l y` and `div(s, u)` is `s / u` (for a dual number, the
+    /// value and its derivatives solved together: `a` is constant). `fill` is NaN's kind.
+    #[inline(always)]
+    pub(crate) fn solve_by<T: Copy>(
+        &self,
+        b: [T; 6],
+        fill: T,
+        mul_sub: impl Fn(T, f64, T) -> T,
+        div: impl Fn(T, f64) -> T,
+    ) -> [T; 6] {
         // `perm` only ever holds a permutation of 0..6 (a NaN would show a wrong index).
-        let mut y = [0.0; 6];
+        let mut y = [fill; 6];
         for (r, (row, &p)) in self.lu.iter().zip(&self.perm).enumerate() {
-            let mut s = b.get(p).copied().unwrap_or(f64::NAN);
+            let mut s = b.get(p).copied().unwrap_or(fill);
             for (c, (&l, yc)) in row.iter().zip(y.iter_mut()).enumerate() {
                 if c < r {
-                    s -= l * *yc;
+                    s = mul_sub(s, l, *yc);
                 } else if c == r {
                     *yc = s;
                 }
             }
         }
-        let mut x = [0.0; 6];
+        let mut x = [fill; 6];
         for (r, (row, &yr)) in self.lu.iter().zip(&y).enumerate().rev() {
             let (mut s, mut pivot) = (yr, f64::NAN);
             for (c, (&u, &xc)) in row.iter().zip(&x).enumerate() {
                 if c == r {
                     pivot = u;
                 } else if c > r {
-                    s -= u * xc;
+                    s = mul_sub(s, u, xc);
                 }
             }
             if let Some(xr) = x.get_mut(r) {
-                *xr = s / pivot;
+                *xr = div(s, pivot);
             }
         }
-        Vector6::from(x)
+        x
     }
 
     /// `a⁻¹ B` for a 6×6 right-hand side, column by column.

@@ -12,7 +12,7 @@
 #include "hexa.h"
 
 #define MAX_RECORDS 4096
-#define MAX_VALUES 64
+#define MAX_VALUES 432 /* A (18 x 18) and B (18 x 6) of one linearisation */
 
 typedef struct {
     char name[64];
@@ -226,6 +226,30 @@ static void check_dynamics(const HexaMachine *m, const char *tag) {
         ok(hexa_rk4_step(m, y, 18, xv + 18, 6, xv[24], joints, y, 18), what);
         close_to(y, x1, 18, what);
     }
+    /* The exact derivatives, row-major as numpy's: d/dq, d/dqd, d/dqdd (or d/dF). */
+    double d[108], f[6], lin[432];
+    snprintf(what, sizeof what, "%s inverse_dynamics_derivatives", tag);
+    ok(hexa_inverse_dynamics_derivatives(m, q, 6, qd, 6, qdd, 6, d, 36, d + 36, 36, d + 72, 36),
+       what);
+    close_to(d, getf(108, "%s_idd", tag, 0), 108, what);
+    ok(hexa_inverse_dynamics(m, q, 6, qd, 6, qdd, 6, HEXA_JOINTS_FRICTIONLESS, f, 6), what);
+    snprintf(what, sizeof what, "%s forward_dynamics_derivatives", tag);
+    ok(hexa_forward_dynamics_derivatives(m, q, 6, qd, 6, f, 6, d, 36, d + 36, 36, d + 72, 36),
+       what);
+    close_to(d, getf(108, "%s_fdd", tag, 0), 108, what);
+    for (int k = 0; k < 2; k++) {
+        HexaJointModel joints = k ? HEXA_JOINTS_COULOMB : HEXA_JOINTS_FRICTIONLESS;
+        double x[18], v[6];
+        memcpy(x, q, 6 * sizeof(double));
+        memcpy(x + 6, qd, 6 * sizeof(double));
+        for (int j = 0; j < 6; j++) {
+            x[12 + j] = 2.0;
+            v[j] = 3.0;
+        }
+        snprintf(what, sizeof what, "%s linearize %d", tag, k);
+        ok(hexa_linearize(m, x, 18, v, 6, joints, lin, 324, lin + 324, 108), what);
+        close_to(lin, getf(432, "%s_lin%d", tag, k), 432, what);
+    }
     const double *sl = getf(21, "%s_steplimit", tag, 0);
     double got[3];
     snprintf(what, sizeof what, "%s step_limit", tag);
@@ -421,6 +445,33 @@ static void check_errors(void) {
            HEXA_ERR_MISSING_TABLE, "mass properties", "ID without mass");
     expect(hexa_pid_designed(ka, 1e-3, 60, 0.7, 0, 0, &c), HEXA_ERR_MISSING_TABLE, "[actuator]",
            "PID without actuator");
+    /* Every optional argument given: the U-joint machine, Y up, its own home. */
+    const double *u = get("arrays_us", 65);
+    HexaMachine *mus = NULL;
+    ok(hexa_machine_from_arrays_ex(u, 18, u + 18, 18, u[63], u[64], "US", "ZXZ", u + 36, 18,
+                                   u + 54, 3, u + 57, 6, &mus),
+       "from arrays, every argument");
+    if (mus) {
+        double uh[6], ul[6];
+        ok(hexa_machine_home(mus, uh, 6), "arrays US home");
+        close_to(uh, u + 57, 6, "arrays US home");
+        ok(hexa_ik(mus, get("ingersollUS_q", 6), 6, ul, 6), "arrays US ik");
+        close_to(ul, get("ingersollUS_l", 6), 6, "arrays US ik");
+        hexa_machine_free(mus);
+    }
+    expect(hexa_machine_from_arrays_ex(u, 18, u + 18, 18, u[63], u[64], "US", "ZXZ", u + 36, 17,
+                                       u + 54, 3, u + 57, 6, &none),
+           HEXA_ERR_LENGTH, "u_axes_len", "u_axes of 17");
+    expect(hexa_machine_from_arrays_ex(u, 18, u + 18, 18, u[63], u[64], "US", "ZXZ", u + 36, 18,
+                                       u + 54, 2, u + 57, 6, &none),
+           HEXA_ERR_LENGTH, "gravity_len", "gravity of 2");
+    double d36[3][36], zero6[6] = {0}, x18[18] = {0}, a324[324], b108[108];
+    expect(hexa_inverse_dynamics_derivatives(ka, kh, 6, zero6, 6, zero6, 6, d36[0], 36, d36[1],
+                                             36, d36[2], 36),
+           HEXA_ERR_MISSING_TABLE, "inverse_dynamics_derivatives", "ID derivatives without mass");
+    memcpy(x18, kh, sizeof kh);
+    expect(hexa_linearize(ka, x18, 18, zero6, 6, 0, a324, 324, b108, 108),
+           HEXA_ERR_MISSING_TABLE, "linearize", "linearize without mass");
     expect(hexa_machine_from_arrays(g, 18, g + 18, 18, g[36], g[37], "US", "xyz", &none),
            HEXA_ERR_MACHINE_FILE, "struts.u_axes", "US without axes");
     expect(hexa_machine_from_arrays(g, 18, g + 18, 18, g[37], g[36], NULL, NULL, &none),
@@ -437,6 +488,39 @@ static void check_errors(void) {
 #else
 #error "test_hexa.c needs -DHEXA_TEST_HOOKS and the library's feature test-panic"
 #endif
+
+    /* The derivatives: bad lengths, NULL outputs, NaN inputs, a singular pose, friction
+     * inside its slip band (at rest). */
+    {
+        double d[3][36], a[324], b[108], xr[18];
+        expect(hexa_inverse_dynamics_derivatives(m, home, 6, home, 6, home, 6, d[0], 36, d[1], 35,
+                                                 d[2], 36),
+               HEXA_ERR_LENGTH, "d_qd_len: expected 36, got 35", "ID derivatives d_qd_len 35");
+        expect(hexa_inverse_dynamics_derivatives(m, home, 6, home, 6, home, 6, d[0], 36, d[1], 36,
+                                                 NULL, 36),
+               HEXA_ERR_NULL_POINTER, "d_qdd", "ID derivatives NULL d_qdd");
+        expect(hexa_inverse_dynamics_derivatives(m, home, 6, nan6, 6, home, 6, d[0], 36, d[1], 36,
+                                                 d[2], 36),
+               HEXA_ERR_NON_FINITE, "qd[0]", "ID derivatives NaN rates");
+        expect(hexa_forward_dynamics_derivatives(m, get("err_singular_q", 6), 6,
+                                                 (double[6]){1, 1, 1, 1, 1, 1}, 6,
+                                                 (double[6]){1, 1, 1, 1, 1, 1}, 6, d[0], 36,
+                                                 d[1], 36, d[2], 36),
+               HEXA_ERR_SINGULAR, "singular", "FD derivatives at singular angles");
+        expect(hexa_forward_dynamics_derivatives(m, home, 6, home, 6, nan6, 6, d[0], 36, d[1], 36,
+                                                 d[2], 36),
+               HEXA_ERR_NON_FINITE, "F[0]", "FD derivatives NaN force");
+        ok(hexa_rest_state(m, xr, 18), "rest state");
+        expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, HEXA_JOINTS_COULOMB, a, 324, b, 108),
+               HEXA_ERR_INVALID_ARGUMENT, "slip band", "linearize with friction at rest");
+        expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 323, b, 108), HEXA_ERR_LENGTH,
+               "a_len: expected 324, got 323", "linearize a_len 323");
+        expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 324, NULL, 108),
+               HEXA_ERR_NULL_POINTER, "b", "linearize NULL b");
+        xr[14] = NAN;
+        expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 324, b, 108),
+               HEXA_ERR_NON_FINITE, "x[14]", "linearize NaN current");
+    }
 
     const char *bad_toml = "name = \"x\"\ngravity = [0, 0, -9.81]\n";
     expect(hexa_machine_from_str(bad_toml, strlen(bad_toml), &none), HEXA_ERR_MACHINE_FILE,
