@@ -163,7 +163,8 @@ def test_linearize_with_friction_at_a_moving_state() -> None:
 
 def test_linearize_with_friction_where_the_iteration_meets_its_rounding_floor() -> None:
     """A state of the SS machine where the dual fixed point's change stalls at 1.2e-14,
-    above the 1e-14 asked: stopped at the floor, not refused, and still exact."""
+    above the 1e-14 asked: stopped at the floor, not refused, and within 1e-8 of
+    Richardson's differences in every column of the q'' rows."""
     m = hexapod.Machine.ingersoll("SS")
     xv = np.array(
         [-0.011647960666972712, 0.30098869655687766, 0.03292926338282426,
@@ -176,18 +177,17 @@ def test_linearize_with_friction_where_the_iteration_meets_its_rounding_floor() 
          -4.030127220508412, -6.801651612446037, -1.536426759775825]
     )  # fmt: skip
     x, v = xv[:18], xv[18:]
-    a, b = m.linearize(x, v, friction=True)
+    a, _ = m.linearize(x, v, friction=True)
+    # The q'' rows (where friction enters), every column: q, q' and i, each on its own step.
+    steps = np.repeat([1e-4, 3e-4, 3e-4], 6)  # near this state, i needs a finer step
+    for k in range(18):
 
-    def of_v(u: np.ndarray) -> np.ndarray:
-        return np.asarray(m.state_derivative(x, u, friction=True))
+        def along(s: np.ndarray, k: int = k) -> np.ndarray:
+            return np.asarray(m.state_derivative(x + s[0] * np.eye(18)[k], v, friction=True))
 
-    _blocks_close(b, richardson(of_v, v, 0.1), 1e-8)
-
-    def of_q(s: np.ndarray) -> np.ndarray:
-        return np.asarray(m.state_derivative(x + np.r_[s, np.zeros(12)], v, friction=True))
-
-    numeric = richardson(of_q, np.zeros(6), 1e-4)
-    assert relative(a[6:12, :6], numeric[6:12]) < 1e-8
+        numeric = richardson(along, np.zeros(1), steps[k])[6:12]
+        exact = a[6:12, k : k + 1]
+        assert relative(exact, numeric, 1e-9) < 1e-8, k
 
 
 def test_friction_inside_the_slip_band_is_refused() -> None:
@@ -198,39 +198,48 @@ def test_friction_inside_the_slip_band_is_refused() -> None:
 
 
 def test_batches_are_the_single_states(rng: np.random.Generator) -> None:
+    # 40 rows: two threads' worth (16 rows or more each), so that the batch is split.
     m = hexapod.Machine.ingersoll("SU")
-    q = np.asarray(m.home) + rng.uniform(-0.05, 0.05, (4, 6))
-    qd, qdd = rng.uniform(-0.3, 0.3, (4, 6)), rng.uniform(-1, 1, (4, 6))
+    q = np.asarray(m.home) + rng.uniform(-0.05, 0.05, (40, 6))
+    qd, qdd = rng.uniform(-0.3, 0.3, (40, 6)), rng.uniform(-1, 1, (40, 6))
     batch = m.inverse_dynamics_derivatives(q, qd, qdd, threads=2)
-    assert [b.shape for b in batch] == [(4, 6, 6)] * 3
-    for k in range(4):
+    assert [b.shape for b in batch] == [(40, 6, 6)] * 3
+    for k in range(40):
         for got, want in zip(
             batch, m.inverse_dynamics_derivatives(q[k], qd[k], qdd[k]), strict=True
         ):
             np.testing.assert_array_equal(got[k], want)
     f = m.inverse_dynamics(q, qd, qdd)
     fd = m.forward_dynamics_derivatives(q, qd, f)
-    np.testing.assert_array_equal(fd[2][1], m.forward_dynamics_derivatives(q[1], qd[1], f[1])[2])
+    fd = m.forward_dynamics_derivatives(q, qd, f, threads=2)
+    for k in (1, 39):
+        for got, want in zip(fd, m.forward_dynamics_derivatives(q[k], qd[k], f[k]), strict=True):
+            np.testing.assert_array_equal(got[k], want)
 
 
 def test_linearize_batches_are_the_single_states() -> None:
+    # 40 rows, split over two threads (16 rows or more each).
     m = hexapod.Machine.ingersoll("US")
     rng = np.random.default_rng(7)
-    q = np.asarray(m.home) + rng.uniform(-0.05, 0.05, (3, 6))
-    qd = rng.uniform(0.2, 0.4, (3, 6)) * rng.choice([-1, 1], (3, 6))
-    x = np.concatenate([q, qd, rng.uniform(0.5, 2.0, (3, 6))], axis=1)
-    v = rng.uniform(-5, 5, (3, 6))
+    q = np.asarray(m.home) + rng.uniform(-0.05, 0.05, (40, 6))
+    qd = rng.uniform(0.2, 0.4, (40, 6)) * rng.choice([-1, 1], (40, 6))
+    x = np.concatenate([q, qd, rng.uniform(0.5, 2.0, (40, 6))], axis=1)
+    v = rng.uniform(-5, 5, (40, 6))
     for friction in (False, True):
         a, b = m.linearize(x, v, friction=friction, threads=2)
-        assert (a.shape, b.shape) == ((3, 18, 18), (3, 18, 6))
-        for k in range(3):
+        assert (a.shape, b.shape) == ((40, 18, 18), (40, 18, 6))
+        for k in range(40):
             a1, b1 = m.linearize(x[k], v[k], friction=friction)
             np.testing.assert_array_equal(a[k], a1)
             np.testing.assert_array_equal(b[k], b1)
     # The failing row is named; shapes that do not pair are refused.
     x[1, 6:12] = 0.0
+    x[30, 6:12] = 0.0  # the second thread's
     with pytest.raises(ValueError, match=r"^row 1: x: strut 0's .* slip band"):
-        m.linearize(x, v, friction=True)
+        m.linearize(x, v, friction=True, threads=2)
+    x[1, 6:12] = qd[1]
+    with pytest.raises(ValueError, match=r"^row 30: x: strut 0's .* slip band"):
+        m.linearize(x, v, friction=True, threads=2)
     with pytest.raises(ValueError, match=r"^v: shape \(2, 6\) does not match x of shape"):
         m.linearize(x, v[:2])
 

@@ -248,6 +248,8 @@ def test_the_c_program_calls_every_function_of_the_header() -> None:
     declared = set(re.findall(r"^[A-Za-z][\w *]*?\b(hexa_\w+)\(", header, flags=re.M))
     assert len(declared) >= 35, declared
     program = (FFI / "tests" / "c" / "test_hexa.c").read_text()
+    # Calls only: a name in a comment is not a call.
+    program = re.sub(r"/\*.*?\*/|//[^\n]*", "", program, flags=re.S)
     missing = sorted(f for f in declared if not re.search(rf"\b{f}\(", program))
     assert missing == []
 

@@ -105,6 +105,97 @@ def test_it_tracks_the_circle_through_the_sensors(machine: hexapod.Machine) -> N
     assert np.asarray(r.position_error).max() < 2e-5
 
 
+def test_the_delay_is_predicted_over(machine: hexapod.Machine, lqr: control.Lqr) -> None:
+    """Uncompensated, one sample of sensor delay makes the loop unstable; predicted over,
+    any delay leaves the offset decaying at the undelayed poles' rate, the bound of
+    `test_an_offset_decays_...` shifted by the delay."""
+    _, _, ad, bd = lqr.linearization
+    k = lqr.gain
+    # The linearised loop with the command from a state one sample old,
+    # x_k+1 = A x_k - B K x_k-1, in 36 x 36 companion form.
+    late = np.block([[ad, -bd @ k], [np.eye(18), np.zeros((18, 18))]])
+    assert np.abs(np.linalg.eigvals(late)).max() > 1.05
+    x_op, v_op = control.holding_state(machine)
+    x0 = x_op.copy()
+    x0[0] += 1e-3
+    hold = hexapod.Trajectory.dwell(x_op[:6], 1.0)
+    slowest = np.abs(lqr.poles).max()
+    for d in (1, 4):
+        delayed = control.Sensors(delay=d)
+        c = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op, delay=d)
+        assert c.delay == d
+        np.testing.assert_array_equal(c.gain, k)
+        r = machine.simulate(0.3, 1e-4, controller=c, x0=x0, reference=hold, sensors=delayed)
+        assert r.status == "ok"
+        e, t = np.asarray(r.position_error), np.asarray(r.t)
+        bound = 3 * e[0] * slowest ** (np.maximum(t - d * PERIOD, 0.0) / PERIOD)
+        late_t = (t >= 0.1) & (bound > 1e-9)
+        assert np.count_nonzero(late_t) > 20
+        assert np.all(e[late_t] <= bound[late_t])
+        # The same loop without the prediction: the offset grows (or the run stops).
+        try:
+            r = machine.simulate(0.3, 1e-4, controller=lqr, x0=x0, reference=hold, sensors=delayed)
+            grown = r.status != "ok" or np.asarray(r.position_error)[-1] > 1e-3
+        except RuntimeError:  # the state estimate's forward kinematics lost the platform
+            grown = True
+        assert grown
+    # The output's delay (the computation's latency), and both.
+    for d_s, d_a in ((0, 2), (1, 2)):
+        c = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op, delay=d_s, output_delay=d_a)
+        assert (c.delay, c.output_delay) == (d_s, d_a)
+        r = machine.simulate(
+            0.3,
+            1e-4,
+            controller=c,
+            x0=x0,
+            reference=hold,
+            sensors=control.Sensors(delay=d_s),
+            delay=d_a,
+        )
+        assert r.status == "ok"
+        e, t = np.asarray(r.position_error), np.asarray(r.t)
+        bound = 3 * e[0] * slowest ** (np.maximum(t - (d_s + d_a) * PERIOD, 0.0) / PERIOD)
+        late_t = (t >= 0.1) & (bound > 1e-9)
+        assert np.count_nonzero(late_t) > 20
+        assert np.all(e[late_t] <= bound[late_t])
+    # Tracking the circle through delayed, quantised sensors and a delayed output: 2.5 µm
+    # (1.3 µm undelayed); with the feed-forward of the time the command is sent rather than
+    # applied, 12.5 µm.
+    traj = hexapod.trajectory.tilted_circle("scurve", machine)
+    c = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op, reference=traj, delay=1, output_delay=2)
+    sensors = control.Sensors(resolution=1e-6, delay=1)
+    r = machine.simulate(0.25, 1e-4, controller=c, reference=traj, sensors=sensors, delay=2)
+    assert r.status == "ok"
+    assert np.asarray(r.position_error).max() < 5e-6
+
+
+@pytest.mark.parametrize(("delay", "output_delay"), [(3, 0), (0, 2), (1, 2)])
+def test_the_prediction_is_the_linear_models_state(
+    machine: hexapod.Machine, delay: int, output_delay: int
+) -> None:
+    """On the discrete linear model itself, with readings `delay` samples old and commands
+    applied `output_delay` samples after they are sent, each command is the gain on the
+    state when it is applied, exactly, once every command in the window was sent."""
+    x_op, v_op = control.holding_state(machine)
+    c = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op, delay=delay, output_delay=output_delay)
+    _, _, ad, bd = c.linearization
+    dx = [np.r_[1e-3, np.zeros(11), 0.5, np.zeros(5)]]
+    sent: list[np.ndarray] = []
+
+    def old_reading(lengths: object, rates: object, currents: object) -> np.ndarray:
+        return x_op + dx[max(len(dx) - 1 - delay, 0)]
+
+    c.state = old_reading  # type: ignore[method-assign]
+    for k in range(60):
+        sent.append(c.update(k * PERIOD, np.zeros(6), np.zeros(6), np.zeros(6)) - v_op)
+        applied = sent[k - output_delay] if k >= output_delay else np.zeros(6)
+        dx.append(ad @ dx[k] + bd @ applied)
+    for k in range(delay + output_delay, 60 - output_delay):
+        want = -c.gain @ dx[k + output_delay]
+        np.testing.assert_allclose(sent[k], want, rtol=0, atol=1e-9 * np.abs(want).max())
+    assert np.abs(dx[-1]).max() < 0.5 * np.abs(dx[0]).max()
+
+
 def test_a_failed_state_estimate_stops_the_run(machine: hexapod.Machine) -> None:
     x_op, v_op = control.holding_state(machine)
     lqr = control.Lqr(machine, x_op, Q, R, PERIOD, v_op=v_op)
@@ -152,6 +243,11 @@ def test_bad_arguments_are_refused_by_name(machine: hexapod.Machine) -> None:
     # Friction linearised at rest: every ball is inside its slip band.
     with pytest.raises(ValueError, match="slip band"):
         control.Lqr(machine, x_op, Q, R, PERIOD, friction=True)
+    for bad_delay in (-1, 65, 1.5, True):
+        with pytest.raises(ValueError, match=r"^delay: "):
+            control.Lqr(machine, x_op, Q, R, PERIOD, delay=bad_delay)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match=r"^output_delay: "):
+            control.Lqr(machine, x_op, Q, R, PERIOD, output_delay=bad_delay)  # type: ignore[arg-type]
     # Diagonals are accepted.
     k = control.Lqr(machine, x_op, np.diag(Q), np.diag(R), PERIOD).gain
     assert k.shape == (6, 18)

@@ -39,6 +39,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
+# The longest sensor delay (samples) `Sensors` takes, and so `Lqr` predicts over.
+MAX_DELAY = 64
+
 
 @runtime_checkable
 class Controller(Protocol):
@@ -116,11 +119,21 @@ class Lqr:
     `feedforward_friction`, default `friction`), the gain staying the one of `x_op` (good
     while the motion stays near it: the study's circle about home). `friction` linearises the
     friction model too, which needs every ball slipping faster than its slip band (so not
-    at rest: there `linearize` raises ValueError). The design is continuous-state with a
-    zero-order hold: the sensors' delay and the half-sample lag of differenced rates are not
-    in it (a delayed loop is less damped than `poles` say). The reference it tracks is its
-    own: `simulate(reference=...)` measures the error against the one given there, so pass
-    the same trajectory to both. Needs scipy (`pip install "hexapod[control]"`)."""
+    at rest: there `linearize` raises ValueError). The reference it tracks is its own:
+    `simulate(reference=...)` measures the error against the one given there, so pass the
+    same trajectory to both.
+
+    `delay` and `output_delay` (samples, 0 to 64 each): the sensors' delay
+    (`Sensors(delay=...)`) and the output's (`simulate(delay=...)`, the computation's
+    latency). The gain needs the state when its command takes effect, and a loop that acts on
+    an older one is less damped: the default machine's, `max |z|` 0.905 undelayed, is
+    unstable (1.08) with one sample of delay uncompensated. With `d = delay + output_delay`
+    each update predicts the state at the time its command is applied, from the reading
+    and the `d` commands sent since, by the discrete model:
+    `dx = A_d^d dx_read + sum_(j=1..d) A_d^(j-1) B_d du_(k-j)` (deviations from the
+    reference at their times), and applies the gain to that, with the feed-forward of that
+    time: the linearised loop has the undelayed `poles` again. The half-sample lag of
+    differenced rates is not modelled. Needs scipy (`pip install "hexapod[control]"`)."""
 
     def __init__(
         self,
@@ -134,6 +147,8 @@ class Lqr:
         reference: Trajectory | None = None,
         friction: bool = False,
         feedforward_friction: bool | None = None,
+        delay: int = 0,
+        output_delay: int = 0,
     ) -> None:
         try:
             from scipy.linalg import (  # type: ignore[import-untyped,unused-ignore]
@@ -151,6 +166,11 @@ class Lqr:
         if not np.all(np.isfinite(x)):
             k = int(np.flatnonzero(~np.isfinite(x))[0])
             raise ValueError(f"x_op: entry {k} is not finite ({x[k]})")
+        for name, samples in (("delay", delay), ("output_delay", output_delay)):
+            if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
+                raise ValueError(f"{name}: expected a whole number of samples, got {samples!r}")
+            if not 0 <= samples <= MAX_DELAY:
+                raise ValueError(f"{name}: expected 0 to {MAX_DELAY} samples, got {samples}")
         q_cost, r_cost = _matrix("Q", Q, 18, False), _matrix("R", R, 6, True)
         drive = machine.actuator_model()
         if v_op is None:
@@ -181,6 +201,15 @@ class Lqr:
         self._reference = reference
         self._ff_friction = friction if feedforward_friction is None else feedforward_friction
         self._a, self._b, self._ad, self._bd = a, b, ad, bd
+        # The predictor over the loop's delay d: A_d^d, and A_d^(j-1) B_d for the command
+        # sent j samples back (j = 1..d), newest first.
+        self._delay, self._output_delay = int(delay), int(output_delay)
+        powers = [np.eye(18)]
+        for _ in range(self._delay + self._output_delay):
+            powers.append(ad @ powers[-1])
+        self._ad_delay = powers[-1]
+        self._bd_back = [p @ bd for p in powers[:-1]]
+        self._sent: list[Array] = []
         self._guess = self._start()
 
     def _start(self) -> Array:
@@ -193,6 +222,16 @@ class Lqr:
     def period(self) -> float:
         """The sample period (s)."""
         return self._period
+
+    @property
+    def delay(self) -> int:
+        """The sensors' delay (samples) that each update predicts the state over."""
+        return self._delay
+
+    @property
+    def output_delay(self) -> int:
+        """The output's delay (samples) that each update predicts the state over."""
+        return self._output_delay
 
     @property
     def gain(self) -> Array:
@@ -212,9 +251,11 @@ class Lqr:
         return self._a.copy(), self._b.copy(), self._ad.copy(), self._bd.copy()
 
     def reset(self) -> None:
-        """Forget the last state estimate: the next starts from the reference's start, or
-        `x_op` without a reference. `simulate` calls it before each run."""
+        """Forget the last state estimate (the next starts from the reference's start, or
+        `x_op` without a reference) and the commands sent (before the first, the reference's
+        own are taken as sent). `simulate` calls it before each run."""
         self._guess = self._start()
+        self._sent = []
 
     def state(self, lengths: ArrayLike, length_rates: ArrayLike, currents: ArrayLike) -> Array:
         """The state estimate `(q, qd, i)` (18,) from the sensors' readings."""
@@ -236,12 +277,31 @@ class Lqr:
         length_rates: NDArray[np.float64],
         currents: NDArray[np.float64],
     ) -> Array:
-        """The voltages (6,) for the readings at time `t` (s): `v_ref - K (x - x_ref)`."""
+        """The voltages (6,) for the readings at time `t` (s): `v_ref - K (x - x_ref)`, `x`
+        predicted from the readings (of the state `delay` samples ago) to when the voltages
+        take effect (`output_delay` samples on), and the reference at that time."""
         x = self.state(lengths, length_rates, currents)
+        t = float(t)
+        ahead = self._output_delay * self._period
+        x_ref, v_ref = self._target(t + ahead)
+        d = self._delay + self._output_delay
+        if d == 0:
+            return v_ref - self._gain @ (x - x_ref)
+        # The readings are of time t - delay T (the first reading's state until there is one
+        # that old, as `Sensors` reports them).
+        x_then, _ = self._target(max(t - self._delay * self._period, 0.0))
+        dx = self._ad_delay @ (x - x_then)
+        for back, du in zip(self._bd_back, self._sent, strict=False):
+            dx += back @ du
+        du = -self._gain @ dx
+        self._sent = [du, *self._sent[: d - 1]]
+        return v_ref + du
+
+    def _target(self, t: float) -> tuple[Array, Array]:
+        """`(x_ref, v_ref)` at time `t`: the operating point, or the reference's
+        feed-forward."""
         if self._reference is None:
-            x_ref, v_ref = self._x_op, self._v_op
-        else:
-            ff = self._machine.feedforward(self._reference, float(t), friction=self._ff_friction)
-            x_ref = np.concatenate([ff.q, ff.qd, ff.current])
-            v_ref = np.asarray(ff.voltage, dtype=np.float64)
-        return v_ref - self._gain @ (x - x_ref)
+            return self._x_op, self._v_op
+        ff = self._machine.feedforward(self._reference, t, friction=self._ff_friction)
+        x_ref = np.concatenate([ff.q, ff.qd, ff.current])
+        return x_ref, np.asarray(ff.voltage, dtype=np.float64)

@@ -363,9 +363,7 @@ impl<const N: usize> Out<N> {
             unsafe { self.0.add(k).write(x) };
         }
     }
-}
 
-impl<const N: usize> Out<N> {
     /// Writes the `R × C` matrix `m` row by row (C's order, as numpy's), `R C = N`.
     ///
     /// # Safety

@@ -47,15 +47,17 @@ pub unsafe extern "C" fn hexa_state_derivative(
     })
 }
 
-/// The coupled system linearised at the state `x` (18) under the voltages `v` (6, V), exact
-/// to rounding: `a = ∂ẋ/∂x` (324, 18 × 18) and `b = ∂ẋ/∂v` (108, 18 × 6), both row-major
-/// (entry `C i + j` is row `i`, column `j`), with `joints` as for `hexa_inverse_dynamics`
-/// (Python `Machine.linearize(x, v, friction)`; docs/derivatives.md). At an amplifier limit
-/// the side the amplifier took is linearised (that strut's column of `b` is zero). With
+/// The coupled system linearised at the state `x` (18) under the voltages `v` (6, V):
+/// `a = ∂ẋ/∂x` (324, 18 × 18) and `b = ∂ẋ/∂v` (108, 18 × 6), both row-major (`a[18 i + j]`
+/// and `b[6 i + j]` are row `i`, column `j`), with `joints` as for `hexa_inverse_dynamics`
+/// (Python `Machine.linearize(x, v, friction)`; docs/derivatives.md). Exact to rounding
+/// frictionless; with friction, to the fixed point's tolerance (1e-14 of the largest
+/// derivative, or its rounding floor below 1e-12). At an amplifier limit the side the
+/// amplifier took is linearised (that strut's column of `b` is zero). With
 /// `HEXA_JOINTS_COULOMB`, a ball slipping inside the friction table's slip band (at rest, for
 /// one) is `HEXA_ERR_INVALID_ARGUMENT` naming the strut: the torque there is the band's
-/// regularisation, not the joint's. Needs mass properties and `[actuator]`. Allocates
-/// nothing on success.
+/// regularisation, not the joint's. Needs mass properties and `[actuator]` (and `[friction]`
+/// with `HEXA_JOINTS_COULOMB`). Allocates nothing on success.
 ///
 /// # Safety
 /// `m` is a live handle; the arrays point to their lengths in doubles.

@@ -3,12 +3,11 @@
 //! inverse and forward dynamics and their derivatives, the state derivative and its
 //! linearisation, `hexa_rk4_step`, `hexa_step_limit` and the controllers' reset and update
 //! (each joint model and feed-forward), called through their `extern "C"` entry points with
-//! C's pointer-and-length arguments. The machines and
-//! controllers are made before counting starts. Failing calls whose error is the core's (a
-//! NaN input, forward kinematics that does not converge) allocate nothing either: the
-//! message is formatted into the thread's own buffer. A call refused for a NULL pointer
-//! formats its message on the heap, and the count around it is not zero, which shows that
-//! the counter counts.
+//! C's pointer-and-length arguments. The machines and controllers are made before counting
+//! starts. Failing calls whose error is the core's (a NaN input, forward kinematics that
+//! does not converge) allocate nothing either: the message is formatted into the thread's
+//! own buffer. A call refused for a NULL pointer formats its message on the heap, and the
+//! count around it is not zero, which shows that the counter counts.
 //!
 //! A program of its own (`harness = false`), as crates/hexa-core/tests/no_alloc.rs and for
 //! its reason: on the process's only thread, nothing else allocates during a count.

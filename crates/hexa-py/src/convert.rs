@@ -347,6 +347,10 @@ pub(crate) const MAX_THREADS: usize = 256;
 /// this many of the cheapest rows (ik), so smaller batches use fewer threads.
 pub(crate) const MIN_ROWS_PER_THREAD: usize = 1024;
 
+/// The same for rows of about 20 µs (the derivatives, a linearisation): a thread's start is
+/// a few of them.
+pub(crate) const COSTLY_ROWS_PER_THREAD: usize = 16;
+
 /// The `threads=` of a batch call: `0` is one per core, else at most [`MAX_THREADS`].
 pub(crate) fn thread_count(py: Python<'_>, threads: i64) -> PyResult<usize> {
     match usize::try_from(threads) {
@@ -375,8 +379,19 @@ pub(crate) fn split_rows<T: Send>(
     threads: usize,
     work: &(dyn Fn(usize, &mut [T]) -> RowsResult + Sync),
 ) -> RowsResult {
+    split_rows_of(out, width, threads, MIN_ROWS_PER_THREAD, work)
+}
+
+/// [`split_rows`] with at least `min_rows` rows a thread (rows dearer than `ik`'s).
+pub(crate) fn split_rows_of<T: Send>(
+    out: &mut [T],
+    width: usize,
+    threads: usize,
+    min_rows: usize,
+    work: &(dyn Fn(usize, &mut [T]) -> RowsResult + Sync),
+) -> RowsResult {
     let n = out.len().checked_div(width).unwrap_or(0);
-    let threads = threads.min(n / MIN_ROWS_PER_THREAD).max(1);
+    let threads = threads.min(n / min_rows.max(1)).max(1);
     if threads == 1 {
         return work(0, out);
     }
@@ -406,6 +421,8 @@ pub(crate) trait Output: Sized + Send {
     const WIDTH: usize = 0;
     /// The shape of one result, when [`Output::WIDTH`] is not 0.
     const ROW: &'static [usize] = &[];
+    /// Fewest rows a thread of a batch gets ([`COSTLY_ROWS_PER_THREAD`] for dear results).
+    const MIN_ROWS: usize = MIN_ROWS_PER_THREAD;
     /// Writes the result's [`Output::WIDTH`] numbers, in numpy's order.
     fn write(&self, _out: &mut [f64]) {}
     /// The Python value of one result.
@@ -462,6 +479,7 @@ fn three_matrices<'py>(py: Python<'py>, items: Vec<[Matrix6; 3]>) -> PyResult<Bo
 
 /// `(dF_dq, dF_dqd, dF_dqdd)`.
 impl Output for hexa_core::dynamics::InverseDynamicsDerivatives {
+    const MIN_ROWS: usize = COSTLY_ROWS_PER_THREAD;
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let [a, b, c] = [self.d_q, self.d_qd, self.d_qdd].map(|m| matrix6_out(py, &m));
         Ok(PyTuple::new(py, [a, b, c])?.into_any())
@@ -479,6 +497,7 @@ impl Output for hexa_core::dynamics::InverseDynamicsDerivatives {
 
 /// `(dqdd_dq, dqdd_dqd, dqdd_dF)`.
 impl Output for hexa_core::dynamics::ForwardDynamicsDerivatives {
+    const MIN_ROWS: usize = COSTLY_ROWS_PER_THREAD;
     fn single<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let [a, b, c] = [self.d_q, self.d_qd, self.d_f].map(|m| matrix6_out(py, &m));
         Ok(PyTuple::new(py, [a, b, c])?.into_any())
@@ -662,7 +681,7 @@ where
             let mut rw = out.try_readwrite()?;
             let flat = rw.as_slice_mut()?;
             py.detach(|| {
-                split_rows(flat, O::WIDTH, threads, &|first, chunk| {
+                split_rows_of(flat, O::WIDTH, threads, O::MIN_ROWS, &|first, chunk| {
                     for (j, slot) in chunk.chunks_exact_mut(O::WIDTH).enumerate() {
                         let i = first + j;
                         f(&row(i)).map_err(|e| (i, e))?.write(slot);
@@ -677,7 +696,7 @@ where
     } else {
         let mut out: Vec<Option<O>> = (0..n).map(|_| None).collect();
         py.detach(|| {
-            split_rows(&mut out, 1, threads, &|first, chunk| {
+            split_rows_of(&mut out, 1, threads, O::MIN_ROWS, &|first, chunk| {
                 for (j, slot) in chunk.iter_mut().enumerate() {
                     let i = first + j;
                     *slot = Some(f(&row(i)).map_err(|e| (i, e))?);

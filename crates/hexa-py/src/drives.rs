@@ -9,7 +9,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{joint_model, rows, shape_mismatch, shape_of, split_rows, thread_count, Rows};
+use crate::convert::{
+    joint_model, rows, shape_mismatch, shape_of, split_rows, split_rows_of, thread_count, Rows,
+    COSTLY_ROWS_PER_THREAD,
+};
 use crate::errors::{non_finite, to_pyerr, IntoPyResult};
 use crate::machine::PyMachine;
 use crate::record::PyRecord;
@@ -242,7 +245,8 @@ impl PyMachine {
                 // One row of A's 324 numbers and then B's 108 per state, split after.
                 let mut out = vec![0.0; LINEAR_WIDTH * n];
                 py.detach(|| {
-                    split_rows(&mut out, LINEAR_WIDTH, threads, &|first, chunk| {
+                    let per = COSTLY_ROWS_PER_THREAD;
+                    split_rows_of(&mut out, LINEAR_WIDTH, threads, per, &|first, chunk| {
                         for (j, slot) in chunk.chunks_exact_mut(LINEAR_WIDTH).enumerate() {
                             let k = first + j;
                             let lin = one(&x[k], &v[k]).map_err(|e| (k, e))?;

@@ -409,13 +409,19 @@ impl<const N: usize> Kinematics<N> {
         let mut rhs = c;
         for (row, &fai) in self.rows.iter().zip(fa.iter()) {
             for (r, e) in rhs.iter_mut().zip(row) {
-                *r = r.mul_sub(fai, Dual { re: 0.0, eps: e.eps });
+                *r = r.sub_scaled(
+                    fai,
+                    Dual {
+                        re: 0.0,
+                        eps: e.eps,
+                    },
+                );
             }
         }
         let fa = j1t.solve_by(
             rhs,
             Dual::constant(f64::NAN),
-            |s, l, y| s.mul_sub(l, y),
+            |s, l, y| s.sub_scaled(l, y),
             |s, u| s.div_const(u),
         );
         let (m1, m2) = (Dual::constant(mp.part1.mass), Dual::constant(mp.part2.mass));
@@ -483,14 +489,14 @@ pub(crate) struct FrictionTangent {
 /// as the `f64` iteration does its own (100- to 1000-fold on the default machine).
 const FRICTION_SWEEPS: usize = 200;
 
-/// The relative change of the derivatives below which a sweep that no longer halves it has
+/// The relative change of the derivatives below which a sweep that does not shrink it has
 /// reached the rounding floor of the iteration (1e-14 is not always reachable: a state of the
 /// SS machine stalls at 1.2e-14), and stops there.
 const FRICTION_FLOOR: f64 = 1e-12;
 
 /// [`FrictionTangent`] at `(q, q̇, q̈)`: the fixed point `τ = torques(reactions(τ))` iterated on
 /// duals, plainly (no acceleration), from the frictionless reactions, until no derivative of
-/// `F` changes by more than 1e-14 of the largest, or the changes stop halving below
+/// `F` changes by more than 1e-14 of the largest, or the changes stop shrinking below
 /// [`FRICTION_FLOOR`] (rounding); [`HexaError::NotConverged`] after
 /// [`FRICTION_SWEEPS`], or at once if a derivative is not finite. Plain iteration contracts
 /// 100- to 1000-fold per sweep on the default machine, but where a reaction sits at the
@@ -571,9 +577,10 @@ pub(crate) fn friction_tangent(
         }
         last = now;
         change = delta / scale.max(f64::MIN_POSITIVE);
-        // Converged, or at the rounding floor: below it the changes are the sweep's own
-        // rounding and stop shrinking.
-        let stalled = change <= FRICTION_FLOOR && change > 0.5 * previous;
+        // Converged, or at the rounding floor: there the changes are the sweep's own
+        // rounding and stop shrinking at all (a slow geometric tail still shrinks, and goes
+        // on).
+        let stalled = change <= FRICTION_FLOOR && change >= previous;
         previous = change;
         if change <= 1e-14 || stalled {
             return Ok(FrictionTangent {

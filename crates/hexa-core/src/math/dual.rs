@@ -60,9 +60,10 @@ impl<const N: usize> Dual<N> {
         }
     }
 
-    /// `self − c y` for a constant `c`: the product rule's work for one factor only.
+    /// `self − c y` for a constant `c`: the product rule's work for one factor only (as two
+    /// roundings, not a fused multiply-add, so that its value is the `f64` expression's).
     #[inline(always)]
-    pub(crate) fn mul_sub(self, c: f64, y: Self) -> Self {
+    pub(crate) fn sub_scaled(self, c: f64, y: Self) -> Self {
         Dual {
             re: self.re - c * y.re,
             eps: zip(&self.eps, &y.eps, |a, b| a - c * b),
@@ -218,7 +219,7 @@ mod tests {
             }
             prop_assert_eq!((a / b).re.to_bits(), (x / y).to_bits());
             // With a constant, as the product and the quotient with a constant dual.
-            let (ms, dc) = (a.mul_sub(y, b), a.div_const(y));
+            let (ms, dc) = (a.sub_scaled(y, b), a.div_const(y));
             let (want_ms, want_dc) = (a - D::constant(y) * b, a / D::constant(y));
             prop_assert_eq!(ms.re.to_bits(), want_ms.re.to_bits());
             for k in 0..2 {

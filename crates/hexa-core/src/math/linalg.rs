@@ -264,14 +264,16 @@ impl Factored6 {
     }
 
     /// `a⁻¹ b` for entries of any kind that subtract and divide by a number as a number does:
-    /// `mul_sub(s, l, y)` is `s − l y` and `div(s, u)` is `s / u` (for a dual number, the
-    /// value and its derivatives solved together: `a` is constant). `fill` is NaN's kind.
+    /// `sub_scaled(s, l, y)` is `s − l y` and `div(s, u)` is `s / u` (for a dual number, the
+    /// value and its derivatives solved together: `a` is constant). `fill` is a NaN of that
+    /// kind, for the slot a wrong permutation index would leave (none does). The `f64` solve
+    /// is this with `s − l y` rounded twice (no fused multiply-add): the same bits as ever.
     #[inline(always)]
     pub(crate) fn solve_by<T: Copy>(
         &self,
         b: [T; 6],
         fill: T,
-        mul_sub: impl Fn(T, f64, T) -> T,
+        sub_scaled: impl Fn(T, f64, T) -> T,
         div: impl Fn(T, f64) -> T,
     ) -> [T; 6] {
         // `perm` only ever holds a permutation of 0..6 (a NaN would show a wrong index).
@@ -280,7 +282,7 @@ impl Factored6 {
             let mut s = b.get(p).copied().unwrap_or(fill);
             for (c, (&l, yc)) in row.iter().zip(y.iter_mut()).enumerate() {
                 if c < r {
-                    s = mul_sub(s, l, *yc);
+                    s = sub_scaled(s, l, *yc);
                 } else if c == r {
                     *yc = s;
                 }
@@ -293,7 +295,7 @@ impl Factored6 {
                 if c == r {
                     pivot = u;
                 } else if c > r {
-                    s = mul_sub(s, u, xc);
+                    s = sub_scaled(s, u, xc);
                 }
             }
             if let Some(xr) = x.get_mut(r) {

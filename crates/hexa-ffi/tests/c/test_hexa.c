@@ -498,7 +498,7 @@ static void check_errors(void) {
                HEXA_ERR_LENGTH, "d_qd_len: expected 36, got 35", "ID derivatives d_qd_len 35");
         expect(hexa_inverse_dynamics_derivatives(m, home, 6, home, 6, home, 6, d[0], 36, d[1], 36,
                                                  NULL, 36),
-               HEXA_ERR_NULL_POINTER, "d_qdd", "ID derivatives NULL d_qdd");
+               HEXA_ERR_NULL_POINTER, "d_qdd: NULL pointer", "ID derivatives NULL d_qdd");
         expect(hexa_inverse_dynamics_derivatives(m, home, 6, nan6, 6, home, 6, d[0], 36, d[1], 36,
                                                  d[2], 36),
                HEXA_ERR_NON_FINITE, "qd[0]", "ID derivatives NaN rates");
@@ -516,7 +516,7 @@ static void check_errors(void) {
         expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 323, b, 108), HEXA_ERR_LENGTH,
                "a_len: expected 324, got 323", "linearize a_len 323");
         expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 324, NULL, 108),
-               HEXA_ERR_NULL_POINTER, "b", "linearize NULL b");
+               HEXA_ERR_NULL_POINTER, "b: NULL pointer", "linearize NULL b");
         xr[14] = NAN;
         expect(hexa_linearize(m, xr, 18, (double[6]){0}, 6, 0, a, 324, b, 108),
                HEXA_ERR_NON_FINITE, "x[14]", "linearize NaN current");
