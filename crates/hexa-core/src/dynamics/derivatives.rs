@@ -35,7 +35,9 @@
     )
 )]
 
-use crate::dynamics::rigid::{factor_mass, mass_matrix_at, Moments};
+use crate::dynamics::rigid::{
+    factor_mass, mass_matrix_at, platform_terms, strut_forces, strut_reaction, Moments,
+};
 use crate::error::{check_finite, check_result_matrix, HexaError, Result};
 use crate::kinematics::inverse::{Pose, MIN_STRUT_LENGTH};
 use crate::kinematics::struts::{motion_of, u_joint_singular, Platform, StrutIn, StrutTerm};
@@ -338,11 +340,8 @@ impl<const N: usize> Kinematics<N> {
         let rbar = rot.apply(&V3::splat(&mp.platform_com));
         let inertia = M3::<Dual<N>>::splat(&mp.platform_inertia);
         let ip = |v: &V3<Dual<N>>| rot.apply(&inertia.apply(&rot.tr_apply(v))); // eq. 67
-        let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
-        let mass = Dual::constant(mp.platform_mass);
-        k.c_top = gravity * mass - xg_dd * mass;
-        k.c_bot =
-            rbar.cross(&gravity) * mass - rbar.cross(&xg_dd) * mass - ip(&alpha) - w.cross(&ip(&w));
+        let mass = mp.platform_mass;
+        (k.c_top, k.c_bot) = platform_terms(mass, &gravity, &rbar, &xdd, &w, &alpha, ip);
         let j1inv = Matrix6::from_fn(|i, j| {
             let e = k.rows.get(i).and_then(|r| r.get(j));
             e.map_or(f64::NAN, |d| d.re)
@@ -363,7 +362,6 @@ impl<const N: usize> Kinematics<N> {
         joints: bool,
         out: &mut DualReactions<N>,
     ) -> Result<()> {
-        let zero = Dual::constant(0.0);
         let z3 = V3::zero();
         let gravity = V3::<Dual<N>>::splat(&m.gravity);
         let (mut sum_fn, mut sum_r_fn, mut sum_m, mut sum_ta) = (z3, z3, z3, z3);
@@ -381,13 +379,7 @@ impl<const N: usize> Kinematics<N> {
                 }
                 None => big_n,
             };
-            // Eqs. 60–61: the U joint carries the axial part of N_i; S-S struts carry none.
-            let mi = if code == JointCode::SS {
-                zero
-            } else {
-                big_n.dot(&n) / ndc
-            };
-            let fn_i = (big_n - c * mi).cross(&n) / l;
+            let (mi, fn_i) = strut_reaction(code, &big_n, (&n, l), (&c, ndc));
             sum_fn = sum_fn + fn_i;
             sum_r_fn = sum_r_fn + r.cross(&fn_i);
             // Eqs. 64, 69: only a U joint at the platform end passes M_i to the platform.
@@ -424,7 +416,7 @@ impl<const N: usize> Kinematics<N> {
             |s, l, y| s.sub_scaled(l, y),
             |s, u| s.div_const(u),
         );
-        let (m1, m2) = (Dual::constant(mp.part1.mass), Dual::constant(mp.part2.mass));
+        let masses = (mp.part1.mass, mp.part2.mass);
         let slots = out
             .f
             .iter_mut()
@@ -432,11 +424,10 @@ impl<const N: usize> Kinematics<N> {
         let struts = self.n.iter().zip(&normal).zip(self.a1.iter().zip(&self.a2));
         let struts = struts.zip(&fa);
         for ((fi, (pi, bi)), (((&n, &fn_i), (&a1, &a2)), &fa_i)) in slots.zip(struts) {
-            // Eqs. 70–72 and 111.
-            *fi = m1 * (a1 - gravity).dot(&n) - fa_i;
+            let (f, p, b) = strut_forces(masses, &gravity, &n, (&a1, &a2), &fn_i, fa_i);
+            *fi = f;
             if joints {
-                *pi = fn_i + n * fa_i;
-                *bi = a1 * m1 + a2 * m2 - *pi - gravity * (m1 + m2);
+                (*pi, *bi) = (p, b);
             }
         }
         if !out.f.iter().all(|d| d.re.is_finite()) {

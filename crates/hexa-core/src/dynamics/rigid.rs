@@ -152,21 +152,79 @@ impl NeTerms {
         let moments = Moments::new(mp, gravity);
         let com = (mp.part1.com_distance, mp.part2.com_distance);
         motion.update_with(m, pose, rates, accels, com, &moments, big_n)?;
-        // Platform (eqs. 63–69).
-        let w = rates.omega;
-        let alpha = accels.alpha;
         let rbar = pose.rot * mp.platform_com;
         let ip = pose.rot * mp.platform_inertia * pose.rot.transpose(); // eq. 67
-        let xdd = accels.qdd.xyz();
-        let xg_dd = xdd + alpha.cross(&rbar) + w.cross(&w.cross(&rbar)); // eq. 65
-        let mass = mp.platform_mass;
-        *c_top = gravity * mass - xg_dd * mass;
-        *c_bot = rbar.cross(gravity) * mass
-            - rbar.cross(&xg_dd) * mass
-            - ip * alpha
-            - w.cross(&(ip * w));
+        let v = |x: &Vector3| V3::from(x);
+        let (top, bot) = platform_terms(
+            mp.platform_mass,
+            &v(gravity),
+            &v(&rbar),
+            &v(&accels.qdd.xyz()),
+            &v(&rates.omega),
+            &v(&accels.alpha),
+            |x| V3::from(&(ip * Vector3::from(*x))),
+        );
+        (*c_top, *c_bot) = (top.into(), bot.into());
         Ok(())
     }
+}
+
+/// The platform's own terms of `C` (eqs. 63–69 without the struts): `(C_top, C_bot)`, the
+/// force `m (g − ẍ_G)` and its moment about the platform point, `r̄ × m (g − ẍ_G) − I_P α −
+/// ω × I_P ω`, with `ẍ_G` from eq. 65 and `ip(v)` the platform's inertia in W times `v`
+/// (eq. 67). Written once over [`Lanes`]: the `f64` solve and its dual derivatives share it.
+#[inline(always)]
+pub(crate) fn platform_terms<T: Lanes>(
+    mass: f64,
+    gravity: &V3<T>,
+    rbar: &V3<T>,
+    xdd: &V3<T>,
+    w: &V3<T>,
+    alpha: &V3<T>,
+    ip: impl Fn(&V3<T>) -> V3<T>,
+) -> (V3<T>, V3<T>) {
+    let xg_dd = *xdd + alpha.cross(rbar) + w.cross(&w.cross(rbar)); // eq. 65
+    let mass = T::splat(mass);
+    let top = *gravity * mass - xg_dd * mass;
+    let bot = rbar.cross(gravity) * mass - rbar.cross(&xg_dd) * mass - ip(alpha) - w.cross(&ip(w));
+    (top, bot)
+}
+
+/// Eqs. 60–61 for one strut with joints `code`: the U joint's moment `m_i` about `c_i` (it
+/// carries the axial part of `N_i`; an S-S strut carries none) and the normal force `F_i^n`
+/// of the platform on the strut, from `N_i` with any friction torques taken off.
+#[inline(always)]
+pub(crate) fn strut_reaction<T: Lanes>(
+    code: JointCode,
+    big_n: &V3<T>,
+    (n, l): (&V3<T>, T),
+    (c, n_dot_c): (&V3<T>, T),
+) -> (T, V3<T>) {
+    let mi = if code == JointCode::SS {
+        T::splat(0.0)
+    } else {
+        big_n.dot(n) / n_dot_c
+    };
+    (mi, (*big_n - *c * mi).cross(n) / l)
+}
+
+/// Eqs. 70–72 and 111 for one strut: `F_i` from the axial force `f_i^a` (eq. 68) and the
+/// reactions at its platform and base joints, from part 1's and part 2's accelerations and
+/// the normal force.
+#[inline(always)]
+pub(crate) fn strut_forces<T: Lanes>(
+    (m1, m2): (f64, f64),
+    gravity: &V3<T>,
+    n: &V3<T>,
+    (a1, a2): (&V3<T>, &V3<T>),
+    normal: &V3<T>,
+    fa: T,
+) -> (T, V3<T>, V3<T>) {
+    let (m1, m2) = (T::splat(m1), T::splat(m2));
+    let f = m1 * (*a1 - *gravity).dot(n) - fa;
+    let platform = *normal + *n * fa;
+    let base = *a1 * m1 + *a2 * m2 - platform - *gravity * (m1 + m2);
+    (f, platform, base)
 }
 
 /// Eqs. 60–72 and 111 with the friction torques `tau_a`, `tau_b` on each strut at its
@@ -187,7 +245,6 @@ pub(crate) fn ne_reactions(
     tau_b: &PerStrut3,
 ) -> Result<Reactions> {
     let motion = &terms.motion;
-    let p1 = &mp.part1;
     let mut f_normal = [Vector3::zeros(); N_STRUTS];
     let mut u_moment = [Vector3::zeros(); N_STRUTS];
     let mut sum_fn = Vector3::zeros();
@@ -210,17 +267,15 @@ pub(crate) fn ne_reactions(
         else {
             continue;
         };
-        let big_n = big_n - ta - tb;
+        let big_n = V3::from(&(big_n - ta - tb));
         let c = frame.c;
-        // Eq. 60: the U joint carries the axial part of N_i; S-S struts carry none.
-        let mi = if code == JointCode::SS {
-            0.0
-        } else {
-            big_n.dot(&n) / frame.n_dot_c
-        };
-        let moment = c * mi;
-        // Eq. 61.
-        let normal = (big_n - c * mi).cross(&n) / l;
+        let (mi, normal) = strut_reaction(
+            code,
+            &big_n,
+            (&V3::from(&n), l),
+            (&V3::from(&c), frame.n_dot_c),
+        );
+        let (moment, normal) = (c * mi, Vector3::from(normal));
         if let (Some(u), Some(f)) = (u_moment.get_mut(i), f_normal.get_mut(i)) {
             (*u, *f) = (moment, normal);
         }
@@ -240,7 +295,8 @@ pub(crate) fn ne_reactions(
     let mut f = Vector6::zeros();
     let mut platform = [Vector3::zeros(); N_STRUTS];
     let mut base = [Vector3::zeros(); N_STRUTS];
-    let p2 = &mp.part2;
+    let masses = (mp.part1.mass, mp.part2.mass);
+    let g = V3::from(gravity);
     let out = f
         .as_mut_slice()
         .iter_mut()
@@ -250,11 +306,9 @@ pub(crate) fn ne_reactions(
     let struts = pose.n.iter().zip(f_axial.as_slice()).zip(&f_normal);
     for (((fi, platform), base), ((&a1, &a2), ((&n, &fa), &fnormal))) in out.zip(parts.zip(struts))
     {
-        // Eqs. 70–72.
-        *fi = p1.mass * (a1 - gravity).dot(&n) - fa;
-        *platform = fnormal + n * fa;
-        // Eq. 111.
-        *base = a1 * p1.mass + a2 * p2.mass - *platform - gravity * (p1.mass + p2.mass);
+        let v = |x: &Vector3| V3::from(x);
+        let (f, p, b) = strut_forces(masses, &g, &v(&n), (&v(&a1), &v(&a2)), &v(&fnormal), fa);
+        (*fi, *platform, *base) = (f, p.into(), b.into());
     }
     // The J1⁻ᵀ pivots were checked when it was factorised, so a non-finite F can only come
     // from overflow in inputs far outside any physical range.
