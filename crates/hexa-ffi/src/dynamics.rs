@@ -5,6 +5,8 @@ use hexa_core::dynamics::{
     forward_dynamics, forward_dynamics_derivatives, inverse_dynamics, inverse_dynamics_derivatives,
 };
 
+use hexa_core::{Machine, Matrix6, Vector6};
+
 use crate::machine::{machine, HexaMachine};
 use crate::{guard, joint_model, read, HexaJointModel, HexaStatus, Out};
 
@@ -110,27 +112,22 @@ pub unsafe extern "C" fn hexa_inverse_dynamics_derivatives(
     d_qdd: *mut f64,
     d_qdd_len: usize,
 ) -> HexaStatus {
-    guard(|| {
-        // SAFETY: the caller's contract (this function's # Safety).
-        let m = unsafe { machine(m) }?;
-        // SAFETY: as above.
-        let q = unsafe { read::<6>("q", q, q_len) }?;
-        // SAFETY: as above.
-        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
-        // SAFETY: as above.
-        let qdd = unsafe { read::<6>("qdd", qdd, qdd_len) }?;
-        let out_q = Out::<36>::new("d_q", d_q, d_q_len)?;
-        let out_qd = Out::<36>::new("d_qd", d_qd, d_qd_len)?;
-        let out_qdd = Out::<36>::new("d_qdd", d_qdd, d_qdd_len)?;
-        let d = inverse_dynamics_derivatives(m, &q, &qd, &qdd)?;
-        // SAFETY: as above.
-        unsafe {
-            out_q.write_rows(&d.d_q);
-            out_qd.write_rows(&d.d_qd);
-            out_qdd.write_rows(&d.d_qdd);
-        }
-        Ok(())
-    })
+    // SAFETY: the caller's contract (this function's # Safety).
+    unsafe {
+        derivatives(
+            m,
+            [("q", q, q_len), ("qd", qd, qd_len), ("qdd", qdd, qdd_len)],
+            [
+                ("d_q", d_q, d_q_len),
+                ("d_qd", d_qd, d_qd_len),
+                ("d_qdd", d_qdd, d_qdd_len),
+            ],
+            |m, [q, qd, qdd]| {
+                let d = inverse_dynamics_derivatives(m, &q, &qd, &qdd)?;
+                Ok([d.d_q, d.d_qd, d.d_qdd])
+            },
+        )
+    }
 }
 
 /// The exact derivatives of frictionless forward dynamics at `(q, qd, f)` (each 6):
@@ -157,24 +154,57 @@ pub unsafe extern "C" fn hexa_forward_dynamics_derivatives(
     d_f: *mut f64,
     d_f_len: usize,
 ) -> HexaStatus {
+    // SAFETY: the caller's contract (this function's # Safety).
+    unsafe {
+        derivatives(
+            m,
+            [("q", q, q_len), ("qd", qd, qd_len), ("f", f, f_len)],
+            [
+                ("d_q", d_q, d_q_len),
+                ("d_qd", d_qd, d_qd_len),
+                ("d_f", d_f, d_f_len),
+            ],
+            |m, [q, qd, force]| {
+                let d = forward_dynamics_derivatives(m, &q, &qd, &force)?;
+                Ok([d.d_q, d.d_qd, d.d_f])
+            },
+        )
+    }
+}
+
+/// One derivatives call: three inputs of 6 doubles and three 6 × 6 outputs (row-major), all
+/// checked before `f` computes.
+///
+/// # Safety
+/// `m` is a live handle; each pointer points to its length in doubles.
+unsafe fn derivatives(
+    m: *const HexaMachine,
+    inputs: [(&str, *const f64, usize); 3],
+    outputs: [(&str, *mut f64, usize); 3],
+    f: impl FnOnce(&Machine, [Vector6; 3]) -> hexa_core::Result<[Matrix6; 3]>,
+) -> HexaStatus {
     guard(|| {
         // SAFETY: the caller's contract (this function's # Safety).
         let m = unsafe { machine(m) }?;
+        let [a, b, c] = inputs;
         // SAFETY: as above.
-        let q = unsafe { read::<6>("q", q, q_len) }?;
-        // SAFETY: as above.
-        let qd = unsafe { read::<6>("qd", qd, qd_len) }?;
-        // SAFETY: as above.
-        let force = unsafe { read::<6>("f", f, f_len) }?;
-        let out_q = Out::<36>::new("d_q", d_q, d_q_len)?;
-        let out_qd = Out::<36>::new("d_qd", d_qd, d_qd_len)?;
-        let out_f = Out::<36>::new("d_f", d_f, d_f_len)?;
-        let d = forward_dynamics_derivatives(m, &q, &qd, &force)?;
-        // SAFETY: as above.
-        unsafe {
-            out_q.write_rows(&d.d_q);
-            out_qd.write_rows(&d.d_qd);
-            out_f.write_rows(&d.d_f);
+        let x = unsafe {
+            [
+                read::<6>(a.0, a.1, a.2)?,
+                read(b.0, b.1, b.2)?,
+                read(c.0, c.1, c.2)?,
+            ]
+        };
+        let [a, b, c] = outputs;
+        let out = [
+            Out::<36>::new(a.0, a.1, a.2)?,
+            Out::new(b.0, b.1, b.2)?,
+            Out::new(c.0, c.1, c.2)?,
+        ];
+        let d = f(m, x)?;
+        for (o, d) in out.into_iter().zip(&d) {
+            // SAFETY: as above.
+            unsafe { o.write_rows(d) };
         }
         Ok(())
     })
