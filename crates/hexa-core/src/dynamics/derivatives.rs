@@ -41,6 +41,7 @@ use crate::dynamics::rigid::{
 use crate::error::{check_finite, check_result_matrix, HexaError, Result};
 use crate::kinematics::inverse::{Pose, MIN_STRUT_LENGTH};
 use crate::kinematics::struts::{motion_of, u_joint_singular, Platform, StrutIn, StrutTerm};
+use crate::math::blocks::Solve6;
 use crate::math::dual::Dual;
 use crate::math::lanes::{Lanes, M3, V3};
 use crate::math::linalg::Factored6;
@@ -258,7 +259,7 @@ impl<const N: usize> Kinematics<N> {
         q: &[Dual<N>; 6],
         qd: &[Dual<N>; 6],
         qdd: &[Dual<N>; 6],
-    ) -> Result<Factored6> {
+    ) -> Result<Solve6> {
         let turning = Turning::new(&m.orientation, q, qd, qdd);
         let (rot, w, alpha) = (&turning.rot, turning.omega, turning.alpha);
         let v3 = |v: &[Dual<N>; 6]| V3 {
@@ -346,7 +347,7 @@ impl<const N: usize> Kinematics<N> {
             let e = k.rows.get(i).and_then(|r| r.get(j));
             e.map_or(f64::NAN, |d| d.re)
         });
-        Factored6::of_transpose(&j1inv, "J1^-T (eq. 68)")
+        Solve6::of_transpose(&j1inv, "J1^-T (eq. 68)")
     }
 
     /// Eqs. 60–72 and 111 with the friction torques `(tau_a, tau_b)` on each strut at its
@@ -357,7 +358,7 @@ impl<const N: usize> Kinematics<N> {
         &self,
         mp: &MassProperties,
         m: &Machine,
-        j1t: &Factored6,
+        j1t: &Solve6,
         torques: Option<(&[V3<Dual<N>>; N_STRUTS], &[V3<Dual<N>>; N_STRUTS])>,
         joints: bool,
         out: &mut DualReactions<N>,
@@ -412,7 +413,7 @@ impl<const N: usize> Kinematics<N> {
         }
         let fa = j1t.solve_by(
             rhs,
-            Dual::constant(f64::NAN),
+            (Dual::constant(0.0), Dual::constant(f64::NAN)),
             |s, l, y| s.sub_scaled(l, y),
             |s, u| s.div_const(u),
         );

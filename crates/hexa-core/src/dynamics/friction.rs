@@ -264,7 +264,7 @@ pub(crate) fn generalized_friction(
         } else {
             n_f.dot(n) / frame.n_dot_c
         };
-        let d_fn = (n_f - frame.c * mi).cross(n) / l;
+        let d_fn = (n_f - frame.c * mi).cross(n) * (1.0 / l);
         top -= d_fn;
         bot -= r.cross(&d_fn) + ta;
         if code == JointCode::SU {

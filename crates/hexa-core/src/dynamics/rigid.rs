@@ -15,6 +15,7 @@ use crate::dynamics::joints::FrictionSolution;
 use crate::error::{check_result, HexaError, Result};
 use crate::kinematics::inverse::{jacobian_inv_dot, Accels, Pose, Rates};
 use crate::kinematics::struts::{u_frames, StrutMotion, StrutOut, StrutTerm, UFrame};
+use crate::math::blocks::Solve6;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::linalg::Factored6;
 use crate::model::machine::{JointCode, Machine, MassProperties};
@@ -205,7 +206,7 @@ pub(crate) fn strut_reaction<T: Lanes>(
     } else {
         big_n.dot(n) / n_dot_c
     };
-    (mi, (*big_n - *c * mi).cross(n) / l)
+    (mi, (*big_n - *c * mi).cross(n) * (T::splat(1.0) / l))
 }
 
 /// Eqs. 70–72 and 111 for one strut: `F_i` from the axial force `f_i^a` (eq. 68) and the
@@ -239,7 +240,7 @@ pub(crate) fn ne_reactions(
     mp: &MassProperties,
     pose: &Pose,
     terms: &NeTerms,
-    j1t: &Factored6,
+    j1t: &Solve6,
     gravity: &Vector3,
     tau_a: &PerStrut3,
     tau_b: &PerStrut3,
@@ -355,7 +356,7 @@ fn newton_euler(
     pose: &Pose,
     rates: &Rates,
     accels: &Accels,
-    j1t: &Factored6,
+    j1t: &Solve6,
     gravity: &Vector3,
 ) -> Result<InverseDynamicsDetails> {
     let mut terms = NeTerms::ZERO;
@@ -364,8 +365,8 @@ fn newton_euler(
     InverseDynamicsDetails::assemble(pose, r, terms.motion, None)
 }
 
-pub(crate) fn factor_j1t(pose: &Pose) -> Result<Factored6> {
-    Factored6::of_transpose(&pose.j1inv, "J1^-T (eq. 68)")
+pub(crate) fn factor_j1t(pose: &Pose) -> Result<Solve6> {
+    Solve6::of_transpose(&pose.j1inv, "J1^-T (eq. 68)")
 }
 
 /// Newton–Euler inverse dynamics with all intermediate quantities (eqs. 53–72, 111); the
@@ -501,7 +502,7 @@ fn projected_forces(
         } else {
             big_n.dot(&n) / frame.n_dot_c
         };
-        let f_normal = (big_n - c * mi).cross(&n) / l;
+        let f_normal = (big_n - c * mi).cross(&n) * (1.0 / l);
         let fi = f_normal + n * (m1 * (a1 - gravity).dot(&n));
         top += fi;
         bot += r.cross(&fi);

@@ -136,7 +136,7 @@ fn frame_of<T: Lanes>(
     if let Some(failed) = s.first_below(U_JOINT_MIN_SIN) {
         return Err(failed);
     }
-    let v = uxn / s;
+    let v = uxn * (T::splat(1.0) / s);
     let c = u.cross(&v);
     Ok(Frame {
         u,
@@ -147,31 +147,62 @@ fn frame_of<T: Lanes>(
 }
 
 /// Eqs. 38–40 (`US`), 47 (`SU`), 49 (`SS`): `ω_i` of a strut with frame `f`, direction `n`,
-/// length `l`, platform-point velocity `adot` and extension rate `ldot`, the platform turning
-/// at `omega`.
+/// length `l` (with its [`Reciprocals`]), platform-point velocity `adot` and extension rate
+/// `ldot`, the platform turning at `omega`.
 #[inline(always)]
 fn omega_of<T: Lanes>(
     code: JointCode,
     f: &Frame<T>,
-    (n, l): (&V3<T>, T),
+    (n, r): (&V3<T>, &Reciprocals<T>),
     (adot, ldot): (&V3<T>, T),
     omega: &V3<T>,
 ) -> V3<T> {
     // ȧ_i − l̇_i n_i = l_i ω_i × n_i (eq. 34): the part of ȧ_i normal to the strut.
     let w = *adot - *n * ldot;
     match code {
-        JointCode::SS => n.cross(adot) / l,
+        JointCode::SS => n.cross(adot) * r.l,
         JointCode::US => {
-            let wu = -w.dot(&f.v) / (l * f.n_dot_c);
-            let wv = w.dot(&f.u) / (l * f.n_dot_c);
+            let wu = -w.dot(&f.v) * r.l_n_dot_c;
+            let wv = w.dot(&f.u) * r.l_n_dot_c;
             f.u * wu + f.v * wv
         }
         JointCode::SU => {
             // Eq. 39 gains the platform's spin about c_i (docs/model.md, corrections).
             let wc = omega.dot(&f.c);
-            let wu = (-w.dot(&f.v) / l + n.dot(&f.u) * wc) / f.n_dot_c;
-            let wv = w.dot(&f.u) / (l * f.n_dot_c);
+            let wu = -w.dot(&f.v) * r.l_n_dot_c + n.dot(&f.u) * wc * r.n_dot_c;
+            let wv = w.dot(&f.u) * r.l_n_dot_c;
             f.u * wu + f.v * wv + f.c * wc
+        }
+    }
+}
+
+/// `1 / l_i`, `1 / (n_i · c_i)` and `1 / (l_i n_i · c_i)` of a strut (the last two 0 for
+/// `SS`): eqs. 38–50 divide by them several times each, and a division costs as much as
+/// five products.
+#[derive(Debug, Clone, Copy)]
+struct Reciprocals<T> {
+    l: T,
+    n_dot_c: T,
+    l_n_dot_c: T,
+}
+
+impl<T: Lanes> Reciprocals<T> {
+    #[inline(always)]
+    fn of(code: JointCode, l: T, f: &Frame<T>) -> Self {
+        let (one, zero) = (T::splat(1.0), T::splat(0.0));
+        let l = one / l;
+        if code == JointCode::SS {
+            return Reciprocals {
+                l,
+                n_dot_c: zero,
+                l_n_dot_c: zero,
+            };
+        }
+        let n_dot_c = one / f.n_dot_c;
+        Reciprocals {
+            l,
+            n_dot_c,
+            l_n_dot_c: l * n_dot_c,
         }
     }
 }
@@ -193,7 +224,15 @@ pub fn angular_velocities(
     let omega = V3::from(&rates.omega);
     for (out, (((&code, f), (n, &l)), (adot, &ldot))) in out.iter_mut().zip(geometry.zip(motion)) {
         let f = Frame::from(f);
-        *out = omega_of(code, &f, (&V3::from(n), l), (&V3::from(adot), ldot), &omega).into();
+        let r = Reciprocals::of(code, l, &f);
+        *out = omega_of(
+            code,
+            &f,
+            (&V3::from(n), &r),
+            (&V3::from(adot), ldot),
+            &omega,
+        )
+        .into();
     }
     out
 }
@@ -493,14 +532,15 @@ pub(crate) fn motion_of<T: Lanes>(
 ) -> core::result::Result<StrutOut<T>, (usize, f64)> {
     let f = frame_of(code, &s.axis, &s.n, &p.rot)?;
     let (n, l, add, ld, ldd) = (s.n, s.l, s.addot, s.ldot, s.lddot);
-    let wi = omega_of(code, &f, (&n, l), (&s.adot, ld), &p.omega);
+    let inv = Reciprocals::of(code, l, &f);
+    let wi = omega_of(code, &f, (&n, &inv), (&s.adot, ld), &p.omega);
     let (w, alpha_p) = (p.omega, p.alpha);
     let two = T::splat(2.0);
     let wxn = wi.cross(&n);
     let wwn = wi.cross(&wxn);
     let alpha = match code {
         // Eq. 50 (printed `2 l_i ω_i`; it is `2 l̇_i ω_i`).
-        JointCode::SS => (n.cross(&add) - wi * (two * ld)) / l,
+        JointCode::SS => (n.cross(&add) - wi * (two * ld)) * inv.l,
         JointCode::US | JointCode::SU => {
             // K: the part of α_i not along u_i, v_i (eq. 43 for US, eq. 48 for SU).
             let wu = wi.dot(&f.u);
@@ -514,8 +554,8 @@ pub(crate) fn motion_of<T: Lanes>(
             };
             // Eq. 46, less l_i K × n_i for SU (docs/model.md, corrections).
             let ap = add - k.cross(&n) * l - n * ldd - wxn * (two * ld) - wwn * l;
-            let au = -ap.dot(&f.v) / (l * f.n_dot_c);
-            let av = ap.dot(&f.u) / (l * f.n_dot_c);
+            let au = -ap.dot(&f.v) * inv.l_n_dot_c;
+            let av = ap.dot(&f.u) * inv.l_n_dot_c;
             f.u * au + f.v * av + k
         }
     };

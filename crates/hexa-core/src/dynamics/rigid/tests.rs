@@ -410,3 +410,71 @@ proptest! {
         }
     }
 }
+
+/// Eq. 68 is solved by 3×3 blocks (`math::blocks`) on every machine of the tests and on the
+/// desk example, over poses spread through the workspace (the LU is only the fallback), and
+/// the forces agree with the pivoted LU's solve to rounding.
+#[test]
+fn eq_68_runs_by_blocks_over_the_workspace() {
+    use crate::math::blocks::{Blocks6, Solve6};
+    let mut all = machines();
+    all.push(crate::io::examples::example("desk").unwrap());
+    let (qd, qdd) = (
+        Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
+        Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2),
+    );
+    for m in &all {
+        let centre = *m.home();
+        let mut poses = 0;
+        for k in 0..64 {
+            // A deterministic spread: every axis at -1, 0 or 1 of its range, in turn.
+            let s = |j: u32| f64::from((k / 3u32.pow(j % 4)) % 3) - 1.0;
+            let q = centre
+                + Vector6::new(
+                    0.02 * s(0),
+                    0.02 * s(1),
+                    0.02 * s(2),
+                    0.1 * s(3),
+                    0.08 * s(0),
+                    0.1 * s(1),
+                );
+            let Ok(pose) = Pose::new(m, &q) else { continue };
+            if m.check_stroke(&pose.l).is_err() {
+                continue;
+            }
+            poses += 1;
+            let blocks = Blocks6::of_transpose(&pose.j1inv);
+            assert!(
+                blocks.is_some(),
+                "{}: refused at {q}",
+                m.joints()[0].as_str()
+            );
+            let f = inverse_dynamics(m, &q, &qd, &qdd, Frictionless).unwrap();
+            // The same solve by the LU.
+            let mp = m.mass_properties().unwrap();
+            let rates = Rates::new(&pose, &qd).unwrap();
+            let accels = Accels::new(&pose, &rates, &qdd).unwrap();
+            let mut terms = NeTerms::ZERO;
+            terms
+                .update(m, mp, &pose, &rates, &accels, &m.gravity)
+                .unwrap();
+            let lu = Solve6::Lu(Factored6::of_transpose(&pose.j1inv, "J1").unwrap());
+            let r = ne_reactions(
+                m,
+                mp,
+                &pose,
+                &terms,
+                &lu,
+                &m.gravity,
+                &NO_TORQUES,
+                &NO_TORQUES,
+            );
+            let want = r.unwrap().f;
+            assert!(
+                (f - want).amax() <= 1e-12 * want.amax(),
+                "{f} against {want}"
+            );
+        }
+        assert!(poses >= 40, "{poses} poses in the stroke");
+    }
+}
