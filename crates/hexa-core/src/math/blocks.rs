@@ -7,7 +7,7 @@
 //! steps waits on the one before (the pivot's search, the row swap, the division). Written
 //! as 3×3 blocks, `aᵀ = [[A, B], [C, D]]`, the solve is `A⁻¹` and `S⁻¹ = (D − C A⁻¹ B)⁻¹`
 //! in closed form (cross products over a determinant) and four 3×3 products, with short
-//! dependency chains: 80–100 ns with the checks below. Where the blocks are refused the call
+//! dependency chains: about 100 ns with the checks below. Where the blocks are refused the call
 //! tries them and then runs the LU, about 90 ns more than the LU alone.
 //!
 //! The unknowns are taken in the order 0, 2, 4, 1, 3, 5: on a hexapod whose struts are
@@ -23,14 +23,13 @@
 //!   the LU), and the rounding error of the solve grows at most as much. At 74
 //!   (struts 0, 1, 2 of a machine in the tests) the forces' rounding noise was 1e-14 of
 //!   `|F|`, enough to spoil central differences of them at 1e-8; at the default machine's
-//!   10.5 it is the LU's (the tests compare the two);
+//!   10.5 it is 1e-15 (the tests compare the solve with the LU's);
 //! - the whole is well conditioned, `‖aᵀ‖ ‖(aᵀ)⁻¹‖ ≤` [`CONDITION_MAX`], with `‖(aᵀ)⁻¹‖`
 //!   bounded from the blocks: `(aᵀ)⁻¹ = [[A⁻¹ + P S⁻¹ Q, −P S⁻¹], [−S⁻¹ Q, S⁻¹]]`,
 //!   `P = A⁻¹ B`, `Q = C A⁻¹`. The LU of such a matrix has a pivot ratio of at least
 //!   `1 / (192 κ)` (`|U_kk| ≥ 1 / (6 ‖(aᵀ)⁻¹‖)` as `|L_ij| ≤ 1`, and
-//!   `|U_ij| ≤ 2⁵ max |a_ij|`),
-//!   over 5e-11, so where the blocks are accepted the LU would never have refused: the
-//!   singular set and its error are the LU's, unchanged.
+//!   `|U_ij| ≤ 2⁵ max |a_ij|`), over 5e-11, so where the blocks are accepted the LU would
+//!   never have refused: the singular set and its error are the LU's, unchanged.
 // On the per-call paths (what a servo loop calls every cycle) nothing may panic.
 #![cfg_attr(
     not(test),
