@@ -5,6 +5,8 @@ see."""
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -63,7 +65,7 @@ def test_the_batch_jacobian_is_the_single_ones(ss: hexapod.Machine) -> None:
         ss.ik_parameter_jacobian([0.0, np.nan, 0.0, 0.0, -1.5, 0.0])
 
 
-@pytest.mark.parametrize("joints", ["SS", "SU"])
+@pytest.mark.parametrize("joints", ["SS", "US", "SU"])
 def test_noise_free_measurements_recover_the_truth(joints: str) -> None:
     nominal = hexapod.Machine.ingersoll(joints)
     truth = perturbed_truth(nominal, 1)
@@ -191,7 +193,20 @@ def re_offsets(text: str) -> np.ndarray:
 @pytest.mark.parametrize(
     ("body", "match"),
     [
-        ("X,Y,Z,a1,a2,a3,l1,l2,l3,l4,l5,l6\n" + "0,0.3,0,0,-1.5,0,3,3,3,3,3,oops\n" * 8, "line 2"),
+        (
+            "X,Y,Z,a1,a2,a3,l1,l2,l3,l4,l5,l6\n" + "0,0.3,0,0,-1.5,0,3,3,3,3,3,oops\n" * 8,
+            "line 2: column l6 is not a number ('oops')",
+        ),
+        (
+            "l1,l2,l3,l4,l5,l6,X,Y,Z,a1,a2,a3\n"
+            + "3,3,3,3,3,3,0,0.3,0,0,-1.5,0\n" * 4
+            + "3,3,3,3,3,3,0,,0,0,-1.5,0\n",
+            "line 6: column Y is empty",
+        ),
+        (
+            "X,Y,Z,a1,a2,a3,l1,l2,l3,l4,l5,l6\n" + "0,0.3,0,0,-1.5,0,3,3,inf,3,3,3\n" * 8,
+            "line 2: column l3 is not finite",
+        ),
         ("X,Y,Z,a1,a2,a3,l1,l2,l3,l4,l5\n" + "0,0.3,0,0,-1.5,0,3,3,3,3,3\n" * 8, "l6"),
         (
             "X,Y,Z,a1,a2,a3,l1,l2,l3,l4,l5,l6\n" + "0,0.3,0,0,-1.5,0,3,3,3,3,3,3\n" * 3,
@@ -288,3 +303,21 @@ def test_bad_fit_options(ss: hexapod.Machine, kwargs: dict, match: str) -> None:
     q = spread_poses(ss, 10, seed=1)
     with pytest.raises(ValueError, match=match):
         cal.calibrate(ss, q, np.asarray(ss.ik(q)), **kwargs)
+
+
+def test_the_calibration_study_from_the_command_line(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from cli_helpers import run_cli
+    from hexapod.studies import calibration as study
+
+    out = tmp_path / "study"
+    code, text, err = run_cli(
+        ["study", "calibration", "--poses", "20", "--seed", "3", "--out", str(out)], capsys
+    )
+    assert code == 0, err
+    rows = (out / "calibration.csv").read_text().splitlines()
+    assert rows[0].split(",") == study.csv_columns() and len(rows) == 43
+    assert "pose error over 500 workspace poses" in text
+    if importlib.util.find_spec("matplotlib") is not None:
+        assert (out / "calibration.png").stat().st_size > 0
+    code, _, err = run_cli(["study", "calibration", "--poses", "6", "--out", str(out)], capsys)
+    assert code == 2 and "--poses" in err, err

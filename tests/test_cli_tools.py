@@ -142,7 +142,7 @@ def test_errors_and_exit_statuses(
 def test_bad_input_files_name_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     cases = {
         "short.csv": ("0,0.3,0,0,-1.57,0\n0,0.3,0\n", "line 2: expected 6 numbers, got 3"),
-        "text.csv": ("0,0.3,0,0,-1.57,0\n0,x,0,0,0,0\n", "line 2: not a number"),
+        "text.csv": ("0,0.3,0,0,-1.57,0\n0,x,0,0,0,0\n", "line 2: column Y is not a number ('x')"),
         "inf.csv": ("0,0.3,0,0,-1.57,inf\n", "line 1: column a3 is not finite"),
         "bad.json": ("[1, 2", "not valid JSON"),
         "key.json": ('{"l": [1, 2, 3, 4, 5, 6]}', "with the key 'q'"),
@@ -428,7 +428,7 @@ def test_review_cases_of_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture
     cells = tmp_path / "cells.csv"
     cells.write_text("0,,0.3,0,0,-1.5707963,0\n")
     code, _, err = run_cli(["ik", "--input", str(cells)], capsys)
-    assert code == 2 and "line 1: an empty cell" in err, err
+    assert code == 2 and "line 1: column Y is empty" in err, err
     # Messages count rows and struts from 1.
     bad = tmp_path / "bad.csv"
     bad.write_text("0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,-1.5707963,0\n0,0.3,0,0,nan,0\n")

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -280,6 +281,36 @@ def test_the_cluster_gives_the_local_result_bit_for_bit(client, ss: hexapod.Mach
         sweep.designs(ranges, samples=4, seed=1, client=client).rows
         == sweep.designs(ranges, samples=4, seed=1, threads=1).rows
     )
+
+
+class FailsOnceAcrossProcesses:
+    """Fails the first call with `x > 0.5` in any worker process (a marker file records that
+    it has failed), then succeeds: only the scheduler's retry of that task completes the
+    sweep."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __call__(self, params: Mapping[str, float]) -> dict[str, float]:
+        if params["x"] > 0.5:
+            try:
+                with open(self.marker, "x"):
+                    pass
+            except FileExistsError:
+                return {"score": params["x"]}
+            raise RuntimeError("lost once")
+        return {"score": params["x"]}
+
+
+def test_a_chunk_failing_once_on_the_cluster_is_retried(client, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    ranges = {"x": (0.0, 1.0)}
+    marker = tmp_path / "failed-once"
+    got = sweep.designs(
+        ranges, FailsOnceAcrossProcesses(marker), samples=6, seed=4, chunk_size=2, client=client
+    )
+    assert marker.exists()  # it did fail once
+    want = sweep.designs(ranges, FailsOnceAcrossProcesses(marker), samples=6, seed=4, threads=1)
+    assert got.rows == want.rows and sorted(r["index"] for r in got.rows) == list(range(6))
 
 
 def test_a_chunk_failing_on_the_cluster_is_reported(client) -> None:  # type: ignore[no-untyped-def]

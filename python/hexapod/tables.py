@@ -210,6 +210,7 @@ def _parse_csv(
     rows: list[list[float]] = []
     numbers: list[int] = []
     pick: list[int] | None = None
+    header: list[str] | None = None
     header_seen = False
     for k, line in enumerate(csv.reader(io.StringIO(text))):
         cells = [c.strip() for c in line]
@@ -231,10 +232,15 @@ def _parse_csv(
                         "semicolons; the file must be comma-separated (CSV)"
                     ) from None
                 pick = match_header(cells, where, columns, kinds)
+                header = cells
                 continue
-            if "" in cells:
-                raise TableError(f"{where}: line {k + 1}: an empty cell") from None
-            raise TableError(f"{where}: line {k + 1}: not a number in {line}") from None
+            j, cell = next((j, c) for j, c in enumerate(cells) if not _is_number(c))
+            column = _column_name(j, header, pick, columns)
+            if cell == "":
+                raise TableError(f"{where}: line {k + 1}: column {column} is empty") from None
+            raise TableError(
+                f"{where}: line {k + 1}: column {column} is not a number ({cell!r})"
+            ) from None
         if pick is not None:
             if len(values) <= max(pick):
                 raise TableError(
@@ -250,6 +256,26 @@ def _parse_csv(
         numbers.append(k + 1)
     table = np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
     return table, numbers
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def _column_name(j: int, header: list[str] | None, pick: list[int] | None, columns: Columns) -> str:
+    """Cell `j` of a row, named as the column it is read as (with a header, the one whose
+    header cell is above it; without, by position), else by the header cell above it, or by
+    its place from 1."""
+    names = list(columns)
+    if header is None or pick is None:
+        return names[j] if j < len(names) else f"{j + 1}"
+    if j in pick:
+        return names[pick.index(j)]
+    return repr(header[j]) if j < len(header) and header[j] else f"{j + 1} (no header cell)"
 
 
 def _spaced_numbers(cell: str) -> bool:
