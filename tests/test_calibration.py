@@ -5,8 +5,6 @@ see."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -308,6 +306,7 @@ def test_bad_fit_options(ss: hexapod.Machine, kwargs: dict, match: str) -> None:
 def test_the_calibration_study_from_the_command_line(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     from cli_helpers import run_cli
     from hexapod.studies import calibration as study
+    from hexapod.studies import plotting_available
 
     out = tmp_path / "study"
     code, text, err = run_cli(
@@ -315,9 +314,9 @@ def test_the_calibration_study_from_the_command_line(tmp_path, capsys) -> None: 
     )
     assert code == 0, err
     rows = (out / "calibration.csv").read_text().splitlines()
-    assert rows[0].split(",") == study.csv_columns() and len(rows) == 43
+    assert rows[0].split(",") == study.csv_columns() and len(rows) == 1 + 42  # the parameters
     assert "pose error over 500 workspace poses" in text
-    if importlib.util.find_spec("matplotlib") is not None:
-        assert (out / "calibration.png").stat().st_size > 0
+    if plotting_available():
+        assert (out / "calibration.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     code, _, err = run_cli(["study", "calibration", "--poses", "6", "--out", str(out)], capsys)
     assert code == 2 and "--poses" in err, err

@@ -57,3 +57,43 @@ def test_progress_after_each_block(monkeypatch: pytest.MonkeyPatch) -> None:
     tables.write_csv(out, tables.LENGTHS, np.ones((10, 6)), progress=told.append)
     assert told == [0.4, 0.8, 1.0]
     assert out.getvalue().count("\n") == 11
+
+
+ROW = "0,0.3,0,0,-1.5,0"
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        f",X,Y,Z,a1,a2,a3\n0,{ROW}\n1,{ROW}\n",  # pandas' index column
+        f"X,Y,Z,a1,a2,a3,\n{ROW},\n{ROW},\n",  # a trailing comma
+        f"X,Y,Z,a1,a2,a3,note\n{ROW},hello\n{ROW},\n",  # a column of notes
+        "a3,a2,a1,Z,Y,X\n0,-1.5,0,0,0.3,0\n",  # any order
+    ],
+)
+def test_a_header_reads_its_columns_and_ignores_the_others(text: str) -> None:
+    rows = tables.read_table(text, "m.csv", tables.pose_columns())
+    assert rows.shape[1] == 6 and np.all(rows[:, 1] == 0.3) and np.all(rows[:, 4] == -1.5)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            f"X,Y,Z,a1,a2,a3\n{ROW}\n0,0.3,0,oops,-1.5,0\n",
+            "line 3: column a1 is not a number ('oops')",
+        ),
+        ("X,Y,Z,a1,a2,a3\n0,,0,0,-1.5,0\n", "line 2: column Y is empty"),
+        ("x,y,z,phi,theta,psi\n0,0.3,0,0,,0\n", "line 2: column a2 ('theta') is empty"),
+        ("0,,0.3,0,0,-1.5\n", "line 1: column Y is empty"),  # read by position
+        (f"{ROW},\n", "line 1: column 7 is empty"),  # past the table, without a header
+        (f"{ROW}\nX,Y,Z,a1,a2,a3\n", "line 2: column X is not a number ('X')"),
+        ("X,Y,Z,a1,a2,a3\n0,0.3,0\n", "line 2: 3 cells, fewer than the header's columns"),
+        ("X,Y,Z,a1,a2,a3\n0 0.3 0 0 -1.5 0\n", "line 2: numbers separated by spaces"),
+        ("X,Y,Z,a1,a2,a3\n0,0.3,0,0,nan,0\n", "line 2: column a2 is not finite"),
+    ],
+)
+def test_a_bad_cell_is_named_by_line_and_column(text: str, message: str) -> None:
+    with pytest.raises(tables.TableError) as e:
+        tables.read_table(text, "m.csv", tables.pose_columns())
+    assert str(e.value).startswith(f"m.csv: {message}"), str(e.value)

@@ -207,52 +207,53 @@ def _parse_csv(
 ) -> tuple[Array, list[int]]:
     """The rows, and the line (from 1) each is on."""
     width = len(columns)
+    names = list(columns)
     rows: list[list[float]] = []
     numbers: list[int] = []
     pick: list[int] | None = None
-    header: list[str] | None = None
-    header_seen = False
+    header: list[str] = []
     for k, line in enumerate(csv.reader(io.StringIO(text))):
         cells = [c.strip() for c in line]
         if not any(cells) or cells[0].startswith("#"):
             continue
-        try:
-            values = [float(c) for c in cells]
-        except ValueError:
-            if any(_spaced_numbers(c) for c in cells):
-                raise TableError(
-                    f"{where}: line {k + 1}: numbers separated by spaces, tabs or "
-                    "semicolons; the file must be comma-separated (CSV)"
-                ) from None
-            if not rows and not header_seen and "" not in cells:
-                header_seen = True
-                if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
-                    raise TableError(
-                        f"{where}: line {k + 1}: a header separated by spaces, tabs or "
-                        "semicolons; the file must be comma-separated (CSV)"
-                    ) from None
-                pick = match_header(cells, where, columns, kinds)
-                header = cells
-                continue
-            j, cell = next((j, c) for j, c in enumerate(cells) if not _is_number(c))
-            column = _column_name(j, header, pick, columns)
-            if cell == "":
-                raise TableError(f"{where}: line {k + 1}: column {column} is empty") from None
+        at = f"{where}: line {k + 1}"
+        # With a header only its columns are read: others (an index, notes, a trailing
+        # comma's empty cell) are ignored.
+        wanted = cells if pick is None else [cells[i] for i in pick if i < len(cells)]
+        bad = [c for c, cell in enumerate(wanted) if not _is_number(cell)]
+        if (bad or len(wanted) < width) and any(_spaced_numbers(c) for c in cells):
             raise TableError(
-                f"{where}: line {k + 1}: column {column} is not a number ({cell!r})"
-            ) from None
-        if pick is not None:
-            if len(values) <= max(pick):
-                raise TableError(
-                    f"{where}: line {k + 1}: {len(values)} numbers, fewer than the header's columns"
-                )
-            values = [values[i] for i in pick]
-        if len(values) != width:
-            raise TableError(
-                f"{where}: line {k + 1}: expected {width} numbers, got {len(values)}"
-                + ("" if header_seen else " (a file without a header is read by position)")
+                f"{at}: numbers separated by spaces, tabs or semicolons; the file must be "
+                "comma-separated (CSV)"
             )
-        rows.append(values)
+        if pick is not None and len(wanted) < width:
+            raise TableError(f"{at}: {len(cells)} cells, fewer than the header's columns")
+        if bad and pick is None and not rows and any(c and not _is_number(c) for c in cells):
+            if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
+                raise TableError(
+                    f"{at}: a header separated by spaces, tabs or semicolons; the file must be "
+                    "comma-separated (CSV)"
+                )
+            pick = match_header(cells, where, columns, kinds)
+            header = cells
+            continue
+        if bad:
+            c = bad[0]
+            if pick is None:
+                column = names[c] if c < width else str(c + 1)
+            else:
+                above = header[pick[c]]
+                column = (
+                    names[c] if above.lower() == names[c].lower() else f"{names[c]} ({above!r})"
+                )
+            what = "is empty" if wanted[c] == "" else f"is not a number ({wanted[c]!r})"
+            raise TableError(f"{at}: column {column} {what}")
+        if len(wanted) != width:
+            raise TableError(
+                f"{at}: expected {width} numbers, got {len(wanted)}"
+                + ("" if pick is not None else " (a file without a header is read by position)")
+            )
+        rows.append([float(c) for c in wanted])
         numbers.append(k + 1)
     table = np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
     return table, numbers
@@ -264,18 +265,6 @@ def _is_number(cell: str) -> bool:
     except ValueError:
         return False
     return True
-
-
-def _column_name(j: int, header: list[str] | None, pick: list[int] | None, columns: Columns) -> str:
-    """Cell `j` of a row, named as the column it is read as (with a header, the one whose
-    header cell is above it; without, by position), else by the header cell above it, or by
-    its place from 1."""
-    names = list(columns)
-    if header is None or pick is None:
-        return names[j] if j < len(names) else f"{j + 1}"
-    if j in pick:
-        return names[pick.index(j)]
-    return repr(header[j]) if j < len(header) and header[j] else f"{j + 1} (no header cell)"
 
 
 def _spaced_numbers(cell: str) -> bool:
