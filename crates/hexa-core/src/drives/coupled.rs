@@ -29,7 +29,7 @@ use crate::error::{check_finite, check_result, Result};
 use crate::kinematics::inverse::{Accels, Pose, Rates};
 use crate::math::types::Vector6;
 use crate::model::machine::Machine;
-use nalgebra::SVector;
+use nalgebra::{Cholesky, SVector, U6};
 
 /// The simulation state `x = (q, q̇, i)`: m and rad, m/s and rad/s, A.
 pub type State = SVector<f64, 18>;
@@ -100,6 +100,18 @@ pub fn coupled(
     joints: JointModel,
     method: &'static str,
 ) -> Result<CoupledState> {
+    Ok(coupled_at(m, x, v, joints, method)?.0)
+}
+
+/// [`coupled`] with the pose and the Cholesky factor of the coupled mass matrix it built, for
+/// the linearisation, which needs both again.
+pub(crate) fn coupled_at(
+    m: &Machine,
+    x: &State,
+    v: &Vector6,
+    joints: JointModel,
+    method: &'static str,
+) -> Result<(CoupledState, Pose, Cholesky<f64, U6>)> {
     let mp = m.require_mass(method)?;
     let friction = match joints {
         JointModel::Frictionless => None,
@@ -144,7 +156,7 @@ pub fn coupled(
     let di = drive.current_rate(&i, &ldot, &v);
     let xdot = join(&qd, &qdd, &di);
     let xdot = crate::error::check_result("state derivative", xdot)?;
-    Ok(CoupledState {
+    let state = CoupledState {
         xdot,
         ldot,
         lddot,
@@ -153,5 +165,6 @@ pub fn coupled(
         friction,
         voltage: v,
         limited,
-    })
+    };
+    Ok((state, pose, chol))
 }

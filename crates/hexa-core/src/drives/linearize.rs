@@ -37,12 +37,11 @@ use nalgebra::SMatrix;
 
 use crate::drives::actuator::Drive;
 use crate::drives::amplifier::{Amplifier, CURRENT_LIMIT, VOLTAGE_LIMIT};
-use crate::drives::coupled::{coupled, split, State};
+use crate::drives::coupled::{coupled_at, split, State};
 use crate::dynamics::derivatives::{block, friction_tangent, tangent_at};
 use crate::dynamics::joints::JointModel;
-use crate::dynamics::rigid::{factor_mass, mass_matrix_at};
 use crate::error::{check_result_matrix, Result};
-use crate::kinematics::inverse::Pose;
+use crate::math::linalg::Factored6;
 use crate::math::types::{Matrix6, Vector6};
 use crate::model::machine::Machine;
 
@@ -75,37 +74,37 @@ pub(crate) fn linearize_for(
 ) -> Result<Linearization> {
     let mp = m.require_mass(method)?;
     let drive = Drive::new(m.require_actuator(method)?);
-    let c = coupled(m, x, v, joints, method)?;
+    // The pose and the factor of M_c (eq. 90) the state derivative built serve again here.
+    let (c, pose, chol) = coupled_at(m, x, v, joints, method)?;
     let (q, qd, _) = split(x);
     let qdd = c.xdot.fixed_rows::<6>(6).into_owned();
-    let pose = Pose::new(m, &q)?;
     let jinv = *pose.jacobian_inv();
     let ratio = drive.m_a / drive.k_a;
     let jt = jinv.transpose();
     let g = |df: &Matrix6, dl: &Matrix6, dld: &Matrix6| {
         jt * (df + (dld * drive.m_a + dl * drive.v_a) / drive.k_a)
     };
-    // J⁻ᵀ ∂G/∂(q, q̇), ∂l̇/∂q, and J⁻ᵀ ∂G/∂q̈ (= M_c without friction).
-    let (d_q, d_qd, ldot_q, mc) = match joints {
+    // J⁻ᵀ ∂G/∂(q, q̇), ∂l̇/∂q, and how to solve with J⁻ᵀ ∂G/∂q̈ (= M_c without friction).
+    let (d_q, d_qd, ldot_q, solve) = match joints {
         JointModel::Frictionless => {
             let t = tangent_at(m, mp, &q, &qd, &qdd)?;
             let (ldot, lddot) = (&t.ldot, &t.lddot);
             let d_q = g(&block(&t.f, 0), &block(ldot, 0), &block(lddot, 0));
             let d_qd = g(&block(&t.f, 6), &block(ldot, 6), &block(lddot, 6));
-            let mass = mass_matrix_at(m, mp, &pose)?;
-            (d_q, d_qd, block(ldot, 0), mass + jinv.tr_mul(&jinv) * ratio)
+            (d_q, d_qd, block(ldot, 0), Solver::Cholesky(chol))
         }
         JointModel::Coulomb => {
             let fr = m.require_friction(method)?;
             let d = friction_tangent(m, mp, fr, &q, &qd, &qdd)?;
             let d_q = g(&d.d_q, &d.ldot_q, &d.lddot_q);
             let d_qd = g(&d.d_qd, &d.ldot_qd, &d.lddot_qd);
-            // Friction's part of ∂G/∂q̈ is not symmetric: solved by LU below.
-            (d_q, d_qd, d.ldot_q, jt * (d.d_qdd + jinv * ratio))
+            // Friction's part of ∂G/∂q̈ is not symmetric: solved by LU.
+            let mc = jt * (d.d_qdd + jinv * ratio);
+            let what = "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)";
+            (d_q, d_qd, d.ldot_q, Solver::Lu(Factored6::new(&mc, what)?))
         }
     };
     // q̈'s rows: M_c⁻¹ J⁻ᵀ (K_t/K_a) for i, −M_c⁻¹ J⁻ᵀ ∂G/∂(q, q̇).
-    let solve = Solver::new(&pose, &mc, joints)?;
     let rows_q = -solve.matrix(&d_q);
     let rows_qd = -solve.matrix(&d_qd);
     let rows_i = solve.matrix(&(jt * (drive.k_t / drive.k_a)));
@@ -160,18 +159,10 @@ pub(crate) fn linearize_for(
 /// `M_c⁻¹ X`: by Cholesky without friction (`M_c` symmetric positive definite), by LU with it.
 enum Solver {
     Cholesky(nalgebra::Cholesky<f64, nalgebra::U6>),
-    Lu(crate::math::linalg::Factored6),
+    Lu(Factored6),
 }
 
 impl Solver {
-    fn new(pose: &Pose, mc: &Matrix6, joints: JointModel) -> Result<Self> {
-        let what = "coupled mass matrix M + (M_a/K_a) J^-T J^-1 (eq. 90)";
-        Ok(match joints {
-            JointModel::Frictionless => Solver::Cholesky(factor_mass(pose, what, mc)?),
-            JointModel::Coulomb => Solver::Lu(crate::math::linalg::Factored6::new(mc, what)?),
-        })
-    }
-
     fn matrix(&self, x: &Matrix6) -> Matrix6 {
         match self {
             Solver::Cholesky(c) => c.solve(x),

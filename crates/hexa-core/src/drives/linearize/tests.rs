@@ -2,7 +2,7 @@
 //! without and with joint friction and with the amplifier's limits acting.
 
 use super::*;
-use crate::drives::coupled::{join, state_derivative};
+use crate::drives::coupled::{coupled, join, state_derivative};
 use crate::dynamics::rigid::tests::{home, machines};
 use crate::model::machine::JointCode;
 use proptest::prelude::*;
