@@ -31,12 +31,20 @@ fn step(j: usize) -> f64 {
     [1e-3, 1e-2, 1e-1][j / 6]
 }
 
-/// `max |exact − numeric|` over the largest entry of `numeric`, per block of six rows.
+/// `max |exact − numeric|` over the largest entry of `numeric`, per 6 × 6 block (a block of
+/// rows of one kind against a block of columns of one kind: `∂q̈/∂q̇` is held to its own scale,
+/// not to the larger `∂q̈/∂q` beside it). A block whose largest entry is under 1e-6 of its
+/// rows' (`∂q̇/∂q`, zero, and the blocks friction alone fills) is held to 1e-6 of its rows'.
 fn worst<const C: usize>(exact: &SMatrix<f64, 18, C>, numeric: &SMatrix<f64, 18, C>) -> f64 {
     let mut e: f64 = 0.0;
     for r in 0..3 {
-        let (a, b) = (exact.fixed_rows::<6>(6 * r), numeric.fixed_rows::<6>(6 * r));
-        e = e.max((a - b).amax() / b.amax().max(1e-9));
+        let rows = numeric.fixed_rows::<6>(6 * r).amax();
+        for c in 0..C / 6 {
+            let a = exact.fixed_view::<6, 6>(6 * r, 6 * c);
+            let b = numeric.fixed_view::<6, 6>(6 * r, 6 * c);
+            let scale = b.amax().max(rows * 1e-6).max(1e-9);
+            e = e.max((a - b).amax() / scale);
+        }
     }
     e
 }
