@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import pickle
+import sys
 
 import numpy as np
 import pytest
@@ -262,6 +263,52 @@ def test_threaded_batch_reports_the_first_failing_row(ss: hexapod.Machine, threa
     q[100, 0] = np.nan  # the first thread's comes first
     with pytest.raises(hexapod.HexapodError, match=r"^row 100: q\[0\] is not finite"):
         ss.ik(q, threads=threads)
+
+
+def test_batches_of_changing_sizes_reuse_no_stale_rows(
+    ss: hexapod.Machine, rng: np.random.Generator
+) -> None:
+    # A batch's input copy is kept for the thread's next call: the rows of every call must be
+    # its own, whatever the sizes before it, and the sources stay untouched.
+    for n in (3000, 10, 5000, 1, 3000, 0, 7):
+        q = near_home(rng, n)
+        qd, qdd = rng.uniform(-1.0, 1.0, q.shape), rng.uniform(-1.0, 1.0, q.shape)
+        before = (q.copy(), qd.copy(), qdd.copy())
+        l = ss.ik(q, threads=2)
+        f = ss.inverse_dynamics(q, qd, qdd)
+        assert l.shape == f.shape == (n, 6)
+        for i in sorted({0, n // 2, n - 1} & set(range(n))):
+            np.testing.assert_array_equal(l[i], ss.ik(q[i]))
+            np.testing.assert_array_equal(f[i], ss.inverse_dynamics(q[i], qd[i], qdd[i]))
+        for a, b in zip((q, qd, qdd), before, strict=True):
+            np.testing.assert_array_equal(a, b)
+    # A list of rows (copied row by row) and a strided view go the same way.
+    q = near_home(rng, 40)
+    np.testing.assert_array_equal(ss.ik(q.tolist()), ss.ik(q))
+    np.testing.assert_array_equal(ss.ik(np.repeat(q, 2, axis=0)[::2]), ss.ik(q))
+
+
+@pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="minor page faults are read from getrusage"
+)
+def test_a_batch_call_in_a_loop_does_not_fault_in_a_fresh_input_copy(
+    ss: hexapod.Machine, rng: np.random.Generator
+) -> None:
+    # Fresh memory is mapped at its first touch, a page fault per 4 KB (about 2 us in a VM,
+    # as much as the ik of 40 poses). The input copy is reused from call to call, so a loop
+    # of batch calls faults in at most the output arrays' pages, not the copies' too.
+    import resource
+
+    q = near_home(rng, 20_000)
+    pages = q.nbytes // 4096
+    for _ in range(3):
+        ss.ik(q)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    calls = 20
+    for _ in range(calls):
+        ss.ik(q)
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+    assert faults < 1.5 * pages * calls, f"{faults / calls:.0f} faults per call, {pages} pages"
 
 
 @pytest.mark.parametrize("threads", [-1, 257, 2**70])

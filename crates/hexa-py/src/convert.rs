@@ -257,7 +257,7 @@ fn exception_text(py: Python<'_>, e: &PyErr) -> String {
 /// another Python thread in the middle of the call.
 enum Arg {
     One([f64; 6]),
-    Many(Vec<f64>),
+    Many(Copied),
 }
 
 impl Arg {
@@ -269,20 +269,88 @@ impl Arg {
     }
 }
 
+/// Most numbers a batch's input copy keeps for the thread's next call (16 MiB: 349 525 rows of six).
+const KEEP_NUMBERS: usize = 2 << 20;
+
+/// Most input copies kept per thread: the most six-vector arguments a call takes.
+const KEEP_COPIES: usize = 3;
+
+thread_local! {
+    /// The input copies of this thread's last batch calls, for its next ones: a fresh copy
+    /// is fresh memory, and first touching it costs a page fault per 4 KB (about 2 µs in a
+    /// VM, as much as the inverse kinematics of 40 poses), at every call of a loop.
+    static SPARE: core::cell::RefCell<Vec<Vec<f64>>> = const { core::cell::RefCell::new(Vec::new()) };
+}
+
+/// A batch argument's copy; its memory goes back to the thread's [`SPARE`] copies when
+/// dropped (if small enough), for the next call.
+pub(crate) struct Copied(Vec<f64>);
+
+impl Copied {
+    /// `s` copied into the smallest spare copy that holds it (the largest when none does).
+    fn of(s: &[f64]) -> Self {
+        let spare = SPARE.with(|p| {
+            let mut p = p.borrow_mut();
+            let fits = (0..p.len())
+                .filter(|&k| p[k].capacity() >= s.len())
+                .min_by_key(|&k| p[k].capacity());
+            let pick = fits.or_else(|| (0..p.len()).max_by_key(|&k| p[k].capacity()));
+            pick.map(|k| p.swap_remove(k))
+        });
+        let mut v = spare.unwrap_or_default();
+        v.clear();
+        v.extend_from_slice(s);
+        Copied(v)
+    }
+}
+
+impl core::ops::Deref for Copied {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+impl core::fmt::Debug for Copied {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "Copied({} numbers)", self.0.len())
+    }
+}
+
+impl Drop for Copied {
+    fn drop(&mut self) {
+        let v = core::mem::take(&mut self.0);
+        if v.capacity() == 0 || v.capacity() > KEEP_NUMBERS {
+            return;
+        }
+        // `try_with`: at thread exit the spare copies may be gone already.
+        let _ = SPARE.try_with(|p| {
+            let mut p = p.borrow_mut();
+            if p.len() < KEEP_COPIES {
+                p.push(v);
+            } else if let Some(small) = p.iter_mut().min_by_key(|x| x.capacity()) {
+                if small.capacity() < v.capacity() {
+                    *small = v;
+                }
+            }
+        });
+    }
+}
+
 /// [`rows`] for six numbers per row, read with one copy from a float64 array in C order.
 fn arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Arg> {
     if let Ok(a) = obj.cast::<PyArray2<f64>>() {
         if a.shape()[1] == 6 && a.is_c_contiguous() {
             if let Ok(ro) = a.try_readonly() {
                 if let Ok(s) = ro.as_slice() {
-                    return Ok(Arg::Many(s.to_vec()));
+                    return Ok(Arg::Many(Copied::of(s)));
                 }
             }
         }
     }
     Ok(match rows::<6>(obj, name)? {
         Rows::One(r) => Arg::One(r),
-        Rows::Many(v) => Arg::Many(v.into_flattened()),
+        Rows::Many(v) => Arg::Many(Copied(v.into_flattened())),
     })
 }
 
@@ -292,7 +360,7 @@ pub(crate) enum Args<const K: usize> {
     /// A single call.
     One([Vector6; K]),
     /// A batch call: `K` arguments of `N` rows each, the rows one after another.
-    Many(Vec<Vec<f64>>),
+    Many(Vec<Copied>),
 }
 
 fn layout_str(n: Option<usize>) -> String {
@@ -306,7 +374,7 @@ fn layout_str(n: Option<usize>) -> String {
 /// with the same number of rows. A mismatch raises `HexapodError` naming the argument.
 pub(crate) fn collect<const K: usize>(args: [(&Bound<'_, PyAny>, &str); K]) -> PyResult<Args<K>> {
     let mut one = [Vector6::zeros(); K];
-    let mut many: Vec<Vec<f64>> = Vec::new();
+    let mut many: Vec<Copied> = Vec::new();
     let mut layout: Option<Option<usize>> = None;
     for (k, (obj, name)) in args.iter().enumerate() {
         let r = arg(obj, name)?;
