@@ -91,9 +91,40 @@ def test_a_header_reads_its_columns_and_ignores_the_others(text: str) -> None:
         ("X,Y,Z,a1,a2,a3\n0,0.3,0\n", "line 2: 3 cells, fewer than the header's columns"),
         ("X,Y,Z,a1,a2,a3\n0 0.3 0 0 -1.5 0\n", "line 2: numbers separated by spaces"),
         ("X,Y,Z,a1,a2,a3\n0,0.3,0,0,nan,0\n", "line 2: column a2 is not finite"),
+        # A column the header does not need is not read, even when it holds spaced numbers.
+        ("X,Y,Z,a1,a2,a3,n\n0,0.3,0,0,-1.5,,1 2\n", "line 2: column a3 is empty"),
+        # Lines, not records: a quoted note over three lines moves the next row to line 5.
+        (
+            'X,Y,Z,a1,a2,a3,note\n0,0.3,0,0,-1.5,0,"a\nb\nc"\n0,0.3,oops,0,-1.5,0,n\n',
+            "line 5: column Z is not a number ('oops')",
+        ),
+        # The header's own line, after a comment as `write_csv` writes it.
+        ("# poses\nX,Y,Z,a1,Q,a3\n", "line 2: the header has no column a2"),
+        ("# poses\nl1,l2,l3,l4,l5,l6\n", "line 2: the header names the columns of strut"),
+        # A first row holding numbers is a row, not a header, whatever else it holds.
+        ("0,,oops,0,-1.5,0\n", "line 1: column Y is empty"),
+        ("0,oops,0,0,-1.5,0\n", "line 1: column Y is not a number ('oops')"),
+        ('X,Y,Z,a1,a2,a3\n"' + "9" * 200_000 + "\n", "line 2: not readable as CSV"),
     ],
 )
 def test_a_bad_cell_is_named_by_line_and_column(text: str, message: str) -> None:
     with pytest.raises(tables.TableError) as e:
         tables.read_table(text, "m.csv", tables.pose_columns())
     assert str(e.value).startswith(f"m.csv: {message}"), str(e.value)
+
+
+def test_a_byte_order_mark_is_not_part_of_the_first_column() -> None:
+    for text in (f"\ufeffX,Y,Z,a1,a2,a3\n{ROW}\n", f"\ufeff{ROW}\n"):
+        rows = tables.read_table(text, "m.csv", tables.pose_columns())
+        assert rows.shape == (1, 6) and rows[0, 4] == -1.5
+    rows = tables.read_table(
+        "\ufeff[[0, 0.3, 0, 0, -1.5, 0]]", "m.json", tables.pose_columns(), as_json=True
+    )
+    assert rows.shape == (1, 6)
+
+
+def test_a_json_header_error_names_its_row_not_a_line() -> None:
+    text = '[{"X": 0, "Y": 0.3, "Z": 0, "a1": 0, "Q": -1.5, "a3": 0}]'
+    with pytest.raises(tables.TableError) as e:
+        tables.read_table(text, "m.json", tables.pose_columns(), as_json=True)
+    assert str(e.value).startswith("m.json: row 1: the header has no column a2"), str(e.value)

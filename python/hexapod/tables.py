@@ -137,6 +137,7 @@ def read_located(
     """`read_table`, with where each row is in the file, for messages: "line 5" of a CSV
     (comments and the header counted), "row 3" of JSON."""
     kinds = KINDS if kinds is None else kinds
+    text = text.removeprefix("\ufeff")  # a byte order mark, as some editors write
     if as_json:
         rows = _parse_json(text, where, columns, json_key)
         lines = [f"row {k + 1}" for k in range(rows.shape[0])]
@@ -156,13 +157,19 @@ def read_located(
 
 
 def match_header(
-    cells: Sequence[str], where: str, columns: Columns, kinds: Mapping[str, Columns] | None = None
+    cells: Sequence[str],
+    where: str,
+    columns: Columns,
+    kinds: Mapping[str, Columns] | None = None,
+    line: int | None = 1,
 ) -> list[int]:
     """The index in `cells` (a header) of each of `columns`, matched by name and alias,
     case-insensitively. Raises `TableError` for a column matched twice, and for a missing
     column, naming it, the columns not recognised and, if the header holds another kind of
-    table (strut lengths where poses are wanted, say), that kind."""
+    table (strut lengths where poses are wanted, say), that kind. `line` is the header's
+    line in the file, for the messages (`None`: not a line of a file)."""
     kinds = KINDS if kinds is None else kinds
+    where = where if line is None else f"{where}: line {line}"
     lowered = [c.strip().lower() for c in cells]
     pick: list[int] = []
     missing: list[str] = []
@@ -184,7 +191,7 @@ def match_header(
     for what, other in kinds.items():
         if list(other) != list(columns) and not _missing(lowered, other):
             raise TableError(
-                f"{where}: line 1: the header names the columns of {what} "
+                f"{where}: the header names the columns of {what} "
                 f"({', '.join(other)}); expected {', '.join(columns)}"
             )
     unknown = [cells[k] for k in range(len(cells)) if k not in used]
@@ -192,7 +199,7 @@ def match_header(
         n + "".join(f" or {a}" for a in aliases if a != n.lower()) for n, aliases in columns.items()
     )
     raise TableError(
-        f"{where}: line 1: the header has no column {missing[0]}"
+        f"{where}: the header has no column {missing[0]}"
         + (f" (not recognised: {', '.join(repr(u) for u in unknown)})" if unknown else "")
         + f"; expected the columns {known}, in any case and order"
     )
@@ -212,29 +219,40 @@ def _parse_csv(
     numbers: list[int] = []
     pick: list[int] | None = None
     header: list[str] = []
-    for k, line in enumerate(csv.reader(io.StringIO(text))):
+    reader = csv.reader(io.StringIO(text))
+    start = 1  # the line the next record starts on: a quoted cell may span lines
+    while True:
+        try:
+            line = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:
+            raise TableError(f"{where}: line {start}: not readable as CSV ({e})") from None
+        k, start = start, reader.line_num + 1
         cells = [c.strip() for c in line]
         if not any(cells) or cells[0].startswith("#"):
             continue
-        at = f"{where}: line {k + 1}"
+        at = f"{where}: line {k}"
         # With a header only its columns are read: others (an index, notes, a trailing
-        # comma's empty cell) are ignored.
+        # comma's empty cell) are ignored, unless the row is too short for them.
         wanted = cells if pick is None else [cells[i] for i in pick if i < len(cells)]
         bad = [c for c, cell in enumerate(wanted) if not _is_number(cell)]
-        if (bad or len(wanted) < width) and any(_spaced_numbers(c) for c in cells):
+        probe = cells if pick is None or len(cells) < len(header) else wanted
+        if (bad or len(wanted) < width) and any(_spaced_numbers(c) for c in probe):
             raise TableError(
                 f"{at}: numbers separated by spaces, tabs or semicolons; the file must be "
                 "comma-separated (CSV)"
             )
         if pick is not None and len(wanted) < width:
             raise TableError(f"{at}: {len(cells)} cells, fewer than the header's columns")
-        if bad and pick is None and not rows and any(c and not _is_number(c) for c in cells):
+        # A header: the first row whose cells are names, none of them a number.
+        if bad and pick is None and not rows and not any(_is_number(c) for c in cells if c):
             if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
                 raise TableError(
                     f"{at}: a header separated by spaces, tabs or semicolons; the file must be "
                     "comma-separated (CSV)"
                 )
-            pick = match_header(cells, where, columns, kinds)
+            pick = match_header(cells, where, columns, kinds, line=k)
             header = cells
             continue
         if bad:
@@ -254,7 +272,7 @@ def _parse_csv(
                 + ("" if pick is not None else " (a file without a header is read by position)")
             )
         rows.append([float(c) for c in wanted])
-        numbers.append(k + 1)
+        numbers.append(k)
     table = np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
     return table, numbers
 
@@ -293,7 +311,7 @@ def _parse_json(text: str, where: str, columns: Columns, key: str | None) -> Arr
         for n, r in enumerate(data):
             keys = list(r)
             try:
-                pick = match_header(keys, f"{where}: row {n + 1}", columns)
+                pick = match_header(keys, f"{where}: row {n + 1}", columns, line=None)
             except TableError as e:
                 message = str(e).replace(": line 1: the header", ": the object")
                 if key is not None and n == 0 and len(data) == 1:
