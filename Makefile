@@ -76,6 +76,7 @@ build: $(VENV)/.built
 test: build
 	cargo test -p hexa-core
 	cargo test -p hexa-ffi
+	cargo test -p hexa-py --lib
 	$(VPY) -m pytest
 
 FUZZ_RUNS ?= 10

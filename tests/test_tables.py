@@ -69,6 +69,8 @@ ROW = "0,0.3,0,0,-1.5,0"
         f"X,Y,Z,a1,a2,a3,\n{ROW},\n{ROW},\n",  # a trailing comma
         f"X,Y,Z,a1,a2,a3,note\n{ROW},hello\n{ROW},\n",  # a column of notes
         "a3,a2,a1,Z,Y,X\n0,-1.5,0,0,0.3,0\n",  # any order
+        f"X,Y,Z,a1,a2,a3,2024\n{ROW},5\n",  # a column labelled with a number
+        f"0,X,Y,Z,a1,a2,a3\n7,{ROW}\n",  # pandas' integer column label
     ],
 )
 def test_a_header_reads_its_columns_and_ignores_the_others(text: str) -> None:
@@ -127,4 +129,4 @@ def test_a_json_header_error_names_its_row_not_a_line() -> None:
     text = '[{"X": 0, "Y": 0.3, "Z": 0, "a1": 0, "Q": -1.5, "a3": 0}]'
     with pytest.raises(tables.TableError) as e:
         tables.read_table(text, "m.json", tables.pose_columns(), as_json=True)
-    assert str(e.value).startswith("m.json: row 1: the header has no column a2"), str(e.value)
+    assert str(e.value).startswith("m.json: row 1: the object has no column a2"), str(e.value)

@@ -250,6 +250,12 @@ def test_messages_files_and_show_speak_the_units(
     assert main(["fk", "--machine", "desk", "--input", str(out)]) == 2
     _, err = capsys.readouterr()
     assert "the file says 'lengths in mm, angles in rad'" in err
+    # The same with a byte order mark in front, as some editors save it.
+    marked = tmp_path / "marked.csv"
+    marked.write_bytes(b"\xef\xbb\xbf" + out.read_bytes())
+    assert main(["fk", "--machine", "desk", "--input", str(marked)]) == 2
+    _, err = capsys.readouterr()
+    assert "the file says 'lengths in mm, angles in rad'" in err, err
     assert main(["fk", "--machine", "desk", "--units", "mm", "--input", str(out), "--json"]) == 0
     row = json.loads(capsys.readouterr()[0])[0]
     assert row["Z"] == pytest.approx(250.0) and row["converged"]

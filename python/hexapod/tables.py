@@ -205,6 +205,15 @@ def match_header(
     )
 
 
+def _names_a_column(cells: Sequence[str], tables: Sequence[Columns]) -> bool:
+    lowered = {c.strip().lower() for c in cells}
+    return any(
+        n.lower() in lowered or any(a in lowered for a in aliases)
+        for columns in tables
+        for n, aliases in columns.items()
+    )
+
+
 def _missing(lowered: Sequence[str], columns: Columns) -> list[str]:
     return [n for n, a in columns.items() if not any(c == n.lower() or c in a for c in lowered)]
 
@@ -245,8 +254,12 @@ def _parse_csv(
             )
         if pick is not None and len(wanted) < width:
             raise TableError(f"{at}: {len(cells)} cells, fewer than the header's columns")
-        # A header: the first row whose cells are names, none of them a number.
-        if bad and pick is None and not rows and not any(_is_number(c) for c in cells if c):
+        # A header: the first row with a cell not a number, if none of its cells is a number
+        # or one of them names a column (a header may have a column labelled 0 or 2024).
+        header_like = not any(_is_number(c) for c in cells if c) or _names_a_column(
+            cells, [columns, *kinds.values()]
+        )
+        if bad and pick is None and not rows and header_like:
             if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
                 raise TableError(
                     f"{at}: a header separated by spaces, tabs or semicolons; the file must be "
@@ -313,7 +326,7 @@ def _parse_json(text: str, where: str, columns: Columns, key: str | None) -> Arr
             try:
                 pick = match_header(keys, f"{where}: row {n + 1}", columns, line=None)
             except TableError as e:
-                message = str(e).replace(": line 1: the header", ": the object")
+                message = str(e).replace(f"row {n + 1}: the header", f"row {n + 1}: the object")
                 if key is not None and n == 0 and len(data) == 1:
                     message += f" (or an object with the key {key!r} holding the rows)"
                 raise TableError(message) from None

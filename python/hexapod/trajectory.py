@@ -119,7 +119,7 @@ def from_csv(
         raise _bad("units", f"expected one of {', '.join(tables.LENGTH_UNITS)}, got {units!r}")
     where = os.fspath(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise tables.TableError(f"{where}: not a text file (not UTF-8)") from None
     orientation = "ZXZ" if machine is None else machine.orientation

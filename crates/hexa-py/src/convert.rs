@@ -287,17 +287,24 @@ thread_local! {
 pub(crate) struct Copied(Vec<f64>);
 
 impl Copied {
-    /// `s` copied into the smallest spare copy that holds it (the largest when none does).
+    /// `s` copied into the smallest spare copy that holds it, or into new memory of its
+    /// size when none does (the spare copies stay for the calls they fit) or when it is too
+    /// large to be kept.
     fn of(s: &[f64]) -> Self {
-        let spare = SPARE.with(|p| {
+        if s.len() > KEEP_NUMBERS {
+            return Copied(s.to_vec());
+        }
+        let spare = SPARE.try_with(|p| {
             let mut p = p.borrow_mut();
             let fits = (0..p.len())
                 .filter(|&k| p[k].capacity() >= s.len())
                 .min_by_key(|&k| p[k].capacity());
-            let pick = fits.or_else(|| (0..p.len()).max_by_key(|&k| p[k].capacity()));
-            pick.map(|k| p.swap_remove(k))
+            fits.map(|k| p.swap_remove(k))
         });
-        let mut v = spare.unwrap_or_default();
+        let mut v = spare
+            .ok()
+            .flatten()
+            .unwrap_or_else(|| Vec::with_capacity(s.len()));
         v.clear();
         v.extend_from_slice(s);
         Copied(v)
@@ -910,4 +917,48 @@ macro_rules! state_method {
             }
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spare() -> Vec<usize> {
+        let mut c: Vec<usize> = SPARE.with(|p| p.borrow().iter().map(Vec::capacity).collect());
+        c.sort_unstable();
+        c
+    }
+
+    #[test]
+    fn copies_are_kept_and_reused_and_a_too_large_one_displaces_none() {
+        let small: Vec<f64> = (0..600).map(f64::from).collect();
+        let big = vec![1.0; KEEP_NUMBERS + 6];
+        drop(Copied::of(&small));
+        assert_eq!(spare(), [600]);
+        // Reused: the same memory, the new rows only.
+        let again = Copied::of(&small[..60]);
+        assert_eq!((again.len(), again[59]), (60, 59.0));
+        assert_eq!(spare(), [] as [usize; 0]);
+        drop(again);
+        // Too large to keep: new memory, and the kept copy stays for the next small call.
+        let b = Copied::of(&big);
+        assert_eq!(spare(), [600]);
+        drop(b);
+        assert_eq!(spare(), [600]);
+        // None fits: new memory of the input's size, the kept copies untouched.
+        let (a, b, c) = (
+            Copied::of(&small),
+            Copied::of(&big[..1200]),
+            Copied::of(&big[..60]),
+        );
+        assert_eq!(spare(), [] as [usize; 0]);
+        assert_eq!((a.len(), b.len(), c.len()), (600, 1200, 60));
+        drop((a, b, c));
+        assert_eq!(spare(), [60, 600, 1200]);
+        // Full: a larger copy displaces the smallest, a smaller one is dropped.
+        drop(Copied(Vec::with_capacity(3000)));
+        assert_eq!(spare(), [600, 1200, 3000]);
+        drop(Copied(Vec::with_capacity(10)));
+        assert_eq!(spare(), [600, 1200, 3000]);
+    }
 }

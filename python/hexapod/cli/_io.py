@@ -239,7 +239,7 @@ def read_rows(
         return np.array([values], dtype=np.float64)
     assert path is not None
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise UsageError(f"{path}: not a text file (not UTF-8)") from None
     except OSError as e:

@@ -58,7 +58,7 @@ def read_measurements(
     """The poses (SI) and reported lengths (SI) of the measurements file."""
     columns = {**tables.pose_columns(orientation), **tables.plain_columns(tables.LENGTHS)}
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise _io.UsageError(f"{path}: not a text file (not UTF-8)") from None
     except OSError as e:
