@@ -28,7 +28,7 @@ import csv
 import io
 import json
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from typing import Any, TextIO
 
 import numpy as np
@@ -175,7 +175,7 @@ def match_header(
     missing: list[str] = []
     used: set[int] = set()
     for name, aliases in columns.items():
-        hits = [k for k, c in enumerate(lowered) if c == name.lower() or c in aliases]
+        hits = [k for k, c in enumerate(lowered) if _is_name(c, name, aliases)]
         if len(hits) > 1:
             raise TableError(
                 f"{where}: the header has column {name} twice "
@@ -205,17 +205,18 @@ def match_header(
     )
 
 
-def _names_a_column(cells: Sequence[str], tables: Sequence[Columns]) -> bool:
-    lowered = {c.strip().lower() for c in cells}
-    return any(
-        n.lower() in lowered or any(a in lowered for a in aliases)
-        for columns in tables
-        for n, aliases in columns.items()
-    )
+def _is_name(cell: str, name: str, aliases: Collection[str]) -> bool:
+    """Whether `cell` (stripped, lower case) names the column `name`."""
+    return cell == name.lower() or cell in aliases
 
 
 def _missing(lowered: Sequence[str], columns: Columns) -> list[str]:
-    return [n for n, a in columns.items() if not any(c == n.lower() or c in a for c in lowered)]
+    return [n for n, a in columns.items() if not any(_is_name(c, n, a) for c in lowered)]
+
+
+def _names_a_column(cells: Sequence[str], tables: Sequence[Columns]) -> bool:
+    lowered = [c.strip().lower() for c in cells]
+    return any(len(_missing(lowered, t)) < len(t) for t in tables)
 
 
 def _parse_csv(
@@ -245,7 +246,8 @@ def _parse_csv(
         # With a header only its columns are read: others (an index, notes, a trailing
         # comma's empty cell) are ignored, unless the row is too short for them.
         wanted = cells if pick is None else [cells[i] for i in pick if i < len(cells)]
-        bad = [c for c, cell in enumerate(wanted) if not _is_number(cell)]
+        values = [_number(cell) for cell in wanted]
+        bad = [c for c, v in enumerate(values) if v is None]
         probe = cells if pick is None or len(cells) < len(header) else wanted
         if (bad or len(wanted) < width) and any(_spaced_numbers(c) for c in probe):
             raise TableError(
@@ -256,10 +258,14 @@ def _parse_csv(
             raise TableError(f"{at}: {len(cells)} cells, fewer than the header's columns")
         # A header: the first row with a cell not a number, if none of its cells is a number
         # or one of them names a column (a header may have a column labelled 0 or 2024).
-        header_like = not any(_is_number(c) for c in cells if c) or _names_a_column(
-            cells, [columns, *kinds.values()]
-        )
-        if bad and pick is None and not rows and header_like:
+        if (
+            bad
+            and pick is None
+            and not rows
+            and (
+                all(v is None for v in values) or _names_a_column(cells, [columns, *kinds.values()])
+            )
+        ):
             if len(cells) == 1 and any(sep in cells[0] for sep in (";", "\t", " ")):
                 raise TableError(
                     f"{at}: a header separated by spaces, tabs or semicolons; the file must be "
@@ -284,18 +290,17 @@ def _parse_csv(
                 f"{at}: expected {width} numbers, got {len(wanted)}"
                 + ("" if pick is not None else " (a file without a header is read by position)")
             )
-        rows.append([float(c) for c in wanted])
+        rows.append([v for v in values if v is not None])
         numbers.append(k)
     table = np.array(rows, dtype=np.float64).reshape(-1, width) if rows else np.zeros((0, width))
     return table, numbers
 
 
-def _is_number(cell: str) -> bool:
+def _number(cell: str) -> float | None:
     try:
-        float(cell)
+        return float(cell)
     except ValueError:
-        return False
-    return True
+        return None
 
 
 def _spaced_numbers(cell: str) -> bool:
