@@ -2,22 +2,25 @@
 //! Newton–Euler inverse dynamics and `∂q̈/∂q`, `∂q̈/∂q̇`, `∂q̈/∂F` of forward dynamics,
 //! frictionless.
 //!
-//! # How: forward-mode automatic differentiation through the servo loop's own formulas
+//! # How: forward-mode automatic differentiation, on a closed form of the dynamics
 //!
-//! Inverse dynamics runs once on dual numbers (`math::dual`) seeded with the 12 inputs `(q, q̇)`: every
-//! quantity carries its 12 partial derivatives through the chain rule, so the result is exact
-//! to rounding, with no step to choose. `F` is affine in `q̈` (eq. 76 through eq. 74), so
-//! `∂F/∂q̈ = J⁻ᵀ⁻¹ M(q)` comes from the mass matrix instead, a third of the pass's cost
-//! saved. The strut kinematics and Newton–Euler moments (eqs.
-//! 37–59, the bulk of the work) are the very functions the `f64` path runs (written once over
-//! `math::lanes`, of which a dual is one more kind); only the pose's kinematics, the
-//! platform's terms and the reactions (eqs. 3–18, 60–72) are written out again here on duals,
-//! and a test holds their value to the `f64` path's to 1e-12. The `f64` path is untouched, so
-//! it is not slower.
+//! Inverse dynamics runs once on dual numbers (`math::dual`) seeded with the 12 inputs
+//! `(q, q̇)`: every quantity carries its partial derivatives through the chain rule, so the
+//! result is exact to rounding, with no step to choose. The frictionless pass
+//! (`closed_form`) does not run the paper's eqs. 37–61 on duals but a closed form of each
+//! strut's reaction on the platform, derived independently and about half the work; what
+//! depends on the pose only carries the 6 `q` directions, not 12. `F` is affine in `q̈`
+//! (eq. 76 through eq. 74), so `∂F/∂q̈` is a position-level matrix, `∂F/∂(ẍ, α)` times the
+//! angle rates' map, assembled in `f64` in the same pass (no mass matrix, and no `T⁻¹`).
 //!
-//! Analytic formulas (as Pinocchio's RNEA derivatives) would be cheaper, but every U-joint
-//! frame, strut spin and correction of the paper would need its own hand-derived derivative,
-//! each a new place for a sign error; AD differentiates what the code computes.
+//! The friction pass (`friction_tangent`, for `linearize` with joint friction) needs the
+//! joints' reactions and so the paper's route: its strut kinematics and moments are the
+//! very functions the `f64` path runs (written once over `math::lanes`, of which a dual is
+//! one more kind). The tests hold the two passes' values and derivatives together to 1e-11
+//! on every joint type: two derivations of the same dynamics checking each other.
+//!
+//! Analytic formulas (as Pinocchio's RNEA derivatives) were not needed: the closed form
+//! leaves few operations for the duals to carry.
 //!
 //! Two steps are not on duals: the solve of eq. 68 (`J1⁻ᵀ fᵃ = C`) is factorised once in
 //! `f64` and its derivative is `J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ`, 12 back-substitutions; and
@@ -35,6 +38,8 @@
     )
 )]
 
+mod closed_form;
+
 use crate::dynamics::rigid::{
     factor_mass, mass_matrix_at, platform_terms, strut_forces, strut_reaction, Moments,
 };
@@ -44,18 +49,14 @@ use crate::kinematics::struts::{motion_of, u_joint_singular, Platform, StrutIn, 
 use crate::math::blocks::Solve6;
 use crate::math::dual::Dual;
 use crate::math::lanes::{Lanes, M3, V3};
-use crate::math::linalg::Factored6;
-use crate::math::rotation::EulerSequence;
 use crate::math::types::{Matrix6, Pose6, Vector6, N_STRUTS};
 use crate::model::machine::{Friction, JointCode, Machine, MassProperties};
+pub(crate) use closed_form::tangent_at;
+#[cfg(test)]
+use closed_form::Tangent;
+use closed_form::{axial_forces, seeded, values_of, Turning, D};
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
-
-/// The number of inputs seeded in one pass: `q` and `q̇` (`F` is affine in `q̈`, whose
-/// derivative `J⁻ᵀ⁻¹ M` is cheaper from the mass matrix than 6 more dual directions).
-const INPUTS: usize = 12;
-
-type D = Dual<INPUTS>;
 
 /// `∂F/∂(q, q̇, q̈)` of inverse dynamics at one state.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,15 +84,6 @@ pub struct ForwardDynamicsDerivatives {
     pub d_f: Matrix6,
 }
 
-/// What one dual pass of inverse dynamics gives: `F`, and the strut rates and accelerations
-/// (`l̇ = J⁻¹ q̇`, `l̈`) that the drives' equations need, each with its derivatives along
-/// `(q, q̇)`.
-pub(crate) struct Tangent {
-    pub(crate) f: [D; N_STRUTS],
-    pub(crate) ldot: [D; N_STRUTS],
-    pub(crate) lddot: [D; N_STRUTS],
-}
-
 /// The `6 × 6` block of columns `from..from + 6` of the derivatives of `x`.
 pub(crate) fn block<const N: usize>(x: &[Dual<N>; N_STRUTS], from: usize) -> Matrix6 {
     Matrix6::from_fn(|i, j| {
@@ -104,80 +96,6 @@ pub(crate) fn block<const N: usize>(x: &[Dual<N>; N_STRUTS], from: usize) -> Mat
 /// The values of `x`.
 pub(crate) fn values(x: &[D; N_STRUTS]) -> Vector6 {
     Vector6::from_fn(|i, _| x.get(i).map_or(f64::NAN, |d| d.re))
-}
-
-/// `x` as inputs `from..from + 6` of the pass.
-fn seeded<const N: usize>(x: &Vector6, from: usize) -> [Dual<N>; 6] {
-    core::array::from_fn(|k| Dual::variable(x.get(k).copied().unwrap_or(f64::NAN), from + k))
-}
-
-/// The elementary rotation by `angle` about axis `axis` (0, 1, 2), as `math::rotation`'s.
-fn elementary<const N: usize>(axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
-    let (s, c) = angle.sin_cos();
-    let (o, z) = (Dual::constant(1.0), Dual::constant(0.0));
-    M3::from_rows(match axis {
-        0 => [[o, z, z], [z, c, -s], [z, s, c]],
-        1 => [[c, z, s], [z, o, z], [-s, z, c]],
-        _ => [[c, -s, z], [s, c, z], [z, z, o]],
-    })
-}
-
-/// Column `j` of `m`.
-fn column<const N: usize>(m: &M3<Dual<N>>, j: usize) -> V3<Dual<N>> {
-    let [r0, r1, r2] = m.rows();
-    let at = |r: &[Dual<N>; 3]| r.get(j).copied().unwrap_or(Dual::constant(f64::NAN));
-    V3 {
-        x: at(r0),
-        y: at(r1),
-        z: at(r2),
-    }
-}
-
-/// The unit vector of axis `i`.
-fn unit<const N: usize>(i: usize) -> V3<Dual<N>> {
-    let e = |k: usize| Dual::constant(if k == i { 1.0 } else { 0.0 });
-    V3 {
-        x: e(0),
-        y: e(1),
-        z: e(2),
-    }
-}
-
-/// The platform's rotation and its angular velocity and acceleration, on duals, from the
-/// angles, rates and accelerations `q[3..6]` (eqs. 3–5 in any convention):
-/// `R = R_I(e0) R_J(e1) R_K(e2)`, `ω = t0 ė0 + t1 ė1 + t2 ė2` with the turning columns
-/// `t0 = e_I`, `t1 = R_I e_J`, `t2 = R_I R_J e_K`, and `α = Σ t_k ë_k + ṫ1 ė1 + ṫ2 ė2`,
-/// `ṫ1 = t0 ė0 × t1`, `ṫ2 = (t0 ė0 + t1 ė1) × t2`.
-struct Turning<const N: usize> {
-    rot: M3<Dual<N>>,
-    omega: V3<Dual<N>>,
-    alpha: V3<Dual<N>>,
-}
-
-impl<const N: usize> Turning<N> {
-    fn new(seq: &EulerSequence, q: &[Dual<N>; 6], qd: &[Dual<N>; 6], qdd: &[Dual<N>; 6]) -> Self {
-        let ([i, j, k], reversed) = seq.intrinsic_axes();
-        let pick = |v: &[Dual<N>; 6]| {
-            let [_, _, _, a, b, c] = *v;
-            if reversed {
-                [c, b, a]
-            } else {
-                [a, b, c]
-            }
-        };
-        let ([e0, e1, e2], [d0, d1, d2], [a0, a1, a2]) = (pick(q), pick(qd), pick(qdd));
-        let r0 = elementary(i, e0);
-        let r01 = r0.mul(&elementary(j, e1));
-        let rot = r01.mul(&elementary(k, e2));
-        let (t0, t1, t2) = (unit(i), column(&r0, j), column(&r01, k));
-        let omega = t0 * d0 + t1 * d1 + t2 * d2;
-        let alpha = t0 * a0
-            + t1 * a1
-            + t2 * a2
-            + t0.cross(&t1) * (d0 * d1)
-            + (t0 * d0 + t1 * d1).cross(&t2) * d2;
-        Turning { rot, omega, alpha }
-    }
 }
 
 /// The parts of a dual Newton–Euler solve that do not depend on the joint friction torques
@@ -343,11 +261,7 @@ impl<const N: usize> Kinematics<N> {
         let ip = |v: &V3<Dual<N>>| rot.apply(&inertia.apply(&rot.tr_apply(v))); // eq. 67
         let mass = mp.platform_mass;
         (k.c_top, k.c_bot) = platform_terms(mass, &gravity, &rbar, &xdd, &w, &alpha, ip);
-        let j1inv = Matrix6::from_fn(|i, j| {
-            let e = k.rows.get(i).and_then(|r| r.get(j));
-            e.map_or(f64::NAN, |d| d.re)
-        });
-        Solve6::of_transpose(&j1inv, "J1^-T (eq. 68)")
+        Solve6::of_transpose(&values_of(&k.rows), "J1^-T (eq. 68)")
     }
 
     /// Eqs. 60–72 and 111 with the friction torques `(tau_a, tau_b)` on each strut at its
@@ -394,29 +308,8 @@ impl<const N: usize> Kinematics<N> {
         let top = self.c_top - sum_fn;
         let bot = self.c_bot - sum_r_fn - sum_m - sum_ta;
         let c = [top.x, top.y, top.z, bot.x, bot.y, bot.z];
-        // Eq. 68, J1⁻ᵀ fᵃ = C: the value in f64, then its derivatives from
-        // J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ, every direction in one dual solve with the f64 factor.
-        let fa = j1t.solve(&Vector6::from_fn(|i, _| {
-            c.get(i).map_or(f64::NAN, |d| d.re)
-        }));
-        let mut rhs = c;
-        for (row, &fai) in self.rows.iter().zip(fa.iter()) {
-            for (r, e) in rhs.iter_mut().zip(row) {
-                *r = r.sub_scaled(
-                    fai,
-                    Dual {
-                        re: 0.0,
-                        eps: e.eps,
-                    },
-                );
-            }
-        }
-        let fa = j1t.solve_by(
-            rhs,
-            (Dual::constant(0.0), Dual::constant(f64::NAN)),
-            |s, l, y| s.sub_scaled(l, y),
-            |s, u| s.div_const(u),
-        );
+        // Eq. 68.
+        let fa = axial_forces(j1t, &self.rows, c);
         let masses = (mp.part1.mass, mp.part2.mass);
         let slots = out
             .f
@@ -593,7 +486,10 @@ pub(crate) fn friction_tangent(
     })
 }
 
-/// The frictionless pass at `(q, q̇, q̈)` on duals seeded as the caller chose.
+/// The frictionless pass at `(q, q̇, q̈)` through the paper's strut kinematics and
+/// reactions (eqs. 37–72) on duals, as the friction pass runs them: the tests hold the
+/// closed form's derivatives to it.
+#[cfg(test)]
 pub(crate) fn tangent(
     m: &Machine,
     mp: &MassProperties,
@@ -607,27 +503,13 @@ pub(crate) fn tangent(
     k.reactions(mp, m, &j1t, None, false, &mut r)?;
     Ok(Tangent {
         f: r.f,
+        d_qdd: Matrix6::repeat(f64::NAN), // not on this route
         ldot: k.ldot,
         lddot: k.lddot,
     })
 }
 
-/// One dual pass at `(q, q̇, q̈)` seeded with `q` (directions 0–5) and `q̇` (6–11).
-pub(crate) fn tangent_at(
-    m: &Machine,
-    mp: &MassProperties,
-    q: &Pose6,
-    qd: &Vector6,
-    qdd: &Vector6,
-) -> Result<Tangent> {
-    check_finite("q", q)?;
-    check_finite("qd", qd)?;
-    check_finite("qdd", qdd)?;
-    let qdd = qdd.map(D::constant);
-    tangent(m, mp, &seeded(q, 0), &seeded(qd, 6), &qdd.into())
-}
-
-/// `M(q)` and the pose: `∂F/∂q̈ = J⁻ᵀ⁻¹ M` (eqs. 74, 76), `∂q̈/∂F = M⁻¹ J⁻ᵀ`.
+/// `M(q)` and the pose, for `∂q̈/∂F = M⁻¹ J⁻ᵀ` (eqs. 74, 76, 77).
 fn mass_at(m: &Machine, mp: &MassProperties, q: &Pose6) -> Result<(Matrix6, Pose)> {
     let pose = Pose::new(m, q)?;
     Ok((mass_matrix_at(m, mp, &pose)?, pose))
@@ -635,9 +517,8 @@ fn mass_at(m: &Machine, mp: &MassProperties, q: &Pose6) -> Result<(Matrix6, Pose
 
 /// `F` and `∂F/∂q`, `∂F/∂q̇`, `∂F/∂q̈` of frictionless inverse dynamics at `(q, q̇, q̈)`, exact to
 /// rounding (see the module doc). Needs mass properties; the errors are those of
-/// [`crate::dynamics::inverse_dynamics`], and [`HexaError::Singular`] on the angle
-/// convention's singular set (`∂F/∂q̈ = J⁻ᵀ⁻¹ M` solves with `J⁻ᵀ = J2⁻ᵀ J1⁻ᵀ`, whose `T` is
-/// singular there) and where `J1⁻ᵀ` is (eq. 68).
+/// [`crate::dynamics::inverse_dynamics`], and [`HexaError::Singular`] where `J1⁻ᵀ` is
+/// (eq. 68). Defined on the angle convention's singular set, as `F` is.
 pub fn inverse_dynamics_derivatives(
     m: &Machine,
     q: &Pose6,
@@ -646,15 +527,11 @@ pub fn inverse_dynamics_derivatives(
 ) -> Result<InverseDynamicsDerivatives> {
     let mp = m.require_mass("inverse_dynamics_derivatives")?;
     let t = tangent_at(m, mp, q, qd, qdd)?;
-    let (mass, pose) = mass_at(m, mp, q)?;
-    // J⁻ᵀ = J2⁻ᵀ J1⁻ᵀ: singular where J1⁻¹ is (checked by the pass) or T is.
-    let jinv_t = Factored6::of_transpose(pose.jacobian_inv(), "J^-T (eq. 74)")?;
-    let d_qdd = jinv_t.solve_matrix(&mass);
     Ok(InverseDynamicsDerivatives {
         f: values(&t.f),
         d_q: check_result_matrix("dF/dq", block(&t.f, 0))?,
         d_qd: check_result_matrix("dF/dqd", block(&t.f, 6))?,
-        d_qdd: check_result_matrix("dF/dqdd", d_qdd)?,
+        d_qdd: check_result_matrix("dF/dqdd", t.d_qdd)?,
     })
 }
 

@@ -27,11 +27,12 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A value and its derivatives along `N` directions.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
 pub(crate) struct Dual<const N: usize> {
-    /// The value.
-    pub(crate) re: f64,
     /// `∂value/∂x_k` for the `N` seeded inputs `x_k`.
     pub(crate) eps: [f64; N],
+    /// The value.
+    pub(crate) re: f64,
 }
 
 impl<const N: usize> Dual<N> {
@@ -67,6 +68,56 @@ impl<const N: usize> Dual<N> {
         Dual {
             re: self.re - c * y.re,
             eps: zip(&self.eps, &y.eps, |a, b| a - c * b),
+        }
+    }
+
+    /// `self c` for a constant `c`: the product rule's work for one factor only, with the
+    /// bits of the product with a constant dual.
+    #[inline(always)]
+    pub(crate) fn scale(self, c: f64) -> Self {
+        Dual {
+            re: self.re * c,
+            eps: self.eps.map(|e| e * c),
+        }
+    }
+
+    /// `self` with `M ≥ N` directions, zero along directions `N..M`: a quantity that does not
+    /// depend on the inputs seeded there (a position-level one, beside the rates).
+    #[inline(always)]
+    pub(crate) fn widen<const M: usize>(self) -> Dual<M> {
+        let mut eps = [0.0; M];
+        for (o, &e) in eps.iter_mut().zip(&self.eps) {
+            *o = e;
+        }
+        Dual { re: self.re, eps }
+    }
+
+    /// `self p` for a `p` of the first `M ≤ N` directions only: the product with
+    /// `p.widen()`, bit for bit, without the work along directions `M..N`.
+    #[inline(always)]
+    pub(crate) fn mul_lead<const M: usize>(self, p: Dual<M>) -> Self {
+        let (a0, b0) = (self.re, p.re);
+        let mut eps = self.eps;
+        for (o, &y) in eps.iter_mut().zip(&p.eps) {
+            *o = *o * b0 + a0 * y;
+        }
+        for o in eps.iter_mut().skip(M) {
+            *o *= b0;
+        }
+        Dual { re: a0 * b0, eps }
+    }
+
+    /// `self − c y` for a constant `c` and a `y` of the first `M ≤ N` directions only (as
+    /// [`Dual::sub_scaled`] with `y.widen()`, bit for bit).
+    #[inline(always)]
+    pub(crate) fn sub_scaled_lead<const M: usize>(self, c: f64, y: Dual<M>) -> Self {
+        let mut eps = self.eps;
+        for (o, &e) in eps.iter_mut().zip(&y.eps) {
+            *o -= c * e;
+        }
+        Dual {
+            re: self.re - c * y.re,
+            eps,
         }
     }
 
@@ -236,5 +287,24 @@ mod tests {
         assert_eq!(D::variable(2.0, 1).eps, [0.0, 1.0]);
         assert_eq!(D::variable(2.0, 5).eps, [0.0, 0.0]);
         assert_eq!(D::splat(0.5).first_below(1.0), Some((0, 0.5)));
+    }
+
+    proptest! {
+        /// The operations with a dual of fewer directions are those with it widened, bit for
+        /// bit (value and every derivative).
+        #[test]
+        fn leading_directions_are_the_widened_operations(
+            a in prop::array::uniform4(-3.0..3.0f64),
+            b in prop::array::uniform3(-3.0..3.0f64),
+        ) {
+            let x = Dual::<3> { re: a[0], eps: [a[1], a[2], a[3]] };
+            let p = Dual::<2> { re: b[0], eps: [b[1], b[2]] };
+            let w: Dual<3> = p.widen();
+            prop_assert_eq!(w.eps, [b[1], b[2], 0.0]);
+            let bits = |d: Dual<3>| (d.re.to_bits(), d.eps.map(|e| (e + 0.0).to_bits()));
+            prop_assert_eq!(bits(x.mul_lead(p)), bits(x * w));
+            prop_assert_eq!(bits(x.sub_scaled_lead(b[1], p)), bits(x.sub_scaled(b[1], w)));
+            prop_assert_eq!(bits(x.scale(b[0])), bits(x * Dual::constant(b[0])));
+        }
     }
 }

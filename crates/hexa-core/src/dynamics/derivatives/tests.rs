@@ -173,3 +173,99 @@ fn bad_states_are_errors_not_nan() {
         Err(HexaError::MissingTable { .. })
     ));
 }
+
+/// The closed form (`closed_form::tangent_at`) against the paper's route on duals
+/// (`tangent`: eqs. 37–72, as the friction pass runs them), values and derivatives, on every
+/// joint type, perturbed machine and angle convention: two derivations of the same dynamics.
+#[test]
+fn closed_form_is_the_papers_route() {
+    let cases = [
+        (Vector6::zeros(), Vector6::zeros(), Vector6::zeros()),
+        (
+            Vector6::new(0.05, -0.08, 0.03, 0.1, -0.15, 0.12),
+            Vector6::new(0.3, -0.2, 0.4, 0.5, -0.3, 0.2),
+            Vector6::new(1.0, -2.0, 0.5, 1.5, -0.7, 2.0),
+        ),
+        (
+            Vector6::new(-0.09, 0.07, -0.05, -0.18, 0.11, -0.2),
+            Vector6::new(-0.5, 0.4, -0.1, -0.4, 0.5, -0.45),
+            Vector6::new(-1.5, 0.8, -2.0, -0.3, 1.9, -1.1),
+        ),
+    ];
+    for (m, q0) in all_machines() {
+        let mp = m.mass_properties().unwrap();
+        for (dq, qd, qdd) in &cases {
+            let q = q0 + dq;
+            let want = tangent(
+                &m,
+                mp,
+                &seeded(&q, 0),
+                &seeded(qd, 6),
+                &qdd.map(D::constant).into(),
+            )
+            .unwrap();
+            let got = tangent_at(&m, mp, &q, qd, qdd).unwrap();
+            // ∂F/∂q̈ in closed form against J⁻ᵀ⁻¹ M (eqs. 74, 76).
+            let mass = mass_matrix(&m, &q).unwrap();
+            let jinv_t = Pose::new(&m, &q).unwrap().jacobian_inv().transpose();
+            let want_qdd = jinv_t.lu().solve(&mass).unwrap();
+            let e = relative(&got.d_qdd, &want_qdd, 1e-6);
+            assert!(e <= 1e-11, "{} dF/dqdd: {e:e}", m.joints()[0].as_str());
+            let pairs = [
+                (&got.f, &want.f),
+                (&got.ldot, &want.ldot),
+                (&got.lddot, &want.lddot),
+            ];
+            for (k, (a, b)) in pairs.into_iter().enumerate() {
+                let scale = values(b).amax().max(1.0);
+                assert!(
+                    (values(a) - values(b)).amax() <= 1e-12 * scale,
+                    "{} value {k}: {} against {}",
+                    m.joints()[0].as_str(),
+                    values(a),
+                    values(b)
+                );
+                for from in [0, 6] {
+                    let e = relative(&block(a, from), &block(b, from), 1e-6);
+                    assert!(
+                        e <= 1e-11,
+                        "{} {k} from {from}: {e:e}",
+                        m.joints()[0].as_str()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// On the angle convention's singular set (`sin θ = 0` for z-x-z) `F` is as smooth as
+/// anywhere, and so are its derivatives: `∂F/∂q̈` is `∂F/∂(ẍ, α)` times `T`, with no `T⁻¹`.
+#[test]
+fn derivatives_are_defined_where_the_angles_are_singular() {
+    let m = Machine::ingersoll(JointCode::US);
+    let mut q = home();
+    q[4] = 0.0;
+    let (qd, qdd) = (
+        Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
+        Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2),
+    );
+    let d = inverse_dynamics_derivatives(&m, &q, &qd, &qdd).unwrap();
+    let id = |q: &Vector6, qd: &Vector6, qdd: &Vector6| {
+        inverse_dynamics(&m, q, qd, qdd, Frictionless).unwrap()
+    };
+    let cases = [
+        (d.d_q, richardson(|x| id(x, &qd, &qdd), &q, 1e-4), "dF/dq"),
+        (d.d_qd, richardson(|x| id(&q, x, &qdd), &qd, 1e-2), "dF/dqd"),
+        (
+            d.d_qdd,
+            richardson(|x| id(&q, &qd, x), &qdd, 1e-1),
+            "dF/dqdd",
+        ),
+    ];
+    for (exact, numeric, what) in cases {
+        let e = relative(&exact, &numeric, 1e-6);
+        assert!(e < 1e-8, "{what}: {e:e}");
+    }
+    // Two of ψ̈, φ̈'s columns agree there: both turn about the same axis.
+    assert!((d.d_qdd.column(3) - d.d_qdd.column(5)).amax() <= 1e-9 * d.d_qdd.amax());
+}
