@@ -153,21 +153,6 @@ impl<T: Lanes> M3<T> {
         &self.0
     }
 
-    /// `self b`.
-    #[inline(always)]
-    pub(crate) fn mul(&self, b: &Self) -> Self {
-        M3(core::array::from_fn(|i| {
-            core::array::from_fn(|j| {
-                let column = |k: usize| {
-                    let b = b.0.get(k).and_then(|r| r.get(j)).copied();
-                    b.unwrap_or(T::splat(f64::NAN))
-                };
-                let row = self.0.get(i).copied().unwrap_or([T::splat(f64::NAN); 3]);
-                row[0] * column(0) + row[1] * column(1) + row[2] * column(2)
-            })
-        }))
-    }
-
     /// `selfᵀ a`.
     #[inline(always)]
     pub(crate) fn tr_apply(&self, a: &V3<T>) -> V3<T> {

@@ -44,7 +44,7 @@ use crate::math::lanes::{M3, V3};
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{skew, Matrix3, Matrix6, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::{JointCode, Machine, MassProperties};
-use core::ops::AddAssign;
+use core::ops::{AddAssign, SubAssign};
 
 /// The number of inputs seeded in one pass: `q` and `q̇` (`F` is affine in `q̈`, whose
 /// derivative `J⁻ᵀ⁻¹ M` is cheaper from the mass matrix than 6 more dual directions).
@@ -77,6 +77,19 @@ fn elementary<const N: usize>(axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
         1 => [[c, z, s], [z, o, z], [-s, z, c]],
         _ => [[c, -s, z], [s, c, z], [z, z, o]],
     })
+}
+
+/// `m R_axis(angle)`: two columns mixed, a third of a general product's work (the same
+/// values: the product's other terms are exact zeros and ones).
+fn turned<const N: usize>(m: &M3<Dual<N>>, axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
+    let (s, c) = angle.sin_cos();
+    let row = |&[a0, a1, a2]: &[Dual<N>; 3]| match axis {
+        0 => [a0, a1 * c + a2 * s, a2 * c - a1 * s],
+        1 => [a0 * c - a2 * s, a1, a0 * s + a2 * c],
+        _ => [a0 * c + a1 * s, a1 * c - a0 * s, a2],
+    };
+    let [r0, r1, r2] = m.rows();
+    M3::from_rows([row(r0), row(r1), row(r2)])
 }
 
 /// Column `j` of `m`.
@@ -127,8 +140,8 @@ pub(crate) fn rotation_frame<const N: usize>(
 ) -> (M3<Dual<N>>, [V3<Dual<N>>; 3]) {
     let ([i, j, k], [e0, e1, e2]) = angles_of(seq, q);
     let r0 = elementary(i, e0);
-    let r01 = r0.mul(&elementary(j, e1));
-    let rot = r01.mul(&elementary(k, e2));
+    let r01 = turned(&r0, j, e1);
+    let rot = turned(&r01, k, e2);
     (rot, [unit(i), column(&r0, j), column(&r01, k)])
 }
 
@@ -538,13 +551,17 @@ pub(crate) fn tangent_at(
         // moment r_i × Fⁿ (and the U joint's), s_i gains m₁ nᵀ ä.
         let rx = skew(&rv);
         let normal_by = [by_a, by_alpha - by_a * rx];
-        let moment_by = [moment_a, moment_alpha - moment_a * rx];
+        let moment_by = if code == JointCode::SU {
+            [moment_a, moment_alpha - moment_a * rx]
+        } else {
+            [Matrix3::zeros(); 2]
+        };
         for (k, (nb, mb)) in normal_by.iter().zip(&moment_by).enumerate() {
-            let top = -nb;
-            let bot = -(rx * nb) - mb;
             let mut block = by_acc.fixed_view_mut::<6, 3>(0, 3 * k);
-            block.fixed_view_mut::<3, 3>(0, 0).add_assign(&top);
-            block.fixed_view_mut::<3, 3>(3, 0).add_assign(&bot);
+            block.fixed_view_mut::<3, 3>(0, 0).sub_assign(nb);
+            block
+                .fixed_view_mut::<3, 3>(3, 0)
+                .sub_assign(&(rx * nb + mb));
         }
         let rn_v = rv.cross(&nv);
         let s_row = [nv.x, nv.y, nv.z, rn_v.x, rn_v.y, rn_v.z];
