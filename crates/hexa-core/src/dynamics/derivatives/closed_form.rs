@@ -417,12 +417,14 @@ pub(crate) fn tangent_at(
         },
     );
     let spin_map = acceleration_map(&w, &alpha);
-    // For S-U joints, whose axis turns with the platform: ω and α in P, so that `u · ω` is
-    // `ᴾu · ᴾω`, and `ȧ_i · ω = ẋ · ω` (ω × r_i is normal to ω), the same for every strut.
-    let (w_p, alpha_p, xd_w) = if m.joints.contains(&JointCode::SU) {
-        (p_tr_apply(&rot, &w), p_tr_apply(&rot, &alpha), xd.dot(&w))
+    // ω and α in P: for the platform's inertia (eq. 67), and for S-U joints, whose axis turns
+    // with the platform (`u · ω` is `ᴾu · ᴾω`); `ȧ_i · ω = ẋ · ω` (ω × r_i is normal to ω),
+    // the same for every strut.
+    let (w_p, alpha_p) = (p_tr_apply(&rot, &w), p_tr_apply(&rot, &alpha));
+    let xd_w = if m.joints.contains(&JointCode::SU) {
+        xd.dot(&w)
     } else {
-        (V3::zero(), V3::zero(), D::constant(0.0))
+        D::constant(0.0)
     };
     let (p1, p2) = (&mp.part1, &mp.part2);
     let (m1, l1) = (p1.mass, p1.com_distance);
@@ -576,21 +578,17 @@ pub(crate) fn tangent_at(
         *row = [n.x, n.y, n.z, rn.x, rn.y, rn.z];
         (*ldot_i, *lddot_i) = (ldot, lddot);
     }
-    // The platform (eqs. 63–69), its inertia in W applied as R (I (Rᵀ v)) (eq. 67).
-    // As `rigid::platform_terms`, with r̄ position-level and ẍ_G = ẍ + K r̄ (eq. 65):
-    // C_top = m (g − ẍ_G), C_bot = r̄ × m (g − ẍ_G) − I_P α − ω × I_P ω.
+    // The platform (eqs. 63–69), as `rigid::platform_terms` with r̄ position-level,
+    // ẍ_G = ẍ + K r̄ (eq. 65) and the inertia terms in P (eq. 67: I_P α + ω × I_P ω is
+    // R (ᴾI ᴾα + ᴾω × ᴾI ᴾω)): C_top = m (g − ẍ_G), C_bot = r̄ × m (g − ẍ_G) − I_P α − ω × I_P ω.
     let rbar = apply_const(&rot, &mp.platform_com);
-    let ip = |v: &V3<D>| {
-        p_apply(
-            &rot,
-            &const_apply(&mp.platform_inertia, &p_tr_apply(&rot, v)),
-        )
-    };
+    let inertia = &mp.platform_inertia;
+    let turning = const_apply(inertia, &alpha_p) + w_p.cross(&const_apply(inertia, &w_p));
     let mass = mp.platform_mass;
     let xg_dd = xdd + apply_p(&spin_map, &rbar);
     let c_top = V3::splat(&(g * mass)) - scaled(&xg_dd, mass);
     let weight = widen(&scaled(&rbar.cross(&V3::splat(&g)), mass));
-    let c_bot = weight + scaled(&cross_p(&xg_dd, &rbar), mass) - ip(&alpha) - w.cross(&ip(&w));
+    let c_bot = weight + scaled(&cross_p(&xg_dd, &rbar), mass) - p_apply(&rot, &turning);
     let top = c_top - sum_fn;
     let bot = c_bot - sum_r_fn - sum_m;
     let j1t = Solve6::of_transpose(&values_of(&rows), "J1^-T (eq. 68)")?;
