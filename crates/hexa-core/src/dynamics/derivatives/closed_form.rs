@@ -503,7 +503,10 @@ pub(crate) fn tangent_at(
                 return Err(u_joint_singular(i, sin));
             }
             let ib = P::constant(1.0) / big_b;
-            let un = u.dot(&n);
+            let un = match code {
+                JointCode::SU => u.dot(&n),
+                _ => dot_const(&n, axis),
+            };
             // σ = u · ω⊥ = (ȧ · w) / l and d(u·n)/dt, then their rates.
             let sigma = dot_p(&adot, &wu).mul_lead(il);
             let u_a = match code {
