@@ -40,7 +40,7 @@ use crate::kinematics::inverse::MIN_STRUT_LENGTH;
 use crate::kinematics::struts::{u_joint_singular, U_JOINT_MIN_SIN};
 use crate::math::blocks::Solve6;
 use crate::math::dual::Dual;
-use crate::math::lanes::{M3, V3};
+use crate::math::lanes::{Lanes, M3, V3};
 use crate::math::rotation::EulerSequence;
 use crate::math::types::{skew, Matrix3, Matrix6, Pose6, Vector3, Vector6, N_STRUTS};
 use crate::model::machine::{JointCode, Machine, MassProperties};
@@ -498,7 +498,7 @@ pub(crate) fn tangent_at(
                 _ => (V3::splat(axis), cross_const(axis, &n)),
             };
             let big_b = wu.dot(&wu);
-            let sin = big_b.re.sqrt();
+            let sin = Lanes::sqrt(big_b.re);
             if !(sin >= U_JOINT_MIN_SIN) {
                 return Err(u_joint_singular(i, sin));
             }
