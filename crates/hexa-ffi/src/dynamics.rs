@@ -88,10 +88,10 @@ pub unsafe extern "C" fn hexa_forward_dynamics(
 
 /// The exact derivatives of frictionless inverse dynamics at `(q, qd, qdd)` (each 6):
 /// `d_q = ∂F/∂q`, `d_qd = ∂F/∂q̇`, `d_qdd = ∂F/∂q̈` (each 36, row-major: entry `6 i + j` is
-/// `∂F_i/∂x_j`), exact to rounding (dual numbers through the model's own formulas; Python
+/// `∂F_i/∂x_j`), exact to rounding (dual numbers through a closed form of the model; Python
 /// `Machine.inverse_dynamics_derivatives(q, qd, qdd)`, docs/derivatives.md). Needs mass
-/// properties; `HEXA_ERR_SINGULAR` where `J⁻ᵀ` is singular (a configuration singularity, or
-/// the angle convention's singular set). Allocates nothing on success.
+/// properties; `HEXA_ERR_SINGULAR` where `J1⁻ᵀ` is singular (a configuration singularity);
+/// defined on the angle convention's singular set, as `F` is. Allocates nothing on success.
 ///
 /// # Safety
 /// `m` is a live handle; the arrays point to their lengths in doubles.
