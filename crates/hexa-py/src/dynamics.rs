@@ -113,10 +113,10 @@ state_method! {
     /// Exact derivatives of frictionless inverse dynamics at (q, qd, qdd): the tuple
     /// (dF_dq, dF_dqd, dF_dqdd), each (6, 6) with entry [i, j] = ∂F_i/∂x_j; all (N, 6) give
     /// three (N, 6, 6) with the GIL released. Forward-mode automatic differentiation through
-    /// the model's own Newton–Euler (docs/derivatives.md): exact to rounding, no step.
-    /// dF_dqdd = J⁻ᵀ⁻¹ M (F is affine in qdd). Needs mass properties; raises as
-    /// `inverse_dynamics`, and `SingularError` at a configuration singularity and on the angle
-    /// convention's singular set (where J⁻ᵀ, with T, is singular).
+    /// a closed form of the Newton–Euler dynamics (docs/derivatives.md): exact to rounding, no
+    /// step. dF_dqdd equals J⁻ᵀ⁻¹ M (F is affine in qdd). Needs mass properties; raises as
+    /// `inverse_dynamics`, and `SingularError` at a configuration singularity (where J1⁻ᵀ is
+    /// singular). Defined on the angle convention's singular set, as `inverse_dynamics` is.
     inverse_dynamics_derivatives(q, qd, qdd) => hexa_core::dynamics::inverse_dynamics_derivatives
 }
 

@@ -67,7 +67,7 @@ pub struct InverseDynamicsDerivatives {
     pub d_q: Matrix6,
     /// `∂F/∂q̇`.
     pub d_qd: Matrix6,
-    /// `∂F/∂q̈` (`J⁻ᵀ⁻¹ M`: `F` is affine in `q̈`).
+    /// `∂F/∂q̈` (it equals `J⁻ᵀ⁻¹ M`: `F` is affine in `q̈`).
     pub d_qdd: Matrix6,
 }
 

@@ -85,6 +85,7 @@ impl<const N: usize> Dual<N> {
     /// depend on the inputs seeded there (a position-level one, beside the rates).
     #[inline(always)]
     pub(crate) fn widen<const M: usize>(self) -> Dual<M> {
+        const { assert!(N <= M, "widen to fewer directions") };
         let mut eps = [0.0; M];
         for (o, &e) in eps.iter_mut().zip(&self.eps) {
             *o = e;
@@ -96,6 +97,7 @@ impl<const N: usize> Dual<N> {
     /// `p.widen()`, bit for bit, without the work along directions `M..N`.
     #[inline(always)]
     pub(crate) fn mul_lead<const M: usize>(self, p: Dual<M>) -> Self {
+        const { assert!(M <= N, "a factor of more directions") };
         let (a0, b0) = (self.re, p.re);
         let mut eps = self.eps;
         for (o, &y) in eps.iter_mut().zip(&p.eps) {
@@ -111,6 +113,7 @@ impl<const N: usize> Dual<N> {
     /// [`Dual::sub_scaled`] with `y.widen()`, bit for bit).
     #[inline(always)]
     pub(crate) fn sub_scaled_lead<const M: usize>(self, c: f64, y: Dual<M>) -> Self {
+        const { assert!(M <= N, "a term of more directions") };
         let mut eps = self.eps;
         for (o, &e) in eps.iter_mut().zip(&y.eps) {
             *o -= c * e;

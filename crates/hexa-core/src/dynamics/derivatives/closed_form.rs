@@ -17,7 +17,8 @@
 //!   + I_aa [s (ṅ × n) + ṡ (u·n) w / |w|²] / l`, where `w = u × n`, and `s` is the strut's spin
 //!   `ω_i · n_i`: 0 for S-S, `(u·n)(ȧ·w) / (l |w|²)` for U-S (from `ω_i · c_i = 0`) and
 //!   `[(u·n)(ȧ·w / l − u·ω) + |u|² (n·ω)] / |w|²` for S-U (from `(ω_i − ω) · c_i = 0`);
-//! - the U joint's moment on the platform (S-U only, eqs. 60, 64) is
+//! - the U joint's moment on the strut (eqs. 60, 64), which the platform takes with the
+//!   opposite sign at an S-U joint, is
 //!   `c_i m_i = −I_aa ṡ (u × w) / |w|²`;
 //! - `m₁ (a₁ − g) · n` of eq. 72 is `m₁ [(ä − g) · n + l₁ |ȧ⊥|² / l²]`.
 //!
@@ -47,7 +48,7 @@ use crate::model::machine::{JointCode, Machine, MassProperties};
 use core::ops::{AddAssign, SubAssign};
 
 /// The number of inputs seeded in one pass: `q` and `q̇` (`F` is affine in `q̈`, whose
-/// derivative `J⁻ᵀ⁻¹ M` is cheaper from the mass matrix than 6 more dual directions).
+/// derivative is a position-level matrix, assembled in `f64` in the same pass).
 pub(crate) const INPUTS: usize = 12;
 
 pub(crate) type D = Dual<INPUTS>;
@@ -483,7 +484,7 @@ pub(crate) fn tangent_at(
             + a_perp2.mul_lead(il2.scale(m1 * l1))
             - (g_n * (P::constant(m1) - mu_l)).widen();
         // ∂/∂ä of the normal force (`J / l²` and, with a U joint, `ṡ`'s share), its
-        // direct ∂/∂α (S-U), and those of the U joint's moment on the platform (S-U).
+        // direct ∂/∂α (S-U), and those of the U joint's moment m_i c_i on the strut (S-U).
         let (nv, rv) = (values3(&n), values3(&r));
         let mut by_a = Matrix3::identity() * jl2.re;
         let (mut by_alpha, mut moment_a, mut moment_alpha) =

@@ -242,30 +242,35 @@ fn closed_form_is_the_papers_route() {
 /// anywhere, and so are its derivatives: `∂F/∂q̈` is `∂F/∂(ẍ, α)` times `T`, with no `T⁻¹`.
 #[test]
 fn derivatives_are_defined_where_the_angles_are_singular() {
-    let m = Machine::ingersoll(JointCode::US);
-    let mut q = home();
-    q[4] = 0.0;
     let (qd, qdd) = (
         Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2),
         Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2),
     );
-    let d = inverse_dynamics_derivatives(&m, &q, &qd, &qdd).unwrap();
-    let id = |q: &Vector6, qd: &Vector6, qdd: &Vector6| {
-        inverse_dynamics(&m, q, qd, qdd, Frictionless).unwrap()
-    };
-    let cases = [
-        (d.d_q, richardson(|x| id(x, &qd, &qdd), &q, 1e-4), "dF/dq"),
-        (d.d_qd, richardson(|x| id(&q, x, &qdd), &qd, 1e-2), "dF/dqd"),
-        (
-            d.d_qdd,
-            richardson(|x| id(&q, &qd, x), &qdd, 1e-1),
-            "dF/dqdd",
-        ),
-    ];
-    for (exact, numeric, what) in cases {
-        let e = relative(&exact, &numeric, 1e-6);
-        assert!(e < 1e-8, "{what}: {e:e}");
+    for joints in [JointCode::SS, JointCode::US, JointCode::SU] {
+        let m = Machine::ingersoll(joints);
+        // θ = 0: φ and ψ turn about the same axis; θ = π: about opposite ones.
+        for (theta, sign) in [(0.0, 1.0), (core::f64::consts::PI, -1.0)] {
+            let mut q = home();
+            q[4] = theta;
+            let d = inverse_dynamics_derivatives(&m, &q, &qd, &qdd).unwrap();
+            let id = |q: &Vector6, qd: &Vector6, qdd: &Vector6| {
+                inverse_dynamics(&m, q, qd, qdd, Frictionless).unwrap()
+            };
+            let cases = [
+                (d.d_q, richardson(|x| id(x, &qd, &qdd), &q, 1e-4), "dF/dq"),
+                (d.d_qd, richardson(|x| id(&q, x, &qdd), &qd, 1e-2), "dF/dqd"),
+                (
+                    d.d_qdd,
+                    richardson(|x| id(&q, &qd, x), &qdd, 1e-1),
+                    "dF/dqdd",
+                ),
+            ];
+            for (exact, numeric, what) in cases {
+                let e = relative(&exact, &numeric, 1e-6);
+                assert!(e < 1e-8, "{} θ = {theta}: {what}: {e:e}", joints.as_str());
+            }
+            let (phi, psi) = (d.d_qdd.column(3), d.d_qdd.column(5));
+            assert!((phi - psi * sign).amax() <= 1e-9 * d.d_qdd.amax());
+        }
     }
-    // Two of ψ̈, φ̈'s columns agree there: both turn about the same axis.
-    assert!((d.d_qdd.column(3) - d.d_qdd.column(5)).amax() <= 1e-9 * d.d_qdd.amax());
 }
