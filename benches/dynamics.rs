@@ -14,6 +14,10 @@ fn benches(c: &mut Criterion) {
     let qd = Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2);
     let qdd = Vector6::new(0.5, 0.2, -0.3, 0.1, 0.4, -0.2);
     let (free, coulomb) = (JointModel::Frictionless, JointModel::Coulomb);
+    eprintln!(
+        "derivative passes on {}",
+        hexa_core::math::dispatch::instruction_set()
+    );
     for joints in [JointCode::SS, JointCode::US, JointCode::SU] {
         let m = Machine::ingersoll(joints);
         let f = inverse_dynamics(&m, &q, &qd, &qdd, free).unwrap();

@@ -5,8 +5,12 @@
 //! instructions, which unlike wall-clock time do not depend on the machine's load: the
 //! difference of two N is the cost of the extra calls (BENCHMARKS.md).
 //!
+//! `idd` and `lin` run the derivative pass, which takes its AVX2 copy where the CPU has it
+//! (`math::dispatch`); valgrind 3.19 cannot decode that copy's `vmovq`, so count the
+//! baseline's, built without the `dispatch` feature:
+//!
 //! ```sh
-//! cargo build --release -p hexa-core --example kernel_count
+//! cargo build --release -p hexa-core --no-default-features --features std --example kernel_count
 //! for n in 1000 2000; do valgrind --tool=callgrind --callgrind-out-file=/dev/null \
 //!     target/release/examples/kernel_count rk4 $n 2>&1 | grep Collected; done
 //! ```

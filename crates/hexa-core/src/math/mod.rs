@@ -1,7 +1,8 @@
 //! Layer 1, the mathematics the model is written in: fixed-size vector and matrix types
 //! ([`types`]), one formula on one strut or two in SSE2 lanes (`lanes`), the 6×6
 //! factorisations and measures ([`linalg`]), the solve by 3×3 blocks that eq. 68 runs
-//! ([`blocks`]), and the orientation conventions with their rate maps ([`rotation`]).
+//! ([`blocks`]), the orientation conventions with their rate maps ([`rotation`]), and the
+//! run-time choice of instruction set for the derivative passes ([`dispatch`]).
 // On the per-call paths (what a servo loop calls every cycle) nothing may panic.
 #![cfg_attr(
     not(test),
@@ -14,6 +15,7 @@
 )]
 
 pub mod blocks;
+pub mod dispatch;
 pub(crate) mod dual;
 pub(crate) mod lanes;
 pub mod linalg;

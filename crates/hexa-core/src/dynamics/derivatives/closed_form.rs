@@ -40,6 +40,7 @@ use crate::error::{check_finite, HexaError, Result};
 use crate::kinematics::inverse::MIN_STRUT_LENGTH;
 use crate::kinematics::struts::{u_joint_singular, U_JOINT_MIN_SIN};
 use crate::math::blocks::Solve6;
+use crate::math::dispatch::{widest, Kernel};
 use crate::math::dual::Dual;
 use crate::math::lanes::{Lanes, M3, V3};
 use crate::math::rotation::EulerSequence;
@@ -65,11 +66,13 @@ pub(crate) struct Tangent {
 }
 
 /// `x` as inputs `from..from + 6` of the pass.
+#[inline(always)]
 pub(crate) fn seeded<const N: usize>(x: &Vector6, from: usize) -> [Dual<N>; 6] {
     core::array::from_fn(|k| Dual::variable(x.get(k).copied().unwrap_or(f64::NAN), from + k))
 }
 
 /// The elementary rotation by `angle` about axis `axis` (0, 1, 2), as `math::rotation`'s.
+#[inline(always)]
 fn elementary<const N: usize>(axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
     let (s, c) = angle.sin_cos();
     let (o, z) = (Dual::constant(1.0), Dual::constant(0.0));
@@ -82,18 +85,34 @@ fn elementary<const N: usize>(axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
 
 /// `m R_axis(angle)`: two columns mixed, a third of a general product's work (the same
 /// values: the product's other terms are exact zeros and ones).
+#[inline(always)]
 fn turned<const N: usize>(m: &M3<Dual<N>>, axis: usize, angle: Dual<N>) -> M3<Dual<N>> {
     let (s, c) = angle.sin_cos();
-    let row = |&[a0, a1, a2]: &[Dual<N>; 3]| match axis {
+    let [r0, r1, r2] = m.rows();
+    M3::from_rows([
+        turned_row(r0, axis, s, c),
+        turned_row(r1, axis, s, c),
+        turned_row(r2, axis, s, c),
+    ])
+}
+
+/// A row of [`turned`].
+#[inline(always)]
+fn turned_row<const N: usize>(
+    &[a0, a1, a2]: &[Dual<N>; 3],
+    axis: usize,
+    s: Dual<N>,
+    c: Dual<N>,
+) -> [Dual<N>; 3] {
+    match axis {
         0 => [a0, a1 * c + a2 * s, a2 * c - a1 * s],
         1 => [a0 * c - a2 * s, a1, a0 * s + a2 * c],
         _ => [a0 * c + a1 * s, a1 * c - a0 * s, a2],
-    };
-    let [r0, r1, r2] = m.rows();
-    M3::from_rows([row(r0), row(r1), row(r2)])
+    }
 }
 
 /// Column `j` of `m`.
+#[inline(always)]
 fn column<const N: usize>(m: &M3<Dual<N>>, j: usize) -> V3<Dual<N>> {
     let [r0, r1, r2] = m.rows();
     let at = |r: &[Dual<N>; 3]| r.get(j).copied().unwrap_or(Dual::constant(f64::NAN));
@@ -105,6 +124,7 @@ fn column<const N: usize>(m: &M3<Dual<N>>, j: usize) -> V3<Dual<N>> {
 }
 
 /// The unit vector of axis `i`.
+#[inline(always)]
 fn unit<const N: usize>(i: usize) -> V3<Dual<N>> {
     let e = |k: usize| Dual::constant(if k == i { 1.0 } else { 0.0 });
     V3 {
@@ -127,6 +147,7 @@ pub(crate) struct Turning<const N: usize> {
 
 /// The angles `(e0, e1, e2)` of `q[3..6]` in the order the convention turns through them,
 /// and its three axes (eq. 3 in any convention).
+#[inline(always)]
 fn angles_of<T: Copy>(seq: &EulerSequence, v: &[T; 6]) -> ([usize; 3], [T; 3]) {
     let ([i, j, k], reversed) = seq.intrinsic_axes();
     let [_, _, _, a, b, c] = *v;
@@ -135,6 +156,7 @@ fn angles_of<T: Copy>(seq: &EulerSequence, v: &[T; 6]) -> ([usize; 3], [T; 3]) {
 
 /// `R = R_I(e0) R_J(e1) R_K(e2)` and the turning columns `t0 = e_I`, `t1 = R_I e_J`,
 /// `t2 = R_I R_J e_K` (`ω = Σ t_k ė_k`) of the angles `q[3..6]`.
+#[inline(always)]
 pub(crate) fn rotation_frame<const N: usize>(
     seq: &EulerSequence,
     q: &[Dual<N>; 6],
@@ -209,27 +231,35 @@ fn cross_const<const N: usize>(c: &Vector3, v: &V3<Dual<N>>) -> V3<Dual<N>> {
 /// `m p` for a constant vector `p`.
 #[inline(always)]
 fn apply_const<const N: usize>(m: &M3<Dual<N>>, p: &Vector3) -> V3<Dual<N>> {
-    let row = |[a, b, c]: &[Dual<N>; 3]| a.scale(p.x) + b.scale(p.y) + c.scale(p.z);
     let [r0, r1, r2] = m.rows();
     V3 {
-        x: row(r0),
-        y: row(r1),
-        z: row(r2),
+        x: dot3_const(r0, p),
+        y: dot3_const(r1, p),
+        z: dot3_const(r2, p),
     }
+}
+
+/// `r · p` for a row `r` and a constant `p`.
+#[inline(always)]
+fn dot3_const<const N: usize>([a, b, c]: &[Dual<N>; 3], p: &Vector3) -> Dual<N> {
+    a.scale(p.x) + b.scale(p.y) + c.scale(p.z)
 }
 
 /// `m v` for a constant matrix `m`.
 #[inline(always)]
 fn const_apply(m: &Matrix3, v: &V3<D>) -> V3<D> {
-    let row = |i: usize| {
-        let e = |j: usize| m.get((i, j)).copied().unwrap_or(f64::NAN);
-        v.x.scale(e(0)) + v.y.scale(e(1)) + v.z.scale(e(2))
-    };
     V3 {
-        x: row(0),
-        y: row(1),
-        z: row(2),
+        x: const_row(m, 0, v),
+        y: const_row(m, 1, v),
+        z: const_row(m, 2, v),
     }
+}
+
+/// Row `i` of a constant `m` times `v`.
+#[inline(always)]
+fn const_row(m: &Matrix3, i: usize, v: &V3<D>) -> D {
+    let e = |j: usize| m.get((i, j)).copied().unwrap_or(f64::NAN);
+    v.x.scale(e(0)) + v.y.scale(e(1)) + v.z.scale(e(2))
 }
 
 /// The values of a dual vector.
@@ -287,44 +317,51 @@ fn cross_p(a: &V3<D>, b: &V3<P>) -> V3<D> {
 /// `m v` for a position-level `v`.
 #[inline(always)]
 fn apply_p(m: &M3<D>, v: &V3<P>) -> V3<D> {
-    let row = |[a, b, c]: &[D; 3]| a.mul_lead(v.x) + b.mul_lead(v.y) + c.mul_lead(v.z);
     let [r0, r1, r2] = m.rows();
     V3 {
-        x: row(r0),
-        y: row(r1),
-        z: row(r2),
+        x: row_p(r0, v),
+        y: row_p(r1, v),
+        z: row_p(r2, v),
     }
+}
+
+/// `r · v` for a row `r` and a position-level `v`.
+#[inline(always)]
+fn row_p([a, b, c]: &[D; 3], v: &V3<P>) -> D {
+    a.mul_lead(v.x) + b.mul_lead(v.y) + c.mul_lead(v.z)
 }
 
 /// `m v` for a position-level `m`.
 #[inline(always)]
 fn p_apply(m: &M3<P>, v: &V3<D>) -> V3<D> {
-    let row = |[a, b, c]: &[P; 3]| v.x.mul_lead(*a) + v.y.mul_lead(*b) + v.z.mul_lead(*c);
     let [r0, r1, r2] = m.rows();
     V3 {
-        x: row(r0),
-        y: row(r1),
-        z: row(r2),
+        x: p_row(r0, v),
+        y: p_row(r1, v),
+        z: p_row(r2, v),
     }
+}
+
+/// `r · v` for a position-level row `r`.
+#[inline(always)]
+fn p_row([a, b, c]: &[P; 3], v: &V3<D>) -> D {
+    v.x.mul_lead(*a) + v.y.mul_lead(*b) + v.z.mul_lead(*c)
 }
 
 /// `mᵀ v` for a position-level `m`.
 #[inline(always)]
 fn p_tr_apply(m: &M3<P>, v: &V3<D>) -> V3<D> {
-    let [r0, r1, r2] = m.rows();
-    let column = |k: usize| {
-        let at = |r: &[P; 3]| r.get(k).copied().unwrap_or(P::constant(f64::NAN));
-        v.x.mul_lead(at(r0)) + v.y.mul_lead(at(r1)) + v.z.mul_lead(at(r2))
-    };
+    let [[a0, a1, a2], [b0, b1, b2], [c0, c1, c2]] = *m.rows();
     V3 {
-        x: column(0),
-        y: column(1),
-        z: column(2),
+        x: v.x.mul_lead(a0) + v.y.mul_lead(b0) + v.z.mul_lead(c0),
+        y: v.x.mul_lead(a1) + v.y.mul_lead(b1) + v.z.mul_lead(c1),
+        z: v.x.mul_lead(a2) + v.y.mul_lead(b2) + v.z.mul_lead(c2),
     }
 }
 
 /// `[α]× + [ω]×[ω]×`: `α × r + ω × (ω × r)` for every `r` as one product (eq. 11's
 /// rotational part of `ä_i`), built once for the six struts.
+#[inline(always)]
 fn acceleration_map<const N: usize>(w: &V3<Dual<N>>, a: &V3<Dual<N>>) -> M3<Dual<N>> {
     let (xx, yy, zz) = (w.x * w.x, w.y * w.y, w.z * w.z);
     let (xy, yz, zx) = (w.x * w.y, w.y * w.z, w.z * w.x);
@@ -338,6 +375,7 @@ fn acceleration_map<const N: usize>(w: &V3<Dual<N>>, a: &V3<Dual<N>>) -> M3<Dual
 /// Eq. 68, `J1⁻ᵀ fᵃ = C`, on duals: the value by the `f64` factor `j1t` of the values of
 /// `rows` (`J1⁻¹`'s rows on duals), then the derivatives from
 /// `J1⁻ᵀ ∂fᵃ = ∂C − ∂(J1⁻ᵀ) fᵃ`, every direction in one dual solve with the same factor.
+#[inline(always)]
 pub(crate) fn axial_forces<const M: usize, const N: usize>(
     j1t: &Solve6,
     rows: &[[Dual<M>; 6]; N_STRUTS],
@@ -379,6 +417,35 @@ pub(crate) fn values_of<const N: usize>(rows: &[[Dual<N>; 6]; N_STRUTS]) -> Matr
 /// a strut shorter than `MIN_STRUT_LENGTH`, a U joint within `U_JOINT_MIN_SIN` of its
 /// singularity, a singular `J1⁻ᵀ`, a result that is not finite.
 pub(crate) fn tangent_at(
+    m: &Machine,
+    mp: &MassProperties,
+    q: &Pose6,
+    qd: &Vector6,
+    qdd: &Vector6,
+) -> Result<Tangent> {
+    widest(Pass { m, mp, q, qd, qdd })
+}
+
+/// [`tangent_at`]'s arguments, for [`widest`].
+struct Pass<'a> {
+    m: &'a Machine,
+    mp: &'a MassProperties,
+    q: &'a Pose6,
+    qd: &'a Vector6,
+    qdd: &'a Vector6,
+}
+
+impl Kernel for Pass<'_> {
+    type Output = Result<Tangent>;
+    #[inline(always)]
+    fn run(self) -> Result<Tangent> {
+        tangent_in(self.m, self.mp, self.q, self.qd, self.qdd)
+    }
+}
+
+/// [`tangent_at`]'s body, inlined into each instruction set's copy.
+#[inline(always)]
+pub(super) fn tangent_in(
     m: &Machine,
     mp: &MassProperties,
     q: &Pose6,

@@ -274,3 +274,39 @@ fn derivatives_are_defined_where_the_angles_are_singular() {
         }
     }
 }
+
+/// `math::dispatch` runs the pass on the widest instruction set the CPU has (AVX2 here, where
+/// the CPU has it); called directly, the pass is this test's own baseline code. The two give
+/// the same bits (no fused multiply-add is contracted), so a result never depends on the CPU.
+#[test]
+fn every_instruction_set_gives_the_same_bits() {
+    let (qd, qdd) = (
+        Vector6::new(0.3, -0.2, 0.4, 0.5, -0.3, 0.2),
+        Vector6::new(1.0, -2.0, 0.5, 1.5, -0.7, 2.0),
+    );
+    let bits = |d: &[D; N_STRUTS]| -> Vec<u64> {
+        let parts = d.iter().flat_map(|x| x.eps.iter().chain([&x.re]));
+        parts.map(|x| x.to_bits()).collect()
+    };
+    let isa = crate::math::dispatch::instruction_set();
+    for (m, q0) in all_machines() {
+        let mp = m.mass_properties().unwrap();
+        let q = q0 + Vector6::new(0.05, -0.08, 0.03, 0.1, -0.15, 0.12);
+        let wide = tangent_at(&m, mp, &q, &qd, &qdd).unwrap();
+        let base = closed_form::tangent_in(&m, mp, &q, &qd, &qdd).unwrap();
+        let name = m.joints()[0].as_str();
+        for (a, b) in [
+            (&wide.f, &base.f),
+            (&wide.ldot, &base.ldot),
+            (&wide.lddot, &base.lddot),
+        ] {
+            assert_eq!(bits(a), bits(b), "{name} on {isa}");
+        }
+        let qdd_bits = |x: &Matrix6| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            qdd_bits(&wide.d_qdd),
+            qdd_bits(&base.d_qdd),
+            "{name} on {isa}"
+        );
+    }
+}
