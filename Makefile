@@ -75,6 +75,7 @@ build: $(VENV)/.built
 
 test: build
 	cargo test -p hexa-core
+	cargo test --release -p hexa-core --lib every_instruction_set_gives_the_same_bits
 	cargo test -p hexa-ffi
 	cargo test -p hexa-py --lib
 	$(VPY) -m pytest

@@ -3,8 +3,11 @@
 //! with the model feed-forward (`pid_ff`), the plant frictionless, for counting
 //! instructions (BENCHMARKS.md): the difference of two N is the cost of the extra steps.
 //!
+//! A simulation's step limit runs `linearize`, whose AVX2 copy valgrind 3.19 cannot decode
+//! (`math::dispatch`), so this counts the build without the `dispatch` feature.
+//!
 //! ```sh
-//! cargo build --release -p hexa-core --example loop_count
+//! cargo build --release -p hexa-core --no-default-features --features std --example loop_count
 //! for n in 10000 20000; do valgrind --tool=callgrind --callgrind-out-file=/dev/null \
 //!     target/release/examples/loop_count ct $n 2>&1 | grep Collected; done
 //! ```

@@ -3,8 +3,11 @@
 //! counting instructions, which unlike wall-clock time do not depend on the machine's load:
 //! the difference of two runs is the cost of the extra steps (BENCHMARKS.md).
 //!
+//! A simulation's step limit runs `linearize`, whose AVX2 copy valgrind 3.19 cannot decode
+//! (`math::dispatch`), so this counts the build without the `dispatch` feature.
+//!
 //! ```sh
-//! cargo build --release -p hexa-core --example sim_count
+//! cargo build --release -p hexa-core --no-default-features --features std --example sim_count
 //! for input in grid ff; do for n in 1000 2000; do valgrind --tool=callgrind \
 //!     --callgrind-out-file=/dev/null target/release/examples/sim_count $input $n 2>&1 \
 //!     | grep Collected; done; done

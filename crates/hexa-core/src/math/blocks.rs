@@ -170,15 +170,28 @@ impl Blocks6 {
         sub_scaled: impl Fn(T, f64, T) -> T,
     ) -> [T; 6] {
         // s − Σ_j m_ij x_j, row by row.
-        let apply = |m: &Matrix3, s: [T; 3], sign: f64, x: &[T; 3]| -> [T; 3] {
-            core::array::from_fn(|i| {
-                let mut acc = s.get(i).copied().unwrap_or(zero);
-                for (j, &xj) in x.iter().enumerate() {
-                    let mij = m.get((i, j)).copied().unwrap_or(f64::NAN);
-                    acc = sub_scaled(acc, sign * mij, xj);
-                }
-                acc
-            })
+        #[inline(always)]
+        fn row<T: Copy>(
+            m: &Matrix3,
+            i: usize,
+            s: T,
+            sign: f64,
+            x: &[T; 3],
+            sub_scaled: &impl Fn(T, f64, T) -> T,
+        ) -> T {
+            let mut acc = s;
+            for (j, &xj) in x.iter().enumerate() {
+                let mij = m.get((i, j)).copied().unwrap_or(f64::NAN);
+                acc = sub_scaled(acc, sign * mij, xj);
+            }
+            acc
+        }
+        let apply = |m: &Matrix3, [s0, s1, s2]: [T; 3], sign: f64, x: &[T; 3]| -> [T; 3] {
+            [
+                row(m, 0, s0, sign, x, &sub_scaled),
+                row(m, 1, s1, sign, x, &sub_scaled),
+                row(m, 2, s2, sign, x, &sub_scaled),
+            ]
         };
         let [t0, t1, t2, b0, b1, b2] = b;
         let y = apply(&self.a_inv, [zero; 3], -1.0, &[t0, t1, t2]);

@@ -278,35 +278,47 @@ fn derivatives_are_defined_where_the_angles_are_singular() {
 /// `math::dispatch` runs the pass on the widest instruction set the CPU has (AVX2 here, where
 /// the CPU has it); called directly, the pass is this test's own baseline code. The two give
 /// the same bits (no fused multiply-add is contracted), so a result never depends on the CPU.
+/// `make test` runs this in a release build too, where the wide copy is the one that ships.
 #[test]
 fn every_instruction_set_gives_the_same_bits() {
+    #[cfg(all(feature = "dispatch", target_arch = "x86_64"))]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        assert_eq!(crate::math::dispatch::instruction_set(), "x86-64-v3");
+    }
+    let isa = crate::math::dispatch::instruction_set();
     let (qd, qdd) = (
         Vector6::new(0.3, -0.2, 0.4, 0.5, -0.3, 0.2),
         Vector6::new(1.0, -2.0, 0.5, 1.5, -0.7, 2.0),
     );
-    let bits = |d: &[D; N_STRUTS]| -> Vec<u64> {
-        let parts = d.iter().flat_map(|x| x.eps.iter().chain([&x.re]));
-        parts.map(|x| x.to_bits()).collect()
+    // Every number of a result, named, as bits.
+    let numbers = |t: &Tangent| -> Vec<(String, u64)> {
+        let mut v = Vec::new();
+        for (what, d) in [("F", &t.f), ("ldot", &t.ldot), ("lddot", &t.lddot)] {
+            for (i, x) in d.iter().enumerate() {
+                v.push((format!("{what}[{i}]"), x.re.to_bits()));
+                for (k, e) in x.eps.iter().enumerate() {
+                    v.push((format!("d{what}[{i}]/dx{k}"), e.to_bits()));
+                }
+            }
+        }
+        for (k, x) in t.d_qdd.iter().enumerate() {
+            v.push((format!("dF/dqdd (column-major {k})"), x.to_bits()));
+        }
+        v
     };
-    let isa = crate::math::dispatch::instruction_set();
-    for (m, q0) in all_machines() {
+    for (n, (m, q0)) in all_machines().into_iter().enumerate() {
         let mp = m.mass_properties().unwrap();
         let q = q0 + Vector6::new(0.05, -0.08, 0.03, 0.1, -0.15, 0.12);
-        let wide = tangent_at(&m, mp, &q, &qd, &qdd).unwrap();
-        let base = closed_form::tangent_in(&m, mp, &q, &qd, &qdd).unwrap();
+        let wide = numbers(&tangent_at(&m, mp, &q, &qd, &qdd).unwrap());
+        let base = numbers(&closed_form::tangent_in(&m, mp, &q, &qd, &qdd).unwrap());
         let name = m.joints()[0].as_str();
-        for (a, b) in [
-            (&wide.f, &base.f),
-            (&wide.ldot, &base.ldot),
-            (&wide.lddot, &base.lddot),
-        ] {
-            assert_eq!(bits(a), bits(b), "{name} on {isa}");
+        for ((what, a), (_, b)) in wide.iter().zip(&base) {
+            let (a, b) = (f64::from_bits(*a), f64::from_bits(*b));
+            assert!(
+                a.to_bits() == b.to_bits(),
+                "machine {n} ({name}) on {isa}: {what} is {a:e} wide, {b:e} on the baseline"
+            );
         }
-        let qdd_bits = |x: &Matrix6| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        assert_eq!(
-            qdd_bits(&wide.d_qdd),
-            qdd_bits(&base.d_qdd),
-            "{name} on {isa}"
-        );
+        assert_eq!(wide.len(), base.len());
     }
 }
