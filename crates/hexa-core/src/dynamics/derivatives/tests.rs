@@ -281,9 +281,15 @@ fn derivatives_are_defined_where_the_angles_are_singular() {
 /// `make test` runs this in a release build too, where the wide copy is the one that ships.
 #[test]
 fn every_instruction_set_gives_the_same_bits() {
+    // Where the CPU has all of x86-64-v3 (pulp's `V3`), the dispatch must take it.
     #[cfg(all(feature = "dispatch", target_arch = "x86_64"))]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        assert_eq!(crate::math::dispatch::instruction_set(), "x86-64-v3");
+    {
+        use std::arch::is_x86_feature_detected as has;
+        let v3 = has!("sse3") && has!("ssse3") && has!("sse4.1") && has!("sse4.2");
+        let v3 = v3 && has!("popcnt") && has!("avx") && has!("avx2") && has!("fma");
+        if v3 && has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("fxsr") {
+            assert_eq!(crate::math::dispatch::instruction_set(), "x86-64-v3");
+        }
     }
     let isa = crate::math::dispatch::instruction_set();
     let (qd, qdd) = (
